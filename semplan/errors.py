@@ -1,0 +1,104 @@
+"""Source positions and user-facing errors.
+
+Every error a user can cause is a :class:`SemplanError` carrying the place it
+was found, so the CLI can print it like a compiler (``file:line:col: error:``,
+the source line and a caret) and exit with code 2 instead of a traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class SourceSpan:
+    """A place in a file the user wrote; lines and columns count from 1."""
+
+    file: str
+    line: int
+    col: int
+    end_line: int | None = None
+    end_col: int | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+    def to_json(self) -> dict:
+        return {
+            "file": self.file,
+            "line": self.line,
+            "col": self.col,
+            "end_line": self.end_line,
+            "end_col": self.end_col,
+        }
+
+
+@dataclass
+class Diagnostic:
+    """One message about one place; ``severity`` is ``error``, ``warning`` or ``note``."""
+
+    message: str
+    span: SourceSpan | None = None
+    severity: str = "error"
+    hint: str | None = None
+    #: the text of the source file, when it is not (or no longer) on disk
+    source_text: str | None = field(default=None, repr=False, compare=False)
+
+    def render(self) -> str:
+        """Format as ``file:line:col: severity: message``, the source line and a caret."""
+        where = f"{self.span}: " if self.span else ""
+        lines = [f"{where}{self.severity}: {self.message}"]
+        excerpt = self._excerpt()
+        if excerpt:
+            lines.extend(excerpt)
+        if self.hint:
+            lines.append(f"  hint: {self.hint}")
+        return "\n".join(lines)
+
+    def _excerpt(self) -> list[str]:
+        if self.span is None or self.span.line < 1:
+            return []
+        text = self.source_text
+        if text is None:
+            try:
+                text = Path(self.span.file).read_text(encoding="utf-8", errors="replace")
+            except OSError:
+                return []
+        source_lines = text.splitlines()
+        if self.span.line > len(source_lines):
+            return []
+        line = source_lines[self.span.line - 1].expandtabs(1)
+        col = max(self.span.col, 1)
+        width = 1
+        if self.span.end_line == self.span.line and self.span.end_col and self.span.end_col > col:
+            width = self.span.end_col - col
+        width = max(1, min(width, len(line) - col + 1))
+        gutter = f"{self.span.line:>4} | "
+        return [gutter + line, " " * (len(gutter) + col - 1) + "^" + "~" * (width - 1)]
+
+    def to_json(self) -> dict:
+        return {
+            "severity": self.severity,
+            "message": self.message,
+            "span": self.span.to_json() if self.span else None,
+            "hint": self.hint,
+        }
+
+
+class SemplanError(Exception):
+    """An error in something the user gave us (a spec, a map, a scenario, a flag).
+
+    Holds one or more diagnostics; the CLI renders them and exits with code 2.
+    """
+
+    def __init__(self, diagnostics: Diagnostic | list[Diagnostic] | str, span: SourceSpan | None = None):
+        if isinstance(diagnostics, str):
+            diagnostics = [Diagnostic(diagnostics, span)]
+        elif isinstance(diagnostics, Diagnostic):
+            diagnostics = [diagnostics]
+        self.diagnostics: list[Diagnostic] = list(diagnostics)
+        super().__init__("\n".join(d.render() for d in self.diagnostics))
+
+    def render(self) -> str:
+        return "\n".join(d.render() for d in self.diagnostics)

@@ -1,0 +1,120 @@
+"""The GR(1) intermediate form: typed variables and the six parts of a GR(1) spec.
+
+A GR(1) specification is an implication between two conjunctions of
+
+    init  /\  G safety  /\  /\_i GF liveness_i
+
+one for the environment (assumptions) and one for the system (guarantees).
+Every clause keeps the source span of the rule it came from, so later stages
+(diagnosis, the language server) can point back at the user's words.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+from semplan.errors import SourceSpan
+from semplan.logic.expr import Expr
+
+Owner = Literal["env", "sys"]
+
+#: What a variable means to the executor; see docs/architecture.md.
+#:  location    the robot's region (sys, enumeration of region names)
+#:  action      a robot action primitive, on for this step (sys, bool); ``verb``/``target`` say which
+#:  openable    whether a door or container is open (env, bool); ``target`` names it
+#:  sensor      any other environment boolean the world reports (env, bool)
+#:  memory      a robot memory proposition (sys, bool)
+#:  variable    a user-declared finite-domain or boolean variable (either owner)
+Role = Literal["location", "action", "openable", "sensor", "memory", "variable"]
+
+
+@dataclass(frozen=True)
+class BoolDomain:
+    def size(self) -> int:
+        return 2
+
+
+@dataclass(frozen=True)
+class EnumDomain:
+    values: tuple[str, ...]
+
+    def size(self) -> int:
+        return len(self.values)
+
+
+@dataclass(frozen=True)
+class IntDomain:
+    low: int
+    high: int
+
+    def size(self) -> int:
+        return self.high - self.low + 1
+
+
+Domain = BoolDomain | EnumDomain | IntDomain
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    owner: Owner
+    domain: Domain = BoolDomain()
+    role: Role = "variable"
+    #: for actions, the verb ("open", "grab", "move"); None otherwise
+    verb: str | None = None
+    #: for actions and openables, the door/container/object/region acted on
+    target: str | None = None
+    origin: SourceSpan | None = None
+
+    @property
+    def is_bool(self) -> bool:
+        return isinstance(self.domain, BoolDomain)
+
+
+@dataclass(frozen=True)
+class Clause:
+    """One conjunct of one GR(1) part, with the rule it came from."""
+
+    formula: Expr
+    origin: SourceSpan | None = None
+    #: the rule as the user wrote it (or a generated description such as "door blocks passage")
+    text: str = ""
+
+
+PARTS = ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")
+
+
+@dataclass(frozen=True)
+class GR1Spec:
+    variables: tuple[Variable, ...]
+    env_init: tuple[Clause, ...] = ()
+    sys_init: tuple[Clause, ...] = ()
+    env_safety: tuple[Clause, ...] = ()
+    sys_safety: tuple[Clause, ...] = ()
+    env_liveness: tuple[Clause, ...] = ()
+    sys_liveness: tuple[Clause, ...] = ()
+    name: str = ""
+    #: free-form facts the executor needs (e.g. the map file the spec was compiled against)
+    metadata: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def inputs(self) -> tuple[Variable, ...]:
+        return tuple(v for v in self.variables if v.owner == "env")
+
+    @property
+    def outputs(self) -> tuple[Variable, ...]:
+        return tuple(v for v in self.variables if v.owner == "sys")
+
+    def variable(self, name: str) -> Variable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def part(self, name: str) -> tuple[Clause, ...]:
+        return getattr(self, name)
+
+    def with_parts(self, **parts: tuple[Clause, ...]) -> "GR1Spec":
+        """A copy with some parts replaced (used by diagnosis to drop rules)."""
+        return replace(self, **parts)

@@ -1,0 +1,1 @@
+"""The world: floorplan, regions, the abstraction function and region adjacency."""
