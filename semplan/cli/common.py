@@ -1,0 +1,93 @@
+"""What every command shares: error rendering, JSON output, the rich consoles."""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+from rich.console import Console
+
+from semplan.errors import SemplanError
+
+#: human output goes to stdout; diagnostics to stderr
+console = Console(highlight=False)
+err_console = Console(stderr=True, highlight=False)
+
+EXIT_OK, EXIT_NEGATIVE, EXIT_INPUT = 0, 1, 2
+
+json_option = click.option("--json", "as_json", is_flag=True, help="Print a machine-readable JSON document instead of tables.")
+
+
+def emit_json(data: Any) -> None:
+    click.echo(json.dumps(data, indent=2, sort_keys=False, default=str))
+
+
+def user_errors(fn: Callable) -> Callable:
+    """Turn SemplanError into a compiler-style message and exit code 2 (JSON when --json)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except SemplanError as exc:
+            if kwargs.get("as_json"):
+                emit_json({"ok": False, "diagnostics": [d.to_json() for d in exc.diagnostics]})
+            else:
+                for d in exc.diagnostics:
+                    err_console.print(d.render(), markup=False, highlight=False)
+            sys.exit(EXIT_INPUT)
+        except KeyboardInterrupt:
+            err_console.print("interrupted")
+            sys.exit(130)
+
+    return wrapper
+
+
+def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Path, ...] = ()) -> None:
+    """Write a file the user named, atomically; refuse to write over an input file."""
+    target = Path(path)
+    for p in protected:
+        try:
+            if target.exists() and target.resolve() == Path(p).resolve():
+                raise SemplanError(f"refusing to write {path}: it is one of the input files")
+        except OSError:
+            continue
+    target.parent.mkdir(parents=True, exist_ok=True)
+    mode = "wb" if isinstance(text, bytes) else "w"
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
+            fh.write(text)
+        os.replace(tmp, target)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
+
+
+spec_argument = click.argument("spec", type=click.Path(dir_okay=False))
+map_option = click.option(
+    "--map", "map_path", type=click.Path(dir_okay=False), default=None,
+    help="Floorplan YAML; overrides the spec's own `map` line.",
+)
+
+
+def load_gr1(spec_path: str, map_path: str | None = None):
+    """The GR(1) form of a ``.spec`` file (compiled) or a ``.slugsin`` file (read as it is)."""
+    if not Path(spec_path).is_file():
+        raise SemplanError(f"{spec_path}: no such file")
+    if spec_path.endswith(".slugsin"):
+        from semplan.logic.slugsin import read_slugsin
+
+        if map_path:
+            raise SemplanError("--map applies to .spec files, not to .slugsin files")
+        return read_slugsin(spec_path)
+    from semplan.spec import compile_file
+
+    return compile_file(spec_path, map_path=map_path)

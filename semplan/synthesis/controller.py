@@ -1,0 +1,173 @@
+"""Controllers as the executor sees them, and the explicit (Mealy machine) form.
+
+A controller state is an assignment of every variable plus the index of the
+system goal being pursued. The explicit controller keeps, per state, one
+successor for each environment input the assumptions allow; ``successor``
+picks the one that matches what the sensors report.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from semplan.errors import SemplanError
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import BoolDomain, EnumDomain, GR1Spec, IntDomain, Variable
+
+FORMAT = "semplan-controller"
+VERSION = 1
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    id: int
+    values: Mapping[str, Value]
+    goal: int = 0
+
+
+class Strategy(Protocol):
+    spec: GR1Spec
+
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None: ...
+
+    def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None: ...
+
+
+def _matches(values: Mapping[str, Value], inputs: Mapping[str, Value]) -> bool:
+    return all(values.get(k) == v for k, v in inputs.items())
+
+
+@dataclass
+class ExplicitController:
+    """A Mealy machine over the states reachable under the strategy."""
+
+    spec: GR1Spec
+    states: list[ControllerState]
+    initial_ids: list[int]
+    successors: dict[int, list[int]]
+    #: "default" or "robotics" initial-condition semantics the controller was synthesized under
+    semantics: str = "default"
+    #: timings and sizes, for reports
+    stats: dict = field(default_factory=dict)
+
+    def state(self, state_id: int) -> ControllerState:
+        return self.states[self._index[state_id]]
+
+    def __post_init__(self) -> None:
+        self._index = {s.id: i for i, s in enumerate(self.states)}
+
+    def _input_part(self, inputs: Mapping[str, Value]) -> dict[str, Value]:
+        names = {v.name for v in self.spec.inputs}
+        return {k: v for k, v in inputs.items() if k in names}
+
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        wanted = self._input_part(inputs)
+        for sid in self.initial_ids:
+            if _matches(self.state(sid).values, wanted):
+                return self.state(sid)
+        return None
+
+    def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
+        wanted = self._input_part(inputs)
+        for sid in self.successors.get(state.id, ()):
+            if _matches(self.state(sid).values, wanted):
+                return self.state(sid)
+        return None
+
+    # -- serialisation -------------------------------------------------------------
+
+    def to_json(self) -> dict:
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "spec": self.spec.name,
+            "semantics": self.semantics,
+            "variables": [variable_to_json(v) for v in self.spec.variables],
+            "goals": [c.text for c in self.spec.sys_liveness],
+            "initial": list(self.initial_ids),
+            "states": [
+                {"id": s.id, "goal": s.goal, "values": dict(s.values), "successors": self.successors.get(s.id, [])}
+                for s in self.states
+            ],
+            "stats": self.stats,
+        }
+
+    @classmethod
+    def from_json(cls, data: dict, spec: GR1Spec | None = None, source: str = "<controller>") -> "ExplicitController":
+        """Read a controller; ``spec`` (when given) supplies the formulas, else only variables are known."""
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            raise SemplanError(f"{source}: not a semplan controller file (missing \"format\": \"{FORMAT}\")")
+        if data.get("version") != VERSION:
+            raise SemplanError(f"{source}: controller format version {data.get('version')!r} is not supported")
+        try:
+            variables = tuple(variable_from_json(v) for v in data["variables"])
+            if spec is None:
+                spec = GR1Spec(variables=variables, name=data.get("spec", ""))
+            states = [ControllerState(int(s["id"]), dict(s["values"]), int(s.get("goal", 0))) for s in data["states"]]
+            successors = {int(s["id"]): [int(t) for t in s["successors"]] for s in data["states"]}
+            initial = [int(i) for i in data["initial"]]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SemplanError(f"{source}: malformed controller file ({exc.__class__.__name__}: {exc})") from None
+        known = {s.id for s in states}
+        dangling = [t for ts in successors.values() for t in ts if t not in known] + [i for i in initial if i not in known]
+        if dangling:
+            raise SemplanError(f"{source}: controller refers to unknown state {dangling[0]}")
+        return cls(spec, states, initial, successors, data.get("semantics", "default"), data.get("stats", {}))
+
+    @classmethod
+    def load(cls, path: str, spec: GR1Spec | None = None) -> "ExplicitController":
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except OSError as exc:
+            raise SemplanError(f"cannot read controller {path}: {exc.strerror}") from None
+        except json.JSONDecodeError as exc:
+            from semplan.errors import Diagnostic, SourceSpan
+
+            raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
+        return cls.from_json(data, spec, source=path)
+
+
+def variable_to_json(v: Variable) -> dict:
+    if isinstance(v.domain, EnumDomain):
+        domain = {"kind": "enum", "values": list(v.domain.values)}
+    elif isinstance(v.domain, IntDomain):
+        domain = {"kind": "int", "low": v.domain.low, "high": v.domain.high}
+    else:
+        domain = {"kind": "bool"}
+    return {"name": v.name, "owner": v.owner, "role": v.role, "domain": domain, "verb": v.verb, "target": v.target}
+
+
+def variable_from_json(d: dict) -> Variable:
+    kind = d["domain"]["kind"]
+    if kind == "enum":
+        domain = EnumDomain(tuple(d["domain"]["values"]))
+    elif kind == "int":
+        domain = IntDomain(int(d["domain"]["low"]), int(d["domain"]["high"]))
+    elif kind == "bool":
+        domain = BoolDomain()
+    else:
+        raise ValueError(f"unknown domain kind {kind!r}")
+    return Variable(d["name"], d["owner"], domain, d.get("role", "variable"), d.get("verb"), d.get("target"))
+
+
+def describe_state(spec: GR1Spec, values: Mapping[str, Value]) -> list[str]:
+    """A state in the spec's own words: where the robot is, what it does, what it senses."""
+    words: list[str] = []
+    for v in spec.variables:
+        value = values.get(v.name)
+        if v.role == "location":
+            words.append(f"in {value}")
+        elif v.role == "action" and value:
+            words.append(f"{v.verb} {v.target}" if v.verb else v.name)
+        elif v.role == "openable":
+            words.append(f"{v.target} {'open' if value else 'closed'}")
+        elif v.is_bool:
+            if value:
+                words.append(v.name)
+        else:
+            words.append(f"{v.name}={value}")
+    return words
