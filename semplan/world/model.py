@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from shapely.geometry import LineString, Polygon
 
 from semplan.errors import SourceSpan
+from semplan.world.abstraction import RegionIndex, free_point
 
 
 @dataclass(frozen=True)
@@ -92,12 +93,54 @@ class Floorplan:
     obstacles: tuple[Obstacle, ...] = ()
     robot: Robot = field(default_factory=lambda: Robot(0.2, (0.0, 0.0)))
     adjacency: tuple[Adjacency, ...] = ()
+    #: built on first use, so a Floorplan made by hand works like a loaded one
+    _index: RegionIndex | None = field(default=None, init=False, repr=False, compare=False)
+    _free_points: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def region(self, name: str) -> Region:
-        for r in self.regions:
-            if r.name == name:
-                return r
-        raise KeyError(name)
+        return _named(self.regions, name)
+
+    def door(self, name: str) -> Door:
+        return _named(self.doors, name)
+
+    def container(self, name: str) -> Container:
+        return _named(self.containers, name)
+
+    def world_object(self, name: str) -> WorldObject:
+        return _named(self.objects, name)
+
+    def abstraction(self, x: float, y: float) -> str | None:
+        """The smallest-area region whose closed polygon covers (x, y); None outside all regions.
+
+        Equal areas go to the region declared first (see semplan.world.abstraction).
+        """
+        return self._region_index().locate(x, y)
+
+    def free_point_in_region(self, name: str, clearance: float | None = None) -> tuple[float, float]:
+        """A deterministic point p with abstraction(p) == name, ``clearance`` (default: the
+        robot radius) away from obstacles when the region allows it."""
+        self.region(name)
+        margin = self.robot.radius if clearance is None else clearance
+        key = (name, margin)
+        if key not in self._free_points:
+            self._free_points[key] = free_point(self._region_index(), name, self.obstacles, margin)
+        return self._free_points[key]
+
+    def neighbours(self, name: str) -> list[Adjacency]:
+        """The ways out of region ``name``, each turned so that ``a == name``."""
+        self.region(name)
+        out = []
+        for edge in self.adjacency:
+            if edge.a == name:
+                out.append(edge)
+            elif edge.b == name:
+                out.append(Adjacency(name, edge.a, edge.door))
+        return out
+
+    def _region_index(self) -> RegionIndex:
+        if self._index is None:
+            self._index = RegionIndex(self.regions)
+        return self._index
 
     @property
     def region_names(self) -> tuple[str, ...]:
@@ -107,3 +150,11 @@ class Floorplan:
     def openables(self) -> tuple[str, ...]:
         """Names of everything that opens and closes: doors and containers."""
         return tuple(d.name for d in self.doors) + tuple(c.name for c in self.containers)
+
+
+def _named(items, name: str):
+    """The item called ``name``; KeyError when there is none."""
+    for item in items:
+        if item.name == name:
+            return item
+    raise KeyError(name)

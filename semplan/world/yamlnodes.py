@@ -1,0 +1,149 @@
+"""Reading YAML while keeping where every value came from.
+
+PyYAML's safe loader throws positions away once it builds Python objects, so we
+stop one step earlier: compose the node tree (``yaml.SafeLoader``, no custom
+tags, nothing evaluated) and walk it. Each accessor here takes a node and either
+returns a plain value or raises :class:`SemplanError` pointing at that node's
+``file:line:col``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import yaml
+from yaml.constructor import SafeConstructor
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from semplan.errors import Diagnostic, SemplanError, SourceSpan
+
+_TAG = "tag:yaml.org,2002:"
+#: builds scalars only; its per-node cache is never touched (no construct_object)
+_CONSTRUCTOR = SafeConstructor()
+_KIND_NAMES = {
+    "str": "a string",
+    "int": "an integer",
+    "float": "a number",
+    "bool": "true or false",
+    "null": "null",
+    "timestamp": "a date",
+    "binary": "binary data",
+}
+
+
+class YamlSource:
+    """One YAML file: its text, for carets, and a factory of spans and errors."""
+
+    def __init__(self, path: str, text: str):
+        self.path = path
+        self.text = text
+
+    def span(self, node: Node) -> SourceSpan:
+        start, end = node.start_mark, node.end_mark
+        return SourceSpan(self.path, start.line + 1, start.column + 1, end.line + 1, end.column + 1)
+
+    def diagnostic(self, node: Node | None, message: str, hint: str | None = None) -> Diagnostic:
+        span = self.span(node) if node is not None else SourceSpan(self.path, 0, 0)
+        return Diagnostic(message, span, hint=hint, source_text=self.text)
+
+    def error(self, node: Node | None, message: str, hint: str | None = None) -> SemplanError:
+        return SemplanError(self.diagnostic(node, message, hint))
+
+    def compose(self) -> Node | None:
+        """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
+        try:
+            return yaml.compose(self.text, Loader=yaml.SafeLoader)
+        except yaml.MarkedYAMLError as exc:
+            mark = exc.problem_mark or exc.context_mark
+            problem = exc.problem or exc.context or "malformed YAML"
+            span = SourceSpan(self.path, mark.line + 1, mark.column + 1) if mark else SourceSpan(self.path, 0, 0)
+            raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, source_text=self.text)) from None
+        except yaml.YAMLError as exc:
+            raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 0, 0))) from None
+
+    # -- typed accessors -------------------------------------------------
+
+    def describe(self, node: Node) -> str:
+        if isinstance(node, MappingNode):
+            return "a mapping"
+        if isinstance(node, SequenceNode):
+            return "a list"
+        kind = node.tag[len(_TAG):] if node.tag.startswith(_TAG) else node.tag
+        return _KIND_NAMES.get(kind, kind)
+
+    def mapping(self, node: Node, what: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Node]:
+        """A mapping with string keys from ``allowed``; duplicates and unknown keys are errors."""
+        if not isinstance(node, MappingNode):
+            raise self.error(node, f"{what} must be a mapping, not {self.describe(node)}")
+        entries = dict(self.entries(node, what))
+        for key_node, _ in node.value:
+            key = key_node.value
+            if key not in allowed:
+                raise self.error(
+                    key_node, f"unknown key '{key}' in {what}", hint=f"allowed keys: {', '.join(allowed)}"
+                )
+        for key in required:
+            if key not in entries:
+                raise self.error(node, f"{what} needs the key '{key}'")
+        return entries
+
+    def entries(self, node: Node, what: str) -> Iterator[tuple[str, Node]]:
+        """The (key, value node) pairs of a mapping with string keys, each key once."""
+        if not isinstance(node, MappingNode):
+            raise self.error(node, f"{what} must be a mapping, not {self.describe(node)}")
+        seen: dict[str, Node] = {}
+        for key_node, value_node in node.value:
+            if not (isinstance(key_node, ScalarNode) and key_node.tag == _TAG + "str"):
+                raise self.error(key_node, f"keys in {what} must be strings, not {self.describe(key_node)}")
+            key = key_node.value
+            if key in seen:
+                first = seen[key].start_mark.line + 1
+                raise self.error(key_node, f"duplicate key '{key}' in {what} (first given on line {first})")
+            seen[key] = key_node
+            yield key, value_node
+
+    def key_node(self, mapping: Node, key: str) -> Node:
+        """The node of ``key`` itself (for errors about the entry rather than its value)."""
+        for key_node, _ in mapping.value:
+            if key_node.value == key:
+                return key_node
+        raise KeyError(key)
+
+    def sequence(self, node: Node, what: str) -> list[Node]:
+        if not isinstance(node, SequenceNode):
+            raise self.error(node, f"{what} must be a list, not {self.describe(node)}")
+        return list(node.value)
+
+    def string(self, node: Node, what: str) -> str:
+        if not (isinstance(node, ScalarNode) and node.tag == _TAG + "str"):
+            raise self.error(node, f"{what} must be a string, not {self.describe(node)}")
+        return node.value
+
+    def boolean(self, node: Node, what: str) -> bool:
+        if not (isinstance(node, ScalarNode) and node.tag == _TAG + "bool"):
+            raise self.error(node, f"{what} must be true or false, not {self.describe(node)}")
+        return node.value.lower() in ("true", "yes", "on")
+
+    def number(self, node: Node, what: str) -> float:
+        """A finite int or float (YAML booleans are not numbers)."""
+        if not (isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float")):
+            raise self.error(node, f"{what} must be a number, not {self.describe(node)}")
+        construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float
+        value = float(construct(node))
+        if not math.isfinite(value):
+            raise self.error(node, f"{what} must be a finite number, not {node.value}")
+        return value
+
+    def point(self, node: Node, what: str) -> tuple[float, float]:
+        items = self.sequence(node, what)
+        if len(items) != 2:
+            raise self.error(node, f"{what} must be a point [x, y], not a list of {len(items)} values")
+        return (self.number(items[0], f"the x of {what}"), self.number(items[1], f"the y of {what}"))
+
+    def points(self, node: Node, what: str, at_least: int) -> list[tuple[float, float]]:
+        items = self.sequence(node, what)
+        points = [self.point(item, f"point {i + 1} of {what}") for i, item in enumerate(items)]
+        if len(points) < at_least:
+            raise self.error(node, f"{what} needs at least {at_least} points, got {len(points)}")
+        return points
