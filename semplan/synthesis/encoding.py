@@ -1,0 +1,186 @@
+"""A boolean GR(1) spec as BDDs: one manager, current/next copies of every bit, the six parts.
+
+The variable order interleaves each bit with its next-state copy
+(``x, x', y, y', ...``) and the pairs are grouped, so dynamic reordering moves a
+bit and its copy together and priming stays a cheap swap of neighbours.
+Formulas read from slugsin files are deep DAGs, so the translation is an
+explicit post-order walk memoized on ``id(node)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterable, Mapping
+
+from semplan.errors import SemplanError
+from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
+from semplan.logic.gr1 import GR1Spec
+
+try:  # pragma: no cover - which branch runs depends on the installation
+    from dd import cudd as _bdd_module
+
+    BACKEND = "cudd"
+except ImportError:  # pragma: no cover
+    from dd import autoref as _bdd_module
+
+    BACKEND = "autoref"
+    warnings.warn("dd.cudd is not available; falling back to the pure-Python dd.autoref, which is slow", stacklevel=1)
+
+PRIME = "'"
+
+
+def primed(name: str) -> str:
+    return name + PRIME
+
+
+class SymbolicGame:
+    """The BDDs of a boolean GR(1) spec; ``spec`` must only contain boolean variables.
+
+    Attributes holding BDDs: ``env_init``, ``sys_init`` (current state),
+    ``env_trans``, ``sys_trans`` (current and next state), ``env_live`` and
+    ``sys_live`` (lists; each may mention the next state, so each is a set of
+    transitions). Clause-level BDDs are kept in ``clause_bdds`` so a subset of
+    the rules can be recombined without re-translating (``parts``).
+    """
+
+    def __init__(self, spec: GR1Spec, reorder: bool = True, bdd=None):
+        non_bool = [v.name for v in spec.variables if not v.is_bool]
+        if non_bool:
+            raise ValueError(f"SymbolicGame needs a bit-blasted spec; not boolean: {', '.join(non_bool)}")
+        self.spec = spec
+        self.bdd = bdd if bdd is not None else _bdd_module.BDD()
+        self.inputs = [v.name for v in spec.inputs]
+        self.outputs = [v.name for v in spec.outputs]
+        self._declare(spec)
+        self.inputs_next = [primed(n) for n in self.inputs]
+        self.outputs_next = [primed(n) for n in self.outputs]
+        self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
+        self.unprime_map = {p: n for n, p in self.prime_map.items()}
+        self._memo: dict[int, object] = {}
+        self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
+        self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
+                            ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
+        self._memo.clear()
+        self._keep.clear()
+        self.set_parts(None)
+        self.set_reordering(reorder)
+
+    # -- variables ---------------------------------------------------------------
+
+    def _declare(self, spec: GR1Spec) -> None:
+        for v in spec.variables:
+            if v.name not in self.bdd.vars:
+                self.bdd.declare(v.name, primed(v.name))
+        if BACKEND == "cudd":
+            for v in spec.variables:
+                try:
+                    self.bdd.group({v.name: 2})
+                except Exception:  # already grouped when the manager is shared
+                    pass
+
+    def set_reordering(self, on: bool) -> None:
+        if BACKEND == "cudd":
+            self.bdd.configure(reordering=bool(on))
+        self.reordering = bool(on)
+
+    def prime(self, u):
+        return self.bdd.let(self.prime_map, u)
+
+    def unprime(self, u):
+        return self.bdd.let(self.unprime_map, u)
+
+    # -- formulas ----------------------------------------------------------------
+
+    def to_bdd(self, e: Expr):
+        """The BDD of ``e``; iterative post-order, memoized on node identity."""
+        bdd = self.bdd
+        memo = self._memo
+        stack: list[tuple[Expr, bool]] = [(e, False)]
+        while stack:
+            node, expanded = stack.pop()
+            key = id(node)
+            if key in memo:
+                continue
+            if isinstance(node, Const):
+                memo[key] = bdd.true if node.value else bdd.false
+            elif isinstance(node, Var):
+                if node.name not in self.prime_map:
+                    raise SemplanError(f"formula mentions undeclared variable {node.name!r}")
+                memo[key] = bdd.var(primed(node.name) if node.primed else node.name)
+            elif isinstance(node, Compare):
+                raise ValueError(f"comparison on {node.var!r} reached the BDD encoding; bit-blast the spec first")
+            elif not expanded:
+                stack.append((node, True))
+                stack.extend((c, False) for c in children(node) if id(c) not in memo)
+                continue
+            else:
+                memo[key] = self._combine(node, memo)
+            self._keep.append(node)
+        return memo[id(e)]
+
+    def _combine(self, node: Expr, memo: dict):
+        bdd = self.bdd
+        if isinstance(node, Not):
+            return ~memo[id(node.arg)]
+        if isinstance(node, And):
+            result = bdd.true
+            for a in node.args:
+                result &= memo[id(a)]
+                if result == bdd.false:
+                    break
+            return result
+        if isinstance(node, Or):
+            result = bdd.false
+            for a in node.args:
+                result |= memo[id(a)]
+                if result == bdd.true:
+                    break
+            return result
+        left, right = memo[id(node.left)], memo[id(node.right)]
+        if isinstance(node, Implies):
+            return ~left | right
+        if isinstance(node, Iff):
+            return left.equiv(right)
+        if isinstance(node, Xor):
+            return ~left.equiv(right)
+        raise TypeError(f"unknown formula node {type(node).__name__}")
+
+    # -- parts -------------------------------------------------------------------
+
+    def set_parts(self, selection: Mapping[str, Iterable[int]] | None) -> None:
+        """Combine the clauses into the game; ``selection`` maps a part to the clause indices kept.
+
+        Parts missing from ``selection`` keep all their clauses. Diagnosis can
+        call this repeatedly on one manager to test subsets of the rules.
+        """
+        bdd = self.bdd
+
+        def chosen(part: str) -> list:
+            bdds = self.clause_bdds[part]
+            if selection is None or part not in selection:
+                return list(bdds)
+            return [bdds[i] for i in selection[part]]
+
+        def conjoin(items: list):
+            result = bdd.true
+            for u in items:
+                result &= u
+            return result
+
+        self.env_init = conjoin(chosen("env_init"))
+        self.sys_init = conjoin(chosen("sys_init"))
+        self.env_trans = conjoin(chosen("env_safety"))
+        self.sys_trans = conjoin(chosen("sys_safety"))
+        # GR(1) with no liveness on a side means "GF true" on that side
+        self.env_live = chosen("env_liveness") or [bdd.true]
+        self.sys_live = chosen("sys_liveness") or [bdd.true]
+
+    # -- states ------------------------------------------------------------------
+
+    def state_bdd(self, values: Mapping[str, bool], next_state: bool = False):
+        """The cube of one (partial) assignment of current bits (or next bits)."""
+        names = self.prime_map if next_state else None
+        return self.bdd.cube({(names[k] if names else k): bool(v) for k, v in values.items()})
+
+    def node_count(self, u) -> int:
+        return u.dag_size
