@@ -151,29 +151,34 @@ def has_primed(e: Expr) -> bool:
 
 
 def transform(e: Expr, leaf_fn: Callable[[Var | Compare], Expr]) -> Expr:
-    """Rebuild ``e`` with every leaf replaced by ``leaf_fn(leaf)``; shared nodes stay shared."""
-    memo: dict[int, Expr] = {}
+    """Rebuild ``e`` with every leaf replaced by ``leaf_fn(leaf)``; shared nodes stay shared.
 
-    def go(n: Expr) -> Expr:
+    Iterative (post-order with an explicit stack), so formulas thousands of
+    levels deep, as slugsin files contain, do not overflow the Python stack.
+    """
+    memo: dict[int, Expr] = {}
+    stack: list[tuple[Expr, bool]] = [(e, False)]
+    while stack:
+        n, expanded = stack.pop()
         key = id(n)
         if key in memo:
-            return memo[key]
+            continue
         if isinstance(n, (Var, Compare)):
-            r = leaf_fn(n)
+            memo[key] = leaf_fn(n)
         elif isinstance(n, Const):
-            r = n
+            memo[key] = n
+        elif not expanded:
+            stack.append((n, True))
+            stack.extend((c, False) for c in children(n) if id(c) not in memo)
         elif isinstance(n, Not):
-            r = Not(go(n.arg))
+            memo[key] = Not(memo[id(n.arg)])
         elif isinstance(n, And):
-            r = And(tuple(go(a) for a in n.args))
+            memo[key] = And(tuple(memo[id(a)] for a in n.args))
         elif isinstance(n, Or):
-            r = Or(tuple(go(a) for a in n.args))
+            memo[key] = Or(tuple(memo[id(a)] for a in n.args))
         else:
-            r = type(n)(go(n.left), go(n.right))
-        memo[key] = r
-        return r
-
-    return go(e)
+            memo[key] = type(n)(memo[id(n.left)], memo[id(n.right)])
+    return memo[id(e)]
 
 
 def prime(e: Expr) -> Expr:
