@@ -15,12 +15,14 @@ from shapely.ops import unary_union
 from shapely.validation import explain_validity
 from yaml.nodes import Node
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.errors import SemplanError
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
 from semplan.world.adjacency import derive_adjacency, reachable
 from semplan.world.model import Adjacency, Container, Door, Floorplan, Obstacle, Region, Robot, WorldObject
 from semplan.world.yamlnodes import YamlSource
 
+#: no coordinate or size in a house plan (metres) comes near this
+MAX_MAGNITUDE = 1e5
 _TOP_KEYS = ("name", "description", "units", "robot", "regions", "walls", "furniture", "doors", "containers", "objects")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _VALIDITY = re.compile(r"(?P<reason>.*?)\s*\[(?P<x>\S+) (?P<y>\S+)\]\s*$")
@@ -44,7 +46,7 @@ def load_floorplan(path: str) -> Floorplan:
         raise SemplanError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise SemplanError(f"{path}: cannot read: {exc.strerror}") from None
-    return _MapReader(YamlSource(str(path), text)).read()
+    return _MapReader(YamlSource(str(path), text, max_magnitude=MAX_MAGNITUDE)).read()
 
 
 class _MapReader:
@@ -54,11 +56,13 @@ class _MapReader:
         self.names: dict[str, tuple[str, Node]] = {}
         self.obstacle_names: dict[str, Node] = {}
         self.nodes: dict[str, Node] = {}
+        #: the fields of each object, for errors found once the whole map is built
+        self.object_nodes: dict[str, dict[str, Node]] = {}
 
     def read(self) -> Floorplan:
         root = self.src.compose()
         if root is None:
-            raise SemplanError(Diagnostic("the floorplan is empty", SourceSpan(self.src.path, 0, 0)))
+            raise self.src.error(None, "the floorplan is empty", hint="see docs/floorplan.md for the format")
         top = self.src.mapping(root, "the floorplan", _TOP_KEYS, required=("robot", "regions"))
         if "units" in top and self.src.string(top["units"], "units") != "m":
             raise self.src.error(top["units"], "units must be 'm': floorplans are in metres")
@@ -122,7 +126,7 @@ class _MapReader:
         if points[0] == points[-1]:
             points = points[:-1]
         if len(points) < 3:
-            raise self.src.error(node, f"{what} needs at least 3 distinct points, got {len(points)}")
+            raise self.src.error(node, f"{what}: at least 3 distinct points are needed, got {len(points)}")
         polygon = Polygon(points)
         self.check_polygon(polygon, node, what)
         return polygon
@@ -343,10 +347,13 @@ class _MapReader:
             what = f"container '{name}'"
             fields = self.src.mapping(value, what, ("region", "initially", "holds"), required=("region",))
             region = self.known_region(fields["region"], regions, f"the region of {what}")
-            holds = ()
-            if "holds" in fields:
-                holds = tuple(self.src.string(n, f"an object held by {what}") for n in self.src.sequence(fields["holds"], f"'holds' of {what}"))
-            container = Container(name, region, self.initial_state(fields, what, False), holds, self.src.span(key_node))
+            holds: list[str] = []
+            for item in self.src.sequence(fields["holds"], f"'holds' of {what}") if "holds" in fields else ():
+                held = self.src.string(item, f"an object held by {what}")
+                if held in holds:
+                    raise self.src.error(item, f"{what} lists object '{held}' twice")
+                holds.append(held)
+            container = Container(name, region, self.initial_state(fields, what, False), tuple(holds), self.src.span(key_node))
             out.append((container, fields))
         return out
 
@@ -358,7 +365,6 @@ class _MapReader:
         region_names = {r.name for r in regions}
         container_names = {c.name for c, _ in containers}
         objects = []
-        self.object_nodes: dict[str, dict[str, Node]] = {}
         for name, key_node, value in self.named_items(node, "objects"):
             self.claim(key_node, name, "object")
             what = f"object '{name}'"

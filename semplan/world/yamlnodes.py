@@ -10,6 +10,7 @@ returns a plain value or raises :class:`SemplanError` pointing at that node's
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator
 
 import yaml
@@ -21,6 +22,8 @@ from semplan.errors import Diagnostic, SemplanError, SourceSpan
 _TAG = "tag:yaml.org,2002:"
 #: builds scalars only; its per-node cache is never touched (no construct_object)
 _CONSTRUCTOR = SafeConstructor()
+#: a number with an exponent that YAML 1.1 leaves as a string (``1e-3``)
+_EXPONENT = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)[eE][-+]?[0-9]+\Z")
 _KIND_NAMES = {
     "str": "a string",
     "int": "an integer",
@@ -33,18 +36,23 @@ _KIND_NAMES = {
 
 
 class YamlSource:
-    """One YAML file: its text, for carets, and a factory of spans and errors."""
+    """One YAML file: its text, for carets, and a factory of spans and errors.
 
-    def __init__(self, path: str, text: str):
+    ``max_magnitude`` bounds every number read, so absurd values fail here
+    instead of overflowing later geometry.
+    """
+
+    def __init__(self, path: str, text: str, max_magnitude: float = math.inf):
         self.path = path
         self.text = text
+        self.max_magnitude = max_magnitude
 
     def span(self, node: Node) -> SourceSpan:
         start, end = node.start_mark, node.end_mark
         return SourceSpan(self.path, start.line + 1, start.column + 1, end.line + 1, end.column + 1)
 
     def diagnostic(self, node: Node | None, message: str, hint: str | None = None) -> Diagnostic:
-        span = self.span(node) if node is not None else SourceSpan(self.path, 0, 0)
+        span = self.span(node) if node is not None else SourceSpan(self.path, 1, 1)
         return Diagnostic(message, span, hint=hint, source_text=self.text)
 
     def error(self, node: Node | None, message: str, hint: str | None = None) -> SemplanError:
@@ -57,10 +65,10 @@ class YamlSource:
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"
-            span = SourceSpan(self.path, mark.line + 1, mark.column + 1) if mark else SourceSpan(self.path, 0, 0)
+            span = SourceSpan(self.path, mark.line + 1, mark.column + 1) if mark else SourceSpan(self.path, 1, 1)
             raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, source_text=self.text)) from None
         except yaml.YAMLError as exc:
-            raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 0, 0))) from None
+            raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 1, 1))) from None
 
     # -- typed accessors -------------------------------------------------
 
@@ -126,13 +134,25 @@ class YamlSource:
         return node.value.lower() in ("true", "yes", "on")
 
     def number(self, node: Node, what: str) -> float:
-        """A finite int or float (YAML booleans are not numbers)."""
-        if not (isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float")):
+        """A finite int or float (YAML booleans are not numbers).
+
+        YAML 1.1 reads an unquoted ``1e-3`` as a string; we take it as the number
+        a user means, as YAML 1.2 does.
+        """
+        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and node.style is None and _EXPONENT.match(node.value):
+            value = float(node.value)
+        elif isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float"):
+            construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float
+            try:
+                value = float(construct(node))
+            except OverflowError:
+                raise self.error(node, f"{what} is too large") from None
+        else:
             raise self.error(node, f"{what} must be a number, not {self.describe(node)}")
-        construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float
-        value = float(construct(node))
         if not math.isfinite(value):
             raise self.error(node, f"{what} must be a finite number, not {node.value}")
+        if abs(value) > self.max_magnitude:
+            raise self.error(node, f"{what} is out of range: {value:g} (at most {self.max_magnitude:g} either way)")
         return value
 
     def point(self, node: Node, what: str) -> tuple[float, float]:
@@ -145,5 +165,5 @@ class YamlSource:
         items = self.sequence(node, what)
         points = [self.point(item, f"point {i + 1} of {what}") for i, item in enumerate(items)]
         if len(points) < at_least:
-            raise self.error(node, f"{what} needs at least {at_least} points, got {len(points)}")
+            raise self.error(node, f"{what}: at least {at_least} points are needed, got {len(points)}")
         return points
