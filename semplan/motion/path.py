@@ -1,0 +1,53 @@
+"""A solution path: a polyline the robot follows at a set speed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Path:
+    """Waypoints ``points`` (``N x 2``, ``N >= 1``) joined by straight segments."""
+
+    points: np.ndarray
+    #: arc length at each waypoint, ``cumulative[0] == 0``
+    cumulative: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        points = np.array(self.points, dtype=float).reshape(-1, 2)
+        if len(points) == 0:
+            raise ValueError("a path needs at least one point")
+        points.setflags(write=False)
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        cumulative = np.concatenate([[0.0], np.cumsum(steps)])
+        cumulative.setflags(write=False)
+        object.__setattr__(self, "points", points)
+        object.__setattr__(self, "cumulative", cumulative)
+
+    @property
+    def length(self) -> float:
+        return float(self.cumulative[-1])
+
+    @property
+    def start(self) -> tuple[float, float]:
+        return (float(self.points[0, 0]), float(self.points[0, 1]))
+
+    @property
+    def end(self) -> tuple[float, float]:
+        return (float(self.points[-1, 0]), float(self.points[-1, 1]))
+
+    def point_at(self, s: float) -> tuple[float, float]:
+        """The point after travelling ``s`` along the path, clamped to its two ends."""
+        if s <= 0.0:
+            return self.start
+        if s >= self.length:
+            return self.end
+        i = int(np.searchsorted(self.cumulative, s, side="right")) - 1
+        t = (s - self.cumulative[i]) / (self.cumulative[i + 1] - self.cumulative[i])
+        x, y = self.points[i] + t * (self.points[i + 1] - self.points[i])
+        return (float(x), float(y))
+
+    def to_json(self) -> dict:
+        return {"points": self.points.tolist(), "length": self.length}

@@ -1,0 +1,265 @@
+"""The probabilistic roadmap: built once per map, queried for every move.
+
+Nodes are quasi-random Halton samples of the free space plus the convex
+corners of the grown obstacles; each node is joined to its k nearest
+neighbours, and each corner to the corners it shares a tangent with, where
+the straight segment is free.  A query links the start and the goal into the
+roadmap, runs Dijkstra on the edges that cross no closed door, and shortcuts
+the result.  Doors are decided per query, not at build time, because the
+controller opens and closes them while the robot moves.
+
+The corner edges are what lets shortcutting reach the true shortest path:
+nearest-neighbour edges alone zig-zag, and a shortcut can only drop
+waypoints, never add the corner a zig-zag went past.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_array
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+from scipy.stats import qmc
+
+from semplan.motion.path import Path
+from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
+from semplan.world.model import Floorplan
+
+Point = tuple[float, float]
+
+#: how far (in map units) a corner node sits outside its grown obstacle, so edges to it stay free
+CORNER_NUDGE = 1e-4
+
+
+@dataclass(frozen=True)
+class ProblemDefinition:
+    """One query: from ``start`` to the point ``goal`` or into the region ``goal_region``."""
+
+    start: Point
+    goal: Point | None = None
+    goal_region: str | None = None
+    #: names of the closed doors and containers; containers never block motion
+    closed_doors: frozenset[str] = frozenset()
+
+    def __post_init__(self) -> None:
+        if (self.goal is None) == (self.goal_region is None):
+            raise ValueError("a problem has exactly one of a goal point and a goal region")
+
+
+class Roadmap:
+    """A PRM over one floorplan; build it with :meth:`build`, then call :meth:`plan` as often as needed."""
+
+    def __init__(
+        self,
+        floorplan: Floorplan,
+        checker: ValidityChecker,
+        tree: cKDTree,
+        corners: Corners,
+        edges: np.ndarray,
+        edge_doors: np.ndarray,
+        k: int,
+    ):
+        self.floorplan = floorplan
+        self.checker = checker
+        #: ``(N, 2)`` node positions: the obstacle corners first, then the samples
+        self.nodes: np.ndarray = tree.data
+        #: the exact corners behind the first ``len(corners.vertices)`` nodes
+        self.corners = corners
+        #: ``(E, 2)`` node index pairs ``i < j`` of the free edges
+        self.edges = edges
+        #: ``(E, D)`` whether edge ``e`` crosses the opening of door ``d`` (order of ``checker.door_names``)
+        self.edge_doors = edge_doors
+        self.edge_lengths = np.linalg.norm(self.nodes[edges[:, 1]] - self.nodes[edges[:, 0]], axis=1)
+        self.k = k
+        self._tree = tree
+        self._door_index = {name: d for d, name in enumerate(checker.door_names)}
+        self._containers = frozenset(c.name for c in floorplan.containers)
+        self._graphs: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._region_goals: dict[str, Point] = {}
+
+    @classmethod
+    def build(cls, floorplan: Floorplan, samples: int = 2000, k: int = 12, seed: int = 0) -> Roadmap:
+        """Sample ``samples`` free Halton points (scrambled with ``seed``), add the corners, connect."""
+        if samples < 0 or k < 1:
+            raise ValueError("a roadmap needs samples >= 0 and k >= 1")
+        checker = ValidityChecker(floorplan)
+        corners = convex_corners(checker.obstacles)
+        corner_nodes = corners.nudged(CORNER_NUDGE)
+        free = checker.points_valid(corner_nodes)
+        corners, corner_nodes = corners.subset(free), corner_nodes[free]
+        nodes = np.concatenate([corner_nodes, _free_halton_points(checker, samples, seed)])
+        tree = cKDTree(nodes)
+        edges = _unique_pairs(*_nearest_pairs(tree, k), *corners.tangent_pairs(), n=len(nodes))
+        segments = Segments(nodes[edges[:, 0]], nodes[edges[:, 1]])
+        free = checker.segments_valid(segments)
+        edges, edge_doors = edges[free], checker.door_crossings(segments[free])
+        return cls(floorplan, checker, tree, corners, edges, edge_doors, k)
+
+    # -- queries -----------------------------------------------------------------
+
+    def plan(self, start: Point, goal: Point, closed_doors: Iterable[str] = frozenset()) -> Path | None:
+        """The smoothed collision-free path from ``start`` to ``goal``, or None when there is none."""
+        return self.solve(ProblemDefinition(_point(start), goal=_point(goal), closed_doors=frozenset(closed_doors)))
+
+    def plan_to_region(self, start: Point, region_name: str, closed_doors: Iterable[str] = frozenset()) -> Path | None:
+        """A path from ``start`` to a free point the abstraction maps to ``region_name``."""
+        return self.solve(ProblemDefinition(_point(start), goal_region=region_name, closed_doors=frozenset(closed_doors)))
+
+    def solve(self, problem: ProblemDefinition) -> Path | None:
+        blocked = self._blocking_doors(problem.closed_doors)
+        goal = problem.goal if problem.goal is not None else self.region_goal(problem.goal_region)
+        start, goal = np.array(problem.start, dtype=float), np.array(goal, dtype=float)
+        if not self.checker.points_valid(np.stack([start, goal])).all():
+            return None
+        if self._visible(start, goal, blocked)[0]:
+            return Path(np.stack([start, goal]))
+        route = self._shortest_route(start, goal, blocked)
+        if route is None:
+            return None
+        return Path(self.shortcut(route, blocked))
+
+    def region_goal(self, region_name: str) -> Point:
+        """The goal point used for ``region_name``: one the world marks as free inside it."""
+        if region_name not in self._region_goals:
+            self.floorplan.region(region_name)  # KeyError for a name the map lacks
+            self._region_goals[region_name] = tuple(
+                self.floorplan.free_point_in_region(region_name, self.checker.radius)
+            )
+        return self._region_goals[region_name]
+
+    def shortcut(self, points: np.ndarray, blocked: tuple[int, ...] = ()) -> np.ndarray:
+        """Greedy shortcutting: from each kept point jump to the farthest later point it sees.
+
+        Visibility between all pairs is computed in one vectorised call, and a
+        second pass over the kept points could not jump further, so one pass
+        is the fixpoint of the repeated procedure.
+        """
+        m = len(points)
+        if m <= 2:
+            return points
+        i_idx, j_idx = np.triu_indices(m, 2)
+        sees = np.eye(m, k=1, dtype=bool)
+        sees[i_idx, j_idx] = self._visible(points[i_idx], points[j_idx], blocked)
+        kept = [0]
+        while kept[-1] != m - 1:
+            kept.append(int(np.flatnonzero(sees[kept[-1]])[-1]))
+        return points[kept]
+
+    # -- internals ---------------------------------------------------------------
+
+    def _blocking_doors(self, closed: frozenset[str]) -> tuple[int, ...]:
+        unknown = sorted(closed - self._door_index.keys() - self._containers)
+        if unknown:
+            raise ValueError(f"not a door or container of {self.floorplan.path}: {', '.join(unknown)}")
+        return tuple(sorted(self._door_index[name] for name in closed if name in self._door_index))
+
+    def _visible(self, starts: np.ndarray, ends: np.ndarray, blocked: tuple[int, ...]) -> np.ndarray:
+        """Which segments ``starts[i] -> ends[i]`` (either may be one point) are free and cross no closed door."""
+        segments = Segments(starts, ends)
+        free = self.checker.segments_valid(segments)
+        if blocked and free.any():
+            free[free] = ~self.checker.door_crossings(segments[free], blocked).any(axis=1)
+        return free
+
+    def _links(self, point: np.ndarray, blocked: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The nodes ``point`` is joined to for a query, and their distances.
+
+        These are the ``k`` nearest nodes it sees (widening the search until
+        some are seen) and every corner it sees along a tangent, so the
+        first and last legs of a route can be straight.
+        """
+        n = len(self.nodes)
+        if n == 0:
+            return np.empty(0, dtype=int), np.empty(0)
+        wanted = min(self.k, n)
+        while True:
+            _, nearest = self._tree.query(point, k=wanted)
+            nearest = np.atleast_1d(nearest)
+            seen = self._visible(point, self.nodes[nearest], blocked)
+            if seen.sum() >= min(self.k, n) or wanted == n:
+                break
+            wanted = min(4 * wanted, n)
+        tangent = np.flatnonzero(self.corners.tangent_towards(point))
+        tangent = tangent[self._visible(point, self.nodes[tangent], blocked)]
+        linked = np.union1d(nearest[seen][: self.k], tangent).astype(int)
+        return linked, np.linalg.norm(self.nodes[linked] - point, axis=1)
+
+    def _open_graph(self, blocked: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Directed edge lists (both directions) of the roadmap edges crossing no door in ``blocked``."""
+        if blocked not in self._graphs:
+            usable = ~self.edge_doors[:, list(blocked)].any(axis=1) if blocked else np.ones(len(self.edges), bool)
+            a, b = self.edges[usable, 0], self.edges[usable, 1]
+            weights = self.edge_lengths[usable]
+            self._graphs[blocked] = (np.concatenate([a, b]), np.concatenate([b, a]), np.concatenate([weights, weights]))
+        return self._graphs[blocked]
+
+    def _shortest_route(self, start: np.ndarray, goal: np.ndarray, blocked: tuple[int, ...]) -> np.ndarray | None:
+        """Dijkstra over the open roadmap with the start and goal linked in as two extra nodes."""
+        n = len(self.nodes)
+        start_nodes, start_dist = self._links(start, blocked)
+        goal_nodes, goal_dist = self._links(goal, blocked)
+        if not len(start_nodes) or not len(goal_nodes):
+            return None
+        rows, cols, weights = self._open_graph(blocked)
+        rows = np.concatenate([rows, np.full(len(start_nodes), n), goal_nodes])
+        cols = np.concatenate([cols, start_nodes, np.full(len(goal_nodes), n + 1)])
+        weights = np.concatenate([weights, start_dist, goal_dist])
+        graph = csr_array((weights, (rows, cols)), shape=(n + 2, n + 2))
+        distances, predecessors = dijkstra(graph, indices=n, return_predecessors=True)
+        if not math.isfinite(distances[n + 1]):
+            return None
+        order = [n + 1]
+        while order[-1] != n:
+            order.append(int(predecessors[order[-1]]))
+        inner = self.nodes[np.array(order[-2:0:-1], dtype=int)]
+        return np.concatenate([start[None, :], inner, goal[None, :]])
+
+
+def _point(p: Point) -> Point:
+    x, y = p
+    return (float(x), float(y))
+
+
+def _free_halton_points(checker: ValidityChecker, count: int, seed: int) -> np.ndarray:
+    """The first ``count`` free points of a scrambled Halton sequence over the state space.
+
+    The sequence is drawn in batches sized by the free fraction of the box; a
+    map with (almost) no free space gives fewer points rather than looping.
+    """
+    space = checker.space
+    box_area = float(np.prod(space.extent))
+    if count == 0 or box_area <= 0:
+        return np.empty((0, 2))
+    free_fraction = max(1.0 - checker.obstacles.intersection(space.polygon).area / box_area, 0.01)
+    sampler = qmc.Halton(d=2, scramble=True, seed=seed)
+    found, have, drawn, budget = [], 0, 0, 4 * int(count / free_fraction) + 64
+    while have < count and drawn < budget:
+        batch = int(1.1 * (count - have) / free_fraction) + 16
+        points = space.low + sampler.random(batch) * space.extent
+        drawn += batch
+        found.append(points[checker.points_valid(points)])
+        have += len(found[-1])
+    return np.concatenate(found)[:count]
+
+
+def _nearest_pairs(tree: cKDTree, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs ``(i, j)`` where ``j`` is among the ``k`` nearest neighbours of node ``i`` (self included)."""
+    if tree.n == 0:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
+    _, neighbours = tree.query(tree.data, k=min(k + 1, tree.n))
+    neighbours = neighbours.reshape(tree.n, -1)
+    return np.repeat(np.arange(tree.n), neighbours.shape[1]), neighbours.ravel()
+
+
+def _unique_pairs(*ends: np.ndarray, n: int) -> np.ndarray:
+    """The distinct unordered pairs ``i != j`` among ``(a1, b1, a2, b2, ...)``, as ``(E, 2)`` rows ``i < j``."""
+    a = np.concatenate(ends[0::2]).astype(np.int64)
+    b = np.concatenate(ends[1::2]).astype(np.int64)
+    distinct = a != b
+    a, b = np.minimum(a, b)[distinct], np.maximum(a, b)[distinct]
+    keys = np.unique(a * n + b)
+    return np.column_stack([keys // n, keys % n])
