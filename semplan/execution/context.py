@@ -1,0 +1,121 @@
+"""What an action primitive works with during one step: the world, the planner, the clock.
+
+Time only passes here: following a path at the robot's speed, or spending the
+time an action takes. Either way the scenario's events are checked as time
+and the robot's pose change, so a person can close a door behind the robot
+while it drives on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from shapely.geometry import LineString, Point
+
+from semplan.execution.scenario import ScenarioRuntime
+from semplan.execution.world import SimWorld
+from semplan.motion.path import Path
+
+#: the robot advances this far (metres) between two checks of doors, regions and events
+FOLLOW_STEP = 0.05
+#: how far past a door opening (beyond its radius) the robot must be to have "passed" the door
+PASS_CLEARANCE = 0.3
+
+
+class Planner(Protocol):
+    """The motion planner the executor needs (semplan.motion.Roadmap implements it)."""
+
+    def plan(self, start, goal, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
+
+    def plan_to_region(self, start, region: str, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
+
+
+@dataclass
+class FollowResult:
+    reached: bool
+    #: the closed door that stopped the robot, if one did
+    blocked_by: str | None = None
+    #: the region where the move was cut short by the synchronisation policy
+    interrupted_in: str | None = None
+
+
+@dataclass
+class ActionContext:
+    world: SimWorld
+    planner: Planner
+    runtime: ScenarioRuntime
+    step: int
+    #: stop a move as soon as the robot's region changes (the on-region-change policy)
+    interrupt_on_region_change: bool = False
+    #: everything that happened during the step, for the trace
+    path: list[tuple[float, float]] = field(default_factory=list)
+    #: the clock at each point of ``path`` (a point repeats while the robot stands still)
+    times: list[float] = field(default_factory=list)
+    regions_crossed: list[str] = field(default_factory=list)
+    events: list[str] = field(default_factory=list)
+    _crossing: set[str] = field(default_factory=set)
+    _last_region: str | None = None
+
+    def __post_init__(self) -> None:
+        self._mark()
+        self._last_region = self.world.region
+
+    def wait(self, seconds: float) -> None:
+        """Let time pass while the robot stands still (an action being carried out)."""
+        end = self.world.time + seconds
+        while True:
+            upcoming = self.runtime.next_time_event()
+            if upcoming is None or upcoming > end:
+                break
+            self.world.time = max(self.world.time, upcoming)
+            self.events.extend(self.runtime.fire(self.world, self.step))
+        self.world.time = end
+        self._mark()
+        self.events.extend(self.runtime.fire(self.world, self.step))
+
+    def _mark(self) -> None:
+        self.path.append(self.world.pose)
+        self.times.append(self.world.time)
+
+    def follow(self, route: Path, target: str | None = None) -> FollowResult:
+        """Drive along ``route`` at the robot's speed, stopping at a closed door in the way."""
+        world = self.world
+        speed = world.floorplan.robot.speed
+        s = 0.0
+        while s < route.length - 1e-12:
+            s_next = min(s + FOLLOW_STEP, route.length)
+            here, there = world.pose, route.point_at(s_next)
+            segment = LineString([here, there])
+            for door in world.floorplan.doors:
+                if door.opening.intersects(segment):
+                    if not world.open_state[door.name]:
+                        return FollowResult(False, blocked_by=door.name)
+                    self._crossing.add(door.name)
+            world.pose = there
+            world.time += (s_next - s) / speed
+            s = s_next
+            self._mark()
+            self._note_doors_passed()
+            entered, left = self._note_region_change()
+            self.events.extend(self.runtime.fire(world, self.step, entered, left))
+            if entered is not None and self.interrupt_on_region_change and entered != target:
+                return FollowResult(False, interrupted_in=entered)
+        return FollowResult(True)
+
+    def _note_doors_passed(self) -> None:
+        radius = self.world.floorplan.robot.radius
+        pose = Point(self.world.pose)
+        for door in self.world.floorplan.doors:
+            if door.name in self._crossing and door.opening.distance(pose) > radius + PASS_CLEARANCE:
+                self._crossing.discard(door.name)
+                self.runtime.passed.add(door.name)
+
+    def _note_region_change(self) -> tuple[str | None, str | None]:
+        """(entered, left) when A(pose) changed; points outside every region (a wall gap) change nothing."""
+        region = self.world.region
+        if region is None or region == self._last_region:
+            return None, None
+        left, self._last_region = self._last_region, region
+        self.regions_crossed.append(region)
+        return region, left

@@ -1,0 +1,218 @@
+"""Action primitives, the middle layer between the controller's propositions and the world.
+
+The controller says *what* (``open_bedroom_door`` is on, ``location`` becomes
+``kitchen``); a primitive says *how*: plan a path, drive it, take the time an
+action takes, change the world or fail. Primitives live in a registry keyed by
+verb, so a user can add one from Python::
+
+    from semplan.execution import register_primitive, Outcome
+
+    @register_primitive("wave")
+    def wave(ctx, target):
+        ctx.wait(2.0)
+        return Outcome(True, f"wave at {target}")
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import LineString
+
+from semplan.execution.context import ActionContext
+from semplan.execution.coverage import coverage_lanes, free_part
+from semplan.execution.world import HELD
+from semplan.motion.path import Path
+
+#: seconds an action takes once the robot is where it must be
+DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "find": 1.0, "stay": 1.0}
+
+
+@dataclass
+class Outcome:
+    success: bool
+    #: the step in words, "open bedroom_door"
+    words: str
+    #: why it failed, or what it found
+    note: str = ""
+    #: a move cut short by a closed door or by the synchronisation policy
+    blocked_by: str | None = None
+    interrupted_in: str | None = None
+
+    def to_json(self) -> dict:
+        data = {"success": self.success, "words": self.words}
+        for key in ("note", "blocked_by", "interrupted_in"):
+            if getattr(self, key):
+                data[key] = getattr(self, key)
+        return data
+
+
+Primitive = Callable[[ActionContext, str | None], Outcome]
+_REGISTRY: dict[str, Primitive] = {}
+
+
+def register_primitive(verb: str, fn: Primitive | None = None):
+    """Register ``fn`` as the primitive for ``verb``; without ``fn``, a decorator. Re-registering replaces."""
+
+    def add(function: Primitive) -> Primitive:
+        _REGISTRY[verb] = function
+        return function
+
+    return add(fn) if fn is not None else add
+
+
+def primitive(verb: str) -> Primitive | None:
+    return _REGISTRY.get(verb)
+
+
+def known_verbs() -> tuple[str, ...]:
+    return tuple(sorted(_REGISTRY))
+
+
+# -- built-in primitives --------------------------------------------------------
+
+
+@register_primitive("move")
+def move_to(ctx: ActionContext, region: str | None) -> Outcome:
+    """Drive to a free point of ``region`` along a roadmap path that avoids closed doors."""
+    words = f"go to {region}"
+    if ctx.world.region == region:
+        return Outcome(True, words, "already there")
+    route = ctx.planner.plan_to_region(ctx.world.pose, region, ctx.world.closed_doors)
+    if route is None:
+        closed = ", ".join(sorted(ctx.world.closed_doors)) or "none"
+        return Outcome(False, words, f"no path to {region} (closed doors: {closed})")
+    result = ctx.follow(route, target=region)
+    if result.blocked_by:
+        return Outcome(False, words, f"{result.blocked_by} closed in the way", blocked_by=result.blocked_by)
+    if result.interrupted_in:
+        return Outcome(False, words, f"stopped on entering {result.interrupted_in}", interrupted_in=result.interrupted_in)
+    return Outcome(True, words)
+
+
+def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
+    verb = "open" if want_open else "close"
+    words = f"{verb} {name}"
+    world = ctx.world
+    if name not in world.open_state:
+        return Outcome(False, words, f"there is no door or container '{name}'")
+    beside = _next_to(ctx, name)
+    if not beside:
+        return Outcome(False, words, f"{name} is not within reach from {world.region}")
+    ctx.wait(DURATIONS[verb])
+    if world.open_state[name] == want_open:
+        return Outcome(True, words, f"{name} was already {'open' if want_open else 'closed'}")
+    world.set_open(name, want_open)
+    return Outcome(True, words)
+
+
+def _next_to(ctx: ActionContext, name: str) -> bool:
+    """A door can be worked from either region it joins, a container from its own region."""
+    region = ctx.world.region
+    for door in ctx.world.floorplan.doors:
+        if door.name == name:
+            return region in door.joins
+    return ctx.world.container_region(name) == region
+
+
+@register_primitive("open")
+def open_(ctx: ActionContext, name: str | None) -> Outcome:
+    return _set_open(ctx, name, True)
+
+
+@register_primitive("close")
+def close(ctx: ActionContext, name: str | None) -> Outcome:
+    return _set_open(ctx, name, False)
+
+
+@register_primitive("grab")
+def grab(ctx: ActionContext, name: str | None) -> Outcome:
+    """Take an object in the robot's region or in an open container there; faults may make it slip."""
+    words = f"grab {name}"
+    world = ctx.world
+    ctx.wait(DURATIONS["grab"])
+    if world.object_place.get(name) == HELD:
+        return Outcome(True, words, f"already holding {name}")
+    if not world.reachable(name):
+        return Outcome(False, words, f"{name} is not within reach ({_whereabouts(ctx, name)})")
+    if ctx.runtime.attempt_fails("grab", name):
+        return Outcome(False, words, "the grasp slipped (scenario fault)")
+    world.place_object(name, HELD)
+    return Outcome(True, words)
+
+
+@register_primitive("drop")
+def drop(ctx: ActionContext, name: str | None) -> Outcome:
+    words = f"drop {name}"
+    world = ctx.world
+    ctx.wait(DURATIONS["drop"])
+    if world.object_place.get(name) != HELD:
+        return Outcome(False, words, f"not holding {name}")
+    world.place_object(name, world.region)
+    return Outcome(True, words)
+
+
+@register_primitive("find")
+def find(ctx: ActionContext, name: str | None) -> Outcome:
+    words = f"find {name}"
+    ctx.wait(DURATIONS["find"])
+    if name not in ctx.world.object_place:
+        return Outcome(False, words, f"there is no object '{name}'")
+    return Outcome(True, words, _whereabouts(ctx, name))
+
+
+def _whereabouts(ctx: ActionContext, name: str | None) -> str:
+    place = ctx.world.object_place.get(name)
+    if place is None:
+        return f"{name} is nowhere"
+    if place == HELD:
+        return f"the robot holds {name}"
+    if place in ctx.world.open_state:
+        state = "open" if ctx.world.open_state[place] else "closed"
+        return f"{name} is in {place} ({state}) in {ctx.world.container_region(place)}"
+    return f"{name} is in {place}"
+
+
+@register_primitive("clean")
+def clean(ctx: ActionContext, region: str | None) -> Outcome:
+    """Sweep the free part of ``region`` lane by lane, then drive back to where the sweep began."""
+    words = f"clean {region}"
+    world = ctx.world
+    if region not in world.floorplan.region_names:
+        return Outcome(False, words, f"there is no region '{region}'")
+    if world.region != region:
+        return Outcome(False, words, f"the robot is in {world.region}, not in {region}")
+    start = world.pose
+    lanes = coverage_lanes(world.floorplan, region)
+    free = free_part(world.floorplan, region)
+    waypoints = [start]
+    swept = 0
+    for lane in lanes:
+        approach = _connect(ctx, free, waypoints[-1], lane.coords[0])
+        if approach is not None:
+            waypoints.extend(approach)
+            waypoints.append(lane.coords[-1])
+            swept += 1
+    waypoints.extend(_connect(ctx, free, waypoints[-1], start) or [])
+    result = ctx.follow(Path(np.array(waypoints)), target=region)
+    if result.blocked_by:
+        return Outcome(False, words, f"{result.blocked_by} closed in the way", blocked_by=result.blocked_by)
+    return Outcome(True, words, f"swept {swept} of {len(lanes)} lanes")
+
+
+def _connect(ctx: ActionContext, free, a, b) -> list[tuple[float, float]] | None:
+    """Waypoints after ``a`` that lead to ``b``: straight when the free space allows, else a roadmap path."""
+    if free.covers(LineString([a, b])):
+        return [tuple(b)]
+    route = ctx.planner.plan(a, b, ctx.world.closed_doors)
+    if route is None:
+        return None
+    return [tuple(p) for p in route.points[1:]]
+
+
+@register_primitive("stay")
+def stay(ctx: ActionContext, target: str | None) -> Outcome:
+    ctx.wait(DURATIONS["stay"])
+    return Outcome(True, f"stay in {ctx.world.region}" if target is None else f"stay {target}")

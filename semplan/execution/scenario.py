@@ -1,0 +1,326 @@
+"""Scenario files: what the environment does during a run (the format is in docs/simulation.md).
+
+A scenario scripts the world around the robot: a person who stands somewhere
+and closes doors, sensors that change, objects that move, grabs that fail.
+It is read with the safe YAML composer, so every error points at the file,
+line and column of the offending node; names are checked against the spec and
+the floorplan before the run starts.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from yaml.nodes import Node, ScalarNode
+
+from semplan.errors import SemplanError, SourceSpan
+from semplan.execution.world import SimWorld, in_domain
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import GR1Spec
+from semplan.world.model import Floorplan
+from semplan.world.yamlnodes import YamlSource
+
+TRIGGERS = ("at_time", "at_step", "after_passing", "robot_enters", "robot_leaves")
+EFFECTS = ("close", "open", "set", "move_object", "move_person")
+FAULTY_VERBS = ("grab",)
+
+
+@dataclass(frozen=True)
+class Trigger:
+    """When an event fires: ``kind`` is one of TRIGGERS, ``value`` a time, step, door or region."""
+
+    kind: str
+    value: float | int | str
+    span: SourceSpan | None = None
+
+    def describe(self) -> str:
+        words = {
+            "at_time": "at t={}s",
+            "at_step": "at step {}",
+            "after_passing": "after the robot passed {}",
+            "robot_enters": "when the robot enters {}",
+            "robot_leaves": "when the robot leaves {}",
+        }
+        return words[self.kind].format(self.value)
+
+
+@dataclass(frozen=True)
+class Effect:
+    """What an event does: ``kind`` is one of EFFECTS; ``name``/``value`` say to what."""
+
+    kind: str
+    name: str | None
+    value: Value | None = None
+    span: SourceSpan | None = None
+
+    def apply(self, world: SimWorld) -> str:
+        """Change the world; returns the event in words."""
+        if self.kind in ("close", "open"):
+            world.set_open(self.name, self.kind == "open")
+            return f"the person {'opens' if self.kind == 'open' else 'closes'} {self.name}"
+        if self.kind == "set":
+            world.scripted[self.name] = self.value
+            return f"{self.name} becomes {str(self.value).lower() if isinstance(self.value, bool) else self.value}"
+        if self.kind == "move_object":
+            world.place_object(self.name, str(self.value))
+            return f"{self.name} is moved to {self.value}"
+        world.person = self.name
+        return f"the person goes to {self.name}"
+
+
+@dataclass(frozen=True)
+class Event:
+    trigger: Trigger
+    effects: tuple[Effect, ...]
+
+
+@dataclass(frozen=True)
+class Fault:
+    """Action ``verb`` on ``target`` fails: the first ``times`` attempts, always, or with ``probability``."""
+
+    verb: str
+    target: str
+    times: int | None = None
+    always: bool = False
+    probability: float | None = None
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str = ""
+    description: str = ""
+    person: str | None = None
+    person_span: SourceSpan | None = None
+    #: scripted input -> initial value (with the span of each entry)
+    sensors: dict[str, Value] = field(default_factory=dict)
+    sensor_spans: dict[str, SourceSpan] = field(default_factory=dict)
+    events: tuple[Event, ...] = ()
+    faults: tuple[Fault, ...] = ()
+    path: str | None = None
+    text: str | None = field(default=None, repr=False, compare=False)
+
+    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> SemplanError:
+        from semplan.errors import Diagnostic
+
+        return SemplanError(Diagnostic(message, span, hint=hint, source_text=self.text))
+
+
+def load_scenario(path: str) -> Scenario:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SemplanError(f"cannot read scenario {path}: {exc.strerror}") from None
+    return parse_scenario(text, path)
+
+
+def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:
+    """Parse the YAML of a scenario; names are checked later by :func:`check_scenario`."""
+    src = YamlSource(filename, text)
+    root = src.compose()
+    if root is None:
+        return Scenario(path=filename, text=text)
+    top = src.mapping(root, "the scenario", ("name", "description", "person", "sensors", "events", "faults"))
+    person = src.string(top["person"], "person") if "person" in top else None
+    sensors: dict[str, Value] = {}
+    sensor_spans: dict[str, SourceSpan] = {}
+    if "sensors" in top:
+        for name, node in src.entries(top["sensors"], "sensors"):
+            sensors[name] = _scalar(src, node, f"the value of sensor '{name}'")
+            sensor_spans[name] = src.span(src.key_node(top["sensors"], name))
+    events = tuple(_event(src, node, i) for i, node in enumerate(src.sequence(top["events"], "events"))) if "events" in top else ()
+    faults = tuple(_fault(src, node) for node in src.sequence(top["faults"], "faults")) if "faults" in top else ()
+    return Scenario(
+        name=src.string(top["name"], "name") if "name" in top else Path(filename).stem,
+        description=src.string(top["description"], "description") if "description" in top else "",
+        person=person,
+        person_span=src.span(top["person"]) if "person" in top else None,
+        sensors=sensors,
+        sensor_spans=sensor_spans,
+        events=events,
+        faults=faults,
+        path=filename,
+        text=text,
+    )
+
+
+def _scalar(src: YamlSource, node: Node, what: str) -> Value:
+    if isinstance(node, ScalarNode):
+        if node.tag.endswith(":bool"):
+            return src.boolean(node, what)
+        if node.tag.endswith(":int"):
+            return int(src.number(node, what))
+        if node.tag.endswith(":str"):
+            return node.value
+    raise src.error(node, f"{what} must be true, false, a number or a name, not {src.describe(node)}")
+
+
+def _event(src: YamlSource, node: Node, index: int) -> Event:
+    what = f"event {index + 1}"
+    entries = src.mapping(node, what, ("when",) + EFFECTS, required=("when",))
+    when = src.mapping(entries["when"], f"the 'when' of {what}", TRIGGERS)
+    if len(when) != 1:
+        raise src.error(entries["when"], f"the 'when' of {what} needs exactly one of: {', '.join(TRIGGERS)}")
+    kind, value_node = next(iter(when.items()))
+    if kind == "at_time":
+        value: float | int | str = src.number(value_node, "at_time")
+        if value < 0:
+            raise src.error(value_node, "at_time must not be negative")
+    elif kind == "at_step":
+        value = src.number(value_node, "at_step")
+        if value < 0 or value != int(value):
+            raise src.error(value_node, "at_step must be a whole number >= 0")
+        value = int(value)
+    else:
+        value = src.string(value_node, kind)
+    trigger = Trigger(kind, value, src.span(value_node))
+    effects: list[Effect] = []
+    for key in EFFECTS:
+        if key not in entries:
+            continue
+        effect_node = entries[key]
+        if key in ("close", "open", "move_person"):
+            effects.append(Effect(key, src.string(effect_node, key), span=src.span(effect_node)))
+        else:
+            for name, value_node in src.entries(effect_node, key):
+                span = src.span(src.key_node(effect_node, name))
+                if key == "move_object":
+                    effects.append(Effect(key, name, src.string(value_node, f"where {name} goes"), span))
+                else:
+                    effects.append(Effect(key, name, _scalar(src, value_node, f"the value of {name}"), span))
+    if not effects:
+        raise src.error(node, f"{what} does nothing", hint=f"give one of: {', '.join(EFFECTS)}")
+    return Event(trigger, tuple(effects))
+
+
+def _fault(src: YamlSource, node: Node) -> Fault:
+    entries = src.mapping(node, "a fault", FAULTY_VERBS + ("fails", "probability"))
+    verbs = [v for v in FAULTY_VERBS if v in entries]
+    if len(verbs) != 1:
+        raise src.error(node, "a fault names one action", hint="e.g. 'grab: beer'")
+    verb = verbs[0]
+    target = src.string(entries[verb], verb)
+    span = src.span(entries[verb])
+    if ("fails" in entries) == ("probability" in entries):
+        raise src.error(node, "a fault needs either 'fails' (always, or how many first attempts) or 'probability'")
+    if "probability" in entries:
+        p = src.number(entries["probability"], "probability")
+        if not 0.0 <= p <= 1.0:
+            raise src.error(entries["probability"], f"probability must be between 0 and 1, not {p:g}")
+        return Fault(verb, target, probability=p, span=span)
+    fails = entries["fails"]
+    if isinstance(fails, ScalarNode) and fails.tag.endswith(":str") and fails.value == "always":
+        return Fault(verb, target, always=True, span=span)
+    times = src.number(fails, "fails") if isinstance(fails, ScalarNode) and fails.tag.endswith(":int") else None
+    if times is None or times < 0:
+        raise src.error(fails, "fails must be 'always' or a whole number of first attempts >= 0")
+    return Fault(verb, target, times=int(times), span=span)
+
+
+def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> None:
+    """Every name the scenario uses exists, and it scripts only what the world does not compute."""
+    regions = set(floorplan.region_names)
+    doors_and_containers = set(floorplan.openables)
+    objects = {o.name for o in floorplan.objects} | {h for c in floorplan.containers for h in c.holds}
+    probe = SimWorld.initial(floorplan)
+    inputs = {v.name: v for v in spec.inputs}
+
+    def known(name: str, pool: set[str], what: str, span: SourceSpan | None) -> None:
+        if name not in pool:
+            import difflib
+
+            close = difflib.get_close_matches(name, sorted(pool), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else (f"known: {', '.join(sorted(pool))}" if pool else None)
+            raise scenario.error(span, f"unknown {what} '{name}'", hint)
+
+    def scripted_input(name: str, value: Value, span: SourceSpan | None) -> None:
+        known(name, set(inputs), "sensor", span)
+        variable = inputs[name]
+        if probe.computed_sensor(variable) is not None:
+            raise scenario.error(
+                span,
+                f"'{name}' is computed by the simulated world and cannot be set",
+                hint="change the world instead: open/close a door, move_object, move_person",
+            )
+        if not in_domain(variable, value):
+            raise scenario.error(span, f"{value!r} is not a value of '{name}'")
+
+    if scenario.person is not None:
+        known(scenario.person, regions, "region", scenario.person_span)
+    for name, value in scenario.sensors.items():
+        scripted_input(name, value, scenario.sensor_spans.get(name))
+    for event in scenario.events:
+        trigger = event.trigger
+        if trigger.kind == "after_passing":
+            known(str(trigger.value), {d.name for d in floorplan.doors}, "door", trigger.span)
+        elif trigger.kind in ("robot_enters", "robot_leaves"):
+            known(str(trigger.value), regions, "region", trigger.span)
+        for effect in event.effects:
+            if effect.kind in ("close", "open"):
+                known(effect.name, doors_and_containers, "door or container", effect.span)
+            elif effect.kind == "move_person":
+                known(effect.name, regions, "region", effect.span)
+            elif effect.kind == "move_object":
+                known(effect.name, objects, "object", effect.span)
+                known(str(effect.value), regions | {c.name for c in floorplan.containers}, "region or container", effect.span)
+            else:
+                scripted_input(effect.name, effect.value, effect.span)
+    for fault in scenario.faults:
+        known(fault.target, objects, "object", fault.span)
+
+
+class ScenarioRuntime:
+    """The scenario while it plays: events still to come, attempts counted, the run's random stream."""
+
+    def __init__(self, scenario: Scenario, seed: int):
+        self.scenario = scenario
+        self.pending: list[Event] = list(scenario.events)
+        self.rng = random.Random(seed)
+        self.attempts: dict[tuple[str, str], int] = {}
+        #: doors the robot has crossed and moved clear of since the run began
+        self.passed: set[str] = set()
+
+    def start(self, world: SimWorld) -> None:
+        world.person = self.scenario.person
+        world.scripted.update(self.scenario.sensors)
+
+    def fire(self, world: SimWorld, step: int, entered: str | None = None, left: str | None = None) -> list[str]:
+        """Apply every pending event whose trigger holds now; returns what happened, in words."""
+        happened: list[str] = []
+        for event in list(self.pending):
+            if self._due(event.trigger, world, step, entered, left):
+                self.pending.remove(event)
+                happened.extend(f"{effect.apply(world)} ({event.trigger.describe()})" for effect in event.effects)
+        return happened
+
+    def _due(self, trigger: Trigger, world: SimWorld, step: int, entered: str | None, left: str | None) -> bool:
+        if trigger.kind == "at_time":
+            return world.time >= float(trigger.value) - 1e-9
+        if trigger.kind == "at_step":
+            return step >= int(trigger.value)
+        if trigger.kind == "after_passing":
+            return trigger.value in self.passed
+        if trigger.kind == "robot_enters":
+            return entered == trigger.value
+        return left == trigger.value
+
+    def next_time_event(self) -> float | None:
+        times = [float(e.trigger.value) for e in self.pending if e.trigger.kind == "at_time"]
+        return min(times) if times else None
+
+    def attempt_fails(self, verb: str, target: str) -> bool:
+        """Whether this attempt at ``verb target`` fails; counts the attempt."""
+        key = (verb, target)
+        self.attempts[key] = self.attempts.get(key, 0) + 1
+        for fault in self.scenario.faults:
+            if (fault.verb, fault.target) != key:
+                continue
+            if fault.always:
+                return True
+            if fault.times is not None:
+                return self.attempts[key] <= fault.times
+            return self.rng.random() < fault.probability
+        return False
+

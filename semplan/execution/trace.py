@@ -1,0 +1,101 @@
+"""The record of a run: one entry per controller step, and how the run ended."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from semplan.execution.primitives import Outcome
+from semplan.logic.expr import Value
+
+TRACE_FORMAT = "semplan-trace"
+
+
+@dataclass
+class StepRecord:
+    index: int
+    start_time: float
+    end_time: float
+    controller_state: int
+    goal: int
+    #: the region the controller says the robot is in
+    location: str | None
+    #: A(x, y) of the robot's pose when the step ended
+    actual_region: str | None
+    #: the actions the controller switched on, in words ("open bedroom_door")
+    actions: list[str]
+    #: the inputs the controller saw when it chose this state
+    sensors: dict[str, Value]
+    #: the step in words: what the robot did ("open bedroom_door", "go to kitchen")
+    words: str
+    outcomes: list[Outcome]
+    path: list[tuple[float, float]]
+    #: the clock at each point of ``path``
+    times: list[float]
+    #: regions entered on the way (passive transitions the controller did not see)
+    regions_crossed: list[str] = field(default_factory=list)
+    events: list[str] = field(default_factory=list)
+
+    @property
+    def moved(self) -> bool:
+        return any(p != self.path[0] for p in self.path)
+
+    def to_json(self) -> dict:
+        return {
+            "step": self.index,
+            "time": [round(self.start_time, 3), round(self.end_time, 3)],
+            "controller_state": self.controller_state,
+            "goal": self.goal,
+            "location": self.location,
+            "actual_region": self.actual_region,
+            "actions": self.actions,
+            "sensors": self.sensors,
+            "words": self.words,
+            "outcomes": [o.to_json() for o in self.outcomes],
+            "regions_crossed": self.regions_crossed,
+            "events": self.events,
+            "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
+            "times": [round(t, 3) for t in self.times],
+        }
+
+
+@dataclass
+class Trace:
+    spec_name: str
+    map_path: str
+    scenario: str
+    seed: int
+    sync: str
+    steps: list[StepRecord]
+    #: "settled" (nothing left to do), "max-steps", "assumption-violated", "blocked"
+    stop: str
+    stop_message: str
+    #: env assumptions the world broke: [{"text", "origin"}]
+    violated: list[dict] = field(default_factory=list)
+    #: the world before the first step and after the last
+    initial_world: dict = field(default_factory=dict)
+    final_world: dict = field(default_factory=dict)
+    #: (time, door or container, open?) for every change, for pictures and animations
+    openings: list[tuple[float, str, bool]] = field(default_factory=list)
+    #: (time, object, new place) for every object that moved
+    object_moves: list[tuple[float, str, str]] = field(default_factory=list)
+
+    def words(self) -> list[str]:
+        return [s.words for s in self.steps]
+
+    def to_json(self) -> dict:
+        return {
+            "format": TRACE_FORMAT,
+            "spec": self.spec_name,
+            "map": self.map_path,
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "sync": self.sync,
+            "stop": self.stop,
+            "stop_message": self.stop_message,
+            "violated": self.violated,
+            "initial_world": self.initial_world,
+            "final_world": self.final_world,
+            "openings": [[round(t, 3), name, is_open] for t, name, is_open in self.openings],
+            "object_moves": [[round(t, 3), name, place] for t, name, place in self.object_moves],
+            "steps": [s.to_json() for s in self.steps],
+        }

@@ -1,0 +1,1 @@
+"""Pictures and tables: SVG/PNG of floorplans and runs, animated HTML, the terminal trace table."""
