@@ -1,4 +1,4 @@
-"""The GR(1) intermediate form: typed variables and the six parts of a GR(1) spec.
+r"""The GR(1) intermediate form: typed variables and the six parts of a GR(1) spec.
 
 A GR(1) specification is an implication between two conjunctions of
 
