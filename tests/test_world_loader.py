@@ -1,7 +1,8 @@
 """The floorplan loader: shipped maps load, malformed maps fail at the right node.
 
 Each fixture in tests/maps/ starts with ``# expect: LINE:COL: message part``,
-the position and a substring of the first diagnostic the loader must report.
+the position and a substring of the first diagnostic the loader must report,
+optionally followed by ``# hint: part`` for the diagnostic's hint.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 MAPS = sorted((ROOT / "maps").glob("*.yaml"))
 BAD_MAPS = sorted((Path(__file__).parent / "maps").glob("*.yaml"))
 _EXPECT = re.compile(r"# expect: (\d+):(\d+): (.+)")
+_HINT = re.compile(r"# hint: (.+)")
 
 
 def first_error(path: Path | str):
@@ -41,12 +43,16 @@ def test_there_are_enough_malformed_fixtures():
 
 @pytest.mark.parametrize("path", BAD_MAPS, ids=lambda p: p.stem)
 def test_malformed_map_is_reported_at_its_node(path):
-    expected = _EXPECT.match(path.read_text().splitlines()[0])
+    header = path.read_text().splitlines()
+    expected = _EXPECT.match(header[0])
     assert expected, f"{path.name} lacks an '# expect: LINE:COL: message' first line"
     line, col, message = int(expected[1]), int(expected[2]), expected[3]
     diagnostic = first_error(path)
     assert (diagnostic.span.file, diagnostic.span.line, diagnostic.span.col) == (str(path), line, col)
     assert message in diagnostic.message
+    hint = _HINT.match(header[1]) if len(header) > 1 else None
+    if hint:
+        assert hint[1] in diagnostic.hint
     rendered = diagnostic.render().splitlines()
     assert rendered[0].startswith(f"{path}:{line}:{col}: error: ")
     if line <= len(path.read_text().splitlines()):

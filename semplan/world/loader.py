@@ -19,7 +19,7 @@ from semplan.errors import SemplanError
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
 from semplan.world.adjacency import derive_adjacency, reachable
 from semplan.world.model import Adjacency, Container, Door, Floorplan, Obstacle, Region, Robot, WorldObject
-from semplan.world.yamlnodes import YamlSource
+from semplan.world.yamlnodes import YamlSource, suggest
 
 #: no coordinate or size in a house plan (metres) comes near this
 MAX_MAGNITUDE = 1e5
@@ -114,10 +114,7 @@ class _MapReader:
         """(name, key node, value node) for each entry of a ``name: {...}`` section."""
         if node is None or (node.tag.endswith(":null")):
             return []
-        items = []
-        for name, value in self.src.entries(node, what):
-            items.append((name, self.src.key_node(node, name), value))
-        return items
+        return list(self.src.entries(node, what))
 
     # -- geometry --------------------------------------------------------
 
@@ -288,7 +285,7 @@ class _MapReader:
     def known_region(self, node: Node, regions: tuple[Region, ...], what: str) -> str:
         name = self.src.string(node, what)
         if name not in {r.name for r in regions}:
-            raise self.src.error(node, f"{what} names an unknown region '{name}'", hint=_choices(r.name for r in regions))
+            raise self.src.error(node, f"{what} names an unknown region '{name}'", hint=suggest(name, [r.name for r in regions]))
         return name
 
     def doors(self, node: Node | None, regions: tuple[Region, ...], obstacles: tuple[Obstacle, ...], robot: Robot) -> tuple[Door, ...]:
@@ -375,7 +372,7 @@ class _MapReader:
                 if location not in region_names | container_names:
                     raise self.src.error(
                         fields["in"], f"{what} is in an unknown region or container '{location}'",
-                        hint=_choices(sorted(region_names | container_names)),
+                        hint=suggest(location, [r.name for r in regions] + [c.name for c, _ in containers]),
                     )
                 if name in holders and holders[name] != location:
                     raise self.src.error(fields["in"], f"{what} is in '{location}' but container '{holders[name]}' holds it")
@@ -458,8 +455,3 @@ class _MapReader:
                     f"region '{region.name}' cannot be reached from the robot's start in '{start}'",
                     hint="add a door or a wall gap at least the robot's diameter wide",
                 )
-
-
-def _choices(names) -> str:
-    names = list(names)
-    return f"known: {', '.join(names)}" if names else "none are declared"

@@ -9,6 +9,7 @@ returns a plain value or raises :class:`SemplanError` pointing at that node's
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Iterator
@@ -82,22 +83,18 @@ class YamlSource:
 
     def mapping(self, node: Node, what: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Node]:
         """A mapping with string keys from ``allowed``; duplicates and unknown keys are errors."""
-        if not isinstance(node, MappingNode):
-            raise self.error(node, f"{what} must be a mapping, not {self.describe(node)}")
-        entries = dict(self.entries(node, what))
-        for key_node, _ in node.value:
-            key = key_node.value
+        entries = {}
+        for key, key_node, value_node in self.entries(node, what):
             if key not in allowed:
-                raise self.error(
-                    key_node, f"unknown key '{key}' in {what}", hint=f"allowed keys: {', '.join(allowed)}"
-                )
+                raise self.error(key_node, f"unknown key '{key}' in {what}", hint=suggest(key, allowed, "allowed keys"))
+            entries[key] = value_node
         for key in required:
             if key not in entries:
                 raise self.error(node, f"{what} needs the key '{key}'")
         return entries
 
-    def entries(self, node: Node, what: str) -> Iterator[tuple[str, Node]]:
-        """The (key, value node) pairs of a mapping with string keys, each key once."""
+    def entries(self, node: Node, what: str) -> Iterator[tuple[str, Node, Node]]:
+        """(key, key node, value node) for each entry of a mapping with string keys, each key once."""
         if not isinstance(node, MappingNode):
             raise self.error(node, f"{what} must be a mapping, not {self.describe(node)}")
         seen: dict[str, Node] = {}
@@ -109,14 +106,7 @@ class YamlSource:
                 first = seen[key].start_mark.line + 1
                 raise self.error(key_node, f"duplicate key '{key}' in {what} (first given on line {first})")
             seen[key] = key_node
-            yield key, value_node
-
-    def key_node(self, mapping: Node, key: str) -> Node:
-        """The node of ``key`` itself (for errors about the entry rather than its value)."""
-        for key_node, _ in mapping.value:
-            if key_node.value == key:
-                return key_node
-        raise KeyError(key)
+            yield key, key_node, value_node
 
     def sequence(self, node: Node, what: str) -> list[Node]:
         if not isinstance(node, SequenceNode):
@@ -167,3 +157,13 @@ class YamlSource:
         if len(points) < at_least:
             raise self.error(node, f"{what}: at least {at_least} points are needed, got {len(points)}")
         return points
+
+
+def suggest(name: str, choices, label: str = "known") -> str:
+    """A hint naming the closest choice, if one is close, then all of them."""
+    choices = list(choices)
+    if not choices:
+        return f"{label}: none"
+    close = difflib.get_close_matches(name, choices, n=1)
+    listing = f"{label}: {', '.join(choices)}"
+    return f"did you mean '{close[0]}'? {listing}" if close else listing
