@@ -1,0 +1,255 @@
+"""The syntax tree of a ``.spec`` file, every node with the span of its text.
+
+The parser builds it; the compiler, a formatter and the language server read
+it. It records what the user wrote, not yet what it means: names are not
+resolved and ``each``/``any`` groups are not expanded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from semplan.errors import SourceSpan
+
+
+@dataclass(frozen=True)
+class Name:
+    text: str
+    span: SourceSpan
+
+
+# ---- formulas -----------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Group:
+    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room or each_of."""
+
+    kind: str
+    names: tuple[Name, ...]
+    span: SourceSpan
+
+    @property
+    def is_each(self) -> bool:
+        return self.kind.startswith("each")
+
+
+@dataclass(frozen=True)
+class BoolLit:
+    value: bool
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A bare name: a boolean variable (sensor, memory, one-word action, user variable)."""
+
+    name: Name
+
+    @property
+    def span(self) -> SourceSpan:
+        return self.name.span
+
+
+@dataclass(frozen=True)
+class ActionRef:
+    """``grab beer`` / ``the robot grabs beer``: the verb as written (maybe inflected)."""
+
+    verb: Name
+    target: Name | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class OpenState:
+    """``fridge_door is open`` / ``is closed``."""
+
+    thing: Name
+    is_open: bool
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Number:
+    value: int
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """``mode is idle``, ``battery >= 3``; ``op`` is one of ``== != < <= > >=``."""
+
+    var: Name
+    op: str
+    value: Name | Number
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class InRegion:
+    group: Group
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Moves:
+    """``moves from A to B`` (either end may be missing, not both)."""
+
+    origin: Group | None
+    destination: Group | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Unary:
+    """``op`` is not, next, always, eventually or persistence (eventually always)."""
+
+    op: str
+    arg: "Formula"
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Nary:
+    """``op`` is and, or."""
+
+    op: str
+    args: tuple["Formula", ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Binary:
+    """``op`` is implies, iff or until."""
+
+    op: str
+    left: "Formula"
+    right: "Formula"
+    span: SourceSpan
+
+
+Formula = BoolLit | Ref | ActionRef | OpenState | Comparison | InRegion | Moves | Unary | Nary | Binary
+
+
+# ---- statements ---------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MapDecl:
+    path: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class IncludeDecl:
+    path: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class NamesDecl:
+    """``sensor a, b`` / ``memory m`` / ``regions r1, r2``; ``kind`` is sensor, memory or region."""
+
+    kind: str
+    names: tuple[Name, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class ActionItem:
+    verb: Name
+    target: Name | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class ActionDecl:
+    items: tuple[ActionItem, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class IntRange:
+    low: int
+    high: int
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class VariableDecl:
+    """``robot variable mode: idle, busy`` (owner sys) / ``environment variable b: 0..5`` (env)."""
+
+    owner: str
+    name: Name
+    #: None for a boolean, an IntRange, or the enumeration's value names
+    domain: IntRange | tuple[Name, ...] | None
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class DoorDecl:
+    name: Name
+    between: tuple[Name, Name]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class ContainerDecl:
+    name: Name
+    region: Name
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class ObjectDecl:
+    name: Name
+    location: Name
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class ConnectsDecl:
+    """``hallway connects to kitchen, bedroom``: open passages between declared regions."""
+
+    region: Name
+    neighbours: tuple[Name, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class StartRule:
+    region: Name
+    span: SourceSpan
+    text: str = ""
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A rule with a meaning in GR(1).
+
+    ``form`` says which sentence was used and fixes the meaning of ``parts``
+    (docs/language.md): always (P), never (X[, C unless]), avoid (group in an
+    InRegion), do (P), if (C, P), after (A, P), often (P), response (C, P),
+    visit (InRegion), patrol (InRegion with an each-group), when (C, P),
+    initially (P), eventually (P), persistence (P).
+    ``assumed`` is set by a leading ``assume``.
+    """
+
+    form: str
+    parts: tuple[Formula, ...]
+    span: SourceSpan
+    text: str = ""
+    assumed: bool = False
+
+
+Statement = (
+    MapDecl | IncludeDecl | NamesDecl | ActionDecl | VariableDecl | DoorDecl | ContainerDecl | ObjectDecl
+    | ConnectsDecl | StartRule | Rule
+)
+
+
+@dataclass
+class SpecAST:
+    file: str
+    statements: list[Statement]
+    text: str = field(default="", repr=False)

@@ -1,0 +1,852 @@
+"""From the syntax tree to a :class:`GR1Spec`: names, types, the GR(1) form.
+
+The compiler works in three passes over the statements of the spec and of
+everything it includes: the world (map or declarations), the declarations
+(variables), then the rules. Each rule becomes one or more clauses; a rule that
+is not GR(1) is rejected with the reason and a way to say it that is. Errors are
+collected per statement so one run reports every broken rule.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from pathlib import Path
+
+from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.logic.expr import (
+    FALSE,
+    TRUE,
+    Compare,
+    Expr,
+    Iff,
+    Implies,
+    Not,
+    Var,
+    conj,
+    disj,
+    prime,
+    variables_of,
+)
+from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
+from semplan.spec import ast
+from semplan.spec.parser import parse_text, read_source
+from semplan.spec.world import World, world_from_floorplan
+from semplan.world.model import Floorplan
+
+LOCATION = "location"
+#: deeper formulas are refused rather than risking Python's recursion limit
+MAX_NESTING = 200
+#: a run stops collecting after this many errors
+MAX_ERRORS = 50
+
+WORLD_DECLS = (ast.DoorDecl, ast.ContainerDecl, ast.ObjectDecl, ast.ConnectsDecl)
+
+
+def _did_you_mean(word: str, choices: Iterable[str]) -> str | None:
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f"did you mean '{close[0]}'?" if close else None
+
+
+def _verb_forms(verb: str) -> list[str]:
+    """The verb as written and its base forms: grabs -> grab, closes -> close, carries -> carry."""
+    forms = [verb]
+    if verb.endswith("ies"):
+        forms.append(verb[:-3] + "y")
+    if verb.endswith("es"):
+        forms.append(verb[:-2])
+    if verb.endswith("s"):
+        forms.append(verb[:-1])
+    return forms
+
+
+# ---- sources and includes ------------------------------------------------
+
+
+class _Sources:
+    """The statements of a spec with its includes spliced in, and the text of every file."""
+
+    def __init__(self, text: str, filename: str):
+        self.texts: dict[str, str] = {filename: text}
+        self.includes: list[str] = []
+        self.statements: list[ast.Statement] = []
+        main = parse_text(text, filename)
+        root = self._key(filename)
+        self._seen = {root} if root else set()
+        self._splice(main, [root] if root else [])
+
+    @staticmethod
+    def _key(filename: str) -> Path | None:
+        return None if filename.startswith("<") else Path(filename).resolve()
+
+    def _splice(self, spec: ast.SpecAST, stack: list[Path]) -> None:
+        base = Path.cwd() if spec.file.startswith("<") else Path(spec.file).parent
+        for statement in spec.statements:
+            if not isinstance(statement, ast.IncludeDecl):
+                self.statements.append(statement)
+                continue
+            target = base / statement.path
+            key = target.resolve()
+            if key in stack:
+                chain = " -> ".join(p.name for p in stack[stack.index(key):] + [key])
+                raise self.error(
+                    f"include cycle: {chain}", statement.span, "a file must not include itself, directly or not"
+                )
+            if key in self._seen:
+                continue  # already spliced in through another include
+            if not target.is_file():
+                nearby = [p.name for p in target.parent.glob("*.spec")] if target.parent.is_dir() else []
+                raise self.error(
+                    f"cannot include '{statement.path}': no such file {target}",
+                    statement.span,
+                    _did_you_mean(target.name, nearby) or "include paths are relative to the including file",
+                )
+            self._seen.add(key)
+            self.includes.append(str(key))
+            text = read_source(str(target), statement.span)
+            self.texts[str(target)] = text
+            self._splice(parse_text(text, str(target)), stack + [key])
+
+    def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> SemplanError:
+        text = self.texts.get(span.file) if span else None
+        return SemplanError(Diagnostic(message, span, hint=hint, source_text=text))
+
+
+# ---- the compiler --------------------------------------------------------
+
+
+class _Compiler:
+    def __init__(self, sources: _Sources, main_file: str, map_path: str | None, floorplan: Floorplan | None):
+        self.sources = sources
+        self.main_file = main_file
+        self.diagnostics: list[Diagnostic] = []
+        self.parts: dict[str, list[Clause]] = {p: [] for p in PARTS}
+        self.variables: dict[str, Variable] = {}
+        #: every name in the spec's one namespace -> (what it is, where it was defined)
+        self.declared: dict[str, tuple[str, SourceSpan | None]] = {}
+        #: (verb, target) -> action variable
+        self.actions: dict[tuple[str, str | None], str] = {}
+        self.world = self._world(map_path, floorplan)
+        # per-rule state: where each leaf was written, and the region bound to an each-group
+        self._leaf_spans: dict[tuple[str, bool], SourceSpan] = {}
+        self._binding: dict[int, str] = {}
+        self._start_rule: ast.StartRule | None = None
+
+    # ---- error helpers
+
+    def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> SemplanError:
+        return self.sources.error(message, span, hint)
+
+    def _collect(self, items, handle) -> None:
+        for item in items:
+            if len(self.diagnostics) >= MAX_ERRORS:
+                return
+            try:
+                handle(item)
+            except SemplanError as exc:
+                self.diagnostics.extend(exc.diagnostics)
+
+    # ---- the world
+
+    def _world(self, map_path: str | None, floorplan: Floorplan | None) -> World:
+        map_decls = [s for s in self.sources.statements if isinstance(s, ast.MapDecl)]
+        for later in map_decls[1:]:
+            if self._map_file(later) != self._map_file(map_decls[0]):
+                raise self.error(
+                    f"a second map '{later.path}'; the spec already uses '{map_decls[0].path}'",
+                    later.span,
+                    "a spec and the files it includes share one map",
+                )
+        if floorplan is not None:
+            world = world_from_floorplan(floorplan, str(Path(floorplan.path).resolve()) if floorplan.path else None)
+        elif map_path is not None:
+            world = self._load_map(Path(map_path), None)
+        elif map_decls:
+            world = self._load_map(self._map_file(map_decls[0]), map_decls[0].span)
+        else:
+            return self._declared_world()
+        for statement in self.sources.statements:
+            if isinstance(statement, WORLD_DECLS) or (
+                isinstance(statement, ast.NamesDecl) and statement.kind == "region"
+            ):
+                self.diagnostics.append(
+                    Diagnostic(
+                        "the world comes from the map; this declaration would redefine it",
+                        statement.span,
+                        hint="remove this line, or remove the map to describe the world in the spec",
+                        source_text=self.sources.texts.get(statement.span.file),
+                    )
+                )
+        return world
+
+    @staticmethod
+    def _map_file(decl: ast.MapDecl) -> Path:
+        base = Path.cwd() if decl.span.file.startswith("<") else Path(decl.span.file).parent
+        return base / decl.path
+
+    def _load_map(self, path: Path, span: SourceSpan | None) -> World:
+        if not path.is_file():
+            raise self.error(f"map file not found: {path}", span)
+        try:
+            from semplan.world.loader import load_floorplan
+        except ImportError:
+            raise self.error("cannot load maps: semplan.world.loader is not available", span) from None
+        return world_from_floorplan(load_floorplan(str(path)), str(path.resolve()))
+
+    def _declared_world(self) -> World:
+        world = World()
+        statements = self.sources.statements
+
+        def region_decl(s):
+            if isinstance(s, ast.NamesDecl) and s.kind == "region":
+                for name in s.names:
+                    self._declare(name.text, "region", name.span)
+                    world.regions.append(name.text)
+                    world.rooms.append(name.text)
+                    world.origins[name.text] = name.span
+
+        self._collect(statements, region_decl)
+
+        def region(name: ast.Name) -> str:
+            if name.text not in self.declared or self.declared[name.text][0] != "region":
+                raise self.error(
+                    f"unknown region '{name.text}'",
+                    name.span,
+                    _did_you_mean(name.text, world.regions) or "declare it: regions " + name.text,
+                )
+            return name.text
+
+        def world_decl(s):
+            if isinstance(s, ast.DoorDecl):
+                a, b = (region(n) for n in s.between)
+                self._declare(s.name.text, "door", s.name.span)
+                world.openables[s.name.text] = True
+                world.openable_kind[s.name.text] = "door"
+                world.origins[s.name.text] = s.span
+                world.add_connection(a, b, s.name.text)
+            elif isinstance(s, ast.ContainerDecl):
+                region(s.region)
+                self._declare(s.name.text, "container", s.name.span)
+                world.openables[s.name.text] = False
+                world.openable_kind[s.name.text] = "container"
+                world.origins[s.name.text] = s.span
+            elif isinstance(s, ast.ConnectsDecl):
+                a = region(s.region)
+                for other in s.neighbours:
+                    world.add_connection(a, region(other), None)
+
+        self._collect(statements, world_decl)
+
+        def object_decl(s):
+            if isinstance(s, ast.ObjectDecl):
+                where = s.location.text
+                if where not in world.regions and world.openable_kind.get(where) != "container":
+                    raise self.error(
+                        f"'{where}' is neither a region nor a container",
+                        s.location.span,
+                        _did_you_mean(where, world.regions + list(world.openable_kind)),
+                    )
+                self._declare(s.name.text, "object", s.name.span)
+                world.objects[s.name.text] = where
+                world.origins[s.name.text] = s.span
+
+        self._collect(statements, object_decl)
+        return world
+
+    # ---- declarations
+
+    def _declare(self, name: str, what: str, span: SourceSpan | None) -> None:
+        if name in self.declared:
+            first_what, first_span = self.declared[name]
+            where = f" at {first_span}" if first_span else ""
+            diagnostics = [
+                Diagnostic(
+                    f"'{name}' is already declared as {first_what}{where}",
+                    span,
+                    hint="every name (region, door, object, variable) must be unique",
+                    source_text=self.sources.texts.get(span.file) if span else None,
+                )
+            ]
+            if first_span:
+                diagnostics.append(
+                    Diagnostic(
+                        "first declared here", first_span, "note", source_text=self.sources.texts.get(first_span.file)
+                    )
+                )
+            raise SemplanError(diagnostics)
+        self.declared[name] = (what, span)
+
+    def _add_variable(self, variable: Variable, what: str) -> None:
+        self._declare(variable.name, what, variable.origin)
+        self.variables[variable.name] = variable
+
+    def _world_variables(self) -> None:
+        world = self.world
+        if world.map_path is not None:
+            for name in world.names():
+                self.declared.setdefault(name, (world.kind_of(name) or "a world name", world.origins.get(name)))
+        if world.regions:
+            self._add_variable(
+                Variable(LOCATION, "sys", EnumDomain(tuple(world.regions)), "location"), "the robot's location"
+            )
+        for name, kind in world.openable_kind.items():
+            self._add_variable(
+                Variable(f"{name}_open", "env", role="openable", target=name, origin=world.origins.get(name)),
+                f"the open state of {kind} {name}",
+            )
+
+    def _declaration(self, statement) -> None:
+        if isinstance(statement, ast.NamesDecl) and statement.kind != "region":
+            role, owner = ("sensor", "env") if statement.kind == "sensor" else ("memory", "sys")
+            for name in statement.names:
+                self._guard_reserved(name)
+                self._add_variable(Variable(name.text, owner, role=role, origin=name.span), f"a {role}")
+        elif isinstance(statement, ast.ActionDecl):
+            for item in statement.items:
+                self._action_decl(item)
+        elif isinstance(statement, ast.VariableDecl):
+            self._guard_reserved(statement.name)
+            domain = self._domain(statement)
+            self._add_variable(
+                Variable(statement.name.text, statement.owner, domain, "variable", origin=statement.name.span),
+                "a robot variable" if statement.owner == "sys" else "an environment variable",
+            )
+
+    def _guard_reserved(self, name: ast.Name) -> None:
+        if name.text == LOCATION:
+            raise self.error(
+                f"'{LOCATION}' is reserved for the robot's region", name.span, "choose another name"
+            )
+
+    def _domain(self, decl: ast.VariableDecl):
+        if decl.domain is None:
+            return BoolDomain()
+        if isinstance(decl.domain, ast.IntRange):
+            if decl.domain.low > decl.domain.high:
+                raise self.error(
+                    f"empty range {decl.domain.low}..{decl.domain.high}",
+                    decl.domain.span,
+                    f"write the smaller bound first: {decl.domain.high}..{decl.domain.low}",
+                )
+            return IntDomain(decl.domain.low, decl.domain.high)
+        values: list[str] = []
+        for value in decl.domain:
+            if value.text in values:
+                raise self.error(f"'{value.text}' is listed twice", value.span)
+            values.append(value.text)
+        if len(values) < 2:
+            raise self.error(
+                f"'{decl.name.text}' needs at least two values", decl.span, "a variable with one value is a constant"
+            )
+        return EnumDomain(tuple(values))
+
+    def _action_decl(self, item: ast.ActionItem) -> None:
+        verb, target = item.verb.text, item.target.text if item.target else None
+        known = self.world.names()
+        if target is not None and known and target not in known:
+            raise self.error(
+                f"unknown target '{target}' for action '{verb}'",
+                item.target.span,
+                _did_you_mean(target, known) or "an action acts on a region, door, container or object of the world",
+            )
+        name = f"{verb}_{target}" if target else verb
+        self._add_variable(
+            Variable(name, "sys", role="action", verb=verb, target=target, origin=item.span), "an action"
+        )
+        self.actions[(verb, target)] = name
+
+    # ---- formulas
+
+    def _record(self, name: str, primed: bool, span: SourceSpan) -> None:
+        self._leaf_spans.setdefault((name, primed), span)
+
+    def formula(self, node: ast.Formula, primed: bool = False, depth: int = 0) -> Expr:
+        """The GR(1) formula of ``node``; ``primed`` when it is read in the next state."""
+        if depth > MAX_NESTING:
+            raise self.error("formula nested too deeply", node.span, "split it into several rules")
+        deeper = depth + 1
+        if isinstance(node, ast.Nary):
+            parts = [self.formula(a, primed, deeper) for a in node.args]
+            return conj(parts) if node.op == "and" else disj(parts)
+        if isinstance(node, ast.Unary):
+            return self._unary(node, primed, deeper)
+        if isinstance(node, ast.Binary):
+            if node.op == "until":
+                raise self.error(
+                    "'until' is not GR(1)",
+                    node.span,
+                    "keep a memory proposition: set it with 'if ... then next m' and use it in the rules",
+                )
+            left, right = self.formula(node.left, primed, deeper), self.formula(node.right, primed, deeper)
+            return Implies(left, right) if node.op == "implies" else Iff(left, right)
+        if isinstance(node, ast.Ref):
+            return self._bool_ref(node.name, primed)
+        if isinstance(node, ast.ActionRef):
+            return self._action_ref(node, primed)
+        if isinstance(node, ast.OpenState):
+            return self._open_state(node, primed)
+        if isinstance(node, ast.Comparison):
+            return self._comparison(node, primed)
+        if isinstance(node, ast.InRegion):
+            return self._in(node.group, primed, node.span)
+        if isinstance(node, ast.Moves):
+            return self._moves(node, primed)
+        return TRUE if node.value else FALSE
+
+    def _unary(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
+        if node.op == "not":
+            return Not(self.formula(node.arg, primed, depth))
+        if node.op == "next":
+            if primed:
+                raise self.error(
+                    "'next' inside 'next' looks two steps ahead; GR(1) rules look one step ahead only",
+                    node.span,
+                    "introduce a memory proposition for the intermediate step",
+                )
+            return self.formula(node.arg, True, depth)
+        if node.op == "always":
+            raise self.error(
+                "'always' inside a rule is not GR(1): a rule already holds at every step",
+                node.span,
+                "drop the inner 'always', or say 'if C then next P' for a consequence one step later",
+            )
+        if node.op == "persistence":
+            raise self.error(
+                "'eventually always' (persistence) is not GR(1)",
+                node.span,
+                "GR(1) goals recur: write 'infinitely often P', or 'always P' if it must hold throughout",
+            )
+        raise self.error(
+            "'eventually' inside a rule is not GR(1)",
+            node.span,
+            "for a goal write 'infinitely often P', 'visit R' or 'when C, P' as its own rule",
+        )
+
+    def _kind_hint(self, name: str) -> str | None:
+        kind = self.world.kind_of(name)
+        if kind in ("door", "container"):
+            return f"'{name}' is a {kind}; say whether it is open: '{name} is open'"
+        if kind == "region":
+            return f"'{name}' is a region; to say the robot is there, write 'in {name}'"
+        if kind == "object":
+            holding = f"has_{name}"
+            if holding in self.variables:
+                return f"'{name}' is an object; did you mean '{holding}'?"
+            return f"'{name}' is an object; declare a sensor such as 'sensor {holding}'"
+        return None
+
+    def _unknown(self, name: ast.Name, what: str, choices: Iterable[str]) -> SemplanError:
+        return self.error(f"unknown {what} '{name.text}'", name.span, _did_you_mean(name.text, choices))
+
+    def _bool_ref(self, name: ast.Name, primed: bool) -> Expr:
+        variable = self.variables.get(name.text)
+        if variable is not None and variable.is_bool:
+            self._record(name.text, primed, name.span)
+            return Var(name.text, primed)
+        if variable is not None:
+            raise self.error(
+                f"'{name.text}' is not a boolean: it takes {self._domain_text(variable)}",
+                name.span,
+                f"compare it, e.g. '{name.text} is {self._example_value(variable)}'",
+            )
+        hint = self._kind_hint(name.text)
+        if hint:
+            raise self.error(f"'{name.text}' is not a proposition", name.span, hint)
+        if any(verb == name.text for verb, target in self.actions if target):
+            targets = [t for v, t in self.actions if v == name.text and t]
+            raise self.error(
+                f"'{name.text}' is an action verb without its target", name.span, f"write '{name.text} {targets[0]}'"
+            )
+        booleans = [n for n, v in self.variables.items() if v.is_bool]
+        raise self._unknown(name, "name", booleans)
+
+    @staticmethod
+    def _domain_text(variable: Variable) -> str:
+        if isinstance(variable.domain, EnumDomain):
+            return "the values " + ", ".join(variable.domain.values)
+        if isinstance(variable.domain, IntDomain):
+            return f"the numbers {variable.domain.low}..{variable.domain.high}"
+        return "the values true and false"
+
+    @staticmethod
+    def _example_value(variable: Variable) -> str:
+        if isinstance(variable.domain, EnumDomain):
+            return variable.domain.values[0]
+        return str(variable.domain.low)
+
+    def _action_ref(self, node: ast.ActionRef, primed: bool) -> Expr:
+        target = node.target.text if node.target else None
+        for verb in _verb_forms(node.verb.text):
+            name = self.actions.get((verb, target))
+            if name is not None:
+                self._record(name, primed, node.span)
+                return Var(name, primed)
+        phrase = f"{node.verb.text} {target}" if target else node.verb.text
+        if target in ("open", "closed") and node.verb.text in self.world.openables:
+            hint = f"write '{node.verb.text} is {target}'"
+        else:
+            phrases = [f"{v} {t}" if t else v for v, t in self.actions]
+            hint = _did_you_mean(phrase, phrases) or "declare it: action " + phrase
+        raise self.error(f"no action '{phrase}' is declared", node.span, hint)
+
+    def _open_state(self, node: ast.OpenState, primed: bool) -> Expr:
+        thing = node.thing.text
+        if thing not in self.world.openables:
+            word = "open" if node.is_open else "closed"
+            hint = _did_you_mean(thing, self.world.openables)
+            if hint is None and thing in self.world.regions:
+                hint = f"'{thing}' is a region; only doors and containers are {word}"
+            raise self.error(f"'{thing}' is not a door or container, so it cannot be {word}", node.thing.span, hint)
+        name = f"{thing}_open"
+        self._record(name, primed, node.span)
+        return Var(name, primed) if node.is_open else Not(Var(name, primed))
+
+    def _comparison(self, node: ast.Comparison, primed: bool) -> Expr:
+        name = node.var.text
+        variable = self.variables.get(name)
+        if variable is None:
+            hint = self._kind_hint(name)
+            if hint:
+                raise self.error(f"'{name}' has no value to compare", node.var.span, hint)
+            raise self._unknown(node.var, "variable", [n for n, v in self.variables.items() if not v.is_bool])
+        value_text = node.value.text if isinstance(node.value, ast.Name) else str(node.value.value)
+        if variable.is_bool:
+            raise self.error(
+                f"'{name}' is a boolean; it cannot be compared with '{value_text}'",
+                node.span,
+                f"use '{name}' or 'not {name}'",
+            )
+        domain = variable.domain
+        if isinstance(domain, EnumDomain):
+            if not isinstance(node.value, ast.Name) or node.value.text not in domain.values:
+                raise self.error(
+                    f"'{value_text}' is not a value of '{name}', which takes {self._domain_text(variable)}",
+                    node.value.span,
+                    _did_you_mean(value_text, domain.values),
+                )
+            value: int | str = node.value.text
+        else:
+            if not isinstance(node.value, ast.Number) or not domain.low <= node.value.value <= domain.high:
+                raise self.error(
+                    f"'{value_text}' is not a value of '{name}', which takes {self._domain_text(variable)}",
+                    node.value.span,
+                )
+            value = node.value.value
+        self._record(name, primed, node.span)
+        return Compare(name, node.op, value, primed)
+
+    def _regions_of(self, group: ast.Group) -> list[str]:
+        world = self.world
+        if group.is_each:
+            return [self._binding[id(group)]]
+        if group.kind == "name":
+            return [self._region(group.names[0])]
+        if group.kind in ("any_room", "any_region"):
+            regions = world.rooms if group.kind == "any_room" else world.regions
+            if not regions:
+                raise self.error("there are no regions of that kind", group.span, "give a map or declare regions")
+            return list(regions)
+        return [self._region(n) for n in group.names]
+
+    def _region(self, name: ast.Name) -> str:
+        if name.text in self.world.regions:
+            return name.text
+        kind = self.world.kind_of(name.text)
+        if kind is not None:
+            raise self.error(f"'{name.text}' is a {kind}, not a region", name.span)
+        if not self.world.regions:
+            raise self.error(
+                f"unknown region '{name.text}': the spec has no regions",
+                name.span,
+                "add a map line or declare the regions: regions kitchen, bedroom",
+            )
+        raise self._unknown(name, "region", self.world.regions)
+
+    def _in(self, group: ast.Group, primed: bool, span: SourceSpan) -> Expr:
+        regions = self._regions_of(group)
+        self._record(LOCATION, primed, span)
+        return disj(Compare(LOCATION, "==", r, primed) for r in regions)
+
+    def _moves(self, node: ast.Moves, primed: bool) -> Expr:
+        if primed:
+            raise self.error(
+                "'next' before a move looks two steps ahead; a move already spans this step and the next",
+                node.span,
+                "drop the 'next'",
+            )
+        if node.origin is None:
+            here, there = Not(self._in(node.destination, False, node.span)), self._in(node.destination, True, node.span)
+        elif node.destination is None:
+            here, there = self._in(node.origin, False, node.span), Not(self._in(node.origin, True, node.span))
+        else:
+            here, there = self._in(node.origin, False, node.span), self._in(node.destination, True, node.span)
+        return conj([here, there])
+
+    # ---- rules
+
+    def _rule(self, rule: ast.Rule | ast.StartRule) -> None:
+        if isinstance(rule, ast.StartRule):
+            self._start(rule)
+            return
+        each = [g for part in rule.parts for g in _groups(part) if g.is_each]
+        if len(each) > 1:
+            raise self.error(
+                "only one 'each' group per rule", each[1].span, "use 'any of' for the others or write several rules"
+            )
+        if not each:
+            self._binding = {}
+            self._compile_rule(rule, rule.text)
+            return
+        group = each[0]
+        members = self.world.rooms if group.kind == "each_room" else [self._region(n) for n in group.names]
+        for member in members:
+            self._binding = {id(group): member}
+            self._compile_rule(rule, f"{rule.text} [{member}]")
+
+    def _start(self, rule: ast.StartRule) -> None:
+        if self._start_rule is not None:
+            raise self.error(
+                f"the start is already given at {self._start_rule.span}", rule.span, "keep one 'the robot starts in'"
+            )
+        self._start_rule = rule
+        self._leaf_spans = {}
+        region = self._region(rule.region)
+        self._add("sys_init", Compare(LOCATION, "==", region), rule.span, rule.text)
+
+    def _compile_rule(self, rule: ast.Rule, text: str) -> None:
+        self._leaf_spans = {}
+        form, parts = rule.form, rule.parts
+        if form in ("eventually", "persistence"):
+            self._reject_top_level(rule)
+        if form == "initially":
+            self._initially(rule, text)
+        elif form in ("always", "do", "avoid"):
+            body = self.formula(parts[0])
+            self._safety(Not(body) if form == "avoid" else body, "env" if rule.assumed else "sys", rule, text)
+        elif form == "never":
+            body = Not(self.formula(parts[0])) if len(parts) == 1 else Implies(
+                self.formula(parts[0]), self.formula(parts[1])
+            )
+            self._safety(body, "env" if rule.assumed else "sys", rule, text)
+        elif form == "if":
+            body = Implies(self.formula(parts[0]), self.formula(parts[1]))
+            self._safety(body, "env" if rule.assumed else "sys", rule, text)
+        elif form == "after":
+            effect = self.formula(parts[1], primed=True)
+            body = Implies(self.formula(parts[0]), effect)
+            self._safety(body, self._owner_of_effect(effect, rule.assumed), rule, text)
+        elif form == "often":
+            goal = self.formula(parts[0])
+            self._liveness(goal, goal, self._owner_of_effect(goal, rule.assumed), rule, text)
+        elif form == "response":
+            effect = self.formula(parts[1], primed=True)
+            body = Implies(self.formula(parts[0]), effect)
+            self._liveness(body, effect, self._owner_of_effect(effect, rule.assumed), rule, text)
+        elif form == "when":
+            goal = self.formula(parts[1])
+            self._liveness(Implies(self.formula(parts[0]), goal), goal, "sys", rule, text)
+        else:  # visit, patrol
+            goal = self.formula(parts[0])
+            self._liveness(goal, goal, "sys", rule, text)
+
+    def _reject_top_level(self, rule: ast.Rule) -> None:
+        if rule.form == "persistence":
+            raise self.error(
+                "'eventually always P' (persistence) is not GR(1)",
+                rule.span,
+                "GR(1) goals recur: write 'infinitely often P'; if P must hold throughout, 'always P'",
+            )
+        inner = rule.parts[0]
+        if isinstance(inner, ast.Unary) and inner.op == "eventually":
+            raise self.error("'eventually eventually' is just 'eventually'", inner.span)
+        raise self.error(
+            "'eventually P' (reach P once) is not a GR(1) goal",
+            rule.span,
+            "GR(1) goals recur: write 'infinitely often P' or 'visit R'; to reach P once, "
+            "keep a memory proposition that stays true after P",
+        )
+
+    def _initially(self, rule: ast.Rule, text: str) -> None:
+        body = rule.parts[0]
+        conjuncts = body.args if isinstance(body, ast.Nary) and body.op == "and" else (body,)
+        for conjunct in conjuncts:
+            self._leaf_spans = {}
+            formula = self.formula(conjunct)
+            leaves = variables_of(formula)
+            primed = [n for n, p in leaves if p]
+            if primed:
+                raise self.error(
+                    "an initial condition describes the first state; 'next' has no meaning here",
+                    self._leaf_spans[(primed[0], True)],
+                    "move it into a rule: if ... then next ...",
+                )
+            env_only = leaves and all(self.variables[n].owner == "env" for n, _ in leaves)
+            self._add("env_init" if env_only else "sys_init", formula, rule.span, text)
+
+    def _owner_of_effect(self, effect: Expr, assumed: bool) -> str:
+        """A consequence only the environment controls is an assumption; anything else a guarantee."""
+        if assumed:
+            return "env"
+        leaves = variables_of(effect)
+        return "env" if leaves and all(self.variables[n].owner == "env" for n, _ in leaves) else "sys"
+
+    def _leaf_of(self, formula: Expr, owner: str, primed: bool | None) -> tuple[str, SourceSpan] | None:
+        """The first-written leaf of ``formula`` owned by ``owner`` (in the given state, or either)."""
+        mentioned = variables_of(formula)
+        found = [
+            (span, name)
+            for (name, p), span in self._leaf_spans.items()
+            if (primed is None or p == primed) and (name, p) in mentioned and self.variables[name].owner == owner
+        ]
+        if not found:
+            return None
+        span, name = min(found, key=lambda f: (f[0].line, f[0].col))
+        return name, span
+
+    def _safety(self, body: Expr, owner: str, rule: ast.Rule, text: str) -> None:
+        leaves = variables_of(body)
+        invariant = not any(p for _, p in leaves)
+        if owner == "env":
+            robot = self._leaf_of(body, "sys", None if invariant else True)
+            if robot and invariant:
+                raise self.error(
+                    f"an assumption that holds at every step can only be about the environment, "
+                    f"but '{robot[0]}' belongs to the robot",
+                    robot[1],
+                    "to say how the world reacts to the robot, write: assume if <robot condition> then next <...>",
+                )
+            if robot:
+                raise self.error(
+                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)",
+                    robot[1],
+                    "assumptions may read the robot's current state only; state it as a robot rule instead",
+                )
+        elif leaves and self._leaf_of(body, "sys", False if invariant else True) is None:
+            raise self.error(
+                "the robot cannot make this true: it constrains only what the environment reports",
+                rule.span,
+                "if the world guarantees it, start the rule with 'assume'",
+            )
+        if invariant:
+            self._add(f"{owner}_init", body, rule.span, text)
+            body = prime(body)
+        self._add(f"{owner}_safety", body, rule.span, text)
+
+    def _liveness(self, body: Expr, goal: Expr, owner: str, rule: ast.Rule, text: str) -> None:
+        if owner == "env":
+            robot = self._leaf_of(body, "sys", True)
+            if robot:
+                raise self.error(
+                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)",
+                    robot[1],
+                    "fairness assumptions may read the robot's current state only",
+                )
+        elif variables_of(goal) and self._leaf_of(goal, "sys", None) is None:
+            raise self.error(
+                "the robot cannot make this goal true: it mentions only what the environment reports",
+                rule.span,
+                "if the world guarantees it, write: assume infinitely often ...",
+            )
+        self._add(f"{owner}_liveness", body, rule.span, text)
+
+    def _add(self, part: str, formula: Expr, origin: SourceSpan | None, text: str) -> None:
+        self.parts[part].append(Clause(formula, origin, text))
+
+    # ---- generated clauses
+
+    def _world_clauses(self) -> dict[str, list[Clause]]:
+        world = self.world
+        generated: dict[str, list[Clause]] = {p: [] for p in PARTS}
+        set_by_spec = {
+            n for clause in self.parts["env_init"] for n, _ in variables_of(clause.formula)
+            if self.variables[n].role == "openable"
+        }
+        for name, is_open in world.openables.items():
+            variable = f"{name}_open"
+            if variable not in set_by_spec:
+                state = "open" if is_open else "closed"
+                source = "the map" if world.map_path else "its declaration"
+                generated["env_init"].append(
+                    Clause(Var(variable) if is_open else Not(Var(variable)), world.origins.get(name),
+                           f"initially {name} is {state} (from {source})")
+                )
+        if self._start_rule is None and world.start_region is not None:
+            generated["sys_init"].append(
+                Clause(Compare(LOCATION, "==", world.start_region), None,
+                       f"the robot starts in {world.start_region} (where the map puts it)")
+            )
+        for region, neighbours in world.neighbours().items():
+            targets = [region] + neighbours
+            description = ", ".join(neighbours) if neighbours else "nothing: the robot stays"
+            generated["sys_safety"].append(
+                Clause(
+                    Implies(Compare(LOCATION, "==", region), disj(Compare(LOCATION, "==", t, True) for t in targets)),
+                    world.origins.get(region),
+                    f"movement: {region} connects to {description}",
+                )
+            )
+        for a, b, door in world.connections:
+            if door is None:
+                continue
+            for here, there in ((a, b), (b, a)):
+                generated["sys_safety"].append(
+                    Clause(
+                        Implies(conj([Compare(LOCATION, "==", here), Not(Var(f"{door}_open"))]),
+                                Compare(LOCATION, "!=", there, True)),
+                        world.origins.get(door),
+                        f"door {door} closed blocks {here} -> {there}",
+                    )
+                )
+        return generated
+
+    # ---- driver
+
+    def run(self, name: str, metadata: dict) -> GR1Spec:
+        statements = self.sources.statements
+        self._world_variables()
+        self._collect(statements, self._declaration)
+        rules = [s for s in statements if isinstance(s, (ast.Rule, ast.StartRule))]
+        self._collect(rules, self._rule)
+        if self.diagnostics:
+            raise SemplanError(self.diagnostics)
+        generated = self._world_clauses()
+        return GR1Spec(
+            variables=tuple(self.variables.values()),
+            **{p: tuple(generated[p] + self.parts[p]) for p in PARTS},
+            name=name,
+            metadata=metadata,
+        )
+
+
+def _groups(node: ast.Formula) -> Iterable[ast.Group]:
+    """The region groups a formula mentions."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, ast.InRegion):
+            yield n.group
+        elif isinstance(n, ast.Moves):
+            yield from (g for g in (n.origin, n.destination) if g is not None)
+        elif isinstance(n, ast.Unary):
+            stack.append(n.arg)
+        elif isinstance(n, ast.Nary):
+            stack.extend(reversed(n.args))
+        elif isinstance(n, ast.Binary):
+            stack.extend((n.right, n.left))
+
+
+def compile_text(
+    text: str, filename: str = "<string>", map_path: str | None = None, floorplan: Floorplan | None = None
+) -> GR1Spec:
+    """Compile spec text; includes and the map line are resolved relative to ``filename``."""
+    sources = _Sources(text, filename)
+    compiler = _Compiler(sources, filename, map_path, floorplan)
+    spec_file = filename if filename.startswith("<") else str(Path(filename).resolve())
+    metadata = {"map": compiler.world.map_path, "spec_file": spec_file, "includes": list(sources.includes)}
+    name = filename if filename.startswith("<") else Path(filename).stem
+    return compiler.run(name, metadata)
+
+
+def compile_file(path: str, map_path: str | None = None) -> GR1Spec:
+    """Parse ``path``, follow its includes, load its map (or ``map_path``), check and compile it."""
+    return compile_text(read_source(path), path, map_path)

@@ -1,0 +1,394 @@
+"""Text to :class:`SpecAST`: Lark's LALR parser with the contextual lexer.
+
+The tree is built while parsing (Lark calls the transformer from the parser),
+so there is no intermediate parse tree; this is what keeps 10,000 rules well
+under a second. Syntax errors become :class:`SemplanError` with the span of the
+offending token and the words the grammar would have accepted there.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import replace
+from pathlib import Path
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.lexer import PatternStr
+
+from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.spec import ast
+
+GRAMMAR_PATH = Path(__file__).resolve().parents[2] / "grammars" / "semplan.lark"
+
+#: how the error messages name the terminals that are not keywords
+TERMINAL_WORDS = {
+    "NAME": "a name",
+    "SIGNED_INT": "a number",
+    "STRING": 'a quoted file name ("...")',
+    "COMPARE": "a comparison (= != < <= > >=)",
+    "_NL": "the end of the line",
+    "$END": "the end of the file",
+}
+
+
+#: token types that carry content; every other token is a keyword or punctuation
+CONTENT_TOKENS = frozenset({"NAME", "SIGNED_INT", "STRING", "COMPARE"})
+
+
+def _start_of(item) -> tuple[int, int]:
+    if isinstance(item, Token):
+        return item.line, item.column
+    if isinstance(item, tuple):
+        return _start_of(item[0])
+    return item.span.line, item.span.col
+
+
+def _end_of(item) -> tuple[int, int]:
+    if isinstance(item, Token):
+        return item.end_line, item.end_column
+    if isinstance(item, tuple):
+        return _end_of(item[-1])
+    return item.span.end_line, item.span.end_col
+
+
+def _content(children: list) -> list:
+    """The children without keyword and punctuation tokens."""
+    return [c for c in children if not isinstance(c, Token) or c.type in CONTENT_TOKENS]
+
+
+class _Builder(Transformer):
+    """Parser callbacks that build the AST; ``file`` and ``lines`` are set per parse.
+
+    The grammar keeps all tokens (``keep_all_tokens``) so that a node's span
+    starts at its first keyword; each callback drops them with ``_content``.
+    """
+
+    file = "<string>"
+    lines: list[str] = []
+
+    def _span(self, children: list) -> SourceSpan:
+        line, col = _start_of(children[0])
+        end_line, end_col = _end_of(children[-1])
+        return SourceSpan(self.file, line, col, end_line, end_col)
+
+    def _name(self, token: Token) -> ast.Name:
+        return ast.Name(
+            str(token), SourceSpan(self.file, token.line, token.column, token.end_line, token.end_column)
+        )
+
+    def _rule_span(self, children: list) -> tuple[SourceSpan, str]:
+        """The span and text of a rule: from its first word to the end of its line.
+
+        A newline ends every rule, so the rest of the line, without a comment and
+        the optional full stop, is the rule as written (closing parentheses included).
+        """
+        line, col = _start_of(children[0])
+        text = self.lines[line - 1][col - 1:].split("#", 1)[0].rstrip().removesuffix(".").rstrip()
+        return SourceSpan(self.file, line, col, line, col + len(text)), text
+
+    def _rule(self, children: list, form: str, *parts: ast.Formula) -> ast.Rule:
+        span, text = self._rule_span(children)
+        return ast.Rule(form, parts, span, text)
+
+    # ---- file and declarations
+
+    def start(self, children):
+        return [c for c in children if not isinstance(c, Token)]
+
+    def map_decl(self, children):
+        return ast.MapDecl(str(children[1])[1:-1], self._span(children))
+
+    def include_decl(self, children):
+        return ast.IncludeDecl(str(children[1])[1:-1], self._span(children))
+
+    def name_list(self, children):
+        return tuple(self._name(t) for t in children if t.type == "NAME")
+
+    region_list = paren_list = name_list
+
+    def sensor_decl(self, children):
+        return ast.NamesDecl("sensor", children[-1], self._span(children))
+
+    def memory_decl(self, children):
+        return ast.NamesDecl("memory", children[-1], self._span(children))
+
+    def regions_decl(self, children):
+        return ast.NamesDecl("region", children[-1], self._span(children))
+
+    def action_item(self, children):
+        target = self._name(children[1]) if len(children) > 1 else None
+        return ast.ActionItem(self._name(children[0]), target, self._span(children))
+
+    def action_decl(self, children):
+        return ast.ActionDecl(tuple(c for c in children if isinstance(c, ast.ActionItem)), self._span(children))
+
+    def _variable(self, children, owner):
+        content = _content(children)
+        domain = content[1] if len(content) > 1 else None
+        return ast.VariableDecl(owner, self._name(content[0]), domain, self._span(children))
+
+    def robot_variable(self, children):
+        return self._variable(children, "sys")
+
+    def environment_variable(self, children):
+        return self._variable(children, "env")
+
+    def int_domain(self, children):
+        low, high = _content(children)
+        return ast.IntRange(int(low), int(high), self._span(children))
+
+    def enum_domain(self, children):
+        return children[-1]
+
+    def door_decl(self, children):
+        name, a, b = (self._name(t) for t in _content(children))
+        return ast.DoorDecl(name, (a, b), self._span(children))
+
+    def container_decl(self, children):
+        name, region = _content(children)
+        return ast.ContainerDecl(self._name(name), self._name(region), self._span(children))
+
+    def object_decl(self, children):
+        name, location = _content(children)
+        return ast.ObjectDecl(self._name(name), self._name(location), self._span(children))
+
+    def connects_decl(self, children):
+        return ast.ConnectsDecl(self._name(children[0]), children[-1], self._span(children))
+
+    # ---- rules
+
+    def start_rule(self, children):
+        span, text = self._rule_span(children)
+        return ast.StartRule(self._name(children[-1]), span, text)
+
+    def _rule_of(form):
+        def build(self, children):
+            return self._rule(children, form, *_content(children))
+
+        return build
+
+    initially_rule, always_rule, never_rule = _rule_of("initially"), _rule_of("always"), _rule_of("never")
+    do_rule, if_rule, after_rule = _rule_of("do"), _rule_of("if"), _rule_of("after")
+    often_rule, response_rule, when_rule = _rule_of("often"), _rule_of("response"), _rule_of("when")
+    eventually_rule, persistence_rule = _rule_of("eventually"), _rule_of("persistence")
+    del _rule_of
+
+    def avoid_rule(self, children):
+        group = children[-1]
+        return self._rule(children, "avoid", ast.InRegion(group, group.span))
+
+    def visit_rule(self, children):
+        group = children[-1]
+        return self._rule(children, "visit", ast.InRegion(group, group.span))
+
+    def patrol_rule(self, children):
+        span = self._span(children)
+        group = ast.Group("each_of", children[-1], span)
+        return self._rule(children, "patrol", ast.InRegion(group, span))
+
+    def assume_rule(self, children):
+        inner = children[-1]
+        span, text = self._rule_span(children)
+        if not isinstance(inner, ast.Rule):
+            inner = ast.Rule("always", (inner,), span)
+        return replace(inner, span=span, text=text, assumed=True)
+
+    def consequent(self, children):
+        return children[-1]
+
+    def never_then(self, children):
+        return ast.Unary("not", children[-1], self._span(children))
+
+    def always_then(self, children):
+        return ast.Unary("always", children[-1], self._span(children))
+
+    def avoid_then(self, children):
+        group = children[-1]
+        return ast.Unary("not", ast.InRegion(group, group.span), self._span(children))
+
+    def visit_goal(self, children):
+        return ast.InRegion(children[-1], self._span(children))
+
+    # ---- formulas
+
+    def atom(self, children):
+        """A parenthesized formula."""
+        return children[1]
+
+    def _binary(op):
+        def build(self, children):
+            return ast.Binary(op, children[0], children[-1], self._span(children))
+
+        return build
+
+    until_op, iff_op, implies_op = _binary("until"), _binary("iff"), _binary("implies")
+
+    def _nary(op):
+        def build(self, children):
+            return ast.Nary(op, tuple(_content(children)), self._span(children))
+
+        return build
+
+    or_expr, and_expr = _nary("or"), _nary("and")
+
+    def _unary(op):
+        def build(self, children):
+            return ast.Unary(op, children[-1], self._span(children))
+
+        return build
+
+    not_op, next_op = _unary("not"), _unary("next")
+    eventually_op, persistence_op = _unary("eventually"), _unary("persistence")
+    del _binary, _nary, _unary
+
+    def true_lit(self, children):
+        return ast.BoolLit(True, self._span(children))
+
+    def false_lit(self, children):
+        return ast.BoolLit(False, self._span(children))
+
+    def ref(self, children):
+        return ast.Ref(self._name(children[0]))
+
+    def action_ref(self, children):
+        words = [c for c in children if c.type == "NAME"]
+        target = self._name(words[1]) if len(words) > 1 else None
+        return ast.ActionRef(self._name(words[0]), target, self._span(children))
+
+    def is_open(self, children):
+        return ast.OpenState(self._name(children[0]), True, self._span(children))
+
+    def is_closed(self, children):
+        return ast.OpenState(self._name(children[0]), False, self._span(children))
+
+    def value(self, children):
+        token = children[0]
+        if token.type == "SIGNED_INT":
+            return ast.Number(int(token), self._name(token).span)
+        return self._name(token)
+
+    def is_value(self, children):
+        return ast.Comparison(self._name(children[0]), "==", children[-1], self._span(children))
+
+    def is_not_value(self, children):
+        return ast.Comparison(self._name(children[0]), "!=", children[-1], self._span(children))
+
+    def compare(self, children):
+        name, op, value = children
+        return ast.Comparison(self._name(name), "==" if op == "=" else str(op), value, self._span(children))
+
+    def in_region(self, children):
+        return ast.InRegion(children[-1], self._span(children))
+
+    def not_in_region(self, children):
+        span = self._span(children)
+        return ast.Unary("not", ast.InRegion(children[-1], span), span)
+
+    def moves_between(self, children):
+        origin, destination = _content(children)
+        return ast.Moves(origin, destination, self._span(children))
+
+    def moves_to(self, children):
+        return ast.Moves(None, children[-1], self._span(children))
+
+    def moves_from(self, children):
+        return ast.Moves(children[-1], None, self._span(children))
+
+    # ---- region groups
+
+    def group_name(self, children):
+        return ast.Group("name", (self._name(children[0]),), self._span(children))
+
+    def _group_of(kind):
+        def build(self, children):
+            lists = [c for c in children if isinstance(c, tuple)]
+            return ast.Group(kind, lists[0] if lists else (), self._span(children))
+
+        return build
+
+    group_any_room, group_any_region, group_any_of = _group_of("any_room"), _group_of("any_region"), _group_of("any_of")
+    group_each_room, group_each_of = _group_of("each_room"), _group_of("each_of")
+    del _group_of
+
+
+@functools.lru_cache(maxsize=1)
+def _parser() -> tuple[Lark, _Builder]:
+    builder = _Builder()
+    lark = Lark(
+        GRAMMAR_PATH.read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="contextual",
+        transformer=builder,
+        keep_all_tokens=True,
+        maybe_placeholders=False,
+    )
+    return lark, builder
+
+
+def parse_text(text: str, filename: str = "<string>") -> ast.SpecAST:
+    """Parse one file's text (includes are not followed; see the compiler)."""
+    lark, builder = _parser()
+    source = text if text.endswith("\n") else text + "\n"
+    builder.file, builder.lines = filename, source.splitlines()
+    try:
+        statements = lark.parse(source)
+    except UnexpectedInput as exc:
+        raise SemplanError(_syntax_diagnostic(exc, lark, filename, text)) from None
+    return ast.SpecAST(filename, statements, text)
+
+
+def parse_file(path: str) -> ast.SpecAST:
+    """Parse a ``.spec`` file; an unreadable file is a SemplanError."""
+    return parse_text(read_source(path), path)
+
+
+def read_source(path: str, span: SourceSpan | None = None) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SemplanError(f"{path}: no such file", span) from None
+    except UnicodeDecodeError:
+        raise SemplanError(f"{path}: not a UTF-8 text file", span) from None
+    except OSError as exc:
+        raise SemplanError(f"cannot read {path}: {exc.strerror}", span) from None
+
+
+def _describe_terminal(name: str, lark: Lark) -> str:
+    if name in TERMINAL_WORDS:
+        return TERMINAL_WORDS[name]
+    try:
+        pattern = lark.get_terminal(name).pattern
+    except KeyError:
+        return name.lower()
+    if isinstance(pattern, PatternStr):
+        return f"'{pattern.value}'"
+    return name.lower()
+
+
+def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: str) -> Diagnostic:
+    line, col = max(exc.line, 1), max(exc.column, 1)
+    if isinstance(exc, UnexpectedToken) and exc.token.type in ("_NL", "$END"):
+        found = "the end of the line"
+    elif isinstance(exc, UnexpectedToken):
+        found = f"'{exc.token}'"
+    elif isinstance(exc, UnexpectedCharacters):
+        found = f"'{text[exc.pos_in_stream]}'" if exc.pos_in_stream < len(text) else "the end of the file"
+    else:
+        found = "the end of the file"
+    expected = sorted(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
+    words = sorted({_describe_terminal(t, lark) for t in expected if not t.startswith("__")})
+    hint = None
+    if "INCLUDE" in expected:
+        message = f"unexpected {found}: expected the start of a rule or declaration"
+        hint = "rules start with a keyword such as always, never, if, after, assume, visit, when, sensor, action"
+    elif words:
+        shown = ", ".join(words[:10]) + (", ..." if len(words) > 10 else "")
+        message = f"unexpected {found}; expected {shown}"
+    else:
+        message = f"unexpected {found}"
+    if "STRING" in expected:
+        hint = 'file names are written in double quotes: include "house-rules.spec"'
+    end_col = col + len(str(exc.token)) if isinstance(exc, UnexpectedToken) and exc.token.type not in ("_NL", "$END") else None
+    span = SourceSpan(filename, line, col, line if end_col else None, end_col)
+    return Diagnostic(f"syntax error: {message}", span, hint=hint, source_text=text)

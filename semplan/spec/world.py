@@ -1,0 +1,96 @@
+"""What the compiler knows about the house: from a floorplan or from declarations.
+
+Both sources end up as one :class:`World`, so the rule compiler does not care
+whether the regions came from ``maps/house.yaml`` or from ``regions a, b``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from shapely.geometry import Point
+
+from semplan.errors import SemplanError, SourceSpan
+from semplan.world.model import Floorplan
+
+
+@dataclass
+class World:
+    regions: list[str] = field(default_factory=list)
+    #: regions that are rooms (not areas nested in a room); "any room" ranges over these
+    rooms: list[str] = field(default_factory=list)
+    #: undirected connections (a, b, door or None), each pair once
+    connections: list[tuple[str, str, str | None]] = field(default_factory=list)
+    #: doors and containers in declaration order, with their initial state
+    openables: dict[str, bool] = field(default_factory=dict)
+    #: "door" or "container" per openable
+    openable_kind: dict[str, str] = field(default_factory=dict)
+    objects: dict[str, str] = field(default_factory=dict)
+    #: where each world name was defined (map or spec), for generated clauses
+    origins: dict[str, SourceSpan | None] = field(default_factory=dict)
+    #: the region holding the robot's start position, when a map says so
+    start_region: str | None = None
+    map_path: str | None = None
+
+    def names(self) -> set[str]:
+        return set(self.regions) | set(self.openables) | set(self.objects)
+
+    def kind_of(self, name: str) -> str | None:
+        if name in self.openable_kind:
+            return self.openable_kind[name]
+        if name in self.objects:
+            return "object"
+        if name in self.regions:
+            return "region"
+        return None
+
+    def neighbours(self) -> dict[str, list[str]]:
+        """Adjacent regions of each region, in a stable order."""
+        result: dict[str, list[str]] = {r: [] for r in self.regions}
+        for a, b, _door in self.connections:
+            if b not in result[a]:
+                result[a].append(b)
+            if a not in result[b]:
+                result[b].append(a)
+        return result
+
+    def add_connection(self, a: str, b: str, door: str | None) -> None:
+        self.connections.append((a, b, door))
+
+
+def world_from_floorplan(plan: Floorplan, map_path: str) -> World:
+    world = World(map_path=map_path)
+    for region in plan.regions:
+        world.regions.append(region.name)
+        if region.kind == "room":
+            world.rooms.append(region.name)
+        world.origins[region.name] = region.origin
+    seen: set[frozenset[str]] = set()
+    for adj in plan.adjacency:
+        key = frozenset((adj.a, adj.b))
+        if key in seen or adj.a == adj.b:
+            continue
+        seen.add(key)
+        world.add_connection(adj.a, adj.b, adj.door)
+    for door in plan.doors:
+        world.openables[door.name] = door.initially_open
+        world.openable_kind[door.name] = "door"
+        world.origins[door.name] = door.origin
+    for container in plan.containers:
+        world.openables[container.name] = container.initially_open
+        world.openable_kind[container.name] = "container"
+        world.origins[container.name] = container.origin
+    for obj in plan.objects:
+        world.objects[obj.name] = obj.location
+        world.origins[obj.name] = obj.origin
+    world.start_region = _region_at(plan, plan.robot.start)
+    return world
+
+
+def _region_at(plan: Floorplan, point: tuple[float, float]) -> str:
+    """The smallest region containing ``point`` (the fridge area, not the kitchen around it)."""
+    p = Point(point)
+    containing = [r for r in plan.regions if r.polygon.covers(p)]
+    if not containing:
+        raise SemplanError(f"{plan.path}: the robot's start position {point} lies in no region")
+    return min(containing, key=lambda r: r.polygon.area).name
