@@ -24,7 +24,7 @@ def free_part(floorplan: Floorplan, region: str) -> Polygon:
     for child in floorplan.regions:
         if child.parent == region:
             area = area.difference(child.polygon)
-    grown = [o.polygon.buffer(radius) for o in floorplan.obstacles]
+    grown = [o.polygon.buffer(radius, quad_segs=16) for o in floorplan.obstacles]
     if grown:
         area = area.difference(shapely.union_all(grown))
     return area.buffer(-MARGIN)

@@ -20,7 +20,7 @@ from semplan.execution.world import SimWorld, in_domain
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
 from semplan.world.model import Floorplan
-from semplan.world.yamlnodes import YamlSource
+from semplan.world.yamlnodes import YamlSource, suggest
 
 TRIGGERS = ("at_time", "at_step", "after_passing", "robot_enters", "robot_leaves")
 EFFECTS = ("close", "open", "set", "move_object", "move_person")
@@ -127,9 +127,9 @@ def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:
     sensors: dict[str, Value] = {}
     sensor_spans: dict[str, SourceSpan] = {}
     if "sensors" in top:
-        for name, node in src.entries(top["sensors"], "sensors"):
+        for name, key_node, node in src.entries(top["sensors"], "sensors"):
             sensors[name] = _scalar(src, node, f"the value of sensor '{name}'")
-            sensor_spans[name] = src.span(src.key_node(top["sensors"], name))
+            sensor_spans[name] = src.span(key_node)
     events = tuple(_event(src, node, i) for i, node in enumerate(src.sequence(top["events"], "events"))) if "events" in top else ()
     faults = tuple(_fault(src, node) for node in src.sequence(top["faults"], "faults")) if "faults" in top else ()
     return Scenario(
@@ -184,8 +184,8 @@ def _event(src: YamlSource, node: Node, index: int) -> Event:
         if key in ("close", "open", "move_person"):
             effects.append(Effect(key, src.string(effect_node, key), span=src.span(effect_node)))
         else:
-            for name, value_node in src.entries(effect_node, key):
-                span = src.span(src.key_node(effect_node, name))
+            for name, key_node, value_node in src.entries(effect_node, key):
+                span = src.span(key_node)
                 if key == "move_object":
                     effects.append(Effect(key, name, src.string(value_node, f"where {name} goes"), span))
                 else:
@@ -229,11 +229,7 @@ def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> N
 
     def known(name: str, pool: set[str], what: str, span: SourceSpan | None) -> None:
         if name not in pool:
-            import difflib
-
-            close = difflib.get_close_matches(name, sorted(pool), n=1)
-            hint = f"did you mean '{close[0]}'?" if close else (f"known: {', '.join(sorted(pool))}" if pool else None)
-            raise scenario.error(span, f"unknown {what} '{name}'", hint)
+            raise scenario.error(span, f"unknown {what} '{name}'", suggest(name, sorted(pool)))
 
     def scripted_input(name: str, value: Value, span: SourceSpan | None) -> None:
         known(name, set(inputs), "sensor", span)

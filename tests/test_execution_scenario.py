@@ -1,0 +1,110 @@
+"""Scenario files: the format, and a clear file:line:col error for each kind of mistake."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.errors import SemplanError
+from semplan.execution import check_scenario, load_scenario, parse_scenario
+from semplan.logic.gr1 import GR1Spec, Variable
+from semplan.world.loader import load_floorplan
+from test_execution_support import beer_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def house():
+    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
+
+
+@pytest.fixture(scope="module")
+def spec(house):
+    base = beer_spec(house.region_names)
+    return GR1Spec(base.variables + (Variable("doorbell", "env", role="sensor"),), name=base.name)
+
+
+def test_full_format_parses(house, spec):
+    text = """\
+name: busy evening
+description: everything a scenario can say
+person: living_room
+sensors: {doorbell: false}
+events:
+  - when: {at_time: 12.5}
+    close: bedroom_door
+  - when: {at_step: 3}
+    set: {doorbell: true}
+  - when: {after_passing: bedroom_door}
+    move_person: kitchen
+  - when: {robot_enters: kitchen}
+    move_object: {cup: living_room}
+  - when: {robot_leaves: kitchen}
+    open: fridge_door
+faults:
+  - {grab: beer, fails: 2}
+  - {grab: cup, fails: always}
+  - {grab: book, probability: 0.25}
+"""
+    scenario = parse_scenario(text, "busy.yaml")
+    check_scenario(scenario, spec, house)
+    assert scenario.name == "busy evening" and scenario.person == "living_room"
+    assert [e.trigger.kind for e in scenario.events] == ["at_time", "at_step", "after_passing", "robot_enters", "robot_leaves"]
+    assert [(f.target, f.times, f.always, f.probability) for f in scenario.faults] == [
+        ("beer", 2, False, None), ("cup", None, True, None), ("book", None, False, 0.25),
+    ]
+
+
+BAD = [
+    ("name: quiet\n  person: kitchen\n", 2, 9, "invalid YAML"),
+    ("name: x\nweather: rainy\n", 2, 1, "unknown key 'weather'"),
+    ("events:\n  - close: bedroom_door\n", 2, 5, "needs the key 'when'"),
+    ("events:\n  - when: {at_step: 1, at_time: 2}\n    close: bedroom_door\n", 2, 11, "exactly one of"),
+    ("events:\n  - when: {at_step: 1}\n", 2, 5, "does nothing"),
+    ("events:\n  - when: {at_step: -1}\n    close: bedroom_door\n", 2, 21, "at_step must be a whole number"),
+    ("events:\n  - when: {at_step: 1}\n    close: bedroom_dor\n", 3, 12, "unknown door or container 'bedroom_dor'"),
+    ("events:\n  - when: {after_passing: kitchen}\n    close: bedroom_door\n", 2, 27, "unknown door 'kitchen'"),
+    ("events:\n  - when: {at_step: 1}\n    set: {has_beer: true}\n", 3, 11, "computed by the simulated world"),
+    ("events:\n  - when: {at_step: 1}\n    set: {alarm: true}\n", 3, 11, "unknown sensor 'alarm'"),
+    ("sensors:\n  doorbell: 3\n", 2, 3, "3 is not a value of 'doorbell'"),
+    ("person: attic\n", 1, 9, "unknown region 'attic'"),
+    ("events:\n  - when: {robot_enters: kitchen}\n    move_object: {beer: garden}\n", 3, 19, "unknown region or container 'garden'"),
+    ("faults:\n  - {grab: beer, probability: 1.5}\n", 2, 31, "probability must be between 0 and 1"),
+    ("faults:\n  - {grab: beer, fails: sometimes}\n", 2, 25, "fails must be 'always'"),
+    ("faults:\n  - {grab: beer}\n", 2, 5, "either 'fails'"),
+    ("faults:\n  - {grab: wine, fails: 1}\n", 2, 12, "unknown object 'wine'"),
+    ("events: {when: {at_step: 1}}\n", 1, 9, "events must be a list"),
+]
+
+
+@pytest.mark.parametrize("text, line, col, message", BAD, ids=[b[3] for b in BAD])
+def test_bad_scenarios_point_at_the_mistake(tmp_path, house, spec, text, line, col, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(SemplanError) as caught:
+        check_scenario(load_scenario(str(path)), spec, house)
+    diagnostic = caught.value.diagnostics[0]
+    assert message in diagnostic.message
+    assert (diagnostic.span.file, diagnostic.span.line, diagnostic.span.col) == (str(path), line, col)
+    rendered = diagnostic.render()
+    assert rendered.startswith(f"{path}:{line}:{col}: error:") and "^" in rendered
+
+
+def test_did_you_mean(house, spec):
+    with pytest.raises(SemplanError) as caught:
+        check_scenario(parse_scenario("events:\n  - when: {at_step: 1}\n    close: bedroom_dor\n", "s.yaml"), spec, house)
+    assert caught.value.diagnostics[0].hint.startswith("did you mean 'bedroom_door'?")
+
+
+def test_missing_file():
+    with pytest.raises(SemplanError, match="cannot read scenario"):
+        load_scenario("/nonexistent/scenario.yaml")
+
+
+def test_shipped_scenarios_parse(house, spec):
+    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    assert files, "scenarios/ ships example scenarios"
+    for path in files:
+        check_scenario(load_scenario(str(path)), spec, house)
