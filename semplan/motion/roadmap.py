@@ -78,7 +78,7 @@ class Roadmap:
         self._tree = tree
         self._door_index = {name: d for d, name in enumerate(checker.door_names)}
         self._containers = frozenset(c.name for c in floorplan.containers)
-        self._graphs: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._graphs: dict[tuple[int, ...], csr_array] = {}
         self._region_goals: dict[str, Point] = {}
 
     @classmethod
@@ -188,34 +188,48 @@ class Roadmap:
         linked = np.union1d(nearest[seen][: self.k], tangent).astype(int)
         return linked, np.linalg.norm(self.nodes[linked] - point, axis=1)
 
-    def _open_graph(self, blocked: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Directed edge lists (both directions) of the roadmap edges crossing no door in ``blocked``."""
+    def _open_graph(self, blocked: tuple[int, ...]) -> csr_array:
+        """The roadmap edges crossing no door in ``blocked``, both ways, as an ``N x N`` sparse matrix."""
         if blocked not in self._graphs:
             usable = ~self.edge_doors[:, list(blocked)].any(axis=1) if blocked else np.ones(len(self.edges), bool)
             a, b = self.edges[usable, 0], self.edges[usable, 1]
             weights = self.edge_lengths[usable]
-            self._graphs[blocked] = (np.concatenate([a, b]), np.concatenate([b, a]), np.concatenate([weights, weights]))
+            n = len(self.nodes)
+            self._graphs[blocked] = csr_array(
+                (np.concatenate([weights, weights]), (np.concatenate([a, b]), np.concatenate([b, a]))), shape=(n, n)
+            )
         return self._graphs[blocked]
 
     def _shortest_route(self, start: np.ndarray, goal: np.ndarray, blocked: tuple[int, ...]) -> np.ndarray | None:
-        """Dijkstra over the open roadmap with the start and goal linked in as two extra nodes."""
+        """Dijkstra from the start, linked in as an extra last row, then the best link into the goal.
+
+        Appending one row to the cached matrix is cheap, while linking the goal
+        in as well would touch many rows; adding each goal link to the distance
+        of its node afterwards gives the same optimum.
+        """
         n = len(self.nodes)
         start_nodes, start_dist = self._links(start, blocked)
         goal_nodes, goal_dist = self._links(goal, blocked)
         if not len(start_nodes) or not len(goal_nodes):
             return None
-        rows, cols, weights = self._open_graph(blocked)
-        rows = np.concatenate([rows, np.full(len(start_nodes), n), goal_nodes])
-        cols = np.concatenate([cols, start_nodes, np.full(len(goal_nodes), n + 1)])
-        weights = np.concatenate([weights, start_dist, goal_dist])
-        graph = csr_array((weights, (rows, cols)), shape=(n + 2, n + 2))
+        open_graph = self._open_graph(blocked)
+        graph = csr_array(
+            (
+                np.concatenate([open_graph.data, start_dist]),
+                np.concatenate([open_graph.indices, start_nodes]),
+                np.concatenate([open_graph.indptr, [open_graph.indptr[-1] + len(start_nodes)]]),
+            ),
+            shape=(n + 1, n + 1),
+        )
         distances, predecessors = dijkstra(graph, indices=n, return_predecessors=True)
-        if not math.isfinite(distances[n + 1]):
+        through = distances[goal_nodes] + goal_dist
+        last = int(np.argmin(through))
+        if not math.isfinite(through[last]):
             return None
-        order = [n + 1]
+        order = [int(goal_nodes[last])]
         while order[-1] != n:
             order.append(int(predecessors[order[-1]]))
-        inner = self.nodes[np.array(order[-2:0:-1], dtype=int)]
+        inner = self.nodes[np.array(order[-2::-1], dtype=int)]
         return np.concatenate([start[None, :], inner, goal[None, :]])
 
 
