@@ -17,7 +17,7 @@ from yaml.nodes import Node
 
 from semplan.errors import SemplanError
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
-from semplan.world.adjacency import derive_adjacency, reachable
+from semplan.world.adjacency import EDGE_TOLERANCE, derive_adjacency, reachable
 from semplan.world.model import Adjacency, Container, Door, Floorplan, Obstacle, Region, Robot, WorldObject
 from semplan.world.yamlnodes import YamlSource, suggest
 
@@ -307,6 +307,7 @@ class _MapReader:
             opening = LineString(ends)
             self.check_door_sides(opening, joins, join_nodes, fields["opening"], regions, robot, what)
             self.check_door_width(opening, walls, fields["opening"], robot, what)
+            self.check_door_clear(opening, obstacles, fields["opening"], robot, what)
             doors.append(Door(name, joins, opening, self.initial_state(fields, what, True), self.src.span(key_node)))
         return tuple(doors)
 
@@ -336,6 +337,19 @@ class _MapReader:
                 f"the opening of {what} leaves {widest:.3g} m between walls, less than the robot's diameter {2 * robot.radius:g} m",
                 hint="widen the gap in the wall, or move the opening into it",
             )
+
+    def check_door_clear(self, opening: LineString, obstacles, opening_node: Node, robot: Robot, what: str) -> None:
+        """Some point of the opening must keep the whole robot clear of every obstacle."""
+        grown = unary_union([o.polygon for o in obstacles]).buffer(robot.radius)
+        if opening.difference(grown).length > EDGE_TOLERANCE:
+            return
+        near = [o.name for o in obstacles if o.kind == "furniture" and o.polygon.distance(opening) < robot.radius]
+        raise self.src.error(
+            opening_node,
+            f"the robot (radius {robot.radius:g} m) cannot pass the opening of {what}: "
+            f"{', '.join(repr(n) for n in near) or 'obstacles'} too close to it",
+            hint="move the furniture away from the door",
+        )
 
     def containers(self, node: Node | None, regions: tuple[Region, ...]) -> list[tuple[Container, dict[str, Node]]]:
         out = []
