@@ -18,7 +18,7 @@ def trace_table(trace) -> Table:
     table = Table(title=f"{trace.spec_name} / {trace.scenario} (seed {trace.seed}, sync {trace.sync})", title_justify="left")
     for column, style in (("step", "bold"), ("t (s)", None), ("location", "cyan"), ("A(x,y)", None),
                           ("actions", "magenta"), ("sensors", None), ("what happened", "green")):
-        table.add_column(column, style=style, justify="right" if column in ("step", "t (s)") else "left")
+        table.add_column(column, style=style, justify="right" if column in ("step", "t (s)") else "left", overflow="fold")
     for step in trace.steps:
         actual = step.actual_region if step.actual_region != step.location else "="
         happened = escape(step.words) + "".join(f"\n[yellow]! {escape(e)}[/yellow]" for e in step.events)

@@ -1,0 +1,95 @@
+"""Pictures of runs: well-formed SVG with the right colours, paths and layers; the animation page."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from semplan.execution import parse_scenario, simulate
+from semplan.motion.roadmap import Roadmap
+from semplan.render.animate import render_animation_html
+from semplan.render.svg import CLOSED_COLOUR, OPEN_COLOUR, render_floorplan_svg, render_trace_svg, step_colour, svg_to_png
+from semplan.render.table import format_sensors, trace_table
+from semplan.world.loader import load_floorplan
+from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
+
+ROOT = Path(__file__).resolve().parents[1]
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+@pytest.fixture(scope="module")
+def house():
+    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
+
+
+@pytest.fixture(scope="module")
+def roadmap(house):
+    return Roadmap.build(house, samples=300, k=10, seed=0)
+
+
+@pytest.fixture(scope="module")
+def trace(house, roadmap):
+    scenario = parse_scenario("events:\n  - when: {after_passing: bedroom_door}\n    close: bedroom_door\n", "s.yaml")
+    return simulate(RuleStrategy(beer_spec(house.region_names), beer_start(), beer_rule), house, roadmap, scenario)
+
+
+def door_colours(root) -> dict[str, str]:
+    return {
+        e.find(SVG + "title").text: e.get("stroke")
+        for e in root.iter(SVG + "polyline")
+        if e.find(SVG + "title") is not None and e.find(SVG + "title").text in ("bedroom_door", "bathroom_door")
+    }
+
+
+def test_trace_picture(house, trace):
+    root = ET.fromstring(render_trace_svg(house, trace))
+    # at the end the robot has reopened bedroom_door; bathroom_door was never touched
+    assert door_colours(root) == {"bedroom_door": OPEN_COLOUR, "bathroom_door": OPEN_COLOUR}
+    path_group = next(g for g in root.iter(SVG + "g") if g.get("id") == "path")
+    moving = [s for s in trace.steps if s.moved]
+    strokes = [p.get("stroke") for p in path_group.iter(SVG + "polyline")]
+    assert strokes == [step_colour(s.index, len(trace.steps)) for s in moving]
+    labels = {t.text for t in root.iter(SVG + "text")}
+    assert {"bedroom", "kitchen", "fridge", "start", "end", "bedroom_door"} <= labels
+    assert not any(g.get("id") == "roadmap" for g in root.iter(SVG + "g"))
+
+
+def test_initial_map_picture_and_roadmap_layer(house, roadmap):
+    root = ET.fromstring(render_floorplan_svg(house, roadmap))
+    assert door_colours(root) == {"bedroom_door": CLOSED_COLOUR, "bathroom_door": OPEN_COLOUR}
+    layer = next(g for g in root.iter(SVG + "g") if g.get("id") == "roadmap")
+    assert len(list(layer.iter(SVG + "circle"))) == len(roadmap.nodes)
+    assert len(list(layer.iter(SVG + "line"))) == len(roadmap.edges)
+
+
+def test_step_colours_run_blue_to_red():
+    assert step_colour(0, 10) != step_colour(9, 10)
+    assert step_colour(0, 1) == step_colour(0, 10)
+
+
+def test_animation_page(house, trace):
+    page = render_animation_html(house, trace)
+    svg = page[page.index("<svg"): page.index("</svg>") + len("</svg>")]
+    root = ET.fromstring(svg)
+    motion = next(root.iter(SVG + "animateMotion"))
+    key_times = [float(k) for k in motion.get("keyTimes").split(";")]
+    key_points = [float(k) for k in motion.get("keyPoints").split(";")]
+    assert key_times[0] == 0.0 and key_times[-1] == 1.0 and key_times == sorted(key_times)
+    assert key_points == sorted(key_points) and len(key_points) == len(key_times)
+    # bedroom_door: opened, closed by the person, opened again
+    sets = [s.get("to") for s in root.iter(SVG + "set") if s.get("attributeName") == "stroke"]
+    assert sets.count(OPEN_COLOUR) == 3 and sets.count(CLOSED_COLOUR) == 1  # fridge_door opens once too
+    assert "<table>" in page and "go to kitchen" in page
+
+
+def test_png(house, trace):
+    pytest.importorskip("cairosvg", reason="PNG output is optional and needs cairosvg")
+    assert svg_to_png(render_trace_svg(house, trace)).startswith(b"\x89PNG")
+
+
+def test_table(trace):
+    table = trace_table(trace)
+    assert table.row_count == len(trace.steps)
+    assert format_sensors({"has_beer": True, "door_open": False, "mode": "idle"}) == "has_beer, mode=idle"
