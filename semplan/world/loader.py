@@ -55,9 +55,10 @@ class _MapReader:
         #: every name a spec can mention (regions, doors, containers, objects) -> its key node
         self.names: dict[str, tuple[str, Node]] = {}
         self.obstacle_names: dict[str, Node] = {}
-        self.nodes: dict[str, Node] = {}
         #: the fields of each object, for errors found once the whole map is built
         self.object_nodes: dict[str, dict[str, Node]] = {}
+        #: the abstraction index over the regions, once they are read
+        self.index: RegionIndex | None = None
 
     def read(self) -> Floorplan:
         root = self.src.compose()
@@ -72,6 +73,7 @@ class _MapReader:
 
         robot, robot_nodes = self.robot(top["robot"])
         regions = self.regions(top["regions"])
+        self.index = RegionIndex(regions)
         obstacles = self.walls(top.get("walls")) + self.furniture(top.get("furniture"))
         doors = self.doors(top.get("doors"), regions, obstacles, robot)
         containers = self.containers(top.get("containers"), regions)
@@ -101,7 +103,6 @@ class _MapReader:
                 hint="regions, doors, containers and objects share one namespace",
             )
         self.names[name] = (kind, key_node)
-        self.nodes[name] = key_node
 
     def check_identifier(self, node: Node, name: str, kind: str) -> None:
         if not _NAME.match(name):
@@ -112,7 +113,7 @@ class _MapReader:
 
     def named_items(self, node: Node | None, what: str):
         """(name, key node, value node) for each entry of a ``name: {...}`` section."""
-        if node is None or (node.tag.endswith(":null")):
+        if _absent(node):
             return []
         return list(self.src.entries(node, what))
 
@@ -141,15 +142,15 @@ class _MapReader:
         if polygon.area <= AREA_TOLERANCE:
             raise self.src.error(node, f"{what} has no area")
 
-    def shape(self, node: Node, what: str, extra_keys: tuple[str, ...] = ()) -> tuple[_Shape, dict[str, Node]]:
+    def shape(self, node: Node, what: str, extra_keys: tuple[str, ...] = ()) -> _Shape:
         """A ``polygon: [[x, y], ...]`` or ``box: [xmin, ymin, xmax, ymax]`` entry."""
         fields = self.src.mapping(node, what, ("polygon", "box") + extra_keys)
         given = [k for k in ("polygon", "box") if k in fields]
         if len(given) != 1:
             raise self.src.error(node, f"{what} needs exactly one of 'polygon' or 'box'")
         if given[0] == "polygon":
-            return _Shape(self.polygon(fields["polygon"], f"the polygon of {what}"), fields["polygon"]), fields
-        return _Shape(self.box(fields["box"], f"the box of {what}"), fields["box"]), fields
+            return _Shape(self.polygon(fields["polygon"], f"the polygon of {what}"), fields["polygon"])
+        return _Shape(self.box(fields["box"], f"the box of {what}"), fields["box"])
 
     def box(self, node: Node, what: str) -> Polygon:
         items = self.src.sequence(node, what)
@@ -182,8 +183,7 @@ class _MapReader:
         shapes: list[tuple[str, _Shape]] = []
         for name, key_node, value in items:
             self.claim(key_node, name, "region")
-            shape, _ = self.shape(value, f"region '{name}'")
-            shapes.append((name, shape))
+            shapes.append((name, self.shape(value, f"region '{name}'")))
         return self.nest(shapes)
 
     def nest(self, shapes: list[tuple[str, _Shape]]) -> tuple[Region, ...]:
@@ -215,12 +215,12 @@ class _MapReader:
                     best = (other_shape.polygon.area, other)
             parents[name] = best[1] if best else None
         return tuple(
-            Region(name, shape.polygon, "area" if parents[name] else "room", parents[name], self.src.span(self.nodes[name]))
+            Region(name, shape.polygon, "area" if parents[name] else "room", parents[name], self.src.span(self.names[name][1]))
             for name, shape in shapes
         )
 
     def walls(self, node: Node | None) -> tuple[Obstacle, ...]:
-        if node is None or node.tag.endswith(":null"):
+        if _absent(node):
             return ()
         walls = []
         for number, item in enumerate(self.src.sequence(node, "walls"), start=1):
@@ -234,8 +234,7 @@ class _MapReader:
             if "points" in fields:
                 polygon = self.thick_polyline(item, fields, what)
             else:
-                shape, _ = self.shape(item, what, extra_keys=("name",))
-                polygon = shape.polygon
+                polygon = self.shape(item, what, extra_keys=("name",)).polygon
             walls.append(Obstacle(name, polygon, "wall", self.src.span(item)))
         return tuple(walls)
 
@@ -270,8 +269,8 @@ class _MapReader:
         pieces = []
         for name, key_node, value in self.named_items(node, "furniture"):
             self.claim_obstacle(key_node, name)
-            shape, _ = self.shape(value, f"furniture '{name}'")
-            pieces.append(Obstacle(name, shape.polygon, "furniture", self.src.span(key_node)))
+            polygon = self.shape(value, f"furniture '{name}'").polygon
+            pieces.append(Obstacle(name, polygon, "furniture", self.src.span(key_node)))
         return tuple(pieces)
 
     def initial_state(self, fields: dict[str, Node], what: str, default: bool) -> bool:
@@ -393,7 +392,7 @@ class _MapReader:
             elif name in holders:
                 location = holders[name]
             elif position is not None:
-                location = RegionIndex(regions).locate(*position)
+                location = self.index.locate(*position)
                 if location is None:
                     raise self.src.error(fields["at"], f"the position of {what} is outside every region")
             else:
@@ -435,12 +434,11 @@ class _MapReader:
 
     def check_room_for_robot(self, plan: Floorplan) -> None:
         """Each region must have some place of its own where the whole robot fits."""
-        index = plan._region_index()
         grown = unary_union([o.polygon for o in plan.obstacles]).buffer(plan.robot.radius)
         for region in plan.regions:
-            if index.own_space(region.name).difference(grown).area <= AREA_TOLERANCE:
+            if self.index.own_space(region.name).difference(grown).area <= AREA_TOLERANCE:
                 raise self.src.error(
-                    self.nodes[region.name],
+                    self.names[region.name][1],
                     f"region '{region.name}' has no free space for the robot (radius {plan.robot.radius:g} m)",
                     hint="obstacles, walls or nested areas cover all of it",
                 )
@@ -465,7 +463,12 @@ class _MapReader:
         for region in regions:
             if region.name not in seen:
                 raise self.src.error(
-                    self.nodes[region.name],
+                    self.names[region.name][1],
                     f"region '{region.name}' cannot be reached from the robot's start in '{start}'",
                     hint="add a door or a wall gap at least the robot's diameter wide",
                 )
+
+
+def _absent(node: Node | None) -> bool:
+    """An optional section left out or left empty (``doors:`` with nothing after it)."""
+    return node is None or node.tag == "tag:yaml.org,2002:null"
