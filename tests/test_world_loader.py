@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from semplan.errors import SemplanError
-from semplan.world import load_floorplan
+from semplan.world import load_floorplan, parse_floorplan
 
 ROOT = Path(__file__).resolve().parent.parent
 MAPS = sorted((ROOT / "maps").glob("*.yaml"))
@@ -138,3 +138,12 @@ def test_mangled_house_gives_a_diagnostic_or_a_map(tmp_path_factory, edits):
     except SemplanError as exc:
         span = exc.diagnostics[0].span
         assert span is not None and span.line >= 1 and span.col >= 1
+
+
+def test_text_in_memory_renders_its_caret_without_a_file():
+    text = "robot: {radius: 0.2, start: [9, 9]}\nregions: {left: {box: [0, 0, 3, 3]}}\n"
+    with pytest.raises(SemplanError) as caught:
+        parse_floorplan(text, "buffer.yaml")
+    rendered = caught.value.render().splitlines()
+    assert rendered[0] == "buffer.yaml:1:29: error: the robot starts at (9, 9), outside every region"
+    assert rendered[1].endswith(text.splitlines()[0]) and rendered[2].strip() == "^~~~~~"

@@ -46,7 +46,12 @@ def load_floorplan(path: str) -> Floorplan:
         raise SemplanError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise SemplanError(f"{path}: cannot read: {exc.strerror}") from None
-    return _MapReader(YamlSource(str(path), text, max_magnitude=MAX_MAGNITUDE)).read()
+    return parse_floorplan(text, str(path))
+
+
+def parse_floorplan(text: str, path: str = "<floorplan>") -> Floorplan:
+    """Like load_floorplan for text already in memory (an editor buffer); ``path`` names it in errors."""
+    return _MapReader(YamlSource(path, text, max_magnitude=MAX_MAGNITUDE)).read()
 
 
 class _MapReader:
