@@ -8,9 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from shapely.geometry import Point
-
 from semplan.errors import SemplanError, SourceSpan
+from semplan.world.abstraction import RegionIndex
 from semplan.world.model import Floorplan
 
 
@@ -88,9 +87,8 @@ def world_from_floorplan(plan: Floorplan, map_path: str) -> World:
 
 
 def _region_at(plan: Floorplan, point: tuple[float, float]) -> str:
-    """The smallest region containing ``point`` (the fridge area, not the kitchen around it)."""
-    p = Point(point)
-    containing = [r for r in plan.regions if r.polygon.covers(p)]
-    if not containing:
-        raise SemplanError(f"{plan.path}: the robot's start position {point} lies in no region")
-    return min(containing, key=lambda r: r.polygon.area).name
+    """The region the abstraction function assigns to ``point`` (the fridge area, not the kitchen)."""
+    region = RegionIndex(plan.regions).locate(*point)
+    if region is None:
+        raise SemplanError(f"{plan.path}: the robot's start position {tuple(point)} lies in no region")
+    return region
