@@ -186,8 +186,8 @@ class Executor:
             )
 
     def _loop(self, trace: Trace, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str]) -> None:
-        idle_steps = 0
-        settle_after = len(self.spec.sys_liveness) + 1
+        #: controller states met since the robot last did anything; meeting one again means a loop of idling
+        idle_states: set = set()
         for index in range(self.max_steps):
             record = self._execute(index, world, runtime, state, events)
             trace.steps.append(record)
@@ -205,12 +205,16 @@ class Executor:
             if successor is None:
                 self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
                 return
-            did_something = record.moved or bool(record.actions) or bool(record.events)
-            idle_steps = 0 if did_something or successor.values != state.values else idle_steps + 1
+            idle = not (record.moved or record.events or any(o.verb != "stay" and not o.no_effect for o in record.outcomes))
+            idle_states = idle_states | {_key(state)} if idle else set()
             state = successor
-            if idle_steps >= settle_after and not any(e.trigger.kind in ("at_time", "at_step") for e in runtime.pending):
+            timed = any(e.trigger.kind in ("at_time", "at_step") for e in runtime.pending)
+            if idle and _key(state) in idle_states and not timed:
                 trace.stop = "settled"
-                trace.stop_message = f"nothing changed for {idle_steps} steps and no scripted event is pending"
+                trace.stop_message = (
+                    f"from step {index + 1} the controller repeats states in which the robot does nothing,"
+                    " and no scripted event is pending"
+                )
                 return
 
     def _execute(
@@ -223,12 +227,12 @@ class Executor:
         outcomes: list[Outcome] = []
         target = state.values.get(self.location.name) if self.location is not None else None
         if target is not None and world.region != target:
-            outcomes.append(primitive("move")(ctx, str(target)))
+            outcomes.append(_perform(ctx, "move", str(target)))
         requested = [v for v in self.actions if state.values.get(v.name)]
         if not any(o.blocked_by or o.interrupted_in for o in outcomes):
-            outcomes.extend(primitive(v.verb)(ctx, v.target) for v in requested)
+            outcomes.extend(_perform(ctx, v.verb, v.target) for v in requested)
         if not outcomes:
-            outcomes.append(primitive("stay")(ctx, None))
+            outcomes.append(_perform(ctx, "stay", None))
         return StepRecord(
             index=index,
             start_time=start_time,
@@ -239,7 +243,7 @@ class Executor:
             actual_region=world.region,
             actions=[f"{v.verb} {v.target}" if v.target else v.verb for v in requested],
             sensors={v.name: state.values.get(v.name) for v in self.spec.inputs},
-            words=", ".join(o.words + ("" if o.success else f" (failed: {o.note})") for o in outcomes),
+            words=", ".join(o.describe() for o in outcomes),
             outcomes=outcomes,
             path=list(ctx.path),
             times=list(ctx.times),
@@ -257,6 +261,16 @@ class Executor:
         else:
             readings = ", ".join(f"{k}={v}" for k, v in (nxt or current).items())
             trace.stop_message = f"{when}, the controller has no move for the sensor readings {readings}"
+
+
+def _perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
+    outcome = primitive(verb)(ctx, target)
+    outcome.verb = verb
+    return outcome
+
+
+def _key(state: ControllerState) -> tuple:
+    return (state.goal, tuple(sorted(state.values.items())))
 
 
 def simulate(

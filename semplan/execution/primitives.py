@@ -40,10 +40,20 @@ class Outcome:
     #: a move cut short by a closed door or by the synchronisation policy
     blocked_by: str | None = None
     interrupted_in: str | None = None
+    #: succeeded without changing anything (the door was already open)
+    no_effect: bool = False
+    #: the primitive's verb; the executor fills it in
+    verb: str = ""
+
+    def describe(self) -> str:
+        """The words, with why it failed or why it changed nothing."""
+        if not self.success:
+            return f"{self.words} (failed: {self.note})"
+        return f"{self.words} ({self.note})" if self.no_effect else self.words
 
     def to_json(self) -> dict:
-        data = {"success": self.success, "words": self.words}
-        for key in ("note", "blocked_by", "interrupted_in"):
+        data = {"verb": self.verb, "success": self.success, "words": self.words}
+        for key in ("note", "blocked_by", "interrupted_in", "no_effect"):
             if getattr(self, key):
                 data[key] = getattr(self, key)
         return data
@@ -79,7 +89,7 @@ def move_to(ctx: ActionContext, region: str | None) -> Outcome:
     """Drive to a free point of ``region`` along a roadmap path that avoids closed doors."""
     words = f"go to {region}"
     if ctx.world.region == region:
-        return Outcome(True, words, "already there")
+        return Outcome(True, words, "already there", no_effect=True)
     route = ctx.planner.plan_to_region(ctx.world.pose, region, ctx.world.closed_doors)
     if route is None:
         closed = ", ".join(sorted(ctx.world.closed_doors)) or "none"
@@ -103,7 +113,7 @@ def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
         return Outcome(False, words, f"{name} is not within reach from {world.region}")
     ctx.wait(DURATIONS[verb])
     if world.open_state[name] == want_open:
-        return Outcome(True, words, f"{name} was already {'open' if want_open else 'closed'}")
+        return Outcome(True, words, f"already {'open' if want_open else 'closed'}", no_effect=True)
     world.set_open(name, want_open)
     return Outcome(True, words)
 
@@ -134,7 +144,7 @@ def grab(ctx: ActionContext, name: str | None) -> Outcome:
     world = ctx.world
     ctx.wait(DURATIONS["grab"])
     if world.object_place.get(name) == HELD:
-        return Outcome(True, words, f"already holding {name}")
+        return Outcome(True, words, "already holding it", no_effect=True)
     if not world.reachable(name):
         return Outcome(False, words, f"{name} is not within reach ({_whereabouts(ctx, name)})")
     if ctx.runtime.attempt_fails("grab", name):
