@@ -67,7 +67,11 @@ class YamlSource:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"
             span = SourceSpan(self.path, mark.line + 1, mark.column + 1) if mark else SourceSpan(self.path, 1, 1)
-            raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, source_text=self.text)) from None
+            hint = None
+            if exc.problem and exc.context and exc.context_mark:
+                where = exc.context_mark
+                hint = f"{exc.context} that starts at line {where.line + 1}, column {where.column + 1}"
+            raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, hint=hint, source_text=self.text)) from None
         except yaml.YAMLError as exc:
             raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 1, 1))) from None
 
