@@ -52,6 +52,6 @@ def test_check_map_json_error_carries_the_span():
 
 def test_map_locate():
     assert run("map", "locate", HOUSE, "8", "7").output.strip() == "fridge"
-    outside = run("map", "locate", HOUSE, "--json", "--", "-1", "3")
+    outside = run("map", "locate", HOUSE, "--json", "-1", "3")
     assert outside.exit_code == 1
     assert json.loads(outside.output)["region"] is None

@@ -103,7 +103,7 @@ def register(main: click.Group, check: click.Group) -> None:
     def map_group() -> None:
         """Ask questions of a floorplan."""
 
-    @map_group.command("locate")
+    @map_group.command("locate", context_settings={"ignore_unknown_options": True})
     @floorplan_argument
     @click.argument("x", type=float)
     @click.argument("y", type=float)
@@ -112,8 +112,8 @@ def register(main: click.Group, check: click.Group) -> None:
     def locate(floorplan: str, x: float, y: float, as_json: bool) -> None:
         """Print the region the point (X, Y) is in: the smallest region containing it.
 
-        Exit 1 when the point is outside every region. For a negative coordinate
-        put `--` before the numbers.
+        Exit 1 when the point is outside every region. Negative coordinates
+        may be written as they are: `map locate house.yaml -1 3`.
         """
         region = load_floorplan(floorplan).abstraction(x, y)
         if as_json:
