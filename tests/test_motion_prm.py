@@ -85,6 +85,8 @@ def test_a_closed_container_does_not_block(house, roadmap):
 def test_an_unknown_door_is_refused(roadmap):
     with pytest.raises(ValueError, match="garage_door"):
         roadmap.plan((2.5, 5.0), (6.0, 2.0), frozenset({"garage_door"}))
+    with pytest.raises(TypeError):
+        roadmap.plan((2.5, 5.0), (6.0, 2.0), "bedroom_door")
 
 
 @pytest.mark.parametrize("region", ["bedroom", "kitchen", "fridge", "living_room", "bathroom", "hallway"])

@@ -7,9 +7,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Path:
-    """Waypoints ``points`` (``N x 2``, ``N >= 1``) joined by straight segments."""
+    """Waypoints ``points`` (``N x 2``, ``N >= 1``) joined by straight segments.
+
+    Paths compare by identity: equal-looking float arrays are rarely what a
+    caller means to compare, and numpy arrays have no single truth value.
+    """
 
     points: np.ndarray
     #: arc length at each waypoint, ``cumulative[0] == 0``

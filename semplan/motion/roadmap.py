@@ -103,11 +103,11 @@ class Roadmap:
 
     def plan(self, start: Point, goal: Point, closed_doors: Iterable[str] = frozenset()) -> Path | None:
         """The smoothed collision-free path from ``start`` to ``goal``, or None when there is none."""
-        return self.solve(ProblemDefinition(_point(start), goal=_point(goal), closed_doors=frozenset(closed_doors)))
+        return self.solve(ProblemDefinition(_point(start), goal=_point(goal), closed_doors=_names(closed_doors)))
 
     def plan_to_region(self, start: Point, region_name: str, closed_doors: Iterable[str] = frozenset()) -> Path | None:
         """A path from ``start`` to a free point the abstraction maps to ``region_name``."""
-        return self.solve(ProblemDefinition(_point(start), goal_region=region_name, closed_doors=frozenset(closed_doors)))
+        return self.solve(ProblemDefinition(_point(start), goal_region=region_name, closed_doors=_names(closed_doors)))
 
     def solve(self, problem: ProblemDefinition) -> Path | None:
         blocked = self._blocking_doors(problem.closed_doors)
@@ -231,6 +231,12 @@ class Roadmap:
             order.append(int(predecessors[order[-1]]))
         inner = self.nodes[np.array(order[-2::-1], dtype=int)]
         return np.concatenate([start[None, :], inner, goal[None, :]])
+
+
+def _names(closed_doors: Iterable[str]) -> frozenset[str]:
+    if isinstance(closed_doors, str):
+        raise TypeError(f"closed_doors takes a collection of names; got the single name {closed_doors!r}")
+    return frozenset(closed_doors)
 
 
 def _point(p: Point) -> Point:
