@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from shapely.geometry import Point, box
+from shapely.geometry import Point, Polygon, box
 
 from semplan.world import Floorplan, Obstacle, Region, load_floorplan
 
@@ -109,3 +110,25 @@ def test_indexed_abstraction_agrees_with_the_definition(x, y):
 @given(st.sampled_from([4.0, 7.7, 8.95, 9.0, 0.0, 12.0, 6.3]), st.floats(-0.5, 8.5, allow_nan=False))
 def test_abstraction_on_region_outlines_agrees_with_the_definition(x, y):
     assert HOUSE.abstraction(x, y) == _by_definition(HOUSE, x, y)
+
+
+@st.composite
+def star_rooms(draw):
+    """A star-shaped, often non-convex room (corners at sorted angles, random radii) with a box inside."""
+    count = draw(st.integers(5, 12))
+    angles = sorted(draw(st.lists(st.floats(0, 6.28), min_size=count, max_size=count, unique=True)))
+    radii = draw(st.lists(st.floats(1.0, 5.0), min_size=count, max_size=count))
+    outline = Polygon([(r * math.cos(a), r * math.sin(a)) for r, a in zip(radii, angles)])
+    cx, cy = draw(st.floats(-1, 1)), draw(st.floats(-1, 1))
+    return outline, box(cx - 0.3, cy - 0.3, cx + 0.3, cy + 0.3)
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(star_rooms())
+def test_free_point_of_a_non_convex_room_is_inside_it_and_outside_its_nested_area(shapes):
+    outline, inner = shapes
+    assume(outline.is_valid and outline.contains(inner))
+    plan = Floorplan("<star>", regions=(Region("room", outline, "room"), Region("alcove", inner, "area", "room")))
+    x, y = plan.free_point_in_region("room", clearance=0.1)
+    assert plan.abstraction(x, y) == "room"
+    assert not inner.covers(Point(x, y))
