@@ -5,7 +5,7 @@ kitchen connects to hall
 hall connects to bedroom
 sensor alarm, person_in_hall
 the robot starts in kitchen
-assume not alarm
+initially not alarm
 
 if alarm then not in kitchen
 if alarm then not in hall

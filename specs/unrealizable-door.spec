@@ -6,7 +6,7 @@ kitchen connects to hall
 sensor person_in_hall
 the robot starts in kitchen
 
-if person_in_hall then not in kitchen
+if person_in_hall then next not in kitchen
 visit kitchen
 visit bedroom
 assume infinitely often not person_in_hall
