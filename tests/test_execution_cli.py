@@ -1,0 +1,107 @@
+"""`semplan simulate` from the outside: exit codes, JSON, pictures, controller files, clean errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from semplan.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+BEER = str(ROOT / "specs" / "beer.spec")
+SAMPLES = ["--samples", "600"]
+
+
+def simulate(*args: str):
+    return CliRunner().invoke(main, ["simulate", *args, *SAMPLES])
+
+
+def test_json_trace_and_pictures(tmp_path):
+    svg, png, html = tmp_path / "run.svg", tmp_path / "run.png", tmp_path / "run.html"
+    result = simulate(BEER, "--scenario", str(ROOT / "scenarios" / "beer-door-closed.yaml"), "--json",
+                      "--render", str(svg), "--animate", str(html), "--roadmap")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["ok"] is True and data["trace"]["format"] == "semplan-trace"
+    assert data["trace"]["final_world"]["region"] == "bedroom"
+    assert svg.read_text().startswith("<svg") and 'id="roadmap"' in svg.read_text()
+    assert "animateMotion" in html.read_text()
+    pytest.importorskip("cairosvg", reason="PNG output is optional and needs cairosvg")
+    assert simulate(BEER, "--render", str(png)).exit_code == 0
+    assert png.read_bytes().startswith(b"\x89PNG")
+
+
+def test_table_output():
+    result = simulate(BEER, "--steps", "4")
+    assert result.exit_code == 0, result.output
+    assert "bedroom_door" in result.output and "max-steps: stopped after 4 steps" in result.output
+
+
+def test_controller_file(tmp_path):
+    from semplan.spec import compile_file
+    from semplan.synthesis.explicit import extract_explicit
+    from semplan.synthesis.solver import synthesize
+
+    controller = extract_explicit(synthesize(compile_file(BEER), counterstrategy=False).strategy)
+    path = tmp_path / "beer.controller.json"
+    path.write_text(json.dumps(controller.to_json()))
+    result = simulate(BEER, "--controller", str(path), "--json")
+    assert result.exit_code == 0, result.output
+    trace = json.loads(result.output)["trace"]
+    assert trace["final_world"]["objects"]["beer"] == "robot"
+
+
+def test_unrealizable_exits_1():
+    result = simulate(str(ROOT / "specs" / "unrealizable.spec"))
+    assert result.exit_code == 1 and "unrealizable" in result.output
+
+
+def test_broken_assumption_exits_1(tmp_path):
+    # the spec assumes a held beer stays held; the scenario takes it away
+    scenario = tmp_path / "thief.yaml"
+    scenario.write_text("events:\n  - when: {robot_enters: kitchen}\n    move_object: {beer: living_room}\n"
+                        "  - when: {at_step: 0}\n    open: fridge_door\n")
+    result = simulate(BEER, "--scenario", str(scenario), "--json")
+    trace = json.loads(result.output)["trace"]
+    assert result.exit_code == 1 and trace["stop"] == "assumption-violated"
+    assert trace["violated"] and all(v["origin"].startswith(str(ROOT / "specs")) for v in trace["violated"])
+
+
+def test_bad_scenario_exits_2_with_position(tmp_path):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text("events:\n  - when: {after_passing: front_door}\n    close: bedroom_door\n")
+    result = simulate(BEER, "--scenario", str(scenario))
+    assert result.exit_code == 2
+    assert f"{scenario}:2:27:" in result.output and "error: unknown door 'front_door'" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_unreachable_goal_exits_2_before_the_run(tmp_path):
+    (tmp_path / "closet.yaml").write_text(
+        "name: closet\nrobot: {radius: 0.2, speed: 0.5, start: [4.0, 1.5]}\n"
+        "regions:\n  study: {box: [0, 0, 6, 4]}\n  closet: {box: [0.5, 0.5, 2.5, 2.5]}\n"
+        "walls:\n  - {name: outer, points: [[0, 0], [6, 0], [6, 4], [0, 4]], thickness: 0.1, closed: true}\n"
+        "furniture:\n"  # shelves all round the closet: it is adjacent to the study but no robot gets in
+        "  shelf_south: {box: [0.3, 0.3, 2.7, 0.6]}\n  shelf_north: {box: [0.3, 2.4, 2.7, 2.7]}\n"
+        "  shelf_west: {box: [0.3, 0.3, 0.6, 2.7]}\n  shelf_east: {box: [2.4, 0.3, 2.7, 2.7]}\n"
+    )
+    spec = tmp_path / "closet.spec"
+    spec.write_text('map "closet.yaml"\nthe robot starts in study\nvisit closet\n')
+    result = simulate(str(spec), "--json")
+    assert result.exit_code == 2
+    diagnostic = json.loads(result.output)["diagnostics"][0]
+    assert "goal region 'closet' cannot be reached" in diagnostic["message"]
+    assert (diagnostic["span"]["line"], diagnostic["span"]["col"]) == (3, 1)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--render", "run.gif"], "must be a .svg or .png"),
+    (["--scenario", "/nonexistent.yaml"], "cannot read scenario"),
+    (["--controller", "/nonexistent.json"], "cannot read controller"),
+])
+def test_input_errors_exit_2(args, message):
+    result = simulate(BEER, *args)
+    assert result.exit_code == 2 and message in result.output
