@@ -368,27 +368,28 @@ def _describe_terminal(name: str, lark: Lark) -> str:
 
 def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: str) -> Diagnostic:
     line, col = max(exc.line, 1), max(exc.column, 1)
-    if isinstance(exc, UnexpectedToken) and exc.token.type in ("_NL", "$END"):
-        found = "the end of the line"
-    elif isinstance(exc, UnexpectedToken):
-        found = f"'{exc.token}'"
-    elif isinstance(exc, UnexpectedCharacters):
-        found = f"'{text[exc.pos_in_stream]}'" if exc.pos_in_stream < len(text) else "the end of the file"
+    token = exc.token if isinstance(exc, UnexpectedToken) else None
+    if token is not None and token.type in ("_NL", "$END"):
+        found, end_col = "end of line", None
+    elif token is not None:
+        found, end_col = f"'{token}'", col + len(str(token))
+    elif isinstance(exc, UnexpectedCharacters) and exc.pos_in_stream < len(text):
+        found, end_col = f"character '{text[exc.pos_in_stream]}'", col + 1
     else:
-        found = "the end of the file"
-    expected = sorted(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
-    words = sorted({_describe_terminal(t, lark) for t in expected if not t.startswith("__")})
+        found, end_col = "end of file", None
+    expected = set(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
     hint = None
     if "INCLUDE" in expected:
         message = f"unexpected {found}: expected the start of a rule or declaration"
         hint = "rules start with a keyword such as always, never, if, after, assume, visit, when, sensor, action"
-    elif words:
-        shown = ", ".join(words[:10]) + (", ..." if len(words) > 10 else "")
-        message = f"unexpected {found}; expected {shown}"
     else:
-        message = f"unexpected {found}"
+        # descriptions of names and numbers first, then the keywords in alphabetical order
+        described = [TERMINAL_WORDS[t] for t in sorted(expected) if t in TERMINAL_WORDS]
+        keywords = sorted({_describe_terminal(t, lark) for t in expected if t not in TERMINAL_WORDS})
+        words = described + keywords
+        shown = ", ".join(words[:12]) + (", ..." if len(words) > 12 else "")
+        message = f"unexpected {found}; expected {shown}" if words else f"unexpected {found}"
     if "STRING" in expected:
         hint = 'file names are written in double quotes: include "house-rules.spec"'
-    end_col = col + len(str(exc.token)) if isinstance(exc, UnexpectedToken) and exc.token.type not in ("_NL", "$END") else None
     span = SourceSpan(filename, line, col, line if end_col else None, end_col)
     return Diagnostic(f"syntax error: {message}", span, hint=hint, source_text=text)
