@@ -41,7 +41,7 @@ def user_errors(fn: Callable) -> Callable:
                 emit_json({"ok": False, "diagnostics": [d.to_json() for d in exc.diagnostics]})
             else:
                 for d in exc.diagnostics:
-                    err_console.print(d.render(), markup=False, highlight=False)
+                    err_console.print(d.render(), markup=False, highlight=False, soft_wrap=True)
             sys.exit(EXIT_INPUT)
         except KeyboardInterrupt:
             err_console.print("interrupted")
