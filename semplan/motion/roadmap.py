@@ -110,6 +110,7 @@ class Roadmap:
         return self.solve(ProblemDefinition(_point(start), goal_region=region_name, closed_doors=_names(closed_doors)))
 
     def solve(self, problem: ProblemDefinition) -> Path | None:
+        """Answer one problem; None when the start or goal is not free or no route avoids the closed doors."""
         blocked = self._blocking_doors(problem.closed_doors)
         goal = problem.goal if problem.goal is not None else self.region_goal(problem.goal_region)
         start, goal = np.array(problem.start, dtype=float), np.array(goal, dtype=float)
@@ -133,6 +134,8 @@ class Roadmap:
 
     def shortcut(self, points: np.ndarray, blocked: tuple[int, ...] = ()) -> np.ndarray:
         """Greedy shortcutting: from each kept point jump to the farthest later point it sees.
+
+        ``blocked`` holds indices into ``checker.door_names`` of doors a shortcut may not cross.
 
         Visibility between all pairs is computed in one vectorised call, and a
         second pass over the kept points could not jump further, so one pass
@@ -169,8 +172,8 @@ class Roadmap:
         """The nodes ``point`` is joined to for a query, and their distances.
 
         These are the ``k`` nearest nodes it sees (widening the search until
-        some are seen) and every corner it sees along a tangent, so the
-        first and last legs of a route can be straight.
+        ``k`` are seen or every node was tried) and every corner it sees along
+        a tangent, so the first and last legs of a route can be straight.
         """
         n = len(self.nodes)
         if n == 0:
