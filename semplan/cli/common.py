@@ -50,6 +50,13 @@ def user_errors(fn: Callable) -> Callable:
     return wrapper
 
 
+def _umask() -> int:
+    """The process umask (mkstemp creates files 0600; outputs should get the usual mode)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Path, ...] = ()) -> None:
     """Write a file the user named, atomically; refuse to write over an input file."""
     target = Path(path)
@@ -65,6 +72,7 @@ def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Pat
     try:
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
             fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
