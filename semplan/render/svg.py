@@ -205,8 +205,10 @@ def path_layer(canvas: Canvas, trace) -> list[str]:
     count = len(trace.steps)
     for step in trace.steps:
         if step.moved:
+            # earlier steps are drawn wider and underneath, so a way back over the same ground leaves them visible
+            width = 2.5 + 5.0 * (1.0 - step.index / max(count - 1, 1))
             out.append(
-                f'<polyline points="{canvas.points(step.path)}" stroke="{step_colour(step.index, count)}" stroke-width="3">'
+                f'<polyline points="{canvas.points(step.path)}" stroke="{step_colour(step.index, count)}" stroke-width="{width:.1f}">'
                 f"<title>step {step.index}: {escape(step.words)}</title></polyline>"
             )
     out.append("</g>")
@@ -225,9 +227,12 @@ def markers(canvas: Canvas, start, end) -> list[str]:
 
 def legend(canvas: Canvas, trace) -> list[str]:
     x0 = canvas.legend_x + 12
-    out = [f'<g id="legend" font-size="11"><text x="{x0}" y="20" font-size="13" font-weight="bold">steps ({escape(trace.scenario)})</text>']
+    out = [
+        f'<g id="legend" font-size="11"><text x="{x0}" y="20" font-size="13" font-weight="bold">steps</text>',
+        f'<text x="{x0}" y="36" fill="#555">{escape(trace.scenario[:LEGEND_CHARS])}</text>',
+    ]
     count = len(trace.steps)
-    y = 40
+    y = 56
     for step in trace.steps:
         colour = step_colour(step.index, count)
         out.append(f'<rect x="{x0}" y="{y - 8}" width="12" height="10" fill="{colour}"/>')
