@@ -29,6 +29,8 @@ REPO = FsPath(__file__).resolve().parent.parent
 #: points of maps/house.yaml that are not region centres; others maps use only their centres
 HOUSE_EXTRA_POINTS = [(1.0, 4.6), (11.0, 7.5), (5.0, 1.0), (6.4, 6.8), (10.6, 4.0), (3.6, 0.4), (8.0, 2.0)]
 TARGETS = "targets at 2000 samples: build < 100 ms, query with smoothing < 10 ms, mean length ratio <= 1.001"
+#: the same targets, checked on the means of every row
+LIMITS = {"build": 100.0, "query": 10.0, "ratio": 1.001}
 
 
 def query_set(floorplan, extra_points):
@@ -49,7 +51,7 @@ def run(map_path: str, sample_counts: list[int], seeds: int, k: int) -> Table:
 
     table = Table(title=f"PRM on {map_path}: {len(queries)} queries x {seeds} seeds, k = {k} (CPU time)")
     for column in ("samples", "nodes", "edges", "build ms\nmean", "build ms\nworst", "query ms\nmean",
-                   "query ms\nworst", "length ratio\nmean", "length ratio\nworst", "reach\nmismatch"):
+                   "query ms\nworst", "length ratio\nmean", "length ratio\nworst", "reach\nmismatch", "targets"):
         table.add_column(column, justify="right")
     for samples in sample_counts:
         builds, times, ratios, nodes, edges, missed = [], [], [], [], [], 0
@@ -68,11 +70,14 @@ def run(map_path: str, sample_counts: list[int], seeds: int, k: int) -> Table:
                 elif path is not None and best.length > 0:
                     ratios.append(path.length / best.length)
         mean_ratio = statistics.fmean(ratios) if ratios else float("nan")
+        means = {"build": statistics.fmean(builds), "query": statistics.fmean(times), "ratio": mean_ratio}
+        over = [name for name, limit in LIMITS.items() if not means[name] <= limit]
         table.add_row(
             str(samples), f"{statistics.fmean(nodes):.0f}", f"{statistics.fmean(edges):.0f}",
             f"{statistics.fmean(builds):.1f}", f"{max(builds):.1f}",
             f"{statistics.fmean(times):.2f}", f"{max(times):.2f}",
             f"{mean_ratio:.6f}", f"{max(ratios, default=float('nan')):.6f}", str(missed),
+            "met" if not over and not missed else "missed: " + ", ".join(over + (["reach"] if missed else [])),
         )
     return table
 
