@@ -88,3 +88,40 @@ def test_region_change_policy_lets_the_porch_hijack_the_move(world):
 def test_policies_are_documented():
     assert set(SYNC_POLICIES) == {"on-completion", "on-region-change"}
     assert all(p.description for p in SYNC_POLICIES.values())
+
+
+SPEC = """\
+map "passage.yaml"
+sensor alarm
+the robot starts in west
+initially not alarm
+always avoid porch
+always (alarm implies in west)
+infinitely often not alarm
+visit east
+"""
+
+
+@pytest.mark.parametrize("sync", ["on-completion", "on-region-change"])
+def test_compiled_spec_and_synthesized_controller(tmp_path, sync):
+    """The same story with a real spec: the controller never chooses the porch, but the way east crosses it."""
+    from semplan.spec import compile_file
+    from semplan.synthesis.solver import synthesize
+
+    (tmp_path / "passage.yaml").write_text(MAP)
+    (tmp_path / "alarm.spec").write_text(SPEC)
+    spec = compile_file(str(tmp_path / "alarm.spec"))
+    result = synthesize(spec, counterstrategy=False)
+    assert result.realizable
+    floorplan = load_floorplan(spec.metadata["map"])
+    roadmap = Roadmap.build(floorplan, samples=400, k=12, seed=1)
+    trace = simulate(result.strategy, floorplan, roadmap, parse_scenario(SCENARIO, "alarm.yaml"), sync=sync, max_steps=8)
+    first_move = next(s for s in trace.steps if s.location == "east")
+    assert "porch" in first_move.regions_crossed
+    heard = [s for s in trace.steps if s.sensors["alarm"]]
+    if sync == "on-completion":
+        assert first_move.actual_region == "east" and not heard
+        assert [s.location for s in trace.steps[first_move.index:]] == ["east"] * (len(trace.steps) - first_move.index)
+    else:
+        assert first_move.actual_region == "porch"
+        assert heard and heard[0].location == "west" and heard[0].words == "go to west"
