@@ -200,7 +200,7 @@ class _Compiler:
         def region_decl(s):
             if isinstance(s, ast.NamesDecl) and s.kind == "region":
                 for name in s.names:
-                    self._declare(name.text, "region", name.span)
+                    self._declare(name.text, "a region", name.span)
                     world.regions.append(name.text)
                     world.rooms.append(name.text)
                     world.origins[name.text] = name.span
@@ -208,7 +208,7 @@ class _Compiler:
         self._collect(statements, region_decl)
 
         def region(name: ast.Name) -> str:
-            if name.text not in self.declared or self.declared[name.text][0] != "region":
+            if name.text not in world.regions:
                 raise self.error(
                     f"unknown region '{name.text}'",
                     name.span,
@@ -219,14 +219,14 @@ class _Compiler:
         def world_decl(s):
             if isinstance(s, ast.DoorDecl):
                 a, b = (region(n) for n in s.between)
-                self._declare(s.name.text, "door", s.name.span)
+                self._declare(s.name.text, "a door", s.name.span)
                 world.openables[s.name.text] = True
                 world.openable_kind[s.name.text] = "door"
                 world.origins[s.name.text] = s.span
                 world.add_connection(a, b, s.name.text)
             elif isinstance(s, ast.ContainerDecl):
                 region(s.region)
-                self._declare(s.name.text, "container", s.name.span)
+                self._declare(s.name.text, "a container", s.name.span)
                 world.openables[s.name.text] = False
                 world.openable_kind[s.name.text] = "container"
                 world.origins[s.name.text] = s.span
@@ -246,7 +246,7 @@ class _Compiler:
                         s.location.span,
                         _did_you_mean(where, world.regions + list(world.openable_kind)),
                     )
-                self._declare(s.name.text, "object", s.name.span)
+                self._declare(s.name.text, "an object", s.name.span)
                 world.objects[s.name.text] = where
                 world.origins[s.name.text] = s.span
 
@@ -284,7 +284,8 @@ class _Compiler:
         world = self.world
         if world.map_path is not None:
             for name in world.names():
-                self.declared.setdefault(name, (world.kind_of(name) or "a world name", world.origins.get(name)))
+                kind = world.kind_of(name)
+                self.declared.setdefault(name, (f"{'an' if kind == 'object' else 'a'} {kind}", world.origins.get(name)))
         if world.regions:
             self._add_variable(
                 Variable(LOCATION, "sys", EnumDomain(tuple(world.regions)), "location"), "the robot's location"
