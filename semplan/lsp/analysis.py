@@ -1,0 +1,329 @@
+"""What the language server knows about a spec buffer, computed from text and paths alone.
+
+Nothing here speaks LSP: positions are the spec's own (lines and columns from
+1, code points), so the editor-facing layer only converts. While the user types
+the buffer is often broken; :func:`statements_of` then parses line by line
+(every statement is one line), so completion and definitions keep working
+from the lines that do parse.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.logic.gr1 import PARTS, Clause, GR1Spec
+from semplan.lsp.ltl import render_clause
+from semplan.spec import ast
+from semplan.spec.compiler import compile_text
+from semplan.spec.format import keywords
+from semplan.spec.parser import parse_text
+from semplan.spec.world import world_from_floorplan
+from semplan.world.model import Floorplan
+
+_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+@dataclass(frozen=True)
+class Symbol:
+    """A name the spec may use and where it is defined (a spec line or a map's YAML line)."""
+
+    name: str
+    #: sensor, memory, action, variable, value, region, door, container, object, open-state
+    kind: str
+    span: SourceSpan | None
+    detail: str = ""
+
+
+@dataclass
+class SymbolTable:
+    """The names visible in a buffer: its declarations, its includes', and its map's."""
+
+    symbols: dict[str, list[Symbol]] = field(default_factory=dict)
+    #: the floorplan named by the first map line, when it loads
+    map_path: Path | None = None
+    floorplan: Floorplan | None = None
+    #: (line in the buffer, file) for each include and map line of the buffer itself
+    references: list[tuple[int, Path]] = field(default_factory=list)
+
+    def add(self, symbol: Symbol) -> None:
+        self.symbols.setdefault(symbol.name, []).append(symbol)
+
+    def lookup(self, name: str) -> list[Symbol]:
+        return self.symbols.get(name, [])
+
+
+class FloorplanCache:
+    """Loaded floorplans keyed by path, reloaded when the file changes on disk."""
+
+    def __init__(self) -> None:
+        self._plans: dict[Path, tuple[tuple[int, int], Floorplan | None]] = {}
+
+    def get(self, path: Path) -> Floorplan | None:
+        """The floorplan, or None when it does not load (the compiler then reports why)."""
+        from semplan.world.loader import load_floorplan
+
+        try:
+            stat = path.stat()
+        except OSError:
+            return None
+        key = path.resolve()
+        stamp = (stat.st_mtime_ns, stat.st_size)
+        cached = self._plans.get(key)
+        if cached is None or cached[0] != stamp:
+            try:
+                plan = load_floorplan(str(path))
+            except SemplanError:
+                plan = None
+            cached = self._plans[key] = (stamp, plan)
+        return cached[1]
+
+
+def relative_to(spec_file: str, written: str) -> Path:
+    """Where an include or map line points: relative to the file it is written in (as the compiler reads it)."""
+    base = Path.cwd() if spec_file.startswith("<") else Path(spec_file).parent
+    return base / written
+
+
+def statements_of(text: str, filename: str) -> list[ast.Statement]:
+    """The statements of ``text``; with a syntax error, those of every line that parses on its own."""
+    try:
+        return parse_text(text, filename).statements
+    except SemplanError:
+        pass
+    statements: list[ast.Statement] = []
+    for index, line in enumerate(text.splitlines()):
+        if not line.strip():
+            continue
+        try:
+            # the leading newlines keep line numbers right in the spans
+            statements.extend(parse_text("\n" * index + line, filename).statements)
+        except SemplanError:
+            continue
+    return statements
+
+
+def _read(path: Path) -> str | None:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _declarations(statements: Iterable[ast.Statement], table: SymbolTable) -> None:
+    for s in statements:
+        if isinstance(s, ast.NamesDecl):
+            for name in s.names:
+                table.add(Symbol(name.text, s.kind, name.span))
+        elif isinstance(s, ast.ActionDecl):
+            for item in s.items:
+                written = item.verb.text + (f" {item.target.text}" if item.target else "")
+                table.add(Symbol(item.verb.text, "action", item.span, written))
+        elif isinstance(s, ast.VariableDecl):
+            owner = "robot" if s.owner == "sys" else "environment"
+            table.add(Symbol(s.name.text, "variable", s.name.span, f"{owner} variable"))
+            if isinstance(s.domain, tuple):
+                for value in s.domain:
+                    table.add(Symbol(value.text, "value", value.span, f"a value of {s.name.text}"))
+        elif isinstance(s, ast.DoorDecl):
+            table.add(Symbol(s.name.text, "door", s.name.span, f"between {s.between[0].text} and {s.between[1].text}"))
+        elif isinstance(s, ast.ContainerDecl):
+            table.add(Symbol(s.name.text, "container", s.name.span, f"in {s.region.text}"))
+        elif isinstance(s, ast.ObjectDecl):
+            table.add(Symbol(s.name.text, "object", s.name.span, f"in {s.location.text}"))
+
+
+def _map_symbols(plan: Floorplan, path: Path, table: SymbolTable) -> None:
+    world = world_from_floorplan(plan, str(path))
+    for region in plan.regions:
+        inside = f" inside {region.parent}" if region.parent else ""
+        table.add(Symbol(region.name, "region", region.origin, f"{region.kind}{inside} ({path.name})"))
+    for name, kind in world.openable_kind.items():
+        table.add(Symbol(name, kind, world.origins.get(name), f"from {path.name}"))
+    for name, location in world.objects.items():
+        table.add(Symbol(name, "object", world.origins.get(name), f"in {location} ({path.name})"))
+
+
+def symbol_table(text: str, filename: str, floorplans: FloorplanCache) -> SymbolTable:
+    """Every name the buffer can use, following includes (from disk) and the first map line."""
+    table = SymbolTable()
+    pending: list[tuple[str, str]] = [(text, filename)]
+    seen: set[Path] = set() if filename.startswith("<") else {Path(filename).resolve()}
+    while pending:
+        source, name = pending.pop(0)
+        statements = statements_of(source, name)
+        _declarations(statements, table)
+        for s in statements:
+            if not isinstance(s, (ast.IncludeDecl, ast.MapDecl)):
+                continue
+            target = relative_to(name, s.path)
+            if name == filename:
+                table.references.append((s.span.line, target))
+            if isinstance(s, ast.MapDecl):
+                if table.map_path is None:
+                    table.map_path = target
+                continue
+            key = target.resolve()
+            if key in seen:
+                continue
+            seen.add(key)
+            included = _read(target)
+            if included is not None:
+                pending.append((included, str(target)))
+    if table.map_path is not None:
+        table.floorplan = floorplans.get(table.map_path)
+        if table.floorplan is not None:
+            _map_symbols(table.floorplan, table.map_path, table)
+    for names in list(table.symbols.values()):
+        for symbol in names:
+            if symbol.kind in ("door", "container"):
+                table.add(Symbol(f"{symbol.name}_open", "open-state", symbol.span, f"whether {symbol.name} is open"))
+    return table
+
+
+# ---- diagnostics --------------------------------------------------------
+
+
+def compile_buffer(text: str, filename: str, table: SymbolTable) -> tuple[GR1Spec | None, list[Diagnostic]]:
+    """Compile the buffer as the CLI would; the map comes from the cache when it loaded."""
+    try:
+        return compile_text(text, filename, floorplan=table.floorplan), []
+    except SemplanError as exc:
+        return None, exc.diagnostics
+
+
+def same_file(a: str, b: str) -> bool:
+    if a.startswith("<") or b.startswith("<"):
+        return a == b
+    return Path(a).resolve() == Path(b).resolve()
+
+
+def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -> Diagnostic:
+    """The diagnostic as it shows in the buffer: one about another file moves to the line that brings it in."""
+    span = diagnostic.span
+    if span is not None and same_file(span.file, filename):
+        return diagnostic
+    line = 1
+    if span is not None:
+        lines = [ln for ln, target in table.references if same_file(str(target), span.file)]
+        line = lines[0] if lines else (table.references[0][0] if table.references else 1)
+    message = f"{span}: {diagnostic.message}" if span is not None else diagnostic.message
+    return Diagnostic(message, SourceSpan(filename, line, 1), diagnostic.severity, diagnostic.hint)
+
+
+# ---- realizability ------------------------------------------------------
+
+
+def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "default") -> list[Diagnostic]:
+    """Nothing when the spec is realizable; else the rules of a minimal unrealizable core.
+
+    The core comes from :mod:`semplan.diagnosis`; without that package (or when
+    no core rule lies in this file) the verdict goes on line 1.
+    """
+    try:
+        from semplan.diagnosis.core import classify, unrealizable_core
+        from semplan.diagnosis.rules import RuleGame
+    except ImportError:
+        from semplan.synthesis.solver import check_realizable
+
+        if check_realizable(spec, semantics).realizable:
+            return []
+        return [Diagnostic(f"unrealizable ({semantics} semantics)", SourceSpan(filename, 1, 1))]
+    game = RuleGame(spec, semantics)
+    if game.realizable():
+        return []
+    failure = classify(spec, semantics, game)
+    core = unrealizable_core(spec, semantics, game)
+    # one rule may stand for several clauses with one origin (patrol: a goal per region)
+    spans = {(r.origin.line, r.origin.col): r.origin for r in core.rules if same_file(r.origin.file, filename)}
+    mine = list(spans.values())
+    verdict = f"unrealizable ({semantics} semantics): {failure.message}"
+    if not mine:
+        elsewhere = "; ".join(rule.describe() for rule in core.rules)
+        return [Diagnostic(verdict + (f"; the core: {elsewhere}" if elsewhere else ""), SourceSpan(filename, 1, 1))]
+    size = len(core.rules)
+    return [
+        Diagnostic(
+            f"{verdict}\nthis rule is in a minimal unrealizable core of {size} rule(s)",
+            span,
+            hint="without any one rule of the core the rest is realizable",
+        )
+        for span in mine
+    ]
+
+
+# ---- hover, completion, definition --------------------------------------
+
+
+def word_at(line_text: str, col: int) -> tuple[str, int] | None:
+    """The name under column ``col`` (from 1) and the column where it starts."""
+    for match in _WORD.finditer(line_text):
+        if match.start() < col <= match.end() + 1:
+            return match.group(), match.start() + 1
+    return None
+
+
+def clauses_on_line(spec: GR1Spec, filename: str, line: int) -> list[tuple[str, Clause]]:
+    return [
+        (part, clause)
+        for part in PARTS
+        for clause in spec.part(part)
+        if clause.origin is not None and clause.origin.line == line and same_file(clause.origin.file, filename)
+    ]
+
+
+def hover_text(spec: GR1Spec | None, table: SymbolTable, filename: str, line_text: str, line: int, col: int) -> str | None:
+    """Markdown: the GR(1) clauses the rule on ``line`` compiles to, and what the word under the cursor names."""
+    sections: list[str] = []
+    if spec is not None:
+        rendered = [render_clause(part, clause.formula) for part, clause in clauses_on_line(spec, filename, line)]
+        if rendered:
+            sections.append("\n".join(f"- {meaning}: `{ltl}`" for meaning, ltl in rendered))
+    found = word_at(line_text, col)
+    if found:
+        for symbol in table.lookup(found[0]):
+            where = f" — {symbol.span}" if symbol.span else ""
+            detail = f" ({symbol.detail})" if symbol.detail else ""
+            sections.append(f"**{symbol.name}**: {symbol.kind}{detail}{where}")
+    return "\n\n".join(sections) or None
+
+
+def _in_comment_or_string(line_text: str, col: int) -> bool:
+    quoted = False
+    for ch in line_text[: col - 1]:
+        if ch == '"':
+            quoted = not quoted
+        elif ch == "#" and not quoted:
+            return True
+    return quoted
+
+
+def completions(table: SymbolTable, line_text: str, col: int) -> list[Symbol]:
+    """Names (first definition of each) and keywords that may go at column ``col``; none in comments and strings."""
+    if _in_comment_or_string(line_text, col):
+        return []
+    names = [found[0] for found in table.symbols.values()]
+    taken = {s.name for s in names}
+    return names + [Symbol(word, "keyword", None) for word in keywords() if word not in taken]
+
+
+def definition(table: SymbolTable, line_text: str, line: int, col: int) -> SourceSpan | None:
+    """Where the word under the cursor is defined; on an include or map line, the file it names."""
+    found = word_at(line_text, col)
+    if found:
+        candidates = table.lookup(found[0])
+        actions = [s for s in candidates if s.kind == "action"]
+        if len(actions) > 1:
+            rest = line_text[found[1] - 1 + len(found[0]):].split()
+            target = rest[0] if rest else None
+            candidates = [s for s in actions if s.detail.split()[1:] == [target]] or actions
+        for symbol in candidates:
+            if symbol.span is not None:
+                return symbol.span
+    for ref_line, target in table.references:
+        if ref_line == line:
+            return SourceSpan(str(target), 1, 1)
+    return None
