@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 from semplan.logic.bitblast import bitblast, ordered_code
 from semplan.logic.expr import And, Const, Expr, Iff, Implies, Not, Or, Value, Var, Xor, children, evaluate, variables_of
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, IntDomain, Variable
@@ -108,14 +108,38 @@ def clause_words(part: str, index: int, clause: Clause) -> str:
     return f"{PART_WORDS[part]} {text}{where}"
 
 
+class _Truth:
+    """Truth of a formula by :func:`evaluate`, memoized on the values the formula mentions:
+    transitions that agree on those values agree on the formula, and most transitions do."""
+
+    def __init__(self, spec: GR1Spec):
+        self.order = {v.name: {x: i for i, x in enumerate(v.domain.values)}
+                      for v in spec.variables if isinstance(v.domain, EnumDomain)}
+        self._mentions: dict[int, list[tuple[str, bool]]] = {}
+        self._memo: dict[int, dict[tuple, bool]] = {}
+
+    def __call__(self, formula: Expr, current: Mapping[str, Value], nxt: Mapping[str, Value] | None = None) -> bool:
+        key_of = id(formula)
+        mentions = self._mentions.get(key_of)
+        if mentions is None:
+            mentions = self._mentions[key_of] = sorted(variables_of(formula))
+            self._memo[key_of] = {}
+        key = tuple((nxt if primed else current)[name] for name, primed in mentions)
+        memo = self._memo[key_of]
+        if key not in memo:
+            memo[key] = evaluate(formula, current, nxt, self.order)
+        return memo[key]
+
+
 class _Assignments:
     """Lists the assignments that satisfy some clauses: by brute force over domain values when
     there are few candidates, otherwise from BDDs of the bit-blasted spec (re-checked explicitly)."""
 
-    def __init__(self, spec: GR1Spec, order: Mapping[str, Mapping[str, int]]):
+    def __init__(self, spec: GR1Spec, truth: _Truth):
         self.spec = spec
-        self.order = order
+        self.truth = truth
         self._bdd = None
+        self._relations: dict[tuple, object] = {}
 
     def satisfying(
         self,
@@ -135,8 +159,8 @@ class _Assignments:
     def holds(self, clauses, values, hidden_values, nxt, current) -> bool:
         state = {**values, **hidden_values}
         if nxt:
-            return all(evaluate(f, current, state, self.order) for f in clauses)
-        return all(evaluate(f, state, None, self.order) for f in clauses)
+            return all(self.truth(f, current, state) for f in clauses)
+        return all(self.truth(f, state) for f in clauses)
 
     def _explicit(self, parts, free, nxt, current, hidden):
         clauses = [c.formula for p in parts for c in self.spec.part(p)]
@@ -191,19 +215,27 @@ class _Assignments:
                     raise TypeError(f"unexpected node {type(node).__name__} after bit-blasting")
         return memo[id(e)]
 
+    def _relation(self, parts: tuple[str, ...], ranged: tuple[str, ...], nxt: bool):
+        """The conjunction of the bit-blasted parts, with the ``ranged`` variables kept in their domains."""
+        key = (parts, ranged, nxt)
+        if key not in self._relations:
+            relation = self._bdd.true
+            for p in parts:
+                for clause in self._blasted.part(p):
+                    relation &= self._to_bdd(clause.formula)
+            for name in ranged:
+                if name in self._encoding.fields:
+                    field = self._encoding.fields[name]
+                    relation &= self._to_bdd(ordered_code([Var(b, nxt) for b in field.bits], field.size - 1, "<="))
+            self._relations[key] = relation
+        return self._relations[key]
+
     def _symbolic(self, parts, free, nxt, current, hidden):
         if self._bdd is None:
             self._setup()
         bdd, encoding = self._bdd, self._encoding
         suffix = "'" if nxt else ""
-        relation = bdd.true
-        for p in parts:
-            for clause in self._blasted.part(p):
-                relation &= self._to_bdd(clause.formula)
-        for v in [*free, *hidden]:
-            if not v.is_bool and v.name in encoding.fields:
-                field_bits = [Var(b, nxt) for b in encoding.bits(v.name)]
-                relation &= self._to_bdd(ordered_code(field_bits, v.domain.size() - 1, "<="))
+        relation = self._relation(parts, tuple(v.name for v in [*free, *hidden]), nxt)
         if current:
             relation = bdd.let(encoding.encode(current), relation)
         hidden_bits = {b + suffix for v in hidden for b in encoding.bits(v.name)}
@@ -233,9 +265,8 @@ class _Verifier:
         self.controller = controller
         self.semantics = semantics
         self.report = VerificationReport()
-        self.order = {v.name: {x: i for i, x in enumerate(v.domain.values)}
-                      for v in spec.variables if isinstance(v.domain, EnumDomain)}
-        self.assignments = _Assignments(spec, self.order)
+        self.truth = _Truth(spec)
+        self.assignments = _Assignments(spec, self.truth)
         self.inputs = list(spec.inputs)
         self.by_id = {s.id: s for s in controller.states}
 
@@ -278,14 +309,17 @@ class _Verifier:
         return self.report
 
     def require_gr1(self) -> None:
+        """Refuse what is not GR(1): next values in initial conditions, assumptions about the robot's next move."""
         sys_names = {v.name for v in self.spec.outputs}
-        for index, clause in enumerate(self.spec.env_safety):
-            for name, primed in variables_of(clause.formula):
-                if primed and name in sys_names:
-                    raise SemplanError(
-                        f"{clause_words('env_safety', index, clause)} mentions the next value of output {name}; "
-                        "the environment cannot depend on the robot's next move, so it cannot be verified"
-                    )
+        for part in ("env_init", "sys_init", "env_safety"):
+            for index, clause in enumerate(self.spec.part(part)):
+                for name, primed in variables_of(clause.formula):
+                    if primed and (part != "env_safety" or name in sys_names):
+                        raise SemplanError(Diagnostic(
+                            f"the {clause_words(part, index, clause)} mentions the next value of {name}, "
+                            "which GR(1) does not allow there; the controller cannot be verified against it",
+                            clause.origin,
+                        ))
 
     def check_domains(self) -> bool:
         failures = []
@@ -347,7 +381,7 @@ class _Verifier:
     def broken(self, part: str, current: Mapping[str, Value], nxt: Mapping[str, Value] | None = None) -> str | None:
         """The first clause of ``part`` the state (or transition) breaks, in words; None if none."""
         for index, clause in enumerate(self.spec.part(part)):
-            if not evaluate(clause.formula, current, nxt, self.order):
+            if not self.truth(clause.formula, current, nxt):
                 return clause_words(part, index, clause)
         return None
 
@@ -414,8 +448,8 @@ class _Verifier:
         graph.add_nodes_from(s.id for s in self.reachable_states(edges))
         labels: dict[tuple[int, int], tuple[frozenset, frozenset]] = {}
         for s, t in edges:
-            met = frozenset(j for j, c in enumerate(assumptions) if evaluate(c.formula, s.values, t.values, self.order))
-            reached = frozenset(i for i, c in enumerate(goals) if evaluate(c.formula, s.values, t.values, self.order))
+            met = frozenset(j for j, c in enumerate(assumptions) if self.truth(c.formula, s.values, t.values))
+            reached = frozenset(i for i, c in enumerate(goals) if self.truth(c.formula, s.values, t.values))
             labels[(s.id, t.id)] = (met, reached)
             graph.add_edge(s.id, t.id)
         for i, goal in enumerate(goals):
