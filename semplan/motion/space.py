@@ -138,10 +138,6 @@ class Segments:
             self._lines = shapely.linestrings(np.stack([self.starts, self.ends], axis=1))
         return self._lines
 
-    @property
-    def lengths(self) -> np.ndarray:
-        return np.linalg.norm(self.ends - self.starts, axis=1)
-
 
 @dataclass(frozen=True)
 class Corners:
