@@ -5,9 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from shapely.geometry import Point
 
 from semplan.errors import SemplanError
-from semplan.execution import parse_scenario, register_primitive, simulate, Outcome
+from semplan.execution import Outcome, parse_scenario, register_primitive, simulate
 from semplan.execution.primitives import primitive
 from semplan.logic.expr import Not, Var
 from semplan.logic.gr1 import Clause, Variable
@@ -132,3 +133,14 @@ def test_controller_start_must_match_robot(house, roadmap):
     strategy = RuleStrategy(beer_spec(house.region_names), {**beer_start(), "location": "kitchen"}, beer_rule)
     with pytest.raises(SemplanError, match="controller starts in kitchen but the robot stands in bedroom"):
         simulate(strategy, house, roadmap)
+
+
+def test_door_closed_in_front_of_the_robot_stops_the_run(house, roadmap):
+    # the robot sets off for the kitchen at t=4 s; half a second later the door shuts in its face
+    trace = run(house, roadmap, "events:\n  - when: {at_time: 4.5}\n    close: bedroom_door\n")
+    assert trace.stop == "blocked"
+    assert "bedroom_door closed in the way" in trace.stop_message
+    last = trace.steps[-1]
+    assert last.location == "kitchen" and last.actual_region == "bedroom"
+    door = house.door("bedroom_door").opening
+    assert door.distance(Point(last.path[-1])) < house.robot.radius + 0.1

@@ -192,11 +192,11 @@ class Executor:
             record = self._execute(index, world, runtime, state, events)
             trace.steps.append(record)
             events = []
-            blocked = next((o for o in record.outcomes if o.blocked_by), None)
-            if blocked is not None:
+            stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
+            if stuck is not None:
                 trace.stop = "blocked"
                 trace.stop_message = (
-                    f"step {index}: {blocked.blocked_by} was closed in the robot's way; the robot is in"
+                    f"step {index}: could not {stuck.words} ({stuck.note}); the robot is in"
                     f" {world.region} but the controller believes it is in {record.location}"
                 )
                 return
@@ -229,7 +229,7 @@ class Executor:
         if target is not None and world.region != target:
             outcomes.append(_perform(ctx, "move", str(target)))
         requested = [v for v in self.actions if state.values.get(v.name)]
-        if not any(o.blocked_by or o.interrupted_in for o in outcomes):
+        if all(o.success for o in outcomes):  # actions belong where the move was to end
             outcomes.extend(_perform(ctx, v.verb, v.target) for v in requested)
         if not outcomes:
             outcomes.append(_perform(ctx, "stay", None))
