@@ -105,3 +105,12 @@ def test_unreachable_goal_exits_2_before_the_run(tmp_path):
 def test_input_errors_exit_2(args, message):
     result = simulate(BEER, *args)
     assert result.exit_code == 2 and message in result.output
+
+
+def test_bad_map_exits_2_with_position(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "maps" / "house.yaml").read_text().replace("speed: 0.5", "speed: fast"))
+    result = simulate(BEER, "--map", str(bad))
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    line = next(i for i, text in enumerate(bad.read_text().splitlines(), 1) if "speed: fast" in text)
+    assert f"{bad}:{line}:" in result.output

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from semplan.errors import SemplanError
 from semplan.execution import check_scenario, load_scenario, parse_scenario
@@ -108,3 +110,45 @@ def test_shipped_scenarios_parse(house, spec):
     assert files, "scenarios/ ships example scenarios"
     for path in files:
         check_scenario(load_scenario(str(path)), spec, house)
+
+
+SHIPPED_TEXT = "\n".join(p.read_text() for p in sorted((ROOT / "scenarios").glob("*.yaml")))
+FULL_TEXT = """\
+person: living_room
+sensors: {doorbell: false}
+events:
+  - when: {at_time: 12.5}
+    close: bedroom_door
+  - when: {robot_enters: kitchen}
+    move_object: {cup: living_room}
+faults:
+  - {grab: beer, fails: 2}
+  - {grab: book, probability: 0.25}
+"""
+
+
+@st.composite
+def mutated_scenarios(draw):
+    """A scenario text with a few characters deleted, duplicated or replaced."""
+    text = draw(st.sampled_from([SHIPPED_TEXT, FULL_TEXT]))
+    for _ in range(draw(st.integers(1, 4))):
+        if not text:
+            break
+        i = draw(st.integers(0, len(text) - 1))
+        op = draw(st.sampled_from(["delete", "duplicate", "replace"]))
+        if op == "delete":
+            text = text[:i] + text[i + 1:]
+        elif op == "duplicate":
+            text = text[:i] + text[i] + text[i:]
+        else:
+            text = text[:i] + draw(st.sampled_from(list(":-{}[], \n#'\"&*!|>0.1az"))) + text[i + 1:]
+    return text
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=mutated_scenarios())
+def test_mutated_scenarios_fail_only_with_diagnostics(house, spec, text):
+    try:
+        check_scenario(parse_scenario(text, "fuzz.yaml"), spec, house)
+    except SemplanError as exc:
+        assert all(d.span is not None for d in exc.diagnostics)

@@ -79,9 +79,6 @@ class Trace:
     #: (time, object, new place) for every object that moved
     object_moves: list[tuple[float, str, str]] = field(default_factory=list)
 
-    def words(self) -> list[str]:
-        return [s.words for s in self.steps]
-
     def to_json(self) -> dict:
         return {
             "format": TRACE_FORMAT,

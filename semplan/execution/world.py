@@ -74,15 +74,6 @@ class SimWorld:
                 return c.region
         return None
 
-    def region_of_object(self, name: str) -> str | None:
-        """The region an object is in (through its container, or the robot carrying it)."""
-        place = self.object_place.get(name)
-        if place is None:
-            return None
-        if place == HELD:
-            return self.region
-        return self.container_region(place) or place
-
     def reachable(self, name: str) -> bool:
         """The robot can take the object: it lies in the robot's region, loose or in an open container."""
         place = self.object_place.get(name)
