@@ -59,15 +59,20 @@ def test_unrealizable_exits_1():
     assert result.exit_code == 1 and "unrealizable" in result.output
 
 
-def test_broken_assumption_exits_1(tmp_path):
-    # the spec assumes a held beer stays held; the scenario takes it away
-    scenario = tmp_path / "thief.yaml"
-    scenario.write_text("events:\n  - when: {robot_enters: kitchen}\n    move_object: {beer: living_room}\n"
-                        "  - when: {at_step: 0}\n    open: fridge_door\n")
+@pytest.mark.parametrize("events, broken", [
+    # the beer is taken from the robot: "assume if has_beer then next has_beer"
+    ("  - when: {robot_leaves: fridge}\n    move_object: {beer: fridge_door}\n", "assume if has_beer then next has_beer"),
+    # the fridge is open before anything happens: the spec's "initially ..." line
+    ("  - when: {at_step: 0}\n    open: fridge_door\n", "initially "),
+])
+def test_broken_assumption_is_named_and_exits_1(tmp_path, events, broken):
+    scenario = tmp_path / "meddling.yaml"
+    scenario.write_text("events:\n" + events)
     result = simulate(BEER, "--scenario", str(scenario), "--json")
     trace = json.loads(result.output)["trace"]
     assert result.exit_code == 1 and trace["stop"] == "assumption-violated"
-    assert trace["violated"] and all(v["origin"].startswith(str(ROOT / "specs")) for v in trace["violated"])
+    number, line = next((i, t) for i, t in enumerate(Path(BEER).read_text().splitlines(), 1) if t.startswith(broken))
+    assert trace["violated"] == [{"text": line, "origin": f"{BEER}:{number}:1"}]
 
 
 def test_bad_scenario_exits_2_with_position(tmp_path):

@@ -162,7 +162,7 @@ class Executor:
         inputs = world.sense(self.spec)
         state = self.strategy.initial(inputs)
         if state is None:
-            self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "the initial sensor readings")
+            self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
         else:
             self._check_start(state, world)
             self._loop(trace, world, runtime, state, first_events)
