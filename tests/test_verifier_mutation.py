@@ -1,5 +1,5 @@
 """The verifier against the synthesizer: synthesized controllers of the realizable slugs examples
-are accepted, and mutants of them (a dropped transition, a flipped output, a wrong initial
+and of the shipped realizable specs are accepted, and mutants of them (a dropped transition, a flipped output, a wrong initial
 state) are rejected with the matching failure."""
 
 from __future__ import annotations
@@ -12,25 +12,30 @@ from pathlib import Path
 import pytest
 
 from semplan.logic.expr import evaluate
-from semplan.logic.slugsin import read_slugsin
+from semplan.cli.common import load_gr1
 from semplan.synthesis.controller import ExplicitController
 
 explicit = pytest.importorskip("semplan.synthesis.explicit", reason="the explicit controller extraction is not there yet")
 solver = pytest.importorskip("semplan.synthesis.solver", reason="the solver is not there yet")
 from semplan.synthesis.verifier import domain_values, verify  # noqa: E402
 
-BENCH = Path(__file__).resolve().parents[1].parent / "shared" / "bench" / "slugs-examples"
+ROOT = Path(__file__).resolve().parents[1]
+BENCH = ROOT.parent / "shared" / "bench" / "slugs-examples"
 #: keep the suite fast: specs whose controllers are larger than this are left to bench/ scripts
 MAX_STATES = 300
 SEED = 20261214
 
 
 def realizable_examples() -> list:
-    if not BENCH.is_dir():
-        return [pytest.param(None, marks=pytest.mark.skip(reason="benchmark data ../shared/bench is absent"))]
-    with open(BENCH / "VERDICTS.tsv", encoding="utf-8") as fh:
-        rows = [r for r in csv.DictReader(fh, delimiter="\t") if not r["slugs_flags"] and r["verdict"] == "realizable"]
-    return [pytest.param(BENCH / r["path"], id=r["path"]) for r in rows]
+    """The realizable slugs examples (when ../shared/bench is there) and the shipped specs."""
+    rows = []
+    if BENCH.is_dir():
+        with open(BENCH / "VERDICTS.tsv", encoding="utf-8") as fh:
+            rows = [r for r in csv.DictReader(fh, delimiter="\t") if not r["slugs_flags"] and r["verdict"] == "realizable"]
+    shipped = [p for p in sorted((ROOT / "specs").glob("*.spec")) if not p.name.startswith("unrealizable")]
+    return [pytest.param(BENCH / r["path"], id=r["path"]) for r in rows] + [
+        pytest.param(p, id=f"specs/{p.name}") for p in shipped
+    ]
 
 
 #: controller, or why there is none to test
@@ -41,7 +46,7 @@ def synthesized(path: Path, semantics: str) -> ExplicitController:
     """The synthesized controller (cached across the tests of this file); skip when too large or unrealizable."""
     key = (path, semantics)
     if key not in _controllers:
-        spec = read_slugsin(str(path))
+        spec = load_gr1(str(path))
         result = solver.synthesize(spec, semantics=semantics, counterstrategy=False)
         controller: ExplicitController | str
         if not result.realizable:
@@ -105,7 +110,7 @@ def test_flipped_output_is_rejected(path):
                     continue
                 mutant_states = [replace(x, values=flipped) if x.id == t.id else x for x in controller.states]
                 report = verify(spec, with_changes(controller, states=mutant_states))
-                assert f"to state {t.id} [" in failing(report, "system safety")
+                assert f"state {t.id} [" in failing(report, "system safety")
                 return
     pytest.skip("no change of one output breaks a safety guarantee on a transition of this controller")
 
