@@ -93,3 +93,15 @@ def test_table(trace):
     table = trace_table(trace)
     assert table.row_count == len(trace.steps)
     assert format_sensors({"has_beer": True, "door_open": False, "mode": "idle"}) == "has_beer, mode=idle"
+
+
+def test_the_person_is_drawn_where_they_are(house, roadmap):
+    scenario = parse_scenario("person: bedroom\nevents:\n  - when: {robot_enters: fridge}\n    move_person: living_room\n", "p.yaml")
+    trace = simulate(RuleStrategy(beer_spec(house.region_names), beer_start(), beer_rule), house, roadmap, scenario)
+    assert trace.final_world["person"] == "living_room" and [r for _, r in trace.person_moves] == ["living_room"]
+    root = ET.fromstring(render_trace_svg(house, trace))
+    assert len([g for g in root.iter(SVG + "g") if g.get("class") == "person"]) == 1
+    page = render_animation_html(house, trace)
+    animated = ET.fromstring(page[page.index("<svg"): page.index("</svg>") + len("</svg>")])
+    people = [g for g in animated.iter(SVG + "g") if g.get("class") == "person"]
+    assert len(people) == 2 and all(g.get("visibility") == "hidden" for g in people)

@@ -169,6 +169,7 @@ class Executor:
         trace.final_world = world.snapshot()
         trace.openings = list(world.openings)
         trace.object_moves = list(world.object_moves)
+        trace.person_moves = list(world.person_moves)
         return trace
 
     def _check_start(self, state: ControllerState, world: SimWorld) -> None:

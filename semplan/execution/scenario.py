@@ -66,7 +66,7 @@ class Effect:
         if self.kind == "move_object":
             world.place_object(self.name, str(self.value))
             return f"{self.name} is moved to {self.value}"
-        world.person = self.name
+        world.move_person(self.name)
         return f"the person goes to {self.name}"
 
 

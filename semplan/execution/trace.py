@@ -78,6 +78,8 @@ class Trace:
     openings: list[tuple[float, str, bool]] = field(default_factory=list)
     #: (time, object, new place) for every object that moved
     object_moves: list[tuple[float, str, str]] = field(default_factory=list)
+    #: (time, region) for every move of the person
+    person_moves: list[tuple[float, str]] = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {
@@ -94,5 +96,6 @@ class Trace:
             "final_world": self.final_world,
             "openings": [[round(t, 3), name, is_open] for t, name, is_open in self.openings],
             "object_moves": [[round(t, 3), name, place] for t, name, place in self.object_moves],
+            "person_moves": [[round(t, 3), region] for t, region in self.person_moves],
             "steps": [s.to_json() for s in self.steps],
         }

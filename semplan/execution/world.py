@@ -36,6 +36,8 @@ class SimWorld:
     openings: list[tuple[float, str, bool]] = field(default_factory=list)
     #: (time, object, new place) for every object that moved, in order
     object_moves: list[tuple[float, str, str]] = field(default_factory=list)
+    #: (time, region) for every move of the person
+    person_moves: list[tuple[float, str]] = field(default_factory=list)
 
     @classmethod
     def initial(cls, floorplan: Floorplan, person: str | None = None) -> "SimWorld":
@@ -56,6 +58,10 @@ class SimWorld:
     def place_object(self, name: str, place: str) -> None:
         self.object_place[name] = place
         self.object_moves.append((self.time, name, place))
+
+    def move_person(self, region: str) -> None:
+        self.person = region
+        self.person_moves.append((self.time, region))
 
     # -- queries -----------------------------------------------------------
 

@@ -23,6 +23,7 @@ from semplan.render.svg import (
     floorplan_layers,
     object_point,
     path_layer,
+    person_marker,
     region_labels,
     text,
 )
@@ -94,6 +95,24 @@ def _objects(canvas: Canvas, floorplan: Floorplan, trace, speedup: float) -> tup
     return placed, carried
 
 
+def _person(canvas: Canvas, floorplan: Floorplan, trace, speedup: float) -> list[str]:
+    """The person in each region they stand in, visible while they are there."""
+    stays, region, since = [], trace.initial_world.get("person"), 0.0
+    for t, where in trace.person_moves:
+        stays.append((region, since, t))
+        region, since = where, t
+    stays.append((region, since, None))
+    out = []
+    for region, start, end in stays:
+        if region is None:
+            continue
+        timing = f'<set attributeName="visibility" to="visible" begin="{_at(start, speedup)}"' + (
+            f' end="{_at(end, speedup)}"/>' if end is not None else ' fill="freeze"/>'
+        )
+        out.append(person_marker(canvas, floorplan, region, timing))
+    return out
+
+
 def _captions(canvas: Canvas, trace, speedup: float) -> list[str]:
     out = []
     for i, step in enumerate(trace.steps):
@@ -115,7 +134,8 @@ def render_animation_html(floorplan: Floorplan, trace, roadmap=None, speedup: fl
     parts += [door_element(canvas, d, initial[d.name], _door_changes(trace, d.name, speedup)) for d in floorplan.doors]
     parts += container_layer(canvas, floorplan, initial, lambda name: _door_changes(trace, name, speedup))
     placed, carried = _objects(canvas, floorplan, trace, speedup)
-    parts += placed + region_labels(canvas, floorplan) + door_labels(canvas, floorplan)
+    parts += placed + _person(canvas, floorplan, trace, speedup)
+    parts += region_labels(canvas, floorplan) + door_labels(canvas, floorplan)
     motion = _motion(canvas, trace, speedup)
     start = canvas.xy(*trace.initial_world["pose"])
     placement = "" if motion else f' transform="translate({start[0]:.1f},{start[1]:.1f})"'

@@ -183,6 +183,23 @@ def object_layer(canvas: Canvas, floorplan: Floorplan, places: Mapping[str, str]
     return out
 
 
+def person_point(floorplan: Floorplan, region: str) -> tuple[float, float]:
+    x, y = floorplan.free_point_in_region(region)
+    return (x - 0.6, y - 0.5)
+
+
+def person_marker(canvas: Canvas, floorplan: Floorplan, region: str, inner: str = "") -> str:
+    """A small figure standing in ``region``; ``inner`` goes inside it (animations)."""
+    x, y = canvas.xy(*person_point(floorplan, region))
+    hidden = ' visibility="hidden"' if inner else ""
+    return (
+        f'<g class="person"{hidden}><title>the person</title>{inner}'
+        f'<circle cx="{x:.1f}" cy="{y - 9:.1f}" r="4.5" fill="#8e44ad"/>'
+        f'<path d="M {x - 6:.1f},{y + 9:.1f} L {x:.1f},{y - 4:.1f} L {x + 6:.1f},{y + 9:.1f} Z" fill="#8e44ad"/>'
+        f'<text x="{x + 9:.1f}" y="{y:.1f}" font-size="9" fill="#8e44ad">person</text></g>'
+    )
+
+
 def region_labels(canvas: Canvas, floorplan: Floorplan) -> list[str]:
     out = []
     for region in floorplan.regions:
@@ -269,6 +286,8 @@ def render_trace_svg(floorplan: Floorplan, trace, roadmap=None) -> str:
     parts += container_layer(canvas, floorplan, final["open"])
     parts += path_layer(canvas, trace)
     parts += object_layer(canvas, floorplan, final["objects"], pose)
+    if final.get("person"):
+        parts.append(person_marker(canvas, floorplan, final["person"]))
     parts += region_labels(canvas, floorplan) + door_labels(canvas, floorplan)
     parts += markers(canvas, tuple(trace.initial_world["pose"]), pose)
     parts += legend(canvas, trace)
