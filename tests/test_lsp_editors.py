@@ -1,0 +1,127 @@
+"""The editor files: the TextMate grammar scopes spec text as expected, the VS Code extension is consistent.
+
+A small scanner applies the grammar the way a TextMate engine applies
+single-line ``match`` rules (leftmost match wins, ties go to the earlier rule),
+so the scopes are checked on real lines, not only looked up in the JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from semplan.spec.format import keywords
+
+ROOT = Path(__file__).resolve().parents[1]
+EDITORS = ROOT / "editors"
+GRAMMAR = EDITORS / "semplan.tmLanguage.json"
+VSCODE = EDITORS / "vscode"
+
+
+def grammar() -> dict:
+    return json.loads(GRAMMAR.read_text(encoding="utf-8"))
+
+
+def match_rules(g: dict) -> list[tuple[str, re.Pattern]]:
+    """The grammar's top-level rules in order, each as (scope, compiled pattern)."""
+    rules = []
+    for include in g["patterns"]:
+        entry = g["repository"][include["include"].lstrip("#")]
+        for rule in entry.get("patterns", [entry]):
+            rules.append((rule["name"], re.compile(rule["match"])))
+    return rules
+
+
+def scopes(line: str) -> list[tuple[str, str]]:
+    """(text, scope) for each matched piece of ``line``."""
+    rules = match_rules(grammar())
+    out, pos = [], 0
+    while pos < len(line):
+        best = None
+        for scope, pattern in rules:
+            m = pattern.search(line, pos)
+            if m and m.end() > m.start() and (best is None or m.start() < best[1].start()):
+                best = (scope, m)
+        if best is None:
+            break
+        out.append((best[1].group(), best[0]))
+        pos = best[1].end()
+    return out
+
+
+def test_grammar_is_json_with_the_language_identity() -> None:
+    g = grammar()
+    assert g["scopeName"] == "source.semplan" and g["fileTypes"] == ["spec"]
+    names = {scope for scope, _ in match_rules(g)}
+    for expected in (
+        "comment.line.number-sign.semplan",
+        "string.quoted.double.semplan",
+        "constant.numeric.integer.semplan",
+        "keyword.control.semplan",
+        "keyword.operator.logical.semplan",
+        "keyword.operator.comparison.semplan",
+        "storage.type.declaration.semplan",
+        "constant.language.semplan",
+    ):
+        assert expected in names
+
+
+@pytest.mark.parametrize("word", keywords())
+def test_every_keyword_of_the_language_is_highlighted(word: str) -> None:
+    for written in (word, word.upper(), word.capitalize()):
+        [(text, scope)] = scopes(written)
+        assert text == written and scope != "variable.other.semplan"
+
+
+@pytest.mark.parametrize(
+    "line, expected",
+    [
+        ("if person_in_kitchen then do grab beer  # fetch \"it\"", [
+            ("if", "keyword.control.semplan"), ("person_in_kitchen", "variable.other.semplan"),
+            ("then", "keyword.control.semplan"), ("do", "keyword.control.semplan"),
+            ("grab", "variable.other.semplan"), ("beer", "variable.other.semplan"),
+            ("# fetch \"it\"", "comment.line.number-sign.semplan"),
+        ]),
+        ('map "maps/a#b.yaml"', [
+            ("map", "storage.type.declaration.semplan"), ('"maps/a#b.yaml"', "string.quoted.double.semplan"),
+        ]),
+        ("environment variable battery: 0..5", [
+            ("environment", "storage.type.declaration.semplan"), ("variable", "storage.type.declaration.semplan"),
+            ("battery", "variable.other.semplan"), (":", "punctuation.separator.colon.semplan"),
+            ("0", "constant.numeric.integer.semplan"), ("..", "keyword.operator.range.semplan"),
+            ("5", "constant.numeric.integer.semplan"),
+        ]),
+        ("Always not (battery >= -3 Or fridge_door is open).", [
+            ("Always", "keyword.control.semplan"), ("not", "keyword.operator.logical.semplan"),
+            ("(", "punctuation.section.parens.begin.semplan"), ("battery", "variable.other.semplan"),
+            (">=", "keyword.operator.comparison.semplan"), ("-3", "constant.numeric.integer.semplan"),
+            ("Or", "keyword.operator.logical.semplan"), ("fridge_door", "variable.other.semplan"),
+            ("is", "keyword.other.semplan"), ("open", "constant.language.semplan"),
+            (")", "punctuation.section.parens.end.semplan"), (".", "punctuation.terminator.semplan"),
+        ]),
+        ("visit room_2, if_open", [
+            ("visit", "keyword.control.semplan"), ("room_2", "variable.other.semplan"),
+            (",", "punctuation.separator.comma.semplan"), ("if_open", "variable.other.semplan"),
+        ]),
+    ],
+)
+def test_lines_get_the_expected_scopes(line: str, expected: list) -> None:
+    assert scopes(line) == expected
+
+
+def test_vscode_extension_points_at_the_grammar_and_the_server() -> None:
+    package = json.loads((VSCODE / "package.json").read_text(encoding="utf-8"))
+    [language] = package["contributes"]["languages"]
+    [contributed] = package["contributes"]["grammars"]
+    assert language["id"] == contributed["language"] == "semplan" and ".spec" in language["extensions"]
+    assert contributed["scopeName"] == grammar()["scopeName"]
+    assert (VSCODE / contributed["path"]).resolve() == GRAMMAR.resolve()
+    configuration = json.loads((VSCODE / language["configuration"]).read_text(encoding="utf-8"))
+    assert configuration["comments"]["lineComment"] == "#"
+    assert "vscode-languageclient" in package["dependencies"]
+    extension = (VSCODE / package["main"]).read_text(encoding="utf-8")
+    assert 'require("vscode-languageclient/node")' in extension
+    assert package["contributes"]["configuration"]["properties"]["semplan.server.args"]["default"] == ["lsp"]
