@@ -9,12 +9,13 @@ offending token and the words the grammar would have accepted there.
 from __future__ import annotations
 
 import functools
+import re
 from dataclasses import replace
 from pathlib import Path
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
-from lark.lexer import PatternStr
+from lark.lexer import Lexer, PatternStr
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
 from semplan.spec import ast
@@ -212,7 +213,7 @@ class _Builder(Transformer):
 
     # ---- formulas
 
-    def atom(self, children):
+    def unary(self, children):
         """A parenthesized formula."""
         return children[1]
 
@@ -312,13 +313,77 @@ class _Builder(Transformer):
     del _group_of
 
 
+class _SpecLexer(Lexer):
+    """A contextual lexer for the spec grammar that scans with one regular expression.
+
+    Lark's contextual lexer tries the terminals of the parser's current state
+    one by one; this one matches a whole word and then asks the parse table
+    whether the current state accepts it as a keyword, which is the same rule
+    (a keyword only where the grammar can take it, a name everywhere else)
+    at a fraction of the cost. It is what lets 10,000 rules parse in about a
+    second. The token types are the grammar's own terminal names.
+    """
+
+    __future_interface__ = 2
+
+    SCANNER = re.compile(
+        r"(?P<space>[ \t]+)|(?P<comment>#[^\n]*)|(?P<newline>(?:\r?\n[\t ]*)+)"
+        r"|(?P<word>[A-Za-z_][A-Za-z0-9_]*)|(?P<number>-?[0-9]+)|(?P<string>\"[^\"\n]*\")"
+        r"|(?P<compare>==|!=|<=|>=|=|<|>)|(?P<punctuation>\.\.|[.,:()])"
+    )
+    FIXED_TYPES = {"newline": "_NL", "number": "SIGNED_INT", "string": "STRING", "compare": "COMPARE"}
+
+    def __init__(self, conf):
+        self.keywords: dict[str, str] = {}
+        self.punctuation: dict[str, str] = {}
+        for terminal in conf.terminals:
+            if isinstance(terminal.pattern, PatternStr):
+                value = terminal.pattern.value
+                table = self.keywords if value.isalpha() else self.punctuation
+                table[value.lower() if value.isalpha() else value] = terminal.name
+
+    def lex(self, lexer_state, parser_state):
+        source = lexer_state.text
+        text = getattr(source, "text", source)
+        states = parser_state.parse_conf.states
+        keywords, punctuation, fixed = self.keywords, self.punctuation, self.FIXED_TYPES
+        scan = self.SCANNER.match
+        pos, end = 0, len(text)
+        line, line_start = 1, 0
+        while pos < end:
+            match = scan(text, pos)
+            if match is None:
+                raise UnexpectedCharacters(text, pos, line, pos - line_start + 1, state=parser_state)
+            kind, value, stop = match.lastgroup, match.group(), match.end()
+            if kind == "space" or kind == "comment":
+                pos = stop
+                continue
+            column = pos - line_start + 1
+            if kind == "word":
+                keyword = keywords.get(value.lower())
+                kind_name = keyword if keyword is not None and keyword in states[parser_state.position] else "NAME"
+            elif kind == "punctuation":
+                kind_name = punctuation[value]
+            else:
+                kind_name = fixed[kind]
+            if kind == "newline":
+                end_line = line + value.count("\n")
+                line_start = pos + value.rfind("\n") + 1
+                token = Token(kind_name, value, pos, line, column, end_line, stop - line_start + 1, stop)
+                line = end_line
+            else:
+                token = Token(kind_name, value, pos, line, column, line, column + len(value), stop)
+            pos = stop
+            yield token
+
+
 @functools.lru_cache(maxsize=1)
 def _parser() -> tuple[Lark, _Builder]:
     builder = _Builder()
     lark = Lark(
         GRAMMAR_PATH.read_text(encoding="utf-8"),
         parser="lalr",
-        lexer="contextual",
+        lexer=_SpecLexer,
         transformer=builder,
         keep_all_tokens=True,
         maybe_placeholders=False,
