@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from lsprotocol import types
@@ -60,6 +61,8 @@ class SemplanLanguageServer(LanguageServer):
         self.floorplans = analysis.FloorplanCache()
         self.documents: dict[str, DocumentState] = {}
         self.semantics = "default"
+        #: one solver at a time, apart from pygls' own pool (its stdin reader lives there)
+        self.solver_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="semplan-solver")
 
     @property
     def feature_names(self) -> list[str]:
@@ -166,7 +169,7 @@ def build_server() -> SemplanLanguageServer:
         filename = ls.filename(doc)
         try:
             verdict = await asyncio.get_running_loop().run_in_executor(
-                ls.thread_pool, analysis.realizability_diagnostics, state.spec, filename, ls.semantics
+                ls.solver_pool, analysis.realizability_diagnostics, state.spec, filename, ls.semantics
             )
         except Exception:  # a solver failure must not take the editor's server down
             logger.exception("realizability check failed for %s", filename)

@@ -1,0 +1,93 @@
+"""The language server's answers computed in-process: broken buffers, includes, LTL rendering."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.logic.expr import And, Compare, Iff, Implies, Not, Or, Var
+from semplan.lsp import analysis
+from semplan.lsp.ltl import render
+
+ROOT = Path(__file__).resolve().parents[1]
+HOUSE = ROOT / "maps" / "house.yaml"
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> Path:
+    (tmp_path / "people.spec").write_text("sensor person_in_kitchen\nactions grab cup\n", encoding="utf-8")
+    (tmp_path / "loop.spec").write_text('include "loop.spec"\nmemory carried\n', encoding="utf-8")
+    (tmp_path / "bad.spec").write_text("sensor ok\nalways in nowhere\n", encoding="utf-8")
+    return tmp_path
+
+
+def table_for(text: str, path: Path) -> analysis.SymbolTable:
+    return analysis.symbol_table(text, str(path), analysis.FloorplanCache())
+
+
+def test_broken_buffer_still_knows_the_names_of_the_lines_that_parse(files: Path) -> None:
+    text = f'map "{HOUSE}"\ninclude "people.spec"\nactions grab beer\nif person_in_kitchen then\nvisit \n'
+    table = table_for(text, files / "main.spec")
+    names = {s.name for s in analysis.completions(table, "visit ", 7)}
+    assert {"kitchen", "fridge", "person_in_kitchen", "grab", "beer", "fridge_door_open", "if"} <= names
+
+
+def test_include_cycles_end_and_each_file_is_read_once(files: Path) -> None:
+    table = table_for('include "loop.spec"\ninclude "loop.spec"\n', files / "main.spec")
+    assert [s.kind for s in table.lookup("carried")] == ["memory"]
+    assert [line for line, _ in table.references] == [1, 2]
+
+
+def test_error_in_an_included_file_shows_on_the_include_line(files: Path) -> None:
+    path = files / "main.spec"
+    text = 'regions a, b\n\ninclude "bad.spec"\n'
+    table = table_for(text, path)
+    spec, found = analysis.compile_buffer(text, str(path), table)
+    assert spec is None
+    placed = [analysis.place_in_buffer(d, str(path), table) for d in found]
+    assert [(d.span.file, d.span.line) for d in placed] == [(str(path), 3)]
+    assert placed[0].message.startswith(f"{files / 'bad.spec'}:2:")
+
+
+def test_definition_of_an_action_picks_the_declared_target(files: Path) -> None:
+    text = 'include "people.spec"\nactions grab beer, open fridge_door\n'
+    table = table_for(text + "regions fridge\n", files / "main.spec")
+    beer = analysis.definition(table, "always not grab beer", 3, 13)
+    cup = analysis.definition(table, "always not grab cup", 3, 13)
+    assert (beer.file, beer.line, beer.col) == (str(files / "main.spec"), 2, 9)
+    assert (cup.file, cup.line, cup.col) == (str(files / "people.spec"), 2, 9)
+
+
+def test_no_completion_inside_a_string_or_after_a_comment_sign(files: Path) -> None:
+    table = table_for("regions a\n", files / "main.spec")
+    assert analysis.completions(table, 'include "pe', 12) == []
+    assert analysis.completions(table, "visit a  # b", 12) == []
+    assert analysis.completions(table, 'map "x#y" ', 11) != []
+
+
+def test_hover_lists_every_clause_of_the_rule(files: Path) -> None:
+    path = files / "main.spec"
+    text = "regions a, b\na connects to b\nsensor s\nif s then next in b\n"
+    table = table_for(text, path)
+    spec, found = analysis.compile_buffer(text, str(path), table)
+    assert found == []
+    hover = analysis.hover_text(spec, table, str(path), "if s then next in b", 4, 1)
+    assert "G (s -> X(location = b))" in hover
+    assert analysis.hover_text(spec, table, str(path), "sensor s", 3, 8).startswith("**s**: sensor")
+
+
+@pytest.mark.parametrize(
+    "formula, text",
+    [
+        (Implies(Var("a"), Implies(Var("b"), Var("c"))), "a -> b -> c"),
+        (Implies(Implies(Var("a"), Var("b")), Var("c")), "(a -> b) -> c"),
+        (And((Var("a"), Or((Var("b"), Not(Var("c", True)))))), "a & (b | !X c)"),
+        (Or((And((Var("a"), Var("b"))), Var("c"))), "a & b | c"),
+        (Not(And((Var("a"), Compare("n", ">=", 3)))), "!(a & n >= 3)"),
+        (Iff(Iff(Var("a"), Var("b")), Var("c")), "(a <-> b) <-> c"),
+        (Compare("location", "!=", "kitchen", True), "X(location != kitchen)"),
+    ],
+)
+def test_ltl_rendering_keeps_the_structure(formula, text: str) -> None:
+    assert render(formula) == text
