@@ -126,7 +126,7 @@ class _Reader:
         for number, col, name, owner in sections["decl"]:
             if not valid_name(name):
                 self.error(f"{name!r} is not a usable slugsin variable name", number, col, len(name),
-                           hint="a name is one token, not an operator or number, without a prime")
+                           hint="a name is one token without a prime, not an operator and not starting with $ ? # [")
             elif name in self.declarations:
                 first = self.declarations[name].line
                 self.error(f"variable {name} is declared twice (first at line {first})", number, col, len(name))
