@@ -91,3 +91,14 @@ def test_hover_lists_every_clause_of_the_rule(files: Path) -> None:
 )
 def test_ltl_rendering_keeps_the_structure(formula, text: str) -> None:
     assert render(formula) == text
+
+
+def test_error_two_includes_deep_shows_on_the_buffer_line_that_leads_there(files: Path) -> None:
+    (files / "middle.spec").write_text('include "bad.spec"\n', encoding="utf-8")
+    (files / "fine.spec").write_text("sensor fine\n", encoding="utf-8")
+    path = files / "main.spec"
+    text = 'include "fine.spec"\nregions a, b\ninclude "middle.spec"\n'
+    table = table_for(text, path)
+    _spec, found = analysis.compile_buffer(text, str(path), table)
+    placed = [analysis.place_in_buffer(d, str(path), table) for d in found]
+    assert [d.span.line for d in placed] == [3]

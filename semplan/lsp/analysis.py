@@ -48,6 +48,8 @@ class SymbolTable:
     floorplan: Floorplan | None = None
     #: (line in the buffer, file) for each include and map line of the buffer itself
     references: list[tuple[int, Path]] = field(default_factory=list)
+    #: every file reached from the buffer (resolved) -> the buffer line whose include or map leads to it
+    brought_in_by: dict[Path, int] = field(default_factory=dict)
 
     def add(self, symbol: Symbol) -> None:
         self.symbols.setdefault(symbol.name, []).append(symbol)
@@ -150,29 +152,32 @@ def _map_symbols(plan: Floorplan, path: Path, table: SymbolTable) -> None:
 def symbol_table(text: str, filename: str, floorplans: FloorplanCache) -> SymbolTable:
     """Every name the buffer can use, following includes (from disk) and the first map line."""
     table = SymbolTable()
-    pending: list[tuple[str, str]] = [(text, filename)]
+    #: (text, file name, the buffer line that led here; None for the buffer itself)
+    pending: list[tuple[str, str, int | None]] = [(text, filename, None)]
     seen: set[Path] = set() if filename.startswith("<") else {Path(filename).resolve()}
     while pending:
-        source, name = pending.pop(0)
+        source, name, via = pending.pop(0)
         statements = statements_of(source, name)
         _declarations(statements, table)
         for s in statements:
             if not isinstance(s, (ast.IncludeDecl, ast.MapDecl)):
                 continue
             target = relative_to(name, s.path)
-            if name == filename:
-                table.references.append((s.span.line, target))
+            line = s.span.line if via is None else via
+            if via is None:
+                table.references.append((line, target))
+            key = target.resolve()
+            table.brought_in_by.setdefault(key, line)
             if isinstance(s, ast.MapDecl):
                 if table.map_path is None:
                     table.map_path = target
                 continue
-            key = target.resolve()
             if key in seen:
                 continue
             seen.add(key)
             included = _read(target)
             if included is not None:
-                pending.append((included, str(target)))
+                pending.append((included, str(target), line))
     if table.map_path is not None:
         table.floorplan = floorplans.get(table.map_path)
         if table.floorplan is not None:
@@ -207,9 +212,8 @@ def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -
     if span is not None and same_file(span.file, filename):
         return diagnostic
     line = 1
-    if span is not None:
-        lines = [ln for ln, target in table.references if same_file(str(target), span.file)]
-        line = lines[0] if lines else (table.references[0][0] if table.references else 1)
+    if span is not None and not span.file.startswith("<"):
+        line = table.brought_in_by.get(Path(span.file).resolve(), line)
     message = f"{span}: {diagnostic.message}" if span is not None else diagnostic.message
     return Diagnostic(message, SourceSpan(filename, line, 1), diagnostic.severity, diagnostic.hint)
 

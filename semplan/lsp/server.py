@@ -49,7 +49,6 @@ _COMPLETION_KIND = {
 class DocumentState:
     """What the last analysis of one open buffer found."""
 
-    version: int | None = None
     table: analysis.SymbolTable = field(default_factory=analysis.SymbolTable)
     spec: GR1Spec | None = None
     diagnostics: list[Diagnostic] = field(default_factory=list)
@@ -75,7 +74,7 @@ class SemplanLanguageServer(LanguageServer):
         filename = self.filename(doc)
         table = analysis.symbol_table(doc.source, filename, self.floorplans)
         spec, found = analysis.compile_buffer(doc.source, filename, table)
-        state = DocumentState(doc.version, table, spec, [analysis.place_in_buffer(d, filename, table) for d in found])
+        state = DocumentState(table, spec, [analysis.place_in_buffer(d, filename, table) for d in found])
         self.documents[doc.uri] = state
         return state
 
