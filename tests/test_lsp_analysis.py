@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from semplan.logic.expr import And, Compare, Iff, Implies, Not, Or, Var
 from semplan.lsp import analysis
@@ -102,3 +104,32 @@ def test_error_two_includes_deep_shows_on_the_buffer_line_that_leads_there(files
     _spec, found = analysis.compile_buffer(text, str(path), table)
     placed = [analysis.place_in_buffer(d, str(path), table) for d in found]
     assert [d.span.line for d in placed] == [3]
+
+
+WORDS = [
+    "always", "never", "if", "then", "visit", "in", "kitchen", "hall", "not", "(", ")", ",", "and", "or",
+    "sensor", "s", "regions", "include", '"fine.spec"', '"nope.spec"', "map", f'"{HOUSE}"', "next", "#", "\n",
+    "actions", "grab", "beer", "robot", "variable", "mode", ":", "0", "..", "3", ">=", "is", "open", "the",
+    "infinitely", "often", "when", "eventually", "assume", ".", "connects", "to", "é", "\t",
+]
+
+
+@settings(max_examples=150, deadline=None)
+@given(words=st.lists(st.sampled_from(WORDS), max_size=40), where=st.tuples(st.integers(0, 8), st.integers(0, 40)))
+def test_any_buffer_gets_answers_and_never_an_exception(tmp_path_factory, words: list[str], where) -> None:
+    folder = tmp_path_factory.getbasetemp()
+    (folder / "fine.spec").write_text("sensor fine\n", encoding="utf-8")
+    path = folder / "fuzz.spec"
+    text = " ".join(words)
+    table = analysis.symbol_table(text, str(path), analysis.FloorplanCache())
+    spec, found = analysis.compile_buffer(text, str(path), table)
+    assert (spec is None) == bool(found)
+    for d in found:
+        placed = analysis.place_in_buffer(d, str(path), table)
+        assert placed.span is not None and analysis.same_file(placed.span.file, str(path))
+    lines = text.splitlines() or [""]
+    line = min(where[0], len(lines) - 1)
+    line_text, col = lines[line], min(where[1], len(lines[line])) + 1
+    analysis.completions(table, line_text, col)
+    analysis.hover_text(spec, table, str(path), line_text, line + 1, col)
+    analysis.definition(table, line_text, line + 1, col)
