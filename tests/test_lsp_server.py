@@ -253,3 +253,21 @@ def test_formatting_returns_the_canonical_text(client: Client, workspace: Path) 
         {"textDocument": {"uri": path.as_uri()}, "options": {"tabSize": 4, "insertSpaces": True}},
     )
     assert [e["newText"] for e in edits] == ["regions a, b\n\nalways in a  # stay\n"]
+
+
+def test_saving_an_included_file_refreshes_the_buffers_that_include_it(client: Client, workspace: Path) -> None:
+    library, user = workspace / "library.spec", workspace / "user.spec"
+    library.write_text("sensor alarm\n", encoding="utf-8")
+    user.write_text('include "library.spec"\nregions a, b\na connects to b\nif alarm then next in b\n', encoding="utf-8")
+    assert open_document(client, user) == []
+    assert open_document(client, library) == []
+    library.write_text("sensor siren\n", encoding="utf-8")
+    client.notify("textDocument/didSave", {"textDocument": {"uri": library.as_uri()}})
+    [found] = client.diagnostics(user.as_uri())
+    assert "alarm" in found["message"] and found["range"]["start"]["line"] == 3
+
+
+def test_hover_on_an_include_line_names_the_file(client: Client, workspace: Path) -> None:
+    path = workspace / "main.spec"
+    result = client.request("textDocument/hover", {"textDocument": {"uri": path.as_uri()}, "position": position(2, 3)})
+    assert str((workspace / "people.spec").resolve()) in result["contents"]["value"]

@@ -286,6 +286,9 @@ def hover_text(spec: GR1Spec | None, table: SymbolTable, filename: str, line_tex
         rendered = [render_clause(part, clause.formula) for part, clause in clauses_on_line(spec, filename, line)]
         if rendered:
             sections.append("\n".join(f"- {meaning}: `{ltl}`" for meaning, ltl in rendered))
+    for ref_line, target in table.references:
+        if ref_line == line:
+            sections.append(f"`{target.resolve()}`" + ("" if target.is_file() else " (no such file)"))
     found = word_at(line_text, col)
     if found:
         for symbol in table.lookup(found[0]):

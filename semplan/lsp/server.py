@@ -163,6 +163,8 @@ def build_server() -> SemplanLanguageServer:
         doc = ls.workspace.get_text_document(params.text_document.uri)
         state = ls.analyse(doc)
         ls.publish(doc, state.diagnostics)
+        for uri in [u for u in ls.documents if u != doc.uri]:
+            refresh(ls, uri)  # the saved file may be included by (or be the map of) another open buffer
         if state.spec is None:
             return
         filename = ls.filename(doc)
