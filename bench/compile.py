@@ -59,13 +59,15 @@ def generated_spec(rules: int, seed: int) -> str:
     return world() + "\n".join(lines) + "\n"
 
 
-def best_of(repeat: int, fn) -> tuple[float, object]:
-    best, result = float("inf"), None
+def best_of(repeat: int, fn) -> tuple[float, float, object]:
+    """Best wall-clock and best CPU time of ``repeat`` runs (CPU time is steadier on a shared machine)."""
+    wall, cpu, result = float("inf"), float("inf"), None
     for _ in range(repeat):
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         result = fn()
-        best = min(best, time.perf_counter() - started)
-    return best, result
+        wall = min(wall, time.perf_counter() - started)
+        cpu = min(cpu, time.process_time() - started_cpu)
+    return wall, cpu, result
 
 
 def main() -> None:
@@ -77,15 +79,16 @@ def main() -> None:
     parse_text("visit r0\n")  # build the parser once, outside the timings
 
     table = Table(title=f"spec compiler (seed {args.seed}, best of {args.repeat})")
-    for column in ("rules", "lines", "parse (s)", "parse + compile (s)", "rules/s", "clauses"):
+    columns = ("rules", "lines", "parse (s)", "parse + compile (s)", "cpu: parse + compile (s)", "rules/s", "clauses")
+    for column in columns:
         table.add_column(column, justify="right")
     for size in (int(s) for s in args.sizes.split(",")):
         text = generated_spec(size, args.seed)
-        parse_time, _ = best_of(args.repeat, lambda: parse_text(text, "generated.spec"))
-        total_time, spec = best_of(args.repeat, lambda: compile_text(text, "generated.spec"))
+        parse_time, _, _ = best_of(args.repeat, lambda: parse_text(text, "generated.spec"))
+        total_time, total_cpu, spec = best_of(args.repeat, lambda: compile_text(text, "generated.spec"))
         clauses = sum(len(spec.part(p)) for p in PARTS)
         table.add_row(
-            f"{size:,}", f"{text.count(chr(10)):,}", f"{parse_time:.3f}", f"{total_time:.3f}",
+            f"{size:,}", f"{text.count(chr(10)):,}", f"{parse_time:.3f}", f"{total_time:.3f}", f"{total_cpu:.3f}",
             f"{size / total_time:,.0f}", f"{clauses:,}",
         )
     Console().print(table)

@@ -30,7 +30,7 @@ from semplan.logic.expr import (
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.spec import ast
-from semplan.spec.parser import parse_text, read_source
+from semplan.spec.parser import gc_paused, parse_text, read_source
 from semplan.spec.world import World, world_from_floorplan
 from semplan.world.model import Floorplan
 
@@ -129,6 +129,7 @@ class _Compiler:
         self.world = self._world(map_path, floorplan)
         # per-rule state: where each leaf was written, and the region bound to an each-group
         self._leaf_spans: dict[tuple[str, bool], SourceSpan] = {}
+        self._leaves: set[tuple[str, bool]] = set()
         self._binding: dict[int, str] = {}
         self._start_rule: ast.StartRule | None = None
 
@@ -360,6 +361,7 @@ class _Compiler:
 
     def _record(self, name: str, primed: bool, span: SourceSpan) -> None:
         self._leaf_spans.setdefault((name, primed), span)
+        self._leaves.add((name, primed))
 
     def formula(self, node: ast.Formula, primed: bool = False, depth: int = 0) -> Expr:
         """The GR(1) formula of ``node``; ``primed`` when it is read in the next state."""
@@ -614,41 +616,49 @@ class _Compiler:
         region = self._region(rule.region)
         self._add("sys_init", Compare(LOCATION, "==", region), rule.span, rule.text)
 
+    def _compiled(self, node: ast.Formula, primed: bool = False) -> tuple[Expr, set[tuple[str, bool]]]:
+        """The formula of ``node`` and the ``(variable, primed)`` leaves it was built from."""
+        outer, self._leaves = self._leaves, set()
+        formula = self.formula(node, primed)
+        leaves = self._leaves
+        self._leaves = outer | leaves
+        return formula, leaves
+
     def _compile_rule(self, rule: ast.Rule, text: str) -> None:
-        self._leaf_spans = {}
+        self._leaf_spans, self._leaves = {}, set()
         form, parts = rule.form, rule.parts
+        owner = "env" if rule.assumed else "sys"
         if form in ("eventually", "persistence"):
             self._reject_top_level(rule)
         if form == "initially":
             self._initially(rule, text)
         elif form in ("always", "do", "avoid"):
-            body = self.formula(parts[0])
-            self._safety(Not(body) if form == "avoid" else body, "env" if rule.assumed else "sys", rule, text)
+            body, leaves = self._compiled(parts[0])
+            self._safety(Not(body) if form == "avoid" else body, leaves, owner, rule, text)
         elif form == "never":
-            body = Not(self.formula(parts[0])) if len(parts) == 1 else Implies(
-                self.formula(parts[0]), self.formula(parts[1])
-            )
-            self._safety(body, "env" if rule.assumed else "sys", rule, text)
+            forbidden, leaves = self._compiled(parts[0])
+            if len(parts) == 1:
+                self._safety(Not(forbidden), leaves, owner, rule, text)
+            else:
+                condition, more = self._compiled(parts[1])
+                self._safety(Implies(forbidden, condition), leaves | more, owner, rule, text)
         elif form == "if":
-            body = Implies(self.formula(parts[0]), self.formula(parts[1]))
-            self._safety(body, "env" if rule.assumed else "sys", rule, text)
+            (condition, leaves), (then, more) = self._compiled(parts[0]), self._compiled(parts[1])
+            self._safety(Implies(condition, then), leaves | more, owner, rule, text)
         elif form == "after":
-            effect = self.formula(parts[1], primed=True)
-            body = Implies(self.formula(parts[0]), effect)
-            self._safety(body, self._owner_of_effect(effect, rule.assumed), rule, text)
-        elif form == "often":
-            goal = self.formula(parts[0])
-            self._liveness(goal, goal, self._owner_of_effect(goal, rule.assumed), rule, text)
+            (trigger, leaves), (effect, more) = self._compiled(parts[0]), self._compiled(parts[1], primed=True)
+            self._safety(Implies(trigger, effect), leaves | more, self._owner_of_effect(more, rule.assumed), rule, text)
         elif form == "response":
-            effect = self.formula(parts[1], primed=True)
-            body = Implies(self.formula(parts[0]), effect)
-            self._liveness(body, effect, self._owner_of_effect(effect, rule.assumed), rule, text)
+            (condition, leaves), (effect, more) = self._compiled(parts[0]), self._compiled(parts[1], primed=True)
+            owner = self._owner_of_effect(more, rule.assumed)
+            self._liveness(Implies(condition, effect), leaves | more, more, owner, rule, text)
         elif form == "when":
-            goal = self.formula(parts[1])
-            self._liveness(Implies(self.formula(parts[0]), goal), goal, "sys", rule, text)
-        else:  # visit, patrol
-            goal = self.formula(parts[0])
-            self._liveness(goal, goal, "sys", rule, text)
+            (condition, leaves), (goal, more) = self._compiled(parts[0]), self._compiled(parts[1])
+            self._liveness(Implies(condition, goal), leaves | more, more, "sys", rule, text)
+        else:  # often, visit, patrol
+            goal, leaves = self._compiled(parts[0])
+            owner = self._owner_of_effect(leaves, rule.assumed) if form == "often" else "sys"
+            self._liveness(goal, leaves, leaves, owner, rule, text)
 
     def _reject_top_level(self, rule: ast.Rule) -> None:
         if rule.form == "persistence":
@@ -671,44 +681,41 @@ class _Compiler:
         body = rule.parts[0]
         conjuncts = body.args if isinstance(body, ast.Nary) and body.op == "and" else (body,)
         for conjunct in conjuncts:
-            self._leaf_spans = {}
-            formula = self.formula(conjunct)
-            leaves = variables_of(formula)
-            primed = [n for n, p in leaves if p]
+            formula, leaves = self._compiled(conjunct)
+            primed = self._leaf_of(leaves, None, True)
             if primed:
                 raise self.error(
                     "an initial condition describes the first state; 'next' has no meaning here",
-                    self._leaf_spans[(primed[0], True)],
+                    primed[1],
                     "move it into a rule: if ... then next ...",
                 )
-            env_only = leaves and all(self.variables[n].owner == "env" for n, _ in leaves)
-            self._add("env_init" if env_only else "sys_init", formula, rule.span, text)
+            self._add("env_init" if self._only_env(leaves) else "sys_init", formula, rule.span, text)
 
-    def _owner_of_effect(self, effect: Expr, assumed: bool) -> str:
+    def _only_env(self, leaves: set[tuple[str, bool]]) -> bool:
+        return bool(leaves) and all(self.variables[n].owner == "env" for n, _ in leaves)
+
+    def _owner_of_effect(self, effect: set[tuple[str, bool]], assumed: bool) -> str:
         """A consequence only the environment controls is an assumption; anything else a guarantee."""
-        if assumed:
-            return "env"
-        leaves = variables_of(effect)
-        return "env" if leaves and all(self.variables[n].owner == "env" for n, _ in leaves) else "sys"
+        return "env" if assumed or self._only_env(effect) else "sys"
 
-    def _leaf_of(self, formula: Expr, owner: str, primed: bool | None) -> tuple[str, SourceSpan] | None:
-        """The first-written leaf of ``formula`` owned by ``owner`` (in the given state, or either)."""
-        mentioned = variables_of(formula)
+    def _leaf_of(
+        self, leaves: set[tuple[str, bool]], owner: str | None, primed: bool | None
+    ) -> tuple[str, SourceSpan] | None:
+        """The first-written leaf owned by ``owner`` (None: anyone) in the given state (None: either)."""
         found = [
-            (span, name)
-            for (name, p), span in self._leaf_spans.items()
-            if (primed is None or p == primed) and (name, p) in mentioned and self.variables[name].owner == owner
+            (self._leaf_spans[(name, p)], name)
+            for name, p in leaves
+            if (primed is None or p == primed) and (owner is None or self.variables[name].owner == owner)
         ]
         if not found:
             return None
         span, name = min(found, key=lambda f: (f[0].line, f[0].col))
         return name, span
 
-    def _safety(self, body: Expr, owner: str, rule: ast.Rule, text: str) -> None:
-        leaves = variables_of(body)
+    def _safety(self, body: Expr, leaves: set, owner: str, rule: ast.Rule, text: str) -> None:
         invariant = not any(p for _, p in leaves)
         if owner == "env":
-            robot = self._leaf_of(body, "sys", None if invariant else True)
+            robot = self._leaf_of(leaves, "sys", None if invariant else True)
             if robot and invariant:
                 raise self.error(
                     f"an assumption that holds at every step can only be about the environment, "
@@ -722,7 +729,7 @@ class _Compiler:
                     robot[1],
                     "assumptions may read the robot's current state only; state it as a robot rule instead",
                 )
-        elif leaves and self._leaf_of(body, "sys", False if invariant else True) is None:
+        elif leaves and self._leaf_of(leaves, "sys", False if invariant else True) is None:
             raise self.error(
                 "the robot cannot make this true: it constrains only what the environment reports",
                 rule.span,
@@ -733,16 +740,17 @@ class _Compiler:
             body = prime(body)
         self._add(f"{owner}_safety", body, rule.span, text)
 
-    def _liveness(self, body: Expr, goal: Expr, owner: str, rule: ast.Rule, text: str) -> None:
+    def _liveness(self, body: Expr, leaves: set, goal: set, owner: str, rule: ast.Rule, text: str) -> None:
+        """``goal`` are the leaves of the part the robot must bring about."""
         if owner == "env":
-            robot = self._leaf_of(body, "sys", True)
+            robot = self._leaf_of(leaves, "sys", True)
             if robot:
                 raise self.error(
                     f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)",
                     robot[1],
                     "fairness assumptions may read the robot's current state only",
                 )
-        elif variables_of(goal) and self._leaf_of(goal, "sys", None) is None:
+        elif goal and self._leaf_of(goal, "sys", None) is None:
             raise self.error(
                 "the robot cannot make this goal true: it mentions only what the environment reports",
                 rule.span,
@@ -840,12 +848,13 @@ def compile_text(
     text: str, filename: str = "<string>", map_path: str | None = None, floorplan: Floorplan | None = None
 ) -> GR1Spec:
     """Compile spec text; includes and the map line are resolved relative to ``filename``."""
-    sources = _Sources(text, filename)
-    compiler = _Compiler(sources, filename, map_path, floorplan)
-    spec_file = filename if filename.startswith("<") else str(Path(filename).resolve())
-    metadata = {"map": compiler.world.map_path, "spec_file": spec_file, "includes": list(sources.includes)}
-    name = filename if filename.startswith("<") else Path(filename).stem
-    return compiler.run(name, metadata)
+    with gc_paused():
+        sources = _Sources(text, filename)
+        compiler = _Compiler(sources, filename, map_path, floorplan)
+        spec_file = filename if filename.startswith("<") else str(Path(filename).resolve())
+        metadata = {"map": compiler.world.map_path, "spec_file": spec_file, "includes": list(sources.includes)}
+        name = filename if filename.startswith("<") else Path(filename).stem
+        return compiler.run(name, metadata)
 
 
 def compile_file(path: str, map_path: str | None = None) -> GR1Spec:

@@ -8,7 +8,9 @@ offending token and the words the grammar would have accepted there.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -391,13 +393,31 @@ def _parser() -> tuple[Lark, _Builder]:
     return lark, builder
 
 
+@contextlib.contextmanager
+def gc_paused():
+    """Pause the cyclic garbage collector while building trees.
+
+    Syntax trees and formulas are acyclic, so reference counting frees them;
+    the collector's passes over the growing heap made a 10,000-rule spec take
+    half again as long (measured with bench/compile.py).
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def parse_text(text: str, filename: str = "<string>") -> ast.SpecAST:
     """Parse one file's text (includes are not followed; see the compiler)."""
     lark, builder = _parser()
     source = text if text.endswith("\n") else text + "\n"
     builder.file, builder.lines = filename, source.splitlines()
     try:
-        statements = lark.parse(source)
+        with gc_paused():
+            statements = lark.parse(source)
     except UnexpectedInput as exc:
         raise SemplanError(_syntax_diagnostic(exc, lark, filename, text)) from None
     return ast.SpecAST(filename, statements, text)
