@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from semplan.cli import main
 from semplan.errors import SourceSpan
-from semplan.logic.expr import Compare, Implies, Var
+from semplan.logic.expr import Compare, Implies, Or, Var
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
 from semplan.synthesis import verifier
 from semplan.synthesis.controller import ControllerState, ExplicitController
@@ -201,3 +201,11 @@ def test_cli_input_errors_exit_2(tmp_path):
     result = CliRunner().invoke(main, ["check", "controller", str(other), ctrl_path, "--json"])
     assert result.exit_code == 2
     assert "made for other variables" in json.loads(result.output)["diagnostics"][0]["message"]
+
+
+def test_initial_assumption_about_outputs_quantifies_them(enumeration):
+    # "req or in the hall" allows both inputs at the start (the robot can be in the hall)
+    about_outputs = replace(SPEC, env_init=(Clause(Or((Var("req"), Compare("location", "==", "hall"))), at(1), "req or hall"),))
+    assert verify(about_outputs, controller(ALTERNATE)).ok
+    message = failing(verify(about_outputs, controller(ALTERNATE, initial=(0,))), "initial states")
+    assert "no initial state for the initial inputs [req]" in message
