@@ -9,6 +9,7 @@ offending token and the words the grammar would have accepted there.
 from __future__ import annotations
 
 import contextlib
+import difflib
 import functools
 import gc
 import re
@@ -451,6 +452,21 @@ def _describe_terminal(name: str, lark: Lark) -> str:
     return name.lower()
 
 
+#: the words a statement can start with, for "did you mean" on a misspelt one
+STATEMENT_KEYWORDS = (
+    "map include sensor sensors memory action actions robot environment regions region door container object "
+    "the initially always never avoid do if after assume infinitely visit go patrol when eventually"
+).split()
+
+
+def _unknown_first_word(exc: UnexpectedInput, expected: set[str]) -> Token | None:
+    """The name a line starts with, when the parser choked right after it (so it is no keyword)."""
+    if expected != {"CONNECTS"} or not isinstance(exc, UnexpectedToken) or exc.state is None:
+        return None
+    previous = exc.state.value_stack[-1] if exc.state.value_stack else None
+    return previous if isinstance(previous, Token) and previous.type == "NAME" else None
+
+
 def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: str) -> Diagnostic:
     line, col = max(exc.line, 1), max(exc.column, 1)
     token = exc.token if isinstance(exc, UnexpectedToken) else None
@@ -464,6 +480,14 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
         found, end_col = "end of file", None
     expected = set(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())
     hint = None
+    first_word = _unknown_first_word(exc, expected)
+    if first_word is not None:
+        # a line that starts with a name can only be "a connects to b": most likely a misspelt keyword
+        close = difflib.get_close_matches(first_word.value.lower(), STATEMENT_KEYWORDS, n=1)
+        message = f"'{first_word}' does not start a rule or declaration"
+        hint = f"did you mean '{close[0]}'?" if close else "rules start with a keyword such as always, never, if, visit"
+        span = SourceSpan(filename, first_word.line, first_word.column, first_word.line, first_word.end_column)
+        return Diagnostic(f"syntax error: {message}", span, hint=hint, source_text=text)
     if "INCLUDE" in expected:
         message = f"unexpected {found}: expected the start of a rule or declaration"
         hint = "rules start with a keyword such as always, never, if, after, assume, visit, when, sensor, action"
