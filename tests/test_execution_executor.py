@@ -143,4 +143,5 @@ def test_door_closed_in_front_of_the_robot_stops_the_run(house, roadmap):
     last = trace.steps[-1]
     assert last.location == "kitchen" and last.actual_region == "bedroom"
     door = house.door("bedroom_door").opening
-    assert door.distance(Point(last.path[-1])) < house.robot.radius + 0.1
+    # it stopped with its body just short of the door
+    assert house.robot.radius <= door.distance(Point(last.path[-1])) < house.robot.radius + 0.1

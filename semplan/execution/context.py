@@ -79,18 +79,19 @@ class ActionContext:
         self.times.append(self.world.time)
 
     def follow(self, route: Path, target: str | None = None) -> FollowResult:
-        """Drive along ``route`` at the robot's speed, stopping at a closed door in the way."""
+        """Drive along ``route`` at the robot's speed; stop with its front short of a closed door in the way."""
         world = self.world
-        speed = world.floorplan.robot.speed
+        speed, radius = world.floorplan.robot.speed, world.floorplan.robot.radius
         s = 0.0
         while s < route.length - 1e-12:
             s_next = min(s + FOLLOW_STEP, route.length)
             here, there = world.pose, route.point_at(s_next)
             segment = LineString([here, there])
+            ahead = LineString([here, route.point_at(s_next + radius)])
             for door in world.floorplan.doors:
+                if not world.open_state[door.name] and door.opening.intersects(ahead):
+                    return FollowResult(False, blocked_by=door.name)
                 if door.opening.intersects(segment):
-                    if not world.open_state[door.name]:
-                        return FollowResult(False, blocked_by=door.name)
                     self._crossing.add(door.name)
             world.pose = there
             world.time += (s_next - s) / speed
