@@ -66,6 +66,8 @@ def test_check_syntax_summarizes_the_parts():
     assert "sys_liveness" in result.output and "ok" in result.output
     document = json.loads(run("check", "syntax", LAB, "--json").output)
     assert document["ok"] is True and document["parts"]["sys_liveness"] == 3 and document["map"] is None
+    # one "initially" rule with three conjuncts: three clauses
+    assert document["rules"]["env_init"] == 1 and document["parts"]["env_init"] == 3
 
 
 def test_check_syntax_reports_errors_compiler_style(tmp_path):

@@ -116,9 +116,8 @@ class _Sources:
 
 
 class _Compiler:
-    def __init__(self, sources: _Sources, main_file: str, map_path: str | None, floorplan: Floorplan | None):
+    def __init__(self, sources: _Sources, map_path: str | None, floorplan: Floorplan | None):
         self.sources = sources
-        self.main_file = main_file
         self.diagnostics: list[Diagnostic] = []
         self.parts: dict[str, list[Clause]] = {p: [] for p in PARTS}
         self.variables: dict[str, Variable] = {}
@@ -850,7 +849,7 @@ def compile_text(
     """Compile spec text; includes and the map line are resolved relative to ``filename``."""
     with gc_paused():
         sources = _Sources(text, filename)
-        compiler = _Compiler(sources, filename, map_path, floorplan)
+        compiler = _Compiler(sources, map_path, floorplan)
         spec_file = filename if filename.startswith("<") else str(Path(filename).resolve())
         metadata = {"map": compiler.world.map_path, "spec_file": spec_file, "includes": list(sources.includes)}
         name = filename if filename.startswith("<") else Path(filename).stem

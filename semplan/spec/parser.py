@@ -13,6 +13,7 @@ import difflib
 import functools
 import gc
 import re
+import threading
 from dataclasses import replace
 from pathlib import Path
 
@@ -411,13 +412,17 @@ def gc_paused():
             gc.enable()
 
 
+#: the builder holds the file being parsed, so one parse at a time (the language server has threads)
+_PARSE_LOCK = threading.Lock()
+
+
 def parse_text(text: str, filename: str = "<string>") -> ast.SpecAST:
     """Parse one file's text (includes are not followed; see the compiler)."""
     lark, builder = _parser()
     source = text if text.endswith("\n") else text + "\n"
-    builder.file, builder.lines = filename, source.splitlines()
     try:
-        with gc_paused():
+        with _PARSE_LOCK, gc_paused():
+            builder.file, builder.lines = filename, source.splitlines()
             statements = lark.parse(source)
     except UnexpectedInput as exc:
         raise SemplanError(_syntax_diagnostic(exc, lark, filename, text)) from None

@@ -64,6 +64,11 @@ def render(spec: GR1Spec, fmt: str) -> str:
     return spec_as_ltl(spec)
 
 
+def _rules_in(clauses) -> int:
+    """How many places of .spec files the clauses come from (a rule with an 'each' makes several clauses)."""
+    return len({(c.origin.file, c.origin.line) for c in clauses if c.origin and c.origin.file.endswith(".spec")})
+
+
 def summary(spec: GR1Spec) -> dict:
     return {
         "name": spec.name,
@@ -72,6 +77,7 @@ def summary(spec: GR1Spec) -> dict:
         "inputs": len(spec.inputs),
         "outputs": len(spec.outputs),
         "parts": {part: len(spec.part(part)) for part in PARTS},
+        "rules": {part: _rules_in(spec.part(part)) for part in PARTS},
     }
 
 
@@ -119,9 +125,10 @@ def register(main: click.Group, check: click.Group) -> None:
             return
         table = Table(title=f"{spec}: ok", title_justify="left")
         table.add_column("part")
+        table.add_column("rules", justify="right")
         table.add_column("clauses", justify="right")
         for part in PARTS:
-            table.add_row(part, str(facts["parts"][part]))
+            table.add_row(part, str(facts["rules"][part]), str(facts["parts"][part]))
         console.print(table)
         world = f"map {facts['map']}" if facts["map"] else "no map"
         included = ", ".join(Path(p).name for p in facts["includes"]) or "nothing"
