@@ -81,6 +81,9 @@ def register(main: click.Group, check: click.Group) -> None:
             console.print(trace_table(trace))
             style = "red" if trace.stop in DERAILED else "green"
             console.print(f"[{style}]{trace.stop}[/{style}]: {trace.stop_message}", highlight=False)
+            for written in (render_path, animate_path):
+                if written:
+                    console.print(f"wrote {written}", markup=False)
         if trace.stop in DERAILED:
             sys.exit(EXIT_NEGATIVE)
 
