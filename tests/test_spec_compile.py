@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import pytest
 from shapely.geometry import LineString, box
@@ -291,3 +292,41 @@ def test_parse_keeps_spans_of_rules_and_names():
     rule = tree.statements[1]
     assert (rule.form, rule.text, rule.span) == ("never", "never s unless in a", SourceSpan("f.spec", 3, 3, 3, 22))
     assert tree.statements[0].names[0].span == SourceSpan("f.spec", 1, 8, 1, 9)
+
+
+def test_remaining_formula_forms():
+    spec = spec_of(
+        "action wave\n"
+        "if the robot waves then next at any region\n"
+        "if d is not closed then do wave\n"
+        "if d is not open then the robot is in b implies next m implies t\n"
+        "assume never s unless t\n"
+        "always (m iff next wave)\n"
+    )
+    assert spec.variable("wave").verb == "wave" and spec.variable("wave").target is None
+    assert clauses(spec, "sys_safety", "if the robot waves then next at any region") == [
+        Implies(Var("wave"), disj([at("a", True), at("b", True), at("c", True)]))
+    ]
+    assert clauses(spec, "sys_safety", "if d is not closed then do wave") == [Implies(x("d_open"), x("wave"))]
+    # implies groups to the right
+    assert clauses(spec, "sys_safety", "if d is not open then the robot is in b implies next m implies t") == [
+        Implies(Not(Var("d_open")), Implies(at("b"), Implies(x("m"), Var("t"))))
+    ]
+    assert clauses(spec, "env_safety", "assume never s unless t") == [Implies(x("s"), x("t"))]
+    assert clauses(spec, "sys_safety", "always (m iff next wave)") == [Iff(Var("m"), x("wave"))]
+
+
+def test_map_override_and_floorplan_argument_agree(tmp_path):
+    house = Path(__file__).resolve().parents[1] / "maps" / "house.yaml"
+    if not house.is_file():
+        pytest.skip("maps/house.yaml is not there")
+    from semplan.spec import compile_file
+    from semplan.world.loader import load_floorplan
+
+    task = tmp_path / "task.spec"
+    task.write_text("sensor has_beer\naction grab beer\nwhen not has_beer, go to fridge\n")
+    by_path = compile_file(str(task), map_path=str(house))
+    by_plan = compile_text(task.read_text(), str(task), floorplan=load_floorplan(str(house)))
+    assert by_path == by_plan
+    assert by_path.metadata["map"] == str(house.resolve())
+    assert [c.formula for c in by_path.sys_init] == [at("bedroom")]  # the map's robot start
