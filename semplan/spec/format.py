@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from semplan.spec.parser import CONTENT_TOKENS, GRAMMAR_PATH, parse_text
+from semplan.spec.parser import GRAMMAR_PATH, parse_text
 
 #: tokens after which no space follows
 _NO_SPACE_AFTER = frozenset({"(", ".."})
@@ -75,15 +75,22 @@ def _token_parser() -> tuple[Lark, _CommentSink, threading.Lock]:
 
 
 @functools.lru_cache(maxsize=1)
-def keywords() -> tuple[str, ...]:
-    """Every keyword of the language, lower case, sorted (from the grammar, for completion)."""
+def _keyword_terminals() -> dict[str, str]:
+    """Terminal name -> keyword for every word the grammar spells out literally ("always"i, "if"i, ...).
+
+    Only these are case-insensitive; names and every other pattern keep their case.
+    """
     lark, _sink, _lock = _token_parser()
-    words = {
-        str(t.pattern.value).lower()
+    return {
+        t.name: str(t.pattern.value).lower()
         for t in lark.terminals
         if t.pattern.type == "str" and str(t.pattern.value).isalpha()
     }
-    return tuple(sorted(words))
+
+
+def keywords() -> tuple[str, ...]:
+    """Every keyword of the language, lower case, sorted (from the grammar, for completion)."""
+    return tuple(sorted(set(_keyword_terminals().values())))
 
 
 def _tokens(tree: Tree) -> Iterator[Token]:
@@ -121,7 +128,7 @@ def layout(text: str, filename: str = "<string>") -> Layout:
 
 
 def _word(token: Token) -> str:
-    return str(token) if token.type in CONTENT_TOKENS else str(token).lower()
+    return str(token).lower() if token.type in _keyword_terminals() else str(token)
 
 
 def format_statement(tokens: tuple[Token, ...]) -> str:
