@@ -12,7 +12,8 @@ import colorsys
 from collections.abc import Callable, Iterable, Mapping
 from html import escape
 
-from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon
+from shapely.ops import polylabel
 
 from semplan.world.model import Floorplan
 
@@ -184,8 +185,19 @@ def object_layer(canvas: Canvas, floorplan: Floorplan, places: Mapping[str, str]
 
 
 def person_point(floorplan: Floorplan, region: str) -> tuple[float, float]:
-    x, y = floorplan.free_point_in_region(region)
-    return (x - 0.6, y - 0.5)
+    """Where the person stands in a region: the roomiest spot away from furniture and the robot's own spot."""
+    space = floorplan.region(region).polygon
+    for child in floorplan.regions:
+        if child.parent == region:
+            space = space.difference(child.polygon)
+    space = space.difference(Point(floorplan.free_point_in_region(region)).buffer(1.0))
+    for obstacle in floorplan.obstacles:
+        space = space.difference(obstacle.polygon.buffer(0.3))
+    pieces = [g for g in getattr(space, "geoms", [space]) if isinstance(g, Polygon) and not g.is_empty]
+    if not pieces:
+        return floorplan.free_point_in_region(region)
+    spot = polylabel(max(pieces, key=lambda g: g.area), tolerance=0.05)
+    return (spot.x, spot.y)
 
 
 def person_marker(canvas: Canvas, floorplan: Floorplan, region: str, inner: str = "") -> str:
