@@ -133,3 +133,11 @@ def test_any_buffer_gets_answers_and_never_an_exception(tmp_path_factory, words:
     analysis.completions(table, line_text, col)
     analysis.hover_text(spec, table, str(path), line_text, line + 1, col)
     analysis.definition(table, line_text, line + 1, col)
+
+
+def test_every_line_between_broken_ones_counts(files: Path) -> None:
+    text = "always (\nsensor one\nif then (\nsensor two\n\nnever (\nsensor three\n"
+    statements = analysis.statements_of(text, "x.spec")
+    assert [(s.span.line, [n.text for n in s.names]) for s in statements] == [
+        (2, ["one"]), (4, ["two"]), (7, ["three"])
+    ]

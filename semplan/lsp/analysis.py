@@ -91,21 +91,28 @@ def relative_to(spec_file: str, written: str) -> Path:
 
 
 def statements_of(text: str, filename: str) -> list[ast.Statement]:
-    """The statements of ``text``; with a syntax error, those of every line that parses on its own."""
-    try:
-        return parse_text(text, filename).statements
-    except SemplanError:
-        pass
+    """The statements of ``text``; with syntax errors, those of every line outside the broken ones.
+
+    A statement is one line, so the lines before the one a syntax error points
+    at parse on their own; the search splits the text around each broken line,
+    which costs one parse of the text per error.
+    """
+    lines = text.splitlines()
     statements: list[ast.Statement] = []
-    for index, line in enumerate(text.splitlines()):
-        if not line.strip():
+    pending = [(0, len(lines))]
+    while pending:
+        first, end = pending.pop()
+        if first >= end:
             continue
+        # the leading newlines keep line numbers right in the spans
+        chunk = "\n" * first + "\n".join(lines[first:end])
         try:
-            # the leading newlines keep line numbers right in the spans
-            statements.extend(parse_text("\n" * index + line, filename).statements)
-        except SemplanError:
-            continue
-    return statements
+            statements.extend(parse_text(chunk, filename).statements)
+        except SemplanError as exc:
+            span = exc.diagnostics[0].span
+            broken = min(max((span.line if span else end) - 1, first), end - 1)
+            pending += [(broken + 1, end), (first, broken)]
+    return sorted(statements, key=lambda s: (s.span.line, s.span.col))
 
 
 def _read(path: Path) -> str | None:
