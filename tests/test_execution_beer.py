@@ -69,3 +69,12 @@ def test_c_first_grab_fails_then_succeeds(setup):
 
 def test_same_seed_same_run(setup):
     assert run(setup, "beer-door-closed.yaml", seed=7).to_json() == run(setup, "beer-door-closed.yaml", seed=7).to_json()
+
+
+def test_periodic_sampling_breaks_the_beer_run(setup):
+    """Consulted every second, the controller takes an unfinished move for an arrival and asks to open
+    the fridge from afar; the open cannot happen, and the run names the assumption that broke."""
+    strategy, floorplan, roadmap = setup
+    trace = simulate(strategy, floorplan, roadmap, sync="periodic")
+    assert trace.stop == "assumption-violated"
+    assert [v["text"] for v in trace.violated] == ["after the robot opens fridge_door, fridge_door is open"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import pytest
 
 from semplan.execution import SYNC_POLICIES, parse_scenario, simulate
+from semplan.execution.executor import SAMPLING_PERIOD
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.motion.roadmap import Roadmap
 from semplan.world.loader import load_floorplan
@@ -56,9 +57,10 @@ def strategy(regions):
     return RuleStrategy(spec, {"location": "west"}, rule)
 
 
-def run(world, sync):
+def run(world, sync, max_steps=6):
     floorplan, roadmap = world
-    return simulate(strategy(floorplan.region_names), floorplan, roadmap, parse_scenario(SCENARIO, "alarm.yaml"), sync=sync, max_steps=6)
+    scenario = parse_scenario(SCENARIO, "alarm.yaml")
+    return simulate(strategy(floorplan.region_names), floorplan, roadmap, scenario, sync=sync, max_steps=max_steps)
 
 
 def test_the_straight_way_crosses_the_porch(world):
@@ -85,8 +87,17 @@ def test_region_change_policy_lets_the_porch_hijack_the_move(world):
     assert trace.steps[2].sensors["alarm"] is True and trace.steps[2].location == "west"
 
 
+def test_periodic_policy_samples_mid_move(world):
+    trace = run(world, "periodic", max_steps=20)
+    moves = [s for s in trace.steps if s.outcomes[0].verb == "move"]
+    assert all(s.end_time - s.start_time <= SAMPLING_PERIOD + 1e-6 for s in moves)
+    # sampled while crossing the porch, the alarm turns the robot back
+    heard = next(s for s in trace.steps if s.sensors["alarm"])
+    assert heard.location == "west"
+
+
 def test_policies_are_documented():
-    assert set(SYNC_POLICIES) == {"on-completion", "on-region-change"}
+    assert set(SYNC_POLICIES) == {"on-completion", "on-region-change", "periodic"}
     assert all(p.description for p in SYNC_POLICIES.values())
 
 

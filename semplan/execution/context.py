@@ -36,8 +36,9 @@ class FollowResult:
     reached: bool
     #: the closed door that stopped the robot, if one did
     blocked_by: str | None = None
-    #: the region where the move was cut short by the synchronisation policy
+    #: the region where the synchronisation policy cut the move short, and why
     interrupted_in: str | None = None
+    reason: str = ""
 
 
 @dataclass
@@ -48,6 +49,8 @@ class ActionContext:
     step: int
     #: stop a move as soon as the robot's region changes (the on-region-change policy)
     interrupt_on_region_change: bool = False
+    #: stop a move once the clock reaches this time (the periodic policy)
+    interrupt_at: float | None = None
     #: everything that happened during the step, for the trace
     path: list[tuple[float, float]] = field(default_factory=list)
     #: the clock at each point of ``path`` (a point repeats while the robot stands still)
@@ -101,7 +104,9 @@ class ActionContext:
             entered, left = self._note_region_change()
             self.events.extend(self.runtime.fire(world, self.step, entered, left))
             if entered is not None and self.interrupt_on_region_change and entered != target:
-                return FollowResult(False, interrupted_in=entered)
+                return FollowResult(False, interrupted_in=entered, reason=f"stopped on entering {entered}")
+            if self.interrupt_at is not None and world.time >= self.interrupt_at - 1e-9 and s < route.length - 1e-12:
+                return FollowResult(False, interrupted_in=world.region, reason=f"stopped at t={world.time:.1f}s to sample")
         return FollowResult(True)
 
     def _note_doors_passed(self) -> None:

@@ -25,6 +25,8 @@ from semplan.synthesis.controller import ControllerState, Strategy
 from semplan.world.model import Floorplan
 
 DEFAULT_MAX_STEPS = 60
+#: seconds between two samplings under the periodic policy
+SAMPLING_PERIOD = 1.0
 
 
 @dataclass(frozen=True)
@@ -32,7 +34,9 @@ class SyncPolicy:
     name: str
     description: str
     #: cut a move short, sample and consult the controller, whenever A(x, y) changes on the way
-    interrupt_on_region_change: bool
+    interrupt_on_region_change: bool = False
+    #: cut a move short, sample and consult the controller, when a step has lasted this long (seconds)
+    period: float | None = None
 
 
 SYNC_POLICIES = {
@@ -41,12 +45,16 @@ SYNC_POLICIES = {
         SyncPolicy(
             "on-completion",
             "sample the sensors and consult the controller when the step's move and actions are complete",
-            False,
         ),
         SyncPolicy(
             "on-region-change",
             "also stop, sample and consult the controller whenever the robot's region changes during a move",
-            True,
+            interrupt_on_region_change=True,
+        ),
+        SyncPolicy(
+            "periodic",
+            f"sample and consult the controller every {SAMPLING_PERIOD:g} s of simulated time, cutting moves short",
+            period=SAMPLING_PERIOD,
         ),
     )
 }
@@ -221,7 +229,11 @@ class Executor:
     def _execute(
         self, index: int, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str]
     ) -> StepRecord:
-        ctx = ActionContext(world, self.planner, runtime, index, self.policy.interrupt_on_region_change)
+        period = self.policy.period
+        ctx = ActionContext(
+            world, self.planner, runtime, index, self.policy.interrupt_on_region_change,
+            None if period is None else world.time + period,
+        )
         ctx.events.extend(events)
         ctx.events.extend(runtime.fire(world, index))
         start_time = world.time

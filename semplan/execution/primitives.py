@@ -98,7 +98,7 @@ def move_to(ctx: ActionContext, region: str | None) -> Outcome:
     if result.blocked_by:
         return Outcome(False, words, f"{result.blocked_by} closed in the way", blocked_by=result.blocked_by)
     if result.interrupted_in:
-        return Outcome(False, words, f"stopped on entering {result.interrupted_in}", interrupted_in=result.interrupted_in)
+        return Outcome(False, words, result.reason, interrupted_in=result.interrupted_in)
     return Outcome(True, words)
 
 
