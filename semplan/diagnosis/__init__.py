@@ -7,6 +7,7 @@ explains the output.
 """
 
 from semplan.diagnosis.core import Core, Failure, classify, unrealizable_core
+from semplan.diagnosis.explain import Explanation, explain
 from semplan.diagnosis.vacuity import vacuity_problems
 
-__all__ = ["Core", "Failure", "classify", "unrealizable_core", "vacuity_problems"]
+__all__ = ["Core", "Explanation", "Failure", "classify", "explain", "unrealizable_core", "vacuity_problems"]

@@ -16,6 +16,7 @@ from semplan.logic.gr1 import GR1Spec
 from semplan.diagnosis.ddmin import minimize
 from semplan.diagnosis.rules import ENV_PARTS, Rule, RuleGame, drop_all_but, user_rules
 from semplan.synthesis.controller import describe_state
+from semplan.synthesis.fixpoints import and_exists
 
 VACUOUS_HINT = "with assumptions the environment cannot keep, every robot behaviour satisfies the spec"
 
@@ -87,18 +88,19 @@ def _vacuous(game: RuleGame) -> list[Diagnostic]:
     return _assumption_diagnostics(conflict, cause, "error", VACUOUS_HINT)
 
 
-def _reachable(game: RuleGame):
+def _reaches(game: RuleGame, targets) -> object:
+    """A state of ``targets`` reachable from a start under both sides' safety, or false (stops at the first)."""
     g = game.game
     bdd = game.bdd
     moves = g.env_trans & g.sys_trans
     current = g.inputs + g.outputs
-    reached = g.env_init & g.sys_init
-    frontier = reached
+    reached = frontier = g.env_init & g.sys_init
     while frontier != bdd.false:
-        image = g.unprime(bdd.exist(current, frontier & moves))
-        frontier = image & ~reached
+        if (frontier & targets) != bdd.false:
+            return frontier & targets
+        frontier = g.unprime(and_exists(frontier, moves, current)) & ~reached
         reached |= frontier
-    return reached
+    return bdd.false
 
 
 def _dead_ends(game: RuleGame) -> list[Diagnostic]:
@@ -107,7 +109,10 @@ def _dead_ends(game: RuleGame) -> list[Diagnostic]:
     g = game.game
     bdd = game.bdd
     next_bits = g.inputs_next + g.outputs_next
-    dead = ~bdd.exist(next_bits, g.env_trans) & _reachable(game)
+    dead = ~bdd.exist(next_bits, g.env_trans)
+    if dead == bdd.false:
+        return []
+    dead = _reaches(game, dead)
     if dead == bdd.false:
         return []
     example = bdd.cube(bdd.pick(dead, care_vars=set(g.inputs + g.outputs)))

@@ -1,0 +1,84 @@
+"""One explanation of a spec's verdict: failure kind, core, vacuity and a play-out, for people and JSON."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from semplan.errors import Diagnostic
+from semplan.logic.gr1 import GR1Spec
+from semplan.diagnosis.core import Core, Failure, classify, unrealizable_core
+from semplan.diagnosis.playout import play_out
+from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, drop_all_but, user_rules
+from semplan.diagnosis.vacuity import vacuity_problems
+from semplan.synthesis.solver import Solver
+
+
+@dataclass
+class Explanation:
+    """Why a spec is (un)realizable. ``failure``, ``core`` and ``playout`` are only set when it is not."""
+
+    realizable: bool
+    semantics: str
+    failure: Failure | None = None
+    core: Core | None = None
+    vacuity: list[Diagnostic] = field(default_factory=list)
+    playout: list[str] = field(default_factory=list)
+    checks: int = 0
+    seconds: float = 0.0
+
+    @property
+    def vacuous(self) -> bool:
+        return any(d.severity == "error" for d in self.vacuity)
+
+    def diagnostics(self) -> list[Diagnostic]:
+        """The failure as an error, the core rules as notes, then the vacuity problems."""
+        found: list[Diagnostic] = []
+        if self.failure is not None:
+            span = self.failure.span
+            if span is None and self.core is not None and self.core.rules:
+                span = self.core.rules[0].origin
+            found.append(Diagnostic(f"unrealizable: {self.failure.message}", span))
+        if self.core is not None:
+            found.extend(self.core.diagnostics())
+        found.extend(self.vacuity)
+        return found
+
+    def render(self) -> str:
+        parts = [d.render() for d in self.diagnostics()]
+        if self.playout:
+            parts.append("how the environment wins:\n" + "\n".join(f"  {line}" for line in self.playout))
+        return "\n".join(parts)
+
+    def to_json(self) -> dict:
+        return {
+            "realizable": self.realizable,
+            "vacuous": self.vacuous,
+            "semantics": self.semantics,
+            "failure": self.failure.to_json() if self.failure else None,
+            "core": self.core.to_json() if self.core else None,
+            "vacuity": [d.to_json() for d in self.vacuity],
+            "playout": list(self.playout),
+            "checks": self.checks,
+            "seconds": round(self.seconds, 4),
+        }
+
+
+def explain(spec: GR1Spec, semantics: str = "default", solver: Solver | None = None) -> Explanation:
+    """Diagnose ``spec``: for an unrealizable one the failure, core and play-out; vacuity in every case.
+
+    ``solver`` may be the one that decided the verdict, so its BDD manager and
+    clause BDDs are reused.
+    """
+    started = time.perf_counter()
+    game = RuleGame(spec, semantics, solver)
+    result = Explanation(game.realizable(), game.semantics)
+    if not result.realizable:
+        result.failure = classify(spec, semantics, game)
+        result.core = unrealizable_core(spec, semantics, game)
+        outside = drop_all_but(user_rules(spec, ROBOT_PARTS), result.core.rules)
+        result.playout = play_out(game, result.failure, outside)
+    result.vacuity = vacuity_problems(spec, semantics, game)
+    result.checks = game.checks
+    result.seconds = time.perf_counter() - started
+    return result

@@ -1,0 +1,141 @@
+"""A short play of the environment's winning moves, told in the spec's words.
+
+The environment's strategy comes from the complement fixpoint of the solver
+(:meth:`semplan.synthesis.fixpoints.Fixpoints.env_z_fixpoint`), computed on the
+unrealizable core so the story only involves the rules that matter. From a
+state of level ``k`` the environment blocks goal ``j``: it keeps the play in
+``Y_j`` (a visit of goal ``j`` only drops to a lower level) and, for its own
+assumption ``i``, steps down the ranks of ``X_i`` until the assumption holds,
+then turns to the next one. The robot's moves are one choice among those its
+rules allow; the environment's choice works against all of them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import GR1Spec
+from semplan.diagnosis.core import GOAL, INITIAL, Failure, Goal
+from semplan.diagnosis.rules import ClauseRef, RuleGame
+from semplan.synthesis.controller import describe_state
+from semplan.synthesis.fixpoints import Fixpoints
+
+MAX_STEPS = 8
+
+
+def input_words(spec: GR1Spec, values: Mapping[str, Value]) -> str:
+    """What the environment reports, every input named (false sensors too)."""
+    words = []
+    for v in spec.inputs:
+        value = values[v.name]
+        if v.role == "openable":
+            words.append(f"{v.target} {'open' if value else 'closed'}")
+        elif v.is_bool:
+            words.append(v.name if value else f"not {v.name}")
+        else:
+            words.append(f"{v.name}={value}")
+    return ", ".join(words) if words else "nothing"
+
+
+class _Play:
+    """The environment's strategy on one game, step by step on explicit bit assignments."""
+
+    def __init__(self, game: RuleGame):
+        self.rules = game
+        self.g = game.game
+        self.bdd = game.bdd
+        self.fixpoints = Fixpoints(self.g)
+        self.env_wins, self.levels = self.fixpoints.env_z_fixpoint()
+        self.current = self.g.inputs + self.g.outputs
+
+    def decode(self, bits: Mapping[str, bool]) -> dict[str, Value]:
+        return self.rules.solver.encoding.decode(bits)
+
+    def level_of(self, state) -> tuple[int, int]:
+        """(level, goal blocked) of a state the environment wins from."""
+        for k, (below, per_goal) in enumerate(self.levels):
+            for j, (y, _) in enumerate(per_goal):
+                if (state & y & ~below) != self.bdd.false:
+                    return k, j
+        raise ValueError("state is not winning for the environment")
+
+    def start(self):
+        """A losing start: inputs the environment may pick that defeat every allowed robot start."""
+        g, bdd = self.g, self.bdd
+        if self.rules.semantics == "robotics":
+            return g.env_init & g.sys_init & self.env_wins
+        robot_safe = bdd.exist(g.outputs, g.env_init & g.sys_init & ~self.env_wins)
+        inputs = bdd.exist(g.outputs, g.env_init) & ~robot_safe
+        choice = bdd.cube(bdd.pick(inputs, care_vars=set(g.inputs)))
+        return choice & g.env_init & g.sys_init
+
+    def env_move(self, state, level: int, goal: int, assumption: int):
+        """Next inputs (a cube over next input bits) keeping the environment on its winning path."""
+        g, bdd = self.g, self.bdd
+        below, per_goal = self.levels[level]
+        y, ranks = per_goal[goal]
+        stay = (~g.sys_live[goal] | g.prime(below)) & g.prime(y)
+        x_ranks = ranks[assumption]
+        rank = next(r for r in range(1, len(x_ranks)) if (state & x_ranks[r]) != bdd.false)
+        target = stay & (g.env_live[assumption] | g.prime(x_ranks[rank - 1]))
+        good = bdd.forall(g.outputs_next, g.env_trans & (~g.sys_trans | target))
+        choices = bdd.exist(self.current, state & good)
+        return bdd.cube(bdd.pick(choices, care_vars=set(g.inputs_next)))
+
+    def robot_move(self, state, inputs_next):
+        """One response of the robot allowed by its rules, or None when it has none."""
+        g, bdd = self.g, self.bdd
+        responses = bdd.exist(self.current + g.inputs_next, state & inputs_next & g.sys_trans & g.env_trans)
+        if responses == bdd.false:
+            return None
+        return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next)))
+
+
+def play_out(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: int = MAX_STEPS) -> list[str]:
+    """Lines telling how the environment wins on the spec without ``dropped`` (the rules outside the core)."""
+    spec = game.spec
+    game.use(dropped)
+    if failure.kind == INITIAL:
+        g, bdd = game.game, game.bdd
+        bad = bdd.exist(g.outputs, g.env_init) & ~bdd.exist(g.outputs, g.env_init & g.sys_init)
+        inputs = game.solver.encoding.decode(bdd.pick(bad, care_vars=set(g.inputs)))
+        return [f"step 0: the environment starts with {input_words(spec, inputs)}; "
+                "no start of the robot satisfies its initial rules"]
+    play = _Play(game)
+    g, bdd = play.g, play.bdd
+    state = play.start()
+    state = bdd.cube(bdd.pick(state, care_vars=set(play.current)))
+    level, goal = play.level_of(state)
+    assumption = 0
+    lines: list[str] = []
+    seen: dict[tuple, int] = {}
+    for step in range(max_steps + 1):
+        values = play.decode(bdd.pick(state, care_vars=set(play.current)))
+        lines.append(f"step {step}: {', '.join(describe_state(spec, values)) or 'the start'}")
+        key = (frozenset(bdd.pick(state, care_vars=set(play.current)).items()), level, goal, assumption)
+        if key in seen:
+            again = f"step {step - 1}" if seen[key] == step - 1 else f"steps {seen[key]} to {step - 1}"
+            lines.append(f"the play is back at step {seen[key]}: the environment can repeat {again} forever")
+            break
+        seen[key] = step
+        inputs_next = play.env_move(state, level, goal, assumption)
+        next_inputs = play.decode({n: v for n, v in bdd.pick(g.unprime(inputs_next), care_vars=set(g.inputs)).items()})
+        lines.append(f"  the environment answers: {input_words(spec, next_inputs)}")
+        outputs_next = play.robot_move(state, inputs_next)
+        if outputs_next is None:
+            lines.append("  no move of the robot satisfies its safety rules")
+            return lines
+        transition = state & inputs_next & outputs_next
+        if (transition & g.env_live[assumption]) != bdd.false:
+            assumption = (assumption + 1) % len(g.env_live)
+        state = g.unprime(bdd.exist(play.current, transition))
+        new_level, new_goal = play.level_of(state)
+        if new_level != level:
+            level, goal = new_level, new_goal
+    else:
+        lines.append("the environment can go on like this forever")
+    kept_goals = [i for i in range(len(spec.sys_liveness)) if ("sys_liveness", i) not in set(dropped)]
+    if failure.kind == GOAL and goal < len(kept_goals):
+        lines.append(f"the robot never reaches goal {Goal(kept_goals[goal], spec.sys_liveness[kept_goals[goal]]).describe()}")
+    return lines

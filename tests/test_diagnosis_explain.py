@@ -1,0 +1,85 @@
+"""explain(): failure, core, vacuity and play-out together, as text and JSON."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from semplan.diagnosis.explain import explain
+from semplan.spec import compile_file
+
+SPECS = Path(__file__).resolve().parents[1] / "specs"
+
+
+def explained(name: str):
+    return explain(compile_file(str(SPECS / name)))
+
+
+def test_goal_failure_names_the_goal_and_plays_it_out():
+    e = explained("unrealizable-door.spec")
+    assert not e.realizable and e.failure.kind == "goal"
+    assert "'visit bedroom'" in e.failure.message and "unrealizable-door.spec:11:1" in e.failure.message
+    assert e.playout[0] == "step 0: in kitchen, bedroom_door open"
+    assert all("bedroom_door closed" in line for line in e.playout[1:-2])
+    assert "back at step" in e.playout[-2]
+    assert e.playout[-1].startswith("the robot never reaches goal 'visit bedroom' (")
+
+
+def test_deadlock_play_ends_with_no_move():
+    e = explained("unrealizable-deadlock.spec")
+    assert e.failure.kind == "safety"
+    assert e.playout[0] == "step 0: in kitchen"
+    assert "alarm" in e.playout[1] and "person_in_hall" in e.playout[1]
+    assert e.playout[-1].strip() == "no move of the robot satisfies its safety rules"
+
+
+def test_initial_play_names_the_environments_start():
+    e = explained("unrealizable-start.spec")
+    assert e.failure.kind == "initial"
+    assert e.playout == ["step 0: the environment starts with person_in_hall; "
+                         "no start of the robot satisfies its initial rules"]
+
+
+def test_rendered_explanation_points_at_the_core_rules_with_carets():
+    e = explained("unrealizable-goals.spec")
+    text = e.render()
+    lines = text.splitlines()
+    assert lines[0].endswith("unrealizable-goals.spec:10:1: error: unrealizable: the environment can keep the robot "
+                             "from fulfilling all of the goals 'infinitely often flag' "
+                             f"({SPECS / 'unrealizable-goals.spec'}:10:1), 'infinitely often not flag' "
+                             f"({SPECS / 'unrealizable-goals.spec'}:11:1); each one alone is possible")
+    notes = [line for line in lines if ": note: in the unrealizable core" in line]
+    assert [n.split(":")[1] for n in notes] == ["9", "10", "11"]
+    for n in notes:
+        excerpt = lines[lines.index(n) + 1]
+        caret = lines[lines.index(n) + 2]
+        assert excerpt.strip().split(" | ", 1)[1] in (SPECS / "unrealizable-goals.spec").read_text()
+        assert caret.strip().startswith("^")
+    assert "how the environment wins:" in text
+
+
+def test_json_document():
+    data = json.loads(json.dumps(explained("unrealizable-door.spec").to_json()))
+    assert data["realizable"] is False and data["vacuous"] is False
+    assert data["failure"]["kind"] == "goal"
+    assert [g["span"]["line"] for g in data["failure"]["goals"]] == [11]
+    assert [r["span"]["line"] for r in data["core"]["rules"]] == [10, 11]
+    assert data["core"]["checks"] >= 1 and data["checks"] >= data["core"]["checks"]
+    assert data["playout"][-1].startswith("the robot never reaches goal")
+
+
+def test_realizable_spec_gets_only_the_vacuity_check(tmp_path):
+    path = tmp_path / "fine.spec"
+    path.write_text("regions kitchen, hall\nkitchen connects to hall\nvisit hall\nvisit kitchen\n")
+    e = explain(compile_file(str(path)))
+    assert e.realizable and e.failure is None and e.core is None and e.playout == []
+    assert e.vacuity == [] and not e.vacuous and e.diagnostics() == []
+
+
+def test_vacuous_spec_is_flagged(tmp_path):
+    path = tmp_path / "vacuous.spec"
+    path.write_text("regions kitchen, hall\nkitchen connects to hall\nsensor s\n"
+                    "assume always s\nassume always not s\nvisit hall\n")
+    e = explain(compile_file(str(path)))
+    assert e.realizable and e.vacuous
+    assert [d.span.line for d in e.diagnostics()] == [4, 5]
