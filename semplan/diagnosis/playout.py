@@ -13,6 +13,7 @@ rules allow; the environment's choice works against all of them.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
@@ -92,50 +93,87 @@ class _Play:
         return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next)))
 
 
-def play_out(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: int = MAX_STEPS) -> list[str]:
-    """Lines telling how the environment wins on the spec without ``dropped`` (the rules outside the core)."""
-    spec = game.spec
+@dataclass
+class Play:
+    """The environment's winning play: states, its answers, and how it ends.
+
+    ``end`` is ``initial`` (no robot start fits ``answers[0]``), ``stuck`` (the
+    robot has no move after the last answer), ``loop`` (the last state equals
+    ``states[loop_start]`` with the same strategy memory) or ``limit``.
+    """
+
+    states: list[dict[str, Value]] = field(default_factory=list)
+    answers: list[dict[str, Value]] = field(default_factory=list)
+    end: str = "limit"
+    loop_start: int | None = None
+    #: index in the spec of the goal blocked at the end (None for initial and safety failures)
+    goal: int | None = None
+
+    def lines(self, spec: GR1Spec) -> list[str]:
+        if self.end == "initial":
+            return [f"step 0: the environment starts with {input_words(spec, self.answers[0])}; "
+                    "no start of the robot satisfies its initial rules"]
+        lines = []
+        for step, values in enumerate(self.states):
+            lines.append(f"step {step}: {', '.join(describe_state(spec, values)) or 'the start'}")
+            if step < len(self.answers):
+                lines.append(f"  the environment answers: {input_words(spec, self.answers[step])}")
+        if self.end == "stuck":
+            lines.append("  no move of the robot satisfies its safety rules")
+        elif self.end == "loop":
+            last = len(self.states) - 2
+            again = f"step {last}" if self.loop_start == last else f"steps {self.loop_start} to {last}"
+            lines.append(f"the play is back at step {self.loop_start}: the environment can repeat {again} forever")
+        else:
+            lines.append("the environment can go on like this forever")
+        if self.goal is not None:
+            lines.append(f"the robot never reaches goal {Goal(self.goal, spec.sys_liveness[self.goal]).describe()}")
+        return lines
+
+
+def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: int = MAX_STEPS) -> Play:
+    """The environment's winning play on the spec without ``dropped`` (the rules outside the core)."""
     game.use(dropped)
+    g, bdd = game.game, game.bdd
+    result = Play()
     if failure.kind == INITIAL:
-        g, bdd = game.game, game.bdd
         bad = bdd.exist(g.outputs, g.env_init) & ~bdd.exist(g.outputs, g.env_init & g.sys_init)
-        inputs = game.solver.encoding.decode(bdd.pick(bad, care_vars=set(g.inputs)))
-        return [f"step 0: the environment starts with {input_words(spec, inputs)}; "
-                "no start of the robot satisfies its initial rules"]
-    play = _Play(game)
-    g, bdd = play.g, play.bdd
-    state = play.start()
-    state = bdd.cube(bdd.pick(state, care_vars=set(play.current)))
-    level, goal = play.level_of(state)
+        result.answers.append(game.solver.encoding.decode(bdd.pick(bad, care_vars=set(g.inputs))))
+        result.end = "initial"
+        return result
+    strategy = _Play(game)
+    current = set(strategy.current)
+    state = bdd.cube(bdd.pick(strategy.start(), care_vars=current))
+    level, goal = strategy.level_of(state)
     assumption = 0
-    lines: list[str] = []
     seen: dict[tuple, int] = {}
     for step in range(max_steps + 1):
-        values = play.decode(bdd.pick(state, care_vars=set(play.current)))
-        lines.append(f"step {step}: {', '.join(describe_state(spec, values)) or 'the start'}")
-        key = (frozenset(bdd.pick(state, care_vars=set(play.current)).items()), level, goal, assumption)
+        bits = bdd.pick(state, care_vars=current)
+        result.states.append(strategy.decode(bits))
+        key = (frozenset(bits.items()), level, goal, assumption)
         if key in seen:
-            again = f"step {step - 1}" if seen[key] == step - 1 else f"steps {seen[key]} to {step - 1}"
-            lines.append(f"the play is back at step {seen[key]}: the environment can repeat {again} forever")
+            result.end, result.loop_start = "loop", seen[key]
             break
         seen[key] = step
-        inputs_next = play.env_move(state, level, goal, assumption)
-        next_inputs = play.decode({n: v for n, v in bdd.pick(g.unprime(inputs_next), care_vars=set(g.inputs)).items()})
-        lines.append(f"  the environment answers: {input_words(spec, next_inputs)}")
-        outputs_next = play.robot_move(state, inputs_next)
+        inputs_next = strategy.env_move(state, level, goal, assumption)
+        result.answers.append(strategy.decode(bdd.pick(g.unprime(inputs_next), care_vars=set(g.inputs))))
+        outputs_next = strategy.robot_move(state, inputs_next)
         if outputs_next is None:
-            lines.append("  no move of the robot satisfies its safety rules")
-            return lines
+            result.end = "stuck"
+            return result
         transition = state & inputs_next & outputs_next
         if (transition & g.env_live[assumption]) != bdd.false:
             assumption = (assumption + 1) % len(g.env_live)
-        state = g.unprime(bdd.exist(play.current, transition))
-        new_level, new_goal = play.level_of(state)
+        state = g.unprime(bdd.exist(strategy.current, transition))
+        new_level, new_goal = strategy.level_of(state)
         if new_level != level:
             level, goal = new_level, new_goal
-    else:
-        lines.append("the environment can go on like this forever")
-    kept_goals = [i for i in range(len(spec.sys_liveness)) if ("sys_liveness", i) not in set(dropped)]
+    kept_goals = [i for i in range(len(game.spec.sys_liveness)) if ("sys_liveness", i) not in set(dropped)]
     if failure.kind == GOAL and goal < len(kept_goals):
-        lines.append(f"the robot never reaches goal {Goal(kept_goals[goal], spec.sys_liveness[kept_goals[goal]]).describe()}")
-    return lines
+        result.goal = kept_goals[goal]
+    return result
+
+
+def play_out(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: int = MAX_STEPS) -> list[str]:
+    """The play told in the spec's words, one line per state and answer."""
+    return play(game, failure, dropped, max_steps).lines(game.spec)
