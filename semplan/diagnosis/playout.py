@@ -132,8 +132,12 @@ class Play:
 
 
 def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: int = MAX_STEPS) -> Play:
-    """The environment's winning play on the spec without ``dropped`` (the rules outside the core)."""
-    game.use(dropped)
+    """The environment's winning play on the spec without ``dropped`` (the rules outside the core).
+
+    An ``initial`` failure is shown on the whole spec: a core may fail for
+    another reason than the start when the spec fails for several.
+    """
+    game.use([] if failure.kind == INITIAL else dropped)
     g, bdd = game.game, game.bdd
     result = Play()
     if failure.kind == INITIAL:
