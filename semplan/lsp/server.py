@@ -1,16 +1,14 @@
 """The pygls wiring: LSP requests in, :mod:`semplan.lsp.analysis` answers out.
 
 Open and change compile the buffer and publish its diagnostics; save also
-runs the solver (in a worker thread, so typing stays responsive) and adds the
-rules of the unrealizable core. Initialization options may set
+runs the solver (in a child process, so typing stays responsive; an edit stops
+it) and adds the rules of the unrealizable core. Initialization options may set
 ``{"semantics": "robotics"}`` for the realizability check.
 """
 
 from __future__ import annotations
 
-import asyncio
 import logging
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from lsprotocol import types
@@ -22,6 +20,7 @@ from semplan import __version__
 from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import GR1Spec
 from semplan.lsp import analysis
+from semplan.lsp.background import RealizabilityChecks
 
 logger = logging.getLogger(__name__)
 
@@ -60,8 +59,7 @@ class SemplanLanguageServer(LanguageServer):
         self.floorplans = analysis.FloorplanCache()
         self.documents: dict[str, DocumentState] = {}
         self.semantics = "default"
-        #: one solver at a time, apart from pygls' own pool (its stdin reader lives there)
-        self.solver_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="semplan-solver")
+        self.checks = RealizabilityChecks()
 
     @property
     def feature_names(self) -> list[str]:
@@ -151,10 +149,12 @@ def build_server() -> SemplanLanguageServer:
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
     def did_change(ls: SemplanLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
+        ls.checks.stop(params.text_document.uri)  # its verdict would be about text that is gone
         refresh(ls, params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(ls: SemplanLanguageServer, params: types.DidCloseTextDocumentParams) -> None:
+        ls.checks.stop(params.text_document.uri)
         ls.documents.pop(params.text_document.uri, None)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=params.text_document.uri, diagnostics=[]))
 
@@ -169,15 +169,16 @@ def build_server() -> SemplanLanguageServer:
             return
         filename = ls.filename(doc)
         try:
-            verdict = await asyncio.get_running_loop().run_in_executor(
-                ls.solver_pool, analysis.realizability_diagnostics, state.spec, filename, ls.semantics
-            )
-        except Exception:  # a solver failure must not take the editor's server down
-            logger.exception("realizability check failed for %s", filename)
+            verdict = await ls.checks.run(doc.uri, state.spec, filename, ls.semantics)
+        except RuntimeError:  # a solver failure must not take the editor's server down
+            logger.exception("realizability check failed")
             return
-        current = ls.documents.get(doc.uri)
-        if current is state:  # the buffer did not change while the solver ran
+        if verdict is not None and ls.documents.get(doc.uri) is state:  # the buffer did not change meanwhile
             ls.publish(doc, state.diagnostics + verdict)
+
+    @server.feature(types.SHUTDOWN)
+    def shutdown(ls: SemplanLanguageServer, params: None) -> None:
+        ls.checks.stop_all()
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION)
     def completion(ls: SemplanLanguageServer, params: types.CompletionParams) -> types.CompletionList:

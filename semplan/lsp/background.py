@@ -1,0 +1,83 @@
+"""The realizability check on save, in a child process.
+
+The solver and the diagnosis parse spec files themselves, and the spec parser
+keeps per-parse state in one shared instance, so they must not run in a thread
+beside the server's own parsing. A child process also keeps the BDD memory out
+of the server and can be stopped when a newer save makes its answer useless.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import multiprocessing
+import os
+import sys
+from multiprocessing.connection import Connection
+
+from semplan.errors import Diagnostic
+from semplan.logic.gr1 import GR1Spec
+from semplan.lsp import analysis
+
+#: a fresh interpreter, not a fork of a process with threads
+_CONTEXT = multiprocessing.get_context("spawn")
+
+
+def _check(sender: Connection, spec: GR1Spec, filename: str, semantics: str) -> None:
+    # stdout is the editor's JSON-RPC channel, inherited from the server: anything printed here,
+    # by Python or by the BDD library, goes to stderr instead
+    sys.stdout.flush()
+    os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
+    sys.stdout = sys.stderr
+    try:
+        sender.send(("ok", analysis.realizability_diagnostics(spec, filename, semantics)))
+    except Exception as exc:  # reported to the server's log; the editor keeps the compile diagnostics
+        sender.send(("failed", f"{type(exc).__name__}: {exc}"))
+    finally:
+        sender.close()
+
+
+def _receive(receiver: Connection) -> tuple[str, object] | None:
+    """The child's answer; None when it was stopped before answering."""
+    try:
+        return receiver.recv()
+    except EOFError:
+        return None
+    finally:
+        receiver.close()
+
+
+class RealizabilityChecks:
+    """At most one check per document; starting a new one stops the old."""
+
+    def __init__(self) -> None:
+        self.running: dict[str, multiprocessing.Process] = {}
+
+    async def run(self, key: str, spec: GR1Spec, filename: str, semantics: str) -> list[Diagnostic] | None:
+        """The diagnostics of the check, or None when it was stopped or failed (the failure is raised)."""
+        self.stop(key)
+        receiver, sender = _CONTEXT.Pipe(duplex=False)
+        process = _CONTEXT.Process(target=_check, args=(sender, spec, filename, semantics), daemon=True)
+        process.start()
+        sender.close()  # the child holds the only writer now, so its end is our EOF
+        self.running[key] = process
+        try:
+            answer = await asyncio.get_running_loop().run_in_executor(None, _receive, receiver)
+        finally:
+            if self.running.get(key) is process:
+                del self.running[key]
+            process.join(timeout=10)
+        if answer is None:
+            return None
+        status, payload = answer
+        if status != "ok":
+            raise RuntimeError(f"realizability check of {filename} failed: {payload}")
+        return payload
+
+    def stop(self, key: str) -> None:
+        process = self.running.pop(key, None)
+        if process is not None:
+            process.terminate()
+
+    def stop_all(self) -> None:
+        for key in list(self.running):
+            self.stop(key)
