@@ -271,3 +271,18 @@ def test_hover_on_an_include_line_names_the_file(client: Client, workspace: Path
     path = workspace / "main.spec"
     result = client.request("textDocument/hover", {"textDocument": {"uri": path.as_uri()}, "position": position(2, 3)})
     assert str((workspace / "people.spec").resolve()) in result["contents"]["value"]
+
+
+def test_core_rule_in_an_included_file_shows_on_the_include_line(client: Client, workspace: Path) -> None:
+    rules, main = workspace / "core_rules.spec", workspace / "core_main.spec"
+    rules.write_text("never in hall\n", encoding="utf-8")
+    main.write_text(
+        'include "core_rules.spec"\n' + UNREALIZABLE.replace("never in hall\n", "").replace("\n\n", "\n"),
+        encoding="utf-8",
+    )
+    assert open_document(client, main) == []
+    client.notify("textDocument/didSave", {"textDocument": {"uri": main.as_uri()}})
+    assert client.diagnostics(main.as_uri()) == []
+    marked = sorted(client.diagnostics(main.as_uri()), key=lambda d: d["range"]["start"]["line"])
+    assert [d["range"]["start"]["line"] for d in marked] == [0, 4, 5]
+    assert marked[0]["message"].startswith(f"{rules}:1:1: unrealizable")

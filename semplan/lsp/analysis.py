@@ -231,8 +231,9 @@ def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -
 def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "default") -> list[Diagnostic]:
     """Nothing when the spec is realizable; else the rules of a minimal unrealizable core.
 
-    The core comes from :mod:`semplan.diagnosis`; without that package (or when
-    no core rule lies in this file) the verdict goes on line 1.
+    The core comes from :mod:`semplan.diagnosis`; without that package the
+    verdict goes on line 1. Core rules may lie in included files: the server
+    shows those on the include line (:func:`place_in_buffer`).
     """
     try:
         from semplan.diagnosis.core import classify, unrealizable_core
@@ -249,20 +250,17 @@ def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "de
     failure = classify(spec, semantics, game)
     core = unrealizable_core(spec, semantics, game)
     # one rule may stand for several clauses with one origin (patrol: a goal per region)
-    spans = {(r.origin.line, r.origin.col): r.origin for r in core.rules if same_file(r.origin.file, filename)}
-    mine = list(spans.values())
+    spans = list({(r.origin.file, r.origin.line, r.origin.col): r.origin for r in core.rules}.values())
     verdict = f"unrealizable ({semantics} semantics): {failure.message}"
-    if not mine:
-        elsewhere = "; ".join(rule.describe() for rule in core.rules)
-        return [Diagnostic(verdict + (f"; the core: {elsewhere}" if elsewhere else ""), SourceSpan(filename, 1, 1))]
-    size = len(core.rules)
+    if not spans:
+        return [Diagnostic(f"{verdict}; it stays so without any of the robot's rules", SourceSpan(filename, 1, 1))]
     return [
         Diagnostic(
-            f"{verdict}\nthis rule is in a minimal unrealizable core of {size} rule(s)",
+            f"{verdict}\nthis rule is in a minimal unrealizable core of {len(spans)} rule(s)",
             span,
             hint="without any one rule of the core the rest is realizable",
         )
-        for span in mine
+        for span in spans
     ]
 
 

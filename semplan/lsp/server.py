@@ -174,7 +174,8 @@ def build_server() -> SemplanLanguageServer:
             logger.exception("realizability check failed")
             return
         if verdict is not None and ls.documents.get(doc.uri) is state:  # the buffer did not change meanwhile
-            ls.publish(doc, state.diagnostics + verdict)
+            placed = [analysis.place_in_buffer(d, filename, state.table) for d in verdict]
+            ls.publish(doc, state.diagnostics + placed)
 
     @server.feature(types.SHUTDOWN)
     def shutdown(ls: SemplanLanguageServer, params: None) -> None:
