@@ -1,9 +1,9 @@
 """The realizability check on save, in a child process.
 
-The solver and the diagnosis parse spec files themselves, and the spec parser
-keeps per-parse state in one shared instance, so they must not run in a thread
-beside the server's own parsing. A child process also keeps the BDD memory out
-of the server and can be stopped when a newer save makes its answer useless.
+A thread would not do: the BDD library's long calls may hold the interpreter
+lock (freezing the server while the solver runs), a thread cannot be stopped
+when a newer edit makes its answer useless, and a solver that exhausts memory
+would take the server with it. A child process has none of these problems.
 """
 
 from __future__ import annotations
