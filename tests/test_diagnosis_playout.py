@@ -24,7 +24,7 @@ from semplan.spec import compile_file
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT.parent / "shared" / "bench" / "slugs-examples"
 SPEC_FILES = sorted(str(p) for p in (ROOT / "specs").glob("unrealizable-*.spec"))
-SLUGS_FILES = ["unrealizable1.slugsin", "converted/unrealizable_waiter.slugsin",
+SLUGS_FILES = ["unrealizable1.slugsin", "baby_network.slugsin", "converted/unrealizable_waiter.slugsin",
                "example_outermost_fixed_point_unrealizability.slugsin",
                "converted/specification_debugging_examples__abstract_counterstrategy_example.slugsin",
                "converted/specification_debugging_examples__section_3_2_errorneous_spec.slugsin"]
@@ -74,6 +74,8 @@ def check_play(spec: GR1Spec):
         now, nxt = p.states[k], p.states[k + 1]
         assert {n: nxt[n] for n in inputs} == p.answers[k]
         assert holds(kept["env_safety"] + kept["sys_safety"], now, nxt, order), f"step {k} breaks a rule"
+    if failure.kind == "goal":
+        assert p.end != "stuck", "a robot that could stay safe must not be shown stuck"
     if p.end == "stuck":
         now, answer = p.states[-1], p.answers[-1]
         moves = [{**answer, **out} for out in outputs_of(spec)]

@@ -22,7 +22,7 @@ from semplan.diagnosis.rules import ClauseRef, RuleGame
 from semplan.synthesis.controller import describe_state
 from semplan.synthesis.fixpoints import Fixpoints
 
-MAX_STEPS = 8
+MAX_STEPS = 10
 
 
 def input_words(spec: GR1Spec, values: Mapping[str, Value]) -> str:
@@ -42,12 +42,15 @@ def input_words(spec: GR1Spec, values: Mapping[str, Value]) -> str:
 class _Play:
     """The environment's strategy on one game, step by step on explicit bit assignments."""
 
-    def __init__(self, game: RuleGame):
+    def __init__(self, game: RuleGame, dropped: list[ClauseRef]):
         self.rules = game
         self.g = game.game
         self.bdd = game.bdd
-        self.fixpoints = Fixpoints(self.g)
-        self.env_wins, self.levels = self.fixpoints.env_z_fixpoint()
+        # where the robot could stay safe forever if it had no goals: it avoids leaving that region
+        game.use(dropped + game.all_clauses(["sys_liveness"]))
+        self.safe = Fixpoints(self.g).z_fixpoint(record=False).winning
+        game.use(dropped)
+        self.env_wins, self.levels = Fixpoints(self.g).env_z_fixpoint()
         self.current = self.g.inputs + self.g.outputs
 
     def decode(self, bits: Mapping[str, bool]) -> dict[str, Value]:
@@ -62,14 +65,20 @@ class _Play:
         raise ValueError("state is not winning for the environment")
 
     def start(self):
-        """A losing start: inputs the environment may pick that defeat every allowed robot start."""
+        """A losing start, preferably one where the robot could at least stay safe.
+
+        Default semantics: inputs the environment may pick that defeat every
+        allowed robot start; robotics: any allowed start the environment wins from.
+        """
         g, bdd = self.g, self.bdd
         if self.rules.semantics == "robotics":
-            return g.env_init & g.sys_init & self.env_wins
-        robot_safe = bdd.exist(g.outputs, g.env_init & g.sys_init & ~self.env_wins)
-        inputs = bdd.exist(g.outputs, g.env_init) & ~robot_safe
-        choice = bdd.cube(bdd.pick(inputs, care_vars=set(g.inputs)))
-        return choice & g.env_init & g.sys_init
+            starts = g.env_init & g.sys_init & self.env_wins
+        else:
+            winnable = bdd.exist(g.outputs, g.env_init & g.sys_init & ~self.env_wins)
+            inputs = bdd.exist(g.outputs, g.env_init) & ~winnable
+            starts = bdd.cube(bdd.pick(inputs, care_vars=set(g.inputs))) & g.env_init & g.sys_init
+        safe_starts = starts & self.safe
+        return safe_starts if safe_starts != bdd.false else starts
 
     def env_move(self, state, level: int, goal: int, assumption: int):
         """Next inputs (a cube over next input bits) keeping the environment on its winning path."""
@@ -84,13 +93,22 @@ class _Play:
         choices = bdd.exist(self.current, state & good)
         return bdd.cube(bdd.pick(choices, care_vars=set(g.inputs_next)))
 
-    def robot_move(self, state, inputs_next):
-        """One response of the robot allowed by its rules, or None when it has none."""
+    def robot_move(self, state, inputs_next, goal: int):
+        """The robot's best try among the responses its rules allow, or None when it has none.
+
+        It reaches for the goal it is kept from if it can, else stays where it
+        can remain safe, else takes any allowed move: the environment's
+        answers defeat all of them, and the play should not show a robot
+        that loses by carelessness.
+        """
         g, bdd = self.g, self.bdd
-        responses = bdd.exist(self.current + g.inputs_next, state & inputs_next & g.sys_trans & g.env_trans)
-        if responses == bdd.false:
-            return None
-        return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next)))
+        here = state & inputs_next & g.sys_trans & g.env_trans
+        safe_next = g.prime(self.safe)
+        for wanted in (g.sys_live[goal] & safe_next, safe_next, bdd.true):
+            responses = bdd.exist(self.current + g.inputs_next, here & wanted)
+            if responses != bdd.false:
+                return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next)))
+        return None
 
 
 @dataclass
@@ -125,7 +143,7 @@ class Play:
             again = f"step {last}" if self.loop_start == last else f"steps {self.loop_start} to {last}"
             lines.append(f"the play is back at step {self.loop_start}: the environment can repeat {again} forever")
         else:
-            lines.append("the environment can go on like this forever")
+            lines.append(f"(cut after {len(self.states) - 1} steps: the environment's strategy goes on the same way)")
         if self.goal is not None:
             lines.append(f"the robot never reaches goal {Goal(self.goal, spec.sys_liveness[self.goal]).describe()}")
         return lines
@@ -145,7 +163,7 @@ def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: 
         result.answers.append(game.solver.encoding.decode(bdd.pick(bad, care_vars=set(g.inputs))))
         result.end = "initial"
         return result
-    strategy = _Play(game)
+    strategy = _Play(game, dropped)
     current = set(strategy.current)
     state = bdd.cube(bdd.pick(strategy.start(), care_vars=current))
     level, goal = strategy.level_of(state)
@@ -161,7 +179,7 @@ def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: 
         seen[key] = step
         inputs_next = strategy.env_move(state, level, goal, assumption)
         result.answers.append(strategy.decode(bdd.pick(g.unprime(inputs_next), care_vars=set(g.inputs))))
-        outputs_next = strategy.robot_move(state, inputs_next)
+        outputs_next = strategy.robot_move(state, inputs_next, goal)
         if outputs_next is None:
             result.end = "stuck"
             return result
