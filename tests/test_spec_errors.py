@@ -117,3 +117,13 @@ def test_unreadable_spec_file_is_a_user_error(tmp_path):
     binary.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(SemplanError, match="not a UTF-8 text file"):
         compile_file(str(binary))
+
+
+def test_a_spec_and_its_includes_share_one_map(tmp_path):
+    (tmp_path / "lib.spec").write_text('map "other.yaml"\n')
+    (tmp_path / "task.spec").write_text('map "house.yaml"\ninclude "lib.spec"\n')
+    with pytest.raises(SemplanError) as caught:
+        compile_file(str(tmp_path / "task.spec"))
+    first = caught.value.diagnostics[0]
+    assert "a second map 'other.yaml'" in first.message
+    assert (first.span.file, first.span.line, first.span.col) == (str(tmp_path / "lib.spec"), 1, 1)

@@ -32,6 +32,7 @@ from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, In
 from semplan.spec import ast
 from semplan.spec.parser import gc_paused, parse_text, read_source
 from semplan.spec.world import World, world_from_floorplan
+from semplan.world.loader import load_floorplan
 from semplan.world.model import Floorplan
 
 LOCATION = "location"
@@ -46,6 +47,11 @@ WORLD_DECLS = (ast.DoorDecl, ast.ContainerDecl, ast.ObjectDecl, ast.ConnectsDecl
 def _did_you_mean(word: str, choices: Iterable[str]) -> str | None:
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
     return f"did you mean '{close[0]}'?" if close else None
+
+
+def _base_dir(file: str) -> Path:
+    """Where paths written in ``file`` are relative to: its directory, or the working one for text."""
+    return Path.cwd() if file.startswith("<") else Path(file).parent
 
 
 def _verb_forms(verb: str) -> list[str]:
@@ -80,7 +86,7 @@ class _Sources:
         return None if filename.startswith("<") else Path(filename).resolve()
 
     def _splice(self, spec: ast.SpecAST, stack: list[Path]) -> None:
-        base = Path.cwd() if spec.file.startswith("<") else Path(spec.file).parent
+        base = _base_dir(spec.file)
         for statement in spec.statements:
             if not isinstance(statement, ast.IncludeDecl):
                 self.statements.append(statement)
@@ -151,7 +157,7 @@ class _Compiler:
     def _world(self, map_path: str | None, floorplan: Floorplan | None) -> World:
         map_decls = [s for s in self.sources.statements if isinstance(s, ast.MapDecl)]
         for later in map_decls[1:]:
-            if self._map_file(later) != self._map_file(map_decls[0]):
+            if self._map_file(later).resolve() != self._map_file(map_decls[0]).resolve():
                 raise self.error(
                     f"a second map '{later.path}'; the spec already uses '{map_decls[0].path}'",
                     later.span,
@@ -181,16 +187,11 @@ class _Compiler:
 
     @staticmethod
     def _map_file(decl: ast.MapDecl) -> Path:
-        base = Path.cwd() if decl.span.file.startswith("<") else Path(decl.span.file).parent
-        return base / decl.path
+        return _base_dir(decl.span.file) / decl.path
 
     def _load_map(self, path: Path, span: SourceSpan | None) -> World:
         if not path.is_file():
             raise self.error(f"map file not found: {path}", span)
-        try:
-            from semplan.world.loader import load_floorplan
-        except ImportError:
-            raise self.error("cannot load maps: semplan.world.loader is not available", span) from None
         return world_from_floorplan(load_floorplan(str(path)), str(path.resolve()))
 
     def _declared_world(self) -> World:
