@@ -286,3 +286,20 @@ def test_core_rule_in_an_included_file_shows_on_the_include_line(client: Client,
     marked = sorted(client.diagnostics(main.as_uri()), key=lambda d: d["range"]["start"]["line"])
     assert [d["range"]["start"]["line"] for d in marked] == [0, 4, 5]
     assert marked[0]["message"].startswith(f"{rules}:1:1: unrealizable")
+
+
+def test_requests_right_after_an_edit_see_the_edited_text(client: Client, workspace: Path) -> None:
+    path = workspace / "edited.spec"
+    assert open_document(client, path, "regions a, b\na connects to b\nnever in a\n") == []
+    for version, region in enumerate(["b", "a", "b"], start=2):
+        client.notify(
+            "textDocument/didChange",
+            {"textDocument": {"uri": path.as_uri(), "version": version},
+             "contentChanges": [{"text": f"regions a, b\na connects to b\nnever in {region}\nsensor s{version}\n"}]},
+        )
+    hover = client.request("textDocument/hover", {"textDocument": {"uri": path.as_uri()}, "position": position(2, 1)})
+    assert "G (!X(location = b))" in hover["contents"]["value"]
+    labels = {item["label"] for item in client.request(
+        "textDocument/completion", {"textDocument": {"uri": path.as_uri()}, "position": position(2, 9)}
+    )["items"]}
+    assert "s4" in labels and "s3" not in labels

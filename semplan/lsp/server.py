@@ -8,6 +8,7 @@ it) and adds the rules of the unrealizable core. Initialization options may set
 
 from __future__ import annotations
 
+import asyncio
 import logging
 from dataclasses import dataclass, field
 
@@ -23,6 +24,9 @@ from semplan.lsp import analysis
 from semplan.lsp.background import RealizabilityChecks
 
 logger = logging.getLogger(__name__)
+
+#: seconds without an edit before a changed buffer is analysed
+CHANGE_PAUSE = 0.2
 
 _SEVERITY = {
     "error": types.DiagnosticSeverity.Error,
@@ -48,6 +52,8 @@ _COMPLETION_KIND = {
 class DocumentState:
     """What the last analysis of one open buffer found."""
 
+    #: the buffer version analysed
+    version: int | None = None
     table: analysis.SymbolTable = field(default_factory=analysis.SymbolTable)
     spec: GR1Spec | None = None
     diagnostics: list[Diagnostic] = field(default_factory=list)
@@ -60,6 +66,8 @@ class SemplanLanguageServer(LanguageServer):
         self.documents: dict[str, DocumentState] = {}
         self.semantics = "default"
         self.checks = RealizabilityChecks()
+        #: uri -> the analysis waiting for typing to pause
+        self.pending: dict[str, asyncio.Task] = {}
 
     @property
     def feature_names(self) -> list[str]:
@@ -72,9 +80,41 @@ class SemplanLanguageServer(LanguageServer):
         filename = self.filename(doc)
         table = analysis.symbol_table(doc.source, filename, self.floorplans)
         spec, found = analysis.compile_buffer(doc.source, filename, table)
-        state = DocumentState(table, spec, [analysis.place_in_buffer(d, filename, table) for d in found])
+        diagnostics = [analysis.place_in_buffer(d, filename, table) for d in found]
+        state = DocumentState(doc.version, table, spec, diagnostics)
         self.documents[doc.uri] = state
         return state
+
+    def current(self, doc: TextDocument) -> DocumentState:
+        """The analysis of the buffer as it is now (a request may come before the pause after typing)."""
+        state = self.documents.get(doc.uri)
+        if state is None or state.version != doc.version:
+            state = self.analyse(doc)
+        return state
+
+    def refresh(self, uri: str, reread: bool = False) -> DocumentState:
+        """Publish the buffer's diagnostics; ``reread`` analyses again though the buffer is unchanged
+        (a file it includes may have changed on disk)."""
+        doc = self.workspace.get_text_document(uri)
+        state = self.analyse(doc) if reread else self.current(doc)
+        self.publish(doc, state.diagnostics)
+        return state
+
+    def cancel_pending(self, uri: str) -> None:
+        task = self.pending.pop(uri, None)
+        if task is not None:
+            task.cancel()
+
+    def refresh_after_pause(self, uri: str) -> None:
+        """Analyse once typing pauses for CHANGE_PAUSE seconds, not on every keystroke."""
+        self.cancel_pending(uri)
+
+        async def later() -> None:
+            await asyncio.sleep(CHANGE_PAUSE)
+            del self.pending[uri]
+            self.refresh(uri)
+
+        self.pending[uri] = asyncio.get_running_loop().create_task(later())
 
     def publish(self, doc: TextDocument, diagnostics: list[Diagnostic]) -> None:
         self.text_document_publish_diagnostics(
@@ -139,21 +179,18 @@ def build_server() -> SemplanLanguageServer:
         if isinstance(options, dict) and options.get("semantics") in ("default", "robotics"):
             ls.semantics = options["semantics"]
 
-    def refresh(ls: SemplanLanguageServer, uri: str) -> None:
-        doc = ls.workspace.get_text_document(uri)
-        ls.publish(doc, ls.analyse(doc).diagnostics)
-
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
     def did_open(ls: SemplanLanguageServer, params: types.DidOpenTextDocumentParams) -> None:
-        refresh(ls, params.text_document.uri)
+        ls.refresh(params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
-    def did_change(ls: SemplanLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
+    async def did_change(ls: SemplanLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
         ls.checks.stop(params.text_document.uri)  # its verdict would be about text that is gone
-        refresh(ls, params.text_document.uri)
+        ls.refresh_after_pause(params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CLOSE)
     def did_close(ls: SemplanLanguageServer, params: types.DidCloseTextDocumentParams) -> None:
+        ls.cancel_pending(params.text_document.uri)
         ls.checks.stop(params.text_document.uri)
         ls.documents.pop(params.text_document.uri, None)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=params.text_document.uri, diagnostics=[]))
@@ -161,10 +198,10 @@ def build_server() -> SemplanLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DID_SAVE, types.SaveOptions(include_text=False))
     async def did_save(ls: SemplanLanguageServer, params: types.DidSaveTextDocumentParams) -> None:
         doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.analyse(doc)
-        ls.publish(doc, state.diagnostics)
+        ls.cancel_pending(doc.uri)
+        state = ls.refresh(doc.uri, reread=True)
         for uri in [u for u in ls.documents if u != doc.uri]:
-            refresh(ls, uri)  # the saved file may be included by (or be the map of) another open buffer
+            ls.refresh(uri, reread=True)  # the saved file may be included by (or be the map of) this buffer
         if state.spec is None:
             return
         filename = ls.filename(doc)
@@ -184,7 +221,7 @@ def build_server() -> SemplanLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_COMPLETION)
     def completion(ls: SemplanLanguageServer, params: types.CompletionParams) -> types.CompletionList:
         doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.documents.get(doc.uri) or ls.analyse(doc)
+        state = ls.current(doc)
         text, _line, col = _cursor(doc, params.position)
         items = [
             types.CompletionItem(
@@ -199,7 +236,7 @@ def build_server() -> SemplanLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     def hover(ls: SemplanLanguageServer, params: types.HoverParams) -> types.Hover | None:
         doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.documents.get(doc.uri) or ls.analyse(doc)
+        state = ls.current(doc)
         text, line, col = _cursor(doc, params.position)
         markdown = analysis.hover_text(state.spec, state.table, ls.filename(doc), text, line, col)
         if markdown is None:
@@ -209,7 +246,7 @@ def build_server() -> SemplanLanguageServer:
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
     def definition(ls: SemplanLanguageServer, params: types.DefinitionParams) -> types.Location | None:
         doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.documents.get(doc.uri) or ls.analyse(doc)
+        state = ls.current(doc)
         text, line, col = _cursor(doc, params.position)
         span = analysis.definition(state.table, text, line, col)
         return _location(span) if span else None
