@@ -1,9 +1,10 @@
-"""Text to :class:`SpecAST`: Lark's LALR parser with the contextual lexer.
+"""Text to :class:`SpecAST`: Lark's LALR(1) parser fed by a contextual lexer.
 
 The tree is built while parsing (Lark calls the transformer from the parser),
-so there is no intermediate parse tree; this is what keeps 10,000 rules well
-under a second. Syntax errors become :class:`SemplanError` with the span of the
-offending token and the words the grammar would have accepted there.
+so there is no intermediate parse tree, and the lexer scans with one regular
+expression; together they keep large specs fast (bench/compile.py). Syntax
+errors become :class:`SemplanError` with the span of the offending token and
+the words the grammar would have accepted there.
 """
 
 from __future__ import annotations
