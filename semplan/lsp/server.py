@@ -1,6 +1,7 @@
 """The pygls wiring: LSP requests in, :mod:`semplan.lsp.analysis` answers out.
 
-Open and change compile the buffer and publish its diagnostics; save also
+Open and change (once typing pauses) compile the buffer and publish its
+diagnostics; save re-checks every open buffer against the files on disk and
 runs the solver (in a child process, so typing stays responsive; an edit stops
 it) and adds the rules of the unrealizable core. Initialization options may set
 ``{"semantics": "robotics"}`` for the realizability check.
