@@ -14,10 +14,10 @@ from hypothesis import strategies as st
 
 from semplan.diagnosis.core import GOAL, INITIAL, SAFETY, classify, unrealizable_core
 from semplan.diagnosis.ddmin import minimize
-from semplan.diagnosis.rules import ROBOT_PARTS, Rule, user_rules
+from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, user_rules
 from semplan.logic.gr1 import PARTS, GR1Spec
 from semplan.logic.slugsin import read_slugsin
-from semplan.spec import compile_file
+from semplan.spec import compile_file, compile_text
 from semplan.synthesis.solver import Solver
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,3 +129,16 @@ def test_minimize_finds_a_one_minimal_failing_set(case):
     for k in range(len(found)):
         assert not fails(found[:k] + found[k + 1:])
     assert any(set(found) == c for c in culprits if not any(o < c for o in culprits))
+
+
+def test_unsaved_text_decides_which_clauses_are_rules(tmp_path):
+    """An editor compiles a buffer that differs from the file on disk; its text must be used."""
+    path = tmp_path / "edited.spec"
+    path.write_text("regions kitchen, hall\nkitchen connects to hall\nvisit hall\n")
+    buffer = ("regions kitchen, hall\ndoor d between kitchen and hall\nsensor s\n"
+              "the robot starts in kitchen\nif s then next not in hall\nvisit hall\nvisit kitchen\n")
+    spec = compile_text(buffer, str(path))
+    rules = user_rules(spec, ROBOT_PARTS, sources={str(path): buffer})
+    assert [r.origin.line for r in rules] == [4, 5, 6, 7]
+    core = unrealizable_core(spec, game=RuleGame(spec, sources={str(path): buffer}))
+    assert [r.origin.line for r in core.rules] == [6, 7]

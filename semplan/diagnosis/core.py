@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import Clause, GR1Spec
 from semplan.diagnosis.ddmin import minimize
-from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, drop_all_but, user_rules
+from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, drop_all_but
 
 #: failure kinds, checked in this order on smaller and smaller sub-specs
 INITIAL, SAFETY, GOAL = "initial", "safety", "goal"
@@ -121,6 +121,6 @@ def unrealizable_core(spec: GR1Spec, semantics: str = "default", game: RuleGame 
     started, checks_before = time.perf_counter(), game.checks
     if game.realizable():
         raise ValueError("the spec is realizable; it has no unrealizable core")
-    rules = user_rules(spec, ROBOT_PARTS)
+    rules = game.rules(ROBOT_PARTS)
     core = minimize(rules, lambda kept: not game.realizable(drop_all_but(rules, kept)))
     return Core(core, len(rules), game.checks - checks_before, time.perf_counter() - started)

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
 from semplan.diagnosis.core import Core, Failure, classify, unrealizable_core
 from semplan.diagnosis.playout import play_out
-from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, drop_all_but, user_rules
+from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, drop_all_but
 from semplan.diagnosis.vacuity import vacuity_problems
 from semplan.synthesis.solver import Solver
 
@@ -64,19 +65,21 @@ class Explanation:
         }
 
 
-def explain(spec: GR1Spec, semantics: str = "default", solver: Solver | None = None) -> Explanation:
+def explain(
+    spec: GR1Spec, semantics: str = "default", solver: Solver | None = None, sources: Mapping[str, str] | None = None
+) -> Explanation:
     """Diagnose ``spec``: for an unrealizable one the failure, core and play-out; vacuity in every case.
 
     ``solver`` may be the one that decided the verdict, so its BDD manager and
-    clause BDDs are reused.
+    clause BDDs are reused; ``sources`` holds spec texts not (yet) on disk.
     """
     started = time.perf_counter()
-    game = RuleGame(spec, semantics, solver)
+    game = RuleGame(spec, semantics, solver, sources)
     result = Explanation(game.realizable(), game.semantics)
     if not result.realizable:
         result.failure = classify(spec, semantics, game)
         result.core = unrealizable_core(spec, semantics, game)
-        outside = drop_all_but(user_rules(spec, ROBOT_PARTS), result.core.rules)
+        outside = drop_all_but(game.rules(ROBOT_PARTS), result.core.rules)
         result.playout = play_out(game, result.failure, outside)
     result.vacuity = vacuity_problems(spec, semantics, game)
     result.checks = game.checks

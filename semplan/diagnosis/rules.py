@@ -15,7 +15,7 @@ sub-specs by selecting clauses, so a core search costs one fixpoint per check.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -65,26 +65,27 @@ class Rule:
 
 
 @lru_cache(maxsize=64)
-def _rule_starts(path: str, mtime: float) -> frozenset[tuple[int, int]] | None:
-    """(line, col) where the rules of a .spec file start; None when it cannot be parsed."""
-    from semplan.spec import ast, parse_file
+def _rule_starts(path: str, text: str) -> frozenset[tuple[int, int]] | None:
+    """(line, col) where the rules of a .spec text start; None when it cannot be parsed."""
+    from semplan.spec import ast, parse_text
 
     try:
-        tree = parse_file(path)
-    except (SemplanError, OSError):
+        tree = parse_text(text, path)
+    except SemplanError:
         return None
     return frozenset(
         (s.span.line, s.span.col) for s in tree.statements if isinstance(s, (ast.Rule, ast.StartRule))
     )
 
 
-def is_user_rule(clause: Clause, spec: GR1Spec) -> bool:
+def is_user_rule(clause: Clause, spec: GR1Spec, sources: Mapping[str, str] | None = None) -> bool:
     """Whether a clause comes from a rule the user wrote, rather than from the world or the encoding.
 
     In a ``.spec`` file only rule statements count (door and region
     declarations generate world clauses that point at the declaration); a clause
     pointing into the map file is a world clause; any other located clause (a
-    slugsin line, say) is the user's.
+    slugsin line, say) is the user's. ``sources`` gives the text of files that
+    differ from the disk (an editor's unsaved buffer), by the file name of the spans.
     """
     origin = clause.origin
     if origin is None:
@@ -93,23 +94,29 @@ def is_user_rule(clause: Clause, spec: GR1Spec) -> bool:
     path = Path(origin.file)
     if map_path and path.resolve() == Path(map_path).resolve():
         return False
-    if path.suffix == ".spec":
+    if path.suffix != ".spec":
+        return True
+    text = (sources or {}).get(origin.file)
+    if text is None:
         try:
-            starts = _rule_starts(str(path.resolve()), path.stat().st_mtime)
+            text = path.read_text(encoding="utf-8")
         except OSError:
-            starts = None
-        if starts is not None:
-            return (origin.line, origin.col) in starts
-    return True
+            return True
+    starts = _rule_starts(origin.file, text)
+    return starts is None or (origin.line, origin.col) in starts
 
 
-def user_rules(spec: GR1Spec, parts: Iterable[str]) -> list[Rule]:
-    """The user's rules with clauses in ``parts``, in the order they are written."""
+def user_rules(spec: GR1Spec, parts: Iterable[str], sources: Mapping[str, str] | None = None) -> list[Rule]:
+    """The user's rules with clauses in ``parts``, in the order they are written.
+
+    Clauses with one origin and one text form one rule (``never X`` gives an
+    initial and a safety clause); a patrol's goals differ in text, one per region.
+    """
     grouped: dict[tuple, list[ClauseRef]] = {}
     texts: dict[tuple, tuple[SourceSpan, str]] = {}
     for part in parts:
         for index, clause in enumerate(spec.part(part)):
-            if not is_user_rule(clause, spec):
+            if not is_user_rule(clause, spec, sources):
                 continue
             key = (clause.origin.file, clause.origin.line, clause.origin.col, clause.text)
             grouped.setdefault(key, []).append((part, index))
@@ -126,8 +133,13 @@ class RuleGame:
     environment break its assumptions (vacuity). ``checks`` counts fixpoint runs.
     """
 
-    def __init__(self, spec: GR1Spec, semantics: str = "default", solver: Solver | None = None):
+    def __init__(
+        self, spec: GR1Spec, semantics: str = "default", solver: Solver | None = None,
+        sources: Mapping[str, str] | None = None,
+    ):
         self.spec = spec
+        #: texts of spec files that differ from the disk (see :func:`is_user_rule`)
+        self.sources = dict(sources or {})
         self.solver = solver if solver is not None and solver.spec is spec else Solver(spec, semantics)
         self.semantics = self.solver.semantics
         self.game = self.solver.game
@@ -135,6 +147,10 @@ class RuleGame:
         self.checks = 0
         self.seconds = 0.0
         self._answers: dict[tuple, bool] = {}
+
+    def rules(self, parts: Iterable[str]) -> list[Rule]:
+        """The user's rules with clauses in ``parts``."""
+        return user_rules(self.spec, parts, self.sources)
 
     def selection(self, dropped: Iterable[ClauseRef]) -> dict[str, list[int]]:
         """The solver's clause selection without ``dropped`` (clauses bit-blasting added always stay)."""
@@ -165,9 +181,6 @@ class RuleGame:
     def use(self, dropped: Iterable[ClauseRef] = ()) -> None:
         """Combine the game's BDDs without ``dropped``, for direct inspection of the parts."""
         self.game.set_parts(self.selection(dropped))
-
-    def clause(self, ref: ClauseRef) -> Clause:
-        return self.spec.part(ref[0])[ref[1]]
 
     def clause_bdd(self, ref: ClauseRef):
         return self.game.clause_bdds[ref[0]][ref[1]]

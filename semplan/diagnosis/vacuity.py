@@ -14,7 +14,7 @@ from __future__ import annotations
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
 from semplan.diagnosis.ddmin import minimize
-from semplan.diagnosis.rules import ENV_PARTS, Rule, RuleGame, drop_all_but, user_rules
+from semplan.diagnosis.rules import ENV_PARTS, Rule, RuleGame, drop_all_but
 from semplan.synthesis.controller import describe_state
 from semplan.synthesis.fixpoints import and_exists
 
@@ -48,10 +48,10 @@ def _conjoin(game: RuleGame, refs) -> object:
 
 def _contradictory_start(game: RuleGame) -> list[Diagnostic]:
     """Robotics semantics: no state satisfies both initial conditions, so nothing needs to be won."""
-    spec = game.spec
-    rules = user_rules(spec, ("env_init", "sys_init"))
+    rules = game.rules(("env_init", "sys_init"))
     fixed = [ref for ref in game.all_clauses(("env_init", "sys_init"))
              if not any(ref in r.clauses for r in rules)]
+
     def empty(kept: list[Rule]) -> bool:
         return _conjoin(game, fixed + [ref for r in kept for ref in r.clauses]) == game.bdd.false
 
@@ -80,7 +80,7 @@ def _vacuous(game: RuleGame) -> list[Diagnostic]:
     if game.semantics == "robotics" and g.env_init != game.bdd.false and (g.env_init & g.sys_init) == game.bdd.false:
         return _contradictory_start(game)
     cause = _cause(game)
-    rules = user_rules(game.spec, ENV_PARTS)
+    rules = game.rules(ENV_PARTS)
     conflict = minimize(rules, lambda kept: game.realizable(drop_all_but(rules, kept), goals_false=True))
     if not conflict:
         return [Diagnostic(f"{cause}, even without any of the written assumptions (the world's own facts and "
@@ -116,7 +116,7 @@ def _dead_ends(game: RuleGame) -> list[Diagnostic]:
     if dead == bdd.false:
         return []
     example = bdd.cube(bdd.pick(dead, care_vars=set(g.inputs + g.outputs)))
-    rules = user_rules(game.spec, ("env_safety",))
+    rules = game.rules(("env_safety",))
     fixed = [ref for ref in game.all_clauses(("env_safety",)) if not any(ref in r.clauses for r in rules)]
 
     def stuck(kept: list[Rule]) -> bool:
