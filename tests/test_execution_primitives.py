@@ -122,3 +122,15 @@ def test_after_passing_fires_once_clear_of_the_door(house, roadmap):
     index = max(i for i, t in enumerate(ctx.times) if t <= closed_at)
     door = house.door("bedroom_door").opening
     assert ctx.path[index][0] > 4.0 and door.distance(Point(ctx.path[index])) > house.robot.radius
+
+
+def test_faults_on_doors_and_drops(house, roadmap):
+    from semplan.execution import parse_scenario
+
+    scenario = parse_scenario("faults:\n  - {open: fridge_door, fails: 1}\n  - {drop: beer, fails: always}\n", "f.yaml")
+    ctx = context(house, roadmap, "fridge", scenario)
+    stuck = primitive("open")(ctx, "fridge_door")
+    assert not stuck.success and "stuck" in stuck.note and not ctx.world.open_state["fridge_door"]
+    assert primitive("open")(ctx, "fridge_door").success and ctx.world.open_state["fridge_door"]
+    assert primitive("grab")(ctx, "beer").success
+    assert not primitive("drop")(ctx, "beer").success and ctx.world.object_place["beer"] == HELD

@@ -49,6 +49,8 @@ faults:
   - {grab: beer, fails: 2}
   - {grab: cup, fails: always}
   - {grab: book, probability: 0.25}
+  - {open: fridge_door, fails: 1}
+  - {drop: cup, fails: always}
 """
     scenario = parse_scenario(text, "busy.yaml")
     check_scenario(scenario, spec, house)
@@ -56,7 +58,9 @@ faults:
     assert [e.trigger.kind for e in scenario.events] == ["at_time", "at_step", "after_passing", "robot_enters", "robot_leaves"]
     assert [(f.target, f.times, f.always, f.probability) for f in scenario.faults] == [
         ("beer", 2, False, None), ("cup", None, True, None), ("book", None, False, 0.25),
+        ("fridge_door", 1, False, None), ("cup", None, True, None),
     ]
+    assert [f.verb for f in scenario.faults] == ["grab", "grab", "grab", "open", "drop"]
 
 
 BAD = [
@@ -77,6 +81,8 @@ BAD = [
     ("faults:\n  - {grab: beer, fails: sometimes}\n", 2, 25, "fails must be 'always'"),
     ("faults:\n  - {grab: beer}\n", 2, 5, "either 'fails'"),
     ("faults:\n  - {grab: wine, fails: 1}\n", 2, 12, "unknown object 'wine'"),
+    ("faults:\n  - {open: beer, fails: 1}\n", 2, 12, "unknown door or container 'beer'"),
+    ("faults:\n  - {open: fridge_door, grab: beer, fails: 1}\n", 2, 5, "a fault names one action"),
     ("events: {when: {at_step: 1}}\n", 1, 9, "events must be a list"),
 ]
 

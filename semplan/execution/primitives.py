@@ -114,6 +114,8 @@ def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
     ctx.wait(DURATIONS[verb])
     if world.open_state[name] == want_open:
         return Outcome(True, words, f"already {'open' if want_open else 'closed'}", no_effect=True)
+    if ctx.runtime.attempt_fails(verb, name):
+        return Outcome(False, words, f"{name} is stuck (scenario fault)")
     world.set_open(name, want_open)
     return Outcome(True, words)
 
@@ -160,6 +162,8 @@ def drop(ctx: ActionContext, name: str | None) -> Outcome:
     ctx.wait(DURATIONS["drop"])
     if world.object_place.get(name) != HELD:
         return Outcome(False, words, f"not holding {name}")
+    if ctx.runtime.attempt_fails("drop", name):
+        return Outcome(False, words, f"{name} would not let go (scenario fault)")
     world.place_object(name, world.region)
     return Outcome(True, words)
 

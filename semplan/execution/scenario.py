@@ -24,7 +24,8 @@ from semplan.world.yamlnodes import YamlSource, suggest
 
 TRIGGERS = ("at_time", "at_step", "after_passing", "robot_enters", "robot_leaves")
 EFFECTS = ("close", "open", "set", "move_object", "move_person")
-FAULTY_VERBS = ("grab",)
+#: actions a fault can make fail: on objects, and on doors and containers
+FAULTY_VERBS = ("grab", "drop", "open", "close")
 
 
 @dataclass(frozen=True)
@@ -264,7 +265,10 @@ def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> N
             else:
                 scripted_input(effect.name, effect.value, effect.span)
     for fault in scenario.faults:
-        known(fault.target, objects, "object", fault.span)
+        if fault.verb in ("grab", "drop"):
+            known(fault.target, objects, "object", fault.span)
+        else:
+            known(fault.target, doors_and_containers, "door or container", fault.span)
 
 
 class ScenarioRuntime:
