@@ -83,3 +83,14 @@ def test_vacuous_spec_is_flagged(tmp_path):
     e = explain(compile_file(str(path)))
     assert e.realizable and e.vacuous
     assert [d.span.line for d in e.diagnostics()] == [4, 5]
+
+
+def test_exit_codes(tmp_path):
+    assert explained("unrealizable-door.spec").exit_code == 1
+    fine = tmp_path / "fine.spec"
+    fine.write_text("regions kitchen, hall\nkitchen connects to hall\nvisit hall\n")
+    assert explain(compile_file(str(fine))).exit_code == 0
+    vacuous = tmp_path / "vacuous.spec"
+    vacuous.write_text("regions kitchen, hall\nkitchen connects to hall\nsensor s\ninitially s\ninitially not s\n"
+                       "visit hall\n")
+    assert explain(compile_file(str(vacuous))).exit_code == 2

@@ -32,6 +32,13 @@ class Explanation:
     def vacuous(self) -> bool:
         return any(d.severity == "error" for d in self.vacuity)
 
+    @property
+    def exit_code(self) -> int:
+        """The CLI's answer: 1 unrealizable, 2 vacuously realizable (an input error to fix), else 0."""
+        if not self.realizable:
+            return 1
+        return 2 if self.vacuous else 0
+
     def diagnostics(self) -> list[Diagnostic]:
         """The failure as an error, the core rules as notes, then the vacuity problems."""
         found: list[Diagnostic] = []
