@@ -20,7 +20,7 @@ def simulate(*args: str):
 
 
 def test_json_trace_and_pictures(tmp_path):
-    svg, png, html = tmp_path / "run.svg", tmp_path / "run.png", tmp_path / "run.html"
+    svg, html = tmp_path / "run.svg", tmp_path / "run.html"
     result = simulate(BEER, "--scenario", str(ROOT / "scenarios" / "beer-door-closed.yaml"), "--json",
                       "--render", str(svg), "--animate", str(html), "--roadmap")
     assert result.exit_code == 0, result.output
@@ -29,7 +29,11 @@ def test_json_trace_and_pictures(tmp_path):
     assert data["trace"]["final_world"]["region"] == "bedroom"
     assert svg.read_text().startswith("<svg") and 'id="roadmap"' in svg.read_text()
     assert "animateMotion" in html.read_text()
+
+
+def test_png_picture(tmp_path):
     pytest.importorskip("cairosvg", reason="PNG output is optional and needs cairosvg")
+    png = tmp_path / "run.png"
     assert simulate(BEER, "--render", str(png)).exit_code == 0
     assert png.read_bytes().startswith(b"\x89PNG")
 
