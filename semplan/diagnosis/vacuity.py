@@ -62,14 +62,16 @@ def _contradictory_start(game: RuleGame) -> list[Diagnostic]:
     return _assumption_diagnostics(conflict, cause, "error", VACUOUS_HINT)
 
 
-def _cause(game: RuleGame) -> str:
+def _cause(game: RuleGame, dropped: list) -> str:
+    """What makes the assumptions left after ``dropped`` impossible to keep."""
+    game.use(dropped)
     g = game.game
     if g.env_init == game.bdd.false:
         return "the initial assumptions contradict each other"
     start = g.env_init & g.sys_init
     if (start & game.bdd.exist(g.inputs_next + g.outputs_next, g.env_trans)) == game.bdd.false:
         return "the safety assumptions allow the environment no move from the start"
-    if game.realizable(game.all_clauses(["env_liveness"]), goals_false=True):
+    if game.realizable(dropped + game.all_clauses(["env_liveness"]), goals_false=True):
         return "the robot can lead the environment into a state where its safety assumptions allow no move"
     return "the robot can keep the environment from ever fulfilling its liveness assumptions"
 
@@ -79,9 +81,9 @@ def _vacuous(game: RuleGame) -> list[Diagnostic]:
     g = game.game
     if game.semantics == "robotics" and g.env_init != game.bdd.false and (g.env_init & g.sys_init) == game.bdd.false:
         return _contradictory_start(game)
-    cause = _cause(game)
     rules = game.rules(ENV_PARTS)
     conflict = minimize(rules, lambda kept: game.realizable(drop_all_but(rules, kept), goals_false=True))
+    cause = _cause(game, drop_all_but(rules, conflict))
     if not conflict:
         return [Diagnostic(f"{cause}, even without any of the written assumptions (the world's own facts and "
                            "the robot's rules alone)", None, "error", VACUOUS_HINT)]
