@@ -25,7 +25,9 @@ from lark.lexer import Lexer, PatternStr
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
 from semplan.spec import ast
 
-GRAMMAR_PATH = Path(__file__).resolve().parents[2] / "grammars" / "semplan.lark"
+#: ``semplan/grammars`` links to the top-level ``grammars/`` folder, so the grammar
+#: is readable on its own in the repository and still ships inside the package.
+GRAMMAR_PATH = Path(__file__).parents[1] / "grammars" / "semplan.lark"
 
 #: how the error messages name the terminals that are not keywords
 TERMINAL_WORDS = {
