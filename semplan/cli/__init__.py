@@ -15,9 +15,10 @@ import click
 
 from semplan import __version__
 from semplan.cli import commands
+from semplan.cli.common import JsonErrorsGroup
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.group(cls=JsonErrorsGroup, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(__version__, prog_name="semplan")
 def main() -> None:
     """Reactive task planning for household robots.

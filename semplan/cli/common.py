@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import sys
 import tempfile
@@ -14,7 +15,7 @@ from typing import Any
 import click
 from rich.console import Console
 
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 
 #: human output goes to stdout; diagnostics to stderr
 console = Console(highlight=False)
@@ -25,8 +26,46 @@ EXIT_OK, EXIT_NEGATIVE, EXIT_INPUT = 0, 1, 2
 json_option = click.option("--json", "as_json", is_flag=True, help="Print a machine-readable JSON document instead of tables.")
 
 
+def _finite(data: Any) -> Any:
+    """``data`` with every NaN or infinite float replaced by None: JSON has no such numbers."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {key: _finite(value) for key, value in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_finite(value) for value in data]
+    return data
+
+
 def emit_json(data: Any) -> None:
-    click.echo(json.dumps(data, indent=2, sort_keys=False, default=str))
+    """Print ``data`` as strict JSON (no ``NaN`` or ``Infinity``, which JSON parsers reject)."""
+    click.echo(json.dumps(_finite(data), indent=2, sort_keys=False, default=str, allow_nan=False))
+
+
+class JsonErrorsGroup(click.Group):
+    """A command group that reports click's own usage errors as JSON when ``--json`` is on the command line.
+
+    Click parses options before any command runs, so a bad option value or a
+    missing argument never reaches :func:`user_errors`; without this a
+    ``--json`` caller would get plain text on an error.
+    """
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        argv = list(sys.argv[1:] if args is None else args)
+        if not standalone_mode or "--json" not in argv:
+            return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            # outside standalone mode click returns the code of a ctx.exit(code) instead of exiting
+            code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as exc:
+            context = getattr(exc, "ctx", None)
+            hint = f"see '{context.command_path} --help'" if context is not None else None
+            emit_json({"ok": False, "diagnostics": [Diagnostic(exc.format_message(), hint=hint).to_json()]})
+            sys.exit(exc.exit_code)
+        except click.Abort:
+            err_console.print("interrupted")
+            sys.exit(130)
+        sys.exit(code if isinstance(code, int) else EXIT_OK)
 
 
 def user_errors(fn: Callable) -> Callable:
@@ -77,6 +116,32 @@ def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Pat
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
         raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
+
+
+class FiniteFloat(click.ParamType):
+    """A coordinate on the command line: a float that is neither NaN nor infinite."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
+def spec_inputs(spec, *others: str | Path | None) -> tuple[str | Path, ...]:
+    """Every file a compiled spec was read from (the spec, its includes, its map) and ``others``.
+
+    Pass this as ``protected`` to :func:`write_output`, so an output never
+    replaces an included file or the map.
+    """
+    meta = spec.metadata
+    files = [meta.get("spec_file"), meta.get("source"), *meta.get("includes", ()), meta.get("map"), *others]
+    return tuple(f for f in files if f and not str(f).startswith("<"))
 
 
 spec_argument = click.argument("spec", type=click.Path(dir_okay=False))

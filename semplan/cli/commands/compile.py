@@ -8,7 +8,16 @@ from pathlib import Path
 import click
 from rich.table import Table
 
-from semplan.cli.common import console, emit_json, json_option, map_option, spec_argument, user_errors, write_output
+from semplan.cli.common import (
+    console,
+    emit_json,
+    json_option,
+    map_option,
+    spec_argument,
+    spec_inputs,
+    user_errors,
+    write_output,
+)
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS, EnumDomain, GR1Spec, IntDomain
 
@@ -100,7 +109,7 @@ def register(main: click.Group, check: click.Group) -> None:
         compiled = _compile(spec, map_path)
         text = render(compiled, fmt)
         if output:
-            write_output(output, text, protected=(spec,) + ((map_path,) if map_path else ()))
+            write_output(output, text, protected=spec_inputs(compiled, spec, map_path))
         if as_json:
             emit_json({"ok": True, "format": fmt, "file": output, "output": None if output else text})
         elif output:

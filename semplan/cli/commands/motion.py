@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 import click
+import numpy as np
 from rich.table import Table
 
 from semplan.cli.common import EXIT_NEGATIVE, console, emit_json, json_option, user_errors
@@ -21,12 +23,23 @@ def _place(floorplan, text: str, option: str) -> tuple[tuple[float, float] | Non
             x, y = (float(part) for part in text.split(","))
         except ValueError:
             raise SemplanError(f"{option} {text}: neither X,Y nor a region name") from None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise SemplanError(f"{option} {text}: the coordinates must be finite numbers")
         return (x, y), None
     if text not in floorplan.region_names:
         raise SemplanError(Diagnostic(
             f"{option} {text}: {floorplan.path} has no such region", hint=f"regions: {', '.join(floorplan.region_names)}"
         ))
     return None, text
+
+
+def _why_not_free(plan, checker, point, text: str) -> str | None:
+    """Why the robot cannot stand at ``point`` (outside the map, or its disc on an obstacle), or None."""
+    if checker.points_valid(np.array([point]))[0]:
+        return None
+    if plan.abstraction(*point) is None:
+        return f"{text} is outside every region"
+    return f"at {text} the robot (radius {plan.robot.radius:g} m) would overlap a wall or furniture"
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -69,10 +82,16 @@ def register(main: click.Group, check: click.Group) -> None:
             if goal_point is not None
             else roadmap.plan_to_region(start, goal_region, closed_doors)
         )
+        reason = None
+        if found is None:
+            reason = _why_not_free(plan, roadmap.checker, start, origin) or (
+                _why_not_free(plan, roadmap.checker, goal_point, target) if goal_point else None
+            )
         if as_json:
             emit_json({
                 "ok": True,
                 "found": found is not None,
+                "reason": reason,
                 "start": list(start),
                 "goal": list(goal_point or roadmap.region_goal(goal_region)),
                 "goal_region": goal_region,
@@ -81,7 +100,9 @@ def register(main: click.Group, check: click.Group) -> None:
                 "path": found.to_json() if found else None,
             })
         elif found is None:
-            console.print(f"no path from {origin} to {target}" + (f" with {', '.join(sorted(closed_doors))} closed" if closed_doors else ""))
+            closed_text = f" with {', '.join(sorted(closed_doors))} closed" if closed_doors else ""
+            console.print(f"no path from {origin} to {target}{closed_text}" + (f": {reason}" if reason else ""),
+                          markup=False)
         else:
             table = Table(title=f"path from {origin} to {target}: {found.length:.3f} m")
             for column in ("#", "x", "y", "region", "along"):

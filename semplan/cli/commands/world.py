@@ -8,7 +8,7 @@ import sys
 import click
 from rich.table import Table
 
-from semplan.cli.common import EXIT_NEGATIVE, console, emit_json, json_option, user_errors
+from semplan.cli.common import EXIT_NEGATIVE, FiniteFloat, console, emit_json, json_option, user_errors
 from semplan.world import Floorplan, load_floorplan
 
 floorplan_argument = click.argument("floorplan", type=click.Path(dir_okay=False))
@@ -105,8 +105,8 @@ def register(main: click.Group, check: click.Group) -> None:
 
     @map_group.command("locate", context_settings={"ignore_unknown_options": True})
     @floorplan_argument
-    @click.argument("x", type=float)
-    @click.argument("y", type=float)
+    @click.argument("x", type=FiniteFloat())
+    @click.argument("y", type=FiniteFloat())
     @json_option
     @user_errors
     def locate(floorplan: str, x: float, y: float, as_json: bool) -> None:
