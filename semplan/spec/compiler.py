@@ -54,6 +54,15 @@ def _base_dir(file: str) -> Path:
     return Path.cwd() if file.startswith("<") else Path(file).parent
 
 
+def _not_a_file(written: str, target: Path) -> str | None:
+    """Why a quoted file name cannot be read although ``target`` exists or nothing was named, else None."""
+    if not written.strip():
+        return "the file name is empty"
+    if target.is_dir():
+        return f"{target} is a directory, not a file"
+    return None
+
+
 def _verb_forms(verb: str) -> list[str]:
     """The verb as written and its base forms: grabs -> grab, closes -> close, carries -> carry."""
     forms = [verb]
@@ -92,6 +101,16 @@ class _Sources:
                 self.statements.append(statement)
                 continue
             target = base / statement.path
+            problem = _not_a_file(statement.path, target)
+            if problem:
+                raise self.error(f"cannot include '{statement.path}': {problem}", statement.span)
+            if not target.is_file():
+                nearby = [p.name for p in target.parent.glob("*.spec")] if target.parent.is_dir() else []
+                raise self.error(
+                    f"cannot include '{statement.path}': no such file {target}",
+                    statement.span,
+                    _did_you_mean(target.name, nearby) or "include paths are relative to the including file",
+                )
             key = target.resolve()
             if key in stack:
                 chain = " -> ".join(p.name for p in stack[stack.index(key):] + [key])
@@ -100,13 +119,6 @@ class _Sources:
                 )
             if key in self._seen:
                 continue  # already spliced in through another include
-            if not target.is_file():
-                nearby = [p.name for p in target.parent.glob("*.spec")] if target.parent.is_dir() else []
-                raise self.error(
-                    f"cannot include '{statement.path}': no such file {target}",
-                    statement.span,
-                    _did_you_mean(target.name, nearby) or "include paths are relative to the including file",
-                )
             self._seen.add(key)
             self.includes.append(str(key))
             text = read_source(str(target), statement.span)
@@ -156,19 +168,26 @@ class _Compiler:
 
     def _world(self, map_path: str | None, floorplan: Floorplan | None) -> World:
         map_decls = [s for s in self.sources.statements if isinstance(s, ast.MapDecl)]
+        first_map = self._map_file(map_decls[0]) if map_decls else None
         for later in map_decls[1:]:
-            if self._map_file(later).resolve() != self._map_file(map_decls[0]).resolve():
+            later_map = self._map_file(later)
+            if later_map.resolve() != first_map.resolve():
+                same_text = later.path == map_decls[0].path
                 raise self.error(
-                    f"a second map '{later.path}'; the spec already uses '{map_decls[0].path}'",
+                    f"a second map '{later.path}'"
+                    + (f" ({later_map.resolve()})" if same_text else "")
+                    + f"; the spec already uses '{map_decls[0].path}'"
+                    + (f" ({first_map.resolve()})" if same_text else ""),
                     later.span,
-                    "a spec and the files it includes share one map",
+                    "a spec and the files it includes share one map; map paths are relative to the file they are in",
                 )
         if floorplan is not None:
             world = world_from_floorplan(floorplan, str(Path(floorplan.path).resolve()) if floorplan.path else None)
         elif map_path is not None:
-            world = self._load_map(Path(map_path), None)
+            world = self._load_map(self._existing_map(Path.cwd(), map_path, None))
         elif map_decls:
-            world = self._load_map(self._map_file(map_decls[0]), map_decls[0].span)
+            first = map_decls[0]
+            world = self._load_map(self._existing_map(_base_dir(first.span.file), first.path, first.span))
         else:
             return self._declared_world()
         for statement in self.sources.statements:
@@ -189,9 +208,17 @@ class _Compiler:
     def _map_file(decl: ast.MapDecl) -> Path:
         return _base_dir(decl.span.file) / decl.path
 
-    def _load_map(self, path: Path, span: SourceSpan | None) -> World:
-        if not path.is_file():
-            raise self.error(f"map file not found: {path}", span)
+    def _existing_map(self, base: Path, written: str, span: SourceSpan | None) -> Path:
+        target = base / written
+        problem = _not_a_file(written, target)
+        if problem:
+            raise self.error(f"cannot use the map '{written}': {problem}", span)
+        if not target.is_file():
+            raise self.error(f"map file not found: {target}", span)
+        return target
+
+    @staticmethod
+    def _load_map(path: Path) -> World:
         return world_from_floorplan(load_floorplan(str(path)), str(path.resolve()))
 
     def _declared_world(self) -> World:
@@ -220,6 +247,12 @@ class _Compiler:
         def world_decl(s):
             if isinstance(s, ast.DoorDecl):
                 a, b = (region(n) for n in s.between)
+                if a == b:
+                    raise self.error(
+                        f"door '{s.name.text}' must join two different regions, not {a} and {a}",
+                        s.between[1].span,
+                        "a door leads from one region into another; an area inside a room needs no door",
+                    )
                 self._declare(s.name.text, "a door", s.name.span)
                 world.openables[s.name.text] = True
                 world.openable_kind[s.name.text] = "door"
@@ -234,7 +267,11 @@ class _Compiler:
             elif isinstance(s, ast.ConnectsDecl):
                 a = region(s.region)
                 for other in s.neighbours:
-                    world.add_connection(a, region(other), None)
+                    if region(other) == a:
+                        raise self.error(
+                            f"'{a}' cannot connect to itself", other.span, "list the regions it leads to"
+                        )
+                    world.add_connection(a, other.text, None)
 
         self._collect(statements, world_decl)
 

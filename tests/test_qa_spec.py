@@ -1,0 +1,67 @@
+"""Spec regressions found by writing specs as a new user would: odd file names, self-joined doors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.errors import SemplanError
+from semplan.spec import compile_file, compile_text
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _first_error(path: Path, **kwargs):
+    with pytest.raises(SemplanError) as caught:
+        compile_file(str(path), **kwargs)
+    return caught.value.diagnostics[0]
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        ('include ""', "cannot include '': the file name is empty"),
+        ('include "lib"', "is a directory, not a file"),
+        ('map ""', "cannot use the map '': the file name is empty"),
+        ('map "lib"', "is a directory, not a file"),
+    ],
+)
+def test_an_empty_name_or_a_directory_is_not_taken_for_a_missing_file(tmp_path, line, message):
+    (tmp_path / "lib").mkdir()
+    task = tmp_path / "task.spec"
+    task.write_text(f"sensor s\n{line}\n")
+    error = _first_error(task)
+    assert message in error.message and "no such file" not in error.message
+    assert (error.span.line, error.span.col) == (2, 1)
+    assert error.hint is None or "did you mean" not in error.hint
+
+
+def test_an_empty_map_option_is_an_error_not_the_working_directory(tmp_path):
+    task = tmp_path / "task.spec"
+    task.write_text("sensor s\n")
+    assert "the file name is empty" in _first_error(task, map_path="").message
+
+
+def test_two_map_lines_written_alike_but_meaning_different_files_name_both_files(tmp_path):
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "rules.spec").write_text('map "house.yaml"\n')
+    task = tmp_path / "task.spec"
+    task.write_text('map "house.yaml"\ninclude "lib/rules.spec"\n')
+    error = _first_error(task)
+    assert str(tmp_path / "lib" / "house.yaml") in error.message and str(tmp_path / "house.yaml") in error.message
+
+
+def test_a_declared_door_must_join_two_different_regions():
+    with pytest.raises(SemplanError) as caught:
+        compile_text("regions a, b\ndoor d between a and a\n", "t.spec")
+    error = caught.value.diagnostics[0]
+    assert "must join two different regions" in error.message
+    assert (error.span.line, error.span.col) == (2, 22)
+
+
+def test_a_region_cannot_connect_to_itself():
+    with pytest.raises(SemplanError) as caught:
+        compile_text("regions a, b\na connects to b, a\n", "t.spec")
+    error = caught.value.diagnostics[0]
+    assert "'a' cannot connect to itself" in error.message and (error.span.line, error.span.col) == (2, 18)
