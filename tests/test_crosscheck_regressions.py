@@ -33,6 +33,7 @@ e1, s1 = Var("e", True), Var("s", True)
 COLOUR = Variable("c", "env", EnumDomain(("red", "green", "blue")))
 LEVEL = Variable("k", "sys", IntDomain(-1, 1))
 COUNT = Variable("n", "sys", IntDomain(0, 2))
+ENV_RULE_ON_ROBOT = GR1Spec(variables=(E, S), env_safety=(Clause(s1),), name="env rule on the robot's next move")
 MONOTONE_COLOUR = (
     Implies(Compare("c", "==", "green"), Compare("c", ">=", "green", True)),
     Implies(Compare("c", "==", "blue"), Compare("c", "==", "blue", True)),
@@ -109,6 +110,8 @@ CASES = [
     # it does, the system's answer s' false breaks the environment's safety, which wins that step.
     Case(spec("env safety reads next outputs", env_safety=(Implies(e1, s1),), sys_safety=(Not(s1),),
               env_liveness=(e,), sys_liveness=(e,)), True, True),
+    # The environment's only rule is about the robot's next move; the robot keeps it by setting s.
+    Case(ENV_RULE_ON_ROBOT, True, True),
     # A three-value enumeration the environment only moves up, in declaration order
     # (red < green < blue); the system must report blue and see the report infinitely often.
     # With no promise the environment stays red forever.
@@ -154,6 +157,16 @@ def test_hand_verdicts(case, semantics):
     controller = extract_explicit(result.strategy)
     report = verify(case.spec, controller, semantics)
     assert report.ok, report.failures
+    assert controller_problems(game, controller, semantics) == []
+
+
+@pytest.mark.xfail(strict=True, reason="extract_explicit drops the strategy's moves that break an environment "
+                   "rule about the next outputs (the lazy strategy prefers s' false here), leaving states with "
+                   "no successor for inputs the environment may give")
+@pytest.mark.parametrize("semantics", SEMANTICS)
+def test_controller_answers_when_env_safety_reads_next_outputs(semantics):
+    game = ExplicitGame(ENV_RULE_ON_ROBOT)
+    controller = extract_explicit(synthesize(ENV_RULE_ON_ROBOT, semantics, counterstrategy=False).strategy)
     assert controller_problems(game, controller, semantics) == []
 
 
