@@ -1,0 +1,181 @@
+"""The symbolic strategy: per-goal prioritized transition relations and a goal counter.
+
+For goal ``j`` the strategy prefers, in order: a step that satisfies the goal
+(and stays winning, then the counter moves on to goal ``j+1``); a step into a
+lower Y approximant; a step that stays in the X fixpoint of rank ``r`` and
+assumption ``i`` while that assumption is false, for increasing ``(r, i)``.
+The layers are folded into one BDD per goal that keeps, for each state and
+next input, only the moves of the first layer that has any. Along a play the
+pair ``(r, i)`` never increases, and it can only stay put while the
+environment keeps assumption ``i`` false, which is why the goal is reached.
+
+Among the moves of that layer the strategy picks "lazy" outputs, bit by bit:
+actions off, location and memory unchanged, other outputs false, whenever that
+keeps a move available (a lexicographically minimal choice).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from semplan.errors import SemplanError
+from semplan.logic.expr import Value
+from semplan.synthesis.controller import ControllerState
+from semplan.synthesis.encoding import primed
+from semplan.synthesis.fixpoints import FixpointResult
+
+KEEP = "keep"  # preference: the bit keeps its current value
+
+
+class SymbolicStrategy:
+    """Implements the ``Strategy`` protocol of :mod:`semplan.synthesis.controller` on BDDs."""
+
+    def __init__(self, solver, fixpoint: FixpointResult):
+        self.solver = solver
+        self.spec = solver.spec
+        self.semantics = solver.semantics
+        self.game = game = solver.game
+        self.encoding = solver.encoding
+        self.bdd = bdd = game.bdd
+        self.winning = fixpoint.winning
+        self.initial_states = solver.initial_states(fixpoint.winning)
+        win_next = game.prime(fixpoint.winning)
+        self.goal_moves = [game.sys_trans & goal & win_next for goal in game.sys_live]
+        self.output_preferences = self._preferences()
+        relations = [self._lazy(self._prioritized(j, layers)) for j, layers in enumerate(fixpoint.layers)]
+        #: per goal, the deterministic moves that satisfy the goal (the counter advances) and the others
+        self.advancing = [r & goal for r, goal in zip(relations, game.sys_live)]
+        self.staying = [r & ~goal for r, goal in zip(relations, game.sys_live)]
+        #: one lazy initial state per initial input (default semantics)
+        self.lazy_initial_states = self._lazy(self.initial_states, next_state=False)
+        self._ids: dict[tuple, int] = {}
+
+    def _prioritized(self, j: int, layers) -> object:
+        """One BDD over (state, next state): the moves of the first layer that has any for (state, input)."""
+        game, bdd = self.game, self.bdd
+        candidates = [self.goal_moves[j]]
+        for r, xs in enumerate(layers.x):
+            lower = game.prime(layers.y[r])
+            for i, x in enumerate(xs):
+                candidates.append(game.sys_trans & (lower | (game.prime(x) & ~game.env_live[i])))
+        relation = bdd.false
+        covered = bdd.false
+        for moves in candidates:
+            relation |= moves & ~covered
+            covered |= bdd.exist(game.outputs_next, moves)
+        return relation
+
+    def _lazy(self, relation, next_state: bool = True):
+        """Keep only the lazy choice of outputs, decided bit by bit, symbolically.
+
+        For each output bit in preference order: if some choice with the
+        preferred value exists (for the same state and input), drop the
+        choices with the other value. The result is deterministic in the
+        outputs, so stepping needs no search. With ``next_state=False`` it
+        decides current outputs (an initial state: every output prefers false).
+        """
+        game, bdd = self.game, self.bdd
+        quantified = game.outputs_next if next_state else game.outputs
+        for bit, wanted in self.output_preferences:
+            if next_state:
+                chosen = bdd.var(primed(bit))
+                preferred = chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen)
+            else:
+                preferred = ~bdd.var(bit)
+            with_preferred = relation & preferred
+            possible = bdd.exist(quantified, with_preferred)
+            relation = with_preferred | (relation & ~preferred & ~possible)
+        return relation
+
+    def _preferences(self) -> list[tuple[str, object]]:
+        """Next-state output bits in declaration order with the value a lazy controller prefers."""
+        prefs = []
+        for v in self.spec.outputs:
+            wanted = KEEP if v.role in ("location", "memory") else False
+            for bit in self.encoding.bits(v.name):
+                prefs.append((bit, wanted))
+        return prefs
+
+    # -- bit level ---------------------------------------------------------------
+
+    def pick_outputs(self, moves, current_bits: Mapping[str, bool] | None, next_state: bool = True) -> dict[str, bool]:
+        """A lazy output assignment from ``moves`` (a nonempty BDD over the output bits left)."""
+        bdd = self.bdd
+        chosen: dict[str, bool] = {}
+        for bit, wanted in self.output_preferences:
+            name = primed(bit) if next_state else bit
+            value = bool(current_bits.get(bit, False)) if wanted == KEEP and current_bits is not None else bool(wanted)
+            restricted = bdd.let({name: value}, moves)
+            if restricted == bdd.false:
+                value = not value
+                restricted = bdd.let({name: value}, moves)
+            chosen[bit] = value
+            moves = restricted
+        return chosen
+
+    def allowed_inputs(self, state_bits: Mapping[str, bool]):
+        """The next inputs the environment's safety allows from a state (a BDD over next input bits)."""
+        game = self.game
+        return self.bdd.exist(game.outputs_next, self.bdd.let(dict(state_bits), game.env_trans))
+
+    def step_bits(self, state_bits: Mapping[str, bool], goal: int, input_bits: Mapping[str, bool]):
+        """The strategy's move: (next bits, next goal), or None when no move exists."""
+        bdd = self.bdd
+        here = {**state_bits, **{primed(k): v for k, v in input_bits.items()}}
+        for relation, next_goal in ((self.advancing[goal], (goal + 1) % len(self.advancing)), (self.staying[goal], goal)):
+            moves = bdd.let(here, relation)
+            if moves != bdd.false:
+                outputs = bdd.pick(moves, care_vars=set(self.game.outputs_next))
+                return {**input_bits, **{self.game.unprime_map[k]: v for k, v in outputs.items()}}, next_goal
+        return None
+
+    def initial_bits(self, given_bits: Mapping[str, bool]) -> dict[str, bool] | None:
+        """A lazy initial state agreeing with ``given_bits`` (inputs, maybe some outputs)."""
+        bdd = self.bdd
+        game = self.game
+        if bdd.let(dict(given_bits), bdd.exist(game.outputs, game.env_init)) == bdd.false:
+            return None
+        options = bdd.let(dict(given_bits), self.initial_states)
+        if options == bdd.false:
+            return None
+        free_inputs = {n: False for n in game.inputs if n not in given_bits}
+        options_with_inputs = bdd.let(free_inputs, options) if free_inputs else options
+        if options_with_inputs == bdd.false:
+            return None
+        outputs = self.pick_outputs(options_with_inputs, None, next_state=False)
+        return {**{k: v for k, v in given_bits.items()}, **free_inputs, **outputs}
+
+    # -- the Strategy protocol ---------------------------------------------------
+
+    def make_state(self, bits: Mapping[str, bool], goal: int) -> ControllerState:
+        values = self.encoding.decode(bits)
+        key = (tuple(sorted(bits.items())), goal)
+        state_id = self._ids.setdefault(key, len(self._ids))
+        return ControllerState(state_id, values, goal)
+
+    def _encode(self, values: Mapping[str, Value]) -> dict[str, bool]:
+        known = {v.name for v in self.spec.variables}
+        try:
+            return self.encoding.encode({k: v for k, v in values.items() if k in known})
+        except ValueError as exc:
+            raise SemplanError(str(exc)) from None
+
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        bits = self.initial_bits(self._encode(inputs))
+        return None if bits is None else self.make_state(bits, 0)
+
+    def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
+        input_names = [v.name for v in self.spec.inputs]
+        missing = [n for n in input_names if n not in inputs]
+        if missing:
+            raise SemplanError(f"successor needs every input; missing: {', '.join(missing)}")
+        state_bits = self._encode(state.values)
+        input_bits = self._encode({k: v for k, v in inputs.items() if k in input_names})
+        allowed = self.bdd.let({primed(k): v for k, v in input_bits.items()}, self.allowed_inputs(state_bits))
+        if allowed == self.bdd.false:
+            return None
+        step = self.step_bits(state_bits, state.goal, input_bits)
+        if step is None:
+            return None
+        nxt, goal = step
+        return self.make_state(nxt, goal)
