@@ -209,3 +209,19 @@ def test_initial_assumption_about_outputs_quantifies_them(enumeration):
     assert verify(about_outputs, controller(ALTERNATE)).ok
     message = failing(verify(about_outputs, controller(ALTERNATE, initial=(0,))), "initial states")
     assert "no initial state for the initial inputs [req]" in message
+
+
+def test_a_goal_index_outside_the_spec_goals_is_a_domain_failure():
+    states = [ControllerState(i, dict(zip(("req", "location", "grant"), v)), goal=5 if i == 2 else 0)
+              for i, v in VALUES.items()]
+    report = verify(SPEC, ExplicitController(SPEC, states, [0, 1], ALTERNATE))
+    assert "state 2 pursues goal 5, but the spec has goals 0..0" in failing(report, "domains")
+
+
+def test_cli_a_binary_controller_file_is_an_input_error(tmp_path):
+    spec_path, _ = write_case(tmp_path, {0: [2, 1], 1: [2, 1], 2: [2, 1]})
+    binary = tmp_path / "binary.json"
+    binary.write_bytes(b"\xff\xfe\x92\x00garbage")
+    result = CliRunner().invoke(main, ["check", "controller", spec_path, str(binary), "--json"])
+    assert result.exit_code == 2
+    assert "not UTF-8 text" in json.loads(result.stdout)["diagnostics"][0]["message"]

@@ -124,6 +124,8 @@ class ExplicitController:
                 data = json.load(fh)
         except OSError as exc:
             raise SemplanError(f"cannot read controller {path}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise SemplanError(f"{path}: not a controller file (not UTF-8 text)") from None
         except json.JSONDecodeError as exc:
             from semplan.errors import Diagnostic, SourceSpan
 

@@ -324,7 +324,10 @@ class _Verifier:
     def check_domains(self) -> bool:
         failures = []
         known = {v.name for v in self.spec.variables}
+        goals = max(1, len(self.spec.part("sys_liveness")))  # a spec without goals still pursues goal 0
         for s in self.controller.states:
+            if not 0 <= s.goal < goals:
+                failures.append(f"state {s.id} pursues goal {s.goal}, but the spec has goals 0..{goals - 1}")
             for v in self.spec.variables:
                 if v.name not in s.values:
                     failures.append(f"state {s.id} does not assign {v.name}")
