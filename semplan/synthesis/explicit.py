@@ -46,7 +46,7 @@ def reachable_sets(strategy: SymbolicStrategy, start) -> list:
         for j in range(goals):
             if frontier[j] == bdd.false:
                 continue
-            here = frontier[j] & game.env_trans
+            here = frontier[j] & strategy.env_allows
             found[(j + 1) % goals] |= game.unprime(and_exists(here, strategy.advancing[j], current))
             found[j] |= game.unprime(and_exists(here, strategy.staying[j], current))
         frontier = [f & ~r for f, r in zip(found, reach)]
@@ -155,7 +155,7 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
             raise TooManyStates(f"the controller would have {count} states (limit {max_states})")
         moves_of: dict[tuple, list[tuple]] = {}
         for j in range(goals):
-            here = reach[j] & game.env_trans
+            here = reach[j] & strategy.env_allows
             for relation, next_goal in ((strategy.advancing[j], (j + 1) % goals), (strategy.staying[j], j)):
                 for m in minterm_masks(bdd, here & relation, width):
                     src, dst = split(m)

@@ -42,7 +42,10 @@ class SymbolicStrategy:
         win_next = game.prime(fixpoint.winning)
         self.goal_moves = [game.sys_trans & goal & win_next for goal in game.sys_live]
         self.output_preferences = self._preferences()
-        relations = [self._lazy(self._prioritized(j, layers)) for j, layers in enumerate(fixpoint.layers)]
+        #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
+        self.env_allows = bdd.exist(game.outputs_next, game.env_trans)
+        relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
+                     for j, layers in enumerate(fixpoint.layers)]
         #: per goal, the deterministic moves that satisfy the goal (the counter advances) and the others
         self.advancing = [r & goal for r, goal in zip(relations, game.sys_live)]
         self.staying = [r & ~goal for r, goal in zip(relations, game.sys_live)]
@@ -64,6 +67,19 @@ class SymbolicStrategy:
             relation |= moves & ~covered
             covered |= bdd.exist(game.outputs_next, moves)
         return relation
+
+    def _keeping_env_rules(self, relation):
+        """Prefer moves that keep the environment's safety when it talks about next outputs.
+
+        Breaking an environment rule wins the step for the system (that is how
+        ``cpre`` counts it), but a controller that does it when it need not
+        leaves the environment's next input without a lawful continuation.
+        """
+        game, bdd = self.game, self.bdd
+        if not bdd.support(game.env_trans) & set(game.outputs_next):
+            return relation
+        lawful = relation & game.env_trans
+        return lawful | (relation & ~bdd.exist(game.outputs_next, lawful))
 
     def _lazy(self, relation, next_state: bool = True):
         """Keep only the lazy choice of outputs, decided bit by bit, symbolically.
@@ -115,8 +131,7 @@ class SymbolicStrategy:
 
     def allowed_inputs(self, state_bits: Mapping[str, bool]):
         """The next inputs the environment's safety allows from a state (a BDD over next input bits)."""
-        game = self.game
-        return self.bdd.exist(game.outputs_next, self.bdd.let(dict(state_bits), game.env_trans))
+        return self.bdd.let(dict(state_bits), self.env_allows)
 
     def step_bits(self, state_bits: Mapping[str, bool], goal: int, input_bits: Mapping[str, bool]):
         """The strategy's move: (next bits, next goal), or None when no move exists."""
