@@ -92,16 +92,19 @@ class Fixpoints:
             return self.bdd.forall(game.inputs_next, self.bdd.exist(game.outputs_next, good))
         return self.cpre_from_moves(self.sys_moves(target_trans))
 
-    def epre(self, target_trans):
-        """The environment's predecessor: some next input, allowed by its safety, such that
+    def epre_moves(self, target_trans):
+        """The environment's good moves: (state, next input) allowed by its safety such that
         every system response allowed by the system's safety lies in ``target_trans``."""
         game = self.game
         bdd = self.bdd
         if self._env_reads_outputs:
-            kept = bdd.forall(game.outputs_next, game.env_trans & (~game.sys_trans | target_trans))
-            return bdd.exist(game.inputs_next, kept)
+            return bdd.forall(game.outputs_next, game.env_trans & (~game.sys_trans | target_trans))
         escapes = and_exists(game.sys_trans, ~target_trans, game.outputs_next)
-        return and_exists(game.env_trans, ~escapes, game.inputs_next)
+        return game.env_trans & ~escapes
+
+    def epre(self, target_trans):
+        """The environment's controllable predecessor: states with a good move (see ``epre_moves``)."""
+        return self.bdd.exist(self.game.inputs_next, self.epre_moves(target_trans))
 
     # -- the system's fixpoints ----------------------------------------------------
 
