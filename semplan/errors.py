@@ -11,6 +11,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
+#: source lines longer than this are shown as a window of this many columns around the caret
+EXCERPT_WIDTH = 120
+
+
 @dataclass(frozen=True)
 class SourceSpan:
     """A place in a file the user wrote; lines and columns count from 1."""
@@ -74,6 +78,13 @@ class Diagnostic:
         if self.span.end_line == self.span.line and self.span.end_col and self.span.end_col > col:
             width = self.span.end_col - col
         width = max(1, min(width, len(line) - col + 1))
+        if len(line) > EXCERPT_WIDTH:
+            # a generated or minified line: show the part around the caret, not thousands of columns
+            start = max(0, min(col - 1 - EXCERPT_WIDTH // 4, len(line) - EXCERPT_WIDTH))
+            shown = line[start:start + EXCERPT_WIDTH]
+            line = ("..." if start else "") + shown + ("..." if start + EXCERPT_WIDTH < len(line) else "")
+            col = col - start + (3 if start else 0)
+            width = max(1, min(width, EXCERPT_WIDTH - (col - 1 - (3 if start else 0))))
         gutter = f"{self.span.line:>4} | "
         return [gutter + line, " " * (len(gutter) + col - 1) + "^" + "~" * (width - 1)]
 

@@ -65,3 +65,12 @@ def test_a_region_cannot_connect_to_itself():
         compile_text("regions a, b\na connects to b, a\n", "t.spec")
     error = caught.value.diagnostics[0]
     assert "'a' cannot connect to itself" in error.message and (error.span.line, error.span.col) == (2, 18)
+
+
+def test_a_very_long_source_line_is_shown_as_a_window_with_the_caret_under_the_word():
+    text = "sensor s\naction wave\nalways " + "wave and " * 300 + "foo" + " and wave" * 300 + "\n"
+    with pytest.raises(SemplanError) as caught:
+        compile_text(text, "long.spec")
+    excerpt, caret = caught.value.diagnostics[0].render().splitlines()[1:3]
+    assert len(excerpt) < 200 and excerpt.count("...") == 2
+    assert excerpt[caret.index("^"):].startswith("foo") and caret.strip() == "^~~"
