@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from reference_gr1 import ExplicitGame, controller_problems, domain_values
+from reference_gr1 import ExplicitGame, controller_problems, domain_values, reference_realizable
 
 from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
-from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, IntDomain, Variable
+from semplan.diagnosis.rules import RuleGame
+from semplan.logic.gr1 import PARTS, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.synthesis.explicit import extract_explicit
-from semplan.synthesis.solver import SEMANTICS, synthesize
+from semplan.synthesis.solver import SEMANTICS, check_realizable, synthesize
 from semplan.synthesis.verifier import verify
 
 CROSSCHECK = settings(
@@ -110,6 +111,7 @@ def test_verdict_matches_reference(spec):
         expected = game.initial_ok(winning, semantics)
         result = synthesize(spec, semantics, counterstrategy=False)
         assert result.realizable == expected, f"{semantics}: solver says {result.realizable}, reference {expected}"
+        assert check_realizable(spec, semantics).realizable == expected, f"{semantics}: early-stopping check differs"
 
 
 @CROSSCHECK
@@ -124,3 +126,19 @@ def test_extracted_controller_is_correct(spec):
         report = verify(spec, controller, semantics)
         assert report.ok, f"{semantics}: verifier rejects the controller: {report.failures}"
         assert controller_problems(game, controller, semantics) == []
+
+
+@settings(CROSSCHECK, max_examples=60)
+@given(specs(), st.sampled_from(SEMANTICS), st.data())
+def test_sub_spec_verdicts_on_one_manager(spec, semantics, data):
+    """Diagnosis asks one BDD manager about many sub-specs in turn; each answer must be the reference's."""
+    game = RuleGame(spec, semantics)
+    refs = [(part, i) for part in PARTS for i in range(len(spec.part(part)))]
+    for _ in range(3):
+        dropped = data.draw(st.sets(st.sampled_from(refs)) if refs else st.just(set()))
+        goals_false = data.draw(st.booleans())
+        kept = {part: tuple(c for i, c in enumerate(spec.part(part)) if (part, i) not in dropped) for part in PARTS}
+        if goals_false:
+            kept["sys_liveness"] = (Clause(FALSE),)
+        expected = reference_realizable(spec.with_parts(**kept), semantics)
+        assert game.realizable(dropped, goals_false) == expected, f"dropped {sorted(dropped)}, goals false: {goals_false}"
