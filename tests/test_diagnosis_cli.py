@@ -79,3 +79,40 @@ def test_explain_bad_input_is_a_positioned_error(tmp_path):
     result = run("explain", str(path))
     assert result.exit_code == 2
     assert f"{path}:2:" in result.output and "Traceback" not in result.output
+
+
+def test_check_realizability_explains_an_unrealizable_spec():
+    result = run("check", "realizability", DOOR)
+    assert result.exit_code == 1, result.output
+    assert result.output.startswith("unrealizable (default semantics)")
+    assert_core_printed(result.output)
+
+
+def test_check_realizability_without_explanation():
+    result = run("check", "realizability", DOOR, "--no-explain")
+    assert result.exit_code == 1
+    assert "unrealizable core" not in result.output and "how the environment wins" not in result.output
+
+
+def test_check_realizability_json_carries_the_explanation():
+    result = run("check", "realizability", DOOR, "--json")
+    assert result.exit_code == 1
+    data = json.loads(result.stdout)
+    assert data["realizable"] is False
+    assert data["explanation"]["failure"]["kind"] == "goal"
+    assert [r["text"] for r in data["explanation"]["core"]["rules"]] == ["visit kitchen", "visit bedroom"]
+
+
+@pytest.mark.parametrize("explain_flag, code", [((), 2), (("--no-explain",), 0)])
+def test_check_realizability_of_a_vacuous_spec(tmp_path, explain_flag, code):
+    path = vacuous_spec(tmp_path)
+    result = run("check", "realizability", path, *explain_flag)
+    assert result.exit_code == code
+    assert result.output.startswith("realizable")
+    assert (f"{path}:4:1: error: the initial assumptions contradict" in result.output) == (code == 2)
+
+
+def test_check_realizability_of_a_fine_spec(tmp_path):
+    result = run("check", "realizability", fine_spec(tmp_path))
+    assert result.exit_code == 0
+    assert "error" not in result.output

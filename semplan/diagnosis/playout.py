@@ -50,7 +50,8 @@ class _Play:
         game.use(dropped + game.all_clauses(["sys_liveness"]))
         self.safe = Fixpoints(self.g).z_fixpoint(record=False).winning
         game.use(dropped)
-        self.env_wins, self.levels = Fixpoints(self.g).env_z_fixpoint()
+        self.fixpoints = Fixpoints(self.g)
+        self.env_wins, self.levels = self.fixpoints.env_z_fixpoint()
         self.current = self.g.inputs + self.g.outputs
 
     def decode(self, bits: Mapping[str, bool]) -> dict[str, Value]:
@@ -89,8 +90,7 @@ class _Play:
         x_ranks = ranks[assumption]
         rank = next(r for r in range(1, len(x_ranks)) if (state & x_ranks[r]) != bdd.false)
         target = stay & (g.env_live[assumption] | g.prime(x_ranks[rank - 1]))
-        good = bdd.forall(g.outputs_next, g.env_trans & (~g.sys_trans | target))
-        choices = bdd.exist(self.current, state & good)
+        choices = bdd.exist(self.current, state & self.fixpoints.epre_moves(target))
         return bdd.cube(bdd.pick(choices, care_vars=set(g.inputs_next)))
 
     def robot_move(self, state, inputs_next, goal: int):
