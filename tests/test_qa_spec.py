@@ -74,3 +74,24 @@ def test_a_very_long_source_line_is_shown_as_a_window_with_the_caret_under_the_w
     excerpt, caret = caught.value.diagnostics[0].render().splitlines()[1:3]
     assert len(excerpt) < 200 and excerpt.count("...") == 2
     assert excerpt[caret.index("^"):].startswith("foo") and caret.strip() == "^~~"
+
+
+@pytest.mark.parametrize(
+    ("rule", "formula"),
+    [
+        ("always st is open", "st == open"),
+        ("always st is closed", "st == closed"),
+        ("always st is not closed", "st != closed"),  # not the same as 'is open' with a third value
+        ("always st is not open", "st != open"),
+    ],
+)
+def test_open_and_closed_may_be_values_of_an_enumeration(rule, formula):
+    spec = compile_text(f"robot variable st: open, closed, ajar\n{rule}\n", "t.spec")
+    (clause,) = spec.part("sys_init")
+    compare = clause.formula
+    assert f"{compare.var} {compare.op} {compare.value}" == formula
+
+
+def test_is_open_on_a_boolean_is_still_an_error():
+    with pytest.raises(SemplanError, match="'s' is not a door or container, so it cannot be open"):
+        compile_text("sensor s\nassume always s is open\n", "t.spec")

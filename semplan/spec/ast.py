@@ -62,11 +62,18 @@ class ActionRef:
 
 @dataclass(frozen=True)
 class OpenState:
-    """``fridge_door is open`` / ``is closed``."""
+    """``fridge_door is open`` / ``is closed`` / ``is not open`` / ``is not closed``.
+
+    ``state`` is the word as written and ``negated`` whether ``not``
+    came before it, so that ``mode is open`` on an enumeration with a value
+    ``open`` can still be read as a comparison.
+    """
 
     thing: Name
     is_open: bool
     span: SourceSpan
+    state: Name | None = None
+    negated: bool = False
 
 
 @dataclass(frozen=True)

@@ -531,6 +531,11 @@ class _Compiler:
 
     def _open_state(self, node: ast.OpenState, primed: bool) -> Expr:
         thing = node.thing.text
+        variable = self.variables.get(thing)
+        if thing not in self.world.openables and variable is not None and isinstance(variable.domain, EnumDomain):
+            # 'open' and 'closed' are also fine enumeration values: mode is open, mode is not closed
+            op = "!=" if node.negated else "=="
+            return self._comparison(ast.Comparison(node.thing, op, node.state, node.span), primed)
         if thing not in self.world.openables:
             word = "open" if node.is_open else "closed"
             hint = _did_you_mean(thing, self.world.openables)

@@ -265,10 +265,14 @@ class _Builder(Transformer):
         return ast.ActionRef(self._name(words[0]), target, self._span(children))
 
     def is_open(self, children):
-        return ast.OpenState(self._name(children[0]), True, self._span(children))
+        return self._open_state(children, True)
 
     def is_closed(self, children):
-        return ast.OpenState(self._name(children[0]), False, self._span(children))
+        return self._open_state(children, False)
+
+    def _open_state(self, children, is_open: bool) -> ast.OpenState:
+        negated = any(str(token).lower() == "not" for token in children[1:-1])
+        return ast.OpenState(self._name(children[0]), is_open, self._span(children), self._name(children[-1]), negated)
 
     def value(self, children):
         token = children[0]
