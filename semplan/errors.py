@@ -66,7 +66,7 @@ class Diagnostic:
         text = self.source_text
         if text is None:
             try:
-                text = Path(self.span.file).read_text(encoding="utf-8", errors="replace")
+                text = Path(self.span.file).read_text(encoding="utf-8-sig", errors="replace")
             except OSError:
                 return []
         source_lines = text.splitlines()

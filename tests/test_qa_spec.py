@@ -95,3 +95,13 @@ def test_open_and_closed_may_be_values_of_an_enumeration(rule, formula):
 def test_is_open_on_a_boolean_is_still_an_error():
     with pytest.raises(SemplanError, match="'s' is not a door or container, so it cannot be open"):
         compile_text("sensor s\nassume always s is open\n", "t.spec")
+
+
+def test_a_byte_order_mark_is_not_part_of_the_spec(tmp_path):
+    spec_file = tmp_path / "bom.spec"
+    spec_file.write_bytes("\ufeffsensor s\naction wave\nif s then wave\n".encode("utf-8"))
+    assert [v.name for v in compile_file(str(spec_file)).variables] == ["s", "wave"]
+    spec_file.write_bytes("\ufeffsensor s$\n".encode("utf-8"))
+    error = _first_error(spec_file)
+    assert (error.span.line, error.span.col) == (1, 9)
+    assert error.render().splitlines()[1:3] == ["   1 | sensor s$", "               ^"]

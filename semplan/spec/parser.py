@@ -426,6 +426,7 @@ _PARSE_LOCK = threading.Lock()
 def parse_text(text: str, filename: str = "<string>") -> ast.SpecAST:
     """Parse one file's text (includes are not followed; see the compiler)."""
     lark, builder = _parser()
+    text = text.removeprefix("\ufeff")  # the byte order mark some Windows editors write
     source = text if text.endswith("\n") else text + "\n"
     try:
         with _PARSE_LOCK, gc_paused():
@@ -443,7 +444,7 @@ def parse_file(path: str) -> ast.SpecAST:
 
 def read_source(path: str, span: SourceSpan | None = None) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise SemplanError(f"{path}: no such file", span) from None
     except UnicodeDecodeError:
