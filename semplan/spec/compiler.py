@@ -184,7 +184,7 @@ class _Compiler:
         if floorplan is not None:
             world = world_from_floorplan(floorplan, str(Path(floorplan.path).resolve()) if floorplan.path else None)
         elif map_path is not None:
-            world = self._load_map(self._existing_map(Path.cwd(), map_path, None))
+            world = self._load_map(self._existing_map(Path(), map_path, None))
         elif map_decls:
             first = map_decls[0]
             world = self._load_map(self._existing_map(_base_dir(first.span.file), first.path, first.span))
