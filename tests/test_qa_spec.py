@@ -105,3 +105,23 @@ def test_a_byte_order_mark_is_not_part_of_the_spec(tmp_path):
     error = _first_error(spec_file)
     assert (error.span.line, error.span.col) == (1, 9)
     assert error.render().splitlines()[1:3] == ["   1 | sensor s$", "               ^"]
+
+
+@pytest.mark.parametrize(
+    ("rule", "hint"),
+    [
+        ("when s, avoid kitchen", "'avoid' starts a rule of its own"),
+        ("always visit kitchen", "'visit' starts a rule of its own"),
+        ("when each room, wave", "write 'in each room'"),
+    ],
+)
+def test_a_keyword_read_as_an_action_is_not_offered_as_one_to_declare(rule, hint):
+    with pytest.raises(SemplanError) as caught:
+        compile_text(f"regions kitchen\nsensor s\naction wave\n{rule}\n", "t.spec")
+    error = caught.value.diagnostics[0]
+    assert hint in error.hint and "declare it" not in error.hint
+
+
+def test_a_move_in_an_initial_condition_is_named_as_such():
+    with pytest.raises(SemplanError, match="'next' and moves look at the second"):
+        compile_text("regions a, b\na connects to b\ninitially moves to b\n", "t.spec")

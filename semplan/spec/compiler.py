@@ -30,7 +30,7 @@ from semplan.logic.expr import (
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.spec import ast
-from semplan.spec.parser import gc_paused, parse_text, read_source
+from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
 from semplan.spec.world import World, world_from_floorplan
 from semplan.world.loader import load_floorplan
 from semplan.world.model import Floorplan
@@ -522,8 +522,13 @@ class _Compiler:
                 self._record(name, primed, node.span)
                 return Var(name, primed)
         phrase = f"{node.verb.text} {target}" if target else node.verb.text
+        verb = node.verb.text.lower()
         if target in ("open", "closed") and node.verb.text in self.world.openables:
             hint = f"write '{node.verb.text} is {target}'"
+        elif verb in ("each", "any"):
+            hint = f"'{phrase}' is a group of regions; to say the robot is there, write 'in {phrase}'"
+        elif verb in STATEMENT_KEYWORDS:
+            hint = f"'{node.verb.text}' starts a rule of its own and cannot stand inside a formula"
         else:
             phrases = [f"{v} {t}" if t else v for v, t in self.actions]
             hint = _did_you_mean(phrase, phrases) or "declare it: action " + phrase
@@ -727,7 +732,7 @@ class _Compiler:
             primed = self._leaf_of(leaves, None, True)
             if primed:
                 raise self.error(
-                    "an initial condition describes the first state; 'next' has no meaning here",
+                    "an initial condition describes the first state; 'next' and moves look at the second",
                     primed[1],
                     "move it into a rule: if ... then next ...",
                 )
