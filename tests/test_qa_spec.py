@@ -125,3 +125,9 @@ def test_a_keyword_read_as_an_action_is_not_offered_as_one_to_declare(rule, hint
 def test_a_move_in_an_initial_condition_is_named_as_such():
     with pytest.raises(SemplanError, match="'next' and moves look at the second"):
         compile_text("regions a, b\na connects to b\ninitially moves to b\n", "t.spec")
+
+
+@pytest.mark.parametrize("rule", ["patrol a, b, a", "visit each of a, a", "always in any of (b, a, b)"])
+def test_a_region_listed_twice_is_an_error(rule):
+    with pytest.raises(SemplanError, match="is listed twice"):
+        compile_text(f"regions a, b\na connects to b\n{rule}\n", "t.spec")

@@ -596,7 +596,17 @@ class _Compiler:
             if not regions:
                 raise self.error("there are no regions of that kind", group.span, "give a map or declare regions")
             return list(regions)
-        return [self._region(n) for n in group.names]
+        return self._listed_regions(group.names)
+
+    def _listed_regions(self, names: Iterable[ast.Name]) -> list[str]:
+        """The regions of a written list; a region listed twice is a slip (patrol a, b, a makes no third goal)."""
+        regions: list[str] = []
+        for name in names:
+            region = self._region(name)
+            if region in regions:
+                raise self.error(f"'{region}' is listed twice", name.span, "list each region once")
+            regions.append(region)
+        return regions
 
     def _region(self, name: ast.Name) -> str:
         if name.text in self.world.regions:
@@ -648,7 +658,7 @@ class _Compiler:
             self._compile_rule(rule, rule.text)
             return
         group = each[0]
-        members = self.world.rooms if group.kind == "each_room" else [self._region(n) for n in group.names]
+        members = self.world.rooms if group.kind == "each_room" else self._listed_regions(group.names)
         for member in members:
             self._binding = {id(group): member}
             self._compile_rule(rule, f"{rule.text} [{member}]")
