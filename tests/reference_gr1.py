@@ -222,3 +222,50 @@ def controller_problems(game: ExplicitGame, controller, semantics: str) -> list[
                 reachable.add(tid)
                 frontier.append(tid)
     return problems
+
+
+def play_problems(game: ExplicitGame, strategy, semantics: str, rng, steps: int = 12) -> list[str]:
+    """Play ``strategy`` (the ``Strategy`` protocol) against random allowed inputs from ``rng``; what went wrong.
+
+    The start gives the strategy inputs that some allowed start has (under the
+    robotics semantics one allowed by both initial conditions) and takes the
+    state it picks, which must be allowed by both and winning. Every state
+    reached by steps that keep the environment's safety must be winning and
+    every such step must keep the system's safety; the play ends early when
+    the environment has no allowed input.
+    """
+    winning = game.winning()
+    shape = (len(game.inputs), len(game.outputs))
+    allowed_start = game.env_init & game.sys_init if semantics == "robotics" else game.env_init
+    starts = np.flatnonzero(allowed_start.reshape(shape).any(axis=1))
+    if starts.size == 0:
+        return []
+    given = game.inputs[rng.choice(starts.tolist())]
+    state = strategy.initial(given)
+    if state is None:
+        return [f"no initial state for {given}"]
+    s = game.index(state.values)
+    if any(state.values[name] != value for name, value in given.items()) or not (
+        game.env_init[s] and game.sys_init[s] and winning[s]
+    ):
+        return [f"initial state {state.values} for {given} is not an allowed winning start there"]
+    problems = []
+    for _ in range(steps):
+        allowed = np.flatnonzero(game.env_safety[s].reshape(shape).any(axis=1))
+        if allowed.size == 0:
+            break
+        inputs = game.inputs[rng.choice(allowed.tolist())]
+        following = strategy.successor(state, inputs)
+        if following is None:
+            problems.append(f"no answer from {state.values} to allowed inputs {inputs}")
+            break
+        t = game.index(following.values)
+        if any(following.values[name] != value for name, value in inputs.items()):
+            problems.append(f"the answer {following.values} does not carry the inputs {inputs}")
+        if not game.env_safety[s, t]:
+            break  # the system's answer broke the environment's rule: the play is won
+        if not (game.sys_safety[s, t] and winning[t]):
+            problems.append(f"step {state.values} -> {following.values} breaks a safety guarantee or loses")
+            break
+        state, s = following, t
+    return problems

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from reference_gr1 import ExplicitGame, controller_problems, domain_values, reference_realizable
+from reference_gr1 import ExplicitGame, controller_problems, domain_values, play_problems, reference_realizable
 
 from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
 from semplan.diagnosis.rules import RuleGame
@@ -122,10 +122,26 @@ def test_extracted_controller_is_correct(spec):
         result = synthesize(spec, semantics, counterstrategy=False)
         if not result.realizable:
             continue
-        controller = extract_explicit(result.strategy)
-        report = verify(spec, controller, semantics)
-        assert report.ok, f"{semantics}: verifier rejects the controller: {report.failures}"
-        assert controller_problems(game, controller, semantics) == []
+        for minimize in (False, True):
+            controller = extract_explicit(result.strategy, minimize=minimize)
+            report = verify(spec, controller, semantics)
+            assert report.ok, f"{semantics}, minimize={minimize}: verifier rejects the controller: {report.failures}"
+            assert controller_problems(game, controller, semantics) == []
+
+
+@CROSSCHECK
+@given(specs(env_reads_next_outputs=False), st.randoms(use_true_random=False))
+def test_symbolic_strategy_plays_safely(spec, rng):
+    """The executor steps the symbolic strategy itself; random allowed inputs must never make it lose.
+
+    (Environment rules about the next outputs are left out: see the strict xfail in
+    test_crosscheck_regressions.py.)
+    """
+    game = ExplicitGame(spec)
+    for semantics in SEMANTICS:
+        result = synthesize(spec, semantics, counterstrategy=False)
+        if result.realizable:
+            assert play_problems(game, result.strategy, semantics, rng) == []
 
 
 @settings(CROSSCHECK, max_examples=60)

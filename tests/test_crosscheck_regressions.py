@@ -33,6 +33,9 @@ e1, s1 = Var("e", True), Var("s", True)
 COLOUR = Variable("c", "env", EnumDomain(("red", "green", "blue")))
 LEVEL = Variable("k", "sys", IntDomain(-1, 1))
 COUNT = Variable("n", "sys", IntDomain(0, 2))
+#: from a state with e and s the only winning answer breaks the environment's rule "s -> s'"
+ESCAPE_ONLY = GR1Spec(variables=(E, S), env_safety=(Clause(Implies(s, s1)),), sys_safety=(Clause(Not(e)),),
+                      name="winning only by breaking the environment's rule")
 ENV_RULE_ON_ROBOT = GR1Spec(variables=(E, S), env_safety=(Clause(s1),), name="env rule on the robot's next move")
 MONOTONE_COLOUR = (
     Implies(Compare("c", "==", "green"), Compare("c", ">=", "green", True)),
@@ -112,6 +115,10 @@ CASES = [
               env_liveness=(e,), sys_liveness=(e,)), True, True),
     # The environment's only rule is about the robot's next move; the robot keeps it by setting s.
     Case(ENV_RULE_ON_ROBOT, True, True),
+    # A state with e true has no move keeping the rule !e, so the system must start with s and
+    # then answer s' false, which breaks the environment's rule s -> s' and wins. Default: the
+    # system picks s. Robotics: the start (e, !s) is allowed and losing.
+    Case(ESCAPE_ONLY, True, False),
     # A three-value enumeration the environment only moves up, in declaration order
     # (red < green < blue); the system must report blue and see the report infinitely often.
     # With no promise the environment stays red forever.
@@ -160,14 +167,25 @@ def test_hand_verdicts(case, semantics):
     assert controller_problems(game, controller, semantics) == []
 
 
-@pytest.mark.xfail(strict=True, reason="extract_explicit drops the strategy's moves that break an environment "
-                   "rule about the next outputs (the lazy strategy prefers s' false here), leaving states with "
-                   "no successor for inputs the environment may give")
 @pytest.mark.parametrize("semantics", SEMANTICS)
 def test_controller_answers_when_env_safety_reads_next_outputs(semantics):
+    """Every input the environment may give gets an answer, though the lazy choice s' false breaks its rule.
+
+    (Found by this cross-check; fixed in the strategy and extraction.)
+    """
     game = ExplicitGame(ENV_RULE_ON_ROBOT)
     controller = extract_explicit(synthesize(ENV_RULE_ON_ROBOT, semantics, counterstrategy=False).strategy)
     assert controller_problems(game, controller, semantics) == []
+
+
+@pytest.mark.xfail(strict=True, reason="the symbolic strategy only offers moves that keep the system's safety, "
+                   "so from a state won only by breaking the environment's rule on the next outputs it has no "
+                   "answer (successor returns None, which the executor reads as a broken assumption)")
+def test_strategy_answers_when_winning_needs_breaking_env_rule():
+    strategy = synthesize(ESCAPE_ONLY, "default", counterstrategy=False).strategy
+    start = strategy.initial({"e": True})
+    assert start is not None and start.values["s"] is True
+    assert strategy.successor(start, {"e": False}) is not None
 
 
 def small_benchmarks() -> list:
