@@ -29,13 +29,24 @@ def describe_bits(game: RuleGame, states) -> str:
     return ", ".join(words) if words else "the first state"
 
 
+#: how many of the other conflicting assumptions one message names before it counts the rest
+NAMED_PARTNERS = 4
+
+
+def _partners(rule: Rule, rules: list[Rule]) -> str:
+    """`` (together with a.spec:7, a.spec:9 and 5 more)``: short, since every partner has its own message."""
+    others = [f"{o.origin.file}:{o.origin.line}" for o in rules if o is not rule]
+    if not others:
+        return ""
+    named = ", ".join(others[:NAMED_PARTNERS])
+    rest = len(others) - NAMED_PARTNERS
+    return f" (together with {named}{f' and {rest} more' if rest > 0 else ''})"
+
+
 def _assumption_diagnostics(rules: list[Rule], cause: str, severity: str, hint: str) -> list[Diagnostic]:
-    lines = {id(r): f"{r.origin.file}:{r.origin.line}" for r in rules}
     found = []
     for rule in rules:
-        others = [lines[id(o)] for o in rules if o is not rule]
-        together = f" (together with {', '.join(others)})" if others else ""
-        found.append(Diagnostic(f"{cause}: {rule.describe()}{together}", rule.origin, severity, hint))
+        found.append(Diagnostic(f"{cause}: {rule.describe()}{_partners(rule, rules)}", rule.origin, severity, hint))
     return found
 
 
