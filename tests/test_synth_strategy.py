@@ -122,3 +122,15 @@ def test_minterm_masks_agrees_with_pick_iter():
         levels = bdd.var_levels
         want = sorted(sum(1 << levels[k] for k, v in a.items() if v) for a in bdd.pick_iter(u, care_vars=set(names)))
         assert sorted(minterm_masks(bdd, u, len(names))) == want
+
+
+def test_extraction_limits_stop_early():
+    from semplan.synthesis.explicit import TooManyStates
+    from semplan.synthesis.families import arbiter
+
+    strategy = synthesize(arbiter(6)).strategy
+    with pytest.raises(TooManyStates):
+        extract_explicit(strategy, max_states=10)
+    with pytest.raises(TooManyStates):
+        extract_explicit(strategy, max_transitions=10)
+    assert verify(arbiter(3), extract_explicit(synthesize(arbiter(3)).strategy)).ok

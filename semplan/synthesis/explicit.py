@@ -33,8 +33,11 @@ def initial_set(strategy: SymbolicStrategy):
     return strategy.lazy_initial_states
 
 
-def reachable_sets(strategy: SymbolicStrategy, start) -> list:
-    """Per goal, the states reachable under the strategy with that goal pending (symbolic BFS)."""
+def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = None) -> list:
+    """Per goal, the states reachable under the strategy with that goal pending (symbolic BFS).
+
+    Stops with :class:`TooManyStates` as soon as more than ``max_states`` are found.
+    """
     game, bdd = strategy.game, strategy.bdd
     goals = len(strategy.advancing)
     current = game.inputs + game.outputs
@@ -51,6 +54,10 @@ def reachable_sets(strategy: SymbolicStrategy, start) -> list:
             found[j] |= game.unprime(and_exists(here, strategy.staying[j], current))
         frontier = [f & ~r for f, r in zip(found, reach)]
         reach = [r | f for r, f in zip(reach, frontier)]
+        if max_states is not None:
+            count = sum(int(r.count(len(current))) for r in reach)
+            if count > max_states:
+                raise TooManyStates(f"the controller would have more than {max_states} states ({count} found so far)")
     return reach
 
 
@@ -131,7 +138,8 @@ class MaskSplitter:
         return src, dst
 
 
-def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = None) -> ExplicitController:
+def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = None,
+                     max_transitions: int | None = None) -> ExplicitController:
     """The explicit controller of the states reachable under ``strategy`` (optionally minimized).
 
     The reachable states are found symbolically first; then one enumeration
@@ -144,22 +152,24 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     order = game.inputs + game.outputs
     goals = len(strategy.advancing)
     was_reordering = game.reordering
-    game.set_reordering(False)  # the level of each bit must stay put while masks are read
     try:
         width = 2 * len(order)
-        split = MaskSplitter(bdd, order)
         start = initial_set(strategy)
-        reach = reachable_sets(strategy, start)
-        count = sum(int(r.count(len(order))) for r in reach)
-        if max_states is not None and count > max_states:
-            raise TooManyStates(f"the controller would have {count} states (limit {max_states})")
+        reach = reachable_sets(strategy, start, max_states)
+        game.set_reordering(False)  # the level of each bit must stay put while masks are read
+        split = MaskSplitter(bdd, order)
+        moves = [(reach[j] & strategy.env_allows & relation, next_goal) for j in range(goals)
+                 for relation, next_goal in ((strategy.advancing[j], (j + 1) % goals), (strategy.staying[j], j))]
+        if max_transitions is not None:
+            count = sum(int(m.count(width)) for m, _ in moves)
+            if count > max_transitions:
+                raise TooManyStates(f"the controller would have {count} transitions (limit {max_transitions})")
         moves_of: dict[tuple, list[tuple]] = {}
-        for j in range(goals):
-            here = reach[j] & strategy.env_allows
-            for relation, next_goal in ((strategy.advancing[j], (j + 1) % goals), (strategy.staying[j], j)):
-                for m in minterm_masks(bdd, here & relation, width):
-                    src, dst = split(m)
-                    moves_of.setdefault((src, j), []).append((dst, next_goal))
+        for index, (transitions, next_goal) in enumerate(moves):
+            goal = index // 2
+            for m in minterm_masks(bdd, transitions, width):
+                src, dst = split(m)
+                moves_of.setdefault((src, goal), []).append((dst, next_goal))
         no_next = bdd.cube({primed(name): False for name in order})
         starts = sorted(split(m)[0] for m in minterm_masks(bdd, start & no_next, width))
     finally:
