@@ -88,3 +88,8 @@ def test_compile_never_writes_over_an_included_file_or_the_map(tmp_path):
     mapped = _write(tmp_path / "mapped.spec", 'map "house.yaml"\nvisit kitchen\n')
     result = run("compile", mapped, "-o", str(map_copy))
     assert result.exit_code == 2 and map_copy.read_text() == Path(HOUSE).read_text()
+
+
+def test_map_locate_prints_the_point_as_given_not_rounded_onto_the_map():
+    result = run("map", "locate", HOUSE, "12.0000001", "8")
+    assert result.exit_code == 1 and "(12.0000001, 8) is outside every region" in result.output

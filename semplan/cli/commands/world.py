@@ -119,6 +119,6 @@ def register(main: click.Group, check: click.Group) -> None:
         if as_json:
             emit_json({"ok": True, "point": [x, y], "region": region})
         else:
-            console.print(region if region is not None else f"({x:g}, {y:g}) is outside every region")
+            console.print(region if region is not None else f"({x:.12g}, {y:.12g}) is outside every region")
         if region is None:
             sys.exit(EXIT_NEGATIVE)
