@@ -99,3 +99,16 @@ def test_counterstrategy_json_round_trip_fields():
     doc = synthesize(fridge()).counterstrategy.to_json()
     assert doc["format"] == "semplan-counterstrategy" and doc["semantics"] == "default"
     assert {"id", "values", "blocked_goal", "assumption", "successors"} <= set(doc["states"][0])
+
+
+def test_unanswerable_start_names_the_input():
+    person = Var("person_in_hall")
+    loc = lambda v: Compare("location", "==", v)  # noqa: E731
+    spec = GR1Spec(
+        variables=(Variable("person_in_hall", "env", role="sensor"),
+                   Variable("location", "sys", EnumDomain(("kitchen", "hall")), role="location")),
+        sys_init=(Clause(loc("kitchen")), Clause(Or((Not(person), loc("hall"))))),
+        name="start",
+    )
+    words = " ".join(synthesize(spec).counterstrategy.explain())
+    assert "starts with person_in_hall" in words

@@ -47,6 +47,8 @@ class CounterStrategy:
     successors: dict[int, list[int]]
     #: True when the state limit stopped the construction (the play-out is still valid)
     truncated: bool = False
+    #: initial inputs the environment may choose for which no initial output keeps the initial guarantees
+    unanswerable_start: dict | None = None
     stats: dict = field(default_factory=dict)
 
     def state(self, state_id: int) -> CounterState:
@@ -96,6 +98,11 @@ class CounterStrategy:
         """A few sentences in the spec's words: what the environment does and what the robot misses."""
         spec = self.spec
         if not self.initial_ids:
+            if self.unanswerable_start is not None:
+                words = [w for v in spec.inputs
+                         for w in describe_state(GR1Spec(variables=(v,)), self.unanswerable_start)] or ["all inputs false"]
+                return [f"the environment starts with {', '.join(words)}; then no initial state of the robot "
+                        "satisfies its initial guarantees"]
             return ["no initial state satisfies the initial conditions, so the robot cannot even start"]
         play, loop = self.playout()
         lines = [f"the play starts: {', '.join(describe_state(spec, play[0].values)) or '(all false)'}"]
@@ -218,14 +225,20 @@ def _explicit(solver, fixpoints, losing, levels, order, split, max_states) -> Co
             if target_id is not None:
                 targets.append(target_id)
         successors[sid] = targets
-    return CounterStrategy(solver.spec, solver.semantics, states, initial_ids, successors, truncated,
+    unanswerable = None
+    if not initial_ids and solver.semantics == "default":
+        stuck = bdd.exist(game.outputs, game.env_init) & ~bdd.exist(game.outputs, game.env_init & game.sys_init)
+        if stuck != bdd.false:
+            picked = _lazy_inputs(bdd, stuck, game.inputs)
+            unanswerable = solver.encoding.decode(picked)
+    return CounterStrategy(solver.spec, solver.semantics, states, initial_ids, successors, truncated, unanswerable,
                            {"states": len(states), "levels": len(levels)})
 
 
-def _lazy_inputs(bdd, choices, inputs_next: list[str]) -> dict[str, bool]:
-    """One input assignment from ``choices``, preferring false bit by bit (a lexicographically minimal input)."""
+def _lazy_inputs(bdd, choices, names: list[str]) -> dict[str, bool]:
+    """One assignment of ``names`` from ``choices``, preferring false bit by bit (lexicographically minimal)."""
     picked = {}
-    for name in inputs_next:
+    for name in names:
         restricted = bdd.let({name: False}, choices)
         value = restricted == bdd.false
         if value:
