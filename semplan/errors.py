@@ -7,9 +7,13 @@ the source line and a caret) and exit with code 2 instead of a traceback.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+
+#: characters an excerpt shows as U+FFFD (tabs are expanded before)
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 
 #: source lines longer than this are shown as a window of this many columns around the caret
 EXCERPT_WIDTH = 120
@@ -72,7 +76,8 @@ class Diagnostic:
         source_lines = text.splitlines()
         if self.span.line > len(source_lines):
             return []
-        line = source_lines[self.span.line - 1].expandtabs(1)
+        # control characters (an escape sequence, a binary file) must not reach the terminal
+        line = _CONTROL.sub("\ufffd", source_lines[self.span.line - 1].expandtabs(1))
         col = max(self.span.col, 1)
         width = 1
         if self.span.end_line == self.span.line and self.span.end_col and self.span.end_col > col:
@@ -113,3 +118,30 @@ class SemplanError(Exception):
 
     def render(self) -> str:
         return "\n".join(d.render() for d in self.diagnostics)
+
+
+def read_user_file(path: str | Path, span: SourceSpan | None = None) -> str:
+    """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
+
+    A byte order mark is dropped; a file that is not UTF-8 is reported at its
+    first bad byte. ``span`` is where the file was named (an include line), if
+    anywhere.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise SemplanError(f"cannot read {path}: no such file", span) from None
+    except IsADirectoryError:
+        raise SemplanError(f"cannot read {path}: it is a directory, not a file", span) from None
+    except OSError as exc:
+        raise SemplanError(f"cannot read {path}: {exc.strerror}", span) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        at = f" at line {line}, column {col}" if span else ""
+        message = f"{path}: not a UTF-8 text file (byte 0x{data[exc.start]:02x}{at} is not UTF-8)"
+        shown = data.decode("utf-8-sig", errors="replace")
+        where = span or SourceSpan(str(path), line, col)
+        raise SemplanError(Diagnostic(message, where, source_text=None if span else shown)) from None

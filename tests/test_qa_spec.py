@@ -131,3 +131,42 @@ def test_a_move_in_an_initial_condition_is_named_as_such():
 def test_a_region_listed_twice_is_an_error(rule):
     with pytest.raises(SemplanError, match="is listed twice"):
         compile_text(f"regions a, b\na connects to b\n{rule}\n", "t.spec")
+
+
+def test_a_file_that_is_not_utf8_is_reported_at_its_first_bad_byte(tmp_path):
+    bad = tmp_path / "bad.spec"
+    bad.write_bytes(b"sensor s\naction wave\nalways w\xffave\n")
+    error = _first_error(bad)
+    assert "not a UTF-8 text file (byte 0xff is not UTF-8)" in error.message
+    assert (error.span.line, error.span.col) == (3, 9)
+    task = tmp_path / "task.spec"
+    task.write_text('include "bad.spec"\n')
+    error = _first_error(task)  # reported at the include line, the byte's place in the message
+    assert (error.span.file, error.span.line) == (str(task), 1) and "at line 3, column 9" in error.message
+
+
+@pytest.mark.parametrize("reader", ["spec", "map", "slugsin"])
+def test_every_reader_of_user_files_reports_the_same_way(tmp_path, reader):
+    from semplan.logic.slugsin import read_slugsin
+    from semplan.world.loader import load_floorplan
+
+    read = {"spec": compile_file, "map": load_floorplan, "slugsin": read_slugsin}[reader]
+    for path, message in [
+        (tmp_path / "absent", "no such file"),
+        (tmp_path, "it is a directory, not a file"),
+    ]:
+        with pytest.raises(SemplanError, match=message):
+            read(str(path))
+    binary = tmp_path / "binary"
+    binary.write_bytes(b"\x01\xfe\x00")
+    with pytest.raises(SemplanError) as caught:
+        read(str(binary))
+    assert caught.value.diagnostics[0].span.line == 1
+
+
+def test_control_characters_never_reach_the_terminal_in_an_error():
+    with pytest.raises(SemplanError) as caught:
+        compile_text("sensor s\x1b[31m\n", "esc.spec")
+    (diagnostic,) = caught.value.diagnostics
+    assert "U+001B" in diagnostic.message
+    assert "\x1b" not in diagnostic.render()

@@ -24,7 +24,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.expr import FALSE, TRUE, And, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children, walk
 from semplan.logic.gr1 import Clause, GR1Spec, Variable
 
@@ -79,12 +79,7 @@ class _Declaration:
 
 
 def read_slugsin(path: str) -> GR1Spec:
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SemplanError(f"cannot read {path}: {exc.strerror}") from None
-    except UnicodeDecodeError as exc:
-        raise SemplanError(f"{path}: not a text file ({exc.reason})") from None
+    text = read_user_file(path)
     return parse_slugsin(text, path)
 
 

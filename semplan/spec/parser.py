@@ -22,7 +22,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import Lexer, PatternStr
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.spec import ast
 
 #: ``semplan/grammars`` links to the top-level ``grammars/`` folder, so the grammar
@@ -443,14 +443,7 @@ def parse_file(path: str) -> ast.SpecAST:
 
 
 def read_source(path: str, span: SourceSpan | None = None) -> str:
-    try:
-        return Path(path).read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise SemplanError(f"{path}: no such file", span) from None
-    except UnicodeDecodeError:
-        raise SemplanError(f"{path}: not a UTF-8 text file", span) from None
-    except OSError as exc:
-        raise SemplanError(f"cannot read {path}: {exc.strerror}", span) from None
+    return read_user_file(path, span)
 
 
 def _describe_terminal(name: str, lark: Lark) -> str:
@@ -488,7 +481,8 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
     elif token is not None:
         found, end_col = f"'{token}'", col + len(str(token))
     elif isinstance(exc, UnexpectedCharacters) and exc.pos_in_stream < len(text):
-        found, end_col = f"character '{text[exc.pos_in_stream]}'", col + 1
+        char = text[exc.pos_in_stream]
+        found, end_col = (f"character '{char}'" if char.isprintable() else f"character U+{ord(char):04X}"), col + 1
     else:
         found, end_col = "end of file", None
     expected = set(getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ())

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 from shapely.geometry import LinearRing, LineString, Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
 from yaml.nodes import Node
 
-from semplan.errors import SemplanError
+from semplan.errors import read_user_file
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
 from semplan.world.adjacency import EDGE_TOLERANCE, derive_adjacency, reachable
 from semplan.world.model import Adjacency, Container, Door, Floorplan, Obstacle, Region, Robot, WorldObject
@@ -38,15 +37,7 @@ class _Shape:
 
 def load_floorplan(path: str) -> Floorplan:
     """Parse, build and validate a floorplan; raises SemplanError with the offending node's position."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SemplanError(f"{path}: no such file") from None
-    except UnicodeDecodeError as exc:
-        raise SemplanError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise SemplanError(f"{path}: cannot read: {exc.strerror}") from None
-    return parse_floorplan(text, str(path))
+    return parse_floorplan(read_user_file(path), str(path))
 
 
 def parse_floorplan(text: str, path: str = "<floorplan>") -> Floorplan:
