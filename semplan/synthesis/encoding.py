@@ -174,13 +174,3 @@ class SymbolicGame:
         # GR(1) with no liveness on a side means "GF true" on that side
         self.env_live = chosen("env_liveness") or [bdd.true]
         self.sys_live = chosen("sys_liveness") or [bdd.true]
-
-    # -- states ------------------------------------------------------------------
-
-    def state_bdd(self, values: Mapping[str, bool], next_state: bool = False):
-        """The cube of one (partial) assignment of current bits (or next bits)."""
-        names = self.prime_map if next_state else None
-        return self.bdd.cube({(names[k] if names else k): bool(v) for k, v in values.items()})
-
-    def node_count(self, u) -> int:
-        return u.dag_size

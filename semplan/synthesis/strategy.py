@@ -114,19 +114,14 @@ class SymbolicStrategy:
 
     # -- bit level ---------------------------------------------------------------
 
-    def pick_outputs(self, moves, current_bits: Mapping[str, bool] | None, next_state: bool = True) -> dict[str, bool]:
-        """A lazy output assignment from ``moves`` (a nonempty BDD over the output bits left)."""
+    def pick_initial_outputs(self, options) -> dict[str, bool]:
+        """Current output bits from ``options`` (nonempty), false wherever possible, bit by bit."""
         bdd = self.bdd
         chosen: dict[str, bool] = {}
-        for bit, wanted in self.output_preferences:
-            name = primed(bit) if next_state else bit
-            value = bool(current_bits.get(bit, False)) if wanted == KEEP and current_bits is not None else bool(wanted)
-            restricted = bdd.let({name: value}, moves)
-            if restricted == bdd.false:
-                value = not value
-                restricted = bdd.let({name: value}, moves)
-            chosen[bit] = value
-            moves = restricted
+        for bit, _ in self.output_preferences:
+            restricted = bdd.let({bit: False}, options)
+            chosen[bit] = restricted == bdd.false
+            options = bdd.let({bit: True}, options) if chosen[bit] else restricted
         return chosen
 
     def allowed_inputs(self, state_bits: Mapping[str, bool]):
@@ -157,7 +152,7 @@ class SymbolicStrategy:
         options_with_inputs = bdd.let(free_inputs, options) if free_inputs else options
         if options_with_inputs == bdd.false:
             return None
-        outputs = self.pick_outputs(options_with_inputs, None, next_state=False)
+        outputs = self.pick_initial_outputs(options_with_inputs)
         return {**{k: v for k, v in given_bits.items()}, **free_inputs, **outputs}
 
     # -- the Strategy protocol ---------------------------------------------------
