@@ -170,3 +170,10 @@ def test_control_characters_never_reach_the_terminal_in_an_error():
     (diagnostic,) = caught.value.diagnostics
     assert "U+001B" in diagnostic.message
     assert "\x1b" not in diagnostic.render()
+
+
+def test_a_non_ascii_letter_in_a_name_gets_a_hint_about_names():
+    with pytest.raises(SemplanError) as caught:
+        compile_text("sensor café\n", "t.spec")
+    error = caught.value.diagnostics[0]
+    assert (error.span.line, error.span.col) == (1, 11) and "letters a-z" in error.hint

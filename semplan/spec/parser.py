@@ -507,5 +507,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
         message = f"unexpected {found}; expected {shown}" if words else f"unexpected {found}"
     if "STRING" in expected:
         hint = 'file names are written in double quotes: include "house-rules.spec"'
+    elif isinstance(exc, UnexpectedCharacters) and found.startswith("character") and text[exc.pos_in_stream].isalpha():
+        hint = "names are written with the letters a-z and A-Z, digits and '_'"
     span = SourceSpan(filename, line, col, line if end_col else None, end_col)
     return Diagnostic(f"syntax error: {message}", span, hint=hint, source_text=text)
