@@ -134,3 +134,16 @@ def test_extraction_limits_stop_early():
     with pytest.raises(TooManyStates):
         extract_explicit(strategy, max_transitions=10)
     assert verify(arbiter(3), extract_explicit(synthesize(arbiter(3)).strategy)).ok
+
+
+def test_strategy_may_win_by_breaking_an_env_rule_on_next_outputs():
+    from semplan.logic.expr import Implies
+
+    e, s = Var("e"), Var("s")
+    spec = GR1Spec(variables=(Variable("e", "env"), Variable("s", "sys")),
+                   env_safety=(Clause(Implies(s, Var("s", True))),), sys_safety=(Clause(Not(e)),))
+    strategy = synthesize(spec).strategy
+    start = strategy.initial({"e": True})
+    assert start is not None and start.values["s"] is True
+    answer = strategy.successor(start, {"e": False})
+    assert answer is not None and answer.values["s"] is False  # s -> s' broken: the environment lost

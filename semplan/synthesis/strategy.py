@@ -61,6 +61,9 @@ class SymbolicStrategy:
             lower = game.prime(layers.y[r])
             for i, x in enumerate(xs):
                 candidates.append(game.sys_trans & (lower | (game.prime(x) & ~game.env_live[i])))
+        if bdd.support(game.env_trans) & set(game.outputs_next):
+            # last resort, as cpre counts it: an answer that breaks the environment's rule on next outputs
+            candidates.append(~game.env_trans)
         relation = bdd.false
         covered = bdd.false
         for moves in candidates:
