@@ -120,21 +120,22 @@ class SemplanError(Exception):
         return "\n".join(d.render() for d in self.diagnostics)
 
 
-def read_user_file(path: str | Path, span: SourceSpan | None = None) -> str:
+def read_user_file(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> str:
     """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
 
     A byte order mark is dropped; a file that is not UTF-8 is reported at its
     first bad byte. ``span`` is where the file was named (an include line), if
-    anywhere.
+    anywhere; ``kind`` ("scenario") names what the file was meant to be.
     """
+    named = f"{kind} {path}" if kind else str(path)
     try:
         data = Path(path).read_bytes()
     except FileNotFoundError:
-        raise SemplanError(f"cannot read {path}: no such file", span) from None
+        raise SemplanError(f"cannot read {named}: no such file", span) from None
     except IsADirectoryError:
-        raise SemplanError(f"cannot read {path}: it is a directory, not a file", span) from None
+        raise SemplanError(f"cannot read {named}: it is a directory, not a file", span) from None
     except OSError as exc:
-        raise SemplanError(f"cannot read {path}: {exc.strerror}", span) from None
+        raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from yaml.nodes import Node, ScalarNode
 
-from semplan.errors import SemplanError, SourceSpan
+from semplan.errors import SemplanError, SourceSpan, read_user_file
 from semplan.execution.world import SimWorld, in_domain
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
@@ -110,11 +110,7 @@ class Scenario:
 
 
 def load_scenario(path: str) -> Scenario:
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SemplanError(f"cannot read scenario {path}: {exc.strerror}") from None
-    return parse_scenario(text, path)
+    return parse_scenario(read_user_file(path, kind="scenario"), path)
 
 
 def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:

@@ -106,12 +106,18 @@ class ExplicitController:
             variables = tuple(variable_from_json(v) for v in data["variables"])
             if spec is None:
                 spec = GR1Spec(variables=variables, name=data.get("spec", ""))
+            else:
+                check_same_variables(spec, variables, source)
             states = [ControllerState(int(s["id"]), dict(s["values"]), int(s.get("goal", 0))) for s in data["states"]]
             successors = {int(s["id"]): [int(t) for t in s["successors"]] for s in data["states"]}
             initial = [int(i) for i in data["initial"]]
         except (KeyError, TypeError, ValueError) as exc:
             raise SemplanError(f"{source}: malformed controller file ({exc.__class__.__name__}: {exc})") from None
         known = {s.id for s in states}
+        if len(known) != len(states):
+            seen: set[int] = set()
+            twice = next(s.id for s in states if s.id in seen or seen.add(s.id))
+            raise SemplanError(f"{source}: state id {twice} is used by more than one state")
         dangling = [t for ts in successors.values() for t in ts if t not in known] + [i for i in initial if i not in known]
         if dangling:
             raise SemplanError(f"{source}: controller refers to unknown state {dangling[0]}")
@@ -131,6 +137,21 @@ class ExplicitController:
 
             raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
         return cls.from_json(data, spec, source=path)
+
+
+def check_same_variables(spec: GR1Spec, declared: tuple[Variable, ...], source: str) -> None:
+    """A controller file names the variables it was made for; they must be the spec's."""
+    ours = {v.name: (v.owner, v.domain) for v in spec.variables}
+    theirs = {v.name: (v.owner, v.domain) for v in declared}
+    if ours == theirs:
+        return
+    missing = sorted(set(ours) - set(theirs))
+    extra = sorted(set(theirs) - set(ours))
+    changed = sorted(n for n in set(ours) & set(theirs) if ours[n] != theirs[n])
+    problems = [f"lacks {', '.join(missing)}"] if missing else []
+    problems += [f"has {', '.join(extra)}, which the spec does not declare"] if extra else []
+    problems += [f"declares {', '.join(changed)} with another owner or domain"] if changed else []
+    raise SemplanError(f"{source}: the controller was made for other variables than the spec's: it {'; it '.join(problems)}")
 
 
 def variable_to_json(v: Variable) -> dict:

@@ -14,6 +14,7 @@ from semplan.cli.common import (
     load_gr1,
     map_option,
     spec_argument,
+    spec_inputs,
     user_errors,
     write_output,
 )
@@ -66,7 +67,7 @@ def register(main: click.Group, check: click.Group) -> None:
         strategy = _strategy(gr1, controller_path, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
-        inputs = tuple(p for p in (spec, floor_path, scenario_path, controller_path) if p)
+        inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
         if render_path:
             _write_picture(render_path, floorplan, trace, roadmap if show_roadmap else None, inputs)
         if animate_path:

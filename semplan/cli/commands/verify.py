@@ -17,26 +17,7 @@ from semplan.cli.common import (
     spec_argument,
     user_errors,
 )
-from semplan.errors import SemplanError
-from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ExplicitController
-
-
-def check_same_variables(spec: GR1Spec, declared: GR1Spec, controller_path: str) -> None:
-    """A controller file names the variables it was made for; they must be the spec's."""
-    ours = {v.name: (v.owner, v.domain) for v in spec.variables}
-    theirs = {v.name: (v.owner, v.domain) for v in declared.variables}
-    if ours == theirs:
-        return
-    missing = sorted(set(ours) - set(theirs))
-    extra = sorted(set(theirs) - set(ours))
-    changed = sorted(n for n in set(ours) & set(theirs) if ours[n] != theirs[n])
-    problems = [f"lacks {', '.join(missing)}"] if missing else []
-    problems += [f"has {', '.join(extra)}, which the spec does not declare"] if extra else []
-    problems += [f"declares {', '.join(changed)} with another owner or domain"] if changed else []
-    raise SemplanError(
-        f"{controller_path}: the controller was made for other variables than the spec's: it {'; it '.join(problems)}"
-    )
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -62,7 +43,6 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.synthesis.verifier import verify
 
         gr1 = load_gr1(spec, map_path)
-        check_same_variables(gr1, ExplicitController.load(controller_path).spec, controller_path)
         controller = ExplicitController.load(controller_path, gr1)
         report = verify(gr1, controller, semantics)
         if as_json:
