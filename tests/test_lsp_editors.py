@@ -125,3 +125,11 @@ def test_vscode_extension_points_at_the_grammar_and_the_server() -> None:
     extension = (VSCODE / package["main"]).read_text(encoding="utf-8")
     assert 'require("vscode-languageclient/node")' in extension
     assert package["contributes"]["configuration"]["properties"]["semplan.server.args"]["default"] == ["lsp"]
+
+
+def test_ltl_parenthesizes_a_negated_comparison():
+    from semplan.logic.expr import And, Compare, Not, Var
+    from semplan.lsp.ltl import render
+
+    assert render(Not(Compare("location", "==", "hall"))) == "!(location = hall)"
+    assert render(And((Var("a"), Compare("location", "==", "hall")))) == "a & location = hall"

@@ -28,7 +28,13 @@ def _leaf(e: Var | Compare) -> str:
     return f"X({text})" if e.primed else text
 
 
-def _precedence(e: Expr) -> int:
+#: an infix comparison binds looser than ``!``: ``!(location = hall)``, not ``!location = hall``
+_COMPARISON = 4.5
+
+
+def _precedence(e: Expr) -> float:
+    if isinstance(e, Compare) and not e.primed:
+        return _COMPARISON
     return _PRECEDENCE.get(type(e), _ATOM)
 
 
