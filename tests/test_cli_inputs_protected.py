@@ -59,3 +59,12 @@ def test_a_controller_file_with_a_repeated_state_id_says_so(house, tmp_path):
     data["states"][1]["id"] = data["states"][0]["id"]
     with pytest.raises(SemplanError, match="used by more than one state"):
         ExplicitController.from_json(data, source="beer.json")
+
+
+def test_synth_refuses_to_write_its_controller_over_an_included_spec(house):
+    rules = house / "specs" / "house-rules.spec"
+    before = rules.read_bytes()
+    result = run("synth", house / "specs" / "beer.spec", "-o", rules)
+    assert result.exit_code == 2
+    assert "refusing to write" in result.output
+    assert rules.read_bytes() == before

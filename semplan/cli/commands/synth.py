@@ -19,6 +19,7 @@ from semplan.cli.common import (
     load_gr1,
     map_option,
     spec_argument,
+    spec_inputs,
     user_errors,
     write_output,
 )
@@ -136,8 +137,8 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.synthesis.slugs_json import to_slugs_json
         from semplan.synthesis.solver import Solver
 
-        inputs = tuple(p for p in (spec, map_path) if p)
         gr1 = load_gr1(spec, map_path)
+        inputs = spec_inputs(gr1, spec, map_path)
         with _status("solving the GR(1) game", as_json):
             result = Solver(gr1, semantics, reorder=not no_reorder).solve(strategy=True, counterstrategy=True)
         document = {"ok": result.realizable, **result.to_json()}
