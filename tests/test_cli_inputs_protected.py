@@ -68,3 +68,14 @@ def test_synth_refuses_to_write_its_controller_over_an_included_spec(house):
     assert result.exit_code == 2
     assert "refusing to write" in result.output
     assert rules.read_bytes() == before
+
+
+def test_a_spec_without_inputs_simulates_without_library_noise(tmp_path):
+    (tmp_path / "two.yaml").write_text(
+        "robot: {radius: 0.2, start: [1, 1]}\nregions:\n  a: {box: [0, 0, 4, 4]}\n  b: {box: [4, 0, 8, 4]}\n"
+    )
+    spec = tmp_path / "two.spec"
+    spec.write_text('map "two.yaml"\npatrol a, b\n')
+    result = CliRunner().invoke(main, ["simulate", str(spec), "--steps", "4"])
+    assert result.exit_code == 0, result.output
+    assert "BDD.let" not in result.output

@@ -9,6 +9,7 @@ explicit post-order walk memoized on ``id(node)``.
 
 from __future__ import annotations
 
+import logging
 import warnings
 from collections.abc import Iterable, Mapping
 
@@ -25,6 +26,11 @@ except ImportError:  # pragma: no cover
 
     BACKEND = "autoref"
     warnings.warn("dd.cudd is not available; falling back to the pure-Python dd.autoref, which is slow", stacklevel=1)
+
+# dd logs notes such as "`BDD.let` with no effect" (a let over no variables, which
+# is correct for a spec without inputs) through Python's last-resort handler,
+# that is, onto the user's terminal; they are for dd's developers, not ours.
+logging.getLogger("dd").addHandler(logging.NullHandler())
 
 PRIME = "'"
 
