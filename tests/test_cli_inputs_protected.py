@@ -2,6 +2,8 @@
 
 import json
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -76,6 +78,11 @@ def test_a_spec_without_inputs_simulates_without_library_noise(tmp_path):
     )
     spec = tmp_path / "two.spec"
     spec.write_text('map "two.yaml"\npatrol a, b\n')
-    result = CliRunner().invoke(main, ["simulate", str(spec), "--steps", "4"])
-    assert result.exit_code == 0, result.output
-    assert "BDD.let" not in result.output
+    # a real process: under pytest the root logger has pytest's handler, so the
+    # last-resort handler that printed the noise never runs in-process
+    result = subprocess.run(
+        [sys.executable, "-m", "semplan", "simulate", str(spec), "--steps", "4"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "BDD.let" not in result.stderr
