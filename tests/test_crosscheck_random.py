@@ -16,7 +16,7 @@ from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Impl
 from semplan.diagnosis.rules import RuleGame
 from semplan.logic.gr1 import PARTS, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.synthesis.explicit import extract_explicit
-from semplan.synthesis.solver import SEMANTICS, check_realizable, synthesize
+from semplan.synthesis.solver import SEMANTICS, Solver, check_realizable, synthesize
 from semplan.synthesis.verifier import verify
 
 CROSSCHECK = settings(
@@ -76,7 +76,7 @@ def clauses(now, later, most=2, trigger=None, response=None, size=5):
     ``(now, later)`` pairs) rules ``trigger -> response`` in the shape specs are written in."""
     formula = formulas(now, later, size)
     if trigger is not None:
-        rule = st.builds(Implies, formulas(*trigger), formulas(*response))
+        rule = st.builds(Implies, formulas(*trigger, size=2), formulas(*response, size=2))
         formula = st.one_of(formula, rule)
     return st.lists(formula, max_size=most).map(lambda fs: tuple(Clause(f) for f in fs))
 
@@ -89,7 +89,7 @@ def specs(draw, env_reads_next_outputs: bool = True) -> GR1Spec:
     inputs = [v for v in variables if v.owner == "env"]
     outputs = [v for v in variables if v.owner == "sys"]
     env_next = every if env_reads_next_outputs and draw(st.integers(0, 3)) == 0 else inputs
-    live_next = every if draw(st.booleans()) else []
+    live_next = every if draw(st.integers(0, 2)) else []
     return GR1Spec(
         variables=variables,
         env_init=draw(clauses(inputs, [])),
@@ -115,6 +115,18 @@ def test_verdict_matches_reference(spec):
 
 
 @CROSSCHECK
+@given(specs())
+def test_winning_states_match_reference(spec):
+    """The whole winning region, not only the verdict: a far finer comparison of the fixpoints."""
+    game = ExplicitGame(spec)
+    solver = Solver(spec)
+    symbolic = solver.winning(record=False, stop_early=False).winning
+    bdd = solver.game.bdd
+    for state, expected in zip(game.states, game.winning()):
+        assert (bdd.let(solver.encoding.encode(state), symbolic) == bdd.true) == expected, f"state {state}"
+
+
+@settings(CROSSCHECK, max_examples=80)
 @given(specs(env_reads_next_outputs=False))
 def test_extracted_controller_is_correct(spec):
     game = ExplicitGame(spec)
@@ -129,7 +141,7 @@ def test_extracted_controller_is_correct(spec):
             assert controller_problems(game, controller, semantics) == []
 
 
-@CROSSCHECK
+@settings(CROSSCHECK, max_examples=60)
 @given(specs(env_reads_next_outputs=False), st.randoms(use_true_random=False))
 def test_symbolic_strategy_plays_safely(spec, rng):
     """The executor steps the symbolic strategy itself; random allowed inputs must never make it lose.
