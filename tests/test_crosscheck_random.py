@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from reference_gr1 import ExplicitGame, controller_problems, domain_values, play_problems, reference_realizable
 
-from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
 from semplan.diagnosis.rules import RuleGame
+from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
 from semplan.logic.gr1 import PARTS, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.synthesis.explicit import extract_explicit
 from semplan.synthesis.solver import SEMANTICS, Solver, check_realizable, synthesize
