@@ -142,13 +142,9 @@ def test_extracted_controller_is_correct(spec):
 
 
 @settings(CROSSCHECK, max_examples=60)
-@given(specs(env_reads_next_outputs=False), st.randoms(use_true_random=False))
+@given(specs(), st.randoms(use_true_random=False))
 def test_symbolic_strategy_plays_safely(spec, rng):
-    """The executor steps the symbolic strategy itself; random allowed inputs must never make it lose.
-
-    (Environment rules about the next outputs are left out: see the strict xfail in
-    test_crosscheck_regressions.py.)
-    """
+    """The executor steps the symbolic strategy itself; random allowed inputs must never make it lose."""
     game = ExplicitGame(spec)
     for semantics in SEMANTICS:
         result = synthesize(spec, semantics, counterstrategy=False)

@@ -178,10 +178,12 @@ def test_controller_answers_when_env_safety_reads_next_outputs(semantics):
     assert controller_problems(game, controller, semantics) == []
 
 
-@pytest.mark.xfail(strict=True, reason="the symbolic strategy only offers moves that keep the system's safety, "
-                   "so from a state won only by breaking the environment's rule on the next outputs it has no "
-                   "answer (successor returns None, which the executor reads as a broken assumption)")
 def test_strategy_answers_when_winning_needs_breaking_env_rule():
+    """From a state won only by breaking the environment's rule the strategy still answers.
+
+    (Found by this cross-check: successor used to return None here, which the
+    executor reads as a broken assumption.)
+    """
     strategy = synthesize(ESCAPE_ONLY, "default", counterstrategy=False).strategy
     start = strategy.initial({"e": True})
     assert start is not None and start.values["s"] is True
