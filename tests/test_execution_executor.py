@@ -12,21 +12,8 @@ from semplan.execution import Outcome, parse_scenario, register_primitive, simul
 from semplan.execution.primitives import primitive
 from semplan.logic.expr import Not, Var
 from semplan.logic.gr1 import Clause, Variable
-from semplan.motion.roadmap import Roadmap
-from semplan.world.loader import load_floorplan
 from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def house():
-    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
-
-
-@pytest.fixture(scope="module")
-def roadmap(house):
-    return Roadmap.build(house, samples=800, k=12, seed=0)
 
 
 def run(house, roadmap, scenario_text: str | None = None, **kwargs):

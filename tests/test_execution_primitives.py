@@ -13,20 +13,7 @@ from semplan.execution.coverage import coverage_lanes, free_part
 from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import HELD, SimWorld
-from semplan.motion.roadmap import Roadmap
-from semplan.world.loader import load_floorplan
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def house():
-    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
-
-
-@pytest.fixture(scope="module")
-def roadmap(house):
-    return Roadmap.build(house, samples=800, k=12, seed=0)
 
 
 def context(house, roadmap, region=None, scenario=None):

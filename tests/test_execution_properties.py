@@ -13,15 +13,8 @@ from shapely.geometry import LineString
 
 from semplan.execution import parse_scenario, simulate
 from semplan.motion.roadmap import Roadmap
-from semplan.world.loader import load_floorplan
 from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def house():
-    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
 
 
 @pytest.fixture(scope="module")

@@ -11,15 +11,9 @@ from hypothesis import strategies as st
 from semplan.errors import SemplanError
 from semplan.execution import check_scenario, load_scenario, parse_scenario
 from semplan.logic.gr1 import GR1Spec, Variable
-from semplan.world.loader import load_floorplan
 from test_execution_support import beer_spec
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def house():
-    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
 
 
 @pytest.fixture(scope="module")

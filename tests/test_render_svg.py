@@ -12,16 +12,9 @@ from semplan.motion.roadmap import Roadmap
 from semplan.render.animate import render_animation_html
 from semplan.render.svg import CLOSED_COLOUR, OPEN_COLOUR, render_floorplan_svg, render_trace_svg, step_colour, svg_to_png
 from semplan.render.table import format_sensors, trace_table
-from semplan.world.loader import load_floorplan
 from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
 
-ROOT = Path(__file__).resolve().parents[1]
 SVG = "{http://www.w3.org/2000/svg}"
-
-
-@pytest.fixture(scope="module")
-def house():
-    return load_floorplan(str(ROOT / "maps" / "house.yaml"))
 
 
 @pytest.fixture(scope="module")
