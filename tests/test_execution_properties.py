@@ -3,7 +3,6 @@ through furniture, walls or a closed door, and the trace agrees with the world."
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 import shapely
