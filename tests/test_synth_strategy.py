@@ -147,3 +147,14 @@ def test_strategy_may_win_by_breaking_an_env_rule_on_next_outputs():
     assert start is not None and start.values["s"] is True
     answer = strategy.successor(start, {"e": False})
     assert answer is not None and answer.values["s"] is False  # s -> s' broken: the environment lost
+
+
+def test_initial_keeps_the_outputs_it_is_given():
+    """Robotics semantics: the world fixes the whole start; the strategy must start there."""
+    from semplan.logic.gr1 import GR1Spec, Variable
+    from semplan.synthesis.solver import synthesize
+
+    spec = GR1Spec(variables=(Variable("e", "env"), Variable("s", "sys")))
+    strategy = synthesize(spec, "robotics", counterstrategy=False).strategy
+    assert strategy.initial({"e": True, "s": True}).values == {"e": True, "s": True}
+    assert strategy.initial({"e": True, "s": False}).values == {"e": True, "s": False}

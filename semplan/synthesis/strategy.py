@@ -155,8 +155,10 @@ class SymbolicStrategy:
         options_with_inputs = bdd.let(free_inputs, options) if free_inputs else options
         if options_with_inputs == bdd.false:
             return None
+        # given output bits are already substituted into the options, so the
+        # lazy pick is free on them; what the caller gave wins
         outputs = self.pick_initial_outputs(options_with_inputs)
-        return {**{k: v for k, v in given_bits.items()}, **free_inputs, **outputs}
+        return {**free_inputs, **outputs, **given_bits}
 
     # -- the Strategy protocol ---------------------------------------------------
 
