@@ -10,7 +10,7 @@ from semplan.execution import parse_scenario, simulate
 from semplan.motion.roadmap import Roadmap
 from semplan.render.animate import render_animation_html
 from semplan.render.svg import CLOSED_COLOUR, OPEN_COLOUR, render_floorplan_svg, render_trace_svg, step_colour, svg_to_png
-from semplan.render.table import format_sensors, trace_table
+from semplan.render.table import format_sensors, sensor_changes, trace_table
 from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
 
 SVG = "{http://www.w3.org/2000/svg}"
@@ -85,6 +85,14 @@ def test_table(trace):
     table = trace_table(trace)
     assert table.row_count == len(trace.steps)
     assert format_sensors({"has_beer": True, "door_open": False, "mode": "idle"}) == "has_beer, mode=idle"
+
+
+def test_table_rows_show_what_the_sensors_changed():
+    first = {"has_beer": False, "door_open": True, "mode": "idle"}
+    assert sensor_changes(None, first) == "door_open, mode=idle"
+    assert sensor_changes(first, first) == "(same)"
+    later = {"has_beer": True, "door_open": False, "mode": "busy"}
+    assert sensor_changes(first, later) == "+has_beer, -door_open, mode=busy"
 
 
 def test_the_person_is_drawn_where_they_are(house, roadmap):

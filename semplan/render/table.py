@@ -14,11 +14,28 @@ def format_sensors(sensors: dict[str, Value]) -> str:
     return ", ".join(shown) or "-"
 
 
+def sensor_changes(previous: dict[str, Value] | None, sensors: dict[str, Value]) -> str:
+    """What the sensors say that they did not say the step before: ``+has_beer, -bedroom_door_open``.
+
+    The first step shows the whole reading. Listing every true sensor on every
+    row buried the one that changed (and wrapped the table on a normal terminal).
+    """
+    if previous is None:
+        return format_sensors(sensors)
+    changed = []
+    for name, value in sensors.items():
+        if previous.get(name) == value:
+            continue
+        changed.append(f"+{name}" if value is True else f"-{name}" if value is False else f"{name}={value}")
+    return ", ".join(changed) or "(same)"
+
+
 def trace_table(trace) -> Table:
     table = Table(title=f"{trace.spec_name} / {trace.scenario} (seed {trace.seed}, sync {trace.sync})", title_justify="left")
     for column, style in (("step", "bold"), ("t (s)", None), ("location", "cyan"), ("A(x,y)", None),
-                          ("actions", "magenta"), ("sensors", None), ("what happened", "green")):
+                          ("actions", "magenta"), ("sensors (changes)", None), ("what happened", "green")):
         table.add_column(column, style=style, justify="right" if column in ("step", "t (s)") else "left", overflow="fold")
+    previous = None
     for step in trace.steps:
         actual = step.actual_region if step.actual_region != step.location else "="
         happened = escape(step.words) + "".join(f"\n[yellow]! {escape(e)}[/yellow]" for e in step.events)
@@ -28,7 +45,8 @@ def trace_table(trace) -> Table:
             escape(str(step.location)),
             escape(str(actual)) + (f" (via {', '.join(step.regions_crossed[:-1])})" if len(step.regions_crossed) > 1 else ""),
             escape(", ".join(step.actions) or "-"),
-            escape(format_sensors(step.sensors)),
+            escape(sensor_changes(previous, step.sensors)),
             happened,
         )
+        previous = step.sensors
     return table
