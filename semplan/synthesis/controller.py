@@ -81,12 +81,7 @@ class ExplicitController:
 
     def to_json(self) -> dict:
         return {
-            "format": FORMAT,
-            "version": VERSION,
-            "spec": self.spec.name,
-            "semantics": self.semantics,
-            "variables": [variable_to_json(v) for v in self.spec.variables],
-            "goals": [c.text for c in self.spec.sys_liveness],
+            **machine_header(FORMAT, VERSION, self.spec, self.semantics),
             "initial": list(self.initial_ids),
             "states": [
                 {"id": s.id, "goal": s.goal, "values": dict(s.values), "successors": self.successors.get(s.id, [])}
@@ -152,6 +147,18 @@ def check_same_variables(spec: GR1Spec, declared: tuple[Variable, ...], source: 
     problems += [f"has {', '.join(extra)}, which the spec does not declare"] if extra else []
     problems += [f"declares {', '.join(changed)} with another owner or domain"] if changed else []
     raise SemplanError(f"{source}: the controller was made for other variables than the spec's: it {'; it '.join(problems)}")
+
+
+def machine_header(fmt: str, version: int, spec: GR1Spec, semantics: str) -> dict:
+    """The fields every machine file (controller, counterstrategy) opens with, so readers of one read the other."""
+    return {
+        "format": fmt,
+        "version": version,
+        "spec": spec.name,
+        "semantics": semantics,
+        "variables": [variable_to_json(v) for v in spec.variables],
+        "goals": [c.text for c in spec.sys_liveness],
+    }
 
 
 def variable_to_json(v: Variable) -> dict:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
-from semplan.synthesis.controller import describe_state, variable_to_json
+from semplan.synthesis.controller import describe_state, machine_header
 from semplan.synthesis.encoding import primed
 from semplan.synthesis.explicit import MaskSplitter, minterm_masks
 from semplan.synthesis.fixpoints import Fixpoints
@@ -56,12 +56,7 @@ class CounterStrategy:
 
     def to_json(self) -> dict:
         return {
-            "format": FORMAT,
-            "version": VERSION,
-            "spec": self.spec.name,
-            "semantics": self.semantics,
-            "variables": [variable_to_json(v) for v in self.spec.variables],
-            "goals": [c.text for c in self.spec.sys_liveness],
+            **machine_header(FORMAT, VERSION, self.spec, self.semantics),
             "assumptions": [c.text for c in self.spec.env_liveness],
             "initial": list(self.initial_ids),
             "truncated": self.truncated,
