@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 
 from semplan.logic.expr import Compare, Not, Or, Var, evaluate
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
-from semplan.logic.slugsin import read_slugsin
 from semplan.render.dot import counterstrategy_to_dot
 from semplan.synthesis.solver import Solver, synthesize
 
-EXAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "bench" / "slugs-examples"
+from slugs_examples import example_params
 UNREALIZABLE = [
     "unrealizable1.slugsin",
     "baby_network.slugsin",
@@ -41,11 +39,7 @@ def fridge() -> GR1Spec:
 
 
 def cases():
-    params = [pytest.param(fridge, id="fridge")]
-    for name in UNREALIZABLE:
-        marks = [] if EXAMPLES.is_dir() else [pytest.mark.skip(reason=f"benchmark data {EXAMPLES} is absent")]
-        params.append(pytest.param(lambda n=name: read_slugsin(str(EXAMPLES / n)), id=name, marks=marks))
-    return params
+    return [pytest.param(fridge, id="fridge"), *example_params(UNREALIZABLE)]
 
 
 def holds(clauses, now, nxt=None) -> bool:

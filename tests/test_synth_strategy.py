@@ -3,18 +3,16 @@
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 import pytest
 
 from semplan.logic.expr import And, Compare, Not, Or, Var, evaluate
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
-from semplan.logic.slugsin import read_slugsin
 from semplan.synthesis.explicit import extract_explicit, minterm_masks
 from semplan.synthesis.solver import synthesize
 from semplan.synthesis.verifier import verify
 
-EXAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "bench" / "slugs-examples"
+from slugs_examples import example_params
 REALIZABLE = [
     "networks.slugsin",
     "firefighting.slugsin",
@@ -50,11 +48,7 @@ def corridor() -> GR1Spec:
 
 
 def specs():
-    params = [pytest.param(corridor, id="corridor")]
-    for name in REALIZABLE:
-        marks = [] if EXAMPLES.is_dir() else [pytest.mark.skip(reason=f"benchmark data {EXAMPLES} is absent")]
-        params.append(pytest.param(lambda n=name: read_slugsin(str(EXAMPLES / n)), id=name, marks=marks))
-    return params
+    return [pytest.param(corridor, id="corridor"), *example_params(REALIZABLE)]
 
 
 @pytest.mark.parametrize("make", specs())
