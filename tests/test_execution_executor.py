@@ -122,8 +122,9 @@ def test_controller_start_must_match_robot(house, roadmap):
 
 
 def test_door_closed_in_front_of_the_robot_stops_the_run(house, roadmap):
-    # the robot sets off for the kitchen at t=4 s; half a second later the door shuts in its face
-    trace = run(house, roadmap, "events:\n  - when: {at_time: 4.5}\n    close: bedroom_door\n")
+    # the robot drives to the door and opens it by t=4.8 s, sets off for the kitchen at t=5.8 s;
+    # a moment later the door shuts in its face
+    trace = run(house, roadmap, "events:\n  - when: {at_time: 6.0}\n    close: bedroom_door\n")
     assert trace.stop == "blocked"
     assert "bedroom_door closed in the way" in trace.stop_message
     last = trace.steps[-1]

@@ -9,6 +9,7 @@ while it drives on.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Iterable
 from typing import Protocol
 
 from shapely.geometry import LineString, Point
@@ -16,6 +17,7 @@ from shapely.geometry import LineString, Point
 from semplan.execution.scenario import ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.motion.path import Path
+from semplan.motion.regions import MoveGeometry
 
 #: the robot advances this far (metres) between two checks of doors, regions and events
 FOLLOW_STEP = 0.05
@@ -29,6 +31,10 @@ class Planner(Protocol):
     def plan(self, start, goal, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
 
     def plan_to_region(self, start, region: str, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
+
+    def within(self, regions: Iterable[str]) -> Planner:
+        """The same planner, restricted to the points the abstraction maps into ``regions``."""
+        ...
 
 
 @dataclass
@@ -51,16 +57,25 @@ class ActionContext:
     interrupt_on_region_change: bool = False
     #: stop a move once the clock reaches this time (the periodic policy)
     interrupt_at: float | None = None
+    #: the regions the controller chose for this step besides the robot's own and the move's target
+    #: (where it believed the robot was); a move plans inside these only
+    allowed: frozenset[str] = frozenset()
+    #: where moves aim and doors are worked from; the executor builds it once per run
+    geometry: MoveGeometry | None = None
     #: everything that happened during the step, for the trace
     path: list[tuple[float, float]] = field(default_factory=list)
     #: the clock at each point of ``path`` (a point repeats while the robot stands still)
     times: list[float] = field(default_factory=list)
     regions_crossed: list[str] = field(default_factory=list)
+    #: the index in ``path`` where each region of ``regions_crossed`` was entered
+    crossed_at: list[int] = field(default_factory=list)
     events: list[str] = field(default_factory=list)
     _crossing: set[str] = field(default_factory=set)
     _last_region: str | None = None
 
     def __post_init__(self) -> None:
+        if self.geometry is None:
+            self.geometry = MoveGeometry(self.world.floorplan, PASS_CLEARANCE)
         self._mark()
         self._last_region = self.world.region
 
@@ -81,8 +96,12 @@ class ActionContext:
         self.path.append(self.world.pose)
         self.times.append(self.world.time)
 
-    def follow(self, route: Path, target: str | None = None) -> FollowResult:
-        """Drive along ``route`` at the robot's speed; stop with its front short of a closed door in the way."""
+    def follow(self, route: Path, target: str | None = None, interruptible: bool = True) -> FollowResult:
+        """Drive along ``route`` at the robot's speed; stop with its front short of a closed door in the way.
+
+        ``interruptible=False`` for the drive that is part of an action (to within reach of a door):
+        actions are atomic, the synchronisation policy does not cut them short.
+        """
         world = self.world
         speed, radius = world.floorplan.robot.speed, world.floorplan.robot.radius
         s = 0.0
@@ -103,6 +122,8 @@ class ActionContext:
             self._note_doors_passed()
             entered, left = self._note_region_change()
             self.events.extend(self.runtime.fire(world, self.step, entered, left))
+            if not interruptible:
+                continue
             if entered is not None and self.interrupt_on_region_change and entered != target:
                 return FollowResult(False, interrupted_in=entered, reason=f"stopped on entering {entered}")
             if self.interrupt_at is not None and world.time >= self.interrupt_at - 1e-9 and s < route.length - 1e-12:
@@ -124,4 +145,5 @@ class ActionContext:
             return None, None
         left, self._last_region = self._last_region, region
         self.regions_crossed.append(region)
+        self.crossed_at.append(len(self.path) - 1)
         return region, left

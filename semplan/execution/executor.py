@@ -14,13 +14,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.context import ActionContext, Planner
+from semplan.execution.context import PASS_CLEARANCE, ActionContext, Planner
+from semplan.execution.monitor import RunMonitor
 from semplan.execution.primitives import Outcome, known_verbs, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime, check_scenario
 from semplan.execution.trace import StepRecord, Trace
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Compare, Value, evaluate, leaves
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
+from semplan.motion.regions import MoveGeometry
 from semplan.synthesis.controller import ControllerState, Strategy
 from semplan.world.model import Floorplan
 
@@ -154,6 +156,7 @@ class Executor:
         self.policy = SYNC_POLICIES[sync]
         self.location = location_variable(self.spec)
         self.actions = action_variables(self.spec)
+        self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
         check_scenario(self.scenario, self.spec, floorplan)
         check_runnable(self.spec, floorplan, planner)
 
@@ -169,11 +172,13 @@ class Executor:
         trace.initial_world = world.snapshot()
         inputs = world.sense(self.spec)
         state = self.strategy.initial(inputs)
+        monitor = RunMonitor(self.spec)
         if state is None:
             self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
         else:
             self._check_start(state, world)
-            self._loop(trace, world, runtime, state, first_events)
+            self._loop(trace, world, runtime, state, first_events, monitor)
+        trace.outcome = monitor.outcome(trace.stop, trace.stop_message)
         trace.final_world = world.snapshot()
         trace.openings = list(world.openings)
         trace.object_moves = list(world.object_moves)
@@ -194,11 +199,14 @@ class Executor:
                 )
             )
 
-    def _loop(self, trace: Trace, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str]) -> None:
+    def _loop(
+        self, trace: Trace, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str],
+        monitor: RunMonitor,
+    ) -> None:
         #: controller states met since the robot last did anything; meeting one again means a loop of idling
         idle_states: set = set()
         for index in range(self.max_steps):
-            record = self._execute(index, world, runtime, state, events)
+            record = self._execute(index, world, runtime, state, events, trace.steps[-1].location if trace.steps else None)
             trace.steps.append(record)
             events = []
             stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
@@ -208,6 +216,11 @@ class Executor:
                     f"step {index}: could not {stuck.words} ({stuck.note}); the robot is in"
                     f" {world.region} but the controller believes it is in {record.location}"
                 )
+                return
+            broken = monitor.observe_step(record)
+            if broken:
+                trace.stop = "guarantee-violated"
+                trace.stop_message = broken[0].describe()
                 return
             inputs = world.sense(self.spec)
             successor = self.strategy.successor(state, inputs)
@@ -227,12 +240,15 @@ class Executor:
                 return
 
     def _execute(
-        self, index: int, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str]
+        self, index: int, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str],
+        believed: str | None,
     ) -> StepRecord:
+        """Carry out one controller state; ``believed`` is where the previous state put the robot."""
         period = self.policy.period
         ctx = ActionContext(
             world, self.planner, runtime, index, self.policy.interrupt_on_region_change,
             None if period is None else world.time + period,
+            allowed=frozenset(r for r in (believed,) if r is not None), geometry=self.geometry,
         )
         ctx.events.extend(events)
         ctx.events.extend(runtime.fire(world, index))
@@ -261,7 +277,9 @@ class Executor:
             path=list(ctx.path),
             times=list(ctx.times),
             regions_crossed=list(ctx.regions_crossed),
+            crossed_at=list(ctx.crossed_at),
             events=list(ctx.events),
+            memory={v.name: state.values.get(v.name) for v in self.spec.outputs if v.role not in ("location", "action")},
         )
 
     def _stop_on_assumption(self, trace: Trace, clauses, current, nxt, when: str) -> None:
@@ -278,7 +296,7 @@ class Executor:
 
 def _perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
     outcome = primitive(verb)(ctx, target)
-    outcome.verb = verb
+    outcome.verb, outcome.target = verb, target
     return outcome
 
 

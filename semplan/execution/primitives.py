@@ -19,15 +19,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from shapely.geometry import LineString
+from shapely.geometry import LineString, Point
 
 from semplan.execution.context import ActionContext
 from semplan.execution.coverage import coverage_lanes, free_part
 from semplan.execution.world import HELD
 from semplan.motion.path import Path
+from semplan.motion.regions import regions_along
 
 #: seconds an action takes once the robot is where it must be
 DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "find": 1.0, "stay": 1.0}
+#: how far (m) beyond its edge the robot reaches a door opening or an object
+REACH = 0.5
 
 
 @dataclass
@@ -42,8 +45,9 @@ class Outcome:
     interrupted_in: str | None = None
     #: succeeded without changing anything (the door was already open)
     no_effect: bool = False
-    #: the primitive's verb; the executor fills it in
+    #: the primitive's verb and target; the executor fills them in
     verb: str = ""
+    target: str | None = None
 
     def describe(self) -> str:
         """The words, with why it failed or why it changed nothing."""
@@ -52,7 +56,7 @@ class Outcome:
         return f"{self.words} ({self.note})" if self.no_effect else self.words
 
     def to_json(self) -> dict:
-        data = {"verb": self.verb, "success": self.success, "words": self.words}
+        data = {"verb": self.verb, "target": self.target, "success": self.success, "words": self.words}
         for key in ("note", "blocked_by", "interrupted_in", "no_effect"):
             if getattr(self, key):
                 data[key] = getattr(self, key)
@@ -86,20 +90,42 @@ def known_verbs() -> tuple[str, ...]:
 
 @register_primitive("move")
 def move_to(ctx: ActionContext, region: str | None) -> Outcome:
-    """Drive to a free point of ``region`` along a roadmap path that avoids closed doors."""
+    """Drive into ``region`` without passing any region the controller did not choose.
+
+    The path stays where A(x, y) is the robot's region, the target or the
+    region the controller believed the robot in (``ctx.allowed``), and ends just
+    past the way in (semplan.motion.regions): the shortest of one path per way.
+    """
     words = f"go to {region}"
-    if ctx.world.region == region:
+    world = ctx.world
+    if world.region == region:
         return Outcome(True, words, "already there", no_effect=True)
-    route = ctx.planner.plan_to_region(ctx.world.pose, region, ctx.world.closed_doors)
-    if route is None:
-        closed = ", ".join(sorted(ctx.world.closed_doors)) or "none"
-        return Outcome(False, words, f"no path to {region} (closed doors: {closed})")
-    result = ctx.follow(route, target=region)
+    allowed = ctx.allowed | {region} | ({world.region} if world.region else set())
+    planner = ctx.planner.within(allowed)
+    routes = [
+        route
+        for goal in ctx.geometry.arrival_points(world.region, region, world.pose)
+        if (route := planner.plan(world.pose, goal, world.closed_doors)) is not None
+    ]
+    if not routes:
+        return Outcome(False, words, _no_way(ctx, region, allowed))
+    result = ctx.follow(min(routes, key=lambda r: r.length), target=region)
     if result.blocked_by:
         return Outcome(False, words, f"{result.blocked_by} closed in the way", blocked_by=result.blocked_by)
     if result.interrupted_in:
         return Outcome(False, words, result.reason, interrupted_in=result.interrupted_in)
     return Outcome(True, words)
+
+
+def _no_way(ctx: ActionContext, region: str, allowed: frozenset[str]) -> str:
+    """Why no path into ``region`` stays in ``allowed``: each way in, and the regions a free way would cross."""
+    world = ctx.world
+    reasons = ctx.geometry.why_impassable(world.region, region, world.closed_doors)
+    detour = ctx.planner.plan_to_region(world.pose, region, world.closed_doors)
+    others = [r for r in regions_along(world.floorplan, detour) if r not in allowed] if detour is not None else []
+    if others:
+        reasons.append(f"the way the roadmap finds passes through {', '.join(others)}, which the controller did not choose")
+    return f"no way into {region} inside {', '.join(sorted(allowed))}: " + ("; ".join(reasons) or "no collision-free path")
 
 
 def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
@@ -111,6 +137,10 @@ def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
     beside = _next_to(ctx, name)
     if not beside:
         return Outcome(False, words, f"{name} is not within reach from {world.region}")
+    if name in {d.name for d in world.floorplan.doors}:
+        missed = _approach(ctx, world.floorplan.door(name).opening, name)
+        if missed:
+            return Outcome(False, words, missed)
     ctx.wait(DURATIONS[verb])
     if world.open_state[name] == want_open:
         return Outcome(True, words, f"already {'open' if want_open else 'closed'}", no_effect=True)
@@ -118,6 +148,23 @@ def _set_open(ctx: ActionContext, name: str | None, want_open: bool) -> Outcome:
         return Outcome(False, words, f"{name} is stuck (scenario fault)")
     world.set_open(name, want_open)
     return Outcome(True, words)
+
+
+def _approach(ctx: ActionContext, target, name: str) -> str | None:
+    """Drive, inside the robot's region, until ``target`` (a door opening, an object's point) is within
+    reach; None when it is, else why it cannot be."""
+    world = ctx.world
+    if target.distance(Point(world.pose)) <= world.floorplan.robot.radius + REACH + 1e-9:
+        return None
+    region = world.region
+    goal = ctx.geometry.reach_point(region, target, world.pose, REACH)
+    if goal is None:
+        return f"no free spot in {region} within {REACH:g} m of {name}"
+    route = ctx.planner.within({region}).plan(world.pose, goal, world.closed_doors)
+    if route is None:
+        return f"no way inside {region} to within {REACH:g} m of {name}"
+    result = ctx.follow(route, target=region, interruptible=False)
+    return f"{result.blocked_by} closed in the way to {name}" if result.blocked_by else None
 
 
 def _next_to(ctx: ActionContext, name: str) -> bool:
@@ -144,6 +191,11 @@ def grab(ctx: ActionContext, name: str | None) -> Outcome:
     """Take an object in the robot's region or in an open container there; faults may make it slip."""
     words = f"grab {name}"
     world = ctx.world
+    point = world.object_points.get(name)
+    if point is not None and world.reachable(name):
+        missed = _approach(ctx, Point(point), name)
+        if missed:
+            return Outcome(False, words, missed)
     ctx.wait(DURATIONS["grab"])
     if world.object_place.get(name) == HELD:
         return Outcome(True, words, "already holding it", no_effect=True)
@@ -164,7 +216,7 @@ def drop(ctx: ActionContext, name: str | None) -> Outcome:
         return Outcome(False, words, f"not holding {name}")
     if ctx.runtime.attempt_fails("drop", name):
         return Outcome(False, words, f"{name} would not let go (scenario fault)")
-    world.place_object(name, world.region)
+    world.place_object(name, world.region, world.pose)
     return Outcome(True, words)
 
 
@@ -220,7 +272,7 @@ def _connect(ctx: ActionContext, free, a, b) -> list[tuple[float, float]] | None
     """Waypoints after ``a`` that lead to ``b``: straight when the free space allows, else a roadmap path."""
     if free.covers(LineString([a, b])):
         return [tuple(b)]
-    route = ctx.planner.plan(a, b, ctx.world.closed_doors)
+    route = ctx.planner.within({ctx.world.region}).plan(a, b, ctx.world.closed_doors)
     if route is None:
         return None
     return [tuple(p) for p in route.points[1:]]

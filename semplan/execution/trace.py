@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from semplan.execution.monitor import RunOutcome
 from semplan.execution.primitives import Outcome
 from semplan.logic.expr import Value
 
@@ -31,9 +32,13 @@ class StepRecord:
     path: list[tuple[float, float]]
     #: the clock at each point of ``path``
     times: list[float]
-    #: regions entered on the way (passive transitions the controller did not see)
+    #: regions entered on the way, in order; the last is where a move ended
     regions_crossed: list[str] = field(default_factory=list)
+    #: the index in ``path`` where each of ``regions_crossed`` was entered
+    crossed_at: list[int] = field(default_factory=list)
     events: list[str] = field(default_factory=list)
+    #: the controller's other outputs (memory, the user's system variables), for the run monitor
+    memory: dict[str, Value] = field(default_factory=dict)
 
     @property
     def moved(self) -> bool:
@@ -52,6 +57,8 @@ class StepRecord:
             "words": self.words,
             "outcomes": [o.to_json() for o in self.outcomes],
             "regions_crossed": self.regions_crossed,
+            "crossed_at": self.crossed_at,
+            "memory": self.memory,
             "events": self.events,
             "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
             "times": [round(t, 3) for t in self.times],
@@ -66,7 +73,7 @@ class Trace:
     seed: int
     sync: str
     steps: list[StepRecord]
-    #: "settled" (nothing left to do), "max-steps", "assumption-violated", "blocked"
+    #: "settled" (nothing left to do), "max-steps", "assumption-violated", "blocked", "guarantee-violated"
     stop: str
     stop_message: str
     #: env assumptions the world broke: [{"text", "origin"}]
@@ -80,6 +87,8 @@ class Trace:
     object_moves: list[tuple[float, str, str]] = field(default_factory=list)
     #: (time, region) for every move of the person
     person_moves: list[tuple[float, str]] = field(default_factory=list)
+    #: what the run achieved: goals reached, what it waited for, a broken guarantee (the run monitor's verdict)
+    outcome: RunOutcome | None = None
 
     def to_json(self) -> dict:
         return {
@@ -92,6 +101,7 @@ class Trace:
             "stop": self.stop,
             "stop_message": self.stop_message,
             "violated": self.violated,
+            "outcome": self.outcome.to_json() if self.outcome else None,
             "initial_world": self.initial_world,
             "final_world": self.final_world,
             "openings": [[round(t, 3), name, is_open] for t, name, is_open in self.openings],

@@ -32,6 +32,8 @@ class SimWorld:
     #: values of the sensors the scenario scripts
     scripted: dict[str, Value] = field(default_factory=dict)
     time: float = 0.0
+    #: where a loose object lies, when that is known (the map's point, or where the robot put it down)
+    object_points: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: (time, name, open?) for every door or container that changed, in order
     openings: list[tuple[float, str, bool]] = field(default_factory=list)
     #: (time, object, new place) for every object that moved, in order
@@ -48,15 +50,20 @@ class SimWorld:
         for container in floorplan.containers:
             for held in container.holds:
                 places.setdefault(held, container.name)
-        return cls(floorplan, open_state, places, tuple(floorplan.robot.start), person)
+        points = {o.name: tuple(o.position) for o in floorplan.objects if o.position is not None}
+        return cls(floorplan, open_state, places, tuple(floorplan.robot.start), person, object_points=points)
 
     def set_open(self, name: str, is_open: bool) -> None:
         if self.open_state[name] != is_open:
             self.open_state[name] = is_open
             self.openings.append((self.time, name, is_open))
 
-    def place_object(self, name: str, place: str) -> None:
+    def place_object(self, name: str, place: str, point: tuple[float, float] | None = None) -> None:
+        """Move an object to a region, a container or the robot; ``point`` is where it lies, if known."""
         self.object_place[name] = place
+        self.object_points.pop(name, None)
+        if point is not None:
+            self.object_points[name] = point
         self.object_moves.append((self.time, name, place))
 
     def move_person(self, region: str) -> None:

@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree
 from scipy.stats import qmc
 
 from semplan.motion.path import Path
+from semplan.motion.regions import CorridorChecker, RegionCorridor
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
 
@@ -80,6 +81,7 @@ class Roadmap:
         self._containers = frozenset(c.name for c in floorplan.containers)
         self._graphs: dict[tuple[int, ...], csr_array] = {}
         self._region_goals: dict[str, Point] = {}
+        self._restricted: dict[frozenset[str], Roadmap] = {}
 
     @classmethod
     def build(cls, floorplan: Floorplan, samples: int = 2000, k: int = 12, seed: int = 0) -> Roadmap:
@@ -98,6 +100,22 @@ class Roadmap:
         free = checker.segments_valid(segments)
         edges, edge_doors = edges[free], checker.door_crossings(segments[free])
         return cls(floorplan, checker, tree, corners, edges, edge_doors, k)
+
+    def within(self, regions: Iterable[str]) -> Roadmap:
+        """This roadmap cut down to the points the abstraction maps into ``regions`` (cached per set).
+
+        A move the controller chose from A to B plans on ``within({A, B})``, so
+        its path never enters a third region (semplan.motion.regions).
+        """
+        key = frozenset(regions)
+        if key not in self._restricted:
+            corridor = RegionCorridor(self.floorplan, key)
+            inside = corridor.segments_inside(Segments(self.nodes[self.edges[:, 0]], self.nodes[self.edges[:, 1]]))
+            self._restricted[key] = Roadmap(
+                self.floorplan, CorridorChecker(self.checker, corridor), self._tree, self.corners,
+                self.edges[inside], self.edge_doors[inside], self.k,
+            )
+        return self._restricted[key]
 
     # -- queries -----------------------------------------------------------------
 

@@ -50,3 +50,20 @@ def trace_table(trace) -> Table:
         )
         previous = step.sensors
     return table
+
+
+#: the colour of each task verdict in the terminal
+TASK_STYLES = {"done": "green", "waiting": "yellow", "not-done": "red", "derailed": "red"}
+
+
+def print_outcome(console, trace) -> None:
+    """How the run stopped, each goal and how often it was reached, and whether the task was done."""
+    outcome = trace.outcome
+    stop_style = "red" if outcome.task == "derailed" else "green"
+    console.print(f"[{stop_style}]{trace.stop}[/{stop_style}]: {escape(trace.stop_message)}", highlight=False)
+    for goal in outcome.goals:
+        reached = (f"reached {goal.times}x, first at step {goal.first_step} (t={goal.first_time:.1f}s)"
+                   if goal.times else "[red]never reached[/red]")
+        console.print(f"  goal {escape(goal.describe())}: {reached}", highlight=False)
+    style = TASK_STYLES[outcome.task]
+    console.print(f"[{style}]task {outcome.task}[/{style}]: {escape(outcome.message)}", highlight=False)

@@ -116,6 +116,11 @@ class Floorplan:
         """
         return self._region_index().locate(x, y)
 
+    def own_space(self, name: str):
+        """The points the abstraction maps to ``name``: its polygon without the regions nested in it."""
+        self.region(name)
+        return self._region_index().own_space(name)
+
     def free_point_in_region(self, name: str, clearance: float | None = None) -> tuple[float, float]:
         """A deterministic point p with abstraction(p) == name, ``clearance`` (default: the
         robot radius) away from obstacles when the region allows it."""

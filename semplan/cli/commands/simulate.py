@@ -20,10 +20,6 @@ from semplan.cli.common import (
 )
 from semplan.errors import SemplanError
 
-#: how a run that the environment derailed ends; these exit with 1
-DERAILED = ("assumption-violated", "blocked")
-
-
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
@@ -48,9 +44,11 @@ def register(main: click.Group, check: click.Group) -> None:
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given. Exit codes: 0
-        the run went as the spec assumes, 1 unrealizable or the environment
-        broke an assumption (the trace says which), 2 bad input (including a
-        goal region the robot cannot reach from its start).
+        every goal was reached (or the run waits for an environment assumption
+        the scenario never fulfilled, which it names), 1 unrealizable, a goal
+        never reached, a broken guarantee, a blocked move or an environment
+        that broke an assumption (the trace says which), 2 bad input
+        (including a goal region the robot cannot reach from its start).
         """
         from semplan.execution import load_scenario, simulate as run_simulation
         from semplan.motion.roadmap import Roadmap
@@ -75,17 +73,16 @@ def register(main: click.Group, check: click.Group) -> None:
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
         if as_json:
-            emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
+            emit_json({"ok": trace.outcome.exit_code == 0, "trace": trace.to_json()})
         else:
-            from semplan.render.table import trace_table
+            from semplan.render.table import print_outcome, trace_table
 
             console.print(trace_table(trace))
-            style = "red" if trace.stop in DERAILED else "green"
-            console.print(f"[{style}]{trace.stop}[/{style}]: {trace.stop_message}", highlight=False)
+            print_outcome(console, trace)
             for written in (render_path, animate_path):
                 if written:
                     console.print(f"wrote {written}", markup=False)
-        if trace.stop in DERAILED:
+        if trace.outcome.exit_code:
             sys.exit(EXIT_NEGATIVE)
 
 

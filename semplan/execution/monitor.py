@@ -1,0 +1,219 @@
+"""The run monitor: does the world keep the spec's promises, and was the task done?
+
+The controller satisfies the spec on its own propositions; the world may not.
+A move can pass a region the controller never chose, an action may be done
+elsewhere than the controller believes. The monitor reads a run as it really
+happened, as a sequence of :class:`Moment` s (one per region the robot entered,
+the last of a step with the actions that succeeded), and checks on it
+
+* the robot's safety guarantees (and initial conditions): a false one is a
+  :class:`Violation`, with the rule, the step, the time and the point;
+* the robot's goals: how often each was reached, and when first;
+* the environment's liveness assumptions: whether the world ever fulfilled
+  each, so a run that never reached a goal can say what it was waiting for.
+
+It works on :class:`semplan.execution.trace.StepRecord` s only, so the executor
+feeds it step by step (and stops at the first violation), and any finished
+trace can be checked again the same way (:func:`check_trace`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from semplan.logic.expr import Value, evaluate, has_primed
+from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec
+
+#: how a run can end, and which endings are the environment's or the world's fault
+DERAILED = ("assumption-violated", "blocked", "guarantee-violated")
+
+
+@dataclass(frozen=True)
+class Moment:
+    """What held in the world at one moment: every variable (location = the actual region), where, when."""
+
+    step: int
+    values: Mapping[str, Value]
+    point: tuple[float, float]
+    time: float
+
+
+@dataclass(frozen=True)
+class Violation:
+    """A robot rule the world broke."""
+
+    clause: Clause
+    step: int
+    point: tuple[float, float]
+    time: float
+    region: str | None
+
+    def describe(self) -> str:
+        where = f" ({self.clause.origin})" if self.clause.origin else ""
+        x, y = self.point
+        return (f"step {self.step}: the robot broke '{self.clause.text}'{where} at ({x:.2f}, {y:.2f})"
+                f" in {self.region}, t={self.time:.1f}s")
+
+    def to_json(self) -> dict:
+        return {
+            "text": self.clause.text,
+            "origin": str(self.clause.origin) if self.clause.origin else None,
+            "step": self.step,
+            "point": [round(self.point[0], 4), round(self.point[1], 4)],
+            "time": round(self.time, 3),
+            "region": self.region,
+        }
+
+
+@dataclass
+class Tally:
+    """How often a liveness clause (a goal or a fairness assumption) held in the run."""
+
+    clause: Clause
+    #: how many times it became true (a stretch of moments where it holds counts once)
+    times: int = 0
+    first_step: int | None = None
+    first_time: float | None = None
+    _holding: bool = field(default=False, repr=False)
+
+    def note(self, holds: bool, moment: Moment) -> None:
+        if holds and not self._holding:
+            self.times += 1
+            if self.first_step is None:
+                self.first_step, self.first_time = moment.step, moment.time
+        self._holding = holds
+
+    def describe(self) -> str:
+        where = f" ({self.clause.origin})" if self.clause.origin else ""
+        return f"'{self.clause.text}'{where}"
+
+    def to_json(self) -> dict:
+        return {
+            "text": self.clause.text,
+            "origin": str(self.clause.origin) if self.clause.origin else None,
+            "times": self.times,
+            "first_step": self.first_step,
+            "first_time": None if self.first_time is None else round(self.first_time, 3),
+        }
+
+
+@dataclass
+class RunOutcome:
+    """Whether the task was done: ``done``, ``not-done``, ``waiting`` (for the environment) or ``derailed``."""
+
+    task: str
+    message: str
+    goals: list[Tally]
+    #: environment liveness assumptions the world never fulfilled
+    waiting_for: list[Tally]
+    violation: Violation | None = None
+
+    @property
+    def exit_code(self) -> int:
+        """0 when the run kept the spec's promises (a task waiting on the environment included), else 1."""
+        return 1 if self.task in ("not-done", "derailed") else 0
+
+    def to_json(self) -> dict:
+        return {
+            "task": self.task,
+            "message": self.message,
+            "goals": [g.to_json() for g in self.goals],
+            "waiting_for": [w.to_json() for w in self.waiting_for],
+            "violation": self.violation.to_json() if self.violation else None,
+        }
+
+
+def moments(spec: GR1Spec, record) -> list[Moment]:
+    """The moments of one step: one per region entered, the last one with the actions that succeeded.
+
+    A step in which the robot entered no region is one moment where it stands.
+    Inputs are those the controller saw for the step; memory is the controller's.
+    """
+    base = dict(record.sensors) | dict(record.memory)
+    location = next((v.name for v in spec.variables if v.role == "location"), None)
+    actions = [v for v in spec.variables if v.role == "action"]
+    done = {(o.verb, o.target) for o in record.outcomes if o.success}
+    off = {v.name: False for v in actions}
+    entries = list(zip(record.regions_crossed, record.crossed_at)) or [(record.actual_region, 0)]
+    found = []
+    for number, (region, at) in enumerate(entries):
+        last = number == len(entries) - 1
+        values = base | off
+        if location is not None:
+            values[location] = region
+        if last:
+            values |= {v.name: (v.verb, v.target) in done for v in actions}
+        index = len(record.path) - 1 if last and done else at
+        found.append(Moment(record.index, values, tuple(record.path[index]), record.times[index]))
+    return found
+
+
+class RunMonitor:
+    """Feed it the steps of a run in order (:meth:`observe_step`); ask :meth:`outcome` at the end."""
+
+    def __init__(self, spec: GR1Spec):
+        self.spec = spec
+        self.order = {v.name: {x: i for i, x in enumerate(v.domain.values)}
+                      for v in spec.variables if isinstance(v.domain, EnumDomain)}
+        self.location = next((v.name for v in spec.variables if v.role == "location"), None)
+        self.goals = [Tally(c) for c in spec.sys_liveness]
+        self.fairness = [Tally(c) for c in spec.env_liveness]
+        self.violations: list[Violation] = []
+        self._last: Moment | None = None
+
+    def observe_step(self, record) -> list[Violation]:
+        """Check one step; the violations it found (also kept in ``violations``)."""
+        found = []
+        for moment in moments(self.spec, record):
+            found += self.observe(moment)
+        return found
+
+    def observe(self, moment: Moment) -> list[Violation]:
+        previous, self._last = self._last, moment
+        if previous is None:
+            broken = [c for c in self.spec.sys_init if self._false(c, moment.values, None)]
+        else:
+            broken = [c for c in self.spec.sys_safety if self._false(c, previous.values, moment.values)]
+        found = [Violation(c, moment.step, moment.point, moment.time, moment.values.get(self.location)) for c in broken]
+        self.violations += found
+        for tally in self.goals + self.fairness:
+            if has_primed(tally.clause.formula):
+                holds = previous is not None and not self._false(tally.clause, previous.values, moment.values)
+            else:
+                holds = not self._false(tally.clause, moment.values, None)
+            tally.note(holds, moment)
+        return found
+
+    def _false(self, clause: Clause, current: Mapping[str, Value], nxt: Mapping[str, Value] | None) -> bool:
+        """False for sure; a clause about values the run does not know is not judged."""
+        try:
+            return not evaluate(clause.formula, current, nxt, self.order)
+        except (KeyError, ValueError):
+            return False
+
+    def outcome(self, stop: str, stop_message: str = "") -> RunOutcome:
+        """What the run achieved, given how it stopped."""
+        missed = [g for g in self.goals if not g.times]
+        waiting = [f for f in self.fairness if not f.times]
+        violation = self.violations[0] if self.violations else None
+        goals = ", ".join(g.describe() for g in missed)
+        if stop in DERAILED:
+            never = f"; goal {goals} never reached" if missed else ""
+            return RunOutcome("derailed", f"the run stopped early ({stop}){never}", self.goals, waiting, violation)
+        if not missed:
+            return RunOutcome("done", "every goal was reached", self.goals, waiting)
+        if waiting:
+            names = ", ".join(w.describe() for w in waiting)
+            return RunOutcome("waiting", f"goal {goals} never reached: waiting for {names},"
+                              " which the scenario never made true", self.goals, waiting)
+        return RunOutcome("not-done", f"goal {goals} never reached", self.goals, waiting)
+
+
+def check_trace(spec: GR1Spec, trace) -> RunOutcome:
+    """Check a finished trace again, as the executor's monitor did while it ran."""
+    monitor = RunMonitor(spec)
+    for record in trace.steps:
+        if monitor.observe_step(record):
+            break
+    return monitor.outcome(trace.stop, trace.stop_message)
