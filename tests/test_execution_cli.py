@@ -39,9 +39,18 @@ def test_png_picture(tmp_path):
 
 
 def test_table_output():
-    result = simulate(BEER, "--steps", "4")
+    result = simulate(BEER)
     assert result.exit_code == 0, result.output
-    assert "bedroom_door" in result.output and "max-steps: stopped after 4 steps" in result.output
+    assert "bedroom_door" in result.output and "settled: " in result.output
+    assert "task done: every goal was reached" in result.output
+    assert "beer.spec:" in result.output and "never reached" not in result.output
+
+
+def test_a_run_cut_short_before_the_goals_exits_1():
+    result = simulate(BEER, "--steps", "4")
+    assert result.exit_code == 1, result.output
+    assert "max-steps: stopped after 4 steps" in result.output
+    assert "never reached" in result.output and "task not-done" in result.output
 
 
 def test_controller_file(tmp_path):
