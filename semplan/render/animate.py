@@ -26,6 +26,7 @@ from semplan.render.svg import (
     person_marker,
     region_labels,
     text,
+    violation_marker,
 )
 from semplan.world.model import Floorplan
 
@@ -145,20 +146,26 @@ def render_animation_html(floorplan: Floorplan, trace, roadmap=None, speedup: fl
         + "".join(carried)
         + "</g>"
     )
-    parts += _captions(canvas, trace, speedup)
+    parts += violation_marker(canvas, trace) + _captions(canvas, trace, speedup)
     svg = "\n".join(parts + ["</svg>"])
+    violation = trace.outcome.violation if trace.outcome is not None else None
     rows = "\n".join(
         f"<tr><td>{s.index}</td><td>{s.start_time:.1f}</td><td>{escape(str(s.location))}</td><td>{escape(str(s.actual_region))}</td>"
-        f"<td>{escape(s.words)}</td><td>{escape('; '.join(s.events))}</td></tr>"
+        f"<td>{escape(s.words)}</td><td>{escape('; '.join(s.events))}"
+        + (f'<br><b style="color:#d62728">{escape(violation.describe())}</b>'
+           if violation is not None and violation.step == s.index else "")
+        + "</td></tr>"
         for s in trace.steps
     )
+    stop = f"{trace.stop}: {trace.stop_message}" + (f" (task {trace.outcome.task}: {trace.outcome.message})"
+                                                     if trace.outcome is not None else "")
     title = escape(f"{trace.spec_name} — {trace.scenario}")
     total = trace.steps[-1].end_time if trace.steps else 0.0
     return _PAGE.format(
         title=title,
         svg=svg,
         rows=rows,
-        stop=escape(f"{trace.stop}: {trace.stop_message}"),
+        stop=escape(stop),
         speedup=json.dumps(speedup),
         total=json.dumps(round(total, 3)),
     )

@@ -33,10 +33,14 @@ def step_colour(index: int, count: int) -> str:
     return f"#{int(r * 255):02x}{int(g * 255):02x}{int(b * 255):02x}"
 
 
-class Canvas:
-    """Map coordinates (metres, y up) to SVG pixels (y down)."""
+#: legend rows are this many pixels apart; the first starts at LEGEND_TOP, the stop lines need LEGEND_FOOT
+LEGEND_ROW, LEGEND_TOP, LEGEND_FOOT = 16, 56, 56
 
-    def __init__(self, floorplan: Floorplan, scale: float = 60.0, legend: bool = False):
+
+class Canvas:
+    """Map coordinates (metres, y up) to SVG pixels (y down); ``legend_rows`` makes room for a legend that long."""
+
+    def __init__(self, floorplan: Floorplan, scale: float = 60.0, legend: bool = False, legend_rows: int = 0):
         shapes = [r.polygon for r in floorplan.regions] + [o.polygon for o in floorplan.obstacles]
         xs = [c for s in shapes for c in (s.bounds[0], s.bounds[2])]
         ys = [c for s in shapes for c in (s.bounds[1], s.bounds[3])]
@@ -45,9 +49,11 @@ class Canvas:
         self.scale = scale
         self.legend_x = (self.xmax - self.xmin) * scale
         self.width = self.legend_x + (LEGEND_WIDTH * scale if legend else 0.0)
-        self.height = (self.ymax - self.ymin) * scale
+        self.map_height = (self.ymax - self.ymin) * scale
+        self.height = max(self.map_height, LEGEND_TOP + LEGEND_ROW * legend_rows + LEGEND_FOOT if legend else 0.0)
 
     def xy(self, x: float, y: float) -> tuple[float, float]:
+        """Pixels of a map point; a legend taller than the map leaves the map at the top."""
         return ((x - self.xmin) * self.scale, (self.ymax - y) * self.scale)
 
     def points(self, coords: Iterable) -> str:
@@ -254,6 +260,21 @@ def markers(canvas: Canvas, start, end) -> list[str]:
     ]
 
 
+def legend_rows(trace) -> list[tuple[int, int, str]]:
+    """(first step, last step, words) with runs of steps that did the same thing merged into one row."""
+    rows: list[tuple[int, int, str]] = []
+    for step in trace.steps:
+        if rows and rows[-1][2] == step.words and rows[-1][1] == step.index - 1:
+            rows[-1] = (rows[-1][0], step.index, step.words)
+        else:
+            rows.append((step.index, step.index, step.words))
+    return rows
+
+
+def _short(words: str) -> str:
+    return words if len(words) <= LEGEND_CHARS else words[: LEGEND_CHARS - 1] + "…"
+
+
 def legend(canvas: Canvas, trace) -> list[str]:
     x0 = canvas.legend_x + 12
     out = [
@@ -261,18 +282,38 @@ def legend(canvas: Canvas, trace) -> list[str]:
         f'<text x="{x0}" y="36" fill="#555">{escape(trace.scenario[:LEGEND_CHARS])}</text>',
     ]
     count = len(trace.steps)
-    y = 56
-    for step in trace.steps:
-        colour = step_colour(step.index, count)
+    y = LEGEND_TOP
+    for first, last, words in legend_rows(trace):
+        colour = step_colour(first, count)
         out.append(f'<rect x="{x0}" y="{y - 8}" width="12" height="10" fill="{colour}"/>')
-        words = f"{step.index}: {step.words}"
-        short = words if len(words) <= LEGEND_CHARS else words[: LEGEND_CHARS - 1] + "…"
-        out.append(f'<text x="{x0 + 18}" y="{y}">{escape(short)}<title>{escape(words)}</title></text>')
-        y += 16
-        if y > canvas.height - 40:
-            break
-    out.append(f'<text x="{x0}" y="{canvas.height - 16:.0f}" fill="#555">stop: {escape(trace.stop)}</text></g>')
+        label = f"{first}{f'-{last}' if last > first else ''}: {words}"
+        out.append(f'<text x="{x0 + 18}" y="{y}">{escape(_short(label))}<title>{escape(label)}</title></text>')
+        y += LEGEND_ROW
+    outcome = getattr(trace, "outcome", None)
+    task = f", task {outcome.task}" if outcome is not None else ""
+    out.append(f'<text x="{x0}" y="{canvas.height - 36:.0f}" fill="#555">stop: {escape(trace.stop)}{task}</text>')
+    if outcome is not None:
+        out.append(f'<text x="{x0}" y="{canvas.height - 18:.0f}" fill="#555">{escape(_short(outcome.message))}'
+                   f"<title>{escape(outcome.message)}</title></text>")
+    out.append("</g>")
     return out
+
+
+def violation_marker(canvas: Canvas, trace) -> list[str]:
+    """A red cross where the robot broke a guarantee, labelled with the rule; nothing when it broke none."""
+    outcome = getattr(trace, "outcome", None)
+    violation = outcome.violation if outcome is not None else None
+    if violation is None:
+        return []
+    x, y = canvas.xy(*violation.point)
+    words = violation.describe()
+    return [
+        f'<g id="violation" stroke="{CLOSED_COLOUR}" stroke-width="4" stroke-linecap="round"><title>{escape(words)}</title>'
+        f'<line x1="{x - 9:.1f}" y1="{y - 9:.1f}" x2="{x + 9:.1f}" y2="{y + 9:.1f}"/>'
+        f'<line x1="{x - 9:.1f}" y1="{y + 9:.1f}" x2="{x + 9:.1f}" y2="{y - 9:.1f}"/></g>',
+        text(canvas, violation.point[0], violation.point[1] + 0.4, f"broke: {_short(violation.clause.text)}", 11,
+             CLOSED_COLOUR, font_weight="bold"),
+    ]
 
 
 def render_floorplan_svg(floorplan: Floorplan, roadmap=None) -> str:
@@ -290,7 +331,7 @@ def render_floorplan_svg(floorplan: Floorplan, roadmap=None) -> str:
 
 def render_trace_svg(floorplan: Floorplan, trace, roadmap=None) -> str:
     """The run: the map with doors as they ended, the path coloured by step, start/end markers, a legend."""
-    canvas = Canvas(floorplan, legend=True)
+    canvas = Canvas(floorplan, legend=True, legend_rows=len(legend_rows(trace)))
     final = trace.final_world
     pose = tuple(final["pose"])
     parts = [canvas.header()] + floorplan_layers(canvas, floorplan, roadmap)
@@ -302,6 +343,7 @@ def render_trace_svg(floorplan: Floorplan, trace, roadmap=None) -> str:
         parts.append(person_marker(canvas, floorplan, final["person"]))
     parts += region_labels(canvas, floorplan) + door_labels(canvas, floorplan)
     parts += markers(canvas, tuple(trace.initial_world["pose"]), pose)
+    parts += violation_marker(canvas, trace)
     parts += legend(canvas, trace)
     return "\n".join(parts + ["</svg>"])
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from rich import box
 from rich.markup import escape
+from rich.padding import Padding
 from rich.table import Table
 
 from semplan.logic.expr import Value
@@ -30,25 +32,45 @@ def sensor_changes(previous: dict[str, Value] | None, sensors: dict[str, Value])
     return ", ".join(changed) or "(same)"
 
 
+#: widest the sensor and action columns get; longer names wrap onto the next line at their commas
+SENSOR_WIDTH, ACTION_WIDTH = 20, 18
+
+
+def where(step) -> str:
+    """The controller's location, and where the robot really is when that differs, with regions passed on the way."""
+    text = str(step.location)
+    if step.actual_region != step.location:
+        text += f" (in {step.actual_region})"
+    if len(step.regions_crossed) > 1:
+        text += f" via {', '.join(step.regions_crossed[:-1])}"
+    return text
+
+
 def trace_table(trace) -> Table:
-    table = Table(title=f"{trace.spec_name} / {trace.scenario} (seed {trace.seed}, sync {trace.sync})", title_justify="left")
-    for column, style in (("step", "bold"), ("t (s)", None), ("location", "cyan"), ("A(x,y)", None),
-                          ("actions", "magenta"), ("sensors (changes)", None), ("what happened", "green")):
-        table.add_column(column, style=style, justify="right" if column in ("step", "t (s)") else "left", overflow="fold")
-    previous = None
+    """One row per step, narrow enough for an 80-column terminal: cells wrap between words, not inside names."""
+    table = Table(
+        title=f"{trace.spec_name} / {trace.scenario} (seed {trace.seed}, sync {trace.sync})", title_justify="left",
+        box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True,
+    )
+    violation = trace.outcome.violation if getattr(trace, "outcome", None) is not None else None
+    rows, previous = [], None
     for step in trace.steps:
-        actual = step.actual_region if step.actual_region != step.location else "="
         happened = escape(step.words) + "".join(f"\n[yellow]! {escape(e)}[/yellow]" for e in step.events)
-        table.add_row(
-            str(step.index),
-            f"{step.start_time:.1f}",
-            escape(str(step.location)),
-            escape(str(actual)) + (f" (via {', '.join(step.regions_crossed[:-1])})" if len(step.regions_crossed) > 1 else ""),
-            escape(", ".join(step.actions) or "-"),
-            escape(sensor_changes(previous, step.sensors)),
-            happened,
-        )
+        if violation is not None and violation.step == step.index:
+            happened += f"\n[bold red]!! {escape(violation.describe())}[/bold red]"
+        rows.append((str(step.index), f"{step.start_time:.1f}", escape(where(step)),
+                     escape(", ".join(step.actions) or "-"), escape(sensor_changes(previous, step.sensors)), happened))
         previous = step.sensors
+    for number, (column, style, cap) in enumerate((
+        ("step", "bold", None), ("t (s)", None, None), ("location", "cyan", None),
+        ("actions", "magenta", ACTION_WIDTH), ("sensors", None, SENSOR_WIDTH), ("what happened", "green", None),
+    )):
+        # the longest name in the column, so rich breaks the cell between names rather than inside one
+        longest = max((len(word) for row in rows for word in row[number].split()), default=0)
+        table.add_column(column, style=style, justify="right" if number < 2 else "left", overflow="fold",
+                         min_width=min(longest, cap) if cap else None, max_width=cap)
+    for row in rows:
+        table.add_row(*row)
     return table
 
 
@@ -62,8 +84,8 @@ def print_outcome(console, trace) -> None:
     stop_style = "red" if outcome.task == "derailed" else "green"
     console.print(f"[{stop_style}]{trace.stop}[/{stop_style}]: {escape(trace.stop_message)}", highlight=False)
     for goal in outcome.goals:
-        reached = (f"reached {goal.times}x, first at step {goal.first_step} (t={goal.first_time:.1f}s)"
-                   if goal.times else "[red]never reached[/red]")
-        console.print(f"  goal {escape(goal.describe())}: {reached}", highlight=False)
+        reached = (f"reached {goal.times} time{'s' if goal.times > 1 else ''}, first at step {goal.first_step}"
+                   f" (t={goal.first_time:.1f}s)" if goal.times else "[red]never reached[/red]")
+        console.print(Padding(f"goal {escape(goal.describe())}: {reached}", (0, 0, 0, 2), expand=False), highlight=False)
     style = TASK_STYLES[outcome.task]
     console.print(f"[{style}]task {outcome.task}[/{style}]: {escape(outcome.message)}", highlight=False)

@@ -9,6 +9,8 @@ from __future__ import annotations
 import sys
 
 import click
+from rich.padding import Padding
+from rich.text import Text
 
 from semplan.cli.common import EXIT_OK, console, emit_json, err_console, json_option, load_gr1, map_option, spec_argument, user_errors
 
@@ -17,10 +19,15 @@ def print_explanation(explanation) -> None:
     """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout."""
     for diagnostic in explanation.diagnostics():
         err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
-    if explanation.playout:
+    print_playout(explanation.playout)
+
+
+def print_playout(lines: list[str]) -> None:
+    """The play-out, each step wrapped to the terminal with its continuation lines indented."""
+    if lines:
         console.print("how the environment wins:", markup=False, highlight=False)
-        for line in explanation.playout:
-            console.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
+        for line in lines:
+            console.print(Padding(Text(line), (0, 0, 0, 2), expand=False), highlight=False)
 
 
 def register(main: click.Group, check: click.Group) -> None:

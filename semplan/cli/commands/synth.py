@@ -171,9 +171,9 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             console.print(_verdict_line(result), markup=False, highlight=False)
             if not result.realizable:
-                console.print("how the environment wins:", markup=False, highlight=False)
-                for line in document["playout"]:
-                    console.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
+                from semplan.cli.commands.diagnose import print_playout
+
+                print_playout(document["playout"])
             console.print(_timing_table(result.stats))
             for path in written:
                 console.print(f"wrote {path}", markup=False, highlight=False)
