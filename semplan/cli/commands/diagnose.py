@@ -13,6 +13,35 @@ from rich.padding import Padding
 from rich.text import Text
 
 from semplan.cli.common import EXIT_OK, console, emit_json, err_console, json_option, load_gr1, map_option, spec_argument, user_errors
+from semplan.errors import SemplanError
+
+
+strict_option = click.option(
+    "--strict", is_flag=True, help="Refuse a vacuously realizable spec (exit 2) instead of warning about it.",
+)
+
+
+def vacuity_gate(spec, semantics: str, strict: bool, as_json: bool, solver=None) -> list[dict]:
+    """The vacuity check of ``check realizability``, for commands that go on to use the controller.
+
+    Assumptions the environment cannot keep are warnings (on stderr; returned
+    as JSON for the command's document); with ``strict`` they refuse the spec
+    like an input error (exit 2). ``solver`` may be one whose strategy is no
+    longer needed, so its clause BDDs are reused.
+    """
+    from dataclasses import replace
+
+    from semplan.diagnosis.rules import RuleGame
+    from semplan.diagnosis.vacuity import vacuity_problems
+
+    problems = vacuity_problems(spec, semantics, RuleGame(spec, semantics, solver))
+    if strict and any(d.severity == "error" for d in problems):
+        raise SemplanError(problems)
+    shown = [replace(d, severity="warning") for d in problems]
+    if not as_json:
+        for diagnostic in shown:
+            err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
+    return [d.to_json() for d in shown]
 
 
 def print_explanation(explanation) -> None:

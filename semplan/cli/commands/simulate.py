@@ -6,6 +6,7 @@ import sys
 
 import click
 
+from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     console,
@@ -38,9 +39,11 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @strict_option
     @json_option
     @user_errors
-    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path, as_json):
+    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
+                 strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given. Exit codes: 0
@@ -63,6 +66,7 @@ def register(main: click.Group, check: click.Group) -> None:
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
         strategy = _strategy(gr1, controller_path, as_json)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
@@ -73,7 +77,7 @@ def register(main: click.Group, check: click.Group) -> None:
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
         if as_json:
-            emit_json({"ok": trace.outcome.exit_code == 0, "trace": trace.to_json()})
+            emit_json({"ok": trace.outcome.exit_code == 0, "vacuity": vacuity, "trace": trace.to_json()})
         else:
             from semplan.render.table import print_outcome, trace_table
 

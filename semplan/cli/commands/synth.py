@@ -9,6 +9,7 @@ from contextlib import nullcontext
 import click
 from rich.table import Table
 
+from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
@@ -120,14 +121,16 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="When unrealizable, write the environment's counterstrategy (JSON).")
     @click.option("--counterstrategy-dot", "counter_dot", type=click.Path(dir_okay=False),
                   help="When unrealizable, write the counterstrategy as Graphviz DOT.")
+    @strict_option
     @json_option
     @user_errors
     def synth(spec, map_path, semantics, no_reorder, output, dot_path, minimize, slugs_json, counter_path, counter_dot,
-              as_json):
+              strict, as_json):
         """Synthesize a controller for SPEC (a .spec or .slugsin file).
 
         Realizable: the explicit controller (the states reachable under the
-        strategy) goes to the files you name. Unrealizable: a play-out of the
+        strategy) goes to the files you name, after the vacuity check of
+        `check realizability` (a warning; --strict refuses a vacuous spec). Unrealizable: a play-out of the
         environment's counterstrategy in the spec's words, and the
         counterstrategy itself with --counterstrategy. Exit codes: 0
         realizable, 1 unrealizable, 2 input error.
@@ -140,12 +143,15 @@ def register(main: click.Group, check: click.Group) -> None:
         gr1 = load_gr1(spec, map_path)
         inputs = spec_inputs(gr1, spec, map_path)
         with _status("solving the GR(1) game", as_json):
-            result = Solver(gr1, semantics, reorder=not no_reorder).solve(strategy=True, counterstrategy=True)
+            solver = Solver(gr1, semantics, reorder=not no_reorder)
+            result = solver.solve(strategy=True, counterstrategy=True)
         document = {"ok": result.realizable, **result.to_json()}
         written = []
         if result.realizable:
             with _status("extracting the explicit controller", as_json):
                 controller = extract_explicit(result.strategy, minimize=minimize)
+            with _status("checking the assumptions for vacuity", as_json):
+                document["vacuity"] = vacuity_gate(gr1, result.semantics, strict, as_json, solver)
             result.stats.update(controller.stats)
             controller.stats = dict(result.stats)
             for path, render in ((output, lambda: json.dumps(controller.to_json(), indent=1, default=str)),
