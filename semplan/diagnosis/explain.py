@@ -86,7 +86,10 @@ def explain(
     if not result.realizable:
         result.failure = classify(spec, semantics, game)
         result.core = unrealizable_core(spec, semantics, game)
-        outside = drop_all_but(game.rules(ROBOT_PARTS), result.core.rules)
+        # the play starts where the spec starts: initial conditions stay even when the core does not need them
+        robot = game.rules(ROBOT_PARTS)
+        starts = [r for r in robot if r.parts == ("sys_init",)]
+        outside = drop_all_but(robot, result.core.rules + starts)
         result.playout = play_out(game, result.failure, outside)
     result.vacuity = vacuity_problems(spec, semantics, game)
     result.checks = game.checks

@@ -149,6 +149,7 @@ class _Compiler:
         self._leaves: set[tuple[str, bool]] = set()
         self._binding: dict[int, str] = {}
         self._start_rule: ast.StartRule | None = None
+        self._start_region: str | None = None
 
     # ---- error helpers
 
@@ -670,7 +671,7 @@ class _Compiler:
             )
         self._start_rule = rule
         self._leaf_spans = {}
-        region = self._region(rule.region)
+        region = self._start_region = self._region(rule.region)
         self._add("sys_init", Compare(LOCATION, "==", region), rule.span, rule.text)
 
     def _compiled(self, node: ast.Formula, primed: bool = False) -> tuple[Expr, set[tuple[str, bool]]]:
@@ -836,7 +837,8 @@ class _Compiler:
                     Clause(Var(variable) if is_open else Not(Var(variable)), world.origins.get(name),
                            f"initially {name} is {state} (from {source})")
                 )
-        if self._start_rule is None and world.start_region is not None:
+        # also when the spec's start equals the map's: diagnosis may drop the user's line, never the map's start
+        if world.start_region is not None and (self._start_rule is None or self._start_region == world.start_region):
             generated["sys_init"].append(
                 Clause(Compare(LOCATION, "==", world.start_region), None,
                        f"the robot starts in {world.start_region} (where the map puts it)")
