@@ -120,3 +120,19 @@ def test_a_finished_trace_can_be_checked_again(flat):
     trace = run_spec(spec, floorplan, roadmap, max_steps=8)
     again = check_trace(spec, trace)
     assert again.to_json() == trace.outcome.to_json()
+
+
+def test_map_check_warns_about_regions_adjacent_only_through_a_third(tmp_path):
+    from click.testing import CliRunner
+
+    from semplan.cli import main
+    from test_execution_sync import GATE_MAP, MAP
+
+    gate, fine = tmp_path / "gate.yaml", tmp_path / "fine.yaml"
+    gate.write_text(GATE_MAP)
+    fine.write_text(MAP)
+    result = CliRunner().invoke(main, ["check", "map", str(gate)])
+    assert result.exit_code == 0
+    assert f"{gate}: warning: west and east are adjacent only through porch" in result.output
+    assert "warning" not in CliRunner().invoke(main, ["check", "map", str(fine)]).output
+    assert "warning" not in CliRunner().invoke(main, ["check", "map", str(FLAT)]).output

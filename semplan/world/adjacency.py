@@ -91,3 +91,28 @@ def reachable(adjacency: Iterable[Adjacency], start: str) -> set[str]:
                 seen.add(other)
                 queue.append(other)
     return seen
+
+
+def adjacent_only_through(floorplan) -> list[tuple[str, str, list[str]]]:
+    """Adjacent pairs no robot can pass between without entering a third region, with the regions that would do.
+
+    A move the controller chooses between adjacent regions plans inside the two
+    of them only (semplan.motion.regions), so such a move always fails. The
+    test is geometric: the points A(x, y) maps to either region, minus the
+    obstacles grown by the robot's radius, must hold one connected piece that
+    reaches into both.
+    """
+    blocked = unary_union([o.polygon for o in floorplan.obstacles]).buffer(floorplan.robot.radius)
+
+    def joined(regions: Iterable[str], a: str, b: str) -> bool:
+        free = unary_union([floorplan.own_space(r) for r in regions]).difference(blocked)
+        ends = floorplan.own_space(a), floorplan.own_space(b)
+        pieces = getattr(free, "geoms", [free])
+        return any(all(piece.intersection(end).area > EDGE_TOLERANCE for end in ends) for piece in pieces)
+
+    found = []
+    for a, b in dict.fromkeys((edge.a, edge.b) for edge in floorplan.adjacency):
+        if not joined((a, b), a, b):
+            thirds = [r for r in floorplan.region_names if r not in (a, b) and joined((a, b, r), a, b)]
+            found.append((a, b, thirds))
+    return found

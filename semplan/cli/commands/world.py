@@ -8,7 +8,7 @@ import sys
 import click
 from rich.table import Table
 
-from semplan.cli.common import EXIT_NEGATIVE, FiniteFloat, console, emit_json, json_option, user_errors
+from semplan.cli.common import EXIT_NEGATIVE, FiniteFloat, console, emit_json, err_console, json_option, user_errors
 from semplan.world import Floorplan, load_floorplan
 
 floorplan_argument = click.argument("floorplan", type=click.Path(dir_okay=False))
@@ -92,11 +92,20 @@ def register(main: click.Group, check: click.Group) -> None:
 
         Exit 0 when the map is valid, 2 with a positioned error otherwise.
         """
+        from semplan.world.adjacency import adjacent_only_through
+
         plan = load_floorplan(floorplan)
+        warnings = [
+            f"{a} and {b} are adjacent only through {' or '.join(thirds) or 'no way a robot fits'}:"
+            " a move the controller chooses between them fails, as it may not enter a third region"
+            for a, b, thirds in adjacent_only_through(plan)
+        ]
         if as_json:
-            emit_json({"ok": True, "floorplan": floorplan_json(plan)})
+            emit_json({"ok": True, "warnings": warnings, "floorplan": floorplan_json(plan)})
             return
         _print_summary(plan)
+        for warning in warnings:
+            err_console.print(f"{floorplan}: warning: {warning}", markup=False, highlight=False, soft_wrap=True)
         console.print(f"{floorplan}: ok")
 
     @main.group("map")
