@@ -6,6 +6,7 @@ import sys
 
 import click
 
+from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     console,
@@ -19,10 +20,6 @@ from semplan.cli.common import (
     write_output,
 )
 from semplan.errors import SemplanError
-
-#: how a run that the environment derailed ends; these exit with 1
-DERAILED = ("assumption-violated", "blocked")
-
 
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
@@ -42,15 +39,19 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @strict_option
     @json_option
     @user_errors
-    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path, as_json):
+    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
+                 strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given. Exit codes: 0
-        the run went as the spec assumes, 1 unrealizable or the environment
-        broke an assumption (the trace says which), 2 bad input (including a
-        goal region the robot cannot reach from its start).
+        every goal was reached (or the run waits for an environment assumption
+        the scenario never fulfilled, which it names), 1 unrealizable, a goal
+        never reached, a broken guarantee, a blocked move or an environment
+        that broke an assumption (the trace says which), 2 bad input
+        (including a goal region the robot cannot reach from its start).
         """
         from semplan.execution import load_scenario, simulate as run_simulation
         from semplan.motion.roadmap import Roadmap
@@ -65,6 +66,7 @@ def register(main: click.Group, check: click.Group) -> None:
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
         strategy = _strategy(gr1, controller_path, as_json)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
@@ -75,17 +77,16 @@ def register(main: click.Group, check: click.Group) -> None:
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
         if as_json:
-            emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
+            emit_json({"ok": trace.outcome.exit_code == 0, "vacuity": vacuity, "trace": trace.to_json()})
         else:
-            from semplan.render.table import trace_table
+            from semplan.render.table import print_outcome, trace_table
 
             console.print(trace_table(trace))
-            style = "red" if trace.stop in DERAILED else "green"
-            console.print(f"[{style}]{trace.stop}[/{style}]: {trace.stop_message}", highlight=False)
+            print_outcome(console, trace)
             for written in (render_path, animate_path):
                 if written:
                     console.print(f"wrote {written}", markup=False)
-        if trace.stop in DERAILED:
+        if trace.outcome.exit_code:
             sys.exit(EXIT_NEGATIVE)
 
 
