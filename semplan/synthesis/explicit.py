@@ -39,7 +39,8 @@ def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = N
     Stops with :class:`TooManyStates` as soon as more than ``max_states`` are found.
     """
     game, bdd = strategy.game, strategy.bdd
-    goals = len(strategy.advancing)
+    moves = strategy.moves()
+    goals = len(moves)
     current = game.inputs + game.outputs
     reach = [bdd.false] * goals
     frontier = [bdd.false] * goals
@@ -50,8 +51,8 @@ def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = N
             if frontier[j] == bdd.false:
                 continue
             here = frontier[j] & strategy.env_allows
-            found[(j + 1) % goals] |= game.unprime(and_exists(here, strategy.advancing[j], current))
-            found[j] |= game.unprime(and_exists(here, strategy.staying[j], current))
+            for relation, next_goal in moves[j]:
+                found[next_goal] |= game.unprime(and_exists(here, relation, current))
         frontier = [f & ~r for f, r in zip(found, reach)]
         reach = [r | f for r, f in zip(reach, frontier)]
         if max_states is not None:
@@ -150,7 +151,7 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     started = time.perf_counter()
     game, bdd = strategy.game, strategy.bdd
     order = game.inputs + game.outputs
-    goals = len(strategy.advancing)
+    goals = len(strategy.relations)
     was_reordering = game.reordering
     try:
         width = 2 * len(order)
@@ -158,15 +159,14 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
         reach = reachable_sets(strategy, start, max_states)
         game.set_reordering(False)  # the level of each bit must stay put while masks are read
         split = MaskSplitter(bdd, order)
-        moves = [(reach[j] & strategy.env_allows & relation, next_goal) for j in range(goals)
-                 for relation, next_goal in ((strategy.advancing[j], (j + 1) % goals), (strategy.staying[j], j))]
+        moves = [(reach[j] & strategy.env_allows & relation, next_goal, j) for j, pieces in enumerate(strategy.moves())
+                 for relation, next_goal in pieces]
         if max_transitions is not None:
-            count = sum(int(m.count(width)) for m, _ in moves)
+            count = sum(int(m.count(width)) for m, _, _ in moves)
             if count > max_transitions:
                 raise TooManyStates(f"the controller would have {count} transitions (limit {max_transitions})")
         moves_of: dict[tuple, list[tuple]] = {}
-        for index, (transitions, next_goal) in enumerate(moves):
-            goal = index // 2
+        for transitions, next_goal, goal in moves:
             for m in minterm_masks(bdd, transitions, width):
                 src, dst = split(m)
                 moves_of.setdefault((src, goal), []).append((dst, next_goal))

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
+from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ControllerState
 from semplan.synthesis.encoding import primed
 from semplan.synthesis.fixpoints import FixpointResult
@@ -31,27 +32,81 @@ class SymbolicStrategy:
     """Implements the ``Strategy`` protocol of :mod:`semplan.synthesis.controller` on BDDs."""
 
     def __init__(self, solver, fixpoint: FixpointResult):
+        game = solver.game
+        self._setup(solver.spec, solver.semantics, solver.encoding, game)
         self.solver = solver
-        self.spec = solver.spec
-        self.semantics = solver.semantics
-        self.game = game = solver.game
-        self.encoding = solver.encoding
-        self.bdd = bdd = game.bdd
         self.winning = fixpoint.winning
-        self.initial_states = solver.initial_states(fixpoint.winning)
         win_next = game.prime(fixpoint.winning)
         self.goal_moves = [game.sys_trans & goal & win_next for goal in game.sys_live]
-        self.output_preferences = self._preferences()
+        self.env_init = game.env_init
+        self.initial_states = solver.initial_states(fixpoint.winning)
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
-        self.env_allows = bdd.exist(game.outputs_next, game.env_trans)
-        relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
-                     for j, layers in enumerate(fixpoint.layers)]
-        #: per goal, the deterministic moves that satisfy the goal (the counter advances) and the others
-        self.advancing = [r & goal for r, goal in zip(relations, game.sys_live)]
-        self.staying = [r & ~goal for r, goal in zip(relations, game.sys_live)]
+        self.env_allows = self.bdd.exist(game.outputs_next, game.env_trans)
+        #: per goal, the strategy's deterministic moves (state, next state)
+        self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
+                          for j, layers in enumerate(fixpoint.layers)]
+        #: the system goals as sets of transitions; a step advances the counter past every goal it meets
+        self.goals = list(game.sys_live)
         #: one lazy initial state per initial input (default semantics)
         self.lazy_initial_states = self._lazy(self.initial_states, next_state=False)
+
+    @classmethod
+    def from_parts(cls, spec: GR1Spec, semantics: str, encoding, layout, parts: Mapping[str, object]) -> "SymbolicStrategy":
+        """A strategy from its BDDs (read from a controller file): no solver, no fixpoint."""
+        self = cls.__new__(cls)
+        self._setup(spec, semantics, encoding, layout)
+        self.solver = None
+        self.winning = parts["winning"]
+        self.env_init = parts["env_init"]
+        self.initial_states = parts["initial"]
+        self.lazy_initial_states = parts["lazy_initial"]
+        self.env_allows = parts["env_allows"]
+        self.relations = list(parts["relations"])
+        self.goals = list(parts["goals"])
+        return self
+
+    def _setup(self, spec: GR1Spec, semantics: str, encoding, layout) -> None:
+        self.spec = spec
+        self.semantics = semantics
+        self.encoding = encoding
+        #: the bit layout: ``inputs``, ``outputs``, their primed copies, ``prime``/``unprime``, reordering
+        self.game = layout
+        self.bdd = layout.bdd
+        self.output_preferences = self._preferences()
         self._ids: dict[tuple, int] = {}
+        self._moves: list | None = None
+
+    def moves(self) -> list[list[tuple[object, int]]]:
+        """Per goal ``j``, the strategy's moves split by the goal pursued next: ``[(transitions, next goal)]``.
+
+        A step that meets goal ``j`` moves the counter on, and on past every
+        following goal the same step also meets (as slugs does), so a step
+        meeting several goals does not cost a state per goal.
+        """
+        if self._moves is None:
+            bdd = self.bdd
+            count = len(self.goals)
+            self._moves = []
+            for j, relation in enumerate(self.relations):
+                by_next: dict[int, object] = {}
+                rest = relation
+                for d in range(count):
+                    k = (j + d) % count
+                    by_next[k] = by_next.get(k, bdd.false) | (rest & ~self.goals[k])
+                    rest &= self.goals[k]
+                by_next[j] |= rest  # every goal met: pursue goal j again
+                self._moves.append([(u, k) for k, u in by_next.items() if u != bdd.false])
+        return self._moves
+
+    def next_goal(self, goal: int, transition_bits: Mapping[str, bool]) -> int:
+        """The goal pursued after a step (current and primed bits): past every goal the step meets."""
+        count = len(self.goals)
+        k = goal
+        for _ in range(count):
+            if self.bdd.let(dict(transition_bits), self.goals[k]) != self.bdd.true:
+                break
+            k = (k + 1) % count
+        return k
 
     def _prioritized(self, j: int, layers) -> object:
         """One BDD over (state, next state): the moves of the first layer that has any for (state, input)."""
@@ -135,18 +190,18 @@ class SymbolicStrategy:
         """The strategy's move: (next bits, next goal), or None when no move exists."""
         bdd = self.bdd
         here = {**state_bits, **{primed(k): v for k, v in input_bits.items()}}
-        for relation, next_goal in ((self.advancing[goal], (goal + 1) % len(self.advancing)), (self.staying[goal], goal)):
-            moves = bdd.let(here, relation)
-            if moves != bdd.false:
-                outputs = bdd.pick(moves, care_vars=set(self.game.outputs_next))
-                return {**input_bits, **{self.game.unprime_map[k]: v for k, v in outputs.items()}}, next_goal
-        return None
+        moves = bdd.let(here, self.relations[goal])
+        if moves == bdd.false:
+            return None
+        outputs = bdd.pick(moves, care_vars=set(self.game.outputs_next))
+        nxt = {**input_bits, **{self.game.unprime_map[k]: v for k, v in outputs.items()}}
+        return nxt, self.next_goal(goal, {**here, **outputs})
 
     def initial_bits(self, given_bits: Mapping[str, bool]) -> dict[str, bool] | None:
         """A lazy initial state agreeing with ``given_bits`` (inputs, maybe some outputs)."""
         bdd = self.bdd
         game = self.game
-        if bdd.let(dict(given_bits), bdd.exist(game.outputs, game.env_init)) == bdd.false:
+        if bdd.let(dict(given_bits), bdd.exist(game.outputs, self.env_init)) == bdd.false:
             return None
         options = bdd.let(dict(given_bits), self.initial_states)
         if options == bdd.false:
