@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError, SourceSpan
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import BoolDomain, EnumDomain, GR1Spec, IntDomain, Variable
 
@@ -120,18 +120,20 @@ class ExplicitController:
 
     @classmethod
     def load(cls, path: str, spec: GR1Spec | None = None) -> "ExplicitController":
-        try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
-        except OSError as exc:
-            raise SemplanError(f"cannot read controller {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise SemplanError(f"{path}: not a controller file (not UTF-8 text)") from None
-        except json.JSONDecodeError as exc:
-            from semplan.errors import Diagnostic, SourceSpan
+        return cls.from_json(read_json_document(path), spec, source=path)
 
-            raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
-        return cls.from_json(data, spec, source=path)
+
+def read_json_document(path: str) -> object:
+    """A controller file's JSON document; unreadable files and bad JSON are input errors."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except OSError as exc:
+        raise SemplanError(f"cannot read controller {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise SemplanError(f"{path}: not a controller file (not UTF-8 text)") from None
+    except json.JSONDecodeError as exc:
+        raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
 
 
 def check_same_variables(spec: GR1Spec, declared: tuple[Variable, ...], source: str) -> None:

@@ -1,0 +1,240 @@
+"""Symbolic controller files (``.ctrl``): the strategy as BDDs, loadable without solving again.
+
+A ``.ctrl`` file is one JSON document (the layout is documented in
+docs/synthesis.md): the header every machine file has (format, version,
+spec name, semantics, variables, goals), the spec's digest, the bit groups of
+each variable, and under ``bdd`` the BDDs in dd's own JSON dump format
+(``level_of_var``, ``roots``, one entry per node). dd's public ``dump``/``load``
+keep a ``shelve`` in a ``__shelve__`` folder of the working directory, which
+concurrent runs would share; the same dump and load routines are called here
+with an in-memory cache instead. The nodes are checked before dd sees them, so
+a damaged file is an error message, not a crash.
+
+The strategy's stepping rule is part of the format: in state ``s`` pursuing
+goal ``j``, on next inputs ``x'`` the controller moves to an ``s'`` with
+``relation/j(s, s')`` (there is exactly one when the synthesizer wrote the
+file), then pursues the first goal ``k`` from ``j`` on (cyclically) whose
+transition set ``goal/k`` the step ``(s, s')`` is not in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import sys
+
+from semplan.errors import SemplanError
+from semplan.logic.bitblast import BitField, Encoding, bitblast
+from semplan.logic.gr1 import GR1Spec
+from semplan.logic.slugsin import prefix_formula
+from semplan.synthesis.controller import check_same_variables, machine_header, read_json_document, variable_from_json
+from semplan.synthesis.encoding import _bdd_module, primed
+
+FORMAT = "semplan-symbolic-controller"
+VERSION = 1
+#: the BDDs a controller file holds besides the per-goal relations and goals
+SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial")
+#: CUDD keeps each bit next to its copy under reordering when they are grouped
+BACKEND_GROUPS = hasattr(_bdd_module.BDD, "group")
+
+
+class BitLayout:
+    """The bits of a spec in one manager, current and next: what stepping a strategy needs of a game."""
+
+    def __init__(self, bdd, inputs: list[str], outputs: list[str]):
+        self.bdd = bdd
+        self.inputs, self.outputs = list(inputs), list(outputs)
+        self.inputs_next = [primed(n) for n in self.inputs]
+        self.outputs_next = [primed(n) for n in self.outputs]
+        self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
+        self.unprime_map = {p: n for n, p in self.prime_map.items()}
+        self.reordering = False
+
+    def prime(self, u):
+        return self.bdd.let(self.prime_map, u)
+
+    def unprime(self, u):
+        return self.bdd.let(self.unprime_map, u)
+
+    def set_reordering(self, on: bool) -> None:
+        if hasattr(self.bdd, "configure"):
+            self.bdd.configure(reordering=bool(on))
+        self.reordering = bool(on)
+
+
+def spec_digest(spec: GR1Spec) -> str:
+    """SHA-256 of what a controller depends on: the variables and every clause's bit-level formula."""
+    blasted, _ = bitblast(spec)
+    digest = hashlib.sha256()
+    for v in spec.variables:
+        digest.update(f"var {v.name} {v.owner} {v.domain!r}\n".encode())
+    for part in ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness"):
+        for clause in blasted.part(part):
+            digest.update(f"{part} {prefix_formula(clause.formula)}\n".encode())
+    return digest.hexdigest()
+
+
+def _roots(strategy) -> dict[str, object]:
+    roots = {f"relation/{j}": u for j, u in enumerate(strategy.relations)}
+    roots.update({f"goal/{k}": u for k, u in enumerate(strategy.goals)})
+    roots.update(env_allows=strategy.env_allows, env_init=strategy.env_init, initial=strategy.initial_states,
+                 lazy_initial=strategy.lazy_initial_states)
+    return roots
+
+
+def controller_text(strategy, digest: str | None = None) -> str:
+    """The ``.ctrl`` document of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`."""
+    from dd import _copy
+
+    spec, bdd = strategy.spec, strategy.bdd
+    roots = _roots(strategy)
+    constants = {name: u == bdd.true for name, u in roots.items() if u in (bdd.true, bdd.false)}
+    nodes = {name: u for name, u in roots.items() if name not in constants}
+    header = {
+        **machine_header(FORMAT, VERSION, spec, strategy.semantics),
+        "spec_sha256": digest or spec_digest(spec),
+        "bits": {"inputs": list(strategy.game.inputs), "outputs": list(strategy.game.outputs),
+                 "groups": {name: list(f.bits) for name, f in strategy.encoding.fields.items()},
+                 "next": "a bit's next-state copy is its name followed by '"},
+        "goal_count": len(strategy.relations),
+        "constants": constants,
+    }
+    text = json.dumps(header, indent=1)[:-2]  # reopen the object to append the BDDs
+    if not nodes:
+        return text + ',\n "bdd": null\n}\n'
+    dumped = io.StringIO()
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 4 * len(bdd.vars) + 1000))  # dd's dump recurses once per level
+    try:
+        _copy._dump_json(nodes, dumped, {})
+    finally:
+        sys.setrecursionlimit(limit)
+    return text + ',\n "bdd": ' + dumped.getvalue().rstrip() + "\n}\n"
+
+
+def looks_symbolic(data: object) -> bool:
+    return isinstance(data, dict) and data.get("format") == FORMAT
+
+
+def _malformed(source: str, why: str) -> SemplanError:
+    return SemplanError(f"{source}: malformed symbolic controller file ({why})")
+
+
+def _checked_lines(dump: object, names: list[str], source: str) -> list[str]:
+    """dd's dump as the lines dd's loader reads, after checking every node refers only to known ones."""
+    if not isinstance(dump, dict) or not isinstance(dump.get("level_of_var"), dict) or not isinstance(dump.get("roots"), dict):
+        raise _malformed(source, "'bdd' needs 'level_of_var' and 'roots'")
+    levels = dump["level_of_var"]
+    if set(levels) != set(names) or sorted(levels.values()) != list(range(len(names))):
+        raise _malformed(source, "'level_of_var' must give each bit and its next copy one distinct level")
+    seen: set[int] = set()
+
+    def ref(x, what: str) -> None:
+        if x in ("T", "F"):
+            return
+        if not isinstance(x, int) or isinstance(x, bool) or abs(x) not in seen:
+            raise _malformed(source, f"{what} refers to node {x!r}, which is not defined before it")
+
+    lines = [f'"level_of_var": {json.dumps(levels)}', f'"roots": {json.dumps(dump["roots"])}']
+    for key, node in dump.items():
+        if key in ("level_of_var", "roots"):
+            continue
+        if not key.isdigit() or not isinstance(node, list) or len(node) != 3 or not isinstance(node[0], int) \
+                or not 0 <= node[0] < len(names):
+            raise _malformed(source, f"node {key!r} is not [level, low, high]")
+        ref(node[1], f"node {key}")
+        ref(node[2], f"node {key}")
+        seen.add(int(key))
+        lines.append(f'"{key}": {json.dumps(node)}')
+    for name, root in dump["roots"].items():
+        ref(root, f"root {name}")
+    return lines
+
+
+def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<controller>", digest: str | None = None,
+                     require_same_spec: bool = True):
+    """A :class:`~semplan.synthesis.strategy.SymbolicStrategy` from a parsed ``.ctrl`` document.
+
+    With ``spec``, the file must name the same variables; with
+    ``require_same_spec`` it must also carry the spec's digest (simulation of a
+    controller made for other rules is refused; the verifier checks any).
+    """
+    from dd import _copy
+
+    from semplan.synthesis.strategy import SymbolicStrategy
+
+    if data.get("version") != VERSION:
+        raise SemplanError(f"{source}: symbolic controller format version {data.get('version')!r} is not supported "
+                           f"(this semplan reads version {VERSION})")
+    try:
+        variables = tuple(variable_from_json(v) for v in data["variables"])
+        bits = data["bits"]
+        inputs, outputs = [str(b) for b in bits["inputs"]], [str(b) for b in bits["outputs"]]
+        groups = {str(k): tuple(str(b) for b in v) for k, v in bits["groups"].items()}
+        count = int(data["goal_count"])
+        constants = {str(k): bool(v) for k, v in data.get("constants", {}).items()}
+        semantics = str(data.get("semantics", "default"))
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise _malformed(source, f"{exc.__class__.__name__}: {exc}") from None
+    if spec is None:
+        spec = GR1Spec(variables=variables, name=str(data.get("spec", "")))
+    else:
+        check_same_variables(spec, variables, source)
+        if require_same_spec and data.get("spec_sha256") != (digest or spec_digest(spec)):
+            raise SemplanError(f"{source}: the controller was synthesized for other rules than those of {spec.name or 'the spec'} "
+                               "(the spec's digest differs); synthesize it again, or check it with 'semplan check controller'")
+    by_name = {v.name: v for v in variables}
+    try:
+        encoding = Encoding(variables, {name: BitField(by_name[name], groups[name]) for name in groups})
+        expected = [b for v in variables if v.owner == "env" for b in encoding.bits(v.name)]
+        expected_out = [b for v in variables if v.owner == "sys" for b in encoding.bits(v.name)]
+    except KeyError as exc:
+        raise _malformed(source, f"bit group of unknown variable {exc}") from None
+    if expected != inputs or expected_out != outputs:
+        raise _malformed(source, "the input and output bits do not match the variables' bit groups")
+    names = [n for b in inputs + outputs for n in (b, primed(b))]
+    wanted = [f"relation/{j}" for j in range(count)] + [f"goal/{k}" for k in range(count)] + list(SINGLE_ROOTS)
+    bdd = _bdd_module.BDD()
+    loaded: dict[str, object] = {}
+    if data.get("bdd") is not None:
+        lines = _checked_lines(data["bdd"], names, source)
+        try:
+            loaded = _copy._load_json(lines, bdd, True, {})
+        except Exception as exc:  # dd's loader asserts on what the checks above cannot see
+            raise _malformed(source, f"dd could not load the BDDs: {exc.__class__.__name__}: {exc}") from None
+    else:
+        bdd.declare(*names)
+    roots: dict[str, object] = {}
+    for name in wanted:
+        if name in constants:
+            roots[name] = bdd.true if constants[name] else bdd.false
+        elif name in loaded:
+            roots[name] = loaded[name]
+        else:
+            raise _malformed(source, f"BDD {name!r} is missing")
+    if BACKEND_GROUPS:
+        for b in inputs + outputs:
+            try:
+                bdd.group({b: 2})
+            except Exception:  # noqa: BLE001 - the pair may already be adjacent-grouped
+                pass
+    layout = BitLayout(bdd, inputs, outputs)
+    parts = {
+        "relations": [roots[f"relation/{j}"] for j in range(count)],
+        "goals": [roots[f"goal/{k}"] for k in range(count)],
+        **{name: roots[name] for name in SINGLE_ROOTS},
+        "winning": None,
+    }
+    return SymbolicStrategy.from_parts(spec, semantics, encoding, layout, parts)
+
+
+def load_controller(path: str, spec: GR1Spec | None = None, require_same_spec: bool = True):
+    """A controller to run: a ``.ctrl`` file (symbolic) or an explicit ``semplan-controller`` JSON file."""
+    from semplan.synthesis.controller import ExplicitController
+
+    data = read_json_document(path)
+    if looks_symbolic(data):
+        return parse_controller(data, spec, source=path, require_same_spec=require_same_spec)
+    return ExplicitController.from_json(data, spec, source=path)
+
