@@ -19,6 +19,8 @@ from semplan.logic.gr1 import BoolDomain, EnumDomain, GR1Spec, IntDomain, Variab
 
 FORMAT = "semplan-controller"
 VERSION = 1
+#: the state cap of explicit extraction unless the caller sets another
+DEFAULT_MAX_STATES = 100_000
 
 
 @dataclass(frozen=True)

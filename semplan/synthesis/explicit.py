@@ -8,6 +8,7 @@ valuations, and the strategy gives one successor for each.
 
 from __future__ import annotations
 
+import resource
 import time
 from collections import deque
 
@@ -17,8 +18,67 @@ from semplan.synthesis.fixpoints import and_exists
 from semplan.synthesis.strategy import SymbolicStrategy
 
 
+#: what one explicit state costs in memory, roughly: a decoded value per variable plus its successor list
+BYTES_PER_VALUE = 120
+BYTES_PER_TRANSITION = 100
+
+
 class TooManyStates(Exception):
-    """The explicit controller would exceed the state limit the caller set."""
+    """The explicit controller would exceed the state limit or the memory budget the caller set."""
+
+    def __init__(self, message: str, states: int = 0, multipliers: tuple[tuple[str, float], ...] = ()):
+        super().__init__(message)
+        self.states = states
+        #: input variables with the factor by which they multiply the states found, largest first
+        self.multipliers = multipliers
+
+
+def resident_mb() -> float:
+    """The process's resident memory now (not the peak), in MB."""
+    try:
+        with open("/proc/self/statm", encoding="ascii") as fh:
+            pages = int(fh.read().split()[1])
+        return pages * resource.getpagesize() / 2**20
+    except (OSError, ValueError, IndexError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def default_memory_mb() -> float:
+    """Half of the memory available now (the rest is for the BDDs and the machine), at least 256 MB."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return max(256.0, int(line.split()[1]) / 1024 / 2)
+    except (OSError, ValueError):
+        pass
+    return 2048.0
+
+
+def multipliers(strategy: SymbolicStrategy, states) -> tuple[tuple[str, float], ...]:
+    """Which inputs multiply a set of states: per input variable, |states| / |states with it forgotten|."""
+    game, bdd = strategy.game, strategy.bdd
+    width = len(game.inputs) + len(game.outputs)
+    total = states.count(width)
+    found = []
+    for v in strategy.spec.inputs:
+        bits = strategy.encoding.bits(v.name)
+        without = bdd.exist(set(bits), states).count(width - len(bits))
+        if without and total / without > 1.0:
+            found.append((v.name, total / without))
+    found.sort(key=lambda item: -item[1])
+    return tuple(found[:8])
+
+
+def inputs_bdd(strategy: SymbolicStrategy, valuations) -> object:
+    """The given input valuations (mappings of input variables to values), as a BDD over next input bits."""
+    bdd = strategy.bdd
+    names = {v.name for v in strategy.spec.inputs}
+    result = bdd.false
+    for values in valuations:
+        bits = strategy.encoding.encode({k: v for k, v in values.items() if k in names})
+        result |= bdd.cube({primed(k): v for k, v in bits.items()})
+    return result
 
 
 def initial_set(strategy: SymbolicStrategy):
@@ -33,10 +93,14 @@ def initial_set(strategy: SymbolicStrategy):
     return strategy.lazy_initial_states
 
 
-def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = None) -> list:
+def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = None,
+                   max_memory_mb: float | None = None, allowed=None) -> list:
     """Per goal, the states reachable under the strategy with that goal pending (symbolic BFS).
 
-    Stops with :class:`TooManyStates` as soon as more than ``max_states`` are found.
+    Stops with :class:`TooManyStates` as soon as more than ``max_states`` are
+    found, or when the machine of the states found so far would not fit in
+    ``max_memory_mb`` beside what the process holds already. ``allowed``
+    (over next inputs) restricts the environment's moves further.
     """
     game, bdd = strategy.game, strategy.bdd
     moves = strategy.moves()
@@ -45,20 +109,31 @@ def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = N
     reach = [bdd.false] * goals
     frontier = [bdd.false] * goals
     reach[0] = frontier[0] = start
+    env_allows = strategy.env_allows if allowed is None else strategy.env_allows & allowed
+    per_state = BYTES_PER_VALUE * len(strategy.spec.variables) + BYTES_PER_TRANSITION
     while any(f != bdd.false for f in frontier):
         found = [bdd.false] * goals
         for j in range(goals):
             if frontier[j] == bdd.false:
                 continue
-            here = frontier[j] & strategy.env_allows
+            here = frontier[j] & env_allows
             for relation, next_goal in moves[j]:
                 found[next_goal] |= game.unprime(and_exists(here, relation, current))
         frontier = [f & ~r for f, r in zip(found, reach)]
         reach = [r | f for r, f in zip(reach, frontier)]
-        if max_states is not None:
-            count = sum(int(r.count(len(current))) for r in reach)
-            if count > max_states:
-                raise TooManyStates(f"the controller would have more than {max_states} states ({count} found so far)")
+        if max_states is None and max_memory_mb is None:
+            continue
+        count = sum(int(r.count(len(current))) for r in reach)
+        too_many = max_states is not None and count > max_states
+        needed = resident_mb() + count * per_state / 2**20
+        if too_many or (max_memory_mb is not None and needed > max_memory_mb):
+            every = bdd.false
+            for r in reach:
+                every |= r
+            limit = (f"more than {max_states} states" if too_many
+                     else f"more memory than the {max_memory_mb:.0f} MB allowed (about {needed:.0f} MB)")
+            raise TooManyStates(f"the explicit controller would have {limit}: {count} states found so far",
+                                count, multipliers(strategy, every))
     return reach
 
 
@@ -140,13 +215,19 @@ class MaskSplitter:
 
 
 def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = None,
-                     max_transitions: int | None = None) -> ExplicitController:
+                     max_transitions: int | None = None, max_memory_mb: float | None = None, allowed=None,
+                     every_start: bool = False) -> ExplicitController:
     """The explicit controller of the states reachable under ``strategy`` (optionally minimized).
 
     The reachable states are found symbolically first; then one enumeration
     per goal of the strategy's (deterministic) moves from those states under
     the environment's safety lists every transition, and a breadth-first walk
     numbers the states from the initial ones.
+
+    ``allowed`` (a BDD over next inputs) keeps only the environment's moves
+    into those inputs, and the initial states with them. ``every_start``
+    starts from every allowed initial state, not only the lazy one per
+    initial input (what readers of slugs' files expect).
     """
     started = time.perf_counter()
     game, bdd = strategy.game, strategy.bdd
@@ -155,16 +236,23 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     was_reordering = game.reordering
     try:
         width = 2 * len(order)
-        start = initial_set(strategy)
-        reach = reachable_sets(strategy, start, max_states)
+        start = strategy.initial_states if every_start else initial_set(strategy)
+        if allowed is not None:
+            start &= game.unprime(allowed)
+        reach = reachable_sets(strategy, start, max_states, max_memory_mb, allowed)
+        env_allows = strategy.env_allows if allowed is None else strategy.env_allows & allowed
         game.set_reordering(False)  # the level of each bit must stay put while masks are read
         split = MaskSplitter(bdd, order)
-        moves = [(reach[j] & strategy.env_allows & relation, next_goal, j) for j, pieces in enumerate(strategy.moves())
+        moves = [(reach[j] & env_allows & relation, next_goal, j) for j, pieces in enumerate(strategy.moves())
                  for relation, next_goal in pieces]
-        if max_transitions is not None:
+        if max_transitions is not None or max_memory_mb is not None:
             count = sum(int(m.count(width)) for m, _, _ in moves)
-            if count > max_transitions:
+            needed = resident_mb() + count * 3 * BYTES_PER_TRANSITION / 2**20  # a mask, a list entry, a tuple
+            if max_transitions is not None and count > max_transitions:
                 raise TooManyStates(f"the controller would have {count} transitions (limit {max_transitions})")
+            if max_memory_mb is not None and needed > max_memory_mb:
+                raise TooManyStates(f"listing the controller's {count} transitions would need about {needed:.0f} MB, "
+                                    f"more than the {max_memory_mb:.0f} MB allowed", sum(int(r.count(width // 2)) for r in reach))
         moves_of: dict[tuple, list[tuple]] = {}
         for transitions, next_goal, goal in moves:
             for m in minterm_masks(bdd, transitions, width):

@@ -41,7 +41,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--animate", "animate_path", type=click.Path(dir_okay=False), help="Write an animated HTML page of the run.")
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
-    @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path, as_json):
@@ -91,9 +91,9 @@ def register(main: click.Group, check: click.Group) -> None:
 
 def _strategy(gr1, controller_path: str | None, as_json: bool):
     if controller_path:
-        from semplan.synthesis.controller import ExplicitController
+        from semplan.synthesis.ctrl_file import load_controller
 
-        return ExplicitController.load(controller_path, gr1)
+        return load_controller(controller_path, gr1)
     from semplan.synthesis.solver import synthesize
 
     result = synthesize(gr1, counterstrategy=False)

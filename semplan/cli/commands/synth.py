@@ -23,6 +23,8 @@ from semplan.cli.common import (
     user_errors,
     write_output,
 )
+from semplan.errors import SemplanError
+from semplan.synthesis.controller import DEFAULT_MAX_STATES
 
 semantics_option = click.option(
     "--semantics", type=click.Choice(["default", "robotics"]), default="default", show_default=True,
@@ -111,50 +113,77 @@ def register(main: click.Group, check: click.Group) -> None:
     @map_option
     @semantics_option
     @no_reorder_option
-    @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="Write the explicit controller (JSON).")
+    @click.option("-o", "--output", "output", type=click.Path(dir_okay=False),
+                  help="Write the controller: symbolic (.ctrl, any size) unless the name ends in .json (explicit, as --explicit).")
+    @click.option("--explicit", "explicit_path", type=click.Path(dir_okay=False),
+                  help="Write the explicit controller (a Mealy machine, JSON), within --max-states.")
     @click.option("--dot", "dot_path", type=click.Path(dir_okay=False), help="Write the explicit controller as Graphviz DOT.")
-    @click.option("--minimize", is_flag=True, help="Merge bisimilar controller states.")
+    @click.option("--minimize", is_flag=True, help="Merge bisimilar states of the explicit controller.")
     @click.option("--slugs-json", "slugs_json", type=click.Path(dir_okay=False),
-                  help="Write the controller in slugs' --explicitStrategy --jsonOutput format.")
+                  help="Write the explicit controller in slugs' --explicitStrategy --jsonOutput format.")
+    @click.option("--max-states", type=click.IntRange(1, None), default=DEFAULT_MAX_STATES, show_default=True,
+                  help="Stop the explicit extraction past this many states (exit 2).")
+    @click.option("--max-memory", "max_memory", type=click.IntRange(64, None), default=None,
+                  help="Stop the explicit extraction when it would need more memory (MB; default: half of what is free).")
+    @click.option("--inputs-from", "inputs_from", type=click.Path(dir_okay=False),
+                  help="Restrict the explicit controller to the inputs a simulated run of this scenario produces.")
+    @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the run --inputs-from simulates.")
     @click.option("--counterstrategy", "counter_path", type=click.Path(dir_okay=False),
                   help="When unrealizable, write the environment's counterstrategy (JSON).")
     @click.option("--counterstrategy-dot", "counter_dot", type=click.Path(dir_okay=False),
                   help="When unrealizable, write the counterstrategy as Graphviz DOT.")
     @json_option
     @user_errors
-    def synth(spec, map_path, semantics, no_reorder, output, dot_path, minimize, slugs_json, counter_path, counter_dot,
-              as_json):
+    def synth(spec, map_path, semantics, no_reorder, output, explicit_path, dot_path, minimize, slugs_json, max_states,
+              max_memory, inputs_from, seed, counter_path, counter_dot, as_json):
         """Synthesize a controller for SPEC (a .spec or .slugsin file).
 
-        Realizable: the explicit controller (the states reachable under the
-        strategy) goes to the files you name. Unrealizable: a play-out of the
-        environment's counterstrategy in the spec's words, and the
-        counterstrategy itself with --counterstrategy. Exit codes: 0
-        realizable, 1 unrealizable, 2 input error.
+        Realizable: the symbolic controller (-o c.ctrl) and, when it fits, the
+        explicit one (--explicit, -o c.json, --dot, --slugs-json) go to the
+        files you name. Unrealizable: a play-out of the environment's
+        counterstrategy in the spec's words, and the counterstrategy itself
+        with --counterstrategy. Exit codes: 0 realizable, 1 unrealizable, 2
+        input error or an explicit controller past its caps.
         """
         from semplan.render.dot import controller_to_dot, counterstrategy_to_dot
-        from semplan.synthesis.explicit import extract_explicit
         from semplan.synthesis.slugs_json import to_slugs_json
         from semplan.synthesis.solver import Solver
 
         gr1 = load_gr1(spec, map_path)
-        inputs = spec_inputs(gr1, spec, map_path)
+        inputs = spec_inputs(gr1, spec, map_path, inputs_from)
+        symbolic_path = output if output and not output.lower().endswith(".json") else None
+        explicit_path = explicit_path or (output if output and not symbolic_path else None)
         with _status("solving the GR(1) game", as_json):
             result = Solver(gr1, semantics, reorder=not no_reorder).solve(strategy=True, counterstrategy=True)
         document = {"ok": result.realizable, **result.to_json()}
         written = []
         if result.realizable:
-            with _status("extracting the explicit controller", as_json):
-                controller = extract_explicit(result.strategy, minimize=minimize)
-            result.stats.update(controller.stats)
-            controller.stats = dict(result.stats)
-            for path, render in ((output, lambda: json.dumps(controller.to_json(), indent=1, default=str)),
-                                 (dot_path, lambda: controller_to_dot(controller)),
-                                 (slugs_json, lambda: json.dumps(to_slugs_json(controller), indent=1))):
-                if path:
-                    write_output(path, render() + ("" if path == dot_path else "\n"), protected=inputs)
-                    written.append(path)
-            document["states"] = len(controller.states)
+            if symbolic_path:
+                from semplan.synthesis.ctrl_file import controller_text
+
+                with _status("writing the symbolic controller", as_json):
+                    write_output(symbolic_path, controller_text(result.strategy), protected=inputs)
+                written.append(symbolic_path)
+            allowed = _scenario_inputs(gr1, result.strategy, inputs_from, map_path, seed) if inputs_from else None
+            from semplan.synthesis.explicit import default_memory_mb
+
+            limits = {"max_states": max_states, "max_memory_mb": max_memory or default_memory_mb(), "allowed": allowed}
+            files = ((explicit_path, lambda c: json.dumps(c.to_json(), indent=1, default=str) + "\n"),
+                     (dot_path, controller_to_dot))
+            if any(path for path, _ in files):
+                controller = _extract(result, written, minimize=minimize, **limits)
+                if allowed is not None:
+                    controller.stats["inputs_from"] = inputs_from
+                for path, render in files:
+                    if path:
+                        write_output(path, render(controller), protected=inputs)
+                        written.append(path)
+                document["states"] = len(controller.states)
+            if slugs_json:
+                # readers of slugs' files pick the start node from the robot's first outputs: give every one
+                starts = _extract(result, written, minimize=False, every_start=True, **limits)
+                write_output(slugs_json, json.dumps(to_slugs_json(starts), indent=1) + "\n", protected=inputs)
+                written.append(slugs_json)
         else:
             counter = result.counterstrategy
             document["playout"] = counter.explain()
@@ -178,3 +207,59 @@ def register(main: click.Group, check: click.Group) -> None:
             for path in written:
                 console.print(f"wrote {path}", markup=False, highlight=False)
         sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
+
+
+def _extract(result, written: list[str], **options):
+    """The explicit controller within its caps; past them, an input error that says what to do instead."""
+    from semplan.synthesis.explicit import TooManyStates, extract_explicit
+
+    try:
+        controller = extract_explicit(result.strategy, **options)
+    except TooManyStates as exc:
+        factors = ", ".join(f"{name} (x{factor:.3g})" for name, factor in exc.multipliers)
+        lines = [f"{exc}; no explicit controller was written."]
+        if factors:
+            lines.append(f"The inputs that multiply the states most: {factors}.")
+        lines.append("Instead: write the symbolic controller (-o controller.ctrl; simulate --controller and check "
+                     "controller read it), restrict the machine to a scenario's inputs (--inputs-from scenario.yaml), "
+                     "or raise --max-states / --max-memory.")
+        if written:
+            lines.append(f"Already written: {', '.join(written)}.")
+        raise SemplanError(" ".join(lines)) from None
+    result.stats.update(controller.stats)
+    controller.stats = dict(result.stats)
+    return controller
+
+
+def _scenario_inputs(gr1, strategy, scenario_path: str, map_path: str | None, seed: int):
+    """The input valuations a simulated run of the scenario hands the controller, as a BDD over next inputs."""
+    from semplan.execution import load_scenario, simulate
+    from semplan.motion.roadmap import Roadmap
+    from semplan.synthesis.explicit import inputs_bdd
+    from semplan.world.loader import load_floorplan
+
+    floor_path = map_path or gr1.metadata.get("map")
+    if not floor_path:
+        raise SemplanError("--inputs-from needs a floorplan: give --map or a map line in the spec")
+    floorplan = load_floorplan(str(floor_path))
+    recorder = RecordingStrategy(strategy)
+    simulate(recorder, floorplan, Roadmap.build(floorplan, samples=2000, k=12, seed=seed), load_scenario(scenario_path),
+             seed=seed)
+    return inputs_bdd(strategy, recorder.seen)
+
+
+class RecordingStrategy:
+    """A strategy that remembers every input valuation it is asked about."""
+
+    def __init__(self, strategy):
+        self.strategy = strategy
+        self.spec = strategy.spec
+        self.seen: list[dict] = []
+
+    def initial(self, inputs):
+        self.seen.append(dict(inputs))
+        return self.strategy.initial(inputs)
+
+    def successor(self, state, inputs):
+        self.seen.append(dict(inputs))
+        return self.strategy.successor(state, inputs)
