@@ -152,50 +152,47 @@ def _checked_lines(dump: object, names: list[str], source: str) -> list[str]:
     return lines
 
 
-def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<controller>", digest: str | None = None,
-                     require_same_spec: bool = True):
-    """A :class:`~semplan.synthesis.strategy.SymbolicStrategy` from a parsed ``.ctrl`` document.
-
-    With ``spec``, the file must name the same variables; with
-    ``require_same_spec`` it must also carry the spec's digest (simulation of a
-    controller made for other rules is refused; the verifier checks any).
-    """
-    from dd import _copy
-
-    from semplan.synthesis.strategy import SymbolicStrategy
-
+def _header(data: dict, source: str) -> dict:
+    """The fields of a ``.ctrl`` document besides the BDDs, checked."""
     if data.get("version") != VERSION:
         raise SemplanError(f"{source}: symbolic controller format version {data.get('version')!r} is not supported "
                            f"(this semplan reads version {VERSION})")
     try:
         variables = tuple(variable_from_json(v) for v in data["variables"])
         bits = data["bits"]
-        inputs, outputs = [str(b) for b in bits["inputs"]], [str(b) for b in bits["outputs"]]
-        groups = {str(k): tuple(str(b) for b in v) for k, v in bits["groups"].items()}
-        count = int(data["goal_count"])
-        constants = {str(k): bool(v) for k, v in data.get("constants", {}).items()}
-        semantics = str(data.get("semantics", "default"))
+        header = {
+            "variables": variables,
+            "inputs": [str(b) for b in bits["inputs"]],
+            "outputs": [str(b) for b in bits["outputs"]],
+            "groups": {str(k): tuple(str(b) for b in v) for k, v in bits["groups"].items()},
+            "count": int(data["goal_count"]),
+            "constants": {str(k): bool(v) for k, v in data.get("constants", {}).items()},
+            "semantics": str(data.get("semantics", "default")),
+        }
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise _malformed(source, f"{exc.__class__.__name__}: {exc}") from None
-    if spec is None:
-        spec = GR1Spec(variables=variables, name=str(data.get("spec", "")))
-    else:
-        check_same_variables(spec, variables, source)
-        if require_same_spec and data.get("spec_sha256") != (digest or spec_digest(spec)):
-            raise SemplanError(f"{source}: the controller was synthesized for other rules than those of {spec.name or 'the spec'} "
-                               "(the spec's digest differs); synthesize it again, or check it with 'semplan check controller'")
     by_name = {v.name: v for v in variables}
     try:
-        encoding = Encoding(variables, {name: BitField(by_name[name], groups[name]) for name in groups})
-        expected = [b for v in variables if v.owner == "env" for b in encoding.bits(v.name)]
-        expected_out = [b for v in variables if v.owner == "sys" for b in encoding.bits(v.name)]
+        header["encoding"] = encoding = Encoding(variables, {n: BitField(by_name[n], b) for n, b in header["groups"].items()})
     except KeyError as exc:
         raise _malformed(source, f"bit group of unknown variable {exc}") from None
-    if expected != inputs or expected_out != outputs:
+    expected = [b for v in variables if v.owner == "env" for b in encoding.bits(v.name)]
+    expected_out = [b for v in variables if v.owner == "sys" for b in encoding.bits(v.name)]
+    if expected != header["inputs"] or expected_out != header["outputs"]:
         raise _malformed(source, "the input and output bits do not match the variables' bit groups")
-    names = [n for b in inputs + outputs for n in (b, primed(b))]
+    return header
+
+
+def load_roots(data: dict, spec: GR1Spec | None, bdd, source: str) -> tuple[dict[str, object], int]:
+    """The named BDDs of a ``.ctrl`` document, loaded into ``bdd`` (a fresh manager), and the goal count."""
+    from dd import _copy
+
+    header = _header(data, source)
+    if spec is not None:
+        check_same_variables(spec, header["variables"], source)
+    count, constants = header["count"], header["constants"]
+    names = [n for b in header["inputs"] + header["outputs"] for n in (b, primed(b))]
     wanted = [f"relation/{j}" for j in range(count)] + [f"goal/{k}" for k in range(count)] + list(SINGLE_ROOTS)
-    bdd = _bdd_module.BDD()
     loaded: dict[str, object] = {}
     if data.get("bdd") is not None:
         lines = _checked_lines(data["bdd"], names, source)
@@ -213,20 +210,43 @@ def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<co
             roots[name] = loaded[name]
         else:
             raise _malformed(source, f"BDD {name!r} is missing")
+    return roots, count
+
+
+def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<controller>", digest: str | None = None,
+                     require_same_spec: bool = True):
+    """A :class:`~semplan.synthesis.strategy.SymbolicStrategy` from a parsed ``.ctrl`` document.
+
+    With ``spec``, the file must name the same variables; with
+    ``require_same_spec`` it must also carry the spec's digest (simulation of a
+    controller made for other rules is refused; the verifier checks any).
+    """
+    from semplan.synthesis.strategy import SymbolicStrategy
+
+    header = _header(data, source)
+    if spec is None:
+        spec = GR1Spec(variables=header["variables"], name=str(data.get("spec", "")))
+    elif require_same_spec:
+        check_same_variables(spec, header["variables"], source)
+        if data.get("spec_sha256") != (digest or spec_digest(spec)):
+            raise SemplanError(f"{source}: the controller was synthesized for other rules than those of {spec.name or 'the spec'} "
+                               "(the spec's digest differs); synthesize it again, or check it with 'semplan check controller'")
+    bdd = _bdd_module.BDD()
+    roots, count = load_roots(data, spec, bdd, source)
+    inputs, outputs = header["inputs"], header["outputs"]
     if BACKEND_GROUPS:
         for b in inputs + outputs:
             try:
                 bdd.group({b: 2})
-            except Exception:  # noqa: BLE001 - the pair may already be adjacent-grouped
+            except Exception:  # noqa: BLE001 - the pair may already be grouped
                 pass
-    layout = BitLayout(bdd, inputs, outputs)
     parts = {
         "relations": [roots[f"relation/{j}"] for j in range(count)],
         "goals": [roots[f"goal/{k}"] for k in range(count)],
         **{name: roots[name] for name in SINGLE_ROOTS},
         "winning": None,
     }
-    return SymbolicStrategy.from_parts(spec, semantics, encoding, layout, parts)
+    return SymbolicStrategy.from_parts(spec, header["semantics"], header["encoding"], BitLayout(bdd, inputs, outputs), parts)
 
 
 def load_controller(path: str, spec: GR1Spec | None = None, require_same_spec: bool = True):

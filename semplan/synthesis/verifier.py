@@ -183,37 +183,7 @@ class _Assignments:
         self._bdd, self._blasted, self._encoding = bdd, blasted, encoding
 
     def _to_bdd(self, e: Expr):
-        bdd = self._bdd
-        memo: dict[int, object] = {}
-        stack: list[tuple[Expr, bool]] = [(e, False)]
-        while stack:
-            node, expanded = stack.pop()
-            if id(node) in memo:
-                continue
-            if isinstance(node, Const):
-                memo[id(node)] = bdd.true if node.value else bdd.false
-            elif isinstance(node, Var):
-                memo[id(node)] = bdd.var(node.name + ("'" if node.primed else ""))
-            elif not expanded:
-                stack.append((node, True))
-                stack.extend((c, False) for c in children(node) if id(c) not in memo)
-            else:
-                args = [memo[id(c)] for c in children(node)]
-                if isinstance(node, Not):
-                    memo[id(node)] = ~args[0]
-                elif isinstance(node, And):
-                    memo[id(node)] = _fold(bdd, args, "and", bdd.true)
-                elif isinstance(node, Or):
-                    memo[id(node)] = _fold(bdd, args, "or", bdd.false)
-                elif isinstance(node, Implies):
-                    memo[id(node)] = ~args[0] | args[1]
-                elif isinstance(node, Iff):
-                    memo[id(node)] = ~bdd.apply("xor", args[0], args[1])
-                elif isinstance(node, Xor):
-                    memo[id(node)] = bdd.apply("xor", args[0], args[1])
-                else:
-                    raise TypeError(f"unexpected node {type(node).__name__} after bit-blasting")
-        return memo[id(e)]
+        return formula_to_bdd(self._bdd, e)
 
     def _relation(self, parts: tuple[str, ...], ranged: tuple[str, ...], nxt: bool):
         """The conjunction of the bit-blasted parts, with the ``ranged`` variables kept in their domains."""
@@ -250,6 +220,40 @@ class _Assignments:
             if not hidden and not self.holds(clauses, values, {}, nxt, current):
                 raise RuntimeError(f"bit-blasted {'/'.join(parts)} allows {values}, the spec does not")
             yield values
+
+
+def formula_to_bdd(bdd, e: Expr):
+    """The BDD of a bit-blasted formula, by the verifier's own walk (next values are ``name'``)."""
+    memo: dict[int, object] = {}
+    stack: list[tuple[Expr, bool]] = [(e, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if id(node) in memo:
+            continue
+        if isinstance(node, Const):
+            memo[id(node)] = bdd.true if node.value else bdd.false
+        elif isinstance(node, Var):
+            memo[id(node)] = bdd.var(node.name + ("'" if node.primed else ""))
+        elif not expanded:
+            stack.append((node, True))
+            stack.extend((c, False) for c in children(node) if id(c) not in memo)
+        else:
+            args = [memo[id(c)] for c in children(node)]
+            if isinstance(node, Not):
+                memo[id(node)] = ~args[0]
+            elif isinstance(node, And):
+                memo[id(node)] = _fold(bdd, args, "and", bdd.true)
+            elif isinstance(node, Or):
+                memo[id(node)] = _fold(bdd, args, "or", bdd.false)
+            elif isinstance(node, Implies):
+                memo[id(node)] = ~args[0] | args[1]
+            elif isinstance(node, Iff):
+                memo[id(node)] = ~bdd.apply("xor", args[0], args[1])
+            elif isinstance(node, Xor):
+                memo[id(node)] = bdd.apply("xor", args[0], args[1])
+            else:
+                raise TypeError(f"unexpected node {type(node).__name__} after bit-blasting")
+    return memo[id(e)]
 
 
 def _fold(bdd, args, op, unit):

@@ -17,13 +17,12 @@ from semplan.cli.common import (
     spec_argument,
     user_errors,
 )
-from semplan.synthesis.controller import ExplicitController
 
 
 def register(main: click.Group, check: click.Group) -> None:
     @check.command("controller")
     @spec_argument
-    @click.argument("controller_path", metavar="CONTROLLER.json", type=click.Path(dir_okay=False))
+    @click.argument("controller_path", metavar="CONTROLLER", type=click.Path(dir_okay=False))
     @map_option
     @click.option(
         "--semantics", type=click.Choice(["default", "robotics"]), default=None,
@@ -32,19 +31,19 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @user_errors
     def check_controller(spec: str, controller_path: str, map_path: str | None, semantics: str | None, as_json: bool) -> None:
-        """Verify that CONTROLLER.json implements SPEC, by a code path separate from the synthesizer.
+        """Verify that CONTROLLER implements SPEC, by a code path separate from the synthesizer.
 
-        Checks value domains, initial states, that every environment move allowed by the
-        assumptions has exactly one answer, the safety guarantees on every transition, and that
-        no run fair to the environment's liveness assumptions misses a goal forever.
+        CONTROLLER is a symbolic controller (.ctrl), an explicit one (semplan's JSON), or a
+        slugs --explicitStrategy --jsonOutput file (also semplan's --slugs-json) for the
+        slugsin or spec it came from. Checks value domains, initial states, that every
+        environment move allowed by the assumptions has an answer, the safety guarantees on
+        every reachable transition, and that no run fair to the environment's liveness
+        assumptions misses a goal forever, all with BDD fixpoints.
 
         Exit 0: the controller satisfies the spec; 1: it violates it; 2: input error.
         """
-        from semplan.synthesis.verifier import verify
-
         gr1 = load_gr1(spec, map_path)
-        controller = ExplicitController.load(controller_path, gr1)
-        report = verify(gr1, controller, semantics)
+        report = _verify(gr1, controller_path, semantics)
         if as_json:
             emit_json({"spec": spec, "controller": controller_path, **report.to_json()})
         else:
@@ -60,3 +59,18 @@ def register(main: click.Group, check: click.Group) -> None:
             console.print(f"controller {verdict} the spec ({report.stats.get('semantics')} semantics)")
         if not report.ok:
             sys.exit(EXIT_NEGATIVE)
+
+
+def _verify(gr1, path: str, semantics: str | None):
+    """The symbolic verifier on whichever controller format the file holds."""
+    from semplan.synthesis.controller import ExplicitController, read_json_document
+    from semplan.synthesis.ctrl_file import looks_symbolic
+    from semplan.synthesis.slugs_json import from_slugs_json, looks_like_slugs
+    from semplan.synthesis.symbolic_verifier import verify_explicit, verify_symbolic
+
+    data = read_json_document(path)
+    if looks_symbolic(data):
+        return verify_symbolic(gr1, data, path, semantics)
+    if looks_like_slugs(data):
+        return verify_explicit(gr1, from_slugs_json(data, gr1, path), semantics or "default", kind="slugs")
+    return verify_explicit(gr1, ExplicitController.from_json(data, gr1, source=path), semantics)
