@@ -17,7 +17,11 @@ from semplan.synthesis.controller import ExplicitController
 
 explicit = pytest.importorskip("semplan.synthesis.explicit", reason="the explicit controller extraction is not there yet")
 solver = pytest.importorskip("semplan.synthesis.solver", reason="the solver is not there yet")
+from semplan.synthesis.symbolic_verifier import verify_explicit  # noqa: E402
 from semplan.synthesis.verifier import domain_values, verify  # noqa: E402
+
+#: the enumerating verifier and the symbolic one must agree on every controller and mutant
+VERIFIERS = [pytest.param(verify, id="enumerating"), pytest.param(verify_explicit, id="symbolic")]
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT.parent / "shared" / "bench" / "slugs-examples"
@@ -72,9 +76,10 @@ def failing(report, check: str) -> str:
     return "\n".join(report.failures)
 
 
+@pytest.mark.parametrize("verify", VERIFIERS)
 @pytest.mark.parametrize("semantics", ["default", "robotics"])
 @pytest.mark.parametrize("path", realizable_examples())
-def test_synthesized_controllers_are_accepted(path, semantics):
+def test_synthesized_controllers_are_accepted(path, semantics, verify):
     controller = synthesized(path, semantics)
     report = verify(controller.spec, controller)
     assert report.ok, report.failures
@@ -82,8 +87,9 @@ def test_synthesized_controllers_are_accepted(path, semantics):
     assert verify(minimized.spec, minimized).ok
 
 
+@pytest.mark.parametrize("verify", VERIFIERS)
 @pytest.mark.parametrize("path", realizable_examples())
-def test_dropped_transition_is_rejected(path):
+def test_dropped_transition_is_rejected(path, verify):
     controller = synthesized(path, "default")
     rng = random.Random(SEED)
     sid = rng.choice([s.id for s in controller.states if controller.successors.get(s.id)])
@@ -93,8 +99,9 @@ def test_dropped_transition_is_rejected(path):
     assert f"from state {sid} [" in failing(report, "environment moves")
 
 
+@pytest.mark.parametrize("verify", VERIFIERS)
 @pytest.mark.parametrize("path", realizable_examples())
-def test_flipped_output_is_rejected(path):
+def test_flipped_output_is_rejected(path, verify):
     controller = synthesized(path, "default")
     spec = controller.spec
     rng = random.Random(SEED)
@@ -115,9 +122,10 @@ def test_flipped_output_is_rejected(path):
     pytest.skip("no change of one output breaks a safety guarantee on a transition of this controller")
 
 
+@pytest.mark.parametrize("verify", VERIFIERS)
 @pytest.mark.parametrize("semantics", ["default", "robotics"])
 @pytest.mark.parametrize("path", realizable_examples())
-def test_wrong_initial_state_is_rejected(path, semantics):
+def test_wrong_initial_state_is_rejected(path, semantics, verify):
     controller = synthesized(path, semantics)
     inputs = [v.name for v in controller.spec.inputs]
     key = (lambda s: tuple(s.values[n] for n in inputs)) if semantics == "default" else (lambda s: tuple(sorted(s.values.items())))

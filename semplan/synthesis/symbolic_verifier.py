@@ -184,13 +184,18 @@ class _Checker:
 
     # -- words --------------------------------------------------------------------------------
 
-    def words(self, u, next_state: bool = False) -> str:
-        """One state of ``u`` in the spec's words (and its controller state, when the memory says one)."""
-        bdd = self.bdd
-        bits = self.state_bits
-        care = {primed(b) for b in bits} if next_state else set(bits)
-        picked = bdd.pick(bdd.exist(set(bdd.support(u)) - care, u), care_vars=care)
-        plain = {self.unprime_map.get(k, k): v for k, v in picked.items()}
+    def pick(self, u) -> dict[str, bool]:
+        """One element of ``u``: values of every current and next bit it mentions (others false)."""
+        care = set(self.state_bits) | set(self.next_bits)
+        return self.bdd.pick(self.bdd.exist(set(self.bdd.support(u)) - care, u), care_vars=care)
+
+    def words(self, u, next_state: bool = False, picked: dict | None = None) -> str:
+        """A state of ``u`` (its next state with ``next_state``) in the spec's words, with its controller state."""
+        picked = picked if picked is not None else self.pick(u)
+        if next_state:
+            plain = {self.unprime_map[k]: v for k, v in picked.items() if k in self.unprime_map}
+        else:
+            plain = {k: v for k, v in picked.items() if k not in self.unprime_map}
         values = self.encoding.decode({k: v for k, v in plain.items() if k in self.inputs or k in self.outputs})
         described = ", ".join(describe_state(self.spec, values)) or "nothing on"
         m = self.system.memory_value(plain)
@@ -265,7 +270,7 @@ class _Checker:
             rounds += 1
         # environment moves
         failures = []
-        answered = self.pre(system.trans)
+        answered = bdd.exist({primed(b) for b in self.outputs + list(system.memory)}, system.trans)
         unanswered = reach & self.env_trans & ~answered
         if unanswered != bdd.false:
             failures.append(f"from {self.words(unanswered)} the controller has no successor for the inputs "
@@ -281,7 +286,8 @@ class _Checker:
         steps = reach & moves
         bad = steps & ~self.sys_trans
         if bad != bdd.false:
-            failures.append(f"a transition from {self.words(bad)} to {self.words(bad, next_state=True)} breaks the "
+            one = self.pick(bad)
+            failures.append(f"a transition from {self.words(bad, picked=one)} to {self.words(bad, True, one)} breaks the "
                             f"{self.first_broken('sys_safety', bad)}")
         self.finish("system safety", failures, "every reachable transition")
         # goals

@@ -1,0 +1,87 @@
+"""Houses of real size: each stage as its own process, whole-process seconds and peak memory.
+
+    python bench/house_scale.py [--sizes 2x2,3x3,5x5,10x10] [--office 75] [--timeout 300]
+
+Per building (bench/house_family.py): compile, check realizability, synth to a
+symbolic controller (.ctrl), check controller on it, and a simulate of the
+fetch task with that controller. Targets (issue 10): 100 rooms in <= 10 s for
+realizability and <= 20 s for synth + symbolic verification, peak <= 2 GB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from house_family import grid, office, write_building  # noqa: E402
+
+SEMPLAN = [sys.executable, "-m", "semplan"]
+
+
+def run(args: list[str], timeout: float) -> tuple[str, float, float]:
+    """(exit status, wall seconds, peak resident MB) of one semplan process, measured by GNU time or rusage."""
+    started = time.perf_counter()
+    try:
+        proc = subprocess.run(["/usr/bin/time", "-f", "%M", *SEMPLAN, *args], capture_output=True, text=True,
+                              timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "timeout", timeout, float("nan")
+    seconds = time.perf_counter() - started
+    try:
+        peak = int(proc.stderr.strip().splitlines()[-1]) / 1024
+    except (ValueError, IndexError):
+        peak = float("nan")
+    return str(proc.returncode), seconds, peak
+
+
+def stages(spec: Path, folder: Path) -> list[tuple[str, list[str]]]:
+    ctrl = folder / f"{spec.stem}.ctrl"
+    return [
+        ("compile", ["compile", str(spec), "--to", "json"]),
+        ("realizability", ["check", "realizability", str(spec), "--no-explain", "--json"]),
+        ("synth -o .ctrl", ["synth", str(spec), "-o", str(ctrl), "--json"]),
+        ("check controller", ["check", "controller", str(spec), str(ctrl), "--json"]),
+        ("simulate", ["simulate", str(spec), "--controller", str(ctrl), "--steps", "60", "--samples", "600", "--json"]),
+    ]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", default="2x2,3x3,4x4,5x5,7x7,10x10", help="grids ROWSxCOLS, comma separated")
+    parser.add_argument("--office", type=int, default=75, help="corridor segments of the office floor (0: none)")
+    parser.add_argument("--timeout", type=float, default=300.0)
+    args = parser.parse_args()
+    buildings = [grid(*map(int, size.split("x"))) for size in args.sizes.split(",") if size]
+    if args.office:
+        buildings.append(office(args.office))
+    console = Console()
+    table = Table(title="houses of real size (seconds / peak MB per whole process)")
+    table.add_column("building")
+    table.add_column("rooms / doors", justify="right")
+    names = [name for name, _ in stages(Path("x.spec"), Path("."))]
+    for name in names:
+        table.add_column(name, justify="right")
+    with tempfile.TemporaryDirectory(prefix="house-scale-") as tmp:
+        folder = Path(tmp)
+        for b in buildings:
+            spec = write_building(b, folder)
+            row = [b.name, f"{b.rooms} / {len(b.doors)}"]
+            for _, command in stages(spec, folder):
+                status, seconds, peak = run(command, args.timeout)
+                mark = "" if status in ("0",) else f" (exit {status})"
+                row.append(f"{seconds:.1f} s / {peak:.0f} MB{mark}")
+            table.add_row(*row)
+            console.print(f"{b.name}: {' | '.join(row[2:])}", highlight=False)
+    console.print(table)
+
+
+if __name__ == "__main__":
+    main()
