@@ -14,6 +14,9 @@ def _graph(name: str, nodes: list[tuple[int, str, bool]], edges: list[tuple[int,
     for node_id, label, initial in nodes:
         style = ", penwidth=2" if initial else ""
         lines.append(f"  s{node_id} [label={_quote(label)}{style}];")
+        if initial:  # the usual automaton mark: an arrow from nowhere into each initial state
+            lines.append(f"  start{node_id} [shape=point, label=\"\"];")
+            lines.append(f"  start{node_id} -> s{node_id};")
     for src, dst in edges:
         lines.append(f"  s{src} -> s{dst};")
     lines.append("}")
@@ -28,7 +31,7 @@ def _goal_text(spec, index: int) -> str:
 
 
 def controller_to_dot(controller: ExplicitController) -> str:
-    """States show where the robot is, what it does and senses, and the goal it pursues; initial states are bold."""
+    """States show where the robot is, what it does and senses, and the goal it pursues; initial states are bold, with an arrow from a point."""
     spec = controller.spec
     initial = set(controller.initial_ids)
     nodes = []

@@ -1,0 +1,201 @@
+"""Symbolic controller files (.ctrl), the symbolic verifier on them, slugs JSON input, and the caps
+of explicit extraction."""
+
+from __future__ import annotations
+
+import json
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from semplan.errors import SemplanError
+from semplan.logic.slugsin import parse_slugsin
+from semplan.spec import compile_file
+from semplan.synthesis.ctrl_file import controller_text, parse_controller
+from semplan.synthesis.explicit import TooManyStates, extract_explicit
+from semplan.synthesis.slugs_json import from_slugs_json, to_slugs_json
+from semplan.synthesis.solver import synthesize
+from semplan.synthesis.symbolic_verifier import verify_explicit, verify_symbolic
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+from house_family import grid, write_building  # noqa: E402
+
+SHIPPED = [p for p in sorted((ROOT / "specs").glob("*.spec")) if not p.name.startswith("unrealizable")]
+
+
+def strategy_of(path: Path):
+    spec = compile_file(str(path))
+    return spec, synthesize(spec, counterstrategy=False).strategy
+
+
+def walk(strategy, steps: int, seed: int) -> list[tuple]:
+    """A run under random lawful inputs: (values, goal) per step."""
+    rng = random.Random(seed)
+    bdd = strategy.bdd
+    allowed = bdd.exist(strategy.game.outputs, strategy.env_init)
+    bits = bdd.pick(allowed, care_vars=set(strategy.game.inputs))
+    state = strategy.initial(strategy.encoding.decode(bits))
+    run = [(dict(state.values), state.goal)]
+    for _ in range(steps):
+        options = list(bdd.pick_iter(strategy.allowed_inputs(strategy._encode(state.values)),
+                                     care_vars=set(strategy.game.inputs_next)))
+        chosen = rng.choice(options)
+        state = strategy.successor(state, strategy.encoding.decode({k[:-1]: v for k, v in chosen.items()}))
+        run.append((dict(state.values), state.goal))
+    return run
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_ctrl_round_trip_runs_the_same(path):
+    spec, strategy = strategy_of(path)
+    document = json.loads(controller_text(strategy))
+    assert document["format"] == "semplan-symbolic-controller" and document["version"] == 1
+    assert len(document["spec_sha256"]) == 64
+    loaded = parse_controller(document, spec)
+    assert walk(loaded, 25, seed=7) == walk(strategy, 25, seed=7)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_symbolic_and_enumerating_verifiers_agree_on_shipped_specs(path):
+    from semplan.synthesis.verifier import verify
+
+    spec, strategy = strategy_of(path)
+    controller = extract_explicit(strategy)
+    assert verify(spec, controller).ok
+    assert verify_explicit(spec, controller).ok
+    assert verify_symbolic(spec, json.loads(controller_text(strategy)), "<test>").ok
+
+
+def test_ctrl_for_other_rules_is_refused_for_running_but_verified():
+    spec, strategy = strategy_of(ROOT / "specs" / "beer.spec")
+    document = json.loads(controller_text(strategy))
+    document["spec_sha256"] = "0" * 64
+    with pytest.raises(SemplanError, match="other rules"):
+        parse_controller(document, spec)
+    report = verify_symbolic(spec, document, "c.ctrl")
+    assert report.ok and any("other rules" in f for f in report.failures)
+
+
+def test_damaged_ctrl_is_an_error_not_a_crash():
+    spec, strategy = strategy_of(ROOT / "specs" / "beer.spec")
+    document = json.loads(controller_text(strategy))
+    first = next(k for k in document["bdd"] if k.isdigit())
+    document["bdd"][first] = [0, 12345, "T"]
+    with pytest.raises(SemplanError, match="malformed"):
+        parse_controller(document, spec)
+
+
+GAME = """[INPUT]
+r
+[OUTPUT]
+g
+[SYS_TRANS]
+| ! r' g'
+[SYS_LIVENESS]
+g
+"""
+
+
+def ctrl_with(document: dict, spec, change) -> dict:
+    """The document of a strategy whose BDDs were changed by ``change(strategy)`` (a mutant)."""
+    strategy = parse_controller(document, spec)
+    change(strategy)
+    return json.loads(controller_text(strategy))
+
+
+def test_symbolic_verifier_rejects_mutants():
+    spec = parse_slugsin(GAME, "game.slugsin")
+    strategy = synthesize(spec, counterstrategy=False).strategy
+    good = json.loads(controller_text(strategy))
+    assert verify_symbolic(spec, good, "<good>").ok
+
+    def never_grant(s):  # g stays false: breaks "r' -> g'" whenever r comes
+        s.relations[0] = s.relations[0] & ~s.bdd.var("g'") | (~s.bdd.var("g'") & s.bdd.exist({"g'"}, s.relations[0]))
+
+    def no_answer(s):  # no move when r is requested
+        s.relations[0] &= ~s.bdd.var("r'")
+
+    def wrong_start(s):
+        s.initial_states = s.bdd.false
+
+    broken = {
+        never_grant: "system safety",
+        no_answer: "environment moves",
+        wrong_start: "initial states",
+    }
+    for change, check in broken.items():
+        report = verify_symbolic(spec, ctrl_with(good, spec, change), "<mutant>")
+        assert not {c.name: c.ok for c in report.checks}[check], (change.__name__, report.checks)
+
+
+def test_symbolic_verifier_finds_a_goal_never_reached():
+    spec = parse_slugsin(GAME.replace("| ! r' g'", "1"), "lazy.slugsin")
+    strategy = synthesize(spec, counterstrategy=False).strategy
+    good = json.loads(controller_text(strategy))
+    assert verify_symbolic(spec, good, "<good>").ok
+
+    def lazy(s):  # never grant: allowed by safety, misses the goal
+        s.relations[0] = s.bdd.exist({"g'"}, s.relations[0]) & ~s.bdd.var("g'")
+
+    report = verify_symbolic(spec, ctrl_with(good, spec, lazy), "<mutant>")
+    assert not {c.name: c.ok for c in report.checks}["system goals"]
+    assert "never reached" in "\n".join(report.failures)
+
+
+def test_one_step_meeting_several_goals_advances_past_all():
+    spec = parse_slugsin(GAME.replace("[SYS_LIVENESS]\ng\n", "[SYS_LIVENESS]\ng\n\ng\n"), "twice.slugsin")
+    controller = extract_explicit(synthesize(spec, counterstrategy=False).strategy)
+    assert {s.goal for s in controller.states} == {0}  # meeting goal 1 meets goal 2 too
+    assert verify_explicit(spec, controller).ok
+
+
+def test_slugs_json_round_trip_and_mutant():
+    spec = parse_slugsin(GAME, "game.slugsin")
+    strategy = synthesize(spec, counterstrategy=False).strategy
+    document = to_slugs_json(extract_explicit(strategy, every_start=True))
+    assert verify_explicit(spec, from_slugs_json(document, spec), kind="slugs").ok
+    for node in document["nodes"].values():
+        node["trans"] = node["trans"][:1]  # one answer per state: some allowed input goes unanswered
+    report = verify_explicit(spec, from_slugs_json(document, spec), kind="slugs")
+    assert not report.ok
+
+
+def test_explicit_cap_names_the_multiplying_inputs(tmp_path):
+    spec, strategy = strategy_of(write_building(grid(2, 3), tmp_path))
+    try:  # not pytest.raises: its saved traceback would keep BDDs alive past their manager
+        extract_explicit(strategy, max_states=20)
+    except TooManyStates as exc:
+        states, factors = exc.states, exc.multipliers
+    else:
+        pytest.fail("extraction went past max_states")
+    assert states > 20 and any(name.endswith("_open") for name, _ in factors)
+
+
+def test_synth_stops_at_max_states_with_a_message(tmp_path):
+    spec = write_building(grid(2, 3), tmp_path)
+    out = tmp_path / "c.json"
+    ctrl = tmp_path / "c.ctrl"
+    proc = subprocess.run([sys.executable, "-m", "semplan", "synth", str(spec), "-o", str(ctrl), "--explicit", str(out),
+                           "--max-states", "20"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    message = " ".join(proc.stderr.split())
+    assert "states found so far" in message and "multiply" in message and "-o controller.ctrl" in message
+    assert "Traceback" not in proc.stderr
+    assert not out.exists() and ctrl.exists()
+    check = subprocess.run([sys.executable, "-m", "semplan", "check", "controller", str(spec), str(ctrl), "--json"],
+                           capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0 and json.loads(check.stdout)["ok"]
+
+
+def test_dot_marks_initial_states():
+    from semplan.render.dot import controller_to_dot
+
+    spec = parse_slugsin(GAME, "game.slugsin")
+    controller = extract_explicit(synthesize(spec, counterstrategy=False).strategy)
+    dot = controller_to_dot(controller)
+    for i in controller.initial_ids:
+        assert f"start{i} -> s{i};" in dot
