@@ -47,7 +47,8 @@ def test_synth_writes_a_controller_that_verifies(tmp_path):
     assert verify(spec, ExplicitController.load(str(out), spec)).ok
     assert dot.read_text().startswith("digraph")
     nodes = json.loads(slugs.read_text())["nodes"]
-    assert len(nodes) == doc["states"] and all(set(n) == {"rank", "state", "trans"} for n in nodes.values())
+    # the slugs file starts from every allowed initial state, the others from one lazy state per initial input
+    assert len(nodes) >= doc["states"] and all(set(n) == {"rank", "state", "trans"} for n in nodes.values())
 
 
 def test_synth_unrealizable_prints_the_playout_and_writes_the_counterstrategy(tmp_path):
