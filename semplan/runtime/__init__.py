@@ -1,0 +1,1 @@
+"""The runtime: follow a controller on a robot, simulated or real (docs/robots.md)."""

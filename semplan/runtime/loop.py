@@ -1,0 +1,305 @@
+"""The runtime: follow a controller on a ``Robot``, step by step.
+
+One step executes one controller state: the robot moves to the state's
+location, then carries out the actions the state switches on; then the
+sensors are sampled and the controller is asked for its next state. While an
+action runs the runtime polls it, records what the robot observes, applies the
+synchronisation policy (cancelling a move that entered another region, or
+that outlasted the sampling period), and cancels an action that outlasts its
+timeout. A broken environment assumption, a robot fault or Ctrl-C end the run
+with the robot stopped and the reason in the trace (docs/robots.md).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from semplan.errors import Diagnostic, SemplanError
+from semplan.execution.executor import (
+    DEFAULT_MAX_STEPS,
+    SYNC_POLICIES,
+    action_variables,
+    describe_clause,
+    location_variable,
+    violated_assumptions,
+)
+from semplan.execution.primitives import Outcome
+from semplan.execution.trace import StepRecord, Trace
+from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
+from semplan.synthesis.controller import ControllerState, Strategy
+
+#: seconds of the run's clock an action may take before it is cancelled, unless the robot says otherwise
+DEFAULT_ACTION_TIMEOUT = 120.0
+#: wall-clock seconds between two polls of a running action
+POLL_INTERVAL = 0.02
+#: wall-clock seconds a cancelled action has to confirm that it stopped
+CANCEL_WAIT = 2.0
+
+
+class RunRecorder(Protocol):
+    """Something that keeps the run as it happens (semplan.runtime.record.McapRecorder)."""
+
+    def step(self, record: StepRecord, state: ControllerState) -> None: ...
+
+    def finish(self, trace: Trace) -> None: ...
+
+
+@dataclass
+class StepTrack:
+    """What the robot observed during one step."""
+
+    path: list = field(default_factory=list)
+    times: list = field(default_factory=list)
+    regions_crossed: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+
+    def take(self, seen: Observation) -> None:
+        for t, pose in seen.samples:
+            self.times.append(t)
+            self.path.append(pose)
+        self.regions_crossed.extend(seen.regions_entered)
+        self.events.extend(seen.events)
+
+
+class Runtime:
+    """One run of ``strategy`` on ``robot``; call :meth:`run` once."""
+
+    def __init__(
+        self,
+        strategy: Strategy,
+        robot: Robot,
+        *,
+        max_steps: int = DEFAULT_MAX_STEPS,
+        sync: str = "on-completion",
+        timeouts: Mapping[str, float] | None = None,
+        recorder: RunRecorder | None = None,
+        labels: Mapping[str, object] | None = None,
+    ):
+        if sync not in SYNC_POLICIES:
+            raise SemplanError(f"unknown synchronisation policy '{sync}' (known: {', '.join(SYNC_POLICIES)})")
+        self.strategy = strategy
+        self.spec = strategy.spec
+        self.robot = robot
+        self.max_steps = max_steps
+        self.policy = SYNC_POLICIES[sync]
+        #: verb -> seconds of the run's clock; "action" is the default for every verb
+        self.timeouts = dict(timeouts or {})
+        self.recorder = recorder
+        #: map, scenario and seed for the trace's header
+        self.labels = dict(labels or {})
+        self.location = location_variable(self.spec)
+        self.actions = action_variables(self.spec)
+        self._running: ActionHandle | None = None
+        self._step = 0
+
+    def run(self) -> Trace:
+        labels = self.labels
+        trace = Trace(
+            self.spec.name, str(labels.get("map", "")), str(labels.get("scenario", "none")), int(labels.get("seed", 0)),
+            self.policy.name, [], "max-steps", f"stopped after {self.max_steps} steps",
+        )
+        robot = self.robot
+        try:
+            robot.begin_step(0)
+            trace.initial_world = robot.world_record()
+            inputs = robot.sense(self.spec.inputs)
+            state = self.strategy.initial(inputs)
+            if state is None:
+                self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
+            else:
+                self._check_start(state)
+                self._loop(trace, state)
+        except RobotFault as fault:
+            trace.stop = "robot-fault"
+            trace.stop_message = f"step {self._step}: {fault}; the run stopped"
+        except KeyboardInterrupt:
+            trace.stop = "interrupted"
+            trace.stop_message = f"interrupted (Ctrl-C) in step {self._step}"
+        self._halt(trace)
+        return trace
+
+    def _halt(self, trace: Trace) -> None:
+        """Cancel what still runs and stop the robot, whatever ended the run; the trace says what failed."""
+        problems = []
+        if self._running is not None:
+            try:
+                self._running.cancel()
+                trace.stop_message += "; the running action was cancelled"
+            except RobotFault as fault:
+                problems.append(f"cancelling the running action failed: {fault}")
+            self._running = None
+        try:
+            self.robot.stop()
+            trace.final_world = self.robot.world_record()
+            history = getattr(self.robot, "history", None)
+            if history is not None:
+                changes = history()
+                trace.openings, trace.object_moves, trace.person_moves = (
+                    changes["openings"], changes["object_moves"], changes["person_moves"],
+                )
+        except RobotFault as fault:
+            problems.append(f"stopping the robot failed: {fault}")
+        if problems:
+            trace.stop_message += "; " + "; ".join(problems)
+        if self.recorder is not None:
+            self.recorder.finish(trace)
+
+    def _check_start(self, state: ControllerState) -> None:
+        if self.location is None:
+            return
+        believed = state.values.get(self.location.name)
+        actual = self.robot.region()
+        if believed != actual:
+            raise SemplanError(
+                Diagnostic(
+                    f"the controller starts in {believed} but the robot stands in {actual}"
+                    f" (pose {tuple(round(c, 3) for c in self.robot.pose())})",
+                    self.location.origin,
+                    hint="make the spec's start region agree with where the robot is",
+                )
+            )
+
+    def _loop(self, trace: Trace, state: ControllerState) -> None:
+        #: controller states met since the robot last did anything; meeting one again means a loop of idling
+        idle_states: set = set()
+        for index in range(self.max_steps):
+            self._step = index
+            record = self._execute(index, state)
+            trace.steps.append(record)
+            if self.recorder is not None:
+                self.recorder.step(record, state)
+            stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
+            if stuck is not None:
+                trace.stop = "blocked"
+                trace.stop_message = (
+                    f"step {index}: could not {stuck.words} ({stuck.note}); the robot is in"
+                    f" {self.robot.region()} but the controller believes it is in {record.location}"
+                )
+                return
+            inputs = self.robot.sense(self.spec.inputs)
+            successor = self.strategy.successor(state, inputs)
+            if successor is None:
+                self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
+                return
+            idle = not (record.moved or record.events or any(o.verb != "stay" and not o.no_effect for o in record.outcomes))
+            idle_states = idle_states | {state_key(state)} if idle else set()
+            state = successor
+            if idle and state_key(state) in idle_states and self.robot.quiet():
+                trace.stop = "settled"
+                trace.stop_message = (
+                    f"from step {index + 1} the controller repeats states in which the robot does nothing,"
+                    " and no scripted event is pending"
+                )
+                return
+
+    def _execute(self, index: int, state: ControllerState) -> StepRecord:
+        robot = self.robot
+        if index > 0:
+            robot.begin_step(index)
+        track = StepTrack()
+        track.take(robot.observe())
+        start_time = robot.now()
+        outcomes: list[Outcome] = []
+        target = state.values.get(self.location.name) if self.location is not None else None
+        if target is not None and robot.region() != target:
+            outcomes.append(self._act("move", str(target), start_time, track))
+        requested = [v for v in self.actions if state.values.get(v.name)]
+        if all(o.success for o in outcomes):  # actions belong where the move was to end
+            outcomes.extend(self._act(v.verb, v.target, start_time, track) for v in requested)
+        if not outcomes:
+            outcomes.append(self._act("stay", None, start_time, track))
+        return StepRecord(
+            index=index,
+            start_time=start_time,
+            end_time=robot.now(),
+            controller_state=state.id,
+            goal=state.goal,
+            location=None if target is None else str(target),
+            actual_region=robot.region(),
+            actions=[f"{v.verb} {v.target}" if v.target else v.verb for v in requested],
+            sensors={v.name: state.values.get(v.name) for v in self.spec.inputs},
+            words=", ".join(o.describe() for o in outcomes),
+            outcomes=outcomes,
+            path=track.path,
+            times=track.times,
+            regions_crossed=track.regions_crossed,
+            events=track.events,
+        )
+
+    def _act(self, verb: str, target: str | None, step_start: float, track: StepTrack) -> Outcome:
+        """Start one action and poll it to its end, an interrupt of the sync policy, or its timeout."""
+        robot = self.robot
+        handle = robot.start(verb, target)
+        self._running = handle
+        started, entered_before = robot.now(), len(track.regions_crossed)
+        limit = self.timeouts.get(verb, self.timeouts.get("action", DEFAULT_ACTION_TIMEOUT))
+        while True:
+            status = handle.poll()
+            track.take(robot.observe())
+            if status.done:
+                break
+            entered = track.regions_crossed[entered_before:]
+            if verb == "move" and self.policy.interrupt_on_region_change and any(r != target for r in entered):
+                region = next(r for r in entered if r != target)
+                status = self._cancel(handle, track, ActionStatus(FAILED, f"stopped on entering {region}", interrupted_in=region))
+                break
+            if verb == "move" and self.policy.period is not None and robot.now() >= step_start + self.policy.period:
+                status = self._cancel(
+                    handle, track,
+                    ActionStatus(FAILED, f"stopped at t={robot.now():.1f}s to sample", interrupted_in=robot.region()),
+                )
+                break
+            if robot.now() - started > limit:
+                status = self._cancel(handle, track, ActionStatus(FAILED, f"timed out after {limit:g} s and was cancelled"))
+                break
+            time.sleep(POLL_INTERVAL)
+        self._running = None
+        return outcome_of(verb, target, status, robot.region())
+
+    def _cancel(self, handle: ActionHandle, track: StepTrack, why: ActionStatus) -> ActionStatus:
+        """Cancel and wait (briefly) until the robot confirms; the outcome is ``why`` unless it had finished anyway."""
+        handle.cancel()
+        deadline = time.monotonic() + CANCEL_WAIT
+        status = handle.poll()
+        while not status.done and time.monotonic() < deadline:
+            time.sleep(POLL_INTERVAL)
+            status = handle.poll()
+        track.take(self.robot.observe())
+        if not status.done:
+            raise RobotFault(f"the robot did not confirm within {CANCEL_WAIT:g} s that it cancelled the action ({why.note})")
+        return status if status.state == SUCCEEDED else why
+
+    def _stop_on_assumption(self, trace: Trace, clauses, current, nxt, when: str) -> None:
+        broken = violated_assumptions(self.spec, clauses, current, nxt)
+        trace.stop = "assumption-violated"
+        trace.violated = [describe_clause(c) for c in broken]
+        if broken:
+            names = "; ".join(f"'{c.text}'" + (f" ({c.origin})" if c.origin else "") for c in broken)
+            trace.stop_message = f"{when}, the environment broke the assumption {names}"
+        else:
+            readings = ", ".join(f"{k}={v}" for k, v in (nxt or current).items())
+            trace.stop_message = f"{when}, the controller has no move for the sensor readings {readings}"
+
+
+def action_words(verb: str, target: str | None, region: str | None) -> str:
+    """An action in words, as the trace shows it: "go to kitchen", "open fridge_door", "stay in bedroom"."""
+    if verb == "move":
+        return f"go to {target}"
+    if verb == "stay" and target is None:
+        return f"stay in {region}"
+    return f"{verb} {target}" if target else verb
+
+
+def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str | None) -> Outcome:
+    note = status.note or ("cancelled" if status.state == CANCELLED else "")
+    return Outcome(
+        status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
+        status.blocked_by, status.interrupted_in, status.no_effect, verb,
+    )
+
+
+def state_key(state: ControllerState) -> tuple:
+    return (state.goal, tuple(sorted(state.values.items())))

@@ -1,0 +1,141 @@
+"""The simulated house as a ``Robot``: the world of ``semplan.execution`` on a virtual clock.
+
+An action is carried out in full by its primitive when it is started (time is
+virtual, so nothing waits), and the handle is already done. The
+synchronisation policy's interrupts (stop on entering a region, stop at the
+sampling period) happen inside the primitive's drive, at the exact virtual
+moment, which polling could not do.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from semplan.execution.context import ActionContext, Planner
+from semplan.execution.primitives import Outcome, primitive
+from semplan.execution.scenario import Scenario, ScenarioRuntime
+from semplan.execution.world import SimWorld
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import BoolDomain, Variable
+from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose
+from semplan.world.model import Floorplan
+
+
+class SimRobot:
+    """The simulated house under a scenario; ``interrupt_on_region_change`` and ``period`` come from the sync policy."""
+
+    def __init__(
+        self,
+        floorplan: Floorplan,
+        planner: Planner,
+        scenario: Scenario | None = None,
+        *,
+        seed: int = 0,
+        interrupt_on_region_change: bool = False,
+        period: float | None = None,
+    ):
+        self.floorplan = floorplan
+        self.planner = planner
+        self.scenario = scenario or Scenario(name="none")
+        self.world = SimWorld.initial(floorplan)
+        self.runtime = ScenarioRuntime(self.scenario, seed)
+        self.runtime.start(self.world)
+        self.interrupt_on_region_change = interrupt_on_region_change
+        self.period = period
+        self.ctx: ActionContext | None = None
+        #: how much of the step's context the runtime has already observed
+        self._seen = (0, 0, 0)
+        #: the outcome of the last action, with the primitive's words and notes, for the trace
+        self.last_outcome: Outcome | None = None
+
+    # -- Robot -----------------------------------------------------------
+
+    def now(self) -> float:
+        return self.world.time
+
+    def begin_step(self, index: int) -> None:
+        ctx = ActionContext(
+            self.world, self.planner, self.runtime, index, self.interrupt_on_region_change,
+            None if self.period is None else self.world.time + self.period,
+        )
+        ctx.events.extend(self.runtime.fire(self.world, index))
+        self.ctx, self._seen = ctx, (0, 0, 0)
+
+    def sense(self, inputs: Sequence[Variable]) -> dict[str, Value]:
+        return {v.name: self.world.sensor_value(v) for v in inputs}
+
+    def start(self, verb: str, target: str | None) -> DoneHandle:
+        if self.ctx is None:
+            self.begin_step(0)
+        outcome = perform(self.ctx, verb, target)
+        self.last_outcome = outcome
+        return DoneHandle(status_of(outcome))
+
+    def pose(self) -> Pose:
+        return self.world.pose
+
+    def region(self) -> str | None:
+        return self.world.region
+
+    def observe(self) -> Observation:
+        ctx = self.ctx
+        if ctx is None:
+            return Observation([(self.world.time, self.world.pose)])
+        points, regions, events = self._seen
+        seen = Observation(
+            list(zip(ctx.times[points:], ctx.path[points:])), ctx.regions_crossed[regions:], ctx.events[events:]
+        )
+        self._seen = (len(ctx.path), len(ctx.regions_crossed), len(ctx.events))
+        return seen
+
+    def quiet(self) -> bool:
+        return not any(e.trigger.kind in ("at_time", "at_step") for e in self.runtime.pending)
+
+    def world_record(self) -> dict:
+        return self.world.snapshot()
+
+    def history(self) -> dict:
+        """The timed changes of the run, for pictures and animations (the trace's openings, moves)."""
+        return {
+            "openings": list(self.world.openings),
+            "object_moves": list(self.world.object_moves),
+            "person_moves": list(self.world.person_moves),
+        }
+
+    def stop(self) -> None:
+        """Nothing moves between two virtual instants."""
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    # -- what the house can report over a transport, without a spec --------
+
+    def published_inputs(self) -> list[Variable]:
+        """The inputs a spec compiled against this map can read, as the compiler names them (docs/architecture.md).
+
+        Doors' and containers' ``<name>_open``, ``has_<object>``,
+        ``person_in_<region>``, and the sensors the scenario scripts.
+        """
+        world = self.world
+        inputs = [Variable(f"{name}_open", "env", BoolDomain(), "openable", target=name) for name in world.open_state]
+        inputs += [Variable(f"has_{name}", "env", BoolDomain(), "sensor") for name in world.object_place]
+        inputs += [Variable(f"person_in_{name}", "env", BoolDomain(), "sensor") for name in self.floorplan.region_names]
+        scripted = dict.fromkeys(self.scenario.sensors)
+        scripted.update(dict.fromkeys(e.name for ev in self.scenario.events for e in ev.effects if e.kind == "set"))
+        taken = {v.name for v in inputs}
+        inputs += [Variable(name, "env", BoolDomain(), "sensor") for name in scripted if name not in taken]
+        return inputs
+
+
+def perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
+    """Carry out one primitive in the simulated world."""
+    outcome = primitive(verb)(ctx, target)
+    outcome.verb = verb
+    return outcome
+
+
+def status_of(outcome: Outcome) -> ActionStatus:
+    return ActionStatus(
+        SUCCEEDED if outcome.success else FAILED, outcome.note, outcome.no_effect, outcome.blocked_by,
+        outcome.interrupted_in, outcome.words,
+    )
