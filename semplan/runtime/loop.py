@@ -118,7 +118,8 @@ class Runtime:
         except KeyboardInterrupt:
             trace.stop = "interrupted"
             trace.stop_message = f"interrupted (Ctrl-C) in step {self._step}"
-        self._halt(trace)
+        finally:
+            self._halt(trace)
         return trace
 
     def _halt(self, trace: Trace) -> None:

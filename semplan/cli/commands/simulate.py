@@ -20,8 +20,8 @@ from semplan.cli.common import (
 )
 from semplan.errors import SemplanError
 
-#: how a run that the environment derailed ends; these exit with 1
-DERAILED = ("assumption-violated", "blocked")
+#: how a run that the environment (or the robot) derailed ends; these exit with 1
+DERAILED = ("assumption-violated", "blocked", "robot-fault")
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -74,19 +74,24 @@ def register(main: click.Group, check: click.Group) -> None:
             from semplan.render.animate import render_animation_html
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
-        if as_json:
-            emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
-        else:
-            from semplan.render.table import trace_table
+        report_trace(trace, as_json, (render_path, animate_path))
 
-            console.print(trace_table(trace))
-            style = "red" if trace.stop in DERAILED else "green"
-            console.print(f"[{style}]{trace.stop}[/{style}]: {trace.stop_message}", highlight=False)
-            for written in (render_path, animate_path):
-                if written:
-                    console.print(f"wrote {written}", markup=False)
-        if trace.stop in DERAILED:
-            sys.exit(EXIT_NEGATIVE)
+
+def report_trace(trace, as_json: bool, written: tuple = ()) -> None:
+    """The trace as a table (or JSON), how the run ended, the files written; exit 1 when the run derailed."""
+    if as_json:
+        emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
+    else:
+        from semplan.render.table import trace_table
+
+        console.print(trace_table(trace))
+        style = "red" if trace.stop in DERAILED else "green"
+        console.print(f"[{style}]{trace.stop}[/{style}]: {trace.stop_message}", highlight=False)
+        for path in written:
+            if path:
+                console.print(f"wrote {path}", markup=False)
+    if trace.stop in DERAILED:
+        sys.exit(EXIT_NEGATIVE)
 
 
 def _strategy(gr1, controller_path: str | None, as_json: bool):

@@ -1,0 +1,168 @@
+"""``semplan run`` (a controller on a robot), ``semplan robot serve`` (the house as a robot over Zenoh), ``semplan replay``."""
+
+from __future__ import annotations
+
+import sys
+import threading
+
+import click
+
+from semplan.cli.common import console, err_console, json_option, load_gr1, spec_argument, spec_inputs, user_errors, write_output
+from semplan.errors import SemplanError
+
+#: exit code of a run stopped by Ctrl-C, as a shell reports SIGINT
+EXIT_INTERRUPTED = 130
+
+
+def register(main: click.Group, check: click.Group) -> None:
+    from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX
+
+    @main.command()
+    @spec_argument
+    @click.option("--robot", "robot_path", required=True, type=click.Path(dir_okay=False), help="Robot file (YAML): a handler for each sensor and action.")
+    @click.option("--speedup", type=click.FloatRange(0, None, min_open=True), default=1.0, show_default=True,
+                  help="The run's clock runs this many times faster than the wall clock (timeouts and periods are on it).")
+    @click.option("--max-steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Stop after this many controller steps.")
+    @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
+    @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
+    @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @json_option
+    @user_errors
+    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, as_json):
+        """Run the controller of SPEC on the robot described by --robot, on the wall clock.
+
+        Ctrl-C cancels the running action, stops the robot and completes the
+        recording. Exit codes: 0 the run went as the spec assumes, 1 the
+        environment broke an assumption, a move was blocked or the robot failed
+        (a handler raised, hung or went away), 2 bad input, 130 interrupted.
+        """
+        from semplan.cli.commands.simulate import _strategy, report_trace
+        from semplan.runtime.config import check_against_spec, load_robot
+        from semplan.runtime.handlers import HandlerRobot
+        from semplan.runtime.loop import Runtime
+        from semplan.runtime.robot import RobotFault
+        from semplan.world.loader import load_floorplan
+
+        gr1 = load_gr1(spec)
+        config = load_robot(robot_path)
+        check_against_spec(config, gr1)
+        map_path = config.map_path or gr1.metadata.get("map")
+        floorplan = load_floorplan(str(map_path)) if map_path else None
+        strategy = _strategy(gr1, controller_path, as_json)
+        inputs = spec_inputs(gr1, spec, robot_path, controller_path)
+        recorder = _recorder(record_path, gr1, str(map_path or ""), f"robot {config.name}", sync, inputs)
+        try:
+            robot = HandlerRobot(config, floorplan, speedup)
+        except RobotFault as fault:
+            if recorder is not None:
+                recorder.abandon()
+            raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
+        timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
+        try:
+            runtime = Runtime(strategy, robot, max_steps=max_steps, sync=sync, timeouts=timeouts, recorder=recorder,
+                              labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0})
+            trace = runtime.run()
+        finally:
+            robot.close()
+        if trace.stop == "interrupted":
+            report_trace(trace, as_json, (record_path,))
+            sys.exit(EXIT_INTERRUPTED)
+        report_trace(trace, as_json, (record_path,))
+
+    @main.group()
+    def robot() -> None:
+        """Robots for `semplan run`: serve the simulated house over Zenoh."""
+
+    @robot.command()
+    @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False))
+    @click.option("--scenario", "scenario_path", type=click.Path(dir_okay=False), help="Scenario YAML: what the environment does.")
+    @click.option("--seed", type=int, default=0, show_default=True, help="Seed for the roadmap and for random faults.")
+    @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
+    @click.option("--endpoint", "endpoints", multiple=True, default=[DEFAULT_ENDPOINT], show_default=True, help="Zenoh endpoint to listen on (repeatable).")
+    @click.option("--prefix", default=DEFAULT_PREFIX, show_default=True, help="Key expression prefix of the robot's topics.")
+    @click.option("--scouting/--no-scouting", default=False, show_default=True, help="Zenoh multicast and gossip scouting.")
+    @click.option("--speedup", type=click.FloatRange(0, None, min_open=True), default=None,
+                  help="Play each action out in wall time, this many times faster than it takes; without it, answer at once.")
+    @json_option
+    @user_errors
+    def serve(map_path, scenario_path, seed, samples, endpoints, prefix, scouting, speedup, as_json):
+        """Serve the simulated house of MAP as a robot over Zenoh, until Ctrl-C or SIGTERM.
+
+        The house answers actions on PREFIX/actions/VERB/TARGET and publishes
+        every sensor a spec on this map can read on PREFIX/sensors/NAME and the
+        pose on PREFIX/pose (docs/robots.md).
+        """
+        import signal
+
+        from semplan.cli.common import emit_json
+        from semplan.execution import load_scenario
+        from semplan.motion.roadmap import Roadmap
+        from semplan.runtime.robot import RobotFault
+        from semplan.runtime.sim import SimRobot
+        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings
+        from semplan.world.loader import load_floorplan
+
+        floorplan = load_floorplan(map_path)
+        scenario = load_scenario(scenario_path) if scenario_path else None
+        roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
+        house = SimRobot(floorplan, roadmap, scenario, seed=seed)
+        settings = ZenohSettings(prefix.strip("/"), tuple(endpoints), scouting)
+        try:
+            server = RobotServer(house, settings, speedup)
+        except RobotFault as fault:
+            raise SemplanError(str(fault)) from None
+        stopped = threading.Event()
+        signal.signal(signal.SIGTERM, lambda *_: stopped.set())
+        ready = {"ok": True, "serving": map_path, "endpoints": list(endpoints), "prefix": settings.prefix,
+                 "sensors": [v.name for v in server.inputs]}
+        if as_json:
+            emit_json(ready)
+        else:
+            console.print(f"serving {map_path} on {', '.join(endpoints)} under {settings.prefix}/ (Ctrl-C to stop)", markup=False)
+        sys.stdout.flush()
+        try:
+            while not stopped.wait(0.2):
+                pass
+        except KeyboardInterrupt:
+            pass
+        finally:
+            server.close()
+        err_console.print("stopped")
+
+    @main.command()
+    @click.argument("recording", type=click.Path(dir_okay=False))
+    @click.option("--render", "render_path", type=click.Path(dir_okay=False), help="Write a picture of the run (.svg, or .png).")
+    @click.option("--animate", "animate_path", type=click.Path(dir_okay=False), help="Write an animated HTML page of the run.")
+    @json_option
+    @user_errors
+    def replay(recording, render_path, animate_path, as_json):
+        """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone."""
+        from semplan.cli.commands.simulate import _write_picture, report_trace
+        from semplan.runtime.record import read_recording
+        from semplan.world.loader import parse_floorplan
+
+        if render_path and not render_path.lower().endswith((".svg", ".png")):
+            raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+        trace, map_path, map_text = read_recording(recording)
+        if render_path or animate_path:
+            if not map_text or "open" not in trace.final_world:
+                raise SemplanError(f"{recording}: the recording holds no floorplan or world state to draw the run on")
+            floorplan = parse_floorplan(map_text, map_path or "<recorded floorplan>")
+            if render_path:
+                _write_picture(render_path, floorplan, trace, None, (recording,))
+            if animate_path:
+                from semplan.render.animate import render_animation_html
+
+                write_output(animate_path, render_animation_html(floorplan, trace), (recording,))
+        report_trace(trace, as_json, (render_path, animate_path))
+
+
+def _recorder(path: str | None, gr1, map_path: str, scenario: str, sync: str, protected: tuple):
+    """An MCAP recorder for ``--record``, or None."""
+    if not path:
+        return None
+    from semplan.runtime.record import McapRecorder
+
+    header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
+    return McapRecorder(path, header, map_path, protected)
