@@ -90,7 +90,7 @@ def parse_robot(text: str, path: str = "<robot>") -> RobotConfig:
         raise src.error(None, "the robot file is empty", hint="see docs/robots.md for the format")
     entries = src.mapping(root, "the robot file", TOP_KEYS)
     config = RobotConfig(path, Path(path).stem, src)
-    config.spans = {key: src.span(node) for key, node in entries.items()}
+    config.spans = {key: src.span(key_node) for key, key_node, _ in src.entries(root, "the robot file")}
     if "format" in entries and src.number(entries["format"], "format") != FORMAT:
         raise src.error(entries["format"], f"this is robot file format {entries['format'].value}; semplan reads format {FORMAT}")
     if "name" in entries:

@@ -1,0 +1,55 @@
+"""Python handlers for the runtime tests: a robot standing in the bedroom of maps/house.yaml.
+
+Each action handler shows one way a handler may behave (docs/robots.md): done
+at once, raising, hanging, or handing back a handle that never finishes.
+"""
+
+import time
+
+#: what the stop handler was asked, for the tests to see
+STOPS: list[float] = []
+#: doors open so far (the map's bathroom door starts open): the door sensors read them
+OPENED: set[str] = {"bathroom_door"}
+
+
+def pose():
+    return (2.5, 5.0)
+
+
+def read(name):
+    return name.endswith("_open") and name[: -len("_open")] in OPENED
+
+
+def open_door(verb, target):
+    OPENED.add(target)
+
+
+def jammed(verb, target):
+    raise RuntimeError("the gripper is jammed")
+
+
+def hang(verb, target):
+    time.sleep(3600)
+
+
+def hang_sensor(name):
+    time.sleep(3600)
+
+
+class NeverDone:
+    def __init__(self):
+        self.cancelled = False
+
+    def poll(self):
+        return ("cancelled", "stopped as asked") if self.cancelled else ("running", "")
+
+    def cancel(self):
+        self.cancelled = True
+
+
+def slow(verb, target):
+    return NeverDone()
+
+
+def stop():
+    STOPS.append(time.monotonic())
