@@ -4,7 +4,9 @@ Each action handler shows one way a handler may behave (docs/robots.md): done
 at once, raising, hanging, or handing back a handle that never finishes.
 """
 
+import os
 import time
+from pathlib import Path
 
 #: what the stop handler was asked, for the tests to see
 STOPS: list[float] = []
@@ -48,8 +50,13 @@ class NeverDone:
 
 
 def slow(verb, target):
+    """Never finishes; touches $TOYROBOT_MARK so that a test knows the run is under way."""
+    if os.environ.get("TOYROBOT_MARK"):
+        Path(os.environ["TOYROBOT_MARK"]).touch()
     return NeverDone()
 
 
 def stop():
     STOPS.append(time.monotonic())
+    if os.environ.get("TOYROBOT_MARK"):
+        Path(os.environ["TOYROBOT_MARK"] + ".stopped").touch()

@@ -41,6 +41,7 @@ SCHEMAS: dict[str, dict] = {
         "properties": {
             "version": _VERSION, "x": _NUMBER, "y": _NUMBER,
             "region": {"type": ["string", "null"], "description": "A(x, y); omitted: the runtime computes it from the map"},
+            "seq": {"type": "integer", "description": "as for sensors"},
             "time": _NUMBER,
         },
     },

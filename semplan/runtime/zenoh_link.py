@@ -128,7 +128,10 @@ class ZenohLink:
 
     def pose(self) -> tuple[Pose, str | None, bool]:
         """(x, y), the region the robot reports, and whether it reports one."""
-        self._wait_for(lambda: self.last_pose is not None, f"pose on {self.settings.prefix}/pose")
+        def fresh() -> bool:
+            return self.last_pose is not None and self.last_pose.get("seq", self.fresh_seq) >= self.fresh_seq
+
+        self._wait_for(fresh, f"pose on {self.settings.prefix}/pose")
         pose = self.last_pose
         return (float(pose["x"]), float(pose["y"])), pose.get("region"), "region" in pose
 
@@ -258,10 +261,9 @@ class RobotServer:
     #: wall-clock seconds between two publications of every sensor and the pose
     REPUBLISH = 0.1
 
-    def __init__(self, robot, settings: ZenohSettings, speedup: float | None = None, on_request: Callable[[str], None] | None = None):
+    def __init__(self, robot, settings: ZenohSettings, speedup: float | None = None):
         self.robot, self.settings, self.speedup = robot, settings, speedup
         self.inputs = robot.published_inputs()
-        self.on_request = on_request
         self.seq = itertools.count(1)
         self.current_seq = 0
         self.step = 0
@@ -301,7 +303,7 @@ class RobotServer:
             for name, value in values.items():
                 self.publishers[name].put(encode("sensor", name=name, value=value, seq=self.current_seq, time=self.robot.now()))
             (x, y), region = self._shown_pose()
-            self.pose_publisher.put(encode("pose", x=x, y=y, region=region, time=self.robot.now()))
+            self.pose_publisher.put(encode("pose", x=x, y=y, region=region, seq=self.current_seq, time=self.robot.now()))
 
     def _shown_pose(self) -> tuple[Pose, str | None]:
         """The pose to publish: along the path of an action still playing out, else where the robot is."""
@@ -327,8 +329,6 @@ class RobotServer:
             raise RobotFault(f"{key}: not an action key")
         verb, target = parts[1], (parts[2] if len(parts) == 3 else None)
         request = check_message("request", query.payload.to_bytes() if query.payload is not None else b"", key)
-        if self.on_request is not None:
-            self.on_request(request["op"])
         with self._lock:
             if request["op"] == "start":
                 served = self._start(request, verb, target)
