@@ -9,18 +9,54 @@ from __future__ import annotations
 import sys
 
 import click
+from rich.padding import Padding
+from rich.text import Text
 
 from semplan.cli.common import EXIT_OK, console, emit_json, err_console, json_option, load_gr1, map_option, spec_argument, user_errors
+from semplan.errors import SemplanError
+
+
+strict_option = click.option(
+    "--strict", is_flag=True, help="Refuse a vacuously realizable spec (exit 2) instead of warning about it.",
+)
+
+
+def vacuity_gate(spec, semantics: str, strict: bool, as_json: bool, solver=None) -> list[dict]:
+    """The vacuity check of ``check realizability``, for commands that go on to use the controller.
+
+    Assumptions the environment cannot keep are warnings (on stderr; returned
+    as JSON for the command's document); with ``strict`` they refuse the spec
+    like an input error (exit 2). ``solver`` may be one whose strategy is no
+    longer needed, so its clause BDDs are reused.
+    """
+    from dataclasses import replace
+
+    from semplan.diagnosis.rules import RuleGame
+    from semplan.diagnosis.vacuity import vacuity_problems
+
+    problems = vacuity_problems(spec, semantics, RuleGame(spec, semantics, solver))
+    if strict and any(d.severity == "error" for d in problems):
+        raise SemplanError(problems)
+    shown = [replace(d, severity="warning") for d in problems]
+    if not as_json:
+        for diagnostic in shown:
+            err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
+    return [d.to_json() for d in shown]
 
 
 def print_explanation(explanation) -> None:
     """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout."""
     for diagnostic in explanation.diagnostics():
         err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
-    if explanation.playout:
+    print_playout(explanation.playout)
+
+
+def print_playout(lines: list[str]) -> None:
+    """The play-out, each step wrapped to the terminal with its continuation lines indented."""
+    if lines:
         console.print("how the environment wins:", markup=False, highlight=False)
-        for line in explanation.playout:
-            console.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
+        for line in lines:
+            console.print(Padding(Text(line), (0, 0, 0, 2), expand=False), highlight=False)
 
 
 def register(main: click.Group, check: click.Group) -> None:
