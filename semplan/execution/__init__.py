@@ -5,7 +5,7 @@ returns a :class:`Trace`; action primitives are looked up by verb in a registry
 that :func:`register_primitive` extends.
 """
 
-from semplan.execution.executor import SYNC_POLICIES, Executor, check_runnable, simulate, violated_assumptions
+from semplan.execution.executor import SYNC_POLICIES, check_runnable, simulate, violated_assumptions
 from semplan.execution.primitives import Outcome, known_verbs, primitive, register_primitive
 from semplan.execution.scenario import Scenario, check_scenario, load_scenario, parse_scenario
 from semplan.execution.trace import StepRecord, Trace
@@ -13,7 +13,6 @@ from semplan.execution.world import SimWorld
 
 __all__ = [
     "SYNC_POLICIES",
-    "Executor",
     "Outcome",
     "Scenario",
     "SimWorld",

@@ -26,7 +26,7 @@ from semplan.logic.expr import Value, evaluate, has_primed
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec
 
 #: how a run can end, and which endings are the environment's or the world's fault
-DERAILED = ("assumption-violated", "blocked", "guarantee-violated")
+DERAILED = ("assumption-violated", "blocked", "guarantee-violated", "robot-fault", "interrupted")
 
 
 @dataclass(frozen=True)

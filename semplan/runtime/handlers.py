@@ -64,9 +64,9 @@ class HandlerRobot:
     def now(self) -> float:
         return self.clock.now()
 
-    def begin_step(self, index: int) -> None:
+    def begin_step(self, index: int, believed: str | None = None) -> None:
         if self.link is not None:
-            self.link.step = index
+            self.link.step, self.link.believed = index, believed
 
     def sense(self, inputs: Sequence[Variable]) -> dict[str, Value]:
         values = {}
@@ -125,11 +125,12 @@ class HandlerRobot:
             seen = Observation([(self.clock.now(), self.pose())])
             if self.link is not None:
                 seen.events.extend(self.link.drain()[0].events)
-        for _, pose in seen.samples:
+        for at, (_, pose) in enumerate(seen.samples):
             region = self.floorplan.abstraction(*pose) if self.floorplan is not None else self.region()
             if region is not None and region != self._last_region:
                 if self._last_region is not None:
                     seen.regions_entered.append(region)
+                    seen.entered_at.append(at)
                 self._last_region = region
         return seen
 

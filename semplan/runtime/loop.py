@@ -26,6 +26,7 @@ from semplan.execution.executor import (
     location_variable,
     violated_assumptions,
 )
+from semplan.execution.monitor import RunMonitor
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
@@ -54,9 +55,11 @@ class StepTrack:
     path: list = field(default_factory=list)
     times: list = field(default_factory=list)
     regions_crossed: list = field(default_factory=list)
+    crossed_at: list = field(default_factory=list)
     events: list = field(default_factory=list)
 
     def take(self, seen: Observation) -> None:
+        self.crossed_at.extend(len(self.path) + at for at in seen.entered_at)
         for t, pose in seen.samples:
             self.times.append(t)
             self.path.append(pose)
@@ -92,6 +95,7 @@ class Runtime:
         self.labels = dict(labels or {})
         self.location = location_variable(self.spec)
         self.actions = action_variables(self.spec)
+        self.monitor = RunMonitor(self.spec)
         self._running: ActionHandle | None = None
         self._step = 0
 
@@ -145,6 +149,7 @@ class Runtime:
             problems.append(f"stopping the robot failed: {fault}")
         if problems:
             trace.stop_message += "; " + "; ".join(problems)
+        trace.outcome = self.monitor.outcome(trace.stop, trace.stop_message)
         if self.recorder is not None:
             self.recorder.finish(trace)
 
@@ -154,12 +159,13 @@ class Runtime:
         believed = state.values.get(self.location.name)
         actual = self.robot.region()
         if believed != actual:
+            where = f" in {self.labels['map']}" if self.labels.get("map") else ""
             raise SemplanError(
                 Diagnostic(
                     f"the controller starts in {believed} but the robot stands in {actual}"
-                    f" (pose {tuple(round(c, 3) for c in self.robot.pose())})",
+                    f" (start {tuple(self.robot.pose())}{where})",
                     self.location.origin,
-                    hint="make the spec's start region agree with where the robot is",
+                    hint="make the spec's start region agree with the robot's start (the map's, for the simulated house)",
                 )
             )
 
@@ -168,7 +174,7 @@ class Runtime:
         idle_states: set = set()
         for index in range(self.max_steps):
             self._step = index
-            record = self._execute(index, state)
+            record = self._execute(index, state, trace.steps[-1].location if trace.steps else None)
             trace.steps.append(record)
             if self.recorder is not None:
                 self.recorder.step(record, state)
@@ -179,6 +185,11 @@ class Runtime:
                     f"step {index}: could not {stuck.words} ({stuck.note}); the robot is in"
                     f" {self.robot.region()} but the controller believes it is in {record.location}"
                 )
+                return
+            broken = self.monitor.observe_step(record)
+            if broken:
+                trace.stop = "guarantee-violated"
+                trace.stop_message = broken[0].describe()
                 return
             inputs = self.robot.sense(self.spec.inputs)
             successor = self.strategy.successor(state, inputs)
@@ -196,10 +207,11 @@ class Runtime:
                 )
                 return
 
-    def _execute(self, index: int, state: ControllerState) -> StepRecord:
+    def _execute(self, index: int, state: ControllerState, believed: str | None) -> StepRecord:
+        """Carry out one controller state; ``believed`` is where the previous state put the robot."""
         robot = self.robot
         if index > 0:
-            robot.begin_step(index)
+            robot.begin_step(index, believed)
         track = StepTrack()
         track.take(robot.observe())
         start_time = robot.now()
@@ -227,7 +239,9 @@ class Runtime:
             path=track.path,
             times=track.times,
             regions_crossed=track.regions_crossed,
+            crossed_at=track.crossed_at,
             events=track.events,
+            memory={v.name: state.values.get(v.name) for v in self.spec.outputs if v.role not in ("location", "action")},
         )
 
     def _act(self, verb: str, target: str | None, step_start: float, track: StepTrack) -> Outcome:
@@ -298,7 +312,7 @@ def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str 
     note = status.note or ("cancelled" if status.state == CANCELLED else "")
     return Outcome(
         status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
-        status.blocked_by, status.interrupted_in, status.no_effect, verb,
+        status.blocked_by, status.interrupted_in, status.no_effect, verb, target,
     )
 
 

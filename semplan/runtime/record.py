@@ -16,9 +16,12 @@ import os
 import tempfile
 from pathlib import Path
 
-from semplan.errors import SemplanError
+from semplan.errors import SemplanError, SourceSpan
+from semplan.execution.monitor import RunOutcome, Tally, Violation
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
+from semplan.logic.expr import TRUE
+from semplan.logic.gr1 import Clause
 from semplan.synthesis.controller import ControllerState
 
 PROFILE = "semplan"
@@ -111,10 +114,15 @@ class McapRecorder:
         self._write("/semplan/run", end, {"kind": "end", **summary})
         self.writer.finish()
         self.stream.close()
+        mask = os.umask(0)  # mkstemp made the file 0600; a recording gets the mode any output gets
+        os.umask(mask)
+        os.chmod(self.tmp, 0o666 & ~mask)
         os.replace(self.tmp, self.target)
 
     def abandon(self) -> None:
-        """Drop the half-written file (the run never started)."""
+        """Drop the half-written file (the run never started); a finished recording stays."""
+        if self.stream.closed:
+            return
         self.stream.close()
         Path(self.tmp).unlink(missing_ok=True)
 
@@ -157,7 +165,8 @@ def trace_from_json(data: dict) -> Trace:
             index=s["step"], start_time=s["time"][0], end_time=s["time"][1], controller_state=s["controller_state"],
             goal=s["goal"], location=s["location"], actual_region=s["actual_region"], actions=s["actions"],
             sensors=s["sensors"], words=s["words"], outcomes=[_outcome(o) for o in s["outcomes"]],
-            path=[tuple(p) for p in s["path"]], times=s["times"], regions_crossed=s["regions_crossed"], events=s["events"],
+            path=[tuple(p) for p in s["path"]], times=s["times"], regions_crossed=s["regions_crossed"],
+            crossed_at=s["crossed_at"], events=s["events"], memory=s["memory"],
         )
         for s in data["steps"]
     ]
@@ -165,11 +174,34 @@ def trace_from_json(data: dict) -> Trace:
         data["spec"], data["map"], data["scenario"], data["seed"], data["sync"], steps, data["stop"], data["stop_message"],
         data["violated"], data["initial_world"], data["final_world"],
         [tuple(o) for o in data["openings"]], [tuple(o) for o in data["object_moves"]], [tuple(o) for o in data["person_moves"]],
+        _run_outcome(data["outcome"]) if data.get("outcome") else None,
     )
+
+
+def _clause(data: dict) -> Clause:
+    """A rule as a recording names it: its text and place; its formula is not recorded and not needed."""
+    origin = None
+    if data.get("origin"):
+        file, line, col = data["origin"].rsplit(":", 2)
+        origin = SourceSpan(file, int(line), int(col))
+    return Clause(TRUE, origin, data["text"])
+
+
+def _tally(data: dict) -> Tally:
+    return Tally(_clause(data), data["times"], data["first_step"], data["first_time"])
+
+
+def _run_outcome(data: dict) -> RunOutcome:
+    violation = data.get("violation")
+    if violation is not None:
+        violation = Violation(_clause(violation), violation["step"], tuple(violation["point"]), violation["time"],
+                              violation["region"])
+    return RunOutcome(data["task"], data["message"], [_tally(g) for g in data["goals"]],
+                      [_tally(w) for w in data["waiting_for"]], violation)
 
 
 def _outcome(data: dict) -> Outcome:
     return Outcome(
         data["success"], data["words"], data.get("note", ""), data.get("blocked_by"), data.get("interrupted_in"),
-        data.get("no_effect", False), data["verb"],
+        data.get("no_effect", False), data["verb"], data.get("target"),
     )

@@ -64,6 +64,8 @@ class Observation:
 
     samples: list[tuple[float, Pose]] = field(default_factory=list)
     regions_entered: list[str] = field(default_factory=list)
+    #: for each region entered, the index in ``samples`` where the robot entered it
+    entered_at: list[int] = field(default_factory=list)
     events: list[str] = field(default_factory=list)
 
 
@@ -74,8 +76,13 @@ class Robot(Protocol):
     def now(self) -> float:
         """The run's clock, in seconds since the run began."""
 
-    def begin_step(self, index: int) -> None:
-        """A controller step begins (the simulated house fires the scenario's events for it)."""
+    def begin_step(self, index: int, believed: str | None = None) -> None:
+        """A controller step begins; ``believed`` is where the controller put the robot the step before.
+
+        A move in this step may pass only the robot's region, its target and
+        ``believed`` (docs/simulation.md); the simulated house also fires the
+        scenario's events of the step here.
+        """
 
     def sense(self, inputs: Sequence[Variable]) -> dict[str, Value]:
         """The value of each of the spec's inputs, read now."""

@@ -55,6 +55,8 @@ SCHEMAS: dict[str, dict] = {
             "op": {"enum": ["start", "status", "cancel"]},
             "id": {"type": "string", "description": "chosen by the runtime at start, the same for status and cancel"},
             "step": {"type": "integer", "description": "the controller step the action belongs to"},
+            "believed": {"type": ["string", "null"],
+                         "description": "where the controller put the robot the step before: a move may pass it"},
         },
     },
     "status": {
@@ -76,6 +78,7 @@ SCHEMAS: dict[str, dict] = {
             "events": {"type": "array", "items": {"type": "string"}},
             "path": {"type": "array", "items": {"type": "array", "items": _NUMBER}, "description": "[time, x, y] driven"},
             "regions_entered": {"type": "array", "items": {"type": "string"}},
+            "entered_at": {"type": "array", "items": {"type": "integer"}, "description": "index in path of each entry"},
         },
     },
     "stop": {

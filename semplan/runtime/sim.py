@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from semplan.execution.context import ActionContext, Planner
+from semplan.execution.context import PASS_CLEARANCE, ActionContext, Planner
 from semplan.execution.primitives import Outcome, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import BoolDomain, Variable
+from semplan.motion.regions import MoveGeometry
 from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose
 from semplan.world.model import Floorplan
 
@@ -42,6 +43,8 @@ class SimRobot:
         self.runtime.start(self.world)
         self.interrupt_on_region_change = interrupt_on_region_change
         self.period = period
+        #: where moves aim and doors are worked from, built once per run
+        self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
         self.ctx: ActionContext | None = None
         #: how much of the step's context the runtime has already observed
         self._seen = (0, 0, 0)
@@ -53,10 +56,11 @@ class SimRobot:
     def now(self) -> float:
         return self.world.time
 
-    def begin_step(self, index: int) -> None:
+    def begin_step(self, index: int, believed: str | None = None) -> None:
         ctx = ActionContext(
             self.world, self.planner, self.runtime, index, self.interrupt_on_region_change,
             None if self.period is None else self.world.time + self.period,
+            allowed=frozenset(r for r in (believed,) if r is not None), geometry=self.geometry,
         )
         ctx.events.extend(self.runtime.fire(self.world, index))
         self.ctx, self._seen = ctx, (0, 0, 0)
@@ -83,7 +87,8 @@ class SimRobot:
             return Observation([(self.world.time, self.world.pose)])
         points, regions, events = self._seen
         seen = Observation(
-            list(zip(ctx.times[points:], ctx.path[points:])), ctx.regions_crossed[regions:], ctx.events[events:]
+            list(zip(ctx.times[points:], ctx.path[points:])), ctx.regions_crossed[regions:],
+            [at - points for at in ctx.crossed_at[regions:]], ctx.events[events:],
         )
         self._seen = (len(ctx.path), len(ctx.regions_crossed), len(ctx.events))
         return seen
@@ -130,7 +135,7 @@ class SimRobot:
 def perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
     """Carry out one primitive in the simulated world."""
     outcome = primitive(verb)(ctx, target)
-    outcome.verb = verb
+    outcome.verb, outcome.target = verb, target
     return outcome
 
 

@@ -75,9 +75,11 @@ class ZenohLink:
         #: readings must be at least this fresh (the seq of the last finished action)
         self.fresh_seq = 0
         self.quiet = False
+        #: the controller step, and where the controller put the robot the step before, sent with each request
+        self.step = 0
+        self.believed: str | None = None
         #: the run's clock when the action now running was started
         self._action_start = 0.0
-        self.step = 0
         self.session = open_session(settings, listen=False)
         prefix = settings.prefix
         self._subscribers = [
@@ -182,6 +184,8 @@ class ZenohLink:
                 now = self.clock.now()
                 first = path[0][0]
                 self._extra.samples.extend((min(now, self._action_start + t - first), (x, y)) for t, x, y in path)
+            offset = len(self._extra.samples) - len(path or [])
+            self._extra.entered_at.extend(offset + at for at in status.get("entered_at", []))
             self._extra.regions_entered.extend(status.get("regions_entered", []))
             self._extra.events.extend(status.get("events", []))
 
@@ -213,7 +217,8 @@ class ZenohAction:
     def request(self, op: str) -> ActionStatus:
         if op == "start":
             self.link._action_start = self.link.clock.now()
-        data = self.link.query(self.key, encode("request", op=op, id=self.id, step=self.link.step))
+        link = self.link
+        data = link.query(self.key, encode("request", op=op, id=self.id, step=link.step, believed=link.believed))
         if data["id"] != self.id:
             raise RobotFault(f"{self.key}: the status is for action {data['id']}, not {self.id}")
         self.status = ActionStatus(
@@ -349,7 +354,7 @@ class RobotServer:
         step = int(request.get("step", self.step))
         if step > self.step:
             self.step = step
-            self.robot.begin_step(step)
+            self.robot.begin_step(step, request.get("believed"))
         started_at = self.robot.now()
         status = self.robot.start(verb, target).poll()
         seen = self.robot.observe()
@@ -357,7 +362,7 @@ class RobotServer:
         final = {
             "id": request["id"], "state": status.state, "note": status.note, "no_effect": status.no_effect,
             "blocked_by": status.blocked_by, "interrupted_in": status.interrupted_in, "words": status.words,
-            "events": seen.events, "regions_entered": seen.regions_entered,
+            "events": seen.events, "regions_entered": seen.regions_entered, "entered_at": seen.entered_at,
             "path": [[t, x, y] for t, (x, y) in seen.samples],
         }
         now = time.monotonic()

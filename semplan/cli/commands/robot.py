@@ -7,7 +7,7 @@ import threading
 
 import click
 
-from semplan.cli.common import console, err_console, json_option, load_gr1, spec_argument, spec_inputs, user_errors, write_output
+from semplan.cli.common import EXIT_NEGATIVE, console, err_console, json_option, load_gr1, spec_argument, spec_inputs, user_errors, write_output
 from semplan.errors import SemplanError
 
 #: exit code of a run stopped by Ctrl-C, as a shell reports SIGINT
@@ -37,7 +37,7 @@ def register(main: click.Group, check: click.Group) -> None:
         environment broke an assumption, a move was blocked or the robot failed
         (a handler raised, hung or went away), 2 bad input, 130 interrupted.
         """
-        from semplan.cli.commands.simulate import _strategy, report_trace
+        from semplan.cli.commands.simulate import _strategy, open_recorder, report_trace
         from semplan.runtime.config import check_against_spec, load_robot
         from semplan.runtime.handlers import HandlerRobot
         from semplan.runtime.loop import Runtime
@@ -51,7 +51,7 @@ def register(main: click.Group, check: click.Group) -> None:
         floorplan = load_floorplan(str(map_path)) if map_path else None
         strategy = _strategy(gr1, controller_path, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
-        recorder = _recorder(record_path, gr1, str(map_path or ""), f"robot {config.name}", sync, inputs)
+        recorder = open_recorder(record_path, gr1, str(map_path or ""), f"robot {config.name}", sync, inputs)
         try:
             robot = HandlerRobot(config, floorplan, speedup)
         except RobotFault as fault:
@@ -65,10 +65,7 @@ def register(main: click.Group, check: click.Group) -> None:
             trace = runtime.run()
         finally:
             robot.close()
-        if trace.stop == "interrupted":
-            report_trace(trace, as_json, (record_path,))
-            sys.exit(EXIT_INTERRUPTED)
-        report_trace(trace, as_json, (record_path,))
+        report_trace(trace, as_json, (record_path,), failure=EXIT_INTERRUPTED if trace.stop == "interrupted" else EXIT_NEGATIVE)
 
     @main.group()
     def robot() -> None:
@@ -157,12 +154,3 @@ def register(main: click.Group, check: click.Group) -> None:
                 write_output(animate_path, render_animation_html(floorplan, trace), (recording,))
         report_trace(trace, as_json, (render_path, animate_path))
 
-
-def _recorder(path: str | None, gr1, map_path: str, scenario: str, sync: str, protected: tuple):
-    """An MCAP recorder for ``--record``, or None."""
-    if not path:
-        return None
-    from semplan.runtime.record import McapRecorder
-
-    header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
-    return McapRecorder(path, header, map_path, protected)

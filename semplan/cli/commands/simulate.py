@@ -39,11 +39,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP (docs/robots.md).")
     @strict_option
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
-                 strict, as_json):
+                 record_path, strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given. Exit codes: 0
@@ -68,19 +69,33 @@ def register(main: click.Group, check: click.Group) -> None:
         strategy = _strategy(gr1, controller_path, as_json)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
-        trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
+        recorder = open_recorder(record_path, gr1, str(floor_path), scenario.name if scenario else "none", sync, inputs)
+        try:
+            trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder)
+        finally:
+            if recorder is not None:
+                recorder.abandon()
         if render_path:
             _write_picture(render_path, floorplan, trace, roadmap if show_roadmap else None, inputs)
         if animate_path:
             from semplan.render.animate import render_animation_html
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
-        report_trace(trace, as_json, (render_path, animate_path), {"vacuity": vacuity})
+        report_trace(trace, as_json, (render_path, animate_path, record_path), {"vacuity": vacuity})
 
 
-def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None) -> None:
-    """The trace as a table (or JSON), the run's outcome, the files written; exit 1 unless the task was kept."""
+def open_recorder(path: str | None, gr1, map_path: str, scenario: str, sync: str, protected: tuple):
+    """An MCAP recorder for ``--record``, or None; the map's text goes into the recording."""
+    if not path:
+        return None
+    from semplan.runtime.record import McapRecorder
+
+    return McapRecorder(path, {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}, map_path, protected)
+
+
+def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None, failure: int = EXIT_NEGATIVE) -> None:
+    """The trace as a table (or JSON), the run's outcome, the files written; exit ``failure`` unless the task was kept."""
     if as_json:
         emit_json({"ok": trace.outcome.exit_code == 0, **(extra or {}), "trace": trace.to_json()})
     else:
@@ -92,7 +107,7 @@ def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None =
             if path:
                 console.print(f"wrote {path}", markup=False)
     if trace.outcome.exit_code:
-        sys.exit(EXIT_NEGATIVE)
+        sys.exit(failure)
 
 
 def _strategy(gr1, controller_path: str | None, as_json: bool):
