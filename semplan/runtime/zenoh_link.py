@@ -83,28 +83,30 @@ class ZenohLink:
         self.session = open_session(settings, listen=False)
         prefix = settings.prefix
         self._subscribers = [
-            self.session.declare_subscriber(f"{prefix}/sensors/*", self._on_sensor),
-            self.session.declare_subscriber(f"{prefix}/pose", self._on_pose),
+            self.session.declare_subscriber(f"{prefix}/sensors/*", self._receiver("sensor", self._keep_reading)),
+            self.session.declare_subscriber(f"{prefix}/pose", self._receiver("pose", self._keep_pose)),
         ]
 
-    def _on_sensor(self, sample) -> None:
-        try:
-            data = check_message("sensor", sample.payload.to_bytes(), str(sample.key_expr))
-        except RobotFault as fault:
-            self._bad = str(fault)
-            return
-        with self._lock:
-            self.readings[data["name"]] = data
+    def _receiver(self, kind: str, keep: Callable[[dict], None]):
+        """A subscriber callback: a message that does not fit its schema is kept as the fault the next read raises."""
 
-    def _on_pose(self, sample) -> None:
-        try:
-            data = check_message("pose", sample.payload.to_bytes(), str(sample.key_expr))
-        except RobotFault as fault:
-            self._bad = str(fault)
-            return
-        with self._lock:
-            self.last_pose = data
-            self._poses.append((self.clock.now(), (float(data["x"]), float(data["y"]))))
+        def receive(sample) -> None:
+            try:
+                data = check_message(kind, sample.payload.to_bytes(), str(sample.key_expr))
+            except RobotFault as fault:
+                self._bad = str(fault)
+                return
+            with self._lock:
+                keep(data)
+
+        return receive
+
+    def _keep_reading(self, data: dict) -> None:
+        self.readings[data["name"]] = data
+
+    def _keep_pose(self, data: dict) -> None:
+        self.last_pose = data
+        self._poses.append((self.clock.now(), (float(data["x"]), float(data["y"]))))
 
     def _wait_for(self, ready: Callable[[], bool], what: str) -> None:
         deadline = time.monotonic() + self.call_timeout
