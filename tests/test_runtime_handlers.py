@@ -153,3 +153,13 @@ def test_run_command_reports_a_fault_without_a_traceback(tmp_path):
     data = json.loads(result.output)
     assert data["ok"] is False and data["trace"]["stop"] == "robot-fault"
     assert "Traceback" not in result.output
+
+
+def test_a_world_that_breaks_an_assumption_stops_the_robot_naming_the_rule(beer, tmp_path):
+    path, text = robot_file(tmp_path, open_handler="toyrobot:ignore")
+    trace = run(beer, path, text, max_steps=6)
+    assert trace.stop == "assumption-violated"
+    assert "'after the robot opens bedroom_door, bedroom_door is open'" in trace.stop_message
+    assert "house-rules.spec:12:1" in trace.stop_message
+    assert toyrobot.STOPS, "the robot was not stopped"
+    assert trace.outcome.task == "derailed"

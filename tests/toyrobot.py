@@ -60,3 +60,7 @@ def stop():
     STOPS.append(time.monotonic())
     if os.environ.get("TOYROBOT_MARK"):
         Path(os.environ["TOYROBOT_MARK"] + ".stopped").touch()
+
+
+def ignore(verb, target):
+    """Says it did the action and changes nothing (a door that never opens)."""
