@@ -19,8 +19,8 @@ from semplan.world.loader import parse_floorplan
 from test_execution_support import RuleStrategy
 from test_execution_sync import MAP
 
-#: the run's clock runs this much faster than the wall clock, so a 12 s drive takes 0.3 s
-SPEEDUP = 40.0
+#: the run's clock runs this much faster than the wall clock, so a 12 s drive takes 1.2 s and the 2.4 s in the porch are seen by many polls
+SPEEDUP = 10.0
 
 
 class Drive:

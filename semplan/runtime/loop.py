@@ -138,20 +138,27 @@ class Runtime:
             self._running = None
         try:
             self.robot.stop()
-            trace.final_world = self.robot.world_record()
-            history = getattr(self.robot, "history", None)
-            if history is not None:
-                changes = history()
-                trace.openings, trace.object_moves, trace.person_moves = (
-                    changes["openings"], changes["object_moves"], changes["person_moves"],
-                )
         except RobotFault as fault:
             problems.append(f"stopping the robot failed: {fault}")
+        if trace.stop != "robot-fault":  # a robot that failed is not asked for its world: that could only wait again
+            try:
+                self._record_world(trace)
+            except RobotFault as fault:
+                problems.append(f"reading the world at the end failed: {fault}")
         if problems:
             trace.stop_message += "; " + "; ".join(problems)
         trace.outcome = self.monitor.outcome(trace.stop, trace.stop_message)
         if self.recorder is not None:
             self.recorder.finish(trace)
+
+    def _record_world(self, trace: Trace) -> None:
+        trace.final_world = self.robot.world_record()
+        history = getattr(self.robot, "history", None)
+        if history is not None:
+            changes = history()
+            trace.openings, trace.object_moves, trace.person_moves = (
+                changes["openings"], changes["object_moves"], changes["person_moves"],
+            )
 
     def _check_start(self, state: ControllerState) -> None:
         if self.location is None:

@@ -25,6 +25,8 @@ from semplan.runtime.schema import check_message, encode
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 DEFAULT_PREFIX = "semplan/robot"
+#: seconds to wait for the optional world record of a robot
+WORLD_TIMEOUT = 1.0
 
 
 @dataclass(frozen=True)
@@ -81,11 +83,22 @@ class ZenohLink:
         #: the run's clock when the action now running was started
         self._action_start = 0.0
         self.session = open_session(settings, listen=False)
+        self._wait_for_peer()
         prefix = settings.prefix
         self._subscribers = [
             self.session.declare_subscriber(f"{prefix}/sensors/*", self._receiver("sensor", self._keep_reading)),
             self.session.declare_subscriber(f"{prefix}/pose", self._receiver("pose", self._keep_pose)),
         ]
+
+    def _wait_for_peer(self) -> None:
+        """Fail at once, clearly, when nothing answers at the endpoints (rather than at the first reading)."""
+        deadline = time.monotonic() + self.call_timeout
+        while not list(self.session.info.peers_zid()):
+            if time.monotonic() > deadline:
+                self.session.close()
+                raise RobotFault(f"nothing answers at {', '.join(self.settings.endpoints)} within {self.call_timeout:g} s:"
+                                 " is the robot process running?")
+            time.sleep(0.01)
 
     def _receiver(self, kind: str, keep: Callable[[dict], None]):
         """A subscriber callback: a message that does not fit its schema is kept as the fault the next read raises."""
@@ -162,9 +175,9 @@ class ZenohLink:
         self.query(f"{self.settings.prefix}/stop", encode("stop"), "stop")
 
     def world(self) -> dict | None:
-        """The robot's own record of the world, if it keeps one."""
+        """The robot's own record of the world, if it keeps one (optional, so it gets a second at most)."""
         try:
-            replies = list(self.session.get(f"{self.settings.prefix}/world", timeout=self.call_timeout))
+            replies = list(self.session.get(f"{self.settings.prefix}/world", timeout=min(self.call_timeout, WORLD_TIMEOUT)))
         except Exception:
             return None
         for reply in replies:
