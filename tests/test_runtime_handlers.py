@@ -163,3 +163,19 @@ def test_a_world_that_breaks_an_assumption_stops_the_robot_naming_the_rule(beer,
     assert "house-rules.spec:12:1" in trace.stop_message
     assert toyrobot.STOPS, "the robot was not stopped"
     assert trace.outcome.task == "derailed"
+
+
+def test_a_robot_class_registered_under_the_entry_points_serves_plugin_handlers(beer, tmp_path, monkeypatch):
+    import importlib.metadata
+
+    registered = importlib.metadata.EntryPoint("toy", "toyrobot:ToyPlugin", "semplan.robots")
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group=None: [registered] if group == "semplan.robots" else [])
+    path, text = robot_file(tmp_path)
+    text = text.replace("name: toy\n", "name: toy\nplugin: toy\noptions: {start: [2.5, 5.0]}\n")
+    text = text.replace("toyrobot:open_door", "plugin").replace("pose: toyrobot:pose", "pose: plugin")
+    text = text.replace("has_beer: toyrobot:read", "has_beer: plugin")
+    trace = run(beer, path, text, max_steps=3)
+    assert trace.stop == "max-steps", trace.stop_message
+    assert trace.steps[1].actions == ["open bedroom_door"] and trace.steps[2].sensors["bedroom_door_open"] is True
+    assert toyrobot.STOPS[-1] == -1.0  # closed after it was stopped

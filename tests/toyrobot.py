@@ -64,3 +64,25 @@ def stop():
 
 def ignore(verb, target):
     """Says it did the action and changes nothing (a door that never opens)."""
+
+
+class ToyPlugin:
+    """The same toy robot as a plugin class, as a package registers it under the semplan.robots entry points."""
+
+    def __init__(self, start=(2.5, 5.0)):
+        self.start_pose = tuple(start)
+
+    def read(self, name):
+        return read(name)
+
+    def start(self, verb, target):
+        return open_door(verb, target)
+
+    def pose(self):
+        return (*self.start_pose, "bedroom")
+
+    def stop(self):
+        stop()
+
+    def close(self):
+        STOPS.append(-1.0)

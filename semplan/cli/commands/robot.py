@@ -93,7 +93,8 @@ def register(main: click.Group, check: click.Group) -> None:
         import signal
 
         from semplan.cli.common import emit_json
-        from semplan.execution import load_scenario
+        from semplan.execution import check_scenario, load_scenario
+        from semplan.logic.gr1 import GR1Spec
         from semplan.motion.roadmap import Roadmap
         from semplan.runtime.robot import RobotFault
         from semplan.runtime.sim import SimRobot
@@ -104,6 +105,8 @@ def register(main: click.Group, check: click.Group) -> None:
         scenario = load_scenario(scenario_path) if scenario_path else None
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         house = SimRobot(floorplan, roadmap, scenario, seed=seed)
+        if scenario is not None:  # names against the map; the house publishes every input a spec could read
+            check_scenario(scenario, GR1Spec(tuple(house.published_inputs()), name="served house"), floorplan)
         settings = ZenohSettings(prefix.strip("/"), tuple(endpoints), scouting)
         try:
             server = RobotServer(house, settings, speedup)
