@@ -7,6 +7,7 @@ import threading
 
 import click
 
+from semplan.cli.commands.diagnose import strict_option
 from semplan.cli.common import EXIT_NEGATIVE, console, err_console, json_option, load_gr1, spec_argument, spec_inputs, user_errors, write_output
 from semplan.errors import SemplanError
 
@@ -27,16 +28,20 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @strict_option
     @json_option
     @user_errors
-    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, as_json):
+    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, strict, as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
 
         Ctrl-C cancels the running action, stops the robot and completes the
-        recording. Exit codes: 0 the run went as the spec assumes, 1 the
-        environment broke an assumption, a move was blocked or the robot failed
-        (a handler raised, hung or went away), 2 bad input, 130 interrupted.
+        recording. Exit codes as for simulate (0 every goal reached, or waiting
+        on the environment; 1 a goal never reached, a rule or an assumption
+        broken, a move blocked), 1 also when the robot failed (a handler raised,
+        hung or went away), 2 bad input or no robot at the endpoints, 130
+        interrupted (docs/robots.md).
         """
+        from semplan.cli.commands.diagnose import vacuity_gate
         from semplan.cli.commands.simulate import _strategy, open_recorder, report_trace
         from semplan.runtime.config import check_against_spec, load_robot
         from semplan.runtime.handlers import HandlerRobot
@@ -50,6 +55,7 @@ def register(main: click.Group, check: click.Group) -> None:
         map_path = config.map_path or gr1.metadata.get("map")
         floorplan = load_floorplan(str(map_path)) if map_path else None
         strategy = _strategy(gr1, controller_path, as_json)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
         recorder = open_recorder(record_path, gr1, str(map_path or ""), f"robot {config.name}", sync, inputs)
         try:
@@ -65,7 +71,8 @@ def register(main: click.Group, check: click.Group) -> None:
             trace = runtime.run()
         finally:
             robot.close()
-        report_trace(trace, as_json, (record_path,), failure=EXIT_INTERRUPTED if trace.stop == "interrupted" else EXIT_NEGATIVE)
+        report_trace(trace, as_json, (record_path,), {"vacuity": vacuity},
+                     failure=EXIT_INTERRUPTED if trace.stop == "interrupted" else EXIT_NEGATIVE)
 
     @main.group()
     def robot() -> None:
