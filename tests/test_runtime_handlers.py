@@ -132,6 +132,8 @@ def test_missing_and_extra_mappings_name_both_files(beer, tmp_path):
         (("name: toy", "name: toy\nplugin: no-such-robot"), "no robot 'no-such-robot' is registered under the 'semplan.robots'"),
         (("call: 0.5", "call: -1"), "timeout call must be more than 0 seconds"),
         (("format: 1", "format: 2"), "semplan reads format 1"),
+        (("pose: toyrobot:pose\n", ""), "the robot file needs a 'pose' handler"),
+        (("  open: toyrobot:open_door", "  open door now: toyrobot:open_door"), "'open door now' is not an action"),
     ],
 )
 def test_bad_robot_files_are_reported_at_their_line(tmp_path, change, message):

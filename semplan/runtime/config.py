@@ -121,7 +121,7 @@ def parse_robot(text: str, path: str = "<robot>") -> RobotConfig:
             if seconds <= 0:
                 raise src.error(node, f"timeout {key} must be more than 0 seconds")
             config.timeouts[key] = seconds
-    if config.pose is None and (config.sensors or config.actions):
+    if config.pose is None:
         raise src.error(root, "the robot file needs a 'pose' handler", hint="the runtime reads the pose to know the region")
     return config
 

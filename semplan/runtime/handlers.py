@@ -83,7 +83,8 @@ class HandlerRobot:
         if handler is None:
             if verb == "stay":
                 return TimerHandle(self.clock, DURATIONS["stay"], f"stay in {self.region()}")
-            raise RobotFault(f"the robot file {self.config.path} has no handler for '{verb} {target or ''}'".rstrip() + "'")
+            action = f"{verb} {target}" if target else verb
+            raise RobotFault(f"the robot file {self.config.path} has no handler for '{action}'")
         if handler.kind == "zenoh":
             return self.link.start(verb, target)
         function = handler.function if handler.kind == "python" else self.plugin.start

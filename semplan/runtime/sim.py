@@ -45,6 +45,7 @@ class SimRobot:
         self.period = period
         #: where moves aim and doors are worked from, built once per run
         self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
+        #: the step's context, made by begin_step (the runtime and the server begin step 0 first)
         self.ctx: ActionContext | None = None
         #: how much of the step's context the runtime has already observed
         self._seen = (0, 0, 0)
@@ -69,8 +70,6 @@ class SimRobot:
         return {v.name: self.world.sensor_value(v) for v in inputs}
 
     def start(self, verb: str, target: str | None) -> DoneHandle:
-        if self.ctx is None:
-            self.begin_step(0)
         outcome = perform(self.ctx, verb, target)
         self.last_outcome = outcome
         return DoneHandle(status_of(outcome))
@@ -83,8 +82,6 @@ class SimRobot:
 
     def observe(self) -> Observation:
         ctx = self.ctx
-        if ctx is None:
-            return Observation([(self.world.time, self.world.pose)])
         points, regions, events = self._seen
         seen = Observation(
             list(zip(ctx.times[points:], ctx.path[points:])), ctx.regions_crossed[regions:],

@@ -81,7 +81,7 @@ class ZenohLink:
         self.step = 0
         self.believed: str | None = None
         #: the run's clock when the action now running was started
-        self._action_start = 0.0
+        self.action_start = 0.0
         self.session = open_session(settings, listen=False)
         self._wait_for_peer()
         prefix = settings.prefix
@@ -198,7 +198,7 @@ class ZenohLink:
                 self._poses = []
                 now = self.clock.now()
                 first = path[0][0]
-                self._extra.samples.extend((min(now, self._action_start + t - first), (x, y)) for t, x, y in path)
+                self._extra.samples.extend((min(now, self.action_start + t - first), (x, y)) for t, x, y in path)
             offset = len(self._extra.samples) - len(path or [])
             self._extra.entered_at.extend(offset + at for at in status.get("entered_at", []))
             self._extra.regions_entered.extend(status.get("regions_entered", []))
@@ -231,7 +231,7 @@ class ZenohAction:
 
     def request(self, op: str) -> ActionStatus:
         if op == "start":
-            self.link._action_start = self.link.clock.now()
+            self.link.action_start = self.link.clock.now()
         link = self.link
         data = link.query(self.key, encode("request", op=op, id=self.id, step=link.step, believed=link.believed))
         if data["id"] != self.id:
