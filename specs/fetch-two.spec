@@ -23,8 +23,8 @@ assume if has_book and not drop book then next has_book
 assume if not has_book and not grab book then next not has_book
 
 # Where each object is picked up and put down; one thing at a time.
-never grab cup unless in kitchen and not has_book and not cup_delivered
-never grab book unless in living_room and not has_cup and not book_delivered
+never grab cup unless next to cup and not has_book and not cup_delivered
+never grab book unless next to book and not has_cup and not book_delivered
 never drop cup unless has_cup and in living_room
 never drop book unless has_book and in bedroom
 never (grab cup and grab book)

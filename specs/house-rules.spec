@@ -1,26 +1,24 @@
 # Safety knowledge about the house of maps/house.yaml, shared by the task specs.
 # Include it from a task file:  include "house-rules.spec"
+# The rules quantify over the map ("each door", "each container"): one clause per
+# door or container of the map, "it" naming the one the clause is about.
 
 map "../maps/house.yaml"
 
 # What the robot can do to the house.
-action open bedroom_door, open bathroom_door, open fridge_door
+action open each door, open each container
 
 # Door dynamics. Opening a door makes it open at the next step; nothing else is
 # assumed: a person may close (or open) any door at any time, so a door the robot
 # did not just open may be closed.
-after the robot opens bedroom_door, bedroom_door is open
-after the robot opens bathroom_door, bathroom_door is open
-after the robot opens fridge_door, fridge_door is open
+after the robot opens each door, it is open
+after the robot opens each container, it is open
 
 # A closed door blocks the passage it closes (the compiler derives the same
 # rules from the map; they are spelled out here as documentation).
-if bedroom_door is closed then the robot never moves from bedroom to kitchen
-if bedroom_door is closed then the robot never moves from kitchen to bedroom
-if bathroom_door is closed then the robot never moves from bathroom to living_room
-if bathroom_door is closed then the robot never moves from living_room to bathroom
+if each door is closed then the robot never moves through it
 
-# The robot opens only what is within reach.
-never open bedroom_door unless in any of (bedroom, kitchen)
-never open bathroom_door unless in any of (bathroom, living_room)
-never open fridge_door unless in fridge
+# The robot opens only what is within reach: a door from either room it joins,
+# a container from the area it stands in.
+never open each door unless next to it
+never open each container unless next to it

@@ -21,11 +21,11 @@ assume infinitely often not person_in_living_room
 assume infinitely often not person_in_hallway
 
 # Do not enter where the person is ...
-if person_in_kitchen then the robot never moves to any of (kitchen, fridge)
+if person_in_kitchen then the robot never moves to kitchen
 if person_in_living_room then the robot never moves to living_room
 if person_in_hallway then the robot never moves to hallway
 
-# ... and leave when the person comes in (the fridge area is part of the kitchen).
-if person_in_kitchen and in any of (kitchen, fridge) then next not in any of (kitchen, fridge)
+# ... and leave when the person comes in ("in kitchen" includes the fridge area in it).
+if person_in_kitchen and in kitchen then next not in kitchen
 if person_in_living_room and in living_room then next not in living_room
 if person_in_hallway and in hallway then next not in hallway

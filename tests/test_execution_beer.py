@@ -77,4 +77,4 @@ def test_periodic_sampling_breaks_the_beer_run(setup):
     strategy, floorplan, roadmap = setup
     trace = simulate(strategy, floorplan, roadmap, sync="periodic")
     assert trace.stop == "assumption-violated"
-    assert [v["text"] for v in trace.violated] == ["after the robot opens fridge_door, fridge_door is open"]
+    assert [v["text"] for v in trace.violated] == ["after the robot opens each container, it is open [fridge_door]"]

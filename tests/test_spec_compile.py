@@ -47,7 +47,7 @@ def x(name: str) -> Var:
 
 
 def test_declarations_make_typed_variables_with_roles():
-    spec = spec_of("robot variable mode: idle, busy\nenvironment variable battery: 0..5\nrobot variable flag\n")
+    spec = spec_of("robot variable mode: idle, busy\nenvironment variable battery: 0..5\nrobot variable flag\nassume s\n")
     v = spec.variable
     assert v("location").domain == EnumDomain(("a", "b", "c")) and v("location").role == "location"
     assert (v("d_open").owner, v("d_open").role, v("d_open").target) == ("env", "openable", "d")
@@ -98,8 +98,13 @@ def test_floorplan_world_gives_start_region_and_initial_door_states():
     spec = compile_text("sensor has_ball\naction grab ball\nvisit any room\n", floorplan=plan)
     assert spec.variable("location").domain == EnumDomain(("hall", "nook", "room2"))
     assert [c.formula for c in spec.sys_init] == [at("nook")]  # the smallest region holding the start
-    assert [c.formula for c in spec.env_init] == [Not(Var("gate_open")), Var("box_lid_open")]
-    assert clauses(spec, "sys_liveness", "visit any room") == [disj([at("hall"), at("room2")])]
+    # nothing reads the lid of the box or the sensor: they are left out, with their initial states
+    assert [c.formula for c in spec.env_init] == [Not(Var("gate_open"))]
+    assert [(v["name"], v["why"]) for v in spec.metadata["left_out"]] == [
+        ("box_lid_open", "no rule reads it"), ("has_ball", "no rule reads it")
+    ]
+    # a room includes the areas nested in it
+    assert clauses(spec, "sys_liveness", "visit any room") == [disj([at("hall"), at("nook"), at("room2")])]
     assert spec.metadata["map"].endswith("plan.yaml") and spec.metadata["includes"] == []
 
 

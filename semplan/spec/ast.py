@@ -22,8 +22,34 @@ class Name:
 
 
 @dataclass(frozen=True)
+class Member:
+    """Doors, containers or objects of the map taken one at a time.
+
+    ``kind`` is each (one clause per member), any (the disjunction over the
+    members) or its (an attribute of the member of the rule's each-group:
+    ``its container``, ``its region``). ``what`` is door, container or object
+    (None for its); ``within`` restricts the group to a region or container
+    (``each object in kitchen``); ``attribute`` is the word after ``its``.
+    """
+
+    kind: str
+    what: str | None
+    span: SourceSpan
+    within: Name | None = None
+    attribute: Name | None = None
+
+    @property
+    def is_each(self) -> bool:
+        return self.kind == "each"
+
+
+#: where a door, container or object is named: a name (maybe the placeholder "it") or a member group
+Thing = Name | Member
+
+
+@dataclass(frozen=True)
 class Group:
-    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room or each_of."""
+    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room, each_of or its."""
 
     kind: str
     names: tuple[Name, ...]
@@ -53,11 +79,15 @@ class Ref:
 
 @dataclass(frozen=True)
 class ActionRef:
-    """``grab beer`` / ``the robot grabs beer``: the verb as written (maybe inflected)."""
+    """``grab beer`` / ``the robot grabs beer``: the verb as written (maybe inflected).
+
+    ``place`` is where a two-place action puts its target: ``put towel in laundry_basket``.
+    """
 
     verb: Name
-    target: Name | None
+    target: Thing | None
     span: SourceSpan
+    place: Name | None = None
 
 
 @dataclass(frozen=True)
@@ -69,11 +99,37 @@ class OpenState:
     ``open`` can still be read as a comparison.
     """
 
-    thing: Name
+    thing: Thing
     is_open: bool
     span: SourceSpan
     state: Name | None = None
     negated: bool = False
+
+
+@dataclass(frozen=True)
+class IsIn:
+    """``towel is in laundry_basket`` (``negated``: ``is not in``): where an object lies."""
+
+    thing: Thing
+    place: Name
+    negated: bool
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class NextTo:
+    """``next to fridge_door``: in a region from which the robot can reach the thing."""
+
+    thing: Thing
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class MovesThrough:
+    """``moves through bedroom_door``: from one side of the door to the other, either way."""
+
+    door: Thing
+    span: SourceSpan
 
 
 @dataclass(frozen=True)
@@ -94,8 +150,11 @@ class Comparison:
 
 @dataclass(frozen=True)
 class InRegion:
+    """``in R``: the robot is in a region of R or in an area nested in one; ``exact``: not in the nested ones."""
+
     group: Group
     span: SourceSpan
+    exact: bool = False
 
 
 @dataclass(frozen=True)
@@ -135,7 +194,10 @@ class Binary:
     span: SourceSpan
 
 
-Formula = BoolLit | Ref | ActionRef | OpenState | Comparison | InRegion | Moves | Unary | Nary | Binary
+Formula = (
+    BoolLit | Ref | ActionRef | OpenState | IsIn | NextTo | Comparison | InRegion | Moves | MovesThrough | Unary | Nary
+    | Binary
+)
 
 
 # ---- statements ---------------------------------------------------------
@@ -164,9 +226,13 @@ class NamesDecl:
 
 @dataclass(frozen=True)
 class ActionItem:
+    """``grab beer``; ``put towel in laundry_basket`` (``place``); ``open each door`` (``member``)."""
+
     verb: Name
     target: Name | None
     span: SourceSpan
+    place: Name | None = None
+    member: Member | None = None
 
 
 @dataclass(frozen=True)

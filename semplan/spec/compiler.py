@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable
+from dataclasses import replace
 from pathlib import Path
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
@@ -31,11 +32,16 @@ from semplan.logic.expr import (
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.spec import ast
 from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
+from semplan.spec.relevance import reachable_regions
 from semplan.spec.world import World, world_from_floorplan
 from semplan.world.loader import load_floorplan
 from semplan.world.model import Floorplan
 
 LOCATION = "location"
+#: the pronoun that names the member of a rule's each-group ("after the robot opens each door, it is open")
+PLACEHOLDER = "it"
+#: verbs whose action puts its target somewhere: "put towel in laundry_basket"
+PLACE_VERBS = ("put",)
 #: deeper formulas are refused rather than risking Python's recursion limit
 MAX_NESTING = 200
 #: a run stops collecting after this many errors
@@ -73,6 +79,13 @@ def _verb_forms(verb: str) -> list[str]:
     if verb.endswith("s"):
         forms.append(verb[:-1])
     return forms
+
+
+class _UnboundAction(SemplanError):
+    """A rule about an action on a group member that has no such action; the member is left out of the rule."""
+
+    def __init__(self, error: SemplanError):
+        super().__init__(error.diagnostics)
 
 
 # ---- sources and includes ------------------------------------------------
@@ -148,7 +161,11 @@ class _Compiler:
         self._leaf_spans: dict[tuple[str, bool], SourceSpan] = {}
         self._leaves: set[tuple[str, bool]] = set()
         self._binding: dict[int, str] = {}
+        #: the member the placeholder 'it' names while a rule is compiled for one member of its each-group
+        self._member: str | None = None
         self._start_rule: ast.StartRule | None = None
+        #: the inputs left out because no clause reads them: name, role and why
+        self.left_out: list[dict] = []
 
     # ---- error helpers
 
@@ -256,6 +273,7 @@ class _Compiler:
                 self._declare(s.name.text, "a door", s.name.span)
                 world.openables[s.name.text] = True
                 world.openable_kind[s.name.text] = "door"
+                world.door_joins[s.name.text] = (a, b)
                 world.origins[s.name.text] = s.span
                 world.add_connection(a, b, s.name.text)
             elif isinstance(s, ast.ContainerDecl):
@@ -263,6 +281,7 @@ class _Compiler:
                 self._declare(s.name.text, "a container", s.name.span)
                 world.openables[s.name.text] = False
                 world.openable_kind[s.name.text] = "container"
+                world.container_region[s.name.text] = s.region.text
                 world.origins[s.name.text] = s.span
             elif isinstance(s, ast.ConnectsDecl):
                 a = region(s.region)
@@ -356,6 +375,10 @@ class _Compiler:
             raise self.error(
                 f"'{LOCATION}' is reserved for the robot's region", name.span, "choose another name"
             )
+        if name.text == PLACEHOLDER:
+            raise self.error(
+                f"'{PLACEHOLDER}' is reserved: it names the member of an 'each' group", name.span, "choose another name"
+            )
 
     def _domain(self, decl: ast.VariableDecl):
         if decl.domain is None:
@@ -380,7 +403,19 @@ class _Compiler:
         return EnumDomain(tuple(values))
 
     def _action_decl(self, item: ast.ActionItem) -> None:
-        verb, target = item.verb.text, item.target.text if item.target else None
+        verb = item.verb.text
+        if item.member is not None:
+            member = item.member
+            if member.kind != "each":
+                what = member.what or "door"
+                raise self.error(
+                    f"an action is declared for every member of a group: write 'action {verb} each {what}'",
+                    member.span,
+                )
+            for name in self._members_of(member):
+                self._declare_action(verb, name, None, item.span)
+            return
+        target = item.target.text if item.target else None
         known = self.world.names()
         if target is not None and known and target not in known:
             raise self.error(
@@ -388,11 +423,42 @@ class _Compiler:
                 item.target.span,
                 _did_you_mean(target, known) or "an action acts on a region, door, container or object of the world",
             )
-        name = f"{verb}_{target}" if target else verb
-        self._add_variable(
-            Variable(name, "sys", role="action", verb=verb, target=target, origin=item.span), "an action"
-        )
-        self.actions[(verb, target)] = name
+        if verb in PLACE_VERBS and item.place is None:
+            raise self.error(
+                f"'{verb}' needs the place it puts {target or 'its object'} in",
+                item.span,
+                f"write 'action {verb} {target or 'towel'} in laundry_basket' (a container or region of the map)",
+            )
+        place = None
+        if item.place is not None:
+            if verb not in PLACE_VERBS:
+                raise self.error(
+                    f"only {', '.join(PLACE_VERBS)} takes a place ('in {item.place.text}')",
+                    item.place.span,
+                    f"declare 'action {verb} {target}' without the place",
+                )
+            place = self._place(item.place)
+            if known and self.world.kind_of(target) != "object":
+                raise self.error(f"'{target}' is a {self.world.kind_of(target)}; only objects can be put somewhere",
+                                 item.target.span)
+        self._declare_action(verb, target, place, item.span)
+
+    def _declare_action(self, verb: str, target: str | None, place: str | None, span: SourceSpan) -> None:
+        """Action variable ``verb_target`` (``put_towel_in_basket`` with a place, whose ``target`` is 'towel in basket')."""
+        key = f"{target} in {place}" if place else target
+        name = f"{verb}_{target}_in_{place}" if place else f"{verb}_{target}" if target else verb
+        self._add_variable(Variable(name, "sys", role="action", verb=verb, target=key, origin=span), "an action")
+        self.actions[(verb, key)] = name
+
+    def _place(self, name: ast.Name) -> str:
+        """A place something can be put or lie in: a region or a container."""
+        name = self._it(name)
+        kind = self.world.kind_of(name.text)
+        if self.world.names() and kind not in ("region", "container"):
+            if kind is None:
+                raise self._unknown(name, "region or container", self.world.regions + list(self.world.container_region))
+            raise self.error(f"'{name.text}' is a {kind}; things are put in regions and containers", name.span)
+        return name.text
 
     # ---- formulas
 
@@ -428,9 +494,15 @@ class _Compiler:
         if isinstance(node, ast.Comparison):
             return self._comparison(node, primed)
         if isinstance(node, ast.InRegion):
-            return self._in(node.group, primed, node.span)
+            return self._in(node.group, primed, node.span, node.exact)
         if isinstance(node, ast.Moves):
             return self._moves(node, primed)
+        if isinstance(node, ast.IsIn):
+            return self._is_in(node, primed)
+        if isinstance(node, ast.NextTo):
+            return self._next_to(node, primed)
+        if isinstance(node, ast.MovesThrough):
+            return self._moves_through(node, primed)
         return TRUE if node.value else FALSE
 
     def _unary(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
@@ -479,6 +551,7 @@ class _Compiler:
         return self.error(f"unknown {what} '{name.text}'", name.span, _did_you_mean(name.text, choices))
 
     def _bool_ref(self, name: ast.Name, primed: bool) -> Expr:
+        name = self._it(name)
         variable = self.variables.get(name.text)
         if variable is not None and variable.is_bool:
             self._record(name.text, primed, name.span)
@@ -515,13 +588,15 @@ class _Compiler:
         return str(variable.domain.low)
 
     def _action_ref(self, node: ast.ActionRef, primed: bool) -> Expr:
+        place = self._it(node.place).text if node.place is not None else None
+        if isinstance(node.target, ast.Member) or (node.target is not None and node.target.text == PLACEHOLDER):
+            return self._member_actions(node, place, primed)
         target = node.target.text if node.target else None
-        for verb in _verb_forms(node.verb.text):
-            name = self.actions.get((verb, target))
-            if name is not None:
-                self._record(name, primed, node.span)
-                return Var(name, primed)
-        phrase = f"{node.verb.text} {target}" if target else node.verb.text
+        name = self._action_name(node.verb.text, target, place)
+        if name is not None:
+            self._record(name, primed, node.span)
+            return Var(name, primed)
+        phrase = " ".join(w for w in (node.verb.text, target, place and f"in {place}") if w)
         verb = node.verb.text.lower()
         if target in ("open", "closed") and node.verb.text in self.world.openables:
             hint = f"write '{node.verb.text} is {target}'"
@@ -534,8 +609,40 @@ class _Compiler:
             hint = _did_you_mean(phrase, phrases) or "declare it: action " + phrase
         raise self.error(f"no action '{phrase}' is declared", node.span, hint)
 
+    def _action_name(self, verb: str, target: str | None, place: str | None) -> str | None:
+        """The declared action variable for a verb as written (maybe inflected), or None."""
+        key = f"{target} in {place}" if place else target
+        for form in _verb_forms(verb):
+            name = self.actions.get((form, key))
+            if name is not None:
+                return name
+        return None
+
+    def _member_actions(self, node: ast.ActionRef, place: str | None, primed: bool) -> Expr:
+        """An action on the members of a group: the member's action, or (for 'any') the disjunction of theirs."""
+        found = []
+        members = self._thing_names(node.target)
+        for member in members:
+            name = self._action_name(node.verb.text, member.text, place)
+            if name is not None:
+                self._record(name, primed, node.span)
+                found.append(Var(name, primed))
+        if not found:
+            grouped = isinstance(node.target, ast.Member) and node.target.what is not None
+            what = node.target.what if grouped else self.world.kind_of(members[0].text) or "member"
+            phrase = " ".join(w for w in (node.verb.text, f"<{what}>", place and f"in {place}") if w)
+            subject = f"any {what}" if grouped else f"'{members[0].text}'"
+            raise _UnboundAction(self.error(
+                f"no action '{phrase}' is declared for {subject}",
+                node.span,
+                f"declare it, e.g. 'action {_verb_forms(node.verb.text)[-1]} each {what}'",
+            ))
+        return disj(found)
+
     def _open_state(self, node: ast.OpenState, primed: bool) -> Expr:
-        thing = node.thing.text
+        if isinstance(node.thing, ast.Member):
+            return disj(self._open_state(replace(node, thing=name), primed) for name in self._thing_names(node.thing))
+        thing = self._it(node.thing).text
         variable = self.variables.get(thing)
         if thing not in self.world.openables and variable is not None and isinstance(variable.domain, EnumDomain):
             # 'open' and 'closed' are also fine enumeration values: mode is open, mode is not closed
@@ -550,6 +657,132 @@ class _Compiler:
         name = f"{thing}_open"
         self._record(name, primed, node.span)
         return Var(name, primed) if node.is_open else Not(Var(name, primed))
+
+    def _is_in(self, node: ast.IsIn, primed: bool) -> Expr:
+        place = self._place(node.place)
+        found = []
+        for thing in self._thing_names(node.thing):
+            kind = self.world.kind_of(thing.text)
+            if kind != "object":
+                if kind is None:
+                    raise self._unknown(thing, "object", self.world.objects)
+                raise self.error(
+                    f"'{thing.text}' is a {kind}; only objects lie in a place",
+                    thing.span,
+                    f"to say the robot is there, write 'in {thing.text}'" if kind == "region" else None,
+                )
+            name = self._placement(thing.text, place, node.span)
+            self._record(name, primed, node.span)
+            found.append(Var(name, primed))
+        return Not(disj(found)) if node.negated else disj(found)
+
+    def _placement(self, obj: str, place: str, span: SourceSpan) -> str:
+        """The input that says whether ``obj`` lies in ``place`` (the simulated world computes it); made on first use."""
+        name = f"{obj}_in_{place}"
+        existing = self.variables.get(name)
+        if existing is None:
+            self._add_variable(
+                Variable(name, "env", role="placement", target=f"{obj} in {place}", origin=span),
+                f"whether {obj} is in {place}",
+            )
+        elif existing.role != "placement":
+            raise self.error(f"'{name}' is declared as {self.declared[name][0]}, so '{obj} is in {place}' cannot use it",
+                             span, f"rename the {existing.role}")
+        return name
+
+    def _next_to(self, node: ast.NextTo, primed: bool) -> Expr:
+        regions: list[str] = []
+        for thing in self._thing_names(node.thing):
+            kind = self.world.kind_of(thing.text)
+            if kind == "region":
+                raise self.error(f"'{thing.text}' is a region; to say the robot is there, write 'in {thing.text}'",
+                                 thing.span)
+            if kind is None:
+                raise self._unknown(thing, "door, container or object", sorted(self.world.names()))
+            regions.extend(self.world.reach(thing.text))
+        self._record(LOCATION, primed, node.span)
+        return disj(Compare(LOCATION, "==", r, primed) for r in dict.fromkeys(regions))
+
+    def _moves_through(self, node: ast.MovesThrough, primed: bool) -> Expr:
+        if primed:
+            raise self.error(
+                "'next' before a move looks two steps ahead; a move already spans this step and the next",
+                node.span,
+                "drop the 'next'",
+            )
+        passages = []
+        for door in self._thing_names(node.door):
+            kind = self.world.kind_of(door.text)
+            if kind != "door":
+                if kind is None:
+                    raise self._unknown(door, "door", self.world.door_joins)
+                raise self.error(f"'{door.text}' is a {kind}, not a door; the robot moves through doors", door.span)
+            a, b = self.world.door_joins[door.text]
+            passages += [(a, b), (b, a)]
+        self._record(LOCATION, False, node.span)
+        self._record(LOCATION, True, node.span)
+        return disj(
+            conj([Compare(LOCATION, "==", here), Compare(LOCATION, "==", there, True)]) for here, there in passages
+        )
+
+    # ---- groups of doors, containers and objects, and the placeholder
+
+    def _it(self, name: ast.Name) -> ast.Name:
+        """The name itself, or for the placeholder 'it' the member the rule is being compiled for."""
+        if name.text != PLACEHOLDER:
+            return name
+        if self._member is None:
+            raise self.error(
+                f"'{PLACEHOLDER}' stands for the member of an 'each' group, and this rule has none",
+                name.span,
+                "write the name, or quantify the rule: after the robot opens each door, it is open",
+            )
+        return ast.Name(self._member, name.span)
+
+    def _its(self, attribute: ast.Name, span: SourceSpan) -> str:
+        """``its container`` (an object's container) or ``its region`` (where the member is)."""
+        member = self._it(ast.Name(PLACEHOLDER, span)).text
+        word = attribute.text
+        if word == "container":
+            place = self.world.objects.get(member)
+            if place not in self.world.container_region:
+                raise self.error(
+                    f"'{member}' is in no container, so 'its container' names nothing",
+                    span,
+                    "restrict the group to objects in containers, e.g. 'each object in fridge_door'",
+                )
+            return place
+        if word == "region":
+            region = self.world.region_of(member)
+            if region is None:
+                raise self.error(f"'{member}' is a {self.world.kind_of(member)}; it has no one region", span,
+                                 "a door joins two regions: say 'next to it'")
+            return region
+        raise self.error(f"'its {word}': 'its' names the member's container or region", attribute.span,
+                         _did_you_mean(word, ("container", "region")))
+
+    def _thing_names(self, thing: ast.Thing) -> list[ast.Name]:
+        """The door, container or object names a thing stands for in the rule being compiled."""
+        if isinstance(thing, ast.Name):
+            return [self._it(thing)]
+        if thing.kind == "its":
+            return [ast.Name(self._its(thing.attribute, thing.span), thing.span)]
+        if thing.is_each:
+            return [ast.Name(self._binding[id(thing)], thing.span)]
+        return [ast.Name(m, thing.span) for m in self._members_of(thing)]
+
+    def _members_of(self, member: ast.Member) -> list[str]:
+        """The members of ``each door``, ``any object in kitchen`` ..., in map order; none is an error."""
+        members = self.world.members(member.what)
+        where = ""
+        if member.within is not None:
+            place = self._place(member.within)
+            members = [m for m in members if self.world.lies_in(m, place)]
+            where = f" in {place}"
+        if not members:
+            raise self.error(f"there is no {member.what}{where}", member.span,
+                             "the groups range over the doors, containers and objects of the map")
+        return members
 
     def _comparison(self, node: ast.Comparison, primed: bool) -> Expr:
         name = node.var.text
@@ -591,6 +824,8 @@ class _Compiler:
             return [self._binding[id(group)]]
         if group.kind == "name":
             return [self._region(group.names[0])]
+        if group.kind == "its":
+            return [self._region(ast.Name(self._its(group.names[0], group.span), group.span))]
         if group.kind in ("any_room", "any_region"):
             regions = world.rooms if group.kind == "any_room" else world.regions
             if not regions:
@@ -609,6 +844,7 @@ class _Compiler:
         return regions
 
     def _region(self, name: ast.Name) -> str:
+        name = self._it(name)
         if name.text in self.world.regions:
             return name.text
         kind = self.world.kind_of(name.text)
@@ -622,8 +858,11 @@ class _Compiler:
             )
         raise self._unknown(name, "region", self.world.regions)
 
-    def _in(self, group: ast.Group, primed: bool, span: SourceSpan) -> Expr:
+    def _in(self, group: ast.Group, primed: bool, span: SourceSpan, exact: bool = False) -> Expr:
+        """``loc`` in the group's regions or, unless ``exact``, in an area nested in one of them."""
         regions = self._regions_of(group)
+        if not exact:
+            regions = list(dict.fromkeys(inner for region in regions for inner in self.world.inside(region)))
         self._record(LOCATION, primed, span)
         return disj(Compare(LOCATION, "==", r, primed) for r in regions)
 
@@ -648,20 +887,37 @@ class _Compiler:
         if isinstance(rule, ast.StartRule):
             self._start(rule)
             return
-        each = [g for part in rule.parts for g in _groups(part) if g.is_each]
+        each = [g for part in rule.parts for g in _each_groups(part)]
         if len(each) > 1:
             raise self.error(
-                "only one 'each' group per rule", each[1].span, "use 'any of' for the others or write several rules"
+                "only one 'each' group per rule", each[1].span, "use 'any' for the others or write several rules"
             )
         if not each:
-            self._binding = {}
+            self._binding, self._member = {}, None
             self._compile_rule(rule, rule.text)
             return
         group = each[0]
-        members = self.world.rooms if group.kind == "each_room" else self._listed_regions(group.names)
-        for member in members:
-            self._binding = {id(group): member}
-            self._compile_rule(rule, f"{rule.text} [{member}]")
+        if isinstance(group, ast.Member):
+            members = self._members_of(group)
+        else:
+            members = self.world.rooms if group.kind == "each_room" else self._listed_regions(group.names)
+        unbound: _UnboundAction | None = None
+        compiled = 0
+        try:
+            for member in members:
+                self._binding, self._member = {id(group): member}, member
+                sizes = {part: len(clauses) for part, clauses in self.parts.items()}
+                try:
+                    self._compile_rule(rule, f"{rule.text} [{member}]")
+                    compiled += 1
+                except _UnboundAction as exc:  # a rule about opening doors says nothing of doors it cannot open
+                    unbound = unbound or exc
+                    for part, size in sizes.items():
+                        del self.parts[part][size:]
+        finally:
+            self._member = None
+        if not compiled and unbound is not None:
+            raise SemplanError(unbound.diagnostics)
 
     def _start(self, rule: ast.StartRule) -> None:
         if self._start_rule is not None:
@@ -823,19 +1079,6 @@ class _Compiler:
     def _world_clauses(self) -> dict[str, list[Clause]]:
         world = self.world
         generated: dict[str, list[Clause]] = {p: [] for p in PARTS}
-        set_by_spec = {
-            n for clause in self.parts["env_init"] for n, _ in variables_of(clause.formula)
-            if self.variables[n].role == "openable"
-        }
-        for name, is_open in world.openables.items():
-            variable = f"{name}_open"
-            if variable not in set_by_spec:
-                state = "open" if is_open else "closed"
-                source = "the map" if world.map_path else "its declaration"
-                generated["env_init"].append(
-                    Clause(Var(variable) if is_open else Not(Var(variable)), world.origins.get(name),
-                           f"initially {name} is {state} (from {source})")
-                )
         if self._start_rule is None and world.start_region is not None:
             generated["sys_init"].append(
                 Clause(Compare(LOCATION, "==", world.start_region), None,
@@ -851,8 +1094,9 @@ class _Compiler:
                     f"movement: {region} connects to {description}",
                 )
             )
+        reachable = self._reachable(generated["sys_init"])
         for a, b, door in world.connections:
-            if door is None:
+            if door is None or a not in reachable or b not in reachable:
                 continue
             for here, there in ((a, b), (b, a)):
                 generated["sys_safety"].append(
@@ -863,7 +1107,65 @@ class _Compiler:
                         f"door {door} closed blocks {here} -> {there}",
                     )
                 )
+        self._leave_out_unread(generated, reachable)
+        generated["env_init"] = self._initial_world_inputs()
         return generated
+
+    def _reachable(self, generated_init: list[Clause]) -> set[str]:
+        """The regions the robot can be in (see semplan.spec.relevance); every region without a map or regions."""
+        if LOCATION not in self.variables:
+            return set()
+        return reachable_regions(
+            self.world.neighbours(),
+            LOCATION,
+            [c.formula for c in generated_init + self.parts["sys_init"]],
+            [c.formula for c in self.parts["sys_safety"]],
+        )
+
+    def _leave_out_unread(self, generated: dict[str, list[Clause]], reachable: set[str]) -> None:
+        """Drop the inputs no clause reads: a container nobody opens or grabs from, a door that blocks no
+        move the robot can make, a sensor no rule mentions. Their initial values go with them."""
+        read = {
+            name
+            for clauses in list(self.parts.values()) + list(generated.values())
+            for clause in clauses
+            for name, _ in variables_of(clause.formula)
+        }
+        for name, variable in list(self.variables.items()):
+            if variable.owner != "env" or variable.role not in ("openable", "sensor") or name in read:
+                continue
+            del self.variables[name]
+            why = "no rule reads it"
+            joins = self.world.door_joins.get(variable.target) if variable.role == "openable" else None
+            if joins is not None:
+                unused = [r for r in joins if r not in reachable]
+                why = f"it blocks only moves into {unused[0]}, where the robot never goes" if unused else why
+            self.left_out.append({"name": name, "role": variable.role, "why": why})
+
+    def _initial_world_inputs(self) -> list[Clause]:
+        """The initial states of the doors, containers and placements the map gives, unless the spec sets them."""
+        world = self.world
+        set_by_spec = {
+            n for clause in self.parts["env_init"] for n, _ in variables_of(clause.formula)
+            if self.variables[n].role in ("openable", "placement")
+        }
+        source = "the map" if world.map_path else "its declaration"
+        clauses = []
+        for variable in self.variables.values():
+            if variable.name in set_by_spec:
+                continue
+            if variable.role == "openable":
+                is_open = world.openables[variable.target]
+                text = f"initially {variable.target} is {'open' if is_open else 'closed'} (from {source})"
+            elif variable.role == "placement":
+                obj, place = variable.target.split(" in ")
+                is_open = world.lies_in(obj, place)
+                text = f"initially {obj} is {'' if is_open else 'not '}in {place} (from {source})"
+            else:
+                continue
+            name = variable.name
+            clauses.append(Clause(Var(name) if is_open else Not(Var(name)), world.origins.get(variable.target.split(" in ")[0]), text))
+        return clauses
 
     # ---- driver
 
@@ -876,6 +1178,8 @@ class _Compiler:
         if self.diagnostics:
             raise SemplanError(self.diagnostics)
         generated = self._world_clauses()
+        metadata = {**metadata, "left_out": self.left_out,
+                    "start_region": self._start_rule.region.text if self._start_rule else self.world.start_region}
         return GR1Spec(
             variables=tuple(self.variables.values()),
             **{p: tuple(generated[p] + self.parts[p]) for p in PARTS},
@@ -884,15 +1188,22 @@ class _Compiler:
         )
 
 
-def _groups(node: ast.Formula) -> Iterable[ast.Group]:
-    """The region groups a formula mentions."""
+def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
+    """The each-groups (of regions, doors, containers or objects) a formula mentions, in writing order."""
     stack = [node]
     while stack:
         n = stack.pop()
-        if isinstance(n, ast.InRegion):
-            yield n.group
+        if isinstance(n, (ast.Group, ast.Member)):
+            if n.is_each:
+                yield n
+        elif isinstance(n, ast.InRegion):
+            stack.append(n.group)
         elif isinstance(n, ast.Moves):
-            yield from (g for g in (n.origin, n.destination) if g is not None)
+            stack.extend(g for g in (n.destination, n.origin) if g is not None)
+        elif isinstance(n, (ast.ActionRef, ast.OpenState, ast.IsIn, ast.NextTo)):
+            stack.append(getattr(n, "target", None) or getattr(n, "thing", None))
+        elif isinstance(n, ast.MovesThrough):
+            stack.append(n.door)
         elif isinstance(n, ast.Unary):
             stack.append(n.arg)
         elif isinstance(n, ast.Nary):

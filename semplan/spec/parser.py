@@ -128,6 +128,13 @@ class _Builder(Transformer):
         target = self._name(children[1]) if len(children) > 1 else None
         return ast.ActionItem(self._name(children[0]), target, self._span(children))
 
+    def put_item(self, children):
+        verb, target, place = (self._name(t) for t in children if isinstance(t, Token) and t.type == "NAME")
+        return ast.ActionItem(verb, target, self._span(children), place=place)
+
+    def each_action_item(self, children):
+        return ast.ActionItem(self._name(children[0]), None, self._span(children), member=children[-1])
+
     def action_decl(self, children):
         return ast.ActionDecl(tuple(c for c in children if isinstance(c, ast.ActionItem)), self._span(children))
 
@@ -260,9 +267,13 @@ class _Builder(Transformer):
         return ast.Ref(self._name(children[0]))
 
     def action_ref(self, children):
-        words = [c for c in children if c.type == "NAME"]
-        target = self._name(words[1]) if len(words) > 1 else None
-        return ast.ActionRef(self._name(words[0]), target, self._span(children))
+        words = [self._thing(c) for c in children if not isinstance(c, Token) or c.type == "NAME"]
+        target = words[1] if len(words) > 1 else None
+        place = words[2] if len(words) > 2 else None
+        return ast.ActionRef(words[0], target, self._span(children), place)
+
+    def _thing(self, item) -> ast.Thing:
+        return item if isinstance(item, ast.Member) else self._name(item)
 
     def is_open(self, children):
         return self._open_state(children, True)
@@ -272,7 +283,38 @@ class _Builder(Transformer):
 
     def _open_state(self, children, is_open: bool) -> ast.OpenState:
         negated = any(str(token).lower() == "not" for token in children[1:-1])
-        return ast.OpenState(self._name(children[0]), is_open, self._span(children), self._name(children[-1]), negated)
+        return ast.OpenState(self._thing(children[0]), is_open, self._span(children), self._name(children[-1]), negated)
+
+    def is_in(self, children):
+        return ast.IsIn(self._thing(children[0]), self._name(children[-1]), False, self._span(children))
+
+    def is_not_in(self, children):
+        return ast.IsIn(self._thing(children[0]), self._name(children[-1]), True, self._span(children))
+
+    def next_to(self, children):
+        return ast.NextTo(self._thing(children[-1]), self._span(children))
+
+    def exactly_in(self, children):
+        return ast.InRegion(children[-1], self._span(children), exact=True)
+
+    def moves_through(self, children):
+        return ast.MovesThrough(self._thing(children[-1]), self._span(children))
+
+    # ---- groups of doors, containers and objects
+
+    def _member(kind):
+        def build(self, children):
+            what = str(children[1]).lower()
+            within = self._name(children[-1]) if len(children) > 2 else None
+            return ast.Member(kind, what, self._span(children), within=within)
+
+        return build
+
+    member_each, member_any = _member("each"), _member("any")
+    del _member
+
+    def member_its(self, children):
+        return ast.Member("its", None, self._span(children), attribute=self._name(children[-1]))
 
     def value(self, children):
         token = children[0]
@@ -322,6 +364,9 @@ class _Builder(Transformer):
     group_any_room, group_any_region, group_any_of = _group_of("any_room"), _group_of("any_region"), _group_of("any_of")
     group_each_room, group_each_of = _group_of("each_room"), _group_of("each_of")
     del _group_of
+
+    def group_its(self, children):
+        return ast.Group("its", (self._name(children[-1]),), self._span(children))
 
 
 class _SpecLexer(Lexer):
@@ -505,7 +550,11 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
         words = described + keywords
         shown = ", ".join(words[:12]) + (", ..." if len(words) > 12 else "")
         message = f"unexpected {found}; expected {shown}" if words else f"unexpected {found}"
-    if "STRING" in expected:
+    if expected >= {"DOOR", "CONTAINER", "OBJECT"} and token is not None and str(token).lower() in ("room", "region"):
+        group = f"{exc.state.value_stack[-1]} {token}" if exc.state and exc.state.value_stack else f"each {token}"
+        hint = (f"'each'/'any' here groups doors, containers or objects; a group of regions goes after 'in': "
+                f"write 'in {group}'")
+    elif "STRING" in expected:
         hint = 'file names are written in double quotes: include "house-rules.spec"'
     elif isinstance(exc, UnexpectedCharacters) and found.startswith("character") and text[exc.pos_in_stream].isalpha():
         hint = "names are written with the letters a-z and A-Z, digits and '_'"

@@ -25,6 +25,11 @@ class World:
     #: "door" or "container" per openable
     openable_kind: dict[str, str] = field(default_factory=dict)
     objects: dict[str, str] = field(default_factory=dict)
+    #: the region each container stands in, and the two regions each door joins
+    container_region: dict[str, str] = field(default_factory=dict)
+    door_joins: dict[str, tuple[str, str]] = field(default_factory=dict)
+    #: the smallest region each nested area lies in (rooms have none)
+    parent: dict[str, str] = field(default_factory=dict)
     #: where each world name was defined (map or spec), for generated clauses
     origins: dict[str, SourceSpan | None] = field(default_factory=dict)
     #: the region holding the robot's start position, when a map says so
@@ -42,6 +47,46 @@ class World:
         if name in self.regions:
             return "region"
         return None
+
+    def inside(self, region: str) -> list[str]:
+        """The region and every area nested in it, at any depth, in map order."""
+        return [r for r in self.regions if self._ancestry(r, region)]
+
+    def _ancestry(self, region: str, ancestor: str) -> bool:
+        while region != ancestor:
+            if region not in self.parent:
+                return False
+            region = self.parent[region]
+        return True
+
+    def region_of(self, name: str) -> str | None:
+        """Where a container stands or an object lies (an object in a container: the container's region)."""
+        if name in self.container_region:
+            return self.container_region[name]
+        place = self.objects.get(name)
+        return self.container_region.get(place, place)
+
+    def reach(self, name: str) -> list[str]:
+        """The regions from which the robot can work a door (both sides), a container or an object."""
+        if name in self.door_joins:
+            return list(self.door_joins[name])
+        region = self.region_of(name)
+        return [region] if region is not None else []
+
+    def members(self, what: str) -> list[str]:
+        """The doors, containers or objects of the world, in map order."""
+        if what == "object":
+            return list(self.objects)
+        return [n for n, kind in self.openable_kind.items() if kind == what]
+
+    def lies_in(self, name: str, place: str) -> bool:
+        """Whether a door, container or object is in ``place``: a container (objects), or a region, nested areas included."""
+        if place in self.container_region:
+            return self.objects.get(name) == place
+        if name in self.door_joins:
+            return any(self._ancestry(r, place) for r in self.door_joins[name])
+        region = self.region_of(name)
+        return region is not None and self._ancestry(region, place)
 
     def neighbours(self) -> dict[str, list[str]]:
         """Adjacent regions of each region, in a stable order."""
@@ -63,6 +108,8 @@ def world_from_floorplan(plan: Floorplan, map_path: str) -> World:
         world.regions.append(region.name)
         if region.kind == "room":
             world.rooms.append(region.name)
+        if region.parent is not None:
+            world.parent[region.name] = region.parent
         world.origins[region.name] = region.origin
     seen: set[frozenset[str]] = set()
     for adj in plan.adjacency:
@@ -74,14 +121,19 @@ def world_from_floorplan(plan: Floorplan, map_path: str) -> World:
     for door in plan.doors:
         world.openables[door.name] = door.initially_open
         world.openable_kind[door.name] = "door"
+        world.door_joins[door.name] = tuple(door.joins)
         world.origins[door.name] = door.origin
     for container in plan.containers:
         world.openables[container.name] = container.initially_open
         world.openable_kind[container.name] = "container"
+        world.container_region[container.name] = container.region
         world.origins[container.name] = container.origin
     for obj in plan.objects:
         world.objects[obj.name] = obj.location
         world.origins[obj.name] = obj.origin
+    for container in plan.containers:
+        for held in container.holds:
+            world.objects.setdefault(held, container.name)
     world.start_region = _region_at(plan, plan.robot.start)
     return world
 
