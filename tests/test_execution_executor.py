@@ -115,10 +115,13 @@ def test_user_primitive_from_python(house, roadmap):
     assert primitive("juggle") is None
 
 
-def test_controller_start_must_match_robot(house, roadmap):
+def test_a_controller_that_starts_elsewhere_places_the_robot_there(house, roadmap):
+    """The spec's start wins over the map's: the robot is put at a free point of the controller's start region."""
     strategy = RuleStrategy(beer_spec(house.region_names), {**beer_start(), "location": "kitchen"}, beer_rule)
-    with pytest.raises(SemplanError, match="controller starts in kitchen but the robot stands in bedroom"):
-        simulate(strategy, house, roadmap)
+    trace = simulate(strategy, house, roadmap)
+    assert trace.initial_world["region"] == "kitchen"
+    assert tuple(trace.initial_world["pose"]) == tuple(round(c, 4) for c in house.free_point_in_region("kitchen"))
+    assert trace.steps[0].actual_region == "kitchen"
 
 
 def test_door_closed_in_front_of_the_robot_stops_the_run(house, roadmap):

@@ -172,7 +172,8 @@ class Executor:
         if state is None:
             self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
         else:
-            self._check_start(state, world)
+            self._place_at_start(state, world)
+            trace.initial_world = world.snapshot()
             self._loop(trace, world, runtime, state, first_events)
         trace.final_world = world.snapshot()
         trace.openings = list(world.openings)
@@ -180,19 +181,13 @@ class Executor:
         trace.person_moves = list(world.person_moves)
         return trace
 
-    def _check_start(self, state: ControllerState, world: SimWorld) -> None:
+    def _place_at_start(self, state: ControllerState, world: SimWorld) -> None:
+        """Put the robot where the controller starts, when the spec starts it in another region than the map."""
         if self.location is None:
             return
         believed = state.values.get(self.location.name)
-        if believed != world.region:
-            raise SemplanError(
-                Diagnostic(
-                    f"the controller starts in {believed} but the robot stands in {world.region}"
-                    f" (start {tuple(world.pose)} in {self.floorplan.path})",
-                    self.location.origin,
-                    hint="make the spec's start region agree with the map's robot start",
-                )
-            )
+        if believed != world.region:  # check_runnable made sure it is a region of the map
+            world.pose = self.floorplan.free_point_in_region(str(believed))
 
     def _loop(self, trace: Trace, world: SimWorld, runtime: ScenarioRuntime, state: ControllerState, events: list[str]) -> None:
         #: controller states met since the robot last did anything; meeting one again means a loop of idling

@@ -27,7 +27,7 @@ from semplan.execution.world import HELD
 from semplan.motion.path import Path
 
 #: seconds an action takes once the robot is where it must be
-DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "find": 1.0, "stay": 1.0}
+DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "put": 1.5, "find": 1.0, "stay": 1.0}
 
 
 @dataclass
@@ -165,6 +165,34 @@ def drop(ctx: ActionContext, name: str | None) -> Outcome:
     if ctx.runtime.attempt_fails("drop", name):
         return Outcome(False, words, f"{name} would not let go (scenario fault)")
     world.place_object(name, world.region)
+    return Outcome(True, words)
+
+
+@register_primitive("put")
+def put(ctx: ActionContext, target: str | None) -> Outcome:
+    """Put a held object into a container within reach (it must be open) or down in a region the robot is in.
+
+    The action's target is "<object> in <place>" (docs/architecture.md).
+    """
+    name, _, place = (target or "").partition(" in ")
+    words = f"put {name} in {place}"
+    world = ctx.world
+    ctx.wait(DURATIONS["put"])
+    if world.object_place.get(name) != HELD:
+        return Outcome(False, words, f"not holding {name}")
+    if place in world.open_state:
+        if world.container_region(place) != world.region:
+            return Outcome(False, words, f"{place} is not within reach from {world.region}")
+        if not world.open_state[place]:
+            return Outcome(False, words, f"{place} is closed")
+    elif place in world.floorplan.region_names:
+        if not world.within(world.region, place):
+            return Outcome(False, words, f"the robot is in {world.region}, not in {place}")
+    else:
+        return Outcome(False, words, f"there is no container or region '{place}'")
+    if ctx.runtime.attempt_fails("put", name):
+        return Outcome(False, words, f"{name} would not let go (scenario fault)")
+    world.place_object(name, place)
     return Outcome(True, words)
 
 

@@ -90,6 +90,20 @@ class SimWorld:
             return container_region == self.region and self.open_state[place]
         return place == self.region
 
+    def lies_in(self, obj: str, place: str) -> bool:
+        """The object is in the container ``place``, or somewhere in the region ``place`` (nested areas included)."""
+        where = self.object_place.get(obj)
+        if where is None or where == HELD:
+            return False
+        return where == place or self.within(self.container_region(where) or where, place)
+
+    def within(self, region: str | None, place: str) -> bool:
+        """``region`` is ``place`` or an area nested in it, at any depth."""
+        names = self.floorplan.region_names
+        while region is not None and region != place:
+            region = self.floorplan.region(region).parent if region in names else None
+        return region == place
+
     # -- sensors -----------------------------------------------------------
 
     def sense(self, spec: GR1Spec) -> dict[str, Value]:
@@ -108,6 +122,9 @@ class SimWorld:
         """The value the world computes for this input, or None when the scenario scripts it."""
         if variable.role == "openable" and variable.target in self.open_state:
             return self.open_state[variable.target]
+        if variable.role == "placement":
+            obj, place = variable.target.split(" in ")
+            return self.lies_in(obj, place)
         if variable.role != "sensor":
             return None
         name = variable.name
