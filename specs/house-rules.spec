@@ -14,9 +14,9 @@ action open each door, open each container
 after the robot opens each door, it is open
 after the robot opens each container, it is open
 
-# A closed door blocks the passage it closes (the compiler derives the same
-# rules from the map; they are spelled out here as documentation).
-if each door is closed then the robot never moves through it
+# A closed door blocks the passage it closes. The compiler derives this from the
+# map for every door the robot can reach, as if this file said
+#   if each door is closed then the robot never moves through it
 
 # The robot opens only what is within reach: a door from either room it joins,
 # a container from the area it stands in.

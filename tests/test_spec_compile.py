@@ -47,7 +47,7 @@ def x(name: str) -> Var:
 
 
 def test_declarations_make_typed_variables_with_roles():
-    spec = spec_of("robot variable mode: idle, busy\nenvironment variable battery: 0..5\nrobot variable flag\nassume s\n")
+    spec = spec_of("robot variable mode: idle, busy\nenvironment variable battery: 0..5\nrobot variable flag\nwhen s, visit c\n")
     v = spec.variable
     assert v("location").domain == EnumDomain(("a", "b", "c")) and v("location").role == "location"
     assert (v("d_open").owner, v("d_open").role, v("d_open").target) == ("env", "openable", "d")
@@ -118,7 +118,7 @@ def test_spec_declaring_world_next_to_a_map_is_refused():
 
 
 def test_start_and_initially_split_by_owner_and_override_the_door_default():
-    spec = spec_of("the robot starts in b\ninitially d is closed and not s and not m\n")
+    spec = spec_of("the robot starts in b\ninitially d is closed and not s and not m\nwhen s, visit c\n")
     text = "initially d is closed and not s and not m"
     assert [c.formula for c in spec.env_init] == [Not(Var("d_open")), Not(Var("s"))]
     assert clauses(spec, "sys_init", "the robot starts in b") == [at("b")]

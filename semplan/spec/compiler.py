@@ -32,7 +32,7 @@ from semplan.logic.expr import (
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.spec import ast
 from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
-from semplan.spec.relevance import reachable_regions
+from semplan.spec.relevance import always_satisfiable, reachable_regions
 from semplan.spec.world import World, world_from_floorplan
 from semplan.world.loader import load_floorplan
 from semplan.world.model import Floorplan
@@ -1123,23 +1123,41 @@ class _Compiler:
         )
 
     def _leave_out_unread(self, generated: dict[str, list[Clause]], reachable: set[str]) -> None:
-        """Drop the inputs no clause reads: a container nobody opens or grabs from, a door that blocks no
-        move the robot can make, a sensor no rule mentions. Their initial values go with them."""
-        read = {
-            name
-            for clauses in list(self.parts.values()) + list(generated.values())
-            for clause in clauses
-            for name, _ in variables_of(clause.formula)
-        }
+        """Drop the inputs nothing the robot must do depends on: a container nobody opens or grabs from, a
+        door that blocks no move the robot can make, a sensor no rule mentions; with them go their initial
+        values and the assumptions that only they are about, when the environment can always keep those."""
+        def names(clauses: Iterable[Clause]) -> set[str]:
+            return {n for clause in clauses for n, _ in variables_of(clause.formula)}
+
+        read = names(c for part in ("sys_init", "sys_safety", "sys_liveness", "env_liveness")
+                     for c in self.parts[part] + generated[part])
+        assumptions = [(part, c) for part in ("env_init", "env_safety") for c in self.parts[part]]
+        for _, clause in assumptions:  # an assumption relating two inputs keeps both
+            inputs = {n for n in names([clause]) if self.variables[n].owner == "env"}
+            if len(inputs) > 1:
+                read |= inputs
+        domains = {n: _values(v) for n, v in self.variables.items()}
+        order = {n: {x: i for i, x in enumerate(v.domain.values)}
+                 for n, v in self.variables.items() if isinstance(v.domain, EnumDomain)}
         for name, variable in list(self.variables.items()):
             if variable.owner != "env" or variable.role not in ("openable", "sensor") or name in read:
                 continue
-            del self.variables[name]
-            why = "no rule reads it"
+            own = [(part, c) for part, c in assumptions if name in names([c])]
+            if own:
+                init = [c.formula for part, c in own if part == "env_init"]
+                safety = [c.formula for part, c in own if part == "env_safety"]
+                if not always_satisfiable(init, safety, name, domains, order):
+                    continue
+                for part, clause in own:
+                    self.parts[part] = [c for c in self.parts[part] if c is not clause]
+                why = "only assumptions mention it, and the environment can always keep them"
+            else:
+                why = "no rule reads it"
             joins = self.world.door_joins.get(variable.target) if variable.role == "openable" else None
-            if joins is not None:
-                unused = [r for r in joins if r not in reachable]
-                why = f"it blocks only moves into {unused[0]}, where the robot never goes" if unused else why
+            unused = [r for r in joins or () if r not in reachable]
+            if unused:
+                why += f"; it blocks only moves into {unused[0]}, where the robot never goes"
+            del self.variables[name]
             self.left_out.append({"name": name, "role": variable.role, "why": why})
 
     def _initial_world_inputs(self) -> list[Clause]:
@@ -1186,6 +1204,15 @@ class _Compiler:
             name=name,
             metadata=metadata,
         )
+
+
+def _values(variable: Variable) -> tuple:
+    """Every value of a variable, in domain order."""
+    if isinstance(variable.domain, EnumDomain):
+        return variable.domain.values
+    if isinstance(variable.domain, IntDomain):
+        return tuple(range(variable.domain.low, variable.domain.high + 1))
+    return (False, True)
 
 
 def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Iterable, Mapping
+from itertools import product
 
 from semplan.logic.expr import (
     FALSE,
@@ -29,7 +30,9 @@ from semplan.logic.expr import (
     Xor,
     conj,
     disj,
+    evaluate,
     transform,
+    variables_of,
 )
 
 
@@ -83,3 +86,33 @@ def reachable_regions(
                 seen.add(other)
                 frontier.append(other)
     return seen
+
+
+#: the most valuations of a clause group's other variables that `always_satisfiable` tries
+MAX_VALUATIONS = 4096
+
+
+def always_satisfiable(
+    init: list[Expr], safety: list[Expr], variable: str, domains: Mapping[str, tuple], order: Mapping[str, Mapping]
+) -> bool:
+    """Whether the environment can always keep these assumptions about its input ``variable``:
+    some first value satisfies ``init``, and from every current state some next value satisfies
+    ``safety`` (which reads ``variable`` and the current state, and ``variable`` next).
+
+    Such assumptions bind nothing else, so when no guarantee reads ``variable`` they and the
+    variable can go without changing who wins. Too many valuations to try: not known, False.
+    """
+    values = domains[variable]
+    if init and not any(all(evaluate(f, {variable: v}, None, order) for f in init) for v in values):
+        return False
+    names = sorted({name for f in safety for name, primed in variables_of(f) if not primed} | {variable})
+    count = 1
+    for name in names:
+        count *= len(domains[name])
+    if count > MAX_VALUATIONS:
+        return False
+    for combination in product(*(domains[n] for n in names)):
+        current = dict(zip(names, combination))
+        if not any(all(evaluate(f, current, {variable: v}, order) for f in safety) for v in values):
+            return False
+    return True
