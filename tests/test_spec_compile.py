@@ -101,7 +101,7 @@ def test_floorplan_world_gives_start_region_and_initial_door_states():
     # nothing reads the lid of the box or the sensor: they are left out, with their initial states
     assert [c.formula for c in spec.env_init] == [Not(Var("gate_open"))]
     assert [(v["name"], v["why"]) for v in spec.metadata["left_out"]] == [
-        ("box_lid_open", "no rule reads it"), ("has_ball", "no rule reads it")
+        ("box_lid_open", "no rule reads it"), ("has_ball", "no rule reads it"),
     ]
     # a room includes the areas nested in it
     assert clauses(spec, "sys_liveness", "visit any room") == [disj([at("hall"), at("nook"), at("room2")])]

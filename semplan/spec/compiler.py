@@ -424,10 +424,11 @@ class _Compiler:
                 _did_you_mean(target, known) or "an action acts on a region, door, container or object of the world",
             )
         if verb in PLACE_VERBS and item.place is None:
+            example = next(iter(self.world.container_region), None) or next(iter(self.world.regions), "laundry_basket")
             raise self.error(
                 f"'{verb}' needs the place it puts {target or 'its object'} in",
                 item.span,
-                f"write 'action {verb} {target or 'towel'} in laundry_basket' (a container or region of the map)",
+                f"write 'action {verb} {target or 'towel'} in {example}' (a container or region)",
             )
         place = None
         if item.place is not None:
@@ -1150,13 +1151,13 @@ class _Compiler:
                     continue
                 for part, clause in own:
                     self.parts[part] = [c for c in self.parts[part] if c is not clause]
-                why = "only assumptions mention it, and the environment can always keep them"
+                why = "read only by assumptions the environment can always keep"
             else:
                 why = "no rule reads it"
             joins = self.world.door_joins.get(variable.target) if variable.role == "openable" else None
             unused = [r for r in joins or () if r not in reachable]
             if unused:
-                why += f"; it blocks only moves into {unused[0]}, where the robot never goes"
+                why += f" (it leads into {unused[0]}, where the robot never goes)"
             del self.variables[name]
             self.left_out.append({"name": name, "role": variable.role, "why": why})
 

@@ -87,6 +87,7 @@ def summary(spec: GR1Spec) -> dict:
         "outputs": len(spec.outputs),
         "parts": {part: len(spec.part(part)) for part in PARTS},
         "rules": {part: _rules_in(spec.part(part)) for part in PARTS},
+        "left_out": spec.metadata.get("left_out", []),
     }
 
 
@@ -144,3 +145,7 @@ def register(main: click.Group, check: click.Group) -> None:
         console.print(
             f"{facts['inputs']} inputs, {facts['outputs']} outputs; {world}; includes {included}", markup=False
         )
+        if facts["left_out"]:
+            console.print("left out, as nothing the robot must do depends on them:", markup=False)
+            for item in facts["left_out"]:
+                console.print(f"  {item['name']}: {item['why']}", markup=False)
