@@ -120,3 +120,29 @@ def test_faults_on_doors_and_drops(house, roadmap):
     assert primitive("open")(ctx, "fridge_door").success and ctx.world.open_state["fridge_door"]
     assert primitive("grab")(ctx, "beer").success
     assert not primitive("drop")(ctx, "beer").success and ctx.world.object_place["beer"] == HELD
+
+
+def test_put_needs_the_object_in_hand_and_an_open_container_in_reach(house, roadmap):
+    ctx = context(house, roadmap, "kitchen")
+    outcome = primitive("put")(ctx, "cup in fridge_door")
+    assert not outcome.success and outcome.note == "not holding cup"
+    ctx.world.place_object("cup", HELD)
+    outcome = primitive("put")(ctx, "cup in fridge_door")
+    assert not outcome.success and outcome.note == "fridge_door is not within reach from kitchen"
+    ctx = context(house, roadmap, "fridge")
+    ctx.world.place_object("cup", HELD)
+    outcome = primitive("put")(ctx, "cup in fridge_door")
+    assert not outcome.success and outcome.note == "fridge_door is closed"
+    ctx.world.set_open("fridge_door", True)
+    outcome = primitive("put")(ctx, "cup in fridge_door")
+    assert outcome.success and outcome.words == "put cup in fridge_door"
+    assert ctx.world.object_place["cup"] == "fridge_door"
+    assert ctx.world.lies_in("cup", "fridge_door") and ctx.world.lies_in("cup", "kitchen")
+    assert not ctx.world.lies_in("cup", "living_room")
+
+
+def test_put_in_a_room_from_an_area_nested_in_it(house, roadmap):
+    ctx = context(house, roadmap, "fridge")
+    ctx.world.place_object("cup", HELD)
+    assert not primitive("put")(ctx, "cup in living_room").success
+    assert primitive("put")(ctx, "cup in kitchen").success and ctx.world.lies_in("cup", "kitchen")
