@@ -24,9 +24,10 @@ Owner = Literal["env", "sys"]
 #:  action      a robot action primitive, on for this step (sys, bool); ``verb``/``target`` say which
 #:  openable    whether a door or container is open (env, bool); ``target`` names it
 #:  sensor      any other environment boolean the world reports (env, bool)
+#:  placement   whether an object lies in a region or container (env, bool); ``target`` is "<object> in <place>"
 #:  memory      a robot memory proposition (sys, bool)
 #:  variable    a user-declared finite-domain or boolean variable (either owner)
-Role = Literal["location", "action", "openable", "sensor", "memory", "variable"]
+Role = Literal["location", "action", "openable", "sensor", "placement", "memory", "variable"]
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,8 @@ class Variable:
     role: Role = "variable"
     #: for actions, the verb ("open", "grab", "move"); None otherwise
     verb: str | None = None
-    #: for actions and openables, the door/container/object/region acted on
+    #: for actions and openables, the door/container/object/region acted on; for ``put`` and
+    #: placements "<object> in <place>"
     target: str | None = None
     origin: SourceSpan | None = None
 
