@@ -1171,19 +1171,17 @@ class _Compiler:
         source = "the map" if world.map_path else "its declaration"
         clauses = []
         for variable in self.variables.values():
-            if variable.name in set_by_spec:
+            if variable.name in set_by_spec or variable.role not in ("openable", "placement"):
                 continue
+            thing, _, place = variable.target.partition(" in ")
             if variable.role == "openable":
-                is_open = world.openables[variable.target]
-                text = f"initially {variable.target} is {'open' if is_open else 'closed'} (from {source})"
-            elif variable.role == "placement":
-                obj, place = variable.target.split(" in ")
-                is_open = world.lies_in(obj, place)
-                text = f"initially {obj} is {'' if is_open else 'not '}in {place} (from {source})"
+                holds = world.openables[thing]
+                text = f"initially {thing} is {'open' if holds else 'closed'} (from {source})"
             else:
-                continue
-            name = variable.name
-            clauses.append(Clause(Var(name) if is_open else Not(Var(name)), world.origins.get(variable.target.split(" in ")[0]), text))
+                holds = world.lies_in(thing, place)
+                text = f"initially {thing} is {'' if holds else 'not '}in {place} (from {source})"
+            initial = Var(variable.name) if holds else Not(Var(variable.name))
+            clauses.append(Clause(initial, world.origins.get(thing), text))
         return clauses
 
     # ---- driver
@@ -1228,8 +1226,10 @@ def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
             stack.append(n.group)
         elif isinstance(n, ast.Moves):
             stack.extend(g for g in (n.destination, n.origin) if g is not None)
-        elif isinstance(n, (ast.ActionRef, ast.OpenState, ast.IsIn, ast.NextTo)):
-            stack.append(getattr(n, "target", None) or getattr(n, "thing", None))
+        elif isinstance(n, ast.ActionRef):
+            stack.append(n.target)
+        elif isinstance(n, (ast.OpenState, ast.IsIn, ast.NextTo)):
+            stack.append(n.thing)
         elif isinstance(n, ast.MovesThrough):
             stack.append(n.door)
         elif isinstance(n, ast.Unary):
