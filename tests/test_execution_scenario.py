@@ -11,6 +11,8 @@ from hypothesis import strategies as st
 from semplan.errors import SemplanError
 from semplan.execution import check_scenario, load_scenario, parse_scenario
 from semplan.logic.gr1 import GR1Spec, Variable
+from semplan.spec import compile_file
+from semplan.world.loader import load_floorplan
 from test_execution_support import beer_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -106,10 +108,16 @@ def test_missing_file():
 
 
 def test_shipped_scenarios_parse(house, spec):
+    """Each shipped scenario fits the spec its name starts with (beer-*, office-*)."""
     files = sorted((ROOT / "scenarios").glob("*.yaml"))
     assert files, "scenarios/ ships example scenarios"
+    office = compile_file(str(ROOT / "specs" / "office-delivery.spec"))
+    office_map = load_floorplan(office.metadata["map"])
     for path in files:
-        check_scenario(load_scenario(str(path)), spec, house)
+        if path.name.startswith("office-"):
+            check_scenario(load_scenario(str(path)), office, office_map)
+        else:
+            check_scenario(load_scenario(str(path)), spec, house)
 
 
 SHIPPED_TEXT = "\n".join(p.read_text() for p in sorted((ROOT / "scenarios").glob("*.yaml")))
