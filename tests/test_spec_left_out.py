@@ -94,3 +94,17 @@ def test_check_syntax_refuses_put_without_a_place(tmp_path):
     result = CliRunner().invoke(main, ["check", "syntax", str(spec)])
     assert result.exit_code == 2
     assert "put.spec:2:8" in result.output and "'put' needs the place it puts cup in" in result.output
+
+
+def test_check_syntax_notes_actions_without_a_primitive(tmp_path):
+    spec = tmp_path / "wave.spec"
+    spec.write_text("regions a, b\na connects to b\naction wave, put\nvisit b\n", encoding="utf-8")
+    runner = CliRunner()
+    result = runner.invoke(main, ["check", "syntax", str(spec)])
+    # 'put' alone has no place: refused outright; a verb the simulator does not know is noted
+    assert result.exit_code == 2 and "'put' needs the place" in result.output
+    spec.write_text("regions a, b\na connects to b\naction wave\nvisit b\n", encoding="utf-8")
+    result = runner.invoke(main, ["check", "syntax", str(spec)])
+    assert result.exit_code == 0 and "no built-in primitive for wave" in result.output
+    data = json.loads(runner.invoke(main, ["check", "syntax", "--json", str(spec)]).output)
+    assert data["no_primitive"] == ["wave"]

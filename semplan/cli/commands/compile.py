@@ -88,7 +88,15 @@ def summary(spec: GR1Spec) -> dict:
         "parts": {part: len(spec.part(part)) for part in PARTS},
         "rules": {part: _rules_in(spec.part(part)) for part in PARTS},
         "left_out": spec.metadata.get("left_out", []),
+        "no_primitive": _without_primitive(spec),
     }
+
+
+def _without_primitive(spec: GR1Spec) -> list[str]:
+    """The actions whose verb has no built-in primitive: simulate refuses them unless one is registered."""
+    from semplan.execution.primitives import primitive
+
+    return [v.name for v in spec.outputs if v.role == "action" and primitive(v.verb) is None]
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -149,3 +157,9 @@ def register(main: click.Group, check: click.Group) -> None:
             console.print("left out, as nothing the robot must do depends on them:", markup=False)
             for item in facts["left_out"]:
                 console.print(f"  {item['name']}: {item['why']}", markup=False)
+        if facts["no_primitive"]:
+            console.print(
+                f"note: no built-in primitive for {', '.join(facts['no_primitive'])}; simulate refuses these"
+                " actions unless one is registered (semplan.execution.register_primitive)",
+                markup=False,
+            )
