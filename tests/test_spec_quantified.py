@@ -237,3 +237,8 @@ def test_put_without_a_place_and_a_place_on_another_verb_are_errors():
     assert "only put takes a place" in diagnostic.message
     diagnostic, _ = error_of("action grab cup\nalways (bedroom_door is in kitchen or grab cup)\n")
     assert "'bedroom_door' is a door; only objects lie in a place" in diagnostic.message
+
+
+def test_each_door_in_a_room_is_the_doors_of_that_room():
+    spec = house("action open each door in kitchen, open each door in living_room\n")
+    assert [v.name for v in spec.outputs if v.role == "action"] == ["open_bedroom_door", "open_bathroom_door"]
