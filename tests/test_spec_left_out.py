@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 import yaml
 from click.testing import CliRunner
 
@@ -108,3 +109,16 @@ def test_check_syntax_notes_actions_without_a_primitive(tmp_path):
     assert result.exit_code == 0 and "no built-in primitive for wave" in result.output
     data = json.loads(runner.invoke(main, ["check", "syntax", "--json", str(spec)]).output)
     assert data["no_primitive"] == ["wave"]
+
+
+def test_a_scenario_that_sets_a_left_out_sensor_is_told_why(house):
+    from semplan.errors import SemplanError
+    from semplan.execution import check_scenario, parse_scenario
+
+    spec = compile_text(f'map "{ROOT / "maps" / "house.yaml"}"\nsensor doorbell\nvisit living_room\n', "t.spec")
+    scenario = parse_scenario("sensors: {doorbell: true}\n", "s.yaml")
+    with pytest.raises(SemplanError) as caught:
+        check_scenario(scenario, spec, house)
+    message = str(caught.value)
+    assert "s.yaml:1:11" in message and "'doorbell' is not an input of the compiled spec" in message
+    assert "no rule reads it" in message

@@ -228,7 +228,15 @@ def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> N
         if name not in pool:
             raise scenario.error(span, f"unknown {what} '{name}'", suggest(name, sorted(pool)))
 
+    left_out = {v["name"]: v["why"] for v in spec.metadata.get("left_out", [])}
+
     def scripted_input(name: str, value: Value, span: SourceSpan | None) -> None:
+        if name in left_out:
+            raise scenario.error(
+                span,
+                f"'{name}' is not an input of the compiled spec: it was left out ({left_out[name]})",
+                hint="a scenario sets only inputs the spec reads; 'semplan check syntax' lists what was left out",
+            )
         known(name, set(inputs), "sensor", span)
         variable = inputs[name]
         if probe.computed_sensor(variable) is not None:
