@@ -122,3 +122,20 @@ def test_a_scenario_that_sets_a_left_out_sensor_is_told_why(house):
     message = str(caught.value)
     assert "s.yaml:1:11" in message and "'doorbell' is not an input of the compiled spec" in message
     assert "no rule reads it" in message
+
+
+def test_a_region_is_excluded_only_when_a_rule_is_false_there_whatever_the_rest():
+    from semplan.logic.expr import Compare, Iff, Implies, Not, Var, Xor, disj
+    from semplan.spec.relevance import excluded
+
+    def at(r):
+        return Compare("loc", "==", r, True)
+
+    regions = ("a", "b", "c")
+    assert excluded([Not(disj([at("a"), at("b")]))], "loc", True, regions) == {"a", "b"}
+    assert excluded([Implies(Var("s"), Not(at("a")))], "loc", True, regions) == set()  # only while s
+    assert excluded([Implies(at("a"), Var("s"))], "loc", True, regions) == set()
+    assert excluded([Iff(at("a"), at("b"))], "loc", True, regions) == {"a", "b"}
+    assert excluded([Xor(at("a"), at("b"))], "loc", True, regions) == {"c"}
+    assert excluded([Compare("loc", "!=", "c", True), Not(at("a"))], "loc", True, regions) == {"a", "c"}
+    assert excluded([Not(at("a"))], "loc", False, regions) == set()  # the other state

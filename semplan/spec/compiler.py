@@ -1132,18 +1132,22 @@ class _Compiler:
 
         read = names(c for part in ("sys_init", "sys_safety", "sys_liveness", "env_liveness")
                      for c in self.parts[part] + generated[part])
-        assumptions = [(part, c) for part in ("env_init", "env_safety") for c in self.parts[part]]
-        for _, clause in assumptions:  # an assumption relating two inputs keeps both
-            inputs = {n for n in names([clause]) if self.variables[n].owner == "env"}
-            if len(inputs) > 1:
-                read |= inputs
+        #: input -> the assumptions (part, clause) that mention it
+        assumed: dict[str, list[tuple[str, Clause]]] = {}
+        for part in ("env_init", "env_safety"):
+            for clause in self.parts[part]:
+                inputs = {n for n in names([clause]) if self.variables[n].owner == "env"}
+                if len(inputs) > 1:  # an assumption relating two inputs keeps both
+                    read |= inputs
+                for name in inputs:
+                    assumed.setdefault(name, []).append((part, clause))
         domains = {n: _values(v) for n, v in self.variables.items()}
         order = {n: {x: i for i, x in enumerate(v.domain.values)}
                  for n, v in self.variables.items() if isinstance(v.domain, EnumDomain)}
         for name, variable in list(self.variables.items()):
             if variable.owner != "env" or variable.role not in ("openable", "sensor") or name in read:
                 continue
-            own = [(part, c) for part, c in assumptions if name in names([c])]
+            own = assumed.get(name, [])
             if own:
                 init = [c.formula for part, c in own if part == "env_init"]
                 safety = [c.formula for part, c in own if part == "env_safety"]

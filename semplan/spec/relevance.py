@@ -16,8 +16,6 @@ from collections.abc import Iterable, Mapping
 from itertools import product
 
 from semplan.logic.expr import (
-    FALSE,
-    TRUE,
     And,
     Compare,
     Const,
@@ -28,47 +26,52 @@ from semplan.logic.expr import (
     Or,
     Var,
     Xor,
-    conj,
-    disj,
     evaluate,
-    transform,
     variables_of,
 )
 
 
-def _fixed(formula: Expr, variable: str, value: str, primed: bool) -> Expr:
-    """``formula`` with ``variable`` (current or next) set to ``value`` and the constants folded."""
+def _possible(formula: Expr, variable: str, primed: bool, values: frozenset) -> tuple[frozenset, frozenset]:
+    """(may, must): the values of ``variable`` (current or next) for which ``formula`` may be true,
+    and for which it is true, whatever the other variables are (three-valued, all values at once)."""
+    if isinstance(formula, Const):
+        return (values, values) if formula.value else (frozenset(), frozenset())
+    if isinstance(formula, Compare):
+        if formula.var == variable and formula.primed == primed and formula.op in ("==", "!="):
+            hit = frozenset({formula.value}) & values
+            exact = hit if formula.op == "==" else values - hit
+            return exact, exact
+        return values, frozenset()
+    if isinstance(formula, Var):
+        return values, frozenset()
+    if isinstance(formula, Not):
+        may, must = _possible(formula.arg, variable, primed, values)
+        return values - must, values - may
+    if isinstance(formula, (And, Or)):
+        pairs = [_possible(a, variable, primed, values) for a in formula.args]
+        join = frozenset.intersection if isinstance(formula, And) else frozenset.union
+        return join(*(p[0] for p in pairs)), join(*(p[1] for p in pairs))
+    (left_may, left_must), (right_may, right_must) = (
+        _possible(formula.left, variable, primed, values), _possible(formula.right, variable, primed, values)
+    )
+    if isinstance(formula, Implies):
+        return (values - left_must) | right_may, (values - left_may) | right_must
+    both_may, both_must = left_may & right_may, left_must & right_must
+    neither_may, neither_must = (values - left_must) & (values - right_must), (values - left_may) & (values - right_may)
+    if isinstance(formula, Iff):
+        return both_may | neither_may, both_must | neither_must
+    # Xor: exactly one of them
+    return values - (both_must | neither_must), values - (both_may | neither_may)
 
-    def leaf(node: Var | Compare) -> Expr:
-        if isinstance(node, Compare) and node.var == variable and node.primed == primed and node.op in ("==", "!="):
-            return TRUE if (node.value == value) == (node.op == "==") else FALSE
-        return node
 
-    return _fold(transform(formula, leaf))
-
-
-def _fold(e: Expr) -> Expr:
-    """Constant folding: enough to see that a formula became ``false``."""
-    if isinstance(e, Not):
-        arg = _fold(e.arg)
-        return Const(not arg.value) if isinstance(arg, Const) else Not(arg)
-    if isinstance(e, And):
-        return conj(_fold(a) for a in e.args)
-    if isinstance(e, Or):
-        return disj(_fold(a) for a in e.args)
-    if isinstance(e, (Implies, Iff, Xor)):
-        left, right = _fold(e.left), _fold(e.right)
-        if isinstance(e, Implies):
-            return disj([_fold(Not(left)), right])
-        if isinstance(left, Const) and isinstance(right, Const):
-            return Const((left.value == right.value) == isinstance(e, Iff))
-        return type(e)(left, right)
-    return e
-
-
-def excluded(formulas: Iterable[Expr], variable: str, value: str, primed: bool) -> bool:
-    """Whether some formula is false whenever ``variable`` (current or next) equals ``value``."""
-    return any(_fixed(f, variable, value, primed) == FALSE for f in formulas)
+def excluded(formulas: Iterable[Expr], variable: str, primed: bool, values: Iterable[str]) -> set[str]:
+    """The values of ``variable`` (current or next) for which some formula is false whatever the rest is."""
+    domain = frozenset(values)
+    out: set[str] = set()
+    for formula in formulas:
+        if (variable, primed) in variables_of(formula):
+            out |= domain - _possible(formula, variable, primed, domain)[0]
+    return out
 
 
 def reachable_regions(
@@ -76,8 +79,9 @@ def reachable_regions(
 ) -> set[str]:
     """The regions the robot can be in: from every start the initial rules allow, through regions
     no safety rule forbids."""
-    forbidden = {r for r in neighbours if excluded(sys_safety, location, r, True)}
-    frontier = deque(r for r in neighbours if r not in forbidden and not excluded(sys_init, location, r, False))
+    forbidden = excluded(sys_safety, location, True, neighbours)
+    no_start = excluded(sys_init, location, False, neighbours)
+    frontier = deque(r for r in neighbours if r not in forbidden and r not in no_start)
     seen = set(frontier)
     while frontier:
         region = frontier.popleft()
