@@ -25,7 +25,6 @@ from semplan.logic.expr import (
     Not,
     Or,
     Var,
-    Xor,
     evaluate,
     variables_of,
 )
