@@ -122,6 +122,18 @@ def test_missing_and_extra_mappings_name_both_files(beer, tmp_path):
     assert "beer.spec:1:1: note: the spec has no action 'wave hand'" in rendered
 
 
+def test_a_sensor_of_the_map_the_spec_leaves_out_may_be_mapped(beer, tmp_path):
+    """The robot file maps bathroom_door_open, which beer.spec never reads: the robot has it, so that is fine."""
+    spec, _ = beer
+    assert "bathroom_door_open" in {e["name"] for e in spec.metadata["left_out"]}
+    path, text = robot_file(tmp_path)
+    check_against_spec(parse_robot(text, path), spec)
+    path, text = robot_file(tmp_path, sensor="toyrobot:read\n  laser_ready: toyrobot:read")
+    with pytest.raises(SemplanError) as caught:
+        check_against_spec(parse_robot(text, path), spec)
+    assert "input 'laser_ready' is not in the spec" in caught.value.render()
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -161,8 +173,8 @@ def test_a_world_that_breaks_an_assumption_stops_the_robot_naming_the_rule(beer,
     path, text = robot_file(tmp_path, open_handler="toyrobot:ignore")
     trace = run(beer, path, text, max_steps=6)
     assert trace.stop == "assumption-violated"
-    assert "'after the robot opens bedroom_door, bedroom_door is open'" in trace.stop_message
-    assert "house-rules.spec:12:1" in trace.stop_message
+    assert "'after the robot opens each door, it is open [bedroom_door]'" in trace.stop_message
+    assert "house-rules.spec:14:1" in trace.stop_message
     assert toyrobot.STOPS, "the robot was not stopped"
     assert trace.outcome.task == "derailed"
 

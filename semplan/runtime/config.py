@@ -204,11 +204,13 @@ def check_against_spec(config: RobotConfig, spec: GR1Spec) -> None:
         problems.append(Diagnostic(f"the spec has no {what}", spec_span, severity="note"))
 
     inputs = {v.name: v for v in spec.inputs}
+    # a robot file describes the robot, not one task: a sensor of the map that this spec never reads is no error
+    left_out = {entry["name"] for entry in spec.metadata.get("left_out", ())}
     for name, variable in inputs.items():
         if name not in config.sensors:
             missing(f"the input '{name}'", "sensors", variable.origin)
     for name, handler in config.sensors.items():
-        if name not in inputs:
+        if name not in inputs and name not in left_out:
             extra(f"input '{name}'", handler, sorted(inputs))
 
     wanted: dict[str, SourceSpan | None] = {}

@@ -114,7 +114,8 @@ class Runtime:
             if state is None:
                 self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
             else:
-                self._check_start(state)
+                if self._check_start(state):
+                    trace.initial_world = robot.world_record()
                 self._loop(trace, state)
         except RobotFault as fault:
             trace.stop = "robot-fault"
@@ -160,21 +161,32 @@ class Runtime:
                 changes["openings"], changes["object_moves"], changes["person_moves"],
             )
 
-    def _check_start(self, state: ControllerState) -> None:
+    def _check_start(self, state: ControllerState) -> bool:
+        """Make the robot start where the controller does; True when it was placed there.
+
+        A robot that can be placed (the simulated house) is put at a free point
+        of the controller's start region when the spec starts it elsewhere than
+        the map; a real robot cannot be, so that is an error naming both regions.
+        """
         if self.location is None:
-            return
+            return False
         believed = state.values.get(self.location.name)
         actual = self.robot.region()
-        if believed != actual:
-            where = f" in {self.labels['map']}" if self.labels.get("map") else ""
-            raise SemplanError(
-                Diagnostic(
-                    f"the controller starts in {believed} but the robot stands in {actual}"
-                    f" (start {tuple(self.robot.pose())}{where})",
-                    self.location.origin,
-                    hint="make the spec's start region agree with the robot's start (the map's, for the simulated house)",
-                )
+        if believed == actual:
+            return False
+        place = getattr(self.robot, "place_in", None)
+        if place is not None:
+            place(str(believed))
+            return True
+        where = f" in {self.labels['map']}" if self.labels.get("map") else ""
+        raise SemplanError(
+            Diagnostic(
+                f"the controller starts in {believed} but the robot stands in {actual}"
+                f" (start {tuple(self.robot.pose())}{where})",
+                self.location.origin,
+                hint="make the spec's start region agree with the robot's start",
             )
+        )
 
     def _loop(self, trace: Trace, state: ControllerState) -> None:
         #: controller states met since the robot last did anything; meeting one again means a loop of idling

@@ -77,6 +77,10 @@ class SimRobot:
     def pose(self) -> Pose:
         return self.world.pose
 
+    def place_in(self, region: str) -> None:
+        """Put the robot at a free point of ``region``: a spec may start it elsewhere than the map does."""
+        self.world.pose = self.floorplan.free_point_in_region(region)
+
     def region(self) -> str | None:
         return self.world.region
 
