@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from semplan.execution import SYNC_POLICIES, parse_scenario, simulate
-from semplan.execution.executor import SAMPLING_PERIOD
+from semplan.execution.policies import SAMPLING_PERIOD
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.motion.roadmap import Roadmap
 from semplan.world.loader import load_floorplan

@@ -3,29 +3,32 @@
 ``simulate(strategy, floorplan, planner, scenario, seed=, max_steps=, sync=)``
 returns a :class:`Trace`; action primitives are looked up by verb in a registry
 that :func:`register_primitive` extends.
+
+The names below are imported on first use, so that ``semplan.execution.policies``
+(all the command line needs to list its options) does not pull in the planner.
 """
 
-from semplan.execution.executor import SYNC_POLICIES, Executor, check_runnable, simulate, violated_assumptions
-from semplan.execution.primitives import Outcome, known_verbs, primitive, register_primitive
-from semplan.execution.scenario import Scenario, check_scenario, load_scenario, parse_scenario
-from semplan.execution.trace import StepRecord, Trace
-from semplan.execution.world import SimWorld
+from semplan.lazy import lazy_exports
 
-__all__ = [
-    "SYNC_POLICIES",
-    "Executor",
-    "Outcome",
-    "Scenario",
-    "SimWorld",
-    "StepRecord",
-    "Trace",
-    "check_runnable",
-    "check_scenario",
-    "known_verbs",
-    "load_scenario",
-    "parse_scenario",
-    "primitive",
-    "register_primitive",
-    "simulate",
-    "violated_assumptions",
-]
+_HOME = {
+    "SYNC_POLICIES": "policies",
+    "Executor": "executor",
+    "check_runnable": "executor",
+    "simulate": "executor",
+    "violated_assumptions": "executor",
+    "Outcome": "primitives",
+    "known_verbs": "primitives",
+    "primitive": "primitives",
+    "register_primitive": "primitives",
+    "Scenario": "scenario",
+    "check_scenario": "scenario",
+    "load_scenario": "scenario",
+    "parse_scenario": "scenario",
+    "StepRecord": "trace",
+    "Trace": "trace",
+    "SimWorld": "world",
+}
+
+__all__ = sorted(_HOME)
+
+__getattr__ = lazy_exports(__name__, _HOME)

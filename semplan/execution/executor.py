@@ -11,10 +11,10 @@ complete, so regions crossed on the way are recorded but never reported.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 from semplan.errors import Diagnostic, SemplanError
 from semplan.execution.context import ActionContext, Planner
+from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 from semplan.execution.primitives import Outcome, known_verbs, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime, check_scenario
 from semplan.execution.trace import StepRecord, Trace
@@ -23,41 +23,6 @@ from semplan.logic.expr import Compare, Value, evaluate, leaves
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
 from semplan.synthesis.controller import ControllerState, Strategy
 from semplan.world.model import Floorplan
-
-DEFAULT_MAX_STEPS = 60
-#: seconds between two samplings under the periodic policy
-SAMPLING_PERIOD = 1.0
-
-
-@dataclass(frozen=True)
-class SyncPolicy:
-    name: str
-    description: str
-    #: cut a move short, sample and consult the controller, whenever A(x, y) changes on the way
-    interrupt_on_region_change: bool = False
-    #: cut a move short, sample and consult the controller, when a step has lasted this long (seconds)
-    period: float | None = None
-
-
-SYNC_POLICIES = {
-    p.name: p
-    for p in (
-        SyncPolicy(
-            "on-completion",
-            "sample the sensors and consult the controller when the step's move and actions are complete",
-        ),
-        SyncPolicy(
-            "on-region-change",
-            "also stop, sample and consult the controller whenever the robot's region changes during a move",
-            interrupt_on_region_change=True,
-        ),
-        SyncPolicy(
-            "periodic",
-            f"sample and consult the controller every {SAMPLING_PERIOD:g} s of simulated time, cutting moves short",
-            period=SAMPLING_PERIOD,
-        ),
-    )
-}
 
 
 def location_variable(spec: GR1Spec) -> Variable | None:

@@ -23,8 +23,8 @@ import numpy as np
 from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
-from scipy.stats import qmc
 
+from semplan.motion.halton import ScrambledHalton
 from semplan.motion.path import Path
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
@@ -258,7 +258,7 @@ def _free_halton_points(checker: ValidityChecker, count: int, seed: int) -> np.n
     if count == 0 or box_area <= 0:
         return np.empty((0, 2))
     free_fraction = max(1.0 - checker.obstacles.intersection(space.polygon).area / box_area, 0.01)
-    sampler = qmc.Halton(d=2, scramble=True, seed=seed)
+    sampler = ScrambledHalton(seed)
     found, have, drawn, budget = [], 0, 0, 4 * int(count / free_fraction) + 64
     while have < count and drawn < budget:
         batch = int(1.1 * (count - have) / free_fraction) + 16

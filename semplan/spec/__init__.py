@@ -2,10 +2,14 @@
 
 ``compile_file`` is what the CLI and the other stages call; ``parse_file``
 gives the syntax tree with spans (for a formatter or a language server).
-The language is described in docs/language.md.
+The language is described in docs/language.md. The compiler (which loads maps,
+with shapely) is imported on first use, so the formatter does not pay for it.
 """
 
-from semplan.spec.compiler import compile_file, compile_text
-from semplan.spec.parser import parse_file, parse_text
+from semplan.lazy import lazy_exports
 
-__all__ = ["compile_file", "compile_text", "parse_file", "parse_text"]
+_HOME = {"compile_file": "compiler", "compile_text": "compiler", "parse_file": "parser", "parse_text": "parser"}
+
+__all__ = sorted(_HOME)
+
+__getattr__ = lazy_exports(__name__, _HOME)

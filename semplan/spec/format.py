@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedInput
 
-from semplan.spec.parser import GRAMMAR_PATH, parse_text
+from semplan.spec.parser import GRAMMAR_PATH, grammar_cache, parse_text
 
 #: tokens after which no space follows
 _NO_SPACE_AFTER = frozenset({"(", ".."})
@@ -70,6 +70,7 @@ def _token_parser() -> tuple[Lark, _CommentSink, threading.Lock]:
         keep_all_tokens=True,
         maybe_placeholders=False,
         lexer_callbacks={"COMMENT": sink},
+        cache=grammar_cache("formatter"),
     )
     return lark, sink, threading.Lock()
 

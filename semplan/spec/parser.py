@@ -13,6 +13,7 @@ import contextlib
 import difflib
 import functools
 import gc
+import os
 import re
 import threading
 from dataclasses import replace
@@ -388,6 +389,24 @@ class _SpecLexer(Lexer):
             yield token
 
 
+def grammar_cache(purpose: str) -> str | bool:
+    """Where Lark keeps the analysed grammar for ``purpose`` between runs, or False for no cache.
+
+    Building the LALR tables takes ~0.2 s, most of a ``check syntax``; the cache
+    (keyed by a hash of the grammar and the options, so an edited grammar is
+    rebuilt) makes it ~0.01 s. It lives in the user's own cache folder, never a
+    shared one, because Lark reads it with pickle.
+    """
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "semplan"
+    try:
+        base.mkdir(mode=0o700, parents=True, exist_ok=True)
+    except OSError:
+        return False
+    if not os.access(base, os.W_OK) or base.stat().st_uid != os.getuid():
+        return False
+    return str(base / f"grammar-{purpose}.lark-cache")
+
+
 @functools.lru_cache(maxsize=1)
 def _parser() -> tuple[Lark, _Builder]:
     builder = _Builder()
@@ -398,6 +417,7 @@ def _parser() -> tuple[Lark, _Builder]:
         transformer=builder,
         keep_all_tokens=True,
         maybe_placeholders=False,
+        cache=grammar_cache("parser"),
     )
     return lark, builder
 

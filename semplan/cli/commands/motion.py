@@ -6,7 +6,6 @@ import math
 import sys
 
 import click
-import numpy as np
 from rich.table import Table
 
 from semplan.cli.common import EXIT_NEGATIVE, console, emit_json, json_option, user_errors
@@ -35,6 +34,8 @@ def _place(floorplan, text: str, option: str) -> tuple[tuple[float, float] | Non
 
 def _why_not_free(plan, checker, point, text: str) -> str | None:
     """Why the robot cannot stand at ``point`` (outside the map, or its disc on an obstacle), or None."""
+    import numpy as np
+
     if checker.points_valid(np.array([point]))[0]:
         return None
     if plan.abstraction(*point) is None:

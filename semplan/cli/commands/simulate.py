@@ -25,7 +25,7 @@ DERAILED = ("assumption-violated", "blocked")
 
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
     @main.command()
     @spec_argument

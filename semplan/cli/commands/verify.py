@@ -17,7 +17,6 @@ from semplan.cli.common import (
     spec_argument,
     user_errors,
 )
-from semplan.synthesis.controller import ExplicitController
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -40,6 +39,7 @@ def register(main: click.Group, check: click.Group) -> None:
 
         Exit 0: the controller satisfies the spec; 1: it violates it; 2: input error.
         """
+        from semplan.synthesis.controller import ExplicitController
         from semplan.synthesis.verifier import verify
 
         gr1 = load_gr1(spec, map_path)

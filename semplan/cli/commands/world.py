@@ -4,12 +4,15 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 import click
 from rich.table import Table
 
 from semplan.cli.common import EXIT_NEGATIVE, FiniteFloat, console, emit_json, json_option, user_errors
-from semplan.world import Floorplan, load_floorplan
+
+if TYPE_CHECKING:
+    from semplan.world import Floorplan
 
 floorplan_argument = click.argument("floorplan", type=click.Path(dir_okay=False))
 
@@ -92,6 +95,8 @@ def register(main: click.Group, check: click.Group) -> None:
 
         Exit 0 when the map is valid, 2 with a positioned error otherwise.
         """
+        from semplan.world import load_floorplan
+
         plan = load_floorplan(floorplan)
         if as_json:
             emit_json({"ok": True, "floorplan": floorplan_json(plan)})
@@ -115,6 +120,8 @@ def register(main: click.Group, check: click.Group) -> None:
         Exit 1 when the point is outside every region. Negative coordinates
         may be written as they are: `map locate house.yaml -1 3`.
         """
+        from semplan.world import load_floorplan
+
         region = load_floorplan(floorplan).abstraction(x, y)
         if as_json:
             emit_json({"ok": True, "point": [x, y], "region": region})

@@ -1,0 +1,26 @@
+"""Package front doors that import their modules on first use.
+
+``semplan.cli`` must start fast (issue 11: ``--help`` in 0.15 s), and importing
+a package runs its ``__init__``: a front door that imported every module would
+drag the solver, the planner or shapely into commands that need none of them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from importlib import import_module
+from typing import Any
+
+
+def lazy_exports(package: str, homes: dict[str, str]) -> Callable[[str], Any]:
+    """A module ``__getattr__`` for ``package`` that imports ``name`` from its submodule ``homes[name]``."""
+    namespace = import_module(package).__dict__
+
+    def __getattr__(name: str) -> Any:
+        if name not in homes:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        value = getattr(import_module(f"{package}.{homes[name]}"), name)
+        namespace[name] = value
+        return value
+
+    return __getattr__

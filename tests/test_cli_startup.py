@@ -1,0 +1,62 @@
+"""Start-up: a command imports only what it uses (issue 11; the timings are in bench/latency.py)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from semplan.motion.halton import ScrambledHalton
+
+HEAVY = ("scipy", "shapely", "numpy", "dd", "networkx", "lark", "yaml")
+
+
+def imported_after(code: str) -> set[str]:
+    """The top-level packages a fresh interpreter has loaded after running ``code``."""
+    probe = code + "\nimport sys, json\nprint(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    return set(json.loads(done.stdout.splitlines()[-1]))
+
+
+def test_importing_the_command_line_loads_no_solver_geometry_or_numerics():
+    assert imported_after("import semplan.cli") & set(HEAVY) == set()
+
+
+def test_help_loads_no_solver_geometry_or_numerics():
+    code = "from semplan.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass"
+    assert imported_after(code) & set(HEAVY) == set()
+
+
+def test_fmt_loads_the_grammar_but_no_compiler_geometry_or_solver(tmp_path):
+    spec = tmp_path / "s.spec"
+    spec.write_text("sensor s\nalways s\n", encoding="utf-8")
+    code = f"from semplan.cli import main\ntry:\n    main(['fmt', '--check', {str(spec)!r}])\nexcept SystemExit:\n    pass"
+    loaded = imported_after(code)
+    assert "lark" in loaded
+    assert loaded & {"scipy", "shapely", "numpy", "dd", "networkx", "yaml"} == set()
+
+
+def test_simulating_does_not_import_scipy_stats():
+    code = "import semplan.execution.executor, semplan.motion.roadmap"
+    probe = code + "\nimport sys\nprint('scipy.stats' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"
+
+
+def test_halton_points_are_seeded_and_continue_the_sequence():
+    assert np.array_equal(ScrambledHalton(3).random(50), ScrambledHalton(3).random(50))
+    assert not np.array_equal(ScrambledHalton(3).random(50), ScrambledHalton(4).random(50))
+    sampler = ScrambledHalton(7)
+    assert np.array_equal(np.concatenate([sampler.random(20), sampler.random(30)]), ScrambledHalton(7).random(50))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 12345])
+def test_halton_points_stratify_every_base(seed):
+    """The first b**m points put one coordinate in each interval of width b**-m: what makes the samples even."""
+    for column, base, m in ((0, 2, 10), (1, 3, 6)):
+        first = ScrambledHalton(seed).random(base ** m)[:, column]
+        assert first.min() >= 0.0 and first.max() < 1.0
+        assert sorted(np.floor(first * base ** m).astype(int)) == list(range(base ** m))
