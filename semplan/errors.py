@@ -7,7 +7,9 @@ the source line and a caret) and exit with code 2 instead of a traceback.
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -120,22 +122,73 @@ class SemplanError(Exception):
         return "\n".join(d.render() for d in self.diagnostics)
 
 
-def read_user_file(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> str:
-    """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
+#: the largest file read as a spec, map, scenario or controller, unless the user raises it
+DEFAULT_MAX_INPUT_MB = 50.0
 
-    A byte order mark is dropped; a file that is not UTF-8 is reported at its
-    first bad byte. ``span`` is where the file was named (an include line), if
-    anywhere; ``kind`` ("scenario") names what the file was meant to be.
+
+def max_input_bytes() -> int:
+    """The size cap on input files: ``SEMPLAN_MAX_INPUT_MB`` (``semplan --max-input-mb``) or 50 MB."""
+    try:
+        megabytes = float(os.environ.get("SEMPLAN_MAX_INPUT_MB", DEFAULT_MAX_INPUT_MB))
+    except ValueError:
+        megabytes = DEFAULT_MAX_INPUT_MB
+    return int(megabytes * 1024 * 1024) if megabytes > 0 else int(DEFAULT_MAX_INPUT_MB * 1024 * 1024)
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a regular file"
+
+
+def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> bytes:
+    """The bytes of a file the user named: a regular file (symlinks followed) of at most :func:`max_input_bytes`.
+
+    A device, FIFO or socket is refused before a byte is read (``/dev/zero``
+    never ends, a FIFO without a writer never answers), so is a file over the cap.
     """
     named = f"{kind} {path}" if kind else str(path)
+    limit = max_input_bytes()
     try:
-        data = Path(path).read_bytes()
+        # O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused right after
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise SemplanError(f"cannot read {named}: no such file", span) from None
     except IsADirectoryError:
         raise SemplanError(f"cannot read {named}: it is a directory, not a file", span) from None
     except OSError as exc:
         raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise SemplanError(f"cannot read {named}: it is a directory, not a file", span)
+        if not stat.S_ISREG(info.st_mode):
+            raise SemplanError(f"cannot read {named}: it is {_file_kind(info.st_mode)}, not a regular file", span)
+        too_big = (f"cannot read {named}: it is larger than the limit of {limit / 2 ** 20:g} MB "
+                   "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
+        if info.st_size > limit:
+            raise SemplanError(too_big, span)
+        os.set_blocking(fd, True)
+        try:
+            data = fh.read(limit + 1)
+        except OSError as exc:
+            raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    if len(data) > limit:
+        raise SemplanError(too_big, span)
+    return data
+
+
+def read_user_file(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> str:
+    """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
+
+    Read by :func:`read_user_bytes`. A byte order mark is dropped; a file that
+    is not UTF-8 is reported at its first bad byte. ``span`` is where the file
+    was named (an include line), if anywhere; ``kind`` ("scenario") names what
+    the file was meant to be.
+    """
+    data = read_user_bytes(path, span, kind)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -9,6 +9,7 @@ so adding a command touches one file.
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 
 import click
@@ -20,7 +21,11 @@ from semplan.cli.common import JsonErrorsGroup
 
 @click.group(cls=JsonErrorsGroup, context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(__version__, prog_name="semplan")
-def main() -> None:
+@click.option(
+    "--max-input-mb", type=click.FloatRange(min=0, min_open=True), default=None, metavar="MB",
+    help="Largest spec, map, scenario or controller file read (default 50; also SEMPLAN_MAX_INPUT_MB).",
+)
+def main(max_input_mb: float | None) -> None:
     """Reactive task planning for household robots.
 
     Write the rules in structured English (a .spec file), point at a floorplan
@@ -37,6 +42,8 @@ def main() -> None:
 
     Exit codes: 0 ok, 1 negative answer (e.g. unrealizable), 2 usage or input error.
     """
+    if max_input_mb is not None:
+        os.environ["SEMPLAN_MAX_INPUT_MB"] = repr(max_input_mb)  # read by semplan.errors.read_user_bytes
 
 
 @main.group()

@@ -7,7 +7,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ from typing import Any
 import click
 from rich.console import Console
 
+from semplan.cli.outputs import OutputFiles, write_output  # noqa: F401 (the commands import them from here)
 from semplan.errors import Diagnostic, SemplanError
 
 #: human output goes to stdout; diagnostics to stderr
@@ -85,37 +85,24 @@ def user_errors(fn: Callable) -> Callable:
         except KeyboardInterrupt:
             err_console.print("interrupted")
             sys.exit(130)
+        except OSError as exc:
+            # what no reader or writer turned into a SemplanError: standard output on a full disk or a closed pipe
+            _give_up_on_stdout()
+            what = f"cannot use {exc.filename}" if exc.filename else "cannot write standard output"
+            err_console.print(f"error: {what}: {exc.strerror or exc}", markup=False, highlight=False)
+            sys.exit(EXIT_INPUT)
 
     return wrapper
 
 
-def _umask() -> int:
-    """The process umask (mkstemp creates files 0600; outputs should get the usual mode)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Path, ...] = ()) -> None:
-    """Write a file the user named, atomically; refuse to write over an input file."""
-    target = Path(path)
-    for p in protected:
-        try:
-            if target.exists() and target.resolve() == Path(p).resolve():
-                raise SemplanError(f"refusing to write {path}: it is one of the input files")
-        except OSError:
-            continue
-    target.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(text, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+def _give_up_on_stdout() -> None:
+    """Point standard output at /dev/null, so the interpreter's last flush of it cannot fail a second time."""
     try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, target)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError):
+        pass
 
 
 class FiniteFloat(click.ParamType):
@@ -153,8 +140,6 @@ map_option = click.option(
 
 def load_gr1(spec_path: str, map_path: str | None = None):
     """The GR(1) form of a ``.spec`` file (compiled) or a ``.slugsin`` file (read as it is)."""
-    if not Path(spec_path).is_file():
-        raise SemplanError(f"{spec_path}: no such file")
     if spec_path.endswith(".slugsin"):
         from semplan.logic.slugsin import read_slugsin
 

@@ -10,6 +10,7 @@ collected per statement so one run reports every broken rule.
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -58,8 +59,13 @@ def _not_a_file(written: str, target: Path) -> str | None:
     """Why a quoted file name cannot be read although ``target`` exists or nothing was named, else None."""
     if not written.strip():
         return "the file name is empty"
-    if target.is_dir():
-        return f"{target} is a directory, not a file"
+    if any(len(os.fsencode(part)) > 255 for part in target.parts):
+        return "a part of the file name is longer than 255 bytes"
+    try:
+        if target.is_dir():
+            return f"{target} is a directory, not a file"
+    except OSError as exc:  # a folder on the way that may not be read
+        return exc.strerror or str(exc)
     return None
 
 

@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from semplan.errors import SemplanError
+from semplan.errors import SemplanError, read_user_file
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import BoolDomain, EnumDomain, GR1Spec, IntDomain, Variable
 
@@ -103,9 +103,9 @@ class ExplicitController:
                 spec = GR1Spec(variables=variables, name=data.get("spec", ""))
             else:
                 check_same_variables(spec, variables, source)
-            states = [ControllerState(int(s["id"]), dict(s["values"]), int(s.get("goal", 0))) for s in data["states"]]
-            successors = {int(s["id"]): [int(t) for t in s["successors"]] for s in data["states"]}
-            initial = [int(i) for i in data["initial"]]
+            states = [ControllerState(_whole(s["id"]), dict(s["values"]), _whole(s.get("goal", 0))) for s in data["states"]]
+            successors = {_whole(s["id"]): [_whole(t) for t in s["successors"]] for s in data["states"]}
+            initial = [_whole(i) for i in data["initial"]]
         except (KeyError, TypeError, ValueError) as exc:
             raise SemplanError(f"{source}: malformed controller file ({exc.__class__.__name__}: {exc})") from None
         known = {s.id for s in states}
@@ -120,18 +120,23 @@ class ExplicitController:
 
     @classmethod
     def load(cls, path: str, spec: GR1Spec | None = None) -> "ExplicitController":
+        text = read_user_file(path, kind="controller")
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
-        except OSError as exc:
-            raise SemplanError(f"cannot read controller {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise SemplanError(f"{path}: not a controller file (not UTF-8 text)") from None
+            data = json.loads(text)
+        except RecursionError:
+            raise SemplanError(f"{path}: not a controller file (its JSON is nested too deeply)") from None
         except json.JSONDecodeError as exc:
             from semplan.errors import Diagnostic, SourceSpan
 
             raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
         return cls.from_json(data, spec, source=path)
+
+
+def _whole(value) -> int:
+    """A state id or goal index as written in a controller file: an integer (``1e400`` or ``2.5`` is not one)."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{str(value)[:40]!r} is not a whole number")
+    return value
 
 
 def check_same_variables(spec: GR1Spec, declared: tuple[Variable, ...], source: str) -> None:

@@ -106,6 +106,7 @@ def register(main: click.Group, check: click.Group) -> None:
         Exit codes: 0 compiled, 2 the spec has errors (printed as file:line:col).
         With --json the result is wrapped in {"ok": true, "format": ..., "output": ...}.
         """
+        output = None if output == "-" else output  # '-' is standard output, the default
         compiled = _compile(spec, map_path)
         text = render(compiled, fmt)
         if output:

@@ -7,7 +7,8 @@ import sys
 
 import click
 
-from semplan.cli.common import EXIT_NEGATIVE, emit_json, json_option, user_errors, write_output
+from semplan.cli.common import EXIT_NEGATIVE, emit_json, json_option, user_errors
+from semplan.cli.outputs import rewrite_in_place
 from semplan.errors import SemplanError
 
 
@@ -35,12 +36,13 @@ def register(main: click.Group, check: click.Group) -> None:
         written, so a syntax error in one leaves all of them untouched.
         """
         from semplan.spec.format import format_text
-        from semplan.spec.parser import read_source
+        from semplan.spec.parser import parse_text, read_source
 
         results, diagnostics = [], []
         for path in specs:
             try:
                 before = read_source(path)
+                parse_text(before, path)  # what the parser rejects is not formatted: its words could change
                 results.append((path, before, format_text(before, path)))
             except SemplanError as exc:
                 diagnostics.extend(exc.diagnostics)
@@ -51,7 +53,7 @@ def register(main: click.Group, check: click.Group) -> None:
         for path, before, after in results:
             changed = before != after
             if changed and write:
-                write_output(path, after)
+                rewrite_in_place(path, after)
             entry = {"file": path, "changed": changed, "written": changed and write}
             if show_diff:
                 entry["diff"] = _unified_diff(path, before, after)

@@ -8,6 +8,7 @@ import click
 
 from semplan.cli.common import (
     EXIT_NEGATIVE,
+    OutputFiles,
     console,
     emit_json,
     json_option,
@@ -16,7 +17,6 @@ from semplan.cli.common import (
     spec_argument,
     spec_inputs,
     user_errors,
-    write_output,
 )
 from semplan.errors import SemplanError
 
@@ -64,16 +64,19 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"{spec}: simulate needs a floorplan: give --map or a map line in the spec")
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
+        inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
+        outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, inputs)
         strategy = _strategy(gr1, controller_path, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
-        inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
+        pictures = {}
         if render_path:
-            _write_picture(render_path, floorplan, trace, roadmap if show_roadmap else None, inputs)
+            pictures[render_path] = _picture(render_path, floorplan, trace, roadmap if show_roadmap else None)
         if animate_path:
             from semplan.render.animate import render_animation_html
 
-            write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
+            pictures[animate_path] = render_animation_html(floorplan, trace, roadmap if show_roadmap else None)
+        outputs.write(pictures)
         if as_json:
             emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
         else:
@@ -106,8 +109,8 @@ def _strategy(gr1, controller_path: str | None, as_json: bool):
     return result.strategy
 
 
-def _write_picture(path: str, floorplan, trace, roadmap, inputs) -> None:
+def _picture(path: str, floorplan, trace, roadmap) -> str | bytes:
     from semplan.render.svg import render_trace_svg, svg_to_png
 
     svg = render_trace_svg(floorplan, trace, roadmap)
-    write_output(path, svg_to_png(svg) if path.lower().endswith(".png") else svg, inputs)
+    return svg_to_png(svg) if path.lower().endswith(".png") else svg

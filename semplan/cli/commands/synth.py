@@ -12,6 +12,7 @@ from rich.table import Table
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
+    OutputFiles,
     console,
     emit_json,
     err_console,
@@ -21,7 +22,6 @@ from semplan.cli.common import (
     spec_argument,
     spec_inputs,
     user_errors,
-    write_output,
 )
 
 semantics_option = click.option(
@@ -138,11 +138,15 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.synthesis.solver import Solver
 
         gr1 = load_gr1(spec, map_path)
-        inputs = spec_inputs(gr1, spec, map_path)
+        outputs = OutputFiles(
+            {"-o": output, "--dot": dot_path, "--slugs-json": slugs_json, "--counterstrategy": counter_path,
+             "--counterstrategy-dot": counter_dot},
+            spec_inputs(gr1, spec, map_path), json_on_stdout=as_json,
+        )
         with _status("solving the GR(1) game", as_json):
             result = Solver(gr1, semantics, reorder=not no_reorder).solve(strategy=True, counterstrategy=True)
         document = {"ok": result.realizable, **result.to_json()}
-        written = []
+        contents = {}
         if result.realizable:
             with _status("extracting the explicit controller", as_json):
                 controller = extract_explicit(result.strategy, minimize=minimize)
@@ -152,8 +156,7 @@ def register(main: click.Group, check: click.Group) -> None:
                                  (dot_path, lambda: controller_to_dot(controller)),
                                  (slugs_json, lambda: json.dumps(to_slugs_json(controller), indent=1))):
                 if path:
-                    write_output(path, render() + ("" if path == dot_path else "\n"), protected=inputs)
-                    written.append(path)
+                    contents[path] = render() + ("" if path == dot_path else "\n")
             document["states"] = len(controller.states)
         else:
             counter = result.counterstrategy
@@ -162,19 +165,19 @@ def register(main: click.Group, check: click.Group) -> None:
             for path, render in ((counter_path, lambda: json.dumps(counter.to_json(), indent=1, default=str) + "\n"),
                                  (counter_dot, lambda: counterstrategy_to_dot(counter))):
                 if path:
-                    write_output(path, render(), protected=inputs)
-                    written.append(path)
+                    contents[path] = render()
         document["stats"] = result.stats
-        document["written"] = written
+        document["written"] = written = outputs.write(contents)
         if as_json:
             emit_json(document)
         else:
-            console.print(_verdict_line(result), markup=False, highlight=False)
+            report = err_console if outputs.uses_stdout else console
+            report.print(_verdict_line(result), markup=False, highlight=False)
             if not result.realizable:
-                console.print("how the environment wins:", markup=False, highlight=False)
+                report.print("how the environment wins:", markup=False, highlight=False)
                 for line in document["playout"]:
-                    console.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
-            console.print(_timing_table(result.stats))
+                    report.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
+            report.print(_timing_table(result.stats))
             for path in written:
-                console.print(f"wrote {path}", markup=False, highlight=False)
+                report.print(f"wrote {path}", markup=False, highlight=False)
         sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
