@@ -1,0 +1,316 @@
+"""Files at the edges (issue 9, items 1, 2, 4-6 and 8): special files, OS errors, signals, fmt, deep nesting."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from semplan.cli import main
+from semplan.cli.outputs import OutputFiles, rewrite_in_place
+from semplan.errors import SemplanError, read_user_file
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = "sensor s\naction beep\nif s then beep\n"
+
+
+@pytest.fixture
+def house(tmp_path):
+    shutil.copytree(ROOT / "specs", tmp_path / "specs")
+    shutil.copytree(ROOT / "maps", tmp_path / "maps")
+    return tmp_path
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    spec = tmp_path / "tiny.spec"
+    spec.write_text(TINY, encoding="utf-8")
+    return spec
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def semplan(*args, **kwargs):
+    """A whole process, where the file descriptors are real (CliRunner replaces stdout)."""
+    code = "from semplan.cli import main; main()"
+    return subprocess.run([sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, **kwargs)
+
+
+def one_line_error(result) -> str:
+    assert "Traceback" not in result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stderr
+    return lines[0]
+
+
+# ---- item 1: outputs that are not regular files
+
+
+@pytest.mark.parametrize("device", ["/dev/null", "/dev/stdout"])
+def test_an_output_on_a_device_is_written_through_not_replaced(tiny, device):
+    before = os.lstat(device)
+    result = semplan("compile", tiny, "-o", device)
+    assert result.returncode == 0, result.stderr
+    after = os.lstat(device)
+    assert (stat.S_IFMT(after.st_mode), after.st_ino) == (stat.S_IFMT(before.st_mode), before.st_ino)
+    if device == "/dev/stdout":
+        assert '"format": "semplan-gr1"' in result.stdout
+
+
+def test_a_full_device_is_an_input_error_in_one_line(tiny):
+    result = semplan("compile", tiny, "-o", "/dev/full")
+    assert result.returncode == 2
+    assert "No space left" in one_line_error(result)
+    assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+
+
+def test_dash_is_standard_output_for_synth(house):
+    result = semplan("synth", house / "specs" / "beer.spec", "-o", "-", cwd=house)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["format"] == "semplan-controller"
+    assert "realizable" in result.stderr
+    assert not (house / "-").exists()
+
+
+def test_dash_and_json_both_on_stdout_is_refused(house):
+    result = run("synth", house / "specs" / "beer.spec", "-o", "-", "--json")
+    assert result.exit_code == 2
+    assert "both write to standard output" in result.output
+
+
+def test_a_fifo_without_a_reader_is_an_error_not_a_hang(tiny, tmp_path):
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    result = semplan("compile", tiny, "-o", fifo, timeout=60)
+    assert result.returncode == 2
+    assert "no process reads" in one_line_error(result)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+
+
+def test_a_directory_is_not_an_output(tiny, tmp_path):
+    result = run("compile", tiny, "-o", tmp_path)
+    assert result.exit_code == 2
+    assert "is a directory" in result.output
+
+
+# ---- item 2: special input files
+
+
+@pytest.mark.parametrize("command", [
+    ["check", "map", "/dev/zero"],
+    ["check", "realizability", "/dev/urandom"],
+    ["check", "controller", "{spec}", "/dev/zero"],
+    ["simulate", "{spec}", "--scenario", "/dev/zero"],
+])
+def test_devices_are_refused_before_a_byte_is_read(house, command):
+    args = [a.format(spec=house / "specs" / "beer.spec") for a in command]
+    result = semplan(*args, timeout=120)
+    assert result.returncode == 2
+    assert "character device, not a regular file" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_spec_symlinked_to_a_device_is_refused(tmp_path):
+    link = tmp_path / "zero.spec"
+    link.symlink_to("/dev/zero")
+    result = semplan("check", "syntax", link, timeout=60)
+    assert result.returncode == 2
+    assert "not a regular file" in one_line_error(result)
+
+
+def test_a_fifo_map_is_refused_without_waiting_for_a_writer(tmp_path):
+    fifo = tmp_path / "map.yaml"
+    os.mkfifo(fifo)
+    result = semplan("check", "map", fifo, timeout=60)
+    assert result.returncode == 2
+    assert "FIFO" in one_line_error(result)
+
+
+def test_input_size_is_capped_and_the_cap_can_be_raised(tmp_path, monkeypatch):
+    big = tmp_path / "big.spec"
+    big.write_text(TINY + "# padding\n" * 120_000, encoding="utf-8")  # ~1.3 MB
+    monkeypatch.setenv("SEMPLAN_MAX_INPUT_MB", "1")
+    with pytest.raises(SemplanError, match="larger than the limit of 1 MB"):
+        read_user_file(big)
+    result = semplan("--max-input-mb", "1", "check", "syntax", big)
+    assert result.returncode == 2 and "--max-input-mb" in result.stderr
+    assert semplan("--max-input-mb", "2", "check", "syntax", big).returncode == 0
+
+
+# ---- item 4: OS errors
+
+
+def test_a_read_only_output_folder_is_one_line(tiny, tmp_path):
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only folders")
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        result = semplan("compile", tiny, "-o", folder / "x.json")
+    finally:
+        folder.chmod(0o700)
+    assert result.returncode == 2
+    assert "Permission denied" in one_line_error(result)
+
+
+@pytest.mark.parametrize("output", ["{tiny}/x.json", "/proc/semplan-test/x.json", "/proc/x.json", "{long}.json"])
+def test_unwritable_outputs_are_one_line_errors(tiny, output):
+    named = output.format(tiny=tiny, long="n" * 300)
+    result = semplan("compile", tiny, "-o", named)
+    assert result.returncode == 2
+    one_line_error(result)
+
+
+def test_standard_output_on_a_full_device_is_one_line(tiny):
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-c", "from semplan.cli import main; main()", "compile", str(tiny)],
+                                stdout=full, stderr=subprocess.PIPE, text=True)
+    assert result.returncode == 2
+    assert "standard output" in result.stderr and "Traceback" not in result.stderr
+    assert "Exception ignored" not in result.stderr
+
+
+def test_names_over_255_bytes_in_map_and_include_are_input_errors(tmp_path):
+    long = "m" * 300
+    spec = tmp_path / "s.spec"
+    spec.write_text(f'include "{long}.spec"\n' + TINY, encoding="utf-8")
+    result = semplan("check", "syntax", spec)
+    assert result.returncode == 2 and "255 bytes" in result.stderr and "Traceback" not in result.stderr
+    spec.write_text(TINY, encoding="utf-8")
+    result = semplan("check", "syntax", spec, "--map", f"{long}.yaml")
+    assert result.returncode == 2 and "255 bytes" in result.stderr and "Traceback" not in result.stderr
+
+
+# ---- item 5: several outputs, interrupts
+
+
+def test_a_bad_second_output_leaves_the_first_unwritten(house, tmp_path):
+    first = tmp_path / "out" / "c.json"
+    result = run("synth", house / "specs" / "beer.spec", "-o", first, "--dot", house / "specs" / "beer.spec")
+    assert result.exit_code == 2
+    assert not first.exists()
+
+
+def test_two_options_naming_one_file_are_refused(house, tmp_path):
+    target = tmp_path / "x"
+    result = run("synth", house / "specs" / "beer.spec", "-o", target, "--dot", target)
+    assert result.exit_code == 2
+    assert "-o and --dot both name" in result.output
+    assert not target.exists()
+
+
+def test_an_output_hard_linked_to_an_input_is_refused(house, tmp_path):
+    rules = house / "specs" / "house-rules.spec"
+    link = tmp_path / "alias.json"
+    os.link(rules, link)
+    before = rules.read_bytes()
+    result = run("synth", house / "specs" / "beer.spec", "-o", link)
+    assert result.exit_code == 2 and "input files" in result.output
+    assert rules.read_bytes() == before
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_no_temporary_file_survives_a_signal_during_a_write(tmp_path, signum):
+    """The signal arrives after the temporary file is written, just before it would be renamed."""
+    target = tmp_path / "out.json"
+    code = f"""
+import os, signal
+from semplan.cli import outputs
+outputs.os.replace = lambda *a: os.kill(os.getpid(), {int(signum)})
+outputs.OutputFiles({{'-o': {str(target)!r}}}).write({{{str(target)!r}: 'x' * 1_000_000}})
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode != 0
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_outputs_must_be_checked_before_they_are_written(tmp_path):
+    outputs = OutputFiles({"-o": tmp_path / "a"})
+    with pytest.raises(ValueError):
+        outputs.write({str(tmp_path / "b"): "x"})
+
+
+# ---- item 6: fmt keeps what a file is, and formats only what parses
+
+UGLY = "sensor s\naction beep\nIF   s then beep\n"
+
+
+def test_fmt_keeps_the_mode(tmp_path):
+    spec = tmp_path / "a.spec"
+    spec.write_text(UGLY, encoding="utf-8")
+    spec.chmod(0o600)
+    assert run("fmt", spec).exit_code == 0
+    assert spec.read_text(encoding="utf-8") == TINY
+    assert stat.S_IMODE(spec.stat().st_mode) == 0o600
+
+
+def test_fmt_formats_the_file_a_symlink_points_to_and_keeps_the_link(tmp_path):
+    real = tmp_path / "real.spec"
+    real.write_text(UGLY, encoding="utf-8")
+    link = tmp_path / "link.spec"
+    link.symlink_to(real.name)
+    assert run("fmt", link).exit_code == 0
+    assert link.is_symlink()
+    assert real.read_text(encoding="utf-8") == TINY
+
+
+def test_fmt_keeps_hard_links(tmp_path):
+    one, two = tmp_path / "one.spec", tmp_path / "two.spec"
+    one.write_text(UGLY, encoding="utf-8")
+    os.link(one, two)
+    assert run("fmt", one).exit_code == 0
+    assert os.path.samefile(one, two)
+    assert two.read_text(encoding="utf-8") == TINY
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="only root can give a file to another owner")
+def test_fmt_keeps_the_owner(tmp_path):
+    spec = tmp_path / "a.spec"
+    spec.write_text(UGLY, encoding="utf-8")
+    os.chown(spec, 4321, 4321)
+    rewrite_in_place(spec, TINY)
+    assert (spec.stat().st_uid, spec.stat().st_gid) == (4321, 4321)
+
+
+def test_fmt_refuses_a_file_the_parser_rejects(tmp_path):
+    spec = tmp_path / "a.spec"
+    text = "sensor s\ninfinitely oftens\n"
+    spec.write_text(text, encoding="utf-8")
+    result = run("fmt", spec)
+    assert result.exit_code == 2
+    assert "syntax error" in result.output
+    assert spec.read_text(encoding="utf-8") == text
+
+
+# ---- item 8: deep nesting
+
+
+def test_a_deeply_nested_controller_is_an_input_error(house, tmp_path):
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
+    result = semplan("check", "controller", house / "specs" / "beer.spec", deep)
+    assert result.returncode == 2
+    assert "nested too deeply" in one_line_error(result)
+
+
+@pytest.mark.parametrize("state_id", ["1e400", "2.5", "true", '"7"'])
+def test_a_state_id_that_is_no_whole_number_is_an_input_error(house, tmp_path, state_id):
+    controller = tmp_path / "c.json"
+    assert run("synth", house / "specs" / "beer.spec", "-o", controller).exit_code == 0
+    data = controller.read_text(encoding="utf-8")
+    first = json.loads(data)["states"][0]["id"]
+    controller.write_text(data.replace(f'"id": {first},', f'"id": {state_id},', 1), encoding="utf-8")
+    result = run("check", "controller", house / "specs" / "beer.spec", controller)
+    assert result.exit_code == 2
+    assert "not a whole number" in result.output
