@@ -17,6 +17,19 @@ from pathlib import Path
 #: characters an excerpt shows as U+FFFD (tabs are expanded before)
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 
+#: control characters other than newline and tab: what :func:`printable` replaces
+_CONTROL_BUT_LAYOUT = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def printable(text: str) -> str:
+    """``text`` with every control character but newline and tab shown as U+FFFD.
+
+    A name, a path or a message built from what a user wrote may hold an escape
+    sequence (a title change, a screen clear); none may reach the terminal.
+    """
+    return _CONTROL_BUT_LAYOUT.sub("\ufffd", text)
+
+
 #: source lines longer than this are shown as a window of this many columns around the caret
 EXCERPT_WIDTH = 120
 
@@ -64,7 +77,7 @@ class Diagnostic:
             lines.extend(excerpt)
         if self.hint:
             lines.append(f"  hint: {self.hint}")
-        return "\n".join(lines)
+        return printable("\n".join(lines))
 
     def _excerpt(self) -> list[str]:
         if self.span is None or self.span.line < 1:
@@ -135,6 +148,11 @@ def max_input_bytes() -> int:
     return int(megabytes * 1024 * 1024) if megabytes > 0 else int(DEFAULT_MAX_INPUT_MB * 1024 * 1024)
 
 
+def show_outside_files() -> bool:
+    """Whether errors may quote files outside a spec's folder that fail to parse (``semplan --show-outside-files``)."""
+    return os.environ.get("SEMPLAN_SHOW_OUTSIDE_FILES") == "1"
+
+
 def _file_kind(mode: int) -> str:
     for test, kind in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
                        (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISSOCK, "a socket")):
@@ -160,21 +178,23 @@ def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str 
         raise SemplanError(f"cannot read {named}: it is a directory, not a file", span) from None
     except OSError as exc:
         raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
-    with os.fdopen(fd, "rb") as fh:
+    too_big = (f"cannot read {named}: it is larger than the limit of {limit / 2 ** 20:g} MB "
+               "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
+    try:
         info = os.fstat(fd)
         if stat.S_ISDIR(info.st_mode):
             raise SemplanError(f"cannot read {named}: it is a directory, not a file", span)
         if not stat.S_ISREG(info.st_mode):
             raise SemplanError(f"cannot read {named}: it is {_file_kind(info.st_mode)}, not a regular file", span)
-        too_big = (f"cannot read {named}: it is larger than the limit of {limit / 2 ** 20:g} MB "
-                   "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
         if info.st_size > limit:
             raise SemplanError(too_big, span)
         os.set_blocking(fd, True)
-        try:
+        with os.fdopen(os.dup(fd), "rb") as fh:
             data = fh.read(limit + 1)
-        except OSError as exc:
-            raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    except OSError as exc:
+        raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    finally:
+        os.close(fd)
     if len(data) > limit:
         raise SemplanError(too_big, span)
     return data

@@ -25,7 +25,11 @@ from semplan.cli.common import JsonErrorsGroup
     "--max-input-mb", type=click.FloatRange(min=0, min_open=True), default=None, metavar="MB",
     help="Largest spec, map, scenario or controller file read (default 50; also SEMPLAN_MAX_INPUT_MB).",
 )
-def main(max_input_mb: float | None) -> None:
+@click.option(
+    "--show-outside-files", is_flag=True,
+    help="Quote files outside the spec's folder in errors when they fail to parse (hidden by default: an include of a key file).",
+)
+def main(max_input_mb: float | None, show_outside_files: bool) -> None:
     """Reactive task planning for household robots.
 
     Write the rules in structured English (a .spec file), point at a floorplan
@@ -44,6 +48,8 @@ def main(max_input_mb: float | None) -> None:
     """
     if max_input_mb is not None:
         os.environ["SEMPLAN_MAX_INPUT_MB"] = repr(max_input_mb)  # read by semplan.errors.read_user_bytes
+    if show_outside_files:
+        os.environ["SEMPLAN_SHOW_OUTSIDE_FILES"] = "1"  # read by semplan.errors.show_outside_files
 
 
 @main.group()

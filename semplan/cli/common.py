@@ -15,11 +15,25 @@ import click
 from rich.console import Console
 
 from semplan.cli.outputs import OutputFiles, write_output  # noqa: F401 (the commands import them from here)
-from semplan.errors import Diagnostic, SemplanError
+from semplan.errors import Diagnostic, SemplanError, printable
+
+
+class _TerminalSafeConsole(Console):
+    """A rich console that shows control characters in the strings it renders as U+FFFD (docs/architecture.md).
+
+    Every string printed (a message, a table cell) passes through ``render_str``,
+    so a region name or include path holding an escape sequence cannot retitle
+    or clear the user's terminal; rich's own styling is added after. Emoji codes
+    are off: ``deep.yaml:100:3`` is a position, not ``:100:``.
+    """
+
+    def render_str(self, text: str, *args, **kwargs):
+        return super().render_str(printable(text), *args, **kwargs)
+
 
 #: human output goes to stdout; diagnostics to stderr
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
+console = _TerminalSafeConsole(highlight=False, emoji=False)
+err_console = _TerminalSafeConsole(stderr=True, highlight=False, emoji=False)
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_INPUT = 0, 1, 2
 

@@ -14,7 +14,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, show_outside_files
 from semplan.logic.expr import (
     FALSE,
     TRUE,
@@ -53,6 +53,20 @@ def _did_you_mean(word: str, choices: Iterable[str]) -> str | None:
 def _base_dir(file: str) -> Path:
     """Where paths written in ``file`` are relative to: its directory, or the working one for text."""
     return Path.cwd() if file.startswith("<") else Path(file).parent
+
+
+#: how many files deep includes may nest; far beyond any real spec, well within Python's stack
+MAX_INCLUDE_DEPTH = 64
+
+
+#: what the files named in a spec must be called: nothing else (`.env`, a key file) is read as one
+SPEC_SUFFIXES, MAP_SUFFIXES = (".spec",), (".yaml", ".yml")
+
+
+def _not_named_as(target: Path, suffixes: tuple[str, ...], kind: str) -> str | None:
+    if target.suffix.lower() in suffixes:
+        return None
+    return f"expected {kind}, a {' or '.join(suffixes)} file"
 
 
 def _not_a_file(written: str, target: Path) -> str | None:
@@ -94,7 +108,25 @@ class _Sources:
         main = parse_text(text, filename)
         root = self._key(filename)
         self._seen = {root} if root else set()
+        #: files outside this folder that fail to parse are not quoted (an `include "/etc/shadow"`)
+        self.folder = root.parent if root else Path.cwd().resolve()
         self._splice(main, [root] if root else [])
+
+    def unquoted(self, exc: SemplanError, file: Path, written: str, span: SourceSpan | None, kind: str) -> SemplanError:
+        """``exc`` (``file`` failed to parse as ``kind``) without ``file``'s text, when it lies outside :attr:`folder`.
+
+        Only the position of the first problem is kept; the including line is
+        what the caret shows. ``semplan --show-outside-files`` keeps the original.
+        """
+        real = file.resolve()
+        if real.is_relative_to(self.folder) or show_outside_files():
+            return exc
+        first = exc.diagnostics[0].span if exc.diagnostics else None
+        at = f" (first problem at line {first.line}, column {first.col})" if first and first.file == str(file) else ""
+        return self.error(
+            f"'{written}' is not {kind}{at}; its text is not shown because {real} is outside {self.folder}",
+            span, "semplan --show-outside-files shows it",
+        )
 
     @staticmethod
     def _key(filename: str) -> Path | None:
@@ -107,7 +139,7 @@ class _Sources:
                 self.statements.append(statement)
                 continue
             target = base / statement.path
-            problem = _not_a_file(statement.path, target)
+            problem = _not_a_file(statement.path, target) or _not_named_as(target, SPEC_SUFFIXES, "a semplan spec")
             if problem:
                 raise self.error(f"cannot include '{statement.path}': {problem}", statement.span)
             if not target.is_file():
@@ -118,6 +150,11 @@ class _Sources:
                     _did_you_mean(target.name, nearby) or "include paths are relative to the including file",
                 )
             key = target.resolve()
+            if len(stack) >= MAX_INCLUDE_DEPTH:
+                raise self.error(
+                    f"cannot include '{statement.path}': includes are nested more than {MAX_INCLUDE_DEPTH} files deep",
+                    statement.span, "include the shared files from one spec instead of through a chain",
+                )
             if key in stack:
                 chain = " -> ".join(p.name for p in stack[stack.index(key):] + [key])
                 raise self.error(
@@ -129,7 +166,11 @@ class _Sources:
             self.includes.append(str(key))
             text = read_source(str(target), statement.span)
             self.texts[str(target)] = text
-            self._splice(parse_text(text, str(target)), stack + [key])
+            try:
+                included = parse_text(text, str(target))
+            except SemplanError as exc:
+                raise self.unquoted(exc, target, statement.path, statement.span, "a semplan spec") from None
+            self._splice(included, stack + [key])
 
     def error(self, message: str, span: SourceSpan | None, hint: str | None = None) -> SemplanError:
         text = self.texts.get(span.file) if span else None
@@ -193,7 +234,11 @@ class _Compiler:
             world = self._load_map(self._existing_map(Path(), map_path, None))
         elif map_decls:
             first = map_decls[0]
-            world = self._load_map(self._existing_map(_base_dir(first.span.file), first.path, first.span))
+            target = self._existing_map(_base_dir(first.span.file), first.path, first.span)
+            try:
+                world = self._load_map(target)
+            except SemplanError as exc:
+                raise self.sources.unquoted(exc, target, first.path, first.span, "a valid floorplan") from None
         else:
             return self._declared_world()
         for statement in self.sources.statements:
@@ -217,6 +262,8 @@ class _Compiler:
     def _existing_map(self, base: Path, written: str, span: SourceSpan | None) -> Path:
         target = base / written
         problem = _not_a_file(written, target)
+        if span is not None:  # a map line in a spec, not --map
+            problem = problem or _not_named_as(target, MAP_SUFFIXES, "a floorplan")
         if problem:
             raise self.error(f"cannot use the map '{written}': {problem}", span)
         if not target.is_file():

@@ -36,6 +36,26 @@ _KIND_NAMES = {
 }
 
 
+#: deeper nesting than any map or scenario needs; PyYAML's composer recurses once per level
+MAX_DEPTH = 100
+
+
+class _DepthLimitedLoader(yaml.SafeLoader):
+    """The safe loader, refusing nesting deeper than :data:`MAX_DEPTH` (600 levels overflowed Python's stack)."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise yaml.MarkedYAMLError(problem=f"nested more than {MAX_DEPTH} levels deep", problem_mark=mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
 class YamlSource:
     """One YAML file: its text, for carets, and a factory of spans and errors.
 
@@ -62,7 +82,7 @@ class YamlSource:
     def compose(self) -> Node | None:
         """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
         try:
-            return yaml.compose(self.text, Loader=yaml.SafeLoader)
+            return yaml.compose(self.text, Loader=_DepthLimitedLoader)
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"

@@ -9,7 +9,7 @@ import click
 
 from semplan.cli.common import EXIT_NEGATIVE, emit_json, json_option, user_errors
 from semplan.cli.outputs import rewrite_in_place
-from semplan.errors import SemplanError
+from semplan.errors import SemplanError, printable
 
 
 def _unified_diff(path: str, before: str, after: str) -> str:
@@ -63,10 +63,10 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             for entry in report:
                 if show_diff and entry["diff"]:
-                    click.echo(entry["diff"], nl=False)
+                    click.echo(printable(entry["diff"]), nl=False)
                 elif entry["changed"]:
                     verb = "reformatted" if entry["written"] else "would reformat"
-                    click.echo(f"{verb} {entry['file']}")
+                    click.echo(printable(f"{verb} {entry['file']}"))
             changed = sum(e["changed"] for e in report)
             click.echo(f"{changed} of {len(report)} file(s) {'changed' if write else 'would change'}")
         if check_only and any(e["changed"] for e in report):
