@@ -15,7 +15,6 @@ import pytest
 from click.testing import CliRunner
 
 from semplan.cli import main
-from semplan.cli.outputs import OutputFiles, rewrite_in_place
 from semplan.errors import SemplanError, read_user_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -236,6 +235,8 @@ outputs.OutputFiles({{'-o': {str(target)!r}}}).write({{{str(target)!r}: 'x' * 1_
 
 
 def test_outputs_must_be_checked_before_they_are_written(tmp_path):
+    from semplan.cli.outputs import OutputFiles
+
     outputs = OutputFiles({"-o": tmp_path / "a"})
     with pytest.raises(ValueError):
         outputs.write({str(tmp_path / "b"): "x"})
@@ -279,7 +280,7 @@ def test_fmt_keeps_the_owner(tmp_path):
     spec = tmp_path / "a.spec"
     spec.write_text(UGLY, encoding="utf-8")
     os.chown(spec, 4321, 4321)
-    rewrite_in_place(spec, TINY)
+    assert run("fmt", spec).exit_code == 0
     assert (spec.stat().st_uid, spec.stat().st_gid) == (4321, 4321)
 
 
@@ -314,3 +315,138 @@ def test_a_state_id_that_is_no_whole_number_is_an_input_error(house, tmp_path, s
     result = run("check", "controller", house / "specs" / "beer.spec", controller)
     assert result.exit_code == 2
     assert "not a whole number" in result.output
+
+
+def test_a_chain_of_a_thousand_includes_is_an_error_not_a_stack_overflow(tmp_path):
+    for i in range(1000):
+        body = f'include "f{i + 1}.spec"\n' if i < 999 else TINY
+        (tmp_path / f"f{i}.spec").write_text(body, encoding="utf-8")
+    result = semplan("check", "syntax", tmp_path / "f0.spec")
+    assert result.returncode == 2
+    assert "nested more than 64 files deep" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("nesting", [
+    "regions: " + "[" * 600 + "]" * 600,
+    "regions: " + "{a: " * 600 + "1" + "}" * 600,
+    "".join("  " * i + "k:\n" for i in range(600)) + "  " * 600 + "1",
+])
+def test_yaml_nested_600_deep_is_an_error_not_a_stack_overflow(tmp_path, nesting):
+    plan = tmp_path / "deep.yaml"
+    plan.write_text(nesting + "\n", encoding="utf-8")
+    result = semplan("check", "map", plan)
+    assert result.returncode == 2
+    assert "nested more than 100 levels deep" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_scenario_nested_600_deep_is_an_error(house, tmp_path):
+    scenario = tmp_path / "deep.yaml"
+    scenario.write_text("events: " + "[" * 600 + "]" * 600 + "\n", encoding="utf-8")
+    result = run("simulate", house / "specs" / "beer.spec", "--scenario", scenario)
+    assert result.exit_code == 2
+    assert "nested more than 100 levels deep" in result.output
+
+
+# ---- item 3: what errors may quote
+
+
+@pytest.fixture
+def secrets(tmp_path):
+    """A project folder beside files it must not quote."""
+    (tmp_path / "shadow.spec").write_text("root:$6$SECRETHASH:19000:0:99999:7:::\n", encoding="utf-8")
+    (tmp_path / ".env").write_text("API_KEY: SECRETVALUE\n", encoding="utf-8")
+    (tmp_path / "stolen.yaml").write_text("API_KEY: SECRETVALUE\n", encoding="utf-8")
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / ".env").write_text("API_KEY: SECRETVALUE\n", encoding="utf-8")
+    return project
+
+
+@pytest.mark.parametrize("line, expected", [
+    ('include "../shadow.spec"', "is outside"),
+    ('include "/etc/passwd"', "expected a semplan spec, a .spec file"),
+    ('include ".env"', "expected a semplan spec, a .spec file"),
+    ('map "../.env"', "expected a floorplan, a .yaml or .yml file"),
+    ('map "../stolen.yaml"', "is outside"),
+])
+def test_files_that_are_no_spec_or_map_are_never_quoted(secrets, line, expected):
+    spec = secrets / "a.spec"
+    spec.write_text(line + "\n" + TINY, encoding="utf-8")
+    for args in (["check", "syntax", spec], ["check", "syntax", spec, "--json"]):
+        result = semplan(*args)
+        assert result.returncode == 2
+        both = result.stdout + result.stderr
+        assert expected in both
+        assert "SECRET" not in both and "API_KEY" not in both
+
+
+def test_the_language_server_does_not_quote_a_file_outside_the_folder(secrets):
+    from semplan.lsp.analysis import FloorplanCache, compile_buffer, symbol_table
+
+    spec = secrets / "a.spec"
+    text = 'include "../shadow.spec"\n' + TINY
+    spec.write_text(text, encoding="utf-8")
+    _, diagnostics = compile_buffer(text, str(spec), symbol_table(text, str(spec), FloorplanCache()))
+    messages = json.dumps([d.to_json() for d in diagnostics])
+    assert "outside" in messages and "SECRET" not in messages and "API_KEY" not in messages
+
+
+def test_an_option_allows_quoting_files_outside_the_folder(secrets):
+    spec = secrets / "a.spec"
+    spec.write_text('include "../shadow.spec"\n' + TINY, encoding="utf-8")
+    result = semplan("--show-outside-files", "check", "syntax", spec)
+    assert result.returncode == 2 and "SECRETHASH" in result.stderr
+
+
+def test_a_broken_spec_inside_the_folder_is_still_quoted(tmp_path):
+    (tmp_path / "rules.spec").write_text("alwayz s\n", encoding="utf-8")
+    spec = tmp_path / "a.spec"
+    spec.write_text('include "rules.spec"\n' + TINY, encoding="utf-8")
+    result = semplan("check", "syntax", spec)
+    assert result.returncode == 2 and "alwayz s" in result.stderr
+
+
+# ---- item 7: escape sequences never reach the terminal
+
+ESCAPES = "\x1b]0;pwned\x07\x1b[2J"
+
+
+def test_an_escape_sequence_in_an_include_path_is_not_printed(tmp_path):
+    spec = tmp_path / "a.spec"
+    spec.write_text(f'include "{ESCAPES}x.spec"\n' + TINY, encoding="utf-8")
+    result = semplan("check", "syntax", spec)
+    assert result.returncode == 2
+    assert "\x1b" not in result.stderr and "\x07" not in result.stderr
+    assert "\ufffd]0;pwned" in result.stderr
+
+
+def test_an_escape_sequence_in_a_yaml_name_is_not_printed(tmp_path):
+    house = (ROOT / "maps" / "house.yaml").read_text(encoding="utf-8")
+    plan = tmp_path / "esc.yaml"
+    plan.write_text(house.replace("  kitchen:     {box", '  "kitchen\\e[2J\\e]0;pwned\\a": {box', 1), encoding="utf-8")
+    result = semplan("check", "map", plan)
+    assert result.returncode == 2
+    assert "\x1b" not in result.stderr and "\x07" not in result.stderr and "pwned" in result.stderr
+
+
+def test_tables_show_control_characters_as_replacement_characters():
+    from rich.table import Table
+
+    from semplan.cli.common import _TerminalSafeConsole
+
+    console = _TerminalSafeConsole(record=True, width=60, color_system="truecolor", force_terminal=True)
+    table = Table()
+    table.add_column("name")
+    table.add_row(f"room{ESCAPES}")
+    console.print(table)
+    console.print(f"wrote {ESCAPES}", markup=False)
+    shown = console.export_text(styles=False)
+    assert "\x1b" not in shown and "\x07" not in shown
+    assert shown.count("\ufffd") >= 4
+
+
+def test_positions_are_not_read_as_emoji_codes(tmp_path):
+    plan = tmp_path / "deep.yaml"
+    plan.write_text("".join("  " * i + "k:\n" for i in range(120)) + "  " * 120 + "1\n", encoding="utf-8")
+    result = semplan("check", "map", plan)
+    assert f"{plan}:100:" in result.stderr
