@@ -58,13 +58,15 @@ def test_explain_json():
     assert [r["span"]["line"] for r in data["explanation"]["core"]["rules"]] == [10, 11]
 
 
-def test_explain_vacuous_exits_2_with_the_assumption_lines(tmp_path):
+@pytest.mark.parametrize("strict, code, severity", [((), 0, "warning"), (("--strict",), 3, "error")])
+def test_explain_vacuous_warns_with_the_assumption_lines(tmp_path, strict, code, severity):
     path = vacuous_spec(tmp_path)
-    result = run("explain", path)
-    assert result.exit_code == 2
+    result = run("explain", path, *strict)
+    assert result.exit_code == code
     assert result.output.startswith("realizable, but only vacuously")
+    assert "warning: realizable only vacuously" in result.output
     for line in (4, 5):
-        assert f"{path}:{line}:1: error: the initial assumptions contradict each other" in result.output
+        assert f"{path}:{line}:1: {severity}: the initial assumptions contradict each other" in result.output
 
 
 def test_explain_realizable_exits_0(tmp_path):
@@ -103,13 +105,55 @@ def test_check_realizability_json_carries_the_explanation():
     assert [r["text"] for r in data["explanation"]["core"]["rules"]] == ["visit kitchen", "visit bedroom"]
 
 
-@pytest.mark.parametrize("explain_flag, code", [((), 2), (("--no-explain",), 0)])
-def test_check_realizability_of_a_vacuous_spec(tmp_path, explain_flag, code):
+@pytest.mark.parametrize("flags, code, shown", [
+    ((), 0, "warning"), (("--strict",), 3, "error"), (("--no-explain",), 0, None),
+])
+def test_check_realizability_of_a_vacuous_spec(tmp_path, flags, code, shown):
     path = vacuous_spec(tmp_path)
-    result = run("check", "realizability", path, *explain_flag)
+    result = run("check", "realizability", path, *flags)
     assert result.exit_code == code
     assert result.output.startswith("realizable")
-    assert (f"{path}:4:1: error: the initial assumptions contradict" in result.output) == (code == 2)
+    for severity in ("warning", "error"):
+        assert (f"{path}:4:1: {severity}: the initial assumptions contradict" in result.output) == (severity == shown)
+
+
+def blocking_spec(tmp_path) -> str:
+    """Realizable only because the robot, staying in the hall, keeps the person from ever being seen."""
+    path = tmp_path / "blocking.spec"
+    path.write_text("regions kitchen, hall\nkitchen connects to hall\nsensor person_seen\n"
+                    "assume infinitely often person_seen\nassume if in hall then next not person_seen\n"
+                    "visit kitchen\n")
+    return str(path)
+
+
+@pytest.mark.parametrize("command", [["check", "realizability"], ["synth"]])
+@pytest.mark.parametrize("strict, code", [((), 0), (("--strict",), 3)])
+def test_a_robot_that_blocks_the_environment_is_a_warning_not_an_input_error(tmp_path, command, strict, code):
+    path = blocking_spec(tmp_path)
+    result = run(*command, path, *strict)
+    assert result.exit_code == code, result.output
+    assert "warning: realizable only vacuously" in result.output
+    assert f"{path}:4:1: {'error' if strict else 'warning'}: the robot can keep the environment" in result.output
+    data = json.loads(run(*command, path, *strict, "--json").stdout)
+    assert data["ok"] is (code == 0)
+
+
+def test_synth_still_writes_the_controller_of_a_vacuous_spec(tmp_path):
+    controller = tmp_path / "c.json"
+    result = run("synth", blocking_spec(tmp_path), "-o", str(controller))
+    assert result.exit_code == 0
+    assert json.loads(controller.read_text())["format"] == "semplan-controller"
+
+
+def test_the_language_server_reports_vacuity_as_warnings(tmp_path):
+    from semplan.lsp.analysis import realizability_diagnostics
+    from semplan.spec import compile_file
+
+    path = blocking_spec(tmp_path)
+    found = realizability_diagnostics(compile_file(path), path)
+    assert found and {d.severity for d in found} == {"warning"}
+    assert any("keep the environment" in d.message for d in found)
+    assert realizability_diagnostics(compile_file(fine_spec(tmp_path)), fine_spec(tmp_path)) == []
 
 
 def test_check_realizability_of_a_fine_spec(tmp_path):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
@@ -13,6 +13,15 @@ from semplan.diagnosis.playout import play_out
 from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, drop_all_but
 from semplan.diagnosis.vacuity import vacuity_problems
 from semplan.synthesis.solver import Solver
+
+
+#: exit codes of a verdict: unrealizable, and (under --strict) realizable only vacuously
+EXIT_UNREALIZABLE, EXIT_VACUOUS = 1, 3
+
+
+def as_warnings(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
+    """``diagnostics`` with errors turned into warnings: how vacuity is shown unless --strict asks otherwise."""
+    return [replace(d, severity="warning") if d.severity == "error" else d for d in diagnostics]
 
 
 @dataclass
@@ -32,15 +41,18 @@ class Explanation:
     def vacuous(self) -> bool:
         return any(d.severity == "error" for d in self.vacuity)
 
-    @property
-    def exit_code(self) -> int:
-        """The CLI's answer: 1 unrealizable, 2 vacuously realizable (an input error to fix), else 0."""
-        if not self.realizable:
-            return 1
-        return 2 if self.vacuous else 0
+    def exit_code(self, strict: bool = False) -> int:
+        """The CLI's answer: 1 unrealizable; vacuously realizable 0 (with a warning), or 3 when ``strict``.
 
-    def diagnostics(self) -> list[Diagnostic]:
-        """The failure as an error, the core rules as notes, then the vacuity problems."""
+        Vacuity is a finding about a spec that parsed and solved, not broken
+        input, so it never takes the input-error code 2 that scripts read as such.
+        """
+        if not self.realizable:
+            return EXIT_UNREALIZABLE
+        return EXIT_VACUOUS if self.vacuous and strict else 0
+
+    def diagnostics(self, strict: bool = True) -> list[Diagnostic]:
+        """The failure as an error, the core rules as notes, then the vacuity problems (warnings unless ``strict``)."""
         found: list[Diagnostic] = []
         if self.failure is not None:
             span = self.failure.span
@@ -49,7 +61,7 @@ class Explanation:
             found.append(Diagnostic(f"unrealizable: {self.failure.message}", span))
         if self.core is not None:
             found.extend(self.core.diagnostics())
-        found.extend(self.vacuity)
+        found.extend(self.vacuity if strict else as_warnings(self.vacuity))
         return found
 
     def render(self) -> str:

@@ -229,7 +229,7 @@ def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -
 
 
 def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "default") -> list[Diagnostic]:
-    """Nothing when the spec is realizable; else the rules of a minimal unrealizable core.
+    """The rules of a minimal unrealizable core; for a realizable spec, vacuity as warnings (or nothing).
 
     The core comes from :mod:`semplan.diagnosis`; without that package the
     verdict goes on line 1. Core rules may lie in included files: the server
@@ -246,7 +246,10 @@ def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "de
         return [Diagnostic(f"unrealizable ({semantics} semantics)", SourceSpan(filename, 1, 1))]
     game = RuleGame(spec, semantics)
     if game.realizable():
-        return []
+        from semplan.diagnosis.explain import as_warnings
+        from semplan.diagnosis.vacuity import vacuity_problems
+
+        return as_warnings(vacuity_problems(spec, semantics, game))
     failure = classify(spec, semantics, game)
     core = unrealizable_core(spec, semantics, game)
     # one rule may stand for several clauses with one origin (patrol: a goal per region)

@@ -13,9 +13,26 @@ import click
 from semplan.cli.common import EXIT_OK, console, emit_json, err_console, json_option, load_gr1, map_option, spec_argument, user_errors
 
 
-def print_explanation(explanation) -> None:
-    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout."""
-    for diagnostic in explanation.diagnostics():
+strict_option = click.option(
+    "--strict", is_flag=True,
+    help="Exit 3 (not 0) when the spec is realizable only vacuously, and report the assumptions as errors.",
+)
+
+VACUOUS_WARNING = (
+    "realizable only vacuously: the robot can stop the environment from keeping its assumptions, "
+    "so the robot's own rules promise nothing (exit 3 with --strict)"
+)
+
+
+def print_explanation(explanation, strict: bool = False) -> None:
+    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout.
+
+    A vacuous verdict gets a banner first: the exit code is 0 unless ``strict``,
+    so the warning is what a reader must not miss.
+    """
+    if explanation.vacuous:
+        err_console.print(f"[bold yellow]warning:[/] {VACUOUS_WARNING}", highlight=False, soft_wrap=True)
+    for diagnostic in explanation.diagnostics(strict):
         err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
     if explanation.playout:
         console.print("how the environment wins:", markup=False, highlight=False)
@@ -31,26 +48,27 @@ def register(main: click.Group, check: click.Group) -> None:
         "--semantics", type=click.Choice(["default", "robotics"]), default="default", show_default=True,
         help="Initial-condition semantics (docs/synthesis.md).",
     )
+    @strict_option
     @json_option
     @user_errors
-    def explain(spec, map_path, semantics, as_json):
+    def explain(spec, map_path, semantics, strict, as_json):
         """Explain the realizability verdict of SPEC in the spec's own words.
 
         For an unrealizable spec: the kind of failure, a minimal unrealizable
         core of the robot's rules (file:line) and a play of the environment's
         winning moves. For every spec: assumptions the environment cannot keep.
-        Exit codes: 0 realizable, 1 unrealizable, 2 bad input or vacuously
-        realizable (the assumptions must be fixed).
+        Exit codes: 0 realizable (a vacuous verdict is a warning), 1
+        unrealizable, 2 bad input, 3 vacuously realizable with --strict.
         """
         from semplan.diagnosis.explain import explain as explain_spec
 
         explanation = explain_spec(load_gr1(spec, map_path), semantics)
         if as_json:
-            emit_json({"ok": explanation.exit_code == EXIT_OK, "explanation": explanation.to_json()})
+            emit_json({"ok": explanation.exit_code(strict) == EXIT_OK, "explanation": explanation.to_json()})
         else:
             verdict = "realizable" if explanation.realizable else "unrealizable"
             if explanation.vacuous:
                 verdict = "realizable, but only vacuously"
             console.print(f"{verdict} ({semantics} semantics)", markup=False, highlight=False)
-            print_explanation(explanation)
-        sys.exit(explanation.exit_code)
+            print_explanation(explanation, strict)
+        sys.exit(explanation.exit_code(strict))

@@ -9,6 +9,7 @@ from contextlib import nullcontext
 import click
 from rich.table import Table
 
+from semplan.cli.commands.diagnose import print_explanation, strict_option
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
@@ -71,13 +72,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @semantics_option
     @no_reorder_option
     @click.option("--no-explain", is_flag=True, help="Only the verdict: skip the diagnosis (docs/diagnosis.md).")
+    @strict_option
     @json_option
     @user_errors
-    def check_realizability(spec, map_path, semantics, no_reorder, no_explain, as_json):
+    def check_realizability(spec, map_path, semantics, no_reorder, no_explain, strict, as_json):
         """Decide whether a robot can always fulfil SPEC (a .spec or .slugsin file).
 
-        Exit codes: 0 realizable, 1 unrealizable, 2 input error (or, with the
-        explanation, a realizable spec whose assumptions are vacuous).
+        Exit codes: 0 realizable, 1 unrealizable, 2 input error. A spec that is
+        realizable only because the robot can stop the environment from keeping
+        its assumptions gets a warning and exit 0, or exit 3 with --strict.
         """
         from semplan.synthesis.solver import Solver
 
@@ -91,7 +94,7 @@ def register(main: click.Group, check: click.Group) -> None:
 
             with _status("explaining the verdict", as_json):
                 explanation = explain(gr1, semantics, solver=solver)
-        code = explanation.exit_code if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
+        code = explanation.exit_code(strict) if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
         if as_json:
             document = {"ok": code == EXIT_OK, **result.to_json()}
             if explanation is not None:
@@ -100,9 +103,7 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             console.print(_verdict_line(result), markup=False, highlight=False)
             if explanation is not None:
-                from semplan.cli.commands.diagnose import print_explanation
-
-                print_explanation(explanation)
+                print_explanation(explanation, strict)
             console.print(_timing_table(result.stats))
         sys.exit(code)
 
@@ -120,18 +121,23 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="When unrealizable, write the environment's counterstrategy (JSON).")
     @click.option("--counterstrategy-dot", "counter_dot", type=click.Path(dir_okay=False),
                   help="When unrealizable, write the counterstrategy as Graphviz DOT.")
+    @strict_option
     @json_option
     @user_errors
     def synth(spec, map_path, semantics, no_reorder, output, dot_path, minimize, slugs_json, counter_path, counter_dot,
-              as_json):
+              strict, as_json):
         """Synthesize a controller for SPEC (a .spec or .slugsin file).
 
         Realizable: the explicit controller (the states reachable under the
         strategy) goes to the files you name. Unrealizable: a play-out of the
         environment's counterstrategy in the spec's words, and the
         counterstrategy itself with --counterstrategy. Exit codes: 0
-        realizable, 1 unrealizable, 2 input error.
+        realizable, 1 unrealizable, 2 input error; a spec realizable only
+        vacuously is written with a warning, or exits 3 with --strict.
         """
+        from semplan.diagnosis.explain import Explanation
+        from semplan.diagnosis.rules import RuleGame
+        from semplan.diagnosis.vacuity import vacuity_problems
         from semplan.render.dot import controller_to_dot, counterstrategy_to_dot
         from semplan.synthesis.explicit import extract_explicit
         from semplan.synthesis.slugs_json import to_slugs_json
@@ -144,8 +150,15 @@ def register(main: click.Group, check: click.Group) -> None:
             spec_inputs(gr1, spec, map_path), json_on_stdout=as_json,
         )
         with _status("solving the GR(1) game", as_json):
-            result = Solver(gr1, semantics, reorder=not no_reorder).solve(strategy=True, counterstrategy=True)
-        document = {"ok": result.realizable, **result.to_json()}
+            solver = Solver(gr1, semantics, reorder=not no_reorder)
+            result = solver.solve(strategy=True, counterstrategy=True)
+        verdict = Explanation(result.realizable, result.semantics)
+        if result.realizable:
+            with _status("checking the assumptions for vacuity", as_json):
+                verdict.vacuity = vacuity_problems(gr1, semantics, RuleGame(gr1, semantics, solver))
+        code = verdict.exit_code(strict)
+        document = {"ok": code == EXIT_OK, **result.to_json(), "vacuous": verdict.vacuous,
+                    "vacuity": [d.to_json() for d in verdict.vacuity]}
         contents = {}
         if result.realizable:
             with _status("extracting the explicit controller", as_json):
@@ -177,7 +190,8 @@ def register(main: click.Group, check: click.Group) -> None:
                 report.print("how the environment wins:", markup=False, highlight=False)
                 for line in document["playout"]:
                     report.print(f"  {line}", markup=False, highlight=False, soft_wrap=True)
+            print_explanation(verdict, strict)
             report.print(_timing_table(result.stats))
             for path in written:
                 report.print(f"wrote {path}", markup=False, highlight=False)
-        sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
+        sys.exit(code)
