@@ -39,17 +39,22 @@ COMMANDS = (
 LAUNCH = "import sys; sys.path.insert(0, sys.argv.pop(1)); from semplan.cli import main; main()"
 
 
-def wall_seconds(source: Path, arguments: list[str]) -> float:
-    """One whole process: interpreter start, imports, the command, exit."""
+def wall_seconds_of(command: list[str]) -> float:
+    """One whole process: interpreter start, imports, the work, exit."""
     start = time.perf_counter()
     done = subprocess.run(
-        [sys.executable, "-c", LAUNCH, str(source), *arguments],
-        cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env={**os.environ, "PYTHONHASHSEED": "0"},
+        command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        env={**os.environ, "PYTHONHASHSEED": "0"},
     )
     elapsed = time.perf_counter() - start
     if done.returncode not in (0, 1):
-        raise SystemExit(f"semplan {' '.join(arguments)} from {source} exited {done.returncode}")
+        raise SystemExit(f"{' '.join(command)} exited {done.returncode}")
     return elapsed
+
+
+def wall_seconds(source: Path, arguments: list[str]) -> float:
+    """``semplan ARGUMENTS`` run from the source folder ``source``."""
+    return wall_seconds_of([sys.executable, "-c", LAUNCH, str(source), *arguments])
 
 
 def main() -> None:
@@ -83,7 +88,12 @@ def main() -> None:
             base = statistics.median(theirs)
             row += [f"{base:.3f}", f"{median / base:.2f}"]
         table.add_row(*row)
-    Console().print(table)
+    floor = statistics.median(
+        wall_seconds_of([sys.executable, "-c", "pass"]) for _ in range(args.runs)
+    )
+    console = Console(width=max(Console().width, 130))
+    console.print(table)
+    console.print(f"the interpreter alone (python -c pass): {floor:.3f} s median")
 
 
 if __name__ == "__main__":

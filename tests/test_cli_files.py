@@ -55,22 +55,46 @@ def one_line_error(result) -> str:
 # ---- item 1: outputs that are not regular files
 
 
-@pytest.mark.parametrize("device", ["/dev/null", "/dev/stdout"])
-def test_an_output_on_a_device_is_written_through_not_replaced(tiny, device):
-    before = os.lstat(device)
-    result = semplan("compile", tiny, "-o", device)
+def device(tmp_path: Path, name: str, major: int, minor: int) -> Path:
+    """A character device to write to: our own node when root may make one, else the system's (then safe).
+
+    A regression must not replace the machine's /dev/null: as root that is
+    possible, so root tests a node of its own in ``tmp_path``.
+    """
+    if os.geteuid() != 0:
+        return Path("/dev") / name
+    node = tmp_path / name
+    os.mknod(node, stat.S_IFCHR | 0o666, os.makedev(major, minor))
+    return node
+
+
+def stdout_link(tmp_path: Path) -> Path:
+    """What /dev/stdout is: a symlink to the process's file descriptor 1 (our own one when root)."""
+    if os.geteuid() != 0:
+        return Path("/dev/stdout")
+    link = tmp_path / "stdout"
+    link.symlink_to("/proc/self/fd/1")
+    return link
+
+
+@pytest.mark.parametrize("kind", ["null", "stdout"])
+def test_an_output_on_a_device_is_written_through_not_replaced(tiny, tmp_path, kind):
+    target = device(tmp_path, "null", 1, 3) if kind == "null" else stdout_link(tmp_path)
+    before = os.lstat(target)
+    result = semplan("compile", tiny, "-o", target)
     assert result.returncode == 0, result.stderr
-    after = os.lstat(device)
+    after = os.lstat(target)
     assert (stat.S_IFMT(after.st_mode), after.st_ino) == (stat.S_IFMT(before.st_mode), before.st_ino)
-    if device == "/dev/stdout":
+    if kind == "stdout":
         assert '"format": "semplan-gr1"' in result.stdout
 
 
-def test_a_full_device_is_an_input_error_in_one_line(tiny):
-    result = semplan("compile", tiny, "-o", "/dev/full")
+def test_a_full_device_is_an_input_error_in_one_line(tiny, tmp_path):
+    full = device(tmp_path, "full", 1, 7)
+    result = semplan("compile", tiny, "-o", full)
     assert result.returncode == 2
     assert "No space left" in one_line_error(result)
-    assert stat.S_ISCHR(os.lstat("/dev/full").st_mode)
+    assert stat.S_ISCHR(os.lstat(full).st_mode)
 
 
 def test_dash_is_standard_output_for_synth(house):
@@ -106,13 +130,15 @@ def test_a_directory_is_not_an_output(tiny, tmp_path):
 
 
 @pytest.mark.parametrize("command", [
-    ["check", "map", "/dev/zero"],
-    ["check", "realizability", "/dev/urandom"],
-    ["check", "controller", "{spec}", "/dev/zero"],
-    ["simulate", "{spec}", "--scenario", "/dev/zero"],
+    ["check", "map", "{device}"],
+    ["check", "realizability", "{device}"],
+    ["check", "controller", "{spec}", "{device}"],
+    ["simulate", "{spec}", "--scenario", "{device}"],
 ])
-def test_devices_are_refused_before_a_byte_is_read(house, command):
-    args = [a.format(spec=house / "specs" / "beer.spec") for a in command]
+def test_devices_are_refused_before_a_byte_is_read(house, tmp_path, command):
+    """/dev/zero grew to a MemoryError; the test uses a null device, so a regression cannot exhaust memory."""
+    null = device(tmp_path, "null", 1, 3)
+    args = [a.format(spec=house / "specs" / "beer.spec", device=null) for a in command]
     result = semplan(*args, timeout=120)
     assert result.returncode == 2
     assert "character device, not a regular file" in result.stderr
@@ -121,7 +147,7 @@ def test_devices_are_refused_before_a_byte_is_read(house, command):
 
 def test_a_spec_symlinked_to_a_device_is_refused(tmp_path):
     link = tmp_path / "zero.spec"
-    link.symlink_to("/dev/zero")
+    link.symlink_to(device(tmp_path, "null", 1, 3))
     result = semplan("check", "syntax", link, timeout=60)
     assert result.returncode == 2
     assert "not a regular file" in one_line_error(result)
