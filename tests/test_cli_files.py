@@ -197,9 +197,11 @@ def test_unwritable_outputs_are_one_line_errors(tiny, output):
     one_line_error(result)
 
 
-def test_standard_output_on_a_full_device_is_one_line(tiny):
+@pytest.mark.parametrize("command", [["compile", "{tiny}"], ["check", "syntax", "{tiny}", "--json"], ["--help"]])
+def test_standard_output_on_a_full_device_is_one_line(tiny, command):
+    args = [a.format(tiny=tiny) for a in command]
     with open("/dev/full", "w") as full:
-        result = subprocess.run([sys.executable, "-c", "from semplan.cli import main; main()", "compile", str(tiny)],
+        result = subprocess.run([sys.executable, "-c", "from semplan.cli import main; main()", *args],
                                 stdout=full, stderr=subprocess.PIPE, text=True)
     assert result.returncode == 2
     assert "standard output" in result.stderr and "Traceback" not in result.stderr

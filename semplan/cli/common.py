@@ -67,7 +67,10 @@ class JsonErrorsGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         argv = list(sys.argv[1:] if args is None else args)
         if not standalone_mode or "--json" not in argv:
-            return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+            try:
+                return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+            except OSError as exc:  # click's own output (--help, a usage error) on a full disk
+                exit_on_os_error(exc)
         try:
             # outside standalone mode click returns the code of a ctx.exit(code) instead of exiting
             code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra)
@@ -100,23 +103,26 @@ def user_errors(fn: Callable) -> Callable:
             err_console.print("interrupted")
             sys.exit(130)
         except OSError as exc:
-            # what no reader or writer turned into a SemplanError: standard output on a full disk or a closed pipe
-            _give_up_on_stdout()
-            what = f"cannot use {exc.filename}" if exc.filename else "cannot write standard output"
-            err_console.print(f"error: {what}: {exc.strerror or exc}", markup=False, highlight=False)
-            sys.exit(EXIT_INPUT)
+            exit_on_os_error(exc)
 
     return wrapper
 
 
-def _give_up_on_stdout() -> None:
-    """Point standard output at /dev/null, so the interpreter's last flush of it cannot fail a second time."""
+def exit_on_os_error(exc: OSError) -> None:
+    """One line and exit 2 for an OS error no reader or writer turned into a SemplanError.
+
+    That is standard output on a full disk or a closed pipe: it is pointed at
+    /dev/null first, so the interpreter's last flush cannot fail a second time.
+    """
     try:
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, sys.stdout.fileno())
         os.close(null)
     except (OSError, ValueError):
         pass
+    what = f"cannot use {exc.filename}" if exc.filename else "cannot write standard output"
+    err_console.print(f"error: {what}: {exc.strerror or exc}", markup=False, highlight=False)
+    sys.exit(EXIT_INPUT)
 
 
 class FiniteFloat(click.ParamType):
