@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
 import subprocess
 import sys
 
@@ -60,3 +62,28 @@ def test_halton_points_stratify_every_base(seed):
         first = ScrambledHalton(seed).random(base ** m)[:, column]
         assert first.min() >= 0.0 and first.max() < 1.0
         assert sorted(np.floor(first * base ** m).astype(int)) == list(range(base ** m))
+
+
+def _check_syntax_with_cache_home(tmp_path, cache_home: str) -> subprocess.CompletedProcess:
+    spec = tmp_path / "s.spec"
+    spec.write_text("sensor s\naction beep\nif s then beep\n", encoding="utf-8")
+    code = f"from semplan.cli import main\nmain(['check', 'syntax', {str(spec)!r}])"
+    env = {**os.environ, "XDG_CACHE_HOME": cache_home}
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
+
+
+def test_the_analysed_grammar_is_cached_in_the_users_cache_folder(tmp_path):
+    cache = tmp_path / "cache"
+    first = _check_syntax_with_cache_home(tmp_path, str(cache))
+    assert first.returncode == 0, first.stderr
+    assert (cache / "semplan" / "grammar-parser.lark-cache").is_file()
+    assert stat.S_IMODE((cache / "semplan").stat().st_mode) == 0o700
+    again = _check_syntax_with_cache_home(tmp_path, str(cache))
+    assert again.returncode == 0 and again.stdout == first.stdout
+
+
+@pytest.mark.parametrize("cache_home", ["relative/cache", "/proc/semplan-no-cache"])
+def test_without_a_usable_cache_folder_the_grammar_is_built_each_time(tmp_path, cache_home):
+    result = _check_syntax_with_cache_home(tmp_path, cache_home)
+    assert result.returncode == 0, result.stderr
+    assert not (tmp_path / "relative").exists()

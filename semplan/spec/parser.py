@@ -397,7 +397,10 @@ def grammar_cache(purpose: str) -> str | bool:
     rebuilt) makes it ~0.01 s. It lives in the user's own cache folder, never a
     shared one, because Lark reads it with pickle.
     """
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "semplan"
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    base = Path(xdg if os.path.isabs(xdg) else os.path.expanduser("~/.cache")) / "semplan"  # XDG: relative is unset
+    if not base.is_absolute():  # no home folder: no cache rather than one in the working folder
+        return False
     try:
         base.mkdir(mode=0o700, parents=True, exist_ok=True)
     except OSError:
