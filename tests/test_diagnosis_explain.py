@@ -86,11 +86,16 @@ def test_vacuous_spec_is_flagged(tmp_path):
 
 
 def test_exit_codes(tmp_path):
-    assert explained("unrealizable-door.spec").exit_code == 1
+    assert explained("unrealizable-door.spec").exit_code() == 1
+    assert explained("unrealizable-door.spec").exit_code(strict=True) == 1
     fine = tmp_path / "fine.spec"
     fine.write_text("regions kitchen, hall\nkitchen connects to hall\nvisit hall\n")
-    assert explain(compile_file(str(fine))).exit_code == 0
+    assert explain(compile_file(str(fine))).exit_code(strict=True) == 0
     vacuous = tmp_path / "vacuous.spec"
     vacuous.write_text("regions kitchen, hall\nkitchen connects to hall\nsensor s\ninitially s\ninitially not s\n"
                        "visit hall\n")
-    assert explain(compile_file(str(vacuous))).exit_code == 2
+    vacuity = explain(compile_file(str(vacuous)))
+    # a finding about a spec that solved, never the input-error code 2: 0 with a warning, 3 when strict
+    assert (vacuity.exit_code(), vacuity.exit_code(strict=True)) == (0, 3)
+    assert {d.severity for d in vacuity.diagnostics(strict=False)} == {"warning"}
+    assert "error" in {d.severity for d in vacuity.diagnostics(strict=True)}
