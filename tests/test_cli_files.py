@@ -478,3 +478,10 @@ def test_positions_are_not_read_as_emoji_codes(tmp_path):
     plan.write_text("".join("  " * i + "k:\n" for i in range(120)) + "  " * 120 + "1\n", encoding="utf-8")
     result = semplan("check", "map", plan)
     assert f"{plan}:100:" in result.stderr
+
+
+def test_dash_is_standard_output_for_compile(tiny, tmp_path):
+    result = semplan("compile", tiny, "--to", "slugsin", "-o", "-", cwd=tmp_path)
+    assert result.returncode == 0
+    assert "[INPUT]" in result.stdout and "wrote" not in result.stdout
+    assert not (tmp_path / "-").exists()
