@@ -224,4 +224,4 @@ def test_cli_a_binary_controller_file_is_an_input_error(tmp_path):
     binary.write_bytes(b"\xff\xfe\x92\x00garbage")
     result = CliRunner().invoke(main, ["check", "controller", spec_path, str(binary), "--json"])
     assert result.exit_code == 2
-    assert "not UTF-8 text" in json.loads(result.stdout)["diagnostics"][0]["message"]
+    assert "not a UTF-8 text file" in json.loads(result.stdout)["diagnostics"][0]["message"]
