@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -39,8 +40,19 @@ COMMANDS = (
 LAUNCH = "import sys; sys.path.insert(0, sys.argv.pop(1)); from semplan.cli import main; main()"
 
 
-def wall_seconds_of(command: list[str]) -> float:
-    """One whole process: interpreter start, imports, the work, exit."""
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of every finished child so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def wall_seconds_of(command: list[str], cpu: list[float] | None = None) -> float:
+    """One whole process: interpreter start, imports, the work, exit; its CPU seconds go to ``cpu``.
+
+    CPU time barely depends on what else runs on the machine, wall time does:
+    on a shared machine the CPU column is the steadier figure.
+    """
+    before = _children_cpu()
     start = time.perf_counter()
     done = subprocess.run(
         command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -49,12 +61,14 @@ def wall_seconds_of(command: list[str]) -> float:
     elapsed = time.perf_counter() - start
     if done.returncode not in (0, 1):
         raise SystemExit(f"{' '.join(command)} exited {done.returncode}")
+    if cpu is not None:
+        cpu.append(_children_cpu() - before)
     return elapsed
 
 
-def wall_seconds(source: Path, arguments: list[str]) -> float:
+def wall_seconds(source: Path, arguments: list[str], cpu: list[float] | None = None) -> float:
     """``semplan ARGUMENTS`` run from the source folder ``source``."""
-    return wall_seconds_of([sys.executable, "-c", LAUNCH, str(source), *arguments])
+    return wall_seconds_of([sys.executable, "-c", LAUNCH, str(source), *arguments], cpu)
 
 
 def main() -> None:
@@ -65,28 +79,30 @@ def main() -> None:
 
     title = f"whole-process wall time, median of {args.runs} runs ({os.cpu_count()} cores)"
     table = Table(title=title + (f", against {args.baseline}" if args.baseline else ""))
-    for column in ("semplan ...", "median s", "min s", "max s", "target s", "meets"):
-        table.add_column(column, justify="right" if column != "semplan ..." else "left")
+    for column in ("semplan ...", "median s", "min s", "max s", "cpu s", "target s", "meets"):
+        table.add_column(column, justify="right" if column != "semplan ..." else "left", no_wrap=column == "semplan ...")
     if args.baseline:
         table.add_column("baseline median s", justify="right")
         table.add_column("ratio", justify="right")
+        table.add_column("baseline cpu s", justify="right")
+        table.add_column("cpu ratio", justify="right")
     # one warm-up run each, so compiled bytecode and the grammar cache exist for both sides
     for arguments, _ in COMMANDS:
         wall_seconds(REPO, arguments)
         if args.baseline:
             wall_seconds(args.baseline, arguments)
     for arguments, target in COMMANDS:
-        ours, theirs = [], []
+        ours, theirs, our_cpu, their_cpu = [], [], [], []
         for _ in range(args.runs):
-            ours.append(wall_seconds(REPO, arguments))
+            ours.append(wall_seconds(REPO, arguments, our_cpu))
             if args.baseline:
-                theirs.append(wall_seconds(args.baseline, arguments))
-        median = statistics.median(ours)
-        row = [" ".join(arguments), f"{median:.3f}", f"{min(ours):.3f}", f"{max(ours):.3f}", f"{target:g}",
-               "[green]yes[/]" if median <= target else "[red]no[/]"]
+                theirs.append(wall_seconds(args.baseline, arguments, their_cpu))
+        median, cpu = statistics.median(ours), statistics.median(our_cpu)
+        row = [" ".join(arguments), f"{median:.3f}", f"{min(ours):.3f}", f"{max(ours):.3f}", f"{cpu:.3f}",
+               f"{target:g}", "[green]yes[/]" if median <= target else "[red]no[/]"]
         if args.baseline:
-            base = statistics.median(theirs)
-            row += [f"{base:.3f}", f"{median / base:.2f}"]
+            base, base_cpu = statistics.median(theirs), statistics.median(their_cpu)
+            row += [f"{base:.3f}", f"{median / base:.2f}", f"{base_cpu:.3f}", f"{cpu / base_cpu:.2f}"]
         table.add_row(*row)
     floor = statistics.median(
         wall_seconds_of([sys.executable, "-c", "pass"]) for _ in range(args.runs)
