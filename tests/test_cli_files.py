@@ -105,6 +105,19 @@ def test_dash_is_standard_output_for_synth(house):
     assert not (house / "-").exists()
 
 
+def test_an_output_naming_standard_output_shares_it_with_the_report(house, tmp_path):
+    """``-o /dev/stdout > out.txt``: the controller was reopened at offset 0 and the report wrote over it."""
+    captured = tmp_path / "out.txt"
+    with open(captured, "w") as out:
+        done = subprocess.run(
+            [sys.executable, "-c", "from semplan.cli import main; main()", "synth", str(house / "specs" / "beer.spec"),
+             "-o", str(stdout_link(tmp_path))], stdout=out, stderr=subprocess.PIPE, text=True,
+        )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(captured.read_text(encoding="utf-8"))["format"] == "semplan-controller"
+    assert "realizable" in done.stderr
+
+
 def test_dash_and_json_both_on_stdout_is_refused(house):
     result = run("synth", house / "specs" / "beer.spec", "-o", "-", "--json")
     assert result.exit_code == 2

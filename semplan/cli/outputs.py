@@ -54,6 +54,15 @@ def _shortened(text: str, keep: int = 40) -> str:
     return text if len(text) <= keep else text[:keep] + "..."
 
 
+def _is_standard_output(info: os.stat_result) -> bool:
+    """Whether ``info`` is the file behind this process's standard output (``-o /dev/stdout > out.txt``)."""
+    try:
+        ours = os.fstat(sys.stdout.fileno())
+    except (OSError, ValueError):
+        return False
+    return (ours.st_dev, ours.st_ino) == (info.st_dev, info.st_ino)
+
+
 def _umask() -> int:
     """The process umask (mkstemp creates files 0600; new outputs should get the usual mode)."""
     mask = os.umask(0)
@@ -94,6 +103,8 @@ class _Target:
         self.named = named
         self.path = Path(named)
         self.through = named == STDOUT or named.startswith(_PASS_THROUGH_ROOTS)
+        #: a name for this process's own standard output (``-``, ``/dev/stdout``): written to file descriptor 1
+        self.is_stdout = named == STDOUT
         part = _long_part(named)
         if part is not None:
             raise SemplanError(f"cannot write {_shortened(named)}: the name {_shortened(part)} is over 255 bytes")
@@ -108,10 +119,11 @@ class _Target:
                 raise SemplanError(f"cannot write {named}: {_reason(exc)}") from None
             if stat.S_ISDIR(info.st_mode):
                 raise SemplanError(f"cannot write {named}: it is a directory")
-            self.through = self.through or not stat.S_ISREG(info.st_mode)
+            self.is_stdout = _is_standard_output(info)
+            self.through = self.through or self.is_stdout or not stat.S_ISREG(info.st_mode)
 
     def check(self) -> None:
-        if self.named == STDOUT:
+        if self.is_stdout:
             return
         if self.through:
             with self._open_through():
@@ -122,7 +134,8 @@ class _Target:
     @contextlib.contextmanager
     def _open_through(self) -> Iterator[int]:
         """The target opened for writing as it is (a FIFO without a reader is an error, not a hang)."""
-        if self.named == STDOUT:
+        if self.is_stdout:
+            # not reopened: a second open file description would write over what the report prints
             sys.stdout.flush()
             yield sys.stdout.fileno()
             return
@@ -202,14 +215,14 @@ class OutputFiles:
         seen: dict[str, str] = {}
         for option, path in given.items():
             target = _Target(path)
-            key = "<stdout>" if path == STDOUT else str(target.path.resolve()) if not target.through else path
+            key = "<stdout>" if target.is_stdout else str(target.path.resolve()) if not target.through else path
             if key in seen:
                 raise SemplanError(f"{seen[key]} and {option} both name {path}: give each output its own file")
             seen[key] = option
             for p in protected:
                 if path != STDOUT and _same_file(target.path, p):
                     raise SemplanError(f"refusing to write {path}: it is one of the input files")
-            if path == STDOUT and json_on_stdout:
+            if target.is_stdout and json_on_stdout:
                 raise SemplanError(f"{option} - and --json both write to standard output: name a file for {option}")
             target.check()
             self.targets[path] = target
@@ -217,7 +230,7 @@ class OutputFiles:
     @property
     def uses_stdout(self) -> bool:
         """Whether an output goes to standard output (then the report belongs on standard error)."""
-        return STDOUT in self.targets
+        return any(target.is_stdout for target in self.targets.values())
 
     def write(self, contents: Mapping[str, str | bytes]) -> list[str]:
         """Write each ``path -> content`` (paths as given to the constructor); return the paths written."""
