@@ -7,13 +7,28 @@ the source line and a caret) and exit with code 2 instead of a traceback.
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
 
 #: characters an excerpt shows as U+FFFD (tabs are expanded before)
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+#: control characters other than newline and tab: what :func:`printable` replaces
+_CONTROL_BUT_LAYOUT = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def printable(text: str) -> str:
+    """``text`` with every control character but newline and tab shown as U+FFFD.
+
+    A name, a path or a message built from what a user wrote may hold an escape
+    sequence (a title change, a screen clear); none may reach the terminal.
+    """
+    return _CONTROL_BUT_LAYOUT.sub("\ufffd", text)
+
 
 #: source lines longer than this are shown as a window of this many columns around the caret
 EXCERPT_WIDTH = 120
@@ -62,7 +77,7 @@ class Diagnostic:
             lines.extend(excerpt)
         if self.hint:
             lines.append(f"  hint: {self.hint}")
-        return "\n".join(lines)
+        return printable("\n".join(lines))
 
     def _excerpt(self) -> list[str]:
         if self.span is None or self.span.line < 1:
@@ -120,22 +135,80 @@ class SemplanError(Exception):
         return "\n".join(d.render() for d in self.diagnostics)
 
 
-def read_user_file(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> str:
-    """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
+#: the largest file read as a spec, map, scenario or controller, unless the user raises it
+DEFAULT_MAX_INPUT_MB = 50.0
 
-    A byte order mark is dropped; a file that is not UTF-8 is reported at its
-    first bad byte. ``span`` is where the file was named (an include line), if
-    anywhere; ``kind`` ("scenario") names what the file was meant to be.
+
+def max_input_bytes() -> int:
+    """The size cap on input files: ``SEMPLAN_MAX_INPUT_MB`` (``semplan --max-input-mb``) or 50 MB."""
+    try:
+        megabytes = float(os.environ.get("SEMPLAN_MAX_INPUT_MB", DEFAULT_MAX_INPUT_MB))
+    except ValueError:
+        megabytes = DEFAULT_MAX_INPUT_MB
+    return int(megabytes * 1024 * 1024) if megabytes > 0 else int(DEFAULT_MAX_INPUT_MB * 1024 * 1024)
+
+
+def show_outside_files() -> bool:
+    """Whether errors may quote files outside a spec's folder that fail to parse (``semplan --show-outside-files``)."""
+    return os.environ.get("SEMPLAN_SHOW_OUTSIDE_FILES") == "1"
+
+
+def _file_kind(mode: int) -> str:
+    for test, kind in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return kind
+    return "not a regular file"
+
+
+def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> bytes:
+    """The bytes of a file the user named: a regular file (symlinks followed) of at most :func:`max_input_bytes`.
+
+    A device, FIFO or socket is refused before a byte is read (``/dev/zero``
+    never ends, a FIFO without a writer never answers), so is a file over the cap.
     """
     named = f"{kind} {path}" if kind else str(path)
+    limit = max_input_bytes()
     try:
-        data = Path(path).read_bytes()
+        # O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused right after
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise SemplanError(f"cannot read {named}: no such file", span) from None
     except IsADirectoryError:
         raise SemplanError(f"cannot read {named}: it is a directory, not a file", span) from None
     except OSError as exc:
         raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    too_big = (f"cannot read {named}: it is larger than the limit of {limit / 2 ** 20:g} MB "
+               "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise SemplanError(f"cannot read {named}: it is a directory, not a file", span)
+        if not stat.S_ISREG(info.st_mode):
+            raise SemplanError(f"cannot read {named}: it is {_file_kind(info.st_mode)}, not a regular file", span)
+        if info.st_size > limit:
+            raise SemplanError(too_big, span)
+        os.set_blocking(fd, True)
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
+    finally:
+        os.close(fd)
+    if len(data) > limit:
+        raise SemplanError(too_big, span)
+    return data
+
+
+def read_user_file(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> str:
+    """The text of a file the user named (a spec, map, slugsin or controller), or a SemplanError saying why not.
+
+    Read by :func:`read_user_bytes`. A byte order mark is dropped; a file that
+    is not UTF-8 is reported at its first bad byte. ``span`` is where the file
+    was named (an include line), if anywhere; ``kind`` ("scenario") names what
+    the file was meant to be.
+    """
+    data = read_user_bytes(path, span, kind)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

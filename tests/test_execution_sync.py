@@ -16,7 +16,7 @@ import pytest
 from shapely.geometry import Point
 
 from semplan.execution import SYNC_POLICIES, parse_scenario, simulate
-from semplan.execution.executor import SAMPLING_PERIOD
+from semplan.execution.policies import SAMPLING_PERIOD
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.motion.path import Path
 from semplan.motion.roadmap import Roadmap

@@ -33,7 +33,7 @@ def test_synth_warns_about_a_vacuous_spec_and_names_the_assumptions(tmp_path):
 def test_synth_strict_refuses_a_vacuous_spec_and_writes_nothing(tmp_path):
     path = vacuous_spec(tmp_path)
     result = run("synth", path, "--strict", "-o", str(tmp_path / "c.json"))
-    assert result.exit_code == 2, result.output
+    assert result.exit_code == 3, result.output
     assert f"{path}:4:1: error: the initial assumptions contradict each other" in result.output
     assert not (tmp_path / "c.json").exists()
 
@@ -54,5 +54,5 @@ def test_simulate_warns_and_strict_refuses(tmp_path):
     warned = run("simulate", str(path), "--steps", "3", "--samples", "300")
     assert f"{path}:3:1: warning: the initial assumptions contradict each other" in warned.output
     refused = run("simulate", str(path), "--strict", "--samples", "300")
-    assert refused.exit_code == 2 and f"{path}:3:1: error:" in refused.output
+    assert refused.exit_code == 3 and f"{path}:3:1: error:" in refused.output
     assert "step" not in refused.output.split("error:")[0]

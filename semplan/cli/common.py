@@ -7,7 +7,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -15,11 +14,26 @@ from typing import Any
 import click
 from rich.console import Console
 
-from semplan.errors import Diagnostic, SemplanError
+from semplan.cli.outputs import OutputFiles, write_output  # noqa: F401 (the commands import them from here)
+from semplan.errors import Diagnostic, SemplanError, printable
+
+
+class _TerminalSafeConsole(Console):
+    """A rich console that shows control characters in the strings it renders as U+FFFD (docs/architecture.md).
+
+    Every string printed (a message, a table cell) passes through ``render_str``,
+    so a region name or include path holding an escape sequence cannot retitle
+    or clear the user's terminal; rich's own styling is added after. Emoji codes
+    are off: ``deep.yaml:100:3`` is a position, not ``:100:``.
+    """
+
+    def render_str(self, text: str, *args, **kwargs):
+        return super().render_str(printable(text), *args, **kwargs)
+
 
 #: human output goes to stdout; diagnostics to stderr
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
+console = _TerminalSafeConsole(highlight=False, emoji=False)
+err_console = _TerminalSafeConsole(stderr=True, highlight=False, emoji=False)
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_INPUT = 0, 1, 2
 
@@ -53,7 +67,10 @@ class JsonErrorsGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         argv = list(sys.argv[1:] if args is None else args)
         if not standalone_mode or "--json" not in argv:
-            return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+            try:
+                return super().main(argv, prog_name, complete_var, standalone_mode, **extra)
+            except OSError as exc:  # click's own output (--help, a usage error) on a full disk
+                exit_on_os_error(exc)
         try:
             # outside standalone mode click returns the code of a ctx.exit(code) instead of exiting
             code = super().main(argv, prog_name, complete_var, standalone_mode=False, **extra)
@@ -85,37 +102,27 @@ def user_errors(fn: Callable) -> Callable:
         except KeyboardInterrupt:
             err_console.print("interrupted")
             sys.exit(130)
+        except OSError as exc:
+            exit_on_os_error(exc)
 
     return wrapper
 
 
-def _umask() -> int:
-    """The process umask (mkstemp creates files 0600; outputs should get the usual mode)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def exit_on_os_error(exc: OSError) -> None:
+    """One line and exit 2 for an OS error no reader or writer turned into a SemplanError.
 
-
-def write_output(path: str | Path, text: str | bytes, protected: tuple[str | Path, ...] = ()) -> None:
-    """Write a file the user named, atomically; refuse to write over an input file."""
-    target = Path(path)
-    for p in protected:
-        try:
-            if target.exists() and target.resolve() == Path(p).resolve():
-                raise SemplanError(f"refusing to write {path}: it is one of the input files")
-        except OSError:
-            continue
-    target.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(text, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    That is standard output on a full disk or a closed pipe: it is pointed at
+    /dev/null first, so the interpreter's last flush cannot fail a second time.
+    """
     try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, target)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError):
+        pass
+    what = f"cannot use {exc.filename}" if exc.filename else "cannot write standard output"
+    err_console.print(f"error: {what}: {exc.strerror or exc}", markup=False, highlight=False)
+    sys.exit(EXIT_INPUT)
 
 
 class FiniteFloat(click.ParamType):
@@ -153,8 +160,6 @@ map_option = click.option(
 
 def load_gr1(spec_path: str, map_path: str | None = None):
     """The GR(1) form of a ``.spec`` file (compiled) or a ``.slugsin`` file (read as it is)."""
-    if not Path(spec_path).is_file():
-        raise SemplanError(f"{spec_path}: no such file")
     if spec_path.endswith(".slugsin"):
         from semplan.logic.slugsin import read_slugsin
 

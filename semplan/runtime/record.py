@@ -11,12 +11,12 @@ interrupted run still leaves a complete log and never half a file.
 
 from __future__ import annotations
 
+import io
 import json
-import os
-import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
-from semplan.errors import SemplanError, SourceSpan
+from semplan.errors import SemplanError, SourceSpan, read_user_file
 from semplan.execution.monitor import RunOutcome, Tally, Violation
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
@@ -67,18 +67,18 @@ def _ns(seconds: float) -> int:
 
 
 class McapRecorder:
-    """Writes a run to ``path`` as it happens; ``finish`` completes the file and moves it into place."""
+    """Keeps a run as MCAP as it happens; ``finish`` completes it and hands the bytes to ``deliver``.
 
-    def __init__(self, path: str, header: dict, map_path: str, protected: tuple = ()):
+    The recording is built in memory and written once, through the same
+    output rules as every other file (semplan.cli.outputs: checked before the
+    run, atomic, a device written through, never over an input).
+    """
+
+    def __init__(self, header: dict, map_path: str, deliver: Callable[[bytes], None]):
         from mcap.writer import Writer
 
-        self.target = Path(path)
-        for p in protected:
-            if p and self.target.exists() and self.target.resolve() == Path(p).resolve():
-                raise SemplanError(f"refusing to write {path}: it is one of the input files")
-        self.target.parent.mkdir(parents=True, exist_ok=True)
-        fd, self.tmp = tempfile.mkstemp(dir=self.target.parent, prefix=f".{self.target.name}.", suffix=".tmp")
-        self.stream = os.fdopen(fd, "wb")
+        self.deliver = deliver
+        self.stream = io.BytesIO()
         self.writer = Writer(self.stream)
         self.writer.start(profile=PROFILE, library="semplan")
         self.channels = {}
@@ -86,8 +86,9 @@ class McapRecorder:
             schema_id = self.writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
             self.channels[topic] = self.writer.register_channel(topic, "json", schema_id)
         self.sequence = 0
+        self.finished = False
         self._write("/semplan/run", 0.0, {"kind": "start", **header})
-        text = Path(map_path).read_text(encoding="utf-8") if map_path and Path(map_path).is_file() else ""
+        text = read_user_file(map_path, kind="floorplan") if map_path and Path(map_path).is_file() else ""
         self._write("/semplan/floorplan", 0.0, {"path": str(map_path), "yaml": text})
 
     def _write(self, topic: str, seconds: float, data: dict) -> None:
@@ -113,18 +114,8 @@ class McapRecorder:
         end = trace.steps[-1].end_time if trace.steps else 0.0
         self._write("/semplan/run", end, {"kind": "end", **summary})
         self.writer.finish()
-        self.stream.close()
-        mask = os.umask(0)  # mkstemp made the file 0600; a recording gets the mode any output gets
-        os.umask(mask)
-        os.chmod(self.tmp, 0o666 & ~mask)
-        os.replace(self.tmp, self.target)
-
-    def abandon(self) -> None:
-        """Drop the half-written file (the run never started); a finished recording stays."""
-        if self.stream.closed:
-            return
-        self.stream.close()
-        Path(self.tmp).unlink(missing_ok=True)
+        self.finished = True
+        self.deliver(self.stream.getvalue())
 
 
 def read_recording(path: str) -> tuple[Trace, str, str]:

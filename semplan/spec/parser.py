@@ -13,6 +13,7 @@ import contextlib
 import difflib
 import functools
 import gc
+import os
 import re
 import threading
 from dataclasses import replace
@@ -433,6 +434,27 @@ class _SpecLexer(Lexer):
             yield token
 
 
+def grammar_cache(purpose: str) -> str | bool:
+    """Where Lark keeps the analysed grammar for ``purpose`` between runs, or False for no cache.
+
+    Building the LALR tables takes ~0.2 s, most of a ``check syntax``; the cache
+    (keyed by a hash of the grammar and the options, so an edited grammar is
+    rebuilt) makes it ~0.01 s. It lives in the user's own cache folder, never a
+    shared one, because Lark reads it with pickle.
+    """
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    base = Path(xdg if os.path.isabs(xdg) else os.path.expanduser("~/.cache")) / "semplan"  # XDG: relative is unset
+    if not base.is_absolute():  # no home folder: no cache rather than one in the working folder
+        return False
+    try:
+        base.mkdir(mode=0o700, parents=True, exist_ok=True)
+    except OSError:
+        return False
+    if not os.access(base, os.W_OK) or base.stat().st_uid != os.getuid():
+        return False
+    return str(base / f"grammar-{purpose}.lark-cache")
+
+
 @functools.lru_cache(maxsize=1)
 def _parser() -> tuple[Lark, _Builder]:
     builder = _Builder()
@@ -443,6 +465,7 @@ def _parser() -> tuple[Lark, _Builder]:
         transformer=builder,
         keep_all_tokens=True,
         maybe_placeholders=False,
+        cache=grammar_cache("parser"),
     )
     return lark, builder
 

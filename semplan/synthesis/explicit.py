@@ -232,7 +232,6 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     started = time.perf_counter()
     game, bdd = strategy.game, strategy.bdd
     order = game.inputs + game.outputs
-    goals = len(strategy.relations)
     was_reordering = game.reordering
     try:
         width = 2 * len(order)

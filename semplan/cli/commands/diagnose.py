@@ -13,50 +13,67 @@ from rich.padding import Padding
 from rich.text import Text
 
 from semplan.cli.common import EXIT_OK, console, emit_json, err_console, json_option, load_gr1, map_option, spec_argument, user_errors
-from semplan.errors import SemplanError
-
 
 strict_option = click.option(
-    "--strict", is_flag=True, help="Refuse a vacuously realizable spec (exit 2) instead of warning about it.",
+    "--strict", is_flag=True,
+    help="Exit 3 (not 0) when the spec is realizable only vacuously, and report the assumptions as errors.",
+)
+
+VACUOUS_WARNING = (
+    "realizable only vacuously: the robot can stop the environment from keeping its assumptions, "
+    "so the robot's own rules promise nothing (exit 3 with --strict)"
 )
 
 
 def vacuity_gate(spec, semantics: str, strict: bool, as_json: bool, solver=None) -> list[dict]:
     """The vacuity check of ``check realizability``, for commands that go on to use the controller.
 
-    Assumptions the environment cannot keep are warnings (on stderr; returned
-    as JSON for the command's document); with ``strict`` they refuse the spec
-    like an input error (exit 2). ``solver`` may be one whose strategy is no
-    longer needed, so its clause BDDs are reused.
+    Assumptions the environment cannot keep are warnings (on stderr, under the
+    banner; returned as JSON for the command's document). With ``strict`` a
+    vacuous spec stops the command with exit 3 before it writes or runs
+    anything, as ``check realizability --strict`` answers. ``solver`` may be
+    one whose strategy is no longer needed, so its clause BDDs are reused.
     """
-    from dataclasses import replace
-
+    from semplan.diagnosis.explain import Explanation
     from semplan.diagnosis.rules import RuleGame
     from semplan.diagnosis.vacuity import vacuity_problems
 
-    problems = vacuity_problems(spec, semantics, RuleGame(spec, semantics, solver))
-    if strict and any(d.severity == "error" for d in problems):
-        raise SemplanError(problems)
-    shown = [replace(d, severity="warning") for d in problems]
-    if not as_json:
+    verdict = Explanation(True, semantics, vacuity=vacuity_problems(spec, semantics, RuleGame(spec, semantics, solver)))
+    code = verdict.exit_code(strict)
+    shown = verdict.diagnostics(strict)
+    if as_json:
+        if code:
+            emit_json({"ok": False, "vacuous": True, "vacuity": [d.to_json() for d in shown]})
+    else:
+        if verdict.vacuous:
+            err_console.print(f"[bold yellow]warning:[/] {VACUOUS_WARNING}", highlight=False, soft_wrap=True)
         for diagnostic in shown:
             err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
+    if code:
+        sys.exit(code)
     return [d.to_json() for d in shown]
 
 
-def print_explanation(explanation) -> None:
-    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout."""
-    for diagnostic in explanation.diagnostics():
+def print_explanation(explanation, strict: bool = False) -> None:
+    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout.
+
+    A vacuous verdict gets a banner first: the exit code is 0 unless ``strict``,
+    so the warning is what a reader must not miss.
+    """
+    if explanation.vacuous:
+        err_console.print(f"[bold yellow]warning:[/] {VACUOUS_WARNING}", highlight=False, soft_wrap=True)
+    for diagnostic in explanation.diagnostics(strict):
         err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
     print_playout(explanation.playout)
 
 
-def print_playout(lines: list[str]) -> None:
-    """The play-out, each step wrapped to the terminal with its continuation lines indented."""
+def print_playout(lines: list[str], out=None) -> None:
+    """The play-out, each step wrapped to the terminal with its continuation lines indented (on ``out``, or stdout)."""
+    out = out or console
     if lines:
-        console.print("how the environment wins:", markup=False, highlight=False)
+        out.print("how the environment wins:", markup=False, highlight=False)
         for line in lines:
-            console.print(Padding(Text(line), (0, 0, 0, 2), expand=False), highlight=False)
+            out.print(Padding(Text(line), (0, 0, 0, 2), expand=False), highlight=False)
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -67,26 +84,27 @@ def register(main: click.Group, check: click.Group) -> None:
         "--semantics", type=click.Choice(["default", "robotics"]), default="default", show_default=True,
         help="Initial-condition semantics (docs/synthesis.md).",
     )
+    @strict_option
     @json_option
     @user_errors
-    def explain(spec, map_path, semantics, as_json):
+    def explain(spec, map_path, semantics, strict, as_json):
         """Explain the realizability verdict of SPEC in the spec's own words.
 
         For an unrealizable spec: the kind of failure, a minimal unrealizable
         core of the robot's rules (file:line) and a play of the environment's
         winning moves. For every spec: assumptions the environment cannot keep.
-        Exit codes: 0 realizable, 1 unrealizable, 2 bad input or vacuously
-        realizable (the assumptions must be fixed).
+        Exit codes: 0 realizable (a vacuous verdict is a warning), 1
+        unrealizable, 2 bad input, 3 vacuously realizable with --strict.
         """
         from semplan.diagnosis.explain import explain as explain_spec
 
         explanation = explain_spec(load_gr1(spec, map_path), semantics)
         if as_json:
-            emit_json({"ok": explanation.exit_code == EXIT_OK, "explanation": explanation.to_json()})
+            emit_json({"ok": explanation.exit_code(strict) == EXIT_OK, "explanation": explanation.to_json()})
         else:
             verdict = "realizable" if explanation.realizable else "unrealizable"
             if explanation.vacuous:
                 verdict = "realizable, but only vacuously"
             console.print(f"{verdict} ({semantics} semantics)", markup=False, highlight=False)
-            print_explanation(explanation)
-        sys.exit(explanation.exit_code)
+            print_explanation(explanation, strict)
+        sys.exit(explanation.exit_code(strict))

@@ -7,8 +7,9 @@ import sys
 
 import click
 
-from semplan.cli.common import EXIT_NEGATIVE, emit_json, json_option, user_errors, write_output
-from semplan.errors import SemplanError
+from semplan.cli.common import EXIT_NEGATIVE, emit_json, json_option, user_errors
+from semplan.cli.outputs import rewrite_in_place
+from semplan.errors import SemplanError, printable
 
 
 def _unified_diff(path: str, before: str, after: str) -> str:
@@ -35,12 +36,13 @@ def register(main: click.Group, check: click.Group) -> None:
         written, so a syntax error in one leaves all of them untouched.
         """
         from semplan.spec.format import format_text
-        from semplan.spec.parser import read_source
+        from semplan.spec.parser import parse_text, read_source
 
         results, diagnostics = [], []
         for path in specs:
             try:
                 before = read_source(path)
+                parse_text(before, path)  # what the parser rejects is not formatted: its words could change
                 results.append((path, before, format_text(before, path)))
             except SemplanError as exc:
                 diagnostics.extend(exc.diagnostics)
@@ -51,7 +53,7 @@ def register(main: click.Group, check: click.Group) -> None:
         for path, before, after in results:
             changed = before != after
             if changed and write:
-                write_output(path, after)
+                rewrite_in_place(path, after)
             entry = {"file": path, "changed": changed, "written": changed and write}
             if show_diff:
                 entry["diff"] = _unified_diff(path, before, after)
@@ -61,10 +63,10 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             for entry in report:
                 if show_diff and entry["diff"]:
-                    click.echo(entry["diff"], nl=False)
+                    click.echo(printable(entry["diff"]), nl=False)
                 elif entry["changed"]:
                     verb = "reformatted" if entry["written"] else "would reformat"
-                    click.echo(f"{verb} {entry['file']}")
+                    click.echo(printable(f"{verb} {entry['file']}"))
             changed = sum(e["changed"] for e in report)
             click.echo(f"{changed} of {len(report)} file(s) {'changed' if write else 'would change'}")
         if check_only and any(e["changed"] for e in report):

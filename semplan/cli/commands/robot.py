@@ -8,7 +8,18 @@ import threading
 import click
 
 from semplan.cli.commands.diagnose import strict_option
-from semplan.cli.common import EXIT_NEGATIVE, console, err_console, json_option, load_gr1, spec_argument, spec_inputs, user_errors, write_output
+from semplan.cli.common import (
+    EXIT_NEGATIVE,
+    OutputFiles,
+    console,
+    err_console,
+    json_option,
+    load_gr1,
+    spec_argument,
+    spec_inputs,
+    user_errors,
+    write_output,
+)
 from semplan.errors import SemplanError
 
 #: exit code of a run stopped by Ctrl-C, as a shell reports SIGINT
@@ -16,7 +27,7 @@ EXIT_INTERRUPTED = 130
 
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
     from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX
 
     @main.command()
@@ -27,7 +38,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--max-steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Stop after this many controller steps.")
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
-    @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @strict_option
     @json_option
     @user_errors
@@ -57,12 +68,11 @@ def register(main: click.Group, check: click.Group) -> None:
         strategy = _strategy(gr1, controller_path, as_json)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
-        recorder = open_recorder(record_path, gr1, str(map_path or ""), f"robot {config.name}", sync, inputs)
+        outputs = OutputFiles({"--record": record_path}, inputs)
+        recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync)
         try:
             robot = HandlerRobot(config, floorplan, speedup)
         except RobotFault as fault:
-            if recorder is not None:
-                recorder.abandon()
             raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:

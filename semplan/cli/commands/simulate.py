@@ -9,6 +9,7 @@ import click
 from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
+    OutputFiles,
     console,
     emit_json,
     json_option,
@@ -17,12 +18,11 @@ from semplan.cli.common import (
     spec_argument,
     spec_inputs,
     user_errors,
-    write_output,
 )
 from semplan.errors import SemplanError
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
     @main.command()
     @spec_argument
@@ -66,32 +66,32 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"{spec}: simulate needs a floorplan: give --map or a map line in the spec")
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
+        inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
+        outputs = OutputFiles({"--render": render_path, "--animate": animate_path, "--record": record_path}, inputs)
         strategy = _strategy(gr1, controller_path, as_json)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
-        inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
-        recorder = open_recorder(record_path, gr1, str(floor_path), scenario.name if scenario else "none", sync, inputs)
-        try:
-            trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder)
-        finally:
-            if recorder is not None:
-                recorder.abandon()
+        recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
+        trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder)
+        pictures = {}
         if render_path:
-            _write_picture(render_path, floorplan, trace, roadmap if show_roadmap else None, inputs)
+            pictures[render_path] = _picture(render_path, floorplan, trace, roadmap if show_roadmap else None)
         if animate_path:
             from semplan.render.animate import render_animation_html
 
-            write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
+            pictures[animate_path] = render_animation_html(floorplan, trace, roadmap if show_roadmap else None)
+        outputs.write(pictures)
         report_trace(trace, as_json, (render_path, animate_path, record_path), {"vacuity": vacuity})
 
 
-def open_recorder(path: str | None, gr1, map_path: str, scenario: str, sync: str, protected: tuple):
-    """An MCAP recorder for ``--record``, or None; the map's text goes into the recording."""
+def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, scenario: str, sync: str):
+    """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None."""
     if not path:
         return None
     from semplan.runtime.record import McapRecorder
 
-    return McapRecorder(path, {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}, map_path, protected)
+    header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
+    return McapRecorder(header, map_path, lambda data: outputs.write({path: data}))
 
 
 def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None, failure: int = EXIT_NEGATIVE) -> None:
@@ -127,8 +127,8 @@ def _strategy(gr1, controller_path: str | None, as_json: bool):
     return result.strategy
 
 
-def _write_picture(path: str, floorplan, trace, roadmap, inputs) -> None:
+def _picture(path: str, floorplan, trace, roadmap) -> str | bytes:
     from semplan.render.svg import render_trace_svg, svg_to_png
 
     svg = render_trace_svg(floorplan, trace, roadmap)
-    write_output(path, svg_to_png(svg) if path.lower().endswith(".png") else svg, inputs)
+    return svg_to_png(svg) if path.lower().endswith(".png") else svg

@@ -9,10 +9,11 @@ from contextlib import nullcontext
 import click
 from rich.table import Table
 
-from semplan.cli.commands.diagnose import strict_option, vacuity_gate
+from semplan.cli.commands.diagnose import print_explanation, print_playout, strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     EXIT_OK,
+    OutputFiles,
     console,
     emit_json,
     err_console,
@@ -22,7 +23,6 @@ from semplan.cli.common import (
     spec_argument,
     spec_inputs,
     user_errors,
-    write_output,
 )
 from semplan.errors import SemplanError
 from semplan.synthesis.controller import DEFAULT_MAX_STATES
@@ -74,13 +74,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @semantics_option
     @no_reorder_option
     @click.option("--no-explain", is_flag=True, help="Only the verdict: skip the diagnosis (docs/diagnosis.md).")
+    @strict_option
     @json_option
     @user_errors
-    def check_realizability(spec, map_path, semantics, no_reorder, no_explain, as_json):
+    def check_realizability(spec, map_path, semantics, no_reorder, no_explain, strict, as_json):
         """Decide whether a robot can always fulfil SPEC (a .spec or .slugsin file).
 
-        Exit codes: 0 realizable, 1 unrealizable, 2 input error (or, with the
-        explanation, a realizable spec whose assumptions are vacuous).
+        Exit codes: 0 realizable, 1 unrealizable, 2 input error. A spec that is
+        realizable only because the robot can stop the environment from keeping
+        its assumptions gets a warning and exit 0, or exit 3 with --strict.
         """
         from semplan.synthesis.solver import Solver
 
@@ -94,7 +96,7 @@ def register(main: click.Group, check: click.Group) -> None:
 
             with _status("explaining the verdict", as_json):
                 explanation = explain(gr1, semantics, solver=solver)
-        code = explanation.exit_code if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
+        code = explanation.exit_code(strict) if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
         if as_json:
             document = {"ok": code == EXIT_OK, **result.to_json()}
             if explanation is not None:
@@ -103,9 +105,7 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             console.print(_verdict_line(result), markup=False, highlight=False)
             if explanation is not None:
-                from semplan.cli.commands.diagnose import print_explanation
-
-                print_explanation(explanation)
+                print_explanation(explanation, strict)
             console.print(_timing_table(result.stats))
         sys.exit(code)
 
@@ -146,7 +146,8 @@ def register(main: click.Group, check: click.Group) -> None:
         warning; --strict refuses a vacuous spec). Unrealizable: a play-out of the environment's
         counterstrategy in the spec's words, and the counterstrategy itself
         with --counterstrategy. Exit codes: 0 realizable, 1 unrealizable, 2
-        input error or an explicit controller past its caps.
+        input error or an explicit controller past its caps, 3 vacuously
+        realizable with --strict (then nothing is written).
         """
         from semplan.render.dot import controller_to_dot, counterstrategy_to_dot
         from semplan.synthesis.slugs_json import to_slugs_json
@@ -154,22 +155,27 @@ def register(main: click.Group, check: click.Group) -> None:
 
         gr1 = load_gr1(spec, map_path)
         inputs = spec_inputs(gr1, spec, map_path, inputs_from)
+        explicit_option = explicit_path
         symbolic_path = output if output and not output.lower().endswith(".json") else None
-        explicit_path = explicit_path or (output if output and not symbolic_path else None)
+        explicit_path = explicit_option or (output if output and not symbolic_path else None)
+        outputs = OutputFiles(
+            {"-o": output, "--explicit": explicit_option, "--dot": dot_path, "--slugs-json": slugs_json, "--counterstrategy": counter_path,
+             "--counterstrategy-dot": counter_dot},
+            inputs, json_on_stdout=as_json,
+        )
         with _status("solving the GR(1) game", as_json):
             solver = Solver(gr1, semantics, reorder=not no_reorder)
             result = solver.solve(strategy=True, counterstrategy=True)
         document = {"ok": result.realizable, **result.to_json()}
-        written = []
+        contents: dict[str, str] = {}
         if result.realizable:
             with _status("checking the assumptions for vacuity", as_json):
                 document["vacuity"] = vacuity_gate(gr1, result.semantics, strict, as_json, solver)
             if symbolic_path:
                 from semplan.synthesis.ctrl_file import controller_text
 
-                with _status("writing the symbolic controller", as_json):
-                    write_output(symbolic_path, controller_text(result.strategy), protected=inputs)
-                written.append(symbolic_path)
+                with _status("preparing the symbolic controller", as_json):
+                    contents[symbolic_path] = controller_text(result.strategy)
             allowed = _scenario_inputs(gr1, result.strategy, inputs_from, map_path, seed) if inputs_from else None
             from semplan.synthesis.explicit import default_memory_mb
 
@@ -177,19 +183,17 @@ def register(main: click.Group, check: click.Group) -> None:
             files = ((explicit_path, lambda c: json.dumps(c.to_json(), indent=1, default=str) + "\n"),
                      (dot_path, controller_to_dot))
             if any(path for path, _ in files):
-                controller = _extract(result, written, minimize=minimize, **limits)
+                controller = _extract(result, outputs, contents, minimize=minimize, **limits)
                 if allowed is not None:
                     controller.stats["inputs_from"] = inputs_from
                 for path, render in files:
                     if path:
-                        write_output(path, render(controller), protected=inputs)
-                        written.append(path)
+                        contents[path] = render(controller)
                 document["states"] = len(controller.states)
             if slugs_json:
                 # readers of slugs' files pick the start node from the robot's first outputs: give every one
-                starts = _extract(result, written, minimize=False, every_start=True, **limits)
-                write_output(slugs_json, json.dumps(to_slugs_json(starts), indent=1) + "\n", protected=inputs)
-                written.append(slugs_json)
+                starts = _extract(result, outputs, contents, minimize=False, every_start=True, **limits)
+                contents[slugs_json] = json.dumps(to_slugs_json(starts), indent=1) + "\n"
         else:
             counter = result.counterstrategy
             document["playout"] = counter.explain()
@@ -197,26 +201,28 @@ def register(main: click.Group, check: click.Group) -> None:
             for path, render in ((counter_path, lambda: json.dumps(counter.to_json(), indent=1, default=str) + "\n"),
                                  (counter_dot, lambda: counterstrategy_to_dot(counter))):
                 if path:
-                    write_output(path, render(), protected=inputs)
-                    written.append(path)
+                    contents[path] = render()
         document["stats"] = result.stats
-        document["written"] = written
+        document["written"] = written = outputs.write(contents)
         if as_json:
             emit_json(document)
         else:
-            console.print(_verdict_line(result), markup=False, highlight=False)
+            report = err_console if outputs.uses_stdout else console
+            report.print(_verdict_line(result), markup=False, highlight=False)
             if not result.realizable:
-                from semplan.cli.commands.diagnose import print_playout
-
-                print_playout(document["playout"])
-            console.print(_timing_table(result.stats))
+                print_playout(document["playout"], report)
+            report.print(_timing_table(result.stats))
             for path in written:
-                console.print(f"wrote {path}", markup=False, highlight=False)
+                report.print(f"wrote {path}", markup=False, highlight=False)
         sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
 
 
-def _extract(result, written: list[str], **options):
-    """The explicit controller within its caps; past them, an input error that says what to do instead."""
+def _extract(result, outputs: OutputFiles, contents: dict[str, str], **options):
+    """The explicit controller within its caps; past them, an input error that says what to do instead.
+
+    The files prepared before it (the symbolic controller) are written first:
+    they fit, and they are what the message recommends.
+    """
     from semplan.synthesis.explicit import TooManyStates, extract_explicit
 
     try:
@@ -229,6 +235,7 @@ def _extract(result, written: list[str], **options):
         lines.append("Instead: write the symbolic controller (-o controller.ctrl; simulate --controller and check "
                      "controller read it), restrict the machine to a scenario's inputs (--inputs-from scenario.yaml), "
                      "or raise --max-states / --max-memory.")
+        written = outputs.write(contents)
         if written:
             lines.append(f"Already written: {', '.join(written)}.")
         raise SemplanError(" ".join(lines)) from None
