@@ -1,0 +1,233 @@
+"""Fault model files: how often the household disturbs the robot (the format is in docs/campaigns.md).
+
+A fault model gives probabilities, not events: per step, the person walks to a
+neighbouring room, closes or opens a door, a scripted sensor flips; per
+attempt, a grab or an open fails. :mod:`semplan.campaign.generate` draws one
+concrete scenario from it per run. The file is read with the safe composer,
+and every name is checked against the floorplan and the spec with the
+position of the offending node, like scenarios and maps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from yaml.nodes import Node, ScalarNode
+
+from semplan.errors import SemplanError, SourceSpan, read_user_file
+from semplan.execution.scenario import FAULTY_VERBS
+from semplan.execution.world import SimWorld
+from semplan.logic.gr1 import BoolDomain, GR1Spec
+from semplan.world.model import Floorplan
+from semplan.world.yamlnodes import YamlSource, suggest
+
+#: seconds over which changes given per second are drawn, unless the file says otherwise
+DEFAULT_HORIZON = 300.0
+
+
+@dataclass(frozen=True)
+class Rate:
+    """How often a change happens: with probability ``per_step`` at each step, or at ``per_second`` on average."""
+
+    per_step: float | None = None
+    per_second: float | None = None
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class OpenableFaults:
+    """A door or container that someone closes and opens at random."""
+
+    name: str
+    close: Rate | None = None
+    open: Rate | None = None
+    #: only while the person stands in a region the door joins (the container's region)
+    near_person: bool = False
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class PersonModel:
+    """Where the person starts (regions with weights) and how often they walk to a neighbouring region."""
+
+    start: tuple[tuple[str, float], ...]
+    moves: float = 0.0
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class ActionFault:
+    """Each attempt at ``verb target`` fails with ``probability`` until the first success."""
+
+    verb: str
+    target: str
+    probability: float
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class SensorFaults:
+    """A scripted sensor that turns true / false with these per-step probabilities."""
+
+    name: str
+    becomes_true: float = 0.0
+    becomes_false: float = 0.0
+    start: bool = False
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class FaultModel:
+    name: str = ""
+    description: str = ""
+    person: PersonModel | None = None
+    openables: tuple[OpenableFaults, ...] = ()
+    actions: tuple[ActionFault, ...] = ()
+    sensors: tuple[SensorFaults, ...] = ()
+    horizon: float = DEFAULT_HORIZON
+    path: str | None = None
+    text: str | None = field(default=None, repr=False, compare=False)
+
+    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> SemplanError:
+        from semplan.errors import Diagnostic
+
+        return SemplanError(Diagnostic(message, span, hint=hint, source_text=self.text))
+
+
+def load_faults(path: str) -> FaultModel:
+    return parse_faults(read_user_file(path, kind="fault model"), path)
+
+
+def parse_faults(text: str, filename: str = "<faults>") -> FaultModel:
+    """Parse a fault model; names are checked later against a spec and a map by :func:`check_faults`."""
+    src = YamlSource(filename, text)
+    root = src.compose()
+    if root is None:
+        return FaultModel(name=Path(filename).stem, path=filename, text=text)
+    top = src.mapping(root, "the fault model", ("name", "description", "person", "doors", "actions", "sensors", "horizon"))
+    horizon = DEFAULT_HORIZON
+    if "horizon" in top:
+        horizon = src.number(top["horizon"], "horizon")
+        if horizon <= 0:
+            raise src.error(top["horizon"], "horizon (seconds) must be positive")
+    return FaultModel(
+        name=src.string(top["name"], "name") if "name" in top else Path(filename).stem,
+        description=src.string(top["description"], "description") if "description" in top else "",
+        person=_person(src, top["person"]) if "person" in top else None,
+        openables=tuple(_openable(src, name, key, node) for name, key, node in src.entries(top["doors"], "doors"))
+        if "doors" in top else (),
+        actions=tuple(_action(src, node) for node in src.sequence(top["actions"], "actions")) if "actions" in top else (),
+        sensors=tuple(_sensor(src, name, key, node) for name, key, node in src.entries(top["sensors"], "sensors"))
+        if "sensors" in top else (),
+        horizon=horizon,
+        path=filename,
+        text=text,
+    )
+
+
+def _probability(src: YamlSource, node: Node, what: str) -> float:
+    p = src.number(node, what)
+    if not 0.0 <= p <= 1.0:
+        raise src.error(node, f"{what} is a probability, between 0 and 1, not {p:g}")
+    return p
+
+
+def _person(src: YamlSource, node: Node) -> PersonModel:
+    entries = src.mapping(node, "person", ("start", "moves"), required=("start",))
+    start_node = entries["start"]
+    if isinstance(start_node, ScalarNode):
+        start = ((src.string(start_node, "the person's start"), 1.0),)
+    elif start_node.tag.endswith(":seq"):
+        start = tuple((src.string(n, "a start region"), 1.0) for n in src.sequence(start_node, "the person's start"))
+    else:
+        start = tuple(
+            (region, src.number(weight, f"the weight of {region}")) for region, _, weight in src.entries(start_node, "start")
+        )
+    if not start or any(w < 0 for _, w in start) or sum(w for _, w in start) <= 0:
+        raise src.error(start_node, "the person's start needs at least one region with a positive weight")
+    moves = _probability(src, entries["moves"], "moves") if "moves" in entries else 0.0
+    return PersonModel(start, moves, src.span(start_node))
+
+
+def _rate(src: YamlSource, node: Node, what: str) -> Rate:
+    if isinstance(node, ScalarNode):
+        return Rate(per_step=_probability(src, node, what), span=src.span(node))
+    entries = src.mapping(node, what, ("per_step", "per_second"))
+    if len(entries) != 1:
+        raise src.error(node, f"{what} needs exactly one of per_step (a probability) or per_second (a rate)")
+    if "per_step" in entries:
+        return Rate(per_step=_probability(src, entries["per_step"], f"{what} per_step"), span=src.span(node))
+    rate = src.number(entries["per_second"], f"{what} per_second")
+    if rate < 0:
+        raise src.error(entries["per_second"], f"{what} per_second must not be negative")
+    return Rate(per_second=rate, span=src.span(node))
+
+
+def _openable(src: YamlSource, name: str, key: Node, node: Node) -> OpenableFaults:
+    entries = src.mapping(node, f"the faults of {name}", ("close", "open", "near_person"))
+    close = _rate(src, entries["close"], f"close of {name}") if "close" in entries else None
+    open_ = _rate(src, entries["open"], f"open of {name}") if "open" in entries else None
+    near = src.boolean(entries["near_person"], "near_person") if "near_person" in entries else False
+    if near and any(r is not None and r.per_second is not None for r in (close, open_)):
+        raise src.error(entries["near_person"], "near_person needs changes given per_step",
+                        hint="the person's room is known per step, not per second")
+    return OpenableFaults(name, close, open_, near, src.span(key))
+
+
+def _action(src: YamlSource, node: Node) -> ActionFault:
+    entries = src.mapping(node, "an action fault", FAULTY_VERBS + ("probability",), required=("probability",))
+    verbs = [v for v in FAULTY_VERBS if v in entries]
+    if len(verbs) != 1:
+        raise src.error(node, "an action fault names one action", hint="e.g. '{grab: beer, probability: 0.2}'")
+    target = entries[verbs[0]]
+    return ActionFault(verbs[0], src.string(target, verbs[0]), _probability(src, entries["probability"], "probability"),
+                       src.span(target))
+
+
+def _sensor(src: YamlSource, name: str, key: Node, node: Node) -> SensorFaults:
+    entries = src.mapping(node, f"the faults of sensor {name}", ("becomes_true", "becomes_false", "start"))
+    return SensorFaults(
+        name,
+        _probability(src, entries["becomes_true"], "becomes_true") if "becomes_true" in entries else 0.0,
+        _probability(src, entries["becomes_false"], "becomes_false") if "becomes_false" in entries else 0.0,
+        src.boolean(entries["start"], "start") if "start" in entries else False,
+        src.span(key),
+    )
+
+
+def check_faults(model: FaultModel, spec: GR1Spec, floorplan: Floorplan) -> None:
+    """Every name exists in the map or the spec; only scripted boolean sensors are flipped."""
+    regions = list(floorplan.region_names)
+    openables = list(floorplan.openables)
+    objects = sorted({o.name for o in floorplan.objects} | {h for c in floorplan.containers for h in c.holds})
+
+    def known(name: str, pool: list[str], what: str, span: SourceSpan | None) -> None:
+        if name not in pool:
+            raise model.error(span, f"unknown {what} '{name}'", suggest(name, pool))
+
+    if model.person is not None:
+        for region, _ in model.person.start:
+            known(region, regions, "region", model.person.span)
+    seen: set[str] = set()
+    for entry in model.openables:
+        known(entry.name, openables, "door or container", entry.span)
+        if entry.near_person and model.person is None:
+            raise model.error(entry.span, f"{entry.name} changes only near the person, but the model has no person",
+                              hint="add a 'person:' section or drop near_person")
+        seen.add(entry.name)
+    for fault in model.actions:
+        if fault.verb in ("grab", "drop"):
+            known(fault.target, objects, "object", fault.span)
+        else:
+            known(fault.target, openables, "door or container", fault.span)
+    inputs = {v.name: v for v in spec.inputs}
+    probe = SimWorld.initial(floorplan)
+    for sensor in model.sensors:
+        known(sensor.name, sorted(inputs), "sensor", sensor.span)
+        variable = inputs[sensor.name]
+        if probe.computed_sensor(variable) is not None:
+            raise model.error(sensor.span, f"'{sensor.name}' is computed by the simulated world and cannot be flipped",
+                              hint="disturb the world instead: doors, the person, action faults")
+        if not isinstance(variable.domain, BoolDomain):
+            raise model.error(sensor.span, f"'{sensor.name}' is not a boolean sensor; only those can flip")

@@ -1,0 +1,126 @@
+"""Draw one concrete scenario per run from a fault model.
+
+Every random choice is made here, up front, from the run's own seed, and the
+result is written in the ordinary scenario format (docs/simulation.md): timed
+and per-step events, and action faults as "the first N attempts fail". The run
+executes the parsed text, so ``semplan simulate --scenario`` on the written
+file replays it exactly; nothing random is left for the executor.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import random
+
+import yaml
+
+from semplan.campaign.faults import FaultModel, Rate
+from semplan.execution.scenario import Scenario, parse_scenario
+from semplan.world.model import Floorplan
+
+
+def run_seed(campaign_seed: int, index: int) -> int:
+    """The seed of run ``index``: independent streams per run, the same on every machine and Python."""
+    digest = hashlib.sha256(f"semplan-campaign:{campaign_seed}:{index}".encode()).digest()
+    return int.from_bytes(digest[:6], "big")
+
+
+def scenario_data(model: FaultModel, floorplan: Floorplan, seed: int, steps: int) -> dict:
+    """The scenario of one run as plain data (the YAML structure of a scenario file)."""
+    rng = random.Random(seed)
+    data: dict = {"name": f"{model.name} #{seed}", "description": f"drawn from {model.path} with run seed {seed}"}
+    events: list[dict] = []
+    person = _draw_start(rng, model) if model.person is not None else None
+    if person is not None:
+        data["person"] = person
+    sensor_values = {s.name: s.start for s in model.sensors}
+    if sensor_values:
+        data["sensors"] = dict(sensor_values)
+    for step in range(1, steps):
+        if person is not None and model.person.moves and rng.random() < model.person.moves:
+            ways = sorted({edge.b for edge in floorplan.neighbours(person)})
+            if ways:
+                person = rng.choice(ways)
+                events.append({"when": {"at_step": step}, "move_person": person})
+        for entry in model.openables:
+            if entry.near_person and not _near(floorplan, entry.name, person):
+                continue
+            for verb, rate in (("close", entry.close), ("open", entry.open)):
+                if rate is not None and rate.per_step and rng.random() < rate.per_step:
+                    events.append({"when": {"at_step": step}, verb: entry.name})
+        for sensor in model.sensors:
+            value = sensor_values[sensor.name]
+            flip = sensor.becomes_false if value else sensor.becomes_true
+            if flip and rng.random() < flip:
+                sensor_values[sensor.name] = not value
+                events.append({"when": {"at_step": step}, "set": {sensor.name: not value}})
+    events.extend(_timed_events(rng, model))
+    if events:
+        data["events"] = events
+    faults = []
+    for fault in model.actions:
+        failures = _failures(rng, fault.probability, steps)
+        if failures:
+            faults.append({fault.verb: fault.target, "fails": failures})
+    if faults:
+        data["faults"] = faults
+    return data
+
+
+def _draw_start(rng: random.Random, model: FaultModel) -> str:
+    regions = [r for r, _ in model.person.start]
+    weights = [w for _, w in model.person.start]
+    return rng.choices(regions, weights)[0]
+
+
+def _near(floorplan: Floorplan, name: str, person: str | None) -> bool:
+    if person is None:
+        return False
+    for door in floorplan.doors:
+        if door.name == name:
+            return person in door.joins
+    return floorplan.container(name).region == person
+
+
+def _timed_events(rng: random.Random, model: FaultModel) -> list[dict]:
+    """Changes given per second: a Poisson process over the horizon, one per door and verb."""
+    events = []
+    for entry in model.openables:
+        for verb, rate in (("close", entry.close), ("open", entry.open)):
+            for moment in _poisson(rng, rate, model.horizon):
+                events.append({"when": {"at_time": moment}, verb: entry.name})
+    events.sort(key=lambda e: e["when"]["at_time"])
+    return events
+
+
+def _poisson(rng: random.Random, rate: Rate | None, horizon: float) -> list[float]:
+    if rate is None or not rate.per_second:
+        return []
+    moments, t = [], 0.0
+    while True:
+        t += rng.expovariate(rate.per_second)
+        if t > horizon:
+            return moments
+        moments.append(round(t, 3))
+
+
+def _failures(rng: random.Random, probability: float, cap: int) -> int | str:
+    """How many first attempts fail: geometric, each attempt failing with ``probability``; 'always' at 1."""
+    if probability >= 1.0:
+        return "always"
+    failures = 0
+    while failures < cap and rng.random() < probability:
+        failures += 1
+    return failures
+
+
+def scenario_yaml(data: dict, header: str = "") -> str:
+    """The scenario as a file a person can read and ``semplan simulate --scenario`` replays."""
+    comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
+    return comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+
+
+def draw_scenario(model: FaultModel, floorplan: Floorplan, seed: int, steps: int) -> tuple[Scenario, str]:
+    """The scenario of one run, parsed from exactly the text that a replay would read."""
+    text = scenario_yaml(scenario_data(model, floorplan, seed, steps))
+    return parse_scenario(text, f"<run {seed}>"), text

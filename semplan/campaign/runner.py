@@ -1,0 +1,195 @@
+"""Runs of a campaign, in chunks, on Dask workers.
+
+The driver solves once and ships a :class:`CampaignJob` (spec, explicit
+controller, floorplan, fault model) to every worker once; a worker builds the
+roadmap and loads the controller the first time it sees a job and keeps them
+for all later chunks. A chunk is a fixed range of run indices with its own id,
+so a chunk that is computed twice (its worker died after finishing, Dask ran
+it again) is recognised and written once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from semplan.campaign.evaluate import RunEvaluator
+from semplan.campaign.faults import FaultModel
+from semplan.campaign.generate import draw_scenario, run_seed
+from semplan.execution import simulate
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import GR1Spec
+from semplan.motion.roadmap import Roadmap
+from semplan.synthesis.controller import ControllerState, ExplicitController
+from semplan.world.model import Floorplan
+
+#: what the cost of a run is split into (seconds, summed over the runs of a chunk)
+COST_PARTS = ("controller", "planning", "driving", "bookkeeping")
+#: roadmap neighbours, as simulate uses them
+ROADMAP_K = 12
+
+
+@dataclass(frozen=True)
+class CampaignJob:
+    """Everything a worker needs; shipped once per worker, identified by ``key``."""
+
+    spec: GR1Spec
+    controller: dict
+    floorplan: Floorplan
+    faults: FaultModel
+    seed: int
+    steps: int
+    sync: str
+    samples: int
+    key: str = ""
+
+    @classmethod
+    def create(cls, spec, controller: ExplicitController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
+        data = controller.to_json()
+        identity = json.dumps(
+            {"controller": data, "map": floorplan.path, "faults": faults.text, "seed": seed, "steps": steps,
+             "sync": sync, "samples": samples}, sort_keys=True, default=str,
+        )
+        key = hashlib.sha256(identity.encode()).hexdigest()[:16]
+        return cls(spec, data, floorplan, faults, seed, steps, sync, samples, key)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    id: int
+    start: int
+    stop: int
+
+    @property
+    def runs(self) -> range:
+        return range(self.start, self.stop)
+
+
+def plan_chunks(runs: int, size: int) -> list[Chunk]:
+    return [Chunk(i, start, min(start + size, runs)) for i, start in enumerate(range(0, runs, size))]
+
+
+@dataclass
+class ChunkResult:
+    chunk: Chunk
+    records: list[dict]
+    #: seconds per part of COST_PARTS, summed over the chunk's runs
+    costs: dict[str, float]
+    #: seconds the worker spent loading the job (roadmap, controller) before this chunk; 0 when cached
+    setup: float = 0.0
+
+
+class _Timed:
+    """Adds the time spent in the wrapped object's methods to ``costs[part]``."""
+
+    def __init__(self, inner, costs: dict[str, float], part: str):
+        self._inner, self._costs, self._part = inner, costs, part
+
+    def _timed(self, name: str, *args, **kwargs):
+        started = time.perf_counter()
+        try:
+            return getattr(self._inner, name)(*args, **kwargs)
+        finally:
+            self._costs[self._part] += time.perf_counter() - started
+
+
+class _TimedStrategy(_Timed):
+    @property
+    def spec(self) -> GR1Spec:
+        return self._inner.spec
+
+    def initial(self, inputs: dict[str, Value]) -> ControllerState | None:
+        return self._timed("initial", inputs)
+
+    def successor(self, state: ControllerState, inputs: dict[str, Value]) -> ControllerState | None:
+        return self._timed("successor", state, inputs)
+
+
+class _TimedPlanner(_Timed):
+    def plan(self, *args, **kwargs):
+        return self._timed("plan", *args, **kwargs)
+
+    def plan_to_region(self, *args, **kwargs):
+        return self._timed("plan_to_region", *args, **kwargs)
+
+
+@dataclass
+class WorkerContext:
+    """What a worker keeps between chunks of one job."""
+
+    job: CampaignJob
+    controller: ExplicitController
+    roadmap: Roadmap
+    evaluator: RunEvaluator
+    costs: dict[str, float] = field(default_factory=lambda: dict.fromkeys(COST_PARTS, 0.0))
+
+    @classmethod
+    def load(cls, job: CampaignJob) -> "WorkerContext":
+        controller = ExplicitController.from_json(job.controller, job.spec)
+        roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=ROADMAP_K, seed=job.seed)
+        return cls(job, controller, roadmap, RunEvaluator(controller))
+
+    def run(self, index: int) -> dict:
+        """One run: draw its scenario, simulate it, judge the trace."""
+        job, costs = self.job, self.costs
+        started = time.perf_counter()
+        seed = run_seed(job.seed, index)
+        scenario, _ = draw_scenario(job.faults, job.floorplan, seed, job.steps)
+        drawn = time.perf_counter()
+        before = costs["controller"] + costs["planning"]
+        trace = simulate(
+            _TimedStrategy(self.controller, costs, "controller"), job.floorplan,
+            _TimedPlanner(self.roadmap, costs, "planning"), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
+        )
+        simulated = time.perf_counter()
+        costs["driving"] += (simulated - drawn) - (costs["controller"] + costs["planning"] - before)
+        record = {"run": index, "seed": seed, **self.evaluator.evaluate(trace).to_json()}
+        costs["bookkeeping"] += (drawn - started) + (time.perf_counter() - simulated)
+        return record
+
+
+#: worker process -> the contexts of the jobs it has seen (a worker serves one campaign at a time, rarely more)
+_CONTEXTS: dict[str, WorkerContext] = {}
+
+
+def run_chunk(job: CampaignJob, chunk: Chunk) -> ChunkResult:
+    """The task a worker runs: every run of ``chunk``, with the job's roadmap built at most once here."""
+    setup = 0.0
+    context = _CONTEXTS.get(job.key)
+    if context is None:
+        started = time.perf_counter()
+        _CONTEXTS.clear()
+        context = _CONTEXTS[job.key] = WorkerContext.load(job)
+        setup = time.perf_counter() - started
+    context.costs = dict.fromkeys(COST_PARTS, 0.0)
+    records = [{"chunk": chunk.id, **context.run(index)} for index in chunk.runs]
+    return ChunkResult(chunk, records, dict(context.costs), setup)
+
+
+def run_chunks(
+    client, job: CampaignJob, chunks: Iterable[Chunk], on_result: Callable[[ChunkResult], None], retries: int = 2
+) -> None:
+    """Submit every chunk to the cluster and hand each result to ``on_result`` as it finishes.
+
+    A chunk whose worker dies is rescheduled by the Dask scheduler (up to its
+    ``allowed-failures``); a chunk that raises is retried ``retries`` times.
+    """
+    from distributed import as_completed
+
+    chunks = list(chunks)
+    if not chunks:
+        return
+    shipped = client.scatter(job, broadcast=True, hash=False)
+    futures = [
+        client.submit(run_chunk, shipped, chunk, key=f"semplan-campaign-{job.key}-chunk-{chunk.id}", retries=retries)
+        for chunk in chunks
+    ]
+    try:
+        for future in as_completed(futures):
+            on_result(future.result())
+            future.release()
+    finally:
+        client.cancel(futures)
