@@ -1,10 +1,10 @@
 """Draw one concrete scenario per run from a fault model.
 
 Every random choice is made here, up front, from the run's own seed, and the
-result is written in the ordinary scenario format (docs/simulation.md): timed
-and per-step events, and action faults as "the first N attempts fail". The run
-executes the parsed text, so ``semplan simulate --scenario`` on the written
-file replays it exactly; nothing random is left for the executor.
+result is the ordinary scenario format (docs/simulation.md): timed and
+per-step events, and action faults as "the first N attempts fail". Nothing
+random is left for the executor, so ``semplan simulate --scenario`` on the
+written file replays the run exactly.
 """
 
 from __future__ import annotations
@@ -15,14 +15,14 @@ import random
 import yaml
 
 from semplan.campaign.faults import FaultModel, Rate
-from semplan.execution.scenario import Scenario, parse_scenario
+from semplan.execution.scenario import Effect, Event, Fault, Scenario, Trigger
 from semplan.world.model import Floorplan
 
 
 def run_seed(campaign_seed: int, index: int) -> int:
     """The seed of run ``index``: independent streams per run, the same on every machine and Python."""
     digest = hashlib.sha256(f"semplan-campaign:{campaign_seed}:{index}".encode()).digest()
-    return int.from_bytes(digest[:6], "big")
+    return int.from_bytes(digest[:4], "big")
 
 
 def scenario_data(model: FaultModel, floorplan: Floorplan, seed: int, steps: int) -> dict:
@@ -120,7 +120,33 @@ def scenario_yaml(data: dict, header: str = "") -> str:
     return comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
 
 
-def draw_scenario(model: FaultModel, floorplan: Floorplan, seed: int, steps: int) -> tuple[Scenario, str]:
-    """The scenario of one run, parsed from exactly the text that a replay would read."""
-    text = scenario_yaml(scenario_data(model, floorplan, seed, steps))
-    return parse_scenario(text, f"<run {seed}>"), text
+def scenario_of(data: dict) -> Scenario:
+    """The Scenario that :func:`parse_scenario` reads from ``scenario_yaml(data)``, built without the YAML round trip.
+
+    A campaign draws one scenario per run, and composing YAML would cost more
+    than the run's controller steps; tests/test_campaign_faults.py checks that
+    both ways give the same scenario.
+    """
+    events = []
+    for event in data.get("events", ()):
+        (kind, value), = event["when"].items()
+        (verb, target), = ((k, v) for k, v in event.items() if k != "when")
+        if verb == "set":
+            effects = tuple(Effect("set", name, val) for name, val in target.items())
+        else:
+            effects = (Effect(verb, target),)
+        events.append(Event(Trigger(kind, value), effects))
+    faults = []
+    for fault in data.get("faults", ()):
+        (verb, target), = ((k, v) for k, v in fault.items() if k != "fails")
+        fails = fault["fails"]
+        faults.append(Fault(verb, target, always=True) if fails == "always" else Fault(verb, target, times=fails))
+    return Scenario(
+        name=data["name"], description=data["description"], person=data.get("person"),
+        sensors=dict(data.get("sensors", {})), events=tuple(events), faults=tuple(faults),
+    )
+
+
+def draw_scenario(model: FaultModel, floorplan: Floorplan, seed: int, steps: int) -> Scenario:
+    """The scenario of one run."""
+    return scenario_of(scenario_data(model, floorplan, seed, steps))

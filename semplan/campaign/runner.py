@@ -20,16 +20,17 @@ from semplan.campaign.evaluate import RunEvaluator
 from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
 from semplan.execution import simulate
-from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
 from semplan.motion.roadmap import Roadmap
-from semplan.synthesis.controller import ControllerState, ExplicitController
+from semplan.synthesis.controller import ExplicitController
 from semplan.world.model import Floorplan
 
 #: what the cost of a run is split into (seconds, summed over the runs of a chunk)
 COST_PARTS = ("controller", "planning", "driving", "bookkeeping")
 #: roadmap neighbours, as simulate uses them
 ROADMAP_K = 12
+#: path queries a worker remembers before it starts over
+MEMO_LIMIT = 20_000
 
 
 @dataclass(frozen=True)
@@ -82,38 +83,54 @@ class ChunkResult:
     setup: float = 0.0
 
 
-class _Timed:
-    """Adds the time spent in the wrapped object's methods to ``costs[part]``."""
+class _Measured:
+    """Forwards every method call to ``inner`` and adds the time it took to ``costs[part]``.
 
-    def __init__(self, inner, costs: dict[str, float], part: str):
-        self._inner, self._costs, self._part = inner, costs, part
+    With ``memo``, calls with hashable arguments are answered from a table:
+    the roadmap is fixed for the whole campaign, and the robot asks the same
+    questions over and over (from the same region goal points, with the same
+    doors closed), so most path queries of a run were already answered in an
+    earlier one.
+    """
 
-    def _timed(self, name: str, *args, **kwargs):
-        started = time.perf_counter()
-        try:
-            return getattr(self._inner, name)(*args, **kwargs)
-        finally:
-            self._costs[self._part] += time.perf_counter() - started
+    def __init__(self, inner, costs: dict[str, float], part: str, memo: dict | None = None):
+        self._inner, self._costs, self._part, self._memo = inner, costs, part, memo
+
+    def __getattr__(self, name: str):
+        attribute = getattr(self._inner, name)
+        if not callable(attribute):
+            return attribute
+
+        def measured(*args, **kwargs):
+            started = time.perf_counter()
+            try:
+                if self._memo is None:
+                    return attribute(*args, **kwargs)
+                try:
+                    key = (name, _frozen(args), _frozen(tuple(sorted(kwargs.items()))))
+                    hash(key)
+                except TypeError:
+                    return attribute(*args, **kwargs)
+                if key not in self._memo:
+                    if len(self._memo) >= MEMO_LIMIT:
+                        self._memo.clear()
+                    self._memo[key] = attribute(*args, **kwargs)
+                return self._memo[key]
+            finally:
+                self._costs[self._part] += time.perf_counter() - started
+
+        return measured
 
 
-class _TimedStrategy(_Timed):
-    @property
-    def spec(self) -> GR1Spec:
-        return self._inner.spec
-
-    def initial(self, inputs: dict[str, Value]) -> ControllerState | None:
-        return self._timed("initial", inputs)
-
-    def successor(self, state: ControllerState, inputs: dict[str, Value]) -> ControllerState | None:
-        return self._timed("successor", state, inputs)
-
-
-class _TimedPlanner(_Timed):
-    def plan(self, *args, **kwargs):
-        return self._timed("plan", *args, **kwargs)
-
-    def plan_to_region(self, *args, **kwargs):
-        return self._timed("plan_to_region", *args, **kwargs)
+def _frozen(value):
+    """Points and door sets as hashable keys (a pose may come as a list or a numpy array)."""
+    if isinstance(value, (tuple, list)):
+        return tuple(_frozen(v) for v in value)
+    if isinstance(value, (set, frozenset)):
+        return frozenset(value)
+    if hasattr(value, "tolist"):
+        return _frozen(value.tolist())
+    return value
 
 
 @dataclass
@@ -124,6 +141,8 @@ class WorkerContext:
     controller: ExplicitController
     roadmap: Roadmap
     evaluator: RunEvaluator
+    #: path queries answered so far (see _Measured)
+    paths: dict = field(default_factory=dict)
     costs: dict[str, float] = field(default_factory=lambda: dict.fromkeys(COST_PARTS, 0.0))
 
     @classmethod
@@ -137,12 +156,12 @@ class WorkerContext:
         job, costs = self.job, self.costs
         started = time.perf_counter()
         seed = run_seed(job.seed, index)
-        scenario, _ = draw_scenario(job.faults, job.floorplan, seed, job.steps)
+        scenario = draw_scenario(job.faults, job.floorplan, seed, job.steps)
         drawn = time.perf_counter()
         before = costs["controller"] + costs["planning"]
         trace = simulate(
-            _TimedStrategy(self.controller, costs, "controller"), job.floorplan,
-            _TimedPlanner(self.roadmap, costs, "planning"), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
+            _Measured(self.controller, costs, "controller"), job.floorplan,
+            _Measured(self.roadmap, costs, "planning", self.paths), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
         )
         simulated = time.perf_counter()
         costs["driving"] += (simulated - drawn) - (costs["controller"] + costs["planning"] - before)

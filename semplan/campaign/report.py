@@ -1,0 +1,177 @@
+"""A campaign's summary for people: rich tables on the terminal, a self-contained HTML page with plots.
+
+The plots are drawn by matplotlib into SVG text that the page carries inline,
+so the page needs no other file and no network.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+
+from rich.console import Group
+from rich.table import Table
+
+from semplan.campaign.summary import CampaignSummary
+
+
+def _percent(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.1f} %"
+
+
+def headline(summary: CampaignSummary) -> str:
+    low, high = summary.interval
+    if summary.counted == 0:
+        return f"{summary.runs} runs, none counted: the world broke an assumption in every run"
+    return (
+        f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
+        f" 95 % confidence {_percent(low)} to {_percent(high)}"
+        + (f"; {summary.runs - summary.counted} runs excused (an assumption broken by the world)"
+           if summary.runs > summary.counted else "")
+    )
+
+
+def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dict[int, str]) -> Group:
+    """The terminal report: outcomes, time to the task goal, goals, rules broken, worst runs."""
+    parts: list = []
+    stops = Table(title="how the runs ended", title_justify="left")
+    stops.add_column("stop")
+    stops.add_column("runs", justify="right")
+    for stop, n in summary.stops.items():
+        stops.add_row(stop, str(n))
+    parts.append(stops)
+    stats = summary.time_stats()
+    if stats:
+        times = Table(title="time to the task goal (simulated seconds)", title_justify="left")
+        for name in stats:
+            times.add_column(name, justify="right")
+        times.add_row(*(f"{v:.1f}" for v in stats.values()))
+        parts.append(times)
+    reached = Table(title="goals", title_justify="left")
+    reached.add_column("goal")
+    reached.add_column("rule")
+    reached.add_column("runs that reached it", justify="right")
+    for goal, n in zip(goals, summary.goals_reached):
+        reached.add_row(goal["rule"], goal["origin"] or "", f"{n} ({_percent(n / summary.counted if summary.counted else None)})")
+    parts.append(reached)
+    for title, rows in (("safety rules broken by the robot", summary.violations),
+                        ("assumptions broken by the world (runs excused)", summary.assumptions)):
+        if rows:
+            table = Table(title=title, title_justify="left")
+            table.add_column("rule")
+            table.add_column("where")
+            table.add_column("runs", justify="right")
+            for row in rows:
+                table.add_row(row["rule"], row["origin"] or "", str(row["runs"]))
+            parts.append(table)
+    if summary.worst:
+        worst = Table(title="worst runs (replay: semplan simulate SPEC --scenario FILE, see the file's header)",
+                      title_justify="left")
+        for column in ("run", "seed", "stop", "time to goal", "rules broken", "scenario"):
+            worst.add_column(column)
+        for r in summary.worst:
+            task = "never" if r["task_time"] is None else f"{r['task_time']:.1f} s"
+            worst.add_row(str(r["run"]), str(r["seed"]), r["stop"], task, str(len(r["violations"])),
+                          worst_files.get(r["run"], ""))
+        parts.append(worst)
+    return Group(*parts)
+
+
+# -- the HTML page ---------------------------------------------------------------------------------------------------
+
+
+def _svg(figure) -> str:
+    buffer = io.StringIO()
+    figure.savefig(buffer, format="svg", bbox_inches="tight")
+    text = buffer.getvalue()
+    return text[text.index("<svg"):]
+
+
+def plots(summary: CampaignSummary) -> dict[str, str]:
+    """Inline SVG plots by title: histogram and CDF of time to the goal, outcomes, violations per rule."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    pictures: dict[str, str] = {}
+    times = sorted(summary.task_times)
+    if times:
+        figure = Figure(figsize=(6, 3.2))
+        axes = figure.subplots()
+        axes.hist(times, bins=min(40, max(5, len(set(times)))), color="#4878a8")
+        axes.set_xlabel("time to the task goal (simulated s)")
+        axes.set_ylabel("runs")
+        pictures["time to the task goal"] = _svg(figure)
+        figure = Figure(figsize=(6, 3.2))
+        axes = figure.subplots()
+        axes.step(times, [(i + 1) / summary.counted for i in range(len(times))], where="post", color="#4878a8")
+        axes.set_xlabel("time to the task goal (simulated s)")
+        axes.set_ylabel("fraction of counted runs done")
+        axes.set_ylim(0, 1)
+        axes.grid(alpha=0.3)
+        pictures["cumulative: runs done by time t"] = _svg(figure)
+    for title, rows, colour in (("safety rules broken (runs)", summary.violations, "#c0392b"),
+                                ("assumptions broken by the world (runs)", summary.assumptions, "#999999"),
+                                ("how the runs ended", [{"rule": k, "origin": None, "runs": v}
+                                                        for k, v in summary.stops.items()], "#4878a8")):
+        if not rows:
+            continue
+        figure = Figure(figsize=(6, 0.5 + 0.4 * len(rows)))
+        axes = figure.subplots()
+        labels = [_short(r["rule"]) + (f" ({r['origin']})" if r["origin"] else "") for r in rows]
+        axes.barh(labels[::-1], [r["runs"] for r in rows][::-1], color=colour)
+        axes.set_xlabel("runs")
+        pictures[title] = _svg(figure)
+    return pictures
+
+
+def _short(text: str, width: int = 60) -> str:
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str]) -> str:
+    """A self-contained page: the headline, the plots, the tables and the worst runs."""
+    esc = html.escape
+    sections = [f"<figure><figcaption>{esc(t)}</figcaption>{svg}</figure>" for t, svg in plots(summary).items()]
+
+    def table(head: list[str], rows: list[list]) -> str:
+        cells = "".join(f"<th>{esc(h)}</th>" for h in head)
+        body = "".join("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in row) + "</tr>" for row in rows)
+        return f"<table><tr>{cells}</tr>{body}</table>"
+
+    campaign = data["campaign"]
+    stats = summary.time_stats() or {}
+    tables = [
+        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]),
+        "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
+        "<h2>Goals</h2>" + table(["goal", "rule", "runs that reached it"],
+                                 [[g["rule"], g["origin"] or "", g["runs_reached"]] for g in data["summary"]["goals"]]),
+        "<h2>Safety rules broken by the robot</h2>"
+        + (table(["rule", "where", "runs"], [[v["rule"], v["origin"] or "", v["runs"]] for v in summary.violations])
+           if summary.violations else "<p>none</p>"),
+        "<h2>Assumptions broken by the world (runs excused)</h2>"
+        + (table(["rule", "where", "runs"], [[v["rule"], v["origin"] or "", v["runs"]] for v in summary.assumptions])
+           if summary.assumptions else "<p>none</p>"),
+        "<h2>Worst runs</h2>"
+        + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],
+                [[r["run"], r["seed"], r["stop"], "never" if r["task_time"] is None else f"{r['task_time']:.1f}",
+                  len(r["violations"]), worst_files.get(r["run"], "")] for r in summary.worst]),
+    ]
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>semplan campaign: {esc(str(campaign.get('spec', '')))}</title>
+<style>
+body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 62em; color: #222; }}
+.headline {{ font-size: 1.3em; padding: .6em 1em; background: #eef3f8; border-left: 6px solid #4878a8; }}
+figure {{ display: inline-block; margin: 1em 1em 0 0; vertical-align: top; }}
+figcaption {{ font-weight: 600; }}
+figure svg {{ max-width: 30em; height: auto; }}
+table {{ border-collapse: collapse; margin: .5em 0 1.5em; }}
+td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: left; }}
+</style></head><body>
+<h1>Fault campaign: {esc(str(campaign.get('spec', '')))}</h1>
+<p class="headline">{esc(headline(summary))}</p>
+{''.join(sections)}
+{''.join(tables)}
+</body></html>
+"""

@@ -1,0 +1,109 @@
+"""What a campaign's runs add up to: success rate with its confidence interval, times, rules broken, worst runs."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+#: the normal quantile of a two-sided 95 % interval
+Z95 = 1.959963984540054
+
+
+def wilson_interval(successes: int, trials: int, z: float = Z95) -> tuple[float, float]:
+    """The Wilson score interval of a binomial proportion; sound at 0 and at n successes, unlike the normal one."""
+    if trials == 0:
+        return (0.0, 1.0)
+    p = successes / trials
+    denominator = 1 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def quantile(sorted_values: list[float], q: float) -> float:
+    """Linear interpolation between the closest ranks."""
+    position = q * (len(sorted_values) - 1)
+    low = math.floor(position)
+    high = min(low + 1, len(sorted_values) - 1)
+    return sorted_values[low] + (sorted_values[high] - sorted_values[low]) * (position - low)
+
+
+def badness(record: dict) -> tuple:
+    """Sort key, worst first: rules broken, then task never done or blocked, then slowest to the goal."""
+    task = record["task_time"]
+    return (
+        -len(record["violations"]),
+        record["success"],
+        -(task if task is not None else math.inf),
+        record["run"],
+    )
+
+
+@dataclass
+class CampaignSummary:
+    runs: int
+    #: runs in which the world kept the spec's assumptions: these judge the controller
+    counted: int
+    successes: int
+    interval: tuple[float, float]
+    stops: dict[str, int]
+    task_times: list[float]
+    #: rule text and origin -> runs that broke it
+    violations: list[dict]
+    assumptions: list[dict]
+    #: per goal: runs in which it held at least once
+    goals_reached: list[int]
+    worst: list[dict]
+
+    @property
+    def rate(self) -> float | None:
+        return self.successes / self.counted if self.counted else None
+
+    def time_stats(self) -> dict | None:
+        if not self.task_times:
+            return None
+        ordered = sorted(self.task_times)
+        return {
+            "min": ordered[0], "median": quantile(ordered, 0.5), "p90": quantile(ordered, 0.9),
+            "max": ordered[-1], "mean": sum(ordered) / len(ordered),
+        }
+
+    def to_json(self, goals: list[dict]) -> dict:
+        return {
+            "runs": self.runs,
+            "counted": self.counted,
+            "excused": self.runs - self.counted,
+            "successes": self.successes,
+            "success_rate": self.rate,
+            "confidence_95": list(self.interval),
+            "stops": self.stops,
+            "task_time": self.time_stats(),
+            "goals": [{**goal, "runs_reached": n} for goal, n in zip(goals, self.goals_reached)],
+            "violations": self.violations,
+            "assumptions_broken": self.assumptions,
+            "worst": self.worst,
+        }
+
+
+def _by_rule(records: list[dict], key: str) -> list[dict]:
+    counts = Counter((text, origin) for r in records for text, origin in r[key])
+    return [{"rule": text, "origin": origin, "runs": n} for (text, origin), n in counts.most_common()]
+
+
+def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
+    counted = [r for r in records if not r["excused"]]
+    successes = sum(1 for r in counted if r["success"])
+    goals = len(records[0]["goal_counts"]) if records else 0
+    return CampaignSummary(
+        runs=len(records),
+        counted=len(counted),
+        successes=successes,
+        interval=wilson_interval(successes, len(counted)),
+        stops=dict(Counter(r["stop"] for r in records).most_common()),
+        task_times=[r["task_time"] for r in counted if r["task_time"] is not None],
+        violations=_by_rule(counted, "violations"),
+        assumptions=_by_rule(records, "assumptions"),
+        goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
+        worst=sorted(counted, key=badness)[:worst],
+    )

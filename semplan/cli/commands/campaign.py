@@ -1,0 +1,184 @@
+"""``semplan campaign``: thousands of randomized runs of one controller, locally or on a Dask cluster."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+from contextlib import nullcontext
+from pathlib import Path
+
+import click
+
+from semplan.cli.common import (
+    EXIT_NEGATIVE,
+    console,
+    emit_json,
+    err_console,
+    json_option,
+    load_gr1,
+    map_option,
+    spec_argument,
+    spec_inputs,
+    user_errors,
+    write_output,
+)
+from semplan.errors import SemplanError
+
+
+def register(main: click.Group, check: click.Group) -> None:
+    from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
+
+    @main.command()
+    @spec_argument
+    @map_option
+    @click.option("--faults", "faults_path", required=True, type=click.Path(dir_okay=False), help="Fault model YAML (docs/campaigns.md).")
+    @click.option("--runs", type=click.IntRange(1, None), required=True, help="How many randomized runs.")
+    @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the roadmap and of every run's draw.")
+    @click.option("--workers", type=click.IntRange(1, None), help="Local worker processes [default: the machine's cores].")
+    @click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786) instead of a local cluster.")
+    @click.option("--out", "out_path", type=click.Path(dir_okay=False), help="Stream the run records to this JSON Lines file.")
+    @click.option("--resume", is_flag=True, help="Continue the campaign in --out: skip the chunks it already holds.")
+    @click.option("--report", "report_path", type=click.Path(dir_okay=False), help="Write a self-contained HTML report with plots.")
+    @click.option("--worst", type=click.IntRange(0, None), default=5, show_default=True, help="Write this many worst runs as scenario files.")
+    @click.option("--worst-dir", type=click.Path(file_okay=False), help="Where the worst runs go [default: beside --out, else campaign-worst].")
+    @click.option("--chunk", "chunk_size", type=click.IntRange(1, None), help="Runs per chunk [default: runs/16, at most 50].")
+    @click.option("--steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Controller steps per run.")
+    @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
+                  help="When the sensors are sampled (docs/simulation.md).")
+    @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
+    @json_option
+    @user_errors
+    def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, out_path, resume, report_path, worst,
+                 worst_dir, chunk_size, steps, sync, samples, as_json):
+        """Run the controller of SPEC in RUNS households drawn from a fault model.
+
+        Solves once, ships the controller and the floorplan to the workers and
+        reports the success rate with a 95 % confidence interval, the time to
+        the task goal, the rules broken and the worst runs as scenario files
+        that `semplan simulate --scenario` replays. Exit codes: 0 no safety
+        rule broken, 1 unrealizable or a rule broken in some run, 2 bad input.
+        """
+        from semplan.campaign.driver import dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
+        from semplan.campaign.faults import load_faults
+        from semplan.campaign.results import ResultStore
+        from semplan.campaign.runner import plan_chunks
+        from semplan.world.loader import load_floorplan
+
+        if resume and not out_path:
+            raise SemplanError("--resume continues the campaign in --out; give --out")
+        gr1 = load_gr1(spec, map_path)
+        floor_path = map_path or gr1.metadata.get("map")
+        if not floor_path:
+            raise SemplanError(f"{spec}: a campaign needs a floorplan: give --map or a map line in the spec")
+        floorplan = load_floorplan(str(floor_path))
+        faults = load_faults(faults_path)
+        inputs = spec_inputs(gr1, spec, floor_path, faults_path)
+        with _status("solving", as_json):
+            controller = explicit_controller(gr1)
+        if controller is None:
+            if as_json:
+                emit_json({"ok": False, "realizable": False, "message": "the spec is unrealizable; nothing to run"})
+            else:
+                console.print("[red]unrealizable[/red]: no controller satisfies the spec, so there is nothing to run")
+            sys.exit(EXIT_NEGATIVE)
+        job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
+        chunk_size = chunk_size or default_chunk_size(runs)
+        chunks = plan_chunks(runs, chunk_size)
+        identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
+                    "steps": steps, "sync": sync, "samples": samples, "key": job.key}
+        store = ResultStore(identity, chunks, out_path, resume)
+        with _progress(as_json, runs, len(store.records)) as advance:
+            with dask_client(scheduler, workers) as client:
+                result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
+        from semplan.campaign.summary import summarize
+
+        summary = summarize(store.records, worst)
+        if worst_dir is None:
+            worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
+        worst_files = _write_worst(job, summary.worst, Path(worst_dir), spec, map_path, inputs) if summary.worst else {}
+        goals = [{"rule": c.text, "origin": str(c.origin) if c.origin else None} for c in gr1.sys_liveness]
+        data = {
+            "ok": not summary.violations,
+            "campaign": identity,
+            "summary": summary.to_json(goals),
+            "worst_files": {str(k): v for k, v in worst_files.items()},
+            "results": out_path,
+            "timing": _timing(result),
+        }
+        if report_path:
+            from semplan.campaign.report import html_report
+
+            write_output(report_path, html_report(summary, data, worst_files), inputs + ((out_path,) if out_path else ()))
+        if as_json:
+            emit_json(data)
+        else:
+            from semplan.campaign.report import headline, summary_tables
+
+            console.print(summary_tables(summary, goals, worst_files))
+            style = "red" if summary.violations else "green"
+            console.print(f"[{style}]{headline(summary)}[/{style}]", highlight=False)
+            timing = data["timing"]
+            if timing["computed_runs"]:
+                console.print(f"{timing['computed_runs']} runs in {timing['wall_seconds']:.1f} s"
+                              f" ({timing['runs_per_second']:.1f} runs/s)", highlight=False)
+            for written in (out_path, report_path):
+                if written:
+                    console.print(f"wrote {written}", markup=False)
+        if summary.violations:
+            sys.exit(EXIT_NEGATIVE)
+
+
+def _status(message: str, quiet: bool):
+    return nullcontext() if quiet else err_console.status(message)
+
+
+class _progress:
+    """A rich progress bar of runs on stderr, advanced chunk by chunk; silent under --json."""
+
+    def __init__(self, quiet: bool, total: int, done: int):
+        self.quiet, self.total, self.done = quiet, total, done
+
+    def __enter__(self):
+        if self.quiet:
+            return lambda result: None
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.bar = Progress(TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err_console,
+                            transient=True)
+        self.bar.start()
+        task = self.bar.add_task("runs", total=self.total, completed=self.done)
+        return lambda result: self.bar.advance(task, len(result.records))
+
+    def __exit__(self, *exc):
+        if not self.quiet:
+            self.bar.stop()
+        return False
+
+
+def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path: str | None, inputs) -> dict[int, str]:
+    """Each worst run as a scenario file, and the controller they ran, so a replay is exact."""
+    from semplan.campaign.driver import replay_scenario
+
+    controller = directory / "controller.json"
+    write_output(controller, json.dumps(job.controller, indent=1) + "\n", inputs)
+    written = {}
+    for record in records:
+        path = directory / f"run-{record['run']:06d}.yaml"
+        command = ["semplan", "simulate", spec, *(["--map", map_path] if map_path else []), "--scenario", str(path),
+                   "--controller", str(controller), "--seed", str(job.seed), "--steps", str(job.steps),
+                   "--sync", job.sync, "--samples", str(job.samples)]
+        write_output(path, replay_scenario(job, record, shlex.join(command)), inputs)
+        written[record["run"]] = str(path)
+    return written
+
+
+def _timing(result) -> dict:
+    computed = result.computed
+    return {
+        "wall_seconds": round(result.wall_seconds, 3),
+        "computed_runs": computed,
+        "runs_per_second": computed / result.wall_seconds if computed and result.wall_seconds else 0.0,
+        "worker_setup_seconds": round(result.setup_seconds, 3),
+        "cost_per_run_ms": {k: round(1000 * v / computed, 3) for k, v in result.costs.items()} if computed else {},
+    }
