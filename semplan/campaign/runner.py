@@ -16,17 +16,19 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
-from semplan.campaign.evaluate import RunEvaluator
+from semplan.campaign.evaluate import evaluate_run
 from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
-from semplan.execution import simulate
+from semplan.execution import Trace, simulate
 from semplan.logic.gr1 import GR1Spec
 from semplan.motion.roadmap import Roadmap
 from semplan.synthesis.controller import ExplicitController
 from semplan.world.model import Floorplan
 
-#: what the cost of a run is split into (seconds, summed over the runs of a chunk)
-COST_PARTS = ("controller", "planning", "driving", "bookkeeping")
+#: what the cost of a run is split into (CPU seconds, summed over the runs of a chunk): the controller's
+#: steps, path planning, the rest of the executor (driving, the world, events, the run monitor), and
+#: the campaign's own work (drawing the scenario, judging the run)
+COST_PARTS = ("controller", "planning", "executor", "bookkeeping")
 #: roadmap neighbours, as simulate uses them
 ROADMAP_K = 12
 #: path queries a worker remembers before it starts over
@@ -88,13 +90,14 @@ class _Measured:
 
     With ``memo``, calls with hashable arguments are answered from a table:
     the roadmap is fixed for the whole campaign, and the robot asks the same
-    questions over and over (from the same region goal points, with the same
+    questions over and over (from the same arrival points, with the same
     doors closed), so most path queries of a run were already answered in an
-    earlier one.
+    earlier one. A planner a call returns (the roadmap cut down to some
+    regions) is measured and remembered the same way, under the call's key.
     """
 
-    def __init__(self, inner, costs: dict[str, float], part: str, memo: dict | None = None):
-        self._inner, self._costs, self._part, self._memo = inner, costs, part, memo
+    def __init__(self, inner, costs: dict[str, float], part: str, memo: dict | None = None, prefix: tuple = ()):
+        self._inner, self._costs, self._part, self._memo, self._prefix = inner, costs, part, memo, prefix
 
     def __getattr__(self, name: str):
         attribute = getattr(self._inner, name)
@@ -102,22 +105,25 @@ class _Measured:
             return attribute
 
         def measured(*args, **kwargs):
-            started = time.perf_counter()
+            started = time.thread_time()
             try:
                 if self._memo is None:
                     return attribute(*args, **kwargs)
                 try:
-                    key = (name, _frozen(args), _frozen(tuple(sorted(kwargs.items()))))
+                    key = self._prefix + ((name, _frozen(args), _frozen(tuple(sorted(kwargs.items())))),)
                     hash(key)
                 except TypeError:
                     return attribute(*args, **kwargs)
                 if key not in self._memo:
                     if len(self._memo) >= MEMO_LIMIT:
                         self._memo.clear()
-                    self._memo[key] = attribute(*args, **kwargs)
+                    answer = attribute(*args, **kwargs)
+                    if isinstance(answer, type(self._inner)):
+                        answer = _Measured(answer, self._costs, self._part, self._memo, key)
+                    self._memo[key] = answer
                 return self._memo[key]
             finally:
-                self._costs[self._part] += time.perf_counter() - started
+                self._costs[self._part] += time.thread_time() - started
 
         return measured
 
@@ -140,7 +146,6 @@ class WorkerContext:
     job: CampaignJob
     controller: ExplicitController
     roadmap: Roadmap
-    evaluator: RunEvaluator
     #: path queries answered so far (see _Measured)
     paths: dict = field(default_factory=dict)
     costs: dict[str, float] = field(default_factory=lambda: dict.fromkeys(COST_PARTS, 0.0))
@@ -149,24 +154,29 @@ class WorkerContext:
     def load(cls, job: CampaignJob) -> "WorkerContext":
         controller = ExplicitController.from_json(job.controller, job.spec)
         roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=ROADMAP_K, seed=job.seed)
-        return cls(job, controller, roadmap, RunEvaluator(controller))
+        return cls(job, controller, roadmap)
 
-    def run(self, index: int) -> dict:
-        """One run: draw its scenario, simulate it, judge the trace."""
+    def trace(self, index: int) -> Trace:
+        """Run ``index``: draw its scenario and simulate it (the costs are added to ``costs``)."""
         job, costs = self.job, self.costs
-        started = time.perf_counter()
-        seed = run_seed(job.seed, index)
-        scenario = draw_scenario(job.faults, job.floorplan, seed, job.steps)
-        drawn = time.perf_counter()
+        started = time.thread_time()
+        scenario = draw_scenario(job.faults, job.floorplan, run_seed(job.seed, index), job.steps)
+        drawn = time.thread_time()
         before = costs["controller"] + costs["planning"]
         trace = simulate(
             _Measured(self.controller, costs, "controller"), job.floorplan,
             _Measured(self.roadmap, costs, "planning", self.paths), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
         )
-        simulated = time.perf_counter()
-        costs["driving"] += (simulated - drawn) - (costs["controller"] + costs["planning"] - before)
-        record = {"run": index, "seed": seed, **self.evaluator.evaluate(trace).to_json()}
-        costs["bookkeeping"] += (drawn - started) + (time.perf_counter() - simulated)
+        costs["bookkeeping"] += drawn - started
+        costs["executor"] += (time.thread_time() - drawn) - (costs["controller"] + costs["planning"] - before)
+        return trace
+
+    def run(self, index: int) -> dict:
+        """The record of run ``index``: its seed and the verdict on its trace."""
+        trace = self.trace(index)
+        started = time.thread_time()
+        record = {"run": index, "seed": run_seed(self.job.seed, index), **evaluate_run(self.job.spec, trace).to_json()}
+        self.costs["bookkeeping"] += time.thread_time() - started
         return record
 
 
@@ -179,10 +189,10 @@ def run_chunk(job: CampaignJob, chunk: Chunk) -> ChunkResult:
     setup = 0.0
     context = _CONTEXTS.get(job.key)
     if context is None:
-        started = time.perf_counter()
+        started = time.thread_time()
         _CONTEXTS.clear()
         context = _CONTEXTS[job.key] = WorkerContext.load(job)
-        setup = time.perf_counter() - started
+        setup = time.thread_time() - started
     context.costs = dict.fromkeys(COST_PARTS, 0.0)
     records = [{"chunk": chunk.id, **context.run(index)} for index in chunk.runs]
     return ChunkResult(chunk, records, dict(context.costs), setup)
