@@ -52,8 +52,9 @@ class CampaignJob:
     @classmethod
     def create(cls, spec, controller: ExplicitController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
         data = controller.to_json()
+        machine = {k: v for k, v in data.items() if k != "stats"}  # timings differ from one solve to the next
         identity = json.dumps(
-            {"controller": data, "map": floorplan.path, "faults": faults.text, "seed": seed, "steps": steps,
+            {"controller": machine, "map": floorplan.path, "faults": faults.text, "seed": seed, "steps": steps,
              "sync": sync, "samples": samples}, sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]

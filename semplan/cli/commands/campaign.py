@@ -59,7 +59,7 @@ def register(main: click.Group, check: click.Group) -> None:
         that `semplan simulate --scenario` replays. Exit codes: 0 no safety
         rule broken, 1 unrealizable or a rule broken in some run, 2 bad input.
         """
-        from semplan.campaign.driver import dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
+        from semplan.campaign.driver import CampaignRun, dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
         from semplan.campaign.faults import load_faults
         from semplan.campaign.results import ResultStore
         from semplan.campaign.runner import plan_chunks
@@ -88,9 +88,11 @@ def register(main: click.Group, check: click.Group) -> None:
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
                     "steps": steps, "sync": sync, "samples": samples, "key": job.key}
         store = ResultStore(identity, chunks, out_path, resume)
-        with _progress(as_json, runs, len(store.records)) as advance:
-            with dask_client(scheduler, workers) as client:
+        if len(store.done) < len(chunks):
+            with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
                 result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
+        else:  # --resume of a finished campaign: only the report
+            result = CampaignRun(store, 0.0, 0, {}, 0.0)
         from semplan.campaign.summary import summarize
 
         summary = summarize(store.records, worst)

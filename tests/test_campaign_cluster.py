@@ -1,0 +1,167 @@
+"""Campaigns on a real Dask LocalCluster: nothing lost or counted twice when a worker dies, resume, determinism,
+replay of a drawn run, and the command line against the cluster's scheduler address."""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import signal
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from semplan.campaign.driver import explicit_controller, prepare, replay_scenario, run_campaign
+from semplan.campaign.faults import load_faults
+from semplan.campaign.results import ResultStore
+from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
+from semplan.cli import main
+from semplan.execution import load_scenario, simulate
+from semplan.motion.roadmap import Roadmap
+from semplan.spec import compile_file
+from semplan.synthesis.controller import ExplicitController
+
+distributed = pytest.importorskip("distributed")
+
+ROOT = Path(__file__).resolve().parents[1]
+BEER = str(ROOT / "specs" / "beer.spec")
+FAULTS = str(ROOT / "scenarios" / "faults-household.yaml")
+RUNS, CHUNK, SAMPLES = 8, 2, 600
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as local, distributed.Client(local) as client:
+        yield local, client
+
+
+@pytest.fixture(scope="module")
+def job(house):
+    spec = compile_file(BEER)
+    return prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=3, steps=40,
+                   sync="on-completion", samples=SAMPLES)
+
+
+@pytest.fixture(scope="module")
+def reference(job):
+    """Every run computed here, in this process, one chunk after another."""
+    return sorted((r for c in plan_chunks(RUNS, CHUNK) for r in run_chunk(job, c).records), key=lambda r: r["run"])
+
+
+def by_run(records):
+    return sorted(records, key=lambda r: r["run"])
+
+
+def test_a_killed_worker_loses_no_run_and_counts_none_twice(cluster, job, reference, tmp_path):
+    _, client = cluster
+    out = tmp_path / "r.jsonl"
+    store = ResultStore({"key": job.key}, plan_chunks(RUNS, CHUNK), str(out))
+    killed = []
+
+    def kill_a_busy_worker(result):
+        if killed:
+            return
+        busy = [address for address, keys in client.processing().items() if keys]
+        if busy:
+            pid = client.run(os.getpid, workers=[busy[0]])[busy[0]]
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+    run = run_campaign(client, job, RUNS, CHUNK, store, on_chunk=kill_a_busy_worker)
+    assert killed, "no worker was busy after the first chunk; the test did not kill anything"
+    client.wait_for_workers(2, timeout=60)  # the nanny brought the worker back
+    assert killed[0] not in client.run(os.getpid).values()
+    assert by_run(store.records) == reference
+    lines = [json.loads(line) for line in out.read_text().splitlines()[1:]]
+    assert sorted(r["run"] for r in lines) == list(range(RUNS))  # each run once in the file
+    assert by_run(lines) == reference
+    assert run.computed == RUNS
+
+
+def test_resume_runs_only_the_chunks_not_yet_in_the_file(cluster, job, reference, tmp_path):
+    _, client = cluster
+    out = tmp_path / "r.jsonl"
+    chunks = plan_chunks(RUNS, CHUNK)
+
+    def interrupt(result):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_campaign(client, job, RUNS, CHUNK, ResultStore({"key": job.key}, chunks, str(out)), on_chunk=interrupt)
+    store = ResultStore({"key": job.key}, chunks, str(out), resume=True)
+    assert len(store.done) == 1
+    run = run_campaign(client, job, RUNS, CHUNK, store)
+    assert run.computed == RUNS - CHUNK
+    assert by_run(store.records) == reference
+    assert len(out.read_text().splitlines()) == 1 + RUNS
+
+
+def test_same_seed_same_results_other_seed_other_results(cluster, job, reference, house):
+    _, client = cluster
+    again = ResultStore({"key": job.key}, plan_chunks(RUNS, CHUNK))
+    run_campaign(client, job, RUNS, CHUNK, again)
+    assert by_run(again.records) == reference
+    spec = compile_file(BEER)
+    other = prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=4, steps=40,
+                    sync="on-completion", samples=SAMPLES)
+    store = ResultStore({"key": other.key}, plan_chunks(RUNS, CHUNK))
+    run_campaign(client, other, RUNS, CHUNK, store)
+    assert [r["seed"] for r in by_run(store.records)] != [r["seed"] for r in reference]
+
+
+def test_a_written_run_replays_exactly(job, reference, tmp_path):
+    """The scenario file of a run, replayed by simulate with the campaign's controller, gives the same trace."""
+    record = next(r for r in reference if r["events"] if False) if False else reference[1]
+    context = WorkerContext.load(job)
+    original = context.trace(record["run"])
+    path = tmp_path / "run.yaml"
+    path.write_text(replay_scenario(job, record, "semplan simulate ..."))
+    controller = ExplicitController.from_json(job.controller, job.spec)
+    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
+    replayed = simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
+                        max_steps=job.steps, sync=job.sync)
+    assert replayed.to_json() == original.to_json()
+    assert len(original.steps) > 1 and (original.openings or original.person_moves)
+
+
+def test_campaign_command_against_a_scheduler_address(cluster, tmp_path):
+    local, _ = cluster
+    out, report, worst = tmp_path / "r.jsonl", tmp_path / "r.html", tmp_path / "worst"
+    args = ["campaign", BEER, "--faults", FAULTS, "--runs", "6", "--seed", "3", "--steps", "40", "--samples",
+            str(SAMPLES), "--scheduler", local.scheduler_address, "--out", str(out), "--report", str(report),
+            "--worst", "2", "--worst-dir", str(worst), "--json"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    summary = data["summary"]
+    assert summary["runs"] == 6 and summary["counted"] + summary["excused"] == 6
+    low, high = summary["confidence_95"]
+    assert low <= (summary["success_rate"] or 0) <= high
+    assert len(data["worst_files"]) == 2 and (worst / "controller.json").exists()
+    page = report.read_text()
+    assert page.startswith("<!DOCTYPE html>") and page.count("<svg") >= 2 and "http" not in page.split("<svg")[0]
+    # the worst run, replayed with the command in its header, ends as the campaign recorded
+    first = next(iter(data["worst_files"].values()))
+    replay = next(line for line in Path(first).read_text().splitlines() if line.startswith("# replay: "))
+    command = replay.removeprefix("# replay: semplan ").split() + ["--json"]
+    replayed = json.loads(CliRunner().invoke(main, command).output)["trace"]
+    recorded = next(json.loads(line) for line in out.read_text().splitlines()[1:]
+                    if json.loads(line)["run"] == int(next(iter(data["worst_files"]))))
+    assert (replayed["stop"], len(replayed["steps"])) == (recorded["stop"], recorded["steps"])
+    # the same command again refuses to replace the results; --resume finds nothing left to do
+    again = CliRunner().invoke(main, args)
+    assert again.exit_code == 2 and "already exists" in again.output
+    resumed = CliRunner().invoke(main, args + ["--resume"])
+    assert resumed.exit_code == 0 and json.loads(resumed.output)["timing"]["computed_runs"] == 0
+    assert json.loads(resumed.output)["summary"] == summary
+
+
+def test_a_bad_faults_file_is_an_input_error_with_its_position(tmp_path):
+    faults = tmp_path / "f.yaml"
+    faults.write_text("doors:\n  fridge_door: {close: 2}\n")
+    result = CliRunner().invoke(main, ["campaign", BEER, "--faults", str(faults), "--runs", "3"])
+    assert result.exit_code == 2
+    assert f"{faults}:2:24: error: close of fridge_door is a probability" in result.output
+    assert "Traceback" not in result.output
