@@ -1,0 +1,113 @@
+"""Benchmark of fault campaigns: runs per second, the speed-up from one to two workers, the cost of a run.
+
+For each task (the beer errand on maps/house.yaml, and the same errand on the
+larger bench/maps/big-house.yaml) the campaign is solved once, then
+
+* run in this process, one run after another, to split the CPU time of a run
+  into the controller's steps, path planning, the rest of the executor (of
+  which the run monitor is measured apart by checking every trace again),
+  and the campaign's bookkeeping (drawing the scenario, judging the run);
+* run on a LocalCluster of 1 and of 2 worker processes, wall clock, to give
+  runs per second and the speed-up.
+
+The machine may be shared: the CPU-time split is not inflated by other work,
+the wall-clock rows are, so the load average is printed with them, and the
+projection of 10,000 runs is given both from the measured rate and from the
+CPU time (as if the workers had the cores to themselves).
+
+    python bench/campaign.py [--runs 300] [--tasks beer big-house]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from semplan.campaign.driver import explicit_controller, prepare, run_campaign
+from semplan.campaign.faults import load_faults
+from semplan.campaign.results import ResultStore
+from semplan.campaign.runner import COST_PARTS, WorkerContext, plan_chunks
+from semplan.execution.monitor import check_trace
+from semplan.spec import compile_file
+from semplan.world.loader import load_floorplan
+
+REPO = Path(__file__).resolve().parent.parent
+TASKS = {
+    "beer": (REPO / "specs" / "beer.spec", REPO / "scenarios" / "faults-household.yaml"),
+    "big-house": (REPO / "bench" / "big-house.spec", REPO / "bench" / "faults-big-house.yaml"),
+}
+TARGET = "targets: 10,000 beer runs in under 10 minutes; speed-up 1 -> 2 workers >= 1.7x"
+
+
+def make_job(task: str, seed: int = 0):
+    spec_path, faults_path = TASKS[task]
+    spec = compile_file(str(spec_path))
+    floorplan = load_floorplan(spec.metadata["map"])
+    return prepare(spec, explicit_controller(spec), floorplan, load_faults(str(faults_path)), seed=seed, steps=60,
+                   sync="on-completion", samples=2000)
+
+
+def cost_split(job, runs: int) -> dict[str, float]:
+    """CPU milliseconds per run, by part; the monitor's share of the executor is measured by re-checking."""
+    context = WorkerContext.load(job)
+    context.trace(0)  # warm the caches of the first run out of the figures
+    context.costs = dict.fromkeys(COST_PARTS, 0.0)
+    traces = []
+    for index in range(runs):
+        traces.append(context.trace(index))
+    started = time.process_time()
+    for trace in traces:
+        check_trace(job.spec, trace)
+    monitor = time.process_time() - started
+    split = {part: 1000 * seconds / runs for part, seconds in context.costs.items()}
+    split["monitor"] = 1000 * monitor / runs
+    return split
+
+
+def cluster_rate(job, runs: int, workers: int) -> tuple[float, float]:
+    """(runs per second, seconds) of a campaign of ``runs`` on a fresh LocalCluster of ``workers`` processes."""
+    from distributed import Client, LocalCluster
+
+    chunk = max(1, min(50, runs // 16))
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        run = run_campaign(client, job, runs, chunk, ResultStore({"key": job.key}, plan_chunks(runs, chunk)))
+    return runs / run.wall_seconds, run.wall_seconds
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=300, help="runs per measurement")
+    parser.add_argument("--tasks", nargs="+", default=list(TASKS), choices=list(TASKS))
+    args = parser.parse_args()
+    console = Console()
+    speed = Table(title=f"campaign throughput, {args.runs} runs per row (wall clock; load average at start)")
+    for column in ("task", "load", "1 worker\nruns/s", "2 workers\nruns/s", "speed-up", "10,000 runs\nmeasured",
+                   "10,000 runs\nfrom CPU time"):
+        speed.add_column(column, justify="right")
+    costs = Table(title="CPU ms per run, by part (one process, no other work counted)")
+    for column in ("task", *COST_PARTS, "(monitor,\nin executor)", "total"):
+        costs.add_column(column, justify="right")
+    for task in args.tasks:
+        job = make_job(task)
+        split = cost_split(job, args.runs)
+        total = sum(split[p] for p in COST_PARTS)
+        costs.add_row(task, *(f"{split[p]:.1f}" for p in COST_PARTS), f"{split['monitor']:.1f}", f"{total:.1f}")
+        load = os.getloadavg()[0]
+        one, _ = cluster_rate(job, args.runs, 1)
+        two, _ = cluster_rate(job, args.runs, 2)
+        speed.add_row(task, f"{load:.1f}", f"{one:.1f}", f"{two:.1f}", f"{two / one:.2f}x",
+                      f"{10_000 / two / 60:.1f} min", f"{10_000 * total / 1000 / 2 / 60:.1f} min")
+    console.print(costs)
+    console.print(speed)
+    console.print(f"{os.cpu_count()} cores; {TARGET}")
+
+
+if __name__ == "__main__":
+    main()
