@@ -5,8 +5,8 @@ larger bench/maps/big-house.yaml) the campaign is solved once, then
 
 * run in this process, one run after another, to split the CPU time of a run
   into the controller's steps, path planning, the rest of the executor (of
-  which the run monitor is measured apart by checking every trace again),
-  and the campaign's bookkeeping (drawing the scenario, judging the run);
+  which driving along the paths and the run monitor are measured apart), and
+  the campaign's bookkeeping (drawing the scenario, judging the run);
 * run on a LocalCluster of 1 and of 2 worker processes, wall clock, to give
   runs per second and the speed-up.
 
@@ -21,7 +21,6 @@ CPU time (as if the workers had the cores to themselves).
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import time
 from pathlib import Path
@@ -29,10 +28,11 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from semplan.campaign.driver import explicit_controller, prepare, run_campaign
+from semplan.campaign.driver import dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
 from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, WorkerContext, plan_chunks
+from semplan.execution.context import ActionContext
 from semplan.execution.monitor import check_trace
 from semplan.spec import compile_file
 from semplan.world.loader import load_floorplan
@@ -54,29 +54,45 @@ def make_job(task: str, seed: int = 0):
 
 
 def cost_split(job, runs: int) -> dict[str, float]:
-    """CPU milliseconds per run, by part; the monitor's share of the executor is measured by re-checking."""
+    """CPU milliseconds per run, by part.
+
+    Two shares of the executor are measured apart here, for this table only:
+    driving along the paths (ActionContext.follow, timed by a wrapper) and the
+    run monitor (every trace checked again, which costs what the monitor cost
+    while the run went on).
+    """
+    driving = [0.0]
+    follow = ActionContext.follow
+
+    def timed_follow(self, *args, **kwargs):
+        started = time.process_time()
+        try:
+            return follow(self, *args, **kwargs)
+        finally:
+            driving[0] += time.process_time() - started
+
     context = WorkerContext.load(job)
     context.trace(0)  # warm the caches of the first run out of the figures
     context.costs = dict.fromkeys(COST_PARTS, 0.0)
-    traces = []
-    for index in range(runs):
-        traces.append(context.trace(index))
+    ActionContext.follow = timed_follow
+    try:
+        traces = [context.trace(index) for index in range(runs)]
+    finally:
+        ActionContext.follow = follow
     started = time.process_time()
     for trace in traces:
         check_trace(job.spec, trace)
     monitor = time.process_time() - started
     split = {part: 1000 * seconds / runs for part, seconds in context.costs.items()}
+    split["driving"] = 1000 * driving[0] / runs
     split["monitor"] = 1000 * monitor / runs
     return split
 
 
 def cluster_rate(job, runs: int, workers: int) -> tuple[float, float]:
     """(runs per second, seconds) of a campaign of ``runs`` on a fresh LocalCluster of ``workers`` processes."""
-    from distributed import Client, LocalCluster
-
-    chunk = max(1, min(50, runs // 16))
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    chunk = default_chunk_size(runs)
+    with dask_client(None, workers) as client:
         run = run_campaign(client, job, runs, chunk, ResultStore({"key": job.key}, plan_chunks(runs, chunk)))
     return runs / run.wall_seconds, run.wall_seconds
 
@@ -92,13 +108,13 @@ def main() -> None:
                    "10,000 runs\nfrom CPU time"):
         speed.add_column(column, justify="right")
     costs = Table(title="CPU ms per run, by part (one process, no other work counted)")
-    for column in ("task", *COST_PARTS, "(monitor,\nin executor)", "total"):
+    for column in ("task", *COST_PARTS, "executor:\ndriving", "executor:\nmonitor", "total"):
         costs.add_column(column, justify="right")
     for task in args.tasks:
         job = make_job(task)
         split = cost_split(job, args.runs)
         total = sum(split[p] for p in COST_PARTS)
-        costs.add_row(task, *(f"{split[p]:.1f}" for p in COST_PARTS), f"{split['monitor']:.1f}", f"{total:.1f}")
+        costs.add_row(task, *(f"{split[p]:.1f}" for p in (*COST_PARTS, "driving", "monitor")), f"{total:.1f}")
         load = os.getloadavg()[0]
         one, _ = cluster_rate(job, args.runs, 1)
         two, _ = cluster_rate(job, args.runs, 2)

@@ -4,7 +4,6 @@ replay of a drawn run, and the command line against the cluster's scheduler addr
 from __future__ import annotations
 
 import json
-import logging
 import os
 import signal
 from pathlib import Path
@@ -12,7 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from semplan.campaign.driver import explicit_controller, prepare, replay_scenario, run_campaign
+from semplan.campaign.driver import dask_client, explicit_controller, prepare, replay_scenario, run_campaign
 from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
@@ -22,8 +21,6 @@ from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.controller import ExplicitController
 
-distributed = pytest.importorskip("distributed")
-
 ROOT = Path(__file__).resolve().parents[1]
 BEER = str(ROOT / "specs" / "beer.spec")
 FAULTS = str(ROOT / "scenarios" / "faults-household.yaml")
@@ -31,10 +28,10 @@ RUNS, CHUNK, SAMPLES = 8, 2, 600
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as local, distributed.Client(local) as client:
-        yield local, client
+def client():
+    """Two worker processes, as the campaign command starts them."""
+    with dask_client(None, 2) as client:
+        yield client
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +51,7 @@ def by_run(records):
     return sorted(records, key=lambda r: r["run"])
 
 
-def test_a_killed_worker_loses_no_run_and_counts_none_twice(cluster, job, reference, tmp_path):
-    _, client = cluster
+def test_a_killed_worker_loses_no_run_and_counts_none_twice(client, job, reference, tmp_path):
     out = tmp_path / "r.jsonl"
     store = ResultStore({"key": job.key}, plan_chunks(RUNS, CHUNK), str(out))
     killed = []
@@ -80,8 +76,7 @@ def test_a_killed_worker_loses_no_run_and_counts_none_twice(cluster, job, refere
     assert run.computed == RUNS
 
 
-def test_resume_runs_only_the_chunks_not_yet_in_the_file(cluster, job, reference, tmp_path):
-    _, client = cluster
+def test_resume_runs_only_the_chunks_not_yet_in_the_file(client, job, reference, tmp_path):
     out = tmp_path / "r.jsonl"
     chunks = plan_chunks(RUNS, CHUNK)
 
@@ -98,8 +93,7 @@ def test_resume_runs_only_the_chunks_not_yet_in_the_file(cluster, job, reference
     assert len(out.read_text().splitlines()) == 1 + RUNS
 
 
-def test_same_seed_same_results_other_seed_other_results(cluster, job, reference, house):
-    _, client = cluster
+def test_same_seed_same_results_other_seed_other_results(client, job, reference, house):
     again = ResultStore({"key": job.key}, plan_chunks(RUNS, CHUNK))
     run_campaign(client, job, RUNS, CHUNK, again)
     assert by_run(again.records) == reference
@@ -126,11 +120,11 @@ def test_a_written_run_replays_exactly(job, reference, tmp_path):
     assert len(original.steps) > 1 and (original.openings or original.person_moves)
 
 
-def test_campaign_command_against_a_scheduler_address(cluster, tmp_path):
-    local, _ = cluster
+def test_campaign_command_against_a_scheduler_address(client, tmp_path):
+    address = client.scheduler.address
     out, report, worst = tmp_path / "r.jsonl", tmp_path / "r.html", tmp_path / "worst"
     args = ["campaign", BEER, "--faults", FAULTS, "--runs", "6", "--seed", "3", "--steps", "40", "--samples",
-            str(SAMPLES), "--scheduler", local.scheduler_address, "--out", str(out), "--report", str(report),
+            str(SAMPLES), "--scheduler", address, "--out", str(out), "--report", str(report),
             "--worst", "2", "--worst-dir", str(worst), "--json"]
     result = CliRunner().invoke(main, args)
     assert result.exit_code == 0, result.output
@@ -156,6 +150,10 @@ def test_campaign_command_against_a_scheduler_address(cluster, tmp_path):
     resumed = CliRunner().invoke(main, args + ["--resume"])
     assert resumed.exit_code == 0 and json.loads(resumed.output)["timing"]["computed_runs"] == 0
     assert json.loads(resumed.output)["summary"] == summary
+    table = CliRunner().invoke(main, [a for a in args if a != "--json"] + ["--resume"])
+    assert table.exit_code == 0
+    assert "how the runs ended" in table.output and "worst runs" in table.output
+    assert f"({summary['successes']} of {summary['counted']} counted runs), 95 % confidence" in table.output
 
 
 def test_a_bad_faults_file_is_an_input_error_with_its_position(tmp_path):

@@ -70,9 +70,11 @@ def dask_client(scheduler: str | None, workers: int | None):
         with client:
             yield client
         return
+    # the scheduler's HTTP server (health, metrics) always listens: on a free port, not on 8787, which
+    # another local cluster may hold
     cluster = LocalCluster(
         n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-        dashboard_address=None, silence_logs=logging.ERROR,
+        dashboard_address=":0", silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as client:
         yield client

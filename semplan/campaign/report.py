@@ -8,11 +8,24 @@ from __future__ import annotations
 
 import html
 import io
+from pathlib import Path
 
 from rich.console import Group
 from rich.table import Table
 
 from semplan.campaign.summary import CampaignSummary
+
+
+def where(origin: str | None) -> str:
+    """``file:line:col`` with the file relative to the working directory when it lies below it."""
+    if not origin or origin.count(":") < 2:
+        return origin or ""
+    path, line, column = origin.rsplit(":", 2)
+    try:
+        path = str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        pass
+    return f"{path}:{line}:{column}"
 
 
 def _percent(x: float | None) -> str:
@@ -49,10 +62,10 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
         parts.append(times)
     reached = Table(title="goals", title_justify="left")
     reached.add_column("goal")
-    reached.add_column("rule")
+    reached.add_column("where")
     reached.add_column("runs that reached it", justify="right")
     for goal, n in zip(goals, summary.goals_reached):
-        reached.add_row(goal["rule"], goal["origin"] or "", f"{n} ({_percent(n / summary.counted if summary.counted else None)})")
+        reached.add_row(goal["rule"], where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
                         ("assumptions broken by the world (runs excused)", summary.assumptions)):
@@ -62,7 +75,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
             table.add_column("where")
             table.add_column("runs", justify="right")
             for row in rows:
-                table.add_row(row["rule"], row["origin"] or "", str(row["runs"]))
+                table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
             parts.append(table)
     if summary.worst:
         worst = Table(title="worst runs (replay: semplan simulate SPEC --scenario FILE, see the file's header)",
@@ -119,7 +132,7 @@ def plots(summary: CampaignSummary) -> dict[str, str]:
             continue
         figure = Figure(figsize=(6, 0.5 + 0.4 * len(rows)))
         axes = figure.subplots()
-        labels = [_short(r["rule"]) + (f" ({r['origin']})" if r["origin"] else "") for r in rows]
+        labels = [_short(r["rule"]) + (f" ({where(r['origin'])})" if r["origin"] else "") for r in rows]
         axes.barh(labels[::-1], [r["runs"] for r in rows][::-1], color=colour)
         axes.set_xlabel("runs")
         pictures[title] = _svg(figure)
@@ -146,12 +159,12 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]),
         "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
         "<h2>Goals</h2>" + table(["goal", "rule", "runs that reached it"],
-                                 [[g["rule"], g["origin"] or "", g["runs_reached"]] for g in data["summary"]["goals"]]),
+                                 [[g["rule"], where(g["origin"]), g["runs_reached"]] for g in data["summary"]["goals"]]),
         "<h2>Safety rules broken by the robot</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], v["origin"] or "", v["runs"]] for v in summary.violations])
+        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.violations])
            if summary.violations else "<p>none</p>"),
         "<h2>Assumptions broken by the world (runs excused)</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], v["origin"] or "", v["runs"]] for v in summary.assumptions])
+        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.assumptions])
            if summary.assumptions else "<p>none</p>"),
         "<h2>Worst runs</h2>"
         + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from semplan.campaign.evaluate import evaluate_run
 from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
+from semplan.errors import Diagnostic, SemplanError
 from semplan.execution import Trace, simulate
 from semplan.logic.gr1 import GR1Spec
 from semplan.motion.roadmap import Roadmap
@@ -207,7 +208,7 @@ def run_chunks(
     A chunk whose worker dies is rescheduled by the Dask scheduler (up to its
     ``allowed-failures``); a chunk that raises is retried ``retries`` times.
     """
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
 
     chunks = list(chunks)
     if not chunks:
@@ -219,7 +220,14 @@ def run_chunks(
     ]
     try:
         for future in as_completed(futures):
-            on_result(future.result())
+            try:
+                result = future.result()
+            except KilledWorker as exc:
+                raise SemplanError(Diagnostic(
+                    f"a chunk of runs took down every worker that tried it ({exc})",
+                    hint="the finished chunks are kept in --out; --resume continues after the cause is fixed",
+                )) from None
+            on_result(result)
             future.release()
     finally:
         client.cancel(futures)

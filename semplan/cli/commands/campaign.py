@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import shlex
 import sys
-from contextlib import nullcontext
 from pathlib import Path
 
 import click
@@ -23,6 +22,7 @@ from semplan.cli.common import (
     user_errors,
     write_output,
 )
+from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
 
@@ -129,10 +129,6 @@ def register(main: click.Group, check: click.Group) -> None:
                     console.print(f"wrote {written}", markup=False)
         if summary.violations:
             sys.exit(EXIT_NEGATIVE)
-
-
-def _status(message: str, quiet: bool):
-    return nullcontext() if quiet else err_console.status(message)
 
 
 class _progress:
