@@ -163,3 +163,12 @@ def test_a_bad_faults_file_is_an_input_error_with_its_position(tmp_path):
     assert result.exit_code == 2
     assert f"{faults}:2:24: error: close of fridge_door is a probability" in result.output
     assert "Traceback" not in result.output
+
+
+def test_a_file_of_the_user_in_the_worst_runs_folder_is_never_replaced(tmp_path):
+    worst = tmp_path / "mine"
+    worst.mkdir()
+    (worst / "controller.json").write_text("my notes\n")
+    result = CliRunner().invoke(main, ["campaign", BEER, "--faults", FAULTS, "--runs", "3", "--worst-dir", str(worst)])
+    assert result.exit_code == 2 and "refusing to replace" in result.output
+    assert (worst / "controller.json").read_text() == "my notes\n"

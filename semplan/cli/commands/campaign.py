@@ -25,6 +25,9 @@ from semplan.cli.common import (
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
+#: what a controller file written by a campaign holds in its first lines
+CONTROLLER_MARK = '"format": "semplan-controller"'
+
 
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.executor import DEFAULT_MAX_STEPS, SYNC_POLICIES
@@ -87,6 +90,10 @@ def register(main: click.Group, check: click.Group) -> None:
         chunks = plan_chunks(runs, chunk_size)
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
                     "steps": steps, "sync": sync, "samples": samples, "key": job.key}
+        if worst_dir is None:
+            worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
+        worst_dir = Path(worst_dir)
+        _replaceable(worst_dir / "controller.json", CONTROLLER_MARK)  # before the runs, not after
         store = ResultStore(identity, chunks, out_path, resume)
         if len(store.done) < len(chunks):
             with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
@@ -96,9 +103,7 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.campaign.summary import summarize
 
         summary = summarize(store.records, worst)
-        if worst_dir is None:
-            worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
-        worst_files = _write_worst(job, summary.worst, Path(worst_dir), spec, map_path, inputs) if summary.worst else {}
+        worst_files = _write_worst(job, summary.worst, worst_dir, spec, map_path, inputs) if summary.worst else {}
         goals = [{"rule": c.text, "origin": str(c.origin) if c.origin else None} for c in gr1.sys_liveness]
         data = {
             "ok": not summary.violations,
@@ -159,6 +164,7 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
     from semplan.campaign.driver import replay_scenario
 
     controller = directory / "controller.json"
+    _replaceable(controller, CONTROLLER_MARK)
     write_output(controller, json.dumps(job.controller, indent=1) + "\n", inputs)
     written = {}
     for record in records:
@@ -166,9 +172,20 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
         command = ["semplan", "simulate", spec, *(["--map", map_path] if map_path else []), "--scenario", str(path),
                    "--controller", str(controller), "--seed", str(job.seed), "--steps", str(job.steps),
                    "--sync", job.sync, "--samples", str(job.samples)]
+        _replaceable(path, "of a semplan campaign")
         write_output(path, replay_scenario(job, record, shlex.join(command)), inputs)
         written[record["run"]] = str(path)
     return written
+
+
+def _replaceable(path: Path, mark: str) -> None:
+    """A file in the worst-runs folder is replaced only if an earlier campaign wrote it."""
+    try:
+        head = path.read_text(encoding="utf-8", errors="replace")[:300] if path.exists() else None
+    except OSError:
+        head = ""
+    if head is not None and mark not in head:
+        raise SemplanError(f"refusing to replace {path}: a campaign did not write it; choose another --worst-dir")
 
 
 def _timing(result) -> dict:
