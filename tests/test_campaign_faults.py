@@ -144,6 +144,7 @@ def test_summary_counts_excused_runs_apart_and_ranks_the_worst_first():
     assert summary.assumptions == [{"rule": "a", "origin": "x:1:1", "runs": 1}]
     assert [r["run"] for r in summary.worst] == [4, 2, 1]
     assert sorted(summary.task_times) == [40.0, 90.0]
+    assert summary.goals_reached == [2] and summary.goals_mean == [0.5]
 
 
 # -- the results file -----------------------------------------------------------------------------------------------

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import html
 import io
+import textwrap
 from pathlib import Path
 
 from rich.console import Group
@@ -64,8 +65,10 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     reached.add_column("goal")
     reached.add_column("where")
     reached.add_column("runs that reached it", justify="right")
-    for goal, n in zip(goals, summary.goals_reached):
-        reached.add_row(goal["rule"], where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})")
+    reached.add_column("times per run", justify="right")
+    for goal, n, mean in zip(goals, summary.goals_reached, summary.goals_mean):
+        reached.add_row(goal["rule"], where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
+                        f"{mean:.1f}")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
                         ("assumptions broken by the world (runs excused)", summary.assumptions)):
@@ -130,17 +133,14 @@ def plots(summary: CampaignSummary) -> dict[str, str]:
                                                         for k, v in summary.stops.items()], "#4878a8")):
         if not rows:
             continue
-        figure = Figure(figsize=(6, 0.5 + 0.4 * len(rows)))
+        labels = ["\n".join(textwrap.wrap(r["rule"] + (f" ({where(r['origin'])})" if r["origin"] else ""), 40))
+                  for r in rows]
+        figure = Figure(figsize=(6, 0.5 + 0.3 * sum(label.count("\n") + 1 for label in labels)))
         axes = figure.subplots()
-        labels = [_short(r["rule"]) + (f" ({where(r['origin'])})" if r["origin"] else "") for r in rows]
         axes.barh(labels[::-1], [r["runs"] for r in rows][::-1], color=colour)
         axes.set_xlabel("runs")
         pictures[title] = _svg(figure)
     return pictures
-
-
-def _short(text: str, width: int = 60) -> str:
-    return text if len(text) <= width else text[: width - 1] + "…"
 
 
 def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str]) -> str:
@@ -158,8 +158,9 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
     tables = [
         "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]),
         "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
-        "<h2>Goals</h2>" + table(["goal", "rule", "runs that reached it"],
-                                 [[g["rule"], where(g["origin"]), g["runs_reached"]] for g in data["summary"]["goals"]]),
+        "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
+                                 [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]
+                                  for g in data["summary"]["goals"]]),
         "<h2>Safety rules broken by the robot</h2>"
         + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.violations])
            if summary.violations else "<p>none</p>"),

@@ -52,8 +52,9 @@ class CampaignSummary:
     #: rule text and origin -> runs that broke it
     violations: list[dict]
     assumptions: list[dict]
-    #: per goal: runs in which it held at least once
+    #: per goal: runs in which it was reached, and how often it was reached in a run on average
     goals_reached: list[int]
+    goals_mean: list[float]
     worst: list[dict]
 
     @property
@@ -79,7 +80,8 @@ class CampaignSummary:
             "confidence_95": list(self.interval),
             "stops": self.stops,
             "task_time": self.time_stats(),
-            "goals": [{**goal, "runs_reached": n} for goal, n in zip(goals, self.goals_reached)],
+            "goals": [{**goal, "runs_reached": n, "mean_times": round(m, 3)}
+                      for goal, n, m in zip(goals, self.goals_reached, self.goals_mean)],
             "violations": self.violations,
             "assumptions_broken": self.assumptions,
             "worst": self.worst,
@@ -105,5 +107,6 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         violations=_by_rule(counted, "violations"),
         assumptions=_by_rule(records, "assumptions"),
         goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
+        goals_mean=[sum(r["goal_counts"][i] for r in counted) / len(counted) if counted else 0.0 for i in range(goals)],
         worst=sorted(counted, key=badness)[:worst],
     )
