@@ -172,3 +172,11 @@ def test_a_file_of_the_user_in_the_worst_runs_folder_is_never_replaced(tmp_path)
     result = CliRunner().invoke(main, ["campaign", BEER, "--faults", FAULTS, "--runs", "3", "--worst-dir", str(worst)])
     assert result.exit_code == 2 and "refusing to replace" in result.output
     assert (worst / "controller.json").read_text() == "my notes\n"
+
+
+def test_a_vacuous_spec_is_refused_with_strict(tmp_path):
+    spec = tmp_path / "vacuous.spec"
+    spec.write_text(f'map "{ROOT}/maps/house.yaml"\nsensor has_beer\naction grab beer\n'
+                    "assume always has_beer\nassume always not has_beer\ninfinitely often in kitchen\n")
+    result = CliRunner().invoke(main, ["campaign", str(spec), "--faults", FAULTS, "--runs", "3", "--strict"])
+    assert result.exit_code == 2 and "assumptions contradict each other" in result.output

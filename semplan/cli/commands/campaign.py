@@ -22,6 +22,7 @@ from semplan.cli.common import (
     user_errors,
     write_output,
 )
+from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
@@ -50,10 +51,11 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
                   help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
+    @strict_option
     @json_option
     @user_errors
     def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, out_path, resume, report_path, worst,
-                 worst_dir, chunk_size, steps, sync, samples, as_json):
+                 worst_dir, chunk_size, steps, sync, samples, strict, as_json):
         """Run the controller of SPEC in RUNS households drawn from a fault model.
 
         Solves once, ships the controller and the floorplan to the workers and
@@ -85,6 +87,7 @@ def register(main: click.Group, check: click.Group) -> None:
             else:
                 console.print("[red]unrealizable[/red]: no controller satisfies the spec, so there is nothing to run")
             sys.exit(EXIT_NEGATIVE)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json)
         job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
         chunk_size = chunk_size or default_chunk_size(runs)
         chunks = plan_chunks(runs, chunk_size)
@@ -108,6 +111,7 @@ def register(main: click.Group, check: click.Group) -> None:
         data = {
             "ok": not summary.violations,
             "campaign": identity,
+            "vacuity": vacuity,
             "summary": summary.to_json(goals),
             "worst_files": {str(k): v for k, v in worst_files.items()},
             "results": out_path,
