@@ -177,3 +177,24 @@ def test_results_file_of_something_else_is_not_touched(tmp_path):
     with pytest.raises(SemplanError, match="not a campaign results file"):
         ResultStore({"key": "k"}, plan_chunks(2, 1), str(out), resume=True)
     assert out.read_text() == '{"mine": true}\n'
+
+
+def test_the_campaign_key_is_stable_and_follows_the_map_and_the_model(beer, house, tmp_path):
+    """--resume trusts the key: the same inputs give the same key, a changed map or fault model another."""
+    from dataclasses import replace
+
+    from semplan.campaign.driver import explicit_controller
+    from semplan.campaign.runner import CampaignJob
+
+    model = load_faults(str(HOUSEHOLD))
+
+    def key(spec, floorplan, faults):
+        return CampaignJob.create(spec, explicit_controller(spec), floorplan, faults, seed=0, steps=60,
+                                  sync="on-completion", samples=2000).key
+
+    first = key(beer, house, model)
+    assert key(compile_file(str(ROOT / "specs" / "beer.spec")), house, model) == first  # solved again
+    edited = tmp_path / "house.yaml"
+    edited.write_text((ROOT / "maps" / "house.yaml").read_text() + "# edited\n")
+    assert key(beer, replace(house, path=str(edited)), model) != first
+    assert key(beer, house, replace(model, text=model.text + "# edited\n")) != first

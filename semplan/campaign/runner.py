@@ -15,6 +15,7 @@ import json
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from semplan.campaign.evaluate import evaluate_run
 from semplan.campaign.faults import FaultModel
@@ -55,11 +56,19 @@ class CampaignJob:
         data = controller.to_json()
         machine = {k: v for k, v in data.items() if k != "stats"}  # timings differ from one solve to the next
         identity = json.dumps(
-            {"controller": machine, "map": floorplan.path, "faults": faults.text, "seed": seed, "steps": steps,
+            {"controller": machine, "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
              "sync": sync, "samples": samples}, sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]
         return cls(spec, data, floorplan, faults, seed, steps, sync, samples, key)
+
+
+def _text_of(path: str) -> str:
+    """The map's text, so a campaign resumed after the map changed is not taken for the same one."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError:
+        return ""
 
 
 @dataclass(frozen=True)
