@@ -33,14 +33,18 @@ def _percent(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.1f} %"
 
 
+def _runs(n: int) -> str:
+    return f"{n} run" if n == 1 else f"{n} runs"
+
+
 def headline(summary: CampaignSummary) -> str:
     low, high = summary.interval
     if summary.counted == 0:
-        return f"{summary.runs} runs, none counted: the world broke an assumption in every run"
+        return f"{_runs(summary.runs)}, none counted: the world broke an assumption in every run"
     return (
         f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
         f" 95 % confidence {_percent(low)} to {_percent(high)}"
-        + (f"; {summary.runs - summary.counted} runs excused (an assumption broken by the world)"
+        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world)"
            if summary.runs > summary.counted else "")
     )
 
@@ -81,8 +85,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
                 table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
             parts.append(table)
     if summary.worst:
-        worst = Table(title="worst runs (replay: semplan simulate SPEC --scenario FILE, see the file's header)",
-                      title_justify="left")
+        worst = Table(title="worst runs (each file's header has the command that replays it)", title_justify="left")
         for column in ("run", "seed", "stop", "time to goal", "rules broken", "scenario"):
             worst.add_column(column)
         for r in summary.worst:
