@@ -105,14 +105,18 @@ def test_missing_file():
         load_scenario("/nonexistent/scenario.yaml")
 
 
+#: the scenario files of scenarios/; the fault models beside them (faults-*.yaml) are for campaigns (docs/campaigns.md)
+SHIPPED = sorted(p for p in (ROOT / "scenarios").glob("*.yaml") if not p.name.startswith("faults-"))
+
+
 def test_shipped_scenarios_parse(house, spec):
-    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    files = SHIPPED
     assert files, "scenarios/ ships example scenarios"
     for path in files:
         check_scenario(load_scenario(str(path)), spec, house)
 
 
-SHIPPED_TEXT = "\n".join(p.read_text() for p in sorted((ROOT / "scenarios").glob("*.yaml")))
+SHIPPED_TEXT = "\n".join(p.read_text() for p in SHIPPED)
 FULL_TEXT = """\
 person: living_room
 sensors: {doorbell: false}
