@@ -107,9 +107,13 @@ def test_missing_file():
         load_scenario("/nonexistent/scenario.yaml")
 
 
+#: the scenario files of scenarios/; the fault models beside them (faults-*.yaml) are for campaigns (docs/campaigns.md)
+SHIPPED = sorted(p for p in (ROOT / "scenarios").glob("*.yaml") if not p.name.startswith("faults-"))
+
+
 def test_shipped_scenarios_parse(house, spec):
     """Each shipped scenario fits the spec its name starts with (beer-*, office-*)."""
-    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    files = SHIPPED
     assert files, "scenarios/ ships example scenarios"
     office = compile_file(str(ROOT / "specs" / "office-delivery.spec"))
     office_map = load_floorplan(office.metadata["map"])
@@ -120,7 +124,7 @@ def test_shipped_scenarios_parse(house, spec):
             check_scenario(load_scenario(str(path)), spec, house)
 
 
-SHIPPED_TEXT = "\n".join(p.read_text() for p in sorted((ROOT / "scenarios").glob("*.yaml")))
+SHIPPED_TEXT = "\n".join(p.read_text() for p in SHIPPED)
 FULL_TEXT = """\
 person: living_room
 sensors: {doorbell: false}

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import Clause, GR1Spec
 from semplan.diagnosis.ddmin import minimize
-from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, drop_all_but
+from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, core_spec, drop_all_but
 
 #: failure kinds, checked in this order on smaller and smaller sub-specs
 INITIAL, SAFETY, GOAL = "initial", "safety", "goal"
@@ -81,7 +81,7 @@ def classify(spec: GR1Spec, semantics: str = "default", game: RuleGame | None = 
     cannot stay safe (``safety``); otherwise a smallest set of goals the
     environment can keep the robot from (``goal``), found by delta debugging.
     """
-    game = game or RuleGame(spec, semantics)
+    game = game or RuleGame(core_spec(spec), semantics)
     if game.realizable():
         raise ValueError("the spec is realizable; there is no failure to classify")
     goals = game.all_clauses(["sys_liveness"])
@@ -117,7 +117,7 @@ def unrealizable_core(spec: GR1Spec, semantics: str = "default", game: RuleGame 
     bit-blasting stay in every check. Removing any rule of the core makes the
     spec realizable. ValueError when the spec is realizable.
     """
-    game = game or RuleGame(spec, semantics)
+    game = game or RuleGame(core_spec(spec), semantics)
     started, checks_before = time.perf_counter(), game.checks
     if game.realizable():
         raise ValueError("the spec is realizable; it has no unrealizable core")

@@ -10,7 +10,7 @@ from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
 from semplan.diagnosis.core import Core, Failure, classify, unrealizable_core
 from semplan.diagnosis.playout import play_out
-from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, drop_all_but
+from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, core_spec, drop_all_but
 from semplan.diagnosis.vacuity import vacuity_problems
 from semplan.synthesis.solver import Solver
 
@@ -96,6 +96,9 @@ def explain(
     game = RuleGame(spec, semantics, solver, sources)
     result = Explanation(game.realizable(), game.semantics)
     if not result.realizable:
+        if spec.unpruned is not None:
+            spec = core_spec(spec)
+            game = RuleGame(spec, semantics, None, sources)
         result.failure = classify(spec, semantics, game)
         result.core = unrealizable_core(spec, semantics, game)
         # the play starts where the spec starts: initial conditions stay even when the core does not need them

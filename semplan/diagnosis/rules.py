@@ -39,6 +39,16 @@ ROBOT_PARTS = ("sys_init", "sys_safety", "sys_liveness")
 ENV_PARTS = ("env_init", "env_safety", "env_liveness")
 
 
+def core_spec(spec: GR1Spec) -> GR1Spec:
+    """The spec whose rules a core search drops: the compiler's unpruned one when it pruned world clauses.
+
+    The compiler gives a region that a rule forbids no door clauses; a search
+    that dropped that rule would then miss the doors and keep the rule in the
+    core although the doors alone defeat the robot.
+    """
+    return spec.unpruned or spec
+
+
 @dataclass(frozen=True)
 class Rule:
     """One rule the user wrote and the clauses it became."""

@@ -99,6 +99,10 @@ class GR1Spec:
     name: str = ""
     #: free-form facts the executor needs (e.g. the map file the spec was compiled against)
     metadata: dict = field(default_factory=dict, compare=False)
+    #: the same rules with the world's clauses generated from the map alone, when the compiler pruned
+    #: them by the user's rules (a region a rule forbids gets no door clauses): cores are searched in
+    #: this one, since dropping such a rule must bring those clauses back (docs/diagnosis.md)
+    unpruned: "GR1Spec | None" = field(default=None, compare=False, repr=False)
 
     @property
     def inputs(self) -> tuple[Variable, ...]:
@@ -118,5 +122,5 @@ class GR1Spec:
         return getattr(self, name)
 
     def with_parts(self, **parts: tuple[Clause, ...]) -> "GR1Spec":
-        """A copy with some parts replaced (used by diagnosis to drop rules)."""
-        return replace(self, **parts)
+        """A copy with some parts replaced (used by diagnosis to drop rules); its rules are no longer the unpruned ones."""
+        return replace(self, unpruned=None, **parts)

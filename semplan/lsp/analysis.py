@@ -250,6 +250,9 @@ def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "de
         from semplan.diagnosis.vacuity import vacuity_problems
 
         return as_warnings(vacuity_problems(spec, semantics, game))
+    if spec.unpruned is not None:  # cores are searched with the world's clauses the user's rules pruned
+        spec = spec.unpruned
+        game = RuleGame(spec, semantics)
     failure = classify(spec, semantics, game)
     core = unrealizable_core(spec, semantics, game)
     # one rule may stand for several clauses with one origin (patrol: a goal per region)

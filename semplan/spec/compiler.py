@@ -1131,7 +1131,8 @@ class _Compiler:
 
     # ---- generated clauses
 
-    def _world_clauses(self) -> dict[str, list[Clause]]:
+    def _world_clauses(self, by_rules: bool = True) -> dict[str, list[Clause]]:
+        """The clauses the map implies; with ``by_rules``, none for doors into regions the user's rules forbid."""
         world = self.world
         generated: dict[str, list[Clause]] = {p: [] for p in PARTS}
         # also when the spec's start equals the map's: diagnosis may drop the user's line, never the map's start
@@ -1150,7 +1151,7 @@ class _Compiler:
                     f"movement: {region} connects to {description}",
                 )
             )
-        reachable = self._reachable(generated["sys_init"])
+        reachable = self._reachable(generated["sys_init"], by_rules)
         for a, b, door in world.connections:
             if door is None or a not in reachable or b not in reachable:
                 continue
@@ -1167,7 +1168,7 @@ class _Compiler:
         generated["env_init"] = self._initial_world_inputs()
         return generated
 
-    def _reachable(self, generated_init: list[Clause]) -> set[str]:
+    def _reachable(self, generated_init: list[Clause], by_rules: bool = True) -> set[str]:
         """The regions the robot can be in (see semplan.spec.relevance); every region without a map or regions."""
         if LOCATION not in self.variables:
             return set()
@@ -1175,7 +1176,7 @@ class _Compiler:
             self.world.neighbours(),
             LOCATION,
             [c.formula for c in generated_init + self.parts["sys_init"]],
-            [c.formula for c in self.parts["sys_safety"]],
+            [c.formula for c in self.parts["sys_safety"]] if by_rules else [],
         )
 
     def _leave_out_unread(self, generated: dict[str, list[Clause]], reachable: set[str]) -> None:
@@ -1253,9 +1254,20 @@ class _Compiler:
         self._collect(rules, self._rule)
         if self.diagnostics:
             raise SemplanError(self.diagnostics)
+        rules = (dict(self.variables), {p: list(c) for p, c in self.parts.items()})
         generated = self._world_clauses()
         metadata = {**metadata, "left_out": self.left_out,
                     "start_region": self._start_rule.region.text if self._start_rule else self.world.start_region}
+        spec = self._spec(name, metadata, generated)
+        pruned = (self.variables, self.parts, self.left_out)
+        self.variables, self.parts, self.left_out = dict(rules[0]), {p: list(c) for p, c in rules[1].items()}, []
+        unpruned = self._spec(name, metadata, self._world_clauses(by_rules=False))
+        self.variables, self.parts, self.left_out = pruned
+        if unpruned.variables == spec.variables and all(unpruned.part(p) == spec.part(p) for p in PARTS):
+            return spec
+        return replace(spec, unpruned=unpruned)
+
+    def _spec(self, name: str, metadata: dict, generated: dict[str, list[Clause]]) -> GR1Spec:
         return GR1Spec(
             variables=tuple(self.variables.values()),
             **{p: tuple(generated[p] + self.parts[p]) for p in PARTS},
