@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from semplan.execution import SYNC_POLICIES
-from semplan.execution.executor import SAMPLING_PERIOD
+from semplan.execution.policies import SAMPLING_PERIOD
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.runtime.loop import Runtime
 from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED, ActionStatus, Observation, WallClock

@@ -19,14 +19,13 @@ from typing import Protocol
 
 from semplan.errors import Diagnostic, SemplanError
 from semplan.execution.executor import (
-    DEFAULT_MAX_STEPS,
-    SYNC_POLICIES,
     action_variables,
     describe_clause,
     location_variable,
     violated_assumptions,
 )
 from semplan.execution.monitor import RunMonitor
+from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
