@@ -100,7 +100,7 @@ def test_a_full_device_is_an_input_error_in_one_line(tiny, tmp_path):
 def test_dash_is_standard_output_for_synth(house):
     result = semplan("synth", house / "specs" / "beer.spec", "-o", "-", cwd=house)
     assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout)["format"] == "semplan-controller"
+    assert json.loads(result.stdout)["format"] == "semplan-symbolic-controller"  # -o's default format
     assert "realizable" in result.stderr
     assert not (house / "-").exists()
 
@@ -114,7 +114,7 @@ def test_an_output_naming_standard_output_shares_it_with_the_report(house, tmp_p
              "-o", str(stdout_link(tmp_path))], stdout=out, stderr=subprocess.PIPE, text=True,
         )
     assert done.returncode == 0, done.stderr
-    assert json.loads(captured.read_text(encoding="utf-8"))["format"] == "semplan-controller"
+    assert json.loads(captured.read_text(encoding="utf-8"))["format"] == "semplan-symbolic-controller"
     assert "realizable" in done.stderr
 
 

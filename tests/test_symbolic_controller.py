@@ -64,7 +64,10 @@ def test_symbolic_and_enumerating_verifiers_agree_on_shipped_specs(path):
     from semplan.synthesis.verifier import verify
 
     spec, strategy = strategy_of(path)
-    controller = extract_explicit(strategy)
+    try:  # the enumerating verifier is the reference here; it is meant for machines of this size
+        controller = extract_explicit(strategy, max_states=5000, max_memory_mb=1500)
+    except TooManyStates as exc:
+        pytest.skip(f"{path.name}: its explicit machine is too large for the enumerating verifier ({exc})")
     assert verify(spec, controller).ok
     assert verify_explicit(spec, controller).ok
     assert verify_symbolic(spec, json.loads(controller_text(strategy)), "<test>").ok

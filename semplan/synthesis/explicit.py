@@ -12,7 +12,7 @@ import resource
 import time
 from collections import deque
 
-from semplan.synthesis.controller import ControllerState, ExplicitController
+from semplan.synthesis.controller import DEFAULT_MAX_STATES, ControllerState, ExplicitController
 from semplan.synthesis.encoding import primed
 from semplan.synthesis.fixpoints import and_exists
 from semplan.synthesis.strategy import SymbolicStrategy
@@ -214,10 +214,15 @@ class MaskSplitter:
         return src, dst
 
 
-def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = None,
+def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = DEFAULT_MAX_STATES,
                      max_transitions: int | None = None, max_memory_mb: float | None = None, allowed=None,
                      every_start: bool = False) -> ExplicitController:
     """The explicit controller of the states reachable under ``strategy`` (optionally minimized).
+
+    Capped by default, as everything that can grow exponentially: at most
+    ``max_states`` states (None: no limit) and ``max_memory_mb`` of memory
+    (None: half of what is free now; ``math.inf``: no limit), else
+    :class:`TooManyStates`.
 
     The reachable states are found symbolically first; then one enumeration
     per goal of the strategy's (deterministic) moves from those states under
@@ -230,6 +235,8 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     initial input (what readers of slugs' files expect).
     """
     started = time.perf_counter()
+    if max_memory_mb is None:
+        max_memory_mb = default_memory_mb()
     game, bdd = strategy.game, strategy.bdd
     order = game.inputs + game.outputs
     was_reordering = game.reordering

@@ -18,7 +18,6 @@ from semplan.cli.common import (
     spec_argument,
     spec_inputs,
     user_errors,
-    write_output,
 )
 from semplan.errors import SemplanError
 
@@ -155,22 +154,25 @@ def register(main: click.Group, check: click.Group) -> None:
     @user_errors
     def replay(recording, render_path, animate_path, as_json):
         """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone."""
-        from semplan.cli.commands.simulate import _write_picture, report_trace
+        from semplan.cli.commands.simulate import _picture, report_trace
         from semplan.runtime.record import read_recording
         from semplan.world.loader import parse_floorplan
 
         if render_path and not render_path.lower().endswith((".svg", ".png")):
             raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+        outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, (recording,))
         trace, map_path, map_text = read_recording(recording)
         if render_path or animate_path:
             if not map_text or "open" not in trace.final_world:
                 raise SemplanError(f"{recording}: the recording holds no floorplan or world state to draw the run on")
             floorplan = parse_floorplan(map_text, map_path or "<recorded floorplan>")
+            pictures = {}
             if render_path:
-                _write_picture(render_path, floorplan, trace, None, (recording,))
+                pictures[render_path] = _picture(render_path, floorplan, trace, None)
             if animate_path:
                 from semplan.render.animate import render_animation_html
 
-                write_output(animate_path, render_animation_html(floorplan, trace), (recording,))
+                pictures[animate_path] = render_animation_html(floorplan, trace)
+            outputs.write(pictures)
         report_trace(trace, as_json, (render_path, animate_path))
 
