@@ -2,13 +2,13 @@
 
 The robot is a disc, so instead of testing a disc against the obstacles we test
 its centre against the obstacles grown by its radius (the configuration-space
-obstacles).  Every test takes arrays of points or segments and answers with a
+obstacles, grown as :mod:`semplan.world.clearance` says, the model the map
+checks share).  Every test takes arrays of points or segments and answers with a
 boolean array, because the roadmap asks tens of thousands of them at once.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -16,10 +16,10 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from semplan.world.clearance import inflate
 from semplan.world.model import Floorplan
 
-#: how many segments approximate a quarter circle when the obstacles are grown
-QUAD_SEGS = 4
+__all__ = ["Corners", "Segments", "StateSpace", "ValidityChecker", "convex_corners", "inflate"]
 
 
 @dataclass(frozen=True)
@@ -56,19 +56,6 @@ class StateSpace:
         """Which of the ``(N, 2)`` points lie in the box (boundary included)."""
         x, y = points[:, 0], points[:, 1]
         return (x >= self.xmin) & (x <= self.xmax) & (y >= self.ymin) & (y <= self.ymax)
-
-
-def inflate(polygons: list[Polygon], radius: float) -> shapely.Geometry:
-    """The union of ``polygons`` grown by ``radius``, never smaller than the exact disc sum.
-
-    A buffer puts its arc vertices on the circle, so its chords cut inside it;
-    growing by ``radius / cos(pi / (4 * QUAD_SEGS))`` puts the chords on the
-    tangent instead, which keeps every path the planner accepts truly clear.
-    """
-    if not polygons:
-        return shapely.Polygon()
-    grown = radius / math.cos(math.pi / (4 * QUAD_SEGS)) if radius > 0 else 0.0
-    return shapely.union_all(shapely.buffer(np.asarray(polygons, dtype=object), grown, quad_segs=QUAD_SEGS))
 
 
 class ValidityChecker:

@@ -7,9 +7,10 @@ other without crossing a third:
 * a door's two regions, through that door (open or closed: the door decides
   *when* the move is possible, the spec compiler decides how to model it);
 * two regions that are not nested in one another and whose shared boundary
-  still has a piece of positive length once every obstacle (walls, furniture)
-  is grown by r and every door opening is cut away; for a straight wall this is
-  a gap at least 2r wide. Such an open passage has ``door=None``.
+  still has a piece longer than ``MIN_GAP`` once every obstacle (walls,
+  furniture) is grown as the planner grows it (semplan.world.clearance) and
+  every door opening is cut away; for a straight wall this is a gap at least
+  ``needed_width(r)`` (about 2.01 r) wide. Such an open passage has ``door=None``.
 
 Regions share boundary where one's outline lies within ``EDGE_TOLERANCE`` of the
 other, so rooms must be drawn to the centre lines of the walls between them.
@@ -20,56 +21,75 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Iterable, Sequence
 
-from shapely.ops import unary_union
+from shapely import STRtree
 
+from semplan.world.clearance import MIN_GAP, GrownObstacles, grown_radius
 from semplan.world.model import Adjacency, Door, Obstacle, Region
 
 #: distance (m) under which two outlines count as one shared line
 EDGE_TOLERANCE = 1e-6
 
 
-def ancestors(regions: Sequence[Region], name: str) -> list[str]:
-    """The chain of parents of region ``name``, innermost first."""
-    by_name = {r.name: r for r in regions}
-    chain = []
-    parent = by_name[name].parent
-    while parent is not None:
-        chain.append(parent)
-        parent = by_name[parent].parent
-    return chain
+def ancestors(regions: Sequence[Region]) -> dict[str, list[str]]:
+    """The chain of parents of every region, innermost first."""
+    parent_of = {r.name: r.parent for r in regions}
+    chains = {}
+    for region in regions:
+        chain, parent = [], region.parent
+        while parent is not None:
+            chain.append(parent)
+            parent = parent_of[parent]
+        chains[region.name] = chain
+    return chains
 
 
-def open_passage_length(a: Region, b: Region, blocked, door_cut) -> float:
+def open_passage_length(a: Region, b: Region, grown: GrownObstacles, door_cuts: STRtree) -> float:
     """How much of the a|b shared boundary a robot centre can stand on, outside door openings."""
     shared = a.polygon.boundary.intersection(b.polygon.buffer(EDGE_TOLERANCE))
     if shared.length <= EDGE_TOLERANCE:
         return 0.0
-    return shared.difference(blocked).difference(door_cut).length
+    free = grown.free_part(shared)
+    for i in sorted(door_cuts.query(free, predicate="intersects")):
+        free = free.difference(door_cuts.geometries[i])
+    return free.length
+
+
+def touching_pairs(regions: Sequence[Region]) -> list[tuple[int, int]]:
+    """Index pairs ``i < j`` of regions whose outlines come within EDGE_TOLERANCE, from an R-tree:
+    the only pairs that can share boundary or overlap."""
+    polygons = [r.polygon for r in regions]
+    first, second = STRtree(polygons).query(polygons, predicate="dwithin", distance=EDGE_TOLERANCE)
+    return sorted({(int(i), int(j)) for i, j in zip(first, second) if i < j})
 
 
 def derive_adjacency(
     regions: Sequence[Region], doors: Sequence[Door], obstacles: Sequence[Obstacle], radius: float
 ) -> tuple[Adjacency, ...]:
-    """Every adjacent pair once per way through (a door or an open passage), in declaration order."""
+    """Every adjacent pair once per way through (a door or an open passage), in declaration order.
+
+    Obstacles are grown by the planner's clearance model (semplan.world.clearance),
+    and an open passage needs MIN_GAP of free length, so every passage found here
+    is one the planner can use.
+    """
     order = {r.name: i for i, r in enumerate(regions)}
-    blocked = unary_union([o.polygon for o in obstacles]).buffer(radius)
-    door_cut = unary_union([d.opening.buffer(radius + EDGE_TOLERANCE) for d in doors])
+    grown = GrownObstacles([o.polygon for o in obstacles], radius)
+    door_cuts = STRtree([d.opening.buffer(grown_radius(radius) + EDGE_TOLERANCE) for d in doors])
     found: set[tuple[str, str, str | None]] = set()
 
     def add(a: str, b: str, door: str | None) -> None:
         a, b = sorted((a, b), key=order.__getitem__)
         found.add((a, b, door))
 
-    lineage = {r.name: set(ancestors(regions, r.name)) for r in regions}
+    lineage = {name: set(chain) for name, chain in ancestors(regions).items()}
     for region in regions:
         if region.parent is not None:
             add(region.parent, region.name, None)
-    for i, a in enumerate(regions):
-        for b in regions[i + 1:]:
-            if a.name in lineage[b.name] or b.name in lineage[a.name]:
-                continue
-            if open_passage_length(a, b, blocked, door_cut) > EDGE_TOLERANCE:
-                add(a.name, b.name, None)
+    for i, j in touching_pairs(regions):
+        a, b = regions[i], regions[j]
+        if a.name in lineage[b.name] or b.name in lineage[a.name]:
+            continue
+        if open_passage_length(a, b, grown, door_cuts) > MIN_GAP:
+            add(a.name, b.name, None)
     for door in doors:
         add(door.joins[0], door.joins[1], door.name)
     return tuple(

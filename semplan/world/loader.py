@@ -9,6 +9,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+import shapely
+from shapely import STRtree
 from shapely.geometry import LinearRing, LineString, Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
@@ -16,12 +18,15 @@ from yaml.nodes import Node
 
 from semplan.errors import read_user_file
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
-from semplan.world.adjacency import EDGE_TOLERANCE, derive_adjacency, reachable
+from semplan.world.adjacency import derive_adjacency, reachable
+from semplan.world.clearance import MIN_GAP, GrownObstacles, grown_radius, needed_width
 from semplan.world.model import Adjacency, Container, Door, Floorplan, Obstacle, Region, Robot, WorldObject
 from semplan.world.yamlnodes import YamlSource, suggest
 
 #: no coordinate or size in a house plan (metres) comes near this
 MAX_MAGNITUDE = 1e5
+#: names a spec gives its own meaning, so no map name may take them
+RESERVED_NAMES = {"location": "the robot's region in a spec (the variable 'location')"}
 _TOP_KEYS = ("name", "description", "units", "robot", "regions", "walls", "furniture", "doors", "containers", "objects")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _VALIDITY = re.compile(r"(?P<reason>.*?)\s*\[(?P<x>\S+) (?P<y>\S+)\]\s*$")
@@ -75,6 +80,7 @@ class _MapReader:
         containers = self.containers(top.get("containers"), regions)
         objects = self.objects(top.get("objects"), regions, containers)
         containers = self.fill_containers(containers, objects)
+        self.check_open_states()
 
         plan = Floorplan(
             path=self.src.path, regions=regions, doors=doors, containers=containers,
@@ -92,6 +98,8 @@ class _MapReader:
     def claim(self, key_node: Node, name: str, kind: str) -> None:
         """Register a spec-visible name, which must be an identifier used once across the map."""
         self.check_identifier(key_node, name, kind)
+        if name in RESERVED_NAMES:
+            raise self.src.error(key_node, f"the {kind} name '{name}' is reserved for {RESERVED_NAMES[name]}", hint="choose another name")
         if name in self.names:
             other_kind, other = self.names[name]
             raise self.src.error(
@@ -99,6 +107,16 @@ class _MapReader:
                 hint="regions, doors, containers and objects share one namespace",
             )
         self.names[name] = (kind, key_node)
+
+    def check_open_states(self) -> None:
+        """A door or container ``d`` gives a spec the variable ``d_open``: no other map name may be that."""
+        for name, (kind, _) in self.names.items():
+            if kind in ("door", "container") and f"{name}_open" in self.names:
+                other_kind, node = self.names[f"{name}_open"]
+                raise self.src.error(
+                    node, f"the {other_kind} name '{name}_open' is taken by the open state of {kind} '{name}'",
+                    hint="choose another name",
+                )
 
     def check_identifier(self, node: Node, name: str, kind: str) -> None:
         if not _NAME.match(name):
@@ -185,9 +203,12 @@ class _MapReader:
     def nest(self, shapes: list[tuple[str, _Shape]]) -> tuple[Region, ...]:
         """Give each region its parent (the smallest region containing it); forbid partial overlaps."""
         parents: dict[str, str | None] = {}
+        tree = STRtree([shape.polygon for _, shape in shapes])
         for i, (name, shape) in enumerate(shapes):
             best: tuple[float, str] | None = None
-            for j, (other, other_shape) in enumerate(shapes):
+            # only regions whose boxes meet can overlap: the R-tree keeps this near-linear in the map size
+            for j in sorted(int(k) for k in tree.query(shape.polygon, predicate="intersects")):
+                other, other_shape = shapes[j]
                 if i == j:
                     continue
                 overlap = shape.polygon.intersection(other_shape.polygon).area
@@ -284,7 +305,8 @@ class _MapReader:
         return name
 
     def doors(self, node: Node | None, regions: tuple[Region, ...], obstacles: tuple[Obstacle, ...], robot: Robot) -> tuple[Door, ...]:
-        walls = unary_union([o.polygon for o in obstacles if o.kind == "wall"])
+        walls = STRtree([o.polygon for o in obstacles if o.kind == "wall"])
+        grown = GrownObstacles([o.polygon for o in obstacles], robot.radius)
         doors = []
         for name, key_node, value in self.named_items(node, "doors"):
             self.claim(key_node, name, "door")
@@ -301,8 +323,9 @@ class _MapReader:
                 raise self.src.error(fields["opening"], f"the opening of {what} must be a segment [[x1, y1], [x2, y2]]")
             opening = LineString(ends)
             self.check_door_sides(opening, joins, join_nodes, fields["opening"], regions, robot, what)
+            self.check_door_in_wall(opening, walls, fields["opening"], robot, what)
             self.check_door_width(opening, walls, fields["opening"], robot, what)
-            self.check_door_clear(opening, obstacles, fields["opening"], robot, what)
+            self.check_door_clear(opening, obstacles, grown, fields["opening"], robot, what)
             doors.append(Door(name, joins, opening, self.initial_state(fields, what, True), self.src.span(key_node)))
         return tuple(doors)
 
@@ -322,23 +345,43 @@ class _MapReader:
                     hint=f"a joined region must come within the robot radius ({robot.radius:g} m) of the opening",
                 )
 
-    def check_door_width(self, opening: LineString, walls, opening_node: Node, robot: Robot, what: str) -> None:
-        free = opening.difference(walls)
+    def check_door_in_wall(self, opening: LineString, walls: STRtree, opening_node: Node, robot: Robot, what: str) -> None:
+        """Both ends of the opening must meet a wall (within the robot radius), or a closed door blocks nothing."""
+        if not len(walls.geometries):
+            raise self.src.error(
+                opening_node, f"{what} has no wall around it: closed, it would block nothing",
+                hint="draw the walls with a gap where the door is (see 'walls' in docs/floorplan.md)",
+            )
+        for end in (Point(opening.coords[0]), Point(opening.coords[-1])):
+            gap = end.distance(walls.geometries[walls.nearest(end)])
+            if gap > robot.radius:
+                raise self.src.error(
+                    opening_node,
+                    f"the opening of {what} ends at ({end.x:g}, {end.y:g}), {gap:.3g} m from the nearest wall: "
+                    f"the robot (radius {robot.radius:g} m) could pass beside the closed door",
+                    hint="put both ends of the opening on the walls either side of the gap",
+                )
+
+    def check_door_width(self, opening: LineString, walls: STRtree, opening_node: Node, robot: Robot, what: str) -> None:
+        near = [walls.geometries[i] for i in walls.query(opening, predicate="intersects")]
+        free = opening.difference(unary_union(near)) if near else opening
         pieces = list(getattr(free, "geoms", [free]))
         widest = max((p.length for p in pieces), default=0.0)
-        if widest + 1e-9 < 2 * robot.radius:
+        needed = needed_width(robot.radius)
+        if widest + 1e-9 < needed:
             raise self.src.error(
                 opening_node,
-                f"the opening of {what} leaves {widest:.3g} m between walls, less than the robot's diameter {2 * robot.radius:g} m",
-                hint="widen the gap in the wall, or move the opening into it",
+                f"the opening of {what} leaves {widest:.4g} m between walls; the robot (radius {robot.radius:g} m) "
+                f"needs {needed:.4g} m, {needed - widest:.3g} m more",
+                hint="widen the gap in the wall, or move the opening into it "
+                "(the needed width is the diameter plus the planner's margin, docs/floorplan.md)",
             )
 
-    def check_door_clear(self, opening: LineString, obstacles, opening_node: Node, robot: Robot, what: str) -> None:
-        """Some point of the opening must keep the whole robot clear of every obstacle."""
-        grown = unary_union([o.polygon for o in obstacles]).buffer(robot.radius)
-        if opening.difference(grown).length > EDGE_TOLERANCE:
+    def check_door_clear(self, opening: LineString, obstacles, grown: GrownObstacles, opening_node: Node, robot: Robot, what: str) -> None:
+        """Some stretch of the opening (MIN_GAP long) must keep the whole robot clear of every obstacle."""
+        if grown.free_part(opening).length > MIN_GAP:
             return
-        near = [o.name for o in obstacles if o.kind == "furniture" and o.polygon.distance(opening) < robot.radius]
+        near = [o.name for o in obstacles if o.kind == "furniture" and o.polygon.distance(opening) < grown_radius(robot.radius)]
         raise self.src.error(
             opening_node,
             f"the robot (radius {robot.radius:g} m) cannot pass the opening of {what}: "
@@ -429,14 +472,30 @@ class _MapReader:
                 )
 
     def check_room_for_robot(self, plan: Floorplan) -> None:
-        """Each region must have some place of its own where the whole robot fits."""
-        grown = unary_union([o.polygon for o in plan.obstacles]).buffer(plan.robot.radius)
+        """Each region must have some place of its own where the whole robot fits: inside the map's
+        outline and clear of the obstacles as the planner grows them, MIN_GAP wide at least."""
+        radius = plan.robot.radius
+        grown = GrownObstacles([o.polygon for o in plan.obstacles], radius)
+        inside_map = unary_union([r.polygon for r in plan.regions]).buffer(-radius)
+        shapely.prepare(inside_map)
         for region in plan.regions:
-            if self.index.own_space(region.name).difference(grown).area <= AREA_TOLERANCE:
+            own = self.index.own_space(region.name)
+            if _fits_at_centre(own, inside_map, grown):
+                continue  # most rooms: no geometry to build
+            if not inside_map.intersects(own) or own.intersection(inside_map).area <= AREA_TOLERANCE:
+                size = region.polygon.bounds
                 raise self.src.error(
                     self.names[region.name][1],
-                    f"region '{region.name}' has no free space for the robot (radius {plan.robot.radius:g} m)",
-                    hint="obstacles, walls or nested areas cover all of it",
+                    f"the robot (radius {radius:g} m) does not fit in region '{region.name}' "
+                    f"({size[2] - size[0]:.3g} m x {size[3] - size[1]:.3g} m) without leaving the map",
+                    hint="check the robot's radius (metres) and the region's size",
+                )
+            free = grown.free_part(own.intersection(inside_map))
+            if free.area <= AREA_TOLERANCE or free.buffer(-MIN_GAP / 2).is_empty:
+                raise self.src.error(
+                    self.names[region.name][1],
+                    f"region '{region.name}' has no free space for the robot (radius {radius:g} m)",
+                    hint="obstacles, walls or nested areas cover all of it, or leave only a strip the robot cannot reach",
                 )
 
     def check_start(self, plan: Floorplan, robot_nodes: dict[str, Node]) -> str:
@@ -445,13 +504,17 @@ class _MapReader:
         if region is None:
             raise self.src.error(robot_nodes["start"], f"the robot starts at ({x:g}, {y:g}), outside every region")
         centre = Point(x, y)
-        for obstacle in plan.obstacles:
-            if obstacle.polygon.distance(centre) < plan.robot.radius:
-                raise self.src.error(
-                    robot_nodes["start"],
-                    f"the robot at its start ({x:g}, {y:g}) overlaps {obstacle.kind} '{obstacle.name}'",
-                    hint=f"the robot is a disc of radius {plan.robot.radius:g} m; move the start into free space",
-                )
+        radius = plan.robot.radius
+        grown = GrownObstacles([o.polygon for o in plan.obstacles], radius)
+        if grown.blocks(centre):
+            obstacle = plan.obstacles[grown.nearest(centre)]
+            gap = obstacle.polygon.distance(centre)
+            how = "overlaps" if gap < radius else f"is {gap:.4g} m from, within the planner's clearance {grown_radius(radius):.4g} m of,"
+            raise self.src.error(
+                robot_nodes["start"],
+                f"the robot at its start ({x:g}, {y:g}) {how} {obstacle.kind} '{obstacle.name}'",
+                hint=f"the robot is a disc of radius {radius:g} m; move the start into free space",
+            )
         return region
 
     def check_reachable(self, adjacency: tuple[Adjacency, ...], regions: tuple[Region, ...], start: str) -> None:
@@ -463,6 +526,16 @@ class _MapReader:
                     f"region '{region.name}' cannot be reached from the robot's start in '{start}'",
                     hint="add a door or a wall gap at least the robot's diameter wide",
                 )
+
+
+def _fits_at_centre(own, inside_map, grown: GrownObstacles) -> bool:
+    """A quick sufficient test for room: the region's centroid has MIN_GAP / 2 of room all round."""
+    probe = own.centroid
+    margin = MIN_GAP / 2
+    return (
+        own.contains(probe) and own.boundary.distance(probe) >= margin and inside_map.contains(probe)
+        and not grown.blocks(probe, margin)
+    )
 
 
 def _absent(node: Node | None) -> bool:

@@ -1,7 +1,7 @@
 """Reading YAML while keeping where every value came from.
 
 PyYAML's safe loader throws positions away once it builds Python objects, so we
-stop one step earlier: compose the node tree (``yaml.SafeLoader``, no custom
+stop one step earlier: compose the node tree (``yaml.CSafeLoader`` or ``yaml.SafeLoader``, no custom
 tags, nothing evaluated) and walk it. Each accessor here takes a node and either
 returns a plain value or raises :class:`SemplanError` pointing at that node's
 ``file:line:col``.
@@ -21,6 +21,9 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
 
 _TAG = "tag:yaml.org,2002:"
+#: libyaml's safe loader when PyYAML was built with it: it composes a 1,000-room map about 10 times
+#: faster than the pure-Python one (bench/world.py), and caps nesting at 1,000 levels
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 #: builds scalars only; its per-node cache is never touched (no construct_object)
 _CONSTRUCTOR = SafeConstructor()
 #: a number with an exponent that YAML 1.1 leaves as a string (``1e-3``)
@@ -62,7 +65,7 @@ class YamlSource:
     def compose(self) -> Node | None:
         """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
         try:
-            return yaml.compose(self.text, Loader=yaml.SafeLoader)
+            return yaml.compose(self.text, Loader=_LOADER)
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"
@@ -133,7 +136,7 @@ class YamlSource:
         YAML 1.1 reads an unquoted ``1e-3`` as a string; we take it as the number
         a user means, as YAML 1.2 does.
         """
-        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and node.style is None and _EXPONENT.match(node.value):
+        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and not node.style and _EXPONENT.match(node.value):
             value = float(node.value)
         elif isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float"):
             construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float

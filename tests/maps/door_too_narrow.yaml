@@ -1,4 +1,4 @@
-# expect: 10:48: leaves 0.3 m between walls, less than the robot's diameter 0.4 m
+# expect: 10:48: leaves 0.3 m between walls; the robot (radius 0.2 m) needs 0.4029 m, 0.103 m more
 robot: {radius: 0.2, start: [1, 1]}
 regions:
   left:  {box: [0, 0, 3, 3]}

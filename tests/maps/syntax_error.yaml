@@ -1,4 +1,4 @@
-# expect: 4:1: invalid YAML: expected ',' or '}'
+# expect: 4:1: expected ',' or '}'
 # hint: while parsing a flow mapping that starts at line 3, column 8
 robot: {radius: 0.2, start: [1, 1]
 regions:
