@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree
 from scipy.stats import qmc
 
 from semplan.motion.path import Path
+from semplan.motion.reasons import NoPath, explain
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
 
@@ -122,6 +123,14 @@ class Roadmap:
         if route is None:
             return None
         return Path(self.shortcut(route, blocked))
+
+    def why_no_path(self, problem: ProblemDefinition) -> NoPath:
+        """Why :meth:`solve` answers None for ``problem``: a blocked end, closed doors, a gap too narrow
+        (which, by how much), or a route the roadmap missed."""
+        goal = problem.goal if problem.goal is not None else self.region_goal(problem.goal_region)
+        samples = len(self.nodes) - len(self.corners.vertices)
+        return explain(self.floorplan, self.checker.obstacles, self.checker.space.polygon, problem.start, goal,
+                       problem.closed_doors, samples)
 
     def region_goal(self, region_name: str) -> Point:
         """The goal point used for ``region_name``: one the world marks as free inside it."""

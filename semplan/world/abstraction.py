@@ -55,16 +55,19 @@ class RegionIndex:
 
 
 def free_point(index: RegionIndex, name: str, obstacles: Sequence[Obstacle], clearance: float) -> tuple[float, float]:
-    """The pole of inaccessibility of the region's own space minus obstacles grown by ``clearance``.
+    """The pole of inaccessibility of the region's own space minus obstacles grown by ``clearance``
+    (as the planner grows them, semplan.world.clearance).
 
     Falls back to no clearance when the grown obstacles leave nothing; the pole
     is an interior point of the remaining space, so unlike a centroid it lies
     inside non-convex rooms and outside nested areas.
     """
+    from semplan.world.clearance import inflate
+
     space = index.own_space(name)
-    blocked = unary_union([o.polygon for o in obstacles])
+    polygons = [o.polygon for o in obstacles]
     for margin in (clearance, 0.0) if clearance > 0 else (0.0,):
-        free = space.difference(blocked.buffer(margin)) if margin > 0 else space.difference(blocked)
+        free = space.difference(inflate(polygons, margin) if margin > 0 else unary_union(polygons))
         part = _largest_polygon(free)
         if part is None:
             continue

@@ -6,7 +6,6 @@ import math
 import sys
 
 import click
-import numpy as np
 from rich.table import Table
 
 from semplan.cli.common import EXIT_NEGATIVE, console, emit_json, json_option, user_errors
@@ -33,15 +32,6 @@ def _place(floorplan, text: str, option: str) -> tuple[tuple[float, float] | Non
     return None, text
 
 
-def _why_not_free(plan, checker, point, text: str) -> str | None:
-    """Why the robot cannot stand at ``point`` (outside the map, or its disc on an obstacle), or None."""
-    if checker.points_valid(np.array([point]))[0]:
-        return None
-    if plan.abstraction(*point) is None:
-        return f"{text} is outside every region"
-    return f"at {text} the robot (radius {plan.robot.radius:g} m) would overlap a wall or furniture"
-
-
 def register(main: click.Group, check: click.Group) -> None:
     @main.command("path")
     @click.argument("floorplan", type=click.Path(dir_okay=False))
@@ -62,7 +52,7 @@ def register(main: click.Group, check: click.Group) -> None:
         exists (a closed door, a sealed room, a point in an obstacle), 2 on
         bad input.
         """
-        from semplan.motion import Roadmap
+        from semplan.motion import ProblemDefinition, Roadmap
         from semplan.world.loader import load_floorplan
 
         plan = load_floorplan(floorplan)
@@ -77,21 +67,16 @@ def register(main: click.Group, check: click.Group) -> None:
         roadmap = Roadmap.build(plan, samples=samples, k=neighbours, seed=seed)
         start = start_point or roadmap.region_goal(start_region)
         closed_doors = frozenset(closed)
-        found = (
-            roadmap.plan(start, goal_point, closed_doors)
-            if goal_point is not None
-            else roadmap.plan_to_region(start, goal_region, closed_doors)
-        )
-        reason = None
-        if found is None:
-            reason = _why_not_free(plan, roadmap.checker, start, origin) or (
-                _why_not_free(plan, roadmap.checker, goal_point, target) if goal_point else None
-            )
+        problem = ProblemDefinition(tuple(start), goal=goal_point, goal_region=goal_region, closed_doors=closed_doors)
+        found = roadmap.solve(problem)
+        why = roadmap.why_no_path(problem) if found is None else None
+        reason = why.message if why else None
         if as_json:
             emit_json({
                 "ok": True,
                 "found": found is not None,
                 "reason": reason,
+                "why": why.to_json() if why else None,
                 "start": list(start),
                 "goal": list(goal_point or roadmap.region_goal(goal_region)),
                 "goal_region": goal_region,
