@@ -4,7 +4,10 @@ For each sample count and seed the roadmap is built on a map (maps/house.yaml
 by default) and asked a fixed set of queries: every pair of region centres
 and a few other points, under every combination of closed doors.  Each
 smoothed path is compared with the exact shortest path from the visibility
-graph.  Times are the CPU time of this process (everything here runs on
+graph among the planner's grown obstacles ("length ratio"), and with a lower
+bound of the true disc robot's optimum ("vs disc"): the shortest path among
+obstacles grown by 64-segment polygons inscribed in the exact disc sum, so
+that ratio is never below the true one.  Times are the CPU time of this process (everything here runs on
 one thread), so other work on the machine does not inflate them.
 
     python bench/prm.py [--map maps/house.yaml] [--seeds 5] [--samples 500 2000 6312]
@@ -47,21 +50,24 @@ def run(map_path: str, sample_counts: list[int], seeds: int, k: int) -> Table:
     queries = query_set(floorplan, extra)
     reference = VisibilityGraph(floorplan)
     optimum = [reference.shortest_path(a, b, closed) for a, b, closed in queries]
+    disc = VisibilityGraph(floorplan, exact_disc_bound=True)
+    disc_optimum = [disc.shortest_path(a, b, closed) for a, b, closed in queries]
     Roadmap.build(floorplan, samples=100, k=k, seed=0)  # warm the imports and caches out of the timings
 
     table = Table(title=f"PRM on {map_path}: {len(queries)} queries x {seeds} seeds, k = {k} (CPU time)")
     for column in ("samples", "nodes", "edges", "build ms\nmean", "build ms\nworst", "query ms\nmean",
-                   "query ms\nworst", "length ratio\nmean", "length ratio\nworst", "reach\nmismatch", "targets"):
+                   "query ms\nworst", "length ratio\nmean", "length ratio\nworst", "vs disc\nmean", "vs disc\nworst",
+                   "reach\nmismatch", "targets"):
         table.add_column(column, justify="right")
     for samples in sample_counts:
-        builds, times, ratios, nodes, edges, missed = [], [], [], [], [], 0
+        builds, times, ratios, disc_ratios, nodes, edges, missed = [], [], [], [], [], [], 0
         for seed in range(seeds):
             started = time.process_time()
             roadmap = Roadmap.build(floorplan, samples=samples, k=k, seed=seed)
             builds.append(1000 * (time.process_time() - started))
             nodes.append(len(roadmap.nodes))
             edges.append(len(roadmap.edges))
-            for (a, b, closed), best in zip(queries, optimum):
+            for (a, b, closed), best, bound in zip(queries, optimum, disc_optimum):
                 started = time.process_time()
                 path = roadmap.plan(a, b, closed)
                 times.append(1000 * (time.process_time() - started))
@@ -69,6 +75,8 @@ def run(map_path: str, sample_counts: list[int], seeds: int, k: int) -> Table:
                     missed += 1
                 elif path is not None and best.length > 0:
                     ratios.append(path.length / best.length)
+                    if bound is not None and bound.length > 0:
+                        disc_ratios.append(path.length / bound.length)
         mean_ratio = statistics.fmean(ratios) if ratios else float("nan")
         means = {"build": statistics.fmean(builds), "query": statistics.fmean(times), "ratio": mean_ratio}
         over = [name for name, limit in LIMITS.items() if not means[name] <= limit]
@@ -76,7 +84,9 @@ def run(map_path: str, sample_counts: list[int], seeds: int, k: int) -> Table:
             str(samples), f"{statistics.fmean(nodes):.0f}", f"{statistics.fmean(edges):.0f}",
             f"{statistics.fmean(builds):.1f}", f"{max(builds):.1f}",
             f"{statistics.fmean(times):.2f}", f"{max(times):.2f}",
-            f"{mean_ratio:.6f}", f"{max(ratios, default=float('nan')):.6f}", str(missed),
+            f"{mean_ratio:.6f}", f"{max(ratios, default=float('nan')):.6f}",
+            f"{statistics.fmean(disc_ratios) if disc_ratios else float('nan'):.6f}",
+            f"{max(disc_ratios, default=float('nan')):.6f}", str(missed),
             "met" if not over and not missed else "missed: " + ", ".join(over + (["reach"] if missed else [])),
         )
     return table
@@ -89,7 +99,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("-k", type=int, default=12)
     args = parser.parse_args()
-    console = Console(width=max(Console().width, 130))
+    console = Console(width=max(Console().width, 160))
     console.print(run(args.map, args.samples, args.seeds, args.k))
     console.print(TARGETS)
 

@@ -30,9 +30,13 @@ _INTERIORS_MEET = "T********"
 class VisibilityGraph:
     """Exact shortest paths for a disc robot on one floorplan."""
 
-    def __init__(self, floorplan: Floorplan):
+    def __init__(self, floorplan: Floorplan, exact_disc_bound: bool = False):
+        """``exact_disc_bound``: grow the obstacles by fine polygons inside the exact disc sum, so the
+        path is no longer than the true disc robot's shortest path (a lower bound for benchmarks)."""
         self.space = StateSpace.of(floorplan)
-        self.obstacles = inflate([o.polygon for o in floorplan.obstacles], floorplan.robot.radius)
+        polygons = [o.polygon for o in floorplan.obstacles]
+        radius = floorplan.robot.radius
+        self.obstacles = inflate(polygons, radius, quad_segs=64, outside=False) if exact_disc_bound else inflate(polygons, radius)
         self.doors = {d.name: d.opening for d in floorplan.doors}
         corners = convex_corners(self.obstacles)
         self._corners = corners.subset(self.space.contains(corners.vertices))
