@@ -123,3 +123,32 @@ def test_bad_map_exits_2_with_position(tmp_path):
     assert result.exit_code == 2 and "Traceback" not in result.output
     line = next(i for i, text in enumerate(bad.read_text().splitlines(), 1) if "speed: fast" in text)
     assert f"{bad}:{line}:" in result.output
+
+
+def _controller_missing_a_move(tmp_path) -> Path:
+    """The beer controller with one environment move of its initial state dropped: check controller rejects it."""
+    from semplan.spec import compile_file
+    from semplan.synthesis.explicit import extract_explicit
+    from semplan.synthesis.solver import synthesize
+
+    data = extract_explicit(synthesize(compile_file(BEER), counterstrategy=False).strategy).to_json()
+    first = next(s for s in data["states"] if len(s["successors"]) > 1)
+    first["successors"].pop()
+    path = tmp_path / "broken.controller.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_a_controller_that_violates_the_spec_is_not_simulated(tmp_path):
+    path = _controller_missing_a_move(tmp_path)
+    assert CliRunner().invoke(main, ["check", "controller", BEER, str(path)]).exit_code == 1
+    result = simulate(BEER, "--controller", str(path), "--json")
+    assert result.exit_code == 2
+    assert "violates the spec, so it is not simulated" in result.output and "Traceback" not in result.output
+
+
+def test_no_verify_runs_the_controller_and_says_loudly_it_was_not_verified(tmp_path):
+    path = _controller_missing_a_move(tmp_path)
+    result = CliRunner().invoke(main, ["simulate", BEER, "--controller", str(path), "--no-verify", "--json", *SAMPLES])
+    assert result.exit_code in (0, 1), result.output
+    assert "NOT verified" in result.stderr and json.loads(result.stdout)["verified"] is False

@@ -10,6 +10,7 @@ from semplan.cli.common import (
     EXIT_NEGATIVE,
     console,
     emit_json,
+    err_console,
     json_option,
     load_gr1,
     map_option,
@@ -18,7 +19,7 @@ from semplan.cli.common import (
     user_errors,
     write_output,
 )
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 
 #: how a run that the environment derailed ends; these exit with 1
 DERAILED = ("assumption-violated", "blocked")
@@ -42,12 +43,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller JSON instead of synthesizing.")
+    @click.option("--no-verify", "skip_verify", is_flag=True, help="Run a --controller without checking it against the spec first (says so loudly).")
     @json_option
     @user_errors
-    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path, as_json):
+    def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path, skip_verify, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
-        Synthesizes the controller unless --controller is given. Exit codes: 0
+        Synthesizes the controller unless --controller is given; a given
+        controller is verified against SPEC first (as `check controller` does)
+        and refused when it violates it, unless --no-verify. Exit codes: 0
         the run went as the spec assumes, 1 unrealizable or the environment
         broke an assumption (the trace says which), 2 bad input (including a
         goal region the robot cannot reach from its start).
@@ -64,7 +68,7 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"{spec}: simulate needs a floorplan: give --map or a map line in the spec")
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
-        strategy = _strategy(gr1, controller_path, as_json)
+        strategy = _strategy(gr1, controller_path, as_json, skip_verify)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
@@ -75,7 +79,8 @@ def register(main: click.Group, check: click.Group) -> None:
 
             write_output(animate_path, render_animation_html(floorplan, trace, roadmap if show_roadmap else None), inputs)
         if as_json:
-            emit_json({"ok": trace.stop not in DERAILED, "trace": trace.to_json()})
+            unverified = {"verified": False} if controller_path and skip_verify else {}
+            emit_json({"ok": trace.stop not in DERAILED, **unverified, "trace": trace.to_json()})
         else:
             from semplan.render.table import trace_table
 
@@ -89,11 +94,13 @@ def register(main: click.Group, check: click.Group) -> None:
             sys.exit(EXIT_NEGATIVE)
 
 
-def _strategy(gr1, controller_path: str | None, as_json: bool):
+def _strategy(gr1, controller_path: str | None, as_json: bool, skip_verify: bool = False):
     if controller_path:
         from semplan.synthesis.controller import ExplicitController
 
-        return ExplicitController.load(controller_path, gr1)
+        controller = ExplicitController.load(controller_path, gr1)
+        _verify_before_running(gr1, controller, controller_path, skip_verify)
+        return controller
     from semplan.synthesis.solver import synthesize
 
     result = synthesize(gr1, counterstrategy=False)
@@ -104,6 +111,25 @@ def _strategy(gr1, controller_path: str | None, as_json: bool):
             console.print("[red]unrealizable[/red]: no controller satisfies the spec, so there is nothing to simulate")
         sys.exit(EXIT_NEGATIVE)
     return result.strategy
+
+
+def _verify_before_running(gr1, controller, controller_path: str, skip: bool) -> None:
+    """A controller from a file may not implement the spec: refuse it, or warn that nobody checked."""
+    if skip:
+        err_console.print(
+            f"[bold yellow]warning:[/] {controller_path} was NOT verified against the spec (--no-verify); "
+            "the run shows what this controller does, not what the spec promises", highlight=False,
+        )
+        return
+    from semplan.synthesis.verifier import verify
+
+    report = verify(gr1, controller)
+    if not report.ok:
+        shown = "; ".join(report.failures[:3]) + ("; ..." if len(report.failures) > 3 else "")
+        raise SemplanError(Diagnostic(
+            f"{controller_path} violates the spec, so it is not simulated: {shown}",
+            hint="`semplan check controller` lists every failure; --no-verify runs it anyway",
+        ))
 
 
 def _write_picture(path: str, floorplan, trace, roadmap, inputs) -> None:
