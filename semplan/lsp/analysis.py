@@ -13,10 +13,12 @@ import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from stat import S_ISREG
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
 from semplan.logic.gr1 import PARTS, Clause, GR1Spec
 from semplan.lsp.ltl import render_clause
+from semplan.lsp.transport import MAX_FILE_BYTES, UnreadableDocument, read_regular_file
 from semplan.spec import ast
 from semplan.spec.compiler import compile_text
 from semplan.spec.format import keywords
@@ -25,6 +27,8 @@ from semplan.spec.world import world_from_floorplan
 from semplan.world.model import Floorplan
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+#: lines parsed together after a syntax error (see statements_of)
+RECOVERY_WINDOW = 16
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,8 @@ class FloorplanCache:
             stat = path.stat()
         except OSError:
             return None
+        if not S_ISREG(stat.st_mode) or stat.st_size > MAX_FILE_BYTES:
+            return None  # a device or FIFO would never finish loading
         key = path.resolve()
         stamp = (stat.st_mtime_ns, stat.st_size)
         cached = self._plans.get(key)
@@ -94,31 +100,35 @@ def statements_of(text: str, filename: str) -> list[ast.Statement]:
     """The statements of ``text``; with syntax errors, those of every line outside the broken ones.
 
     A statement is one line, so the lines before the one a syntax error points
-    at parse on their own; the search splits the text around each broken line,
-    which costs one parse of the text per error.
+    at parse on their own. After an error the search goes on in a window of
+    RECOVERY_WINDOW lines that doubles while it parses: few errors cost a few
+    parses, and an error on every line one short parse per line, so the cost
+    stays linear in the buffer's size (bench/editor.py).
     """
     lines = text.splitlines()
     statements: list[ast.Statement] = []
-    pending = [(0, len(lines))]
-    while pending:
-        first, end = pending.pop()
-        if first >= end:
-            continue
-        # the leading newlines keep line numbers right in the spans
-        chunk = "\n" * first + "\n".join(lines[first:end])
+    start, window = 0, max(len(lines), 1)  # the first try is the whole buffer
+    while start < len(lines):
+        end = min(start + window, len(lines))
         try:
-            statements.extend(parse_text(chunk, filename).statements)
+            statements.extend(parse_text("\n".join(lines[start:end]), filename, first_line=start + 1).statements)
         except SemplanError as exc:
             span = exc.diagnostics[0].span
-            broken = min(max((span.line if span else end) - 1, first), end - 1)
-            pending += [(broken + 1, end), (first, broken)]
+            broken = min(max((span.line if span else end) - 1, start), end - 1)
+            if broken > start:
+                window = broken - start  # the lines before the error, on their own
+            else:
+                start, window = start + 1, RECOVERY_WINDOW
+            continue
+        start, window = end, 2 * window
     return sorted(statements, key=lambda s: (s.span.line, s.span.col))
 
 
 def _read(path: Path) -> str | None:
+    """An included file's text; None for one that is missing, special (a FIFO, a device) or too large."""
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError):
+        return read_regular_file(path)
+    except UnreadableDocument:
         return None
 
 

@@ -4,14 +4,23 @@ A thread would not do: the BDD library's long calls may hold the interpreter
 lock (freezing the server while the solver runs), a thread cannot be stopped
 when a newer edit makes its answer useless, and a solver that exhausts memory
 would take the server with it. A child process has none of these problems.
+
+The child must not outlive the server (killed by SIGTERM or SIGKILL, it cannot
+clean up): on Linux the kernel sends the child SIGKILL when the server dies
+(``PR_SET_PDEATHSIG``), and everywhere a watchdog thread in the child ends it
+once its parent is gone.
 """
 
 from __future__ import annotations
 
 import asyncio
+import ctypes
 import multiprocessing
 import os
+import signal
 import sys
+import threading
+import time
 from multiprocessing.connection import Connection
 
 from semplan.errors import Diagnostic
@@ -22,7 +31,33 @@ from semplan.lsp import analysis
 _CONTEXT = multiprocessing.get_context("spawn")
 
 
-def _check(sender: Connection, spec: GR1Spec, filename: str, semantics: str) -> None:
+#: seconds between the watchdog's looks at the parent
+PARENT_POLL = 0.5
+#: from <linux/prctl.h>
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent: int) -> None:
+    """End this process when process ``parent`` ends: the kernel's death signal where there is one,
+    and a watchdog thread that polls the parent's pid (for other systems, and as a second guard)."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass  # no prctl in this libc: the watchdog alone
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+def _check(sender: Connection, spec: GR1Spec, filename: str, semantics: str, parent: int) -> None:
+    die_with_parent(parent)
     # stdout is the editor's JSON-RPC channel, inherited from the server: anything printed here,
     # by Python or by the BDD library, goes to stderr instead
     sys.stdout.flush()
@@ -56,7 +91,7 @@ class RealizabilityChecks:
         """The diagnostics of the check, or None when it was stopped or failed (the failure is raised)."""
         self.stop(key)
         receiver, sender = _CONTEXT.Pipe(duplex=False)
-        process = _CONTEXT.Process(target=_check, args=(sender, spec, filename, semantics), daemon=True)
+        process = _CONTEXT.Process(target=_check, args=(sender, spec, filename, semantics, os.getpid()), daemon=True)
         process.start()
         sender.close()  # the child holds the only writer now, so its end is our EOF
         self.running[key] = process

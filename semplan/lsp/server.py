@@ -5,15 +5,25 @@ diagnostics; save re-checks every open buffer against the files on disk and
 runs the solver (in a child process, so typing stays responsive; an edit stops
 it) and adds the rules of the unrealizable core. Initialization options may set
 ``{"semantics": "robotics"}`` for the realizability check.
+
+Analyses run on a worker thread, never on the event loop: hover, completion
+and definitions wait at most REQUEST_PATIENCE for the analysis of the text they
+are about, then answer from the last finished one. Buffers over
+MAX_ANALYSED_BYTES get one diagnostic saying so instead of an analysis.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from urllib.parse import unquote
 
 from lsprotocol import types
+from pygls.exceptions import JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
 from pygls.uris import from_fs_path, to_fs_path
 from pygls.workspace import ServerTextPosition, ServerTextRange, TextDocument
@@ -23,11 +33,16 @@ from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import GR1Spec
 from semplan.lsp import analysis
 from semplan.lsp.background import RealizabilityChecks
+from semplan.lsp.transport import OVERSIZED, CappedStdin, UnreadableDocument, readable_file
 
 logger = logging.getLogger(__name__)
 
 #: seconds without an edit before a changed buffer is analysed
 CHANGE_PAUSE = 0.2
+#: seconds a request waits for the analysis of the current text before answering from the last one
+REQUEST_PATIENCE = 0.25
+#: buffers larger than this (bytes of UTF-8) are not analysed; 10,000 lines are about 110 KB
+MAX_ANALYSED_BYTES = 2 * 1024 * 1024
 
 _SEVERITY = {
     "error": types.DiagnosticSeverity.Error,
@@ -69,6 +84,38 @@ class SemplanLanguageServer(LanguageServer):
         self.checks = RealizabilityChecks()
         #: uri -> the analysis waiting for typing to pause
         self.pending: dict[str, asyncio.Task] = {}
+        #: one worker, so the floorplan cache and the parser see one analysis at a time
+        self.analysis_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="semplan-analysis")
+        #: (uri, version, reread) -> the analysis of that text, running or done
+        self.analyses: dict[tuple[str, int | None, bool], asyncio.Future] = {}
+
+    def serve_stdio(self) -> None:
+        """Serve on stdin/stdout until stdin closes or the client says exit; then stop everything at once."""
+        try:
+            self.start_io(stdin=CappedStdin(sys.stdin.buffer, on_close=self.checks.stop_all))
+        finally:
+            self.checks.stop_all()
+            sys.stdout.flush()
+            sys.stderr.flush()
+            # a running analysis thread would keep the interpreter alive until it ends; nobody waits for it
+            os._exit(0)
+
+    def document(self, uri: str) -> TextDocument:
+        """The open buffer of ``uri``; an unopened one only when it is a regular file in the workspace
+        (anything else is a JSON-RPC error, not a read of a device, a FIFO or a file elsewhere)."""
+        opened = self.workspace.text_documents.get(unquote(uri))
+        if opened is not None:
+            return opened
+        path = to_fs_path(uri)
+        if path is None:
+            raise JsonRpcInvalidParams(f"{uri} is not open and is not a file: URI")
+        roots = [self.workspace.root_path] if self.workspace.root_path else []
+        roots += [p for p in (to_fs_path(f.uri) for f in self.workspace.folders.values()) if p]
+        try:
+            text = readable_file(path, roots)
+        except UnreadableDocument as exc:
+            raise JsonRpcInvalidParams(str(exc)) from None
+        return TextDocument(uri, source=text)
 
     @property
     def feature_names(self) -> list[str]:
@@ -77,28 +124,67 @@ class SemplanLanguageServer(LanguageServer):
     def filename(self, doc: TextDocument) -> str:
         return doc.path or to_fs_path(doc.uri) or f"<{doc.uri}>"
 
-    def analyse(self, doc: TextDocument) -> DocumentState:
-        filename = self.filename(doc)
-        table = analysis.symbol_table(doc.source, filename, self.floorplans)
-        spec, found = analysis.compile_buffer(doc.source, filename, table)
+    def analyse(self, text: str, filename: str, version: int | None) -> DocumentState:
+        """The analysis of one buffer's text (on the worker thread: it reads includes and maps from disk)."""
+        size = len(text.encode("utf-8", errors="surrogatepass"))
+        if size > MAX_ANALYSED_BYTES:
+            message = (
+                f"this buffer is {size / 1e6:.1f} MB; the language server analyses buffers up to "
+                f"{MAX_ANALYSED_BYTES / 1e6:.1f} MB"
+            )
+            return DocumentState(version, diagnostics=[
+                Diagnostic(message, SourceSpan(filename, 1, 1), "warning", hint="check it with `semplan check syntax`")
+            ])
+        table = analysis.symbol_table(text, filename, self.floorplans)
+        spec, found = analysis.compile_buffer(text, filename, table)
         diagnostics = [analysis.place_in_buffer(d, filename, table) for d in found]
-        state = DocumentState(doc.version, table, spec, diagnostics)
-        self.documents[doc.uri] = state
-        return state
+        return DocumentState(version, table, spec, diagnostics)
 
-    def current(self, doc: TextDocument) -> DocumentState:
-        """The analysis of the buffer as it is now (a request may come before the pause after typing)."""
+    def analysis_of(self, doc: TextDocument, reread: bool = False) -> asyncio.Future:
+        """The analysis of the buffer's text as it is now, started unless it already runs; ``reread``
+        starts a new one though the text is the same (a file it includes may have changed on disk)."""
+        key = (doc.uri, doc.version, reread)
+        if reread or key not in self.analyses:
+            for old in [k for k in self.analyses if k[0] == doc.uri]:
+                del self.analyses[old]  # earlier versions; their futures still finish
+            loop = asyncio.get_running_loop()
+            future = loop.run_in_executor(self.analysis_pool, self.analyse, doc.source, self.filename(doc), doc.version)
+            self.analyses[key] = future
+
+            def keep(done: asyncio.Future, uri: str = doc.uri) -> None:
+                if done.cancelled() or done.exception() is not None:
+                    return
+                state = done.result()
+                known = self.documents.get(uri)
+                if known is None or known.version is None or (state.version or 0) >= known.version:
+                    self.documents[uri] = state
+
+            future.add_done_callback(keep)
+        return self.analyses[key]
+
+    async def latest(self, doc: TextDocument) -> DocumentState:
+        """The analysis of the buffer as it is now if it finishes within REQUEST_PATIENCE, else the last one."""
         state = self.documents.get(doc.uri)
-        if state is None or state.version != doc.version:
-            state = self.analyse(doc)
-        return state
+        if state is not None and state.version == doc.version:
+            return state
+        self.cancel_pending(doc.uri)  # the request wants the current text analysed now, not after the pause
+        try:
+            return await asyncio.wait_for(asyncio.shield(self.analysis_of(doc)), REQUEST_PATIENCE)
+        except Exception:  # too slow (TimeoutError), or the analysis failed: the last one will do
+            return state or DocumentState()
 
-    def refresh(self, uri: str, reread: bool = False) -> DocumentState:
-        """Publish the buffer's diagnostics; ``reread`` analyses again though the buffer is unchanged
-        (a file it includes may have changed on disk)."""
+    async def refresh(self, uri: str, reread: bool = False) -> DocumentState | None:
+        """Analyse the buffer and publish its diagnostics, unless the buffer changed meanwhile."""
         doc = self.workspace.get_text_document(uri)
-        state = self.analyse(doc) if reread else self.current(doc)
-        self.publish(doc, state.diagnostics)
+        try:
+            state = await self.analysis_of(doc, reread)
+        except Exception:  # an analysis bug must not take the editor's server down
+            logger.exception("analysis of %s failed", uri)
+            return None
+        current = self.workspace.text_documents.get(unquote(uri))
+        if current is None or current.version != state.version:
+            return None  # closed, or edited: the newer text gets its own analysis
+        self.publish(current, state.diagnostics)
         return state
 
     def cancel_pending(self, uri: str) -> None:
@@ -113,7 +199,7 @@ class SemplanLanguageServer(LanguageServer):
         async def later() -> None:
             await asyncio.sleep(CHANGE_PAUSE)
             del self.pending[uri]
-            self.refresh(uri)
+            await self.refresh(uri)
 
         self.pending[uri] = asyncio.get_running_loop().create_task(later())
 
@@ -180,9 +266,16 @@ def build_server() -> SemplanLanguageServer:
         if isinstance(options, dict) and options.get("semantics") in ("default", "robotics"):
             ls.semantics = options["semantics"]
 
+    @server.feature(OVERSIZED)
+    def oversized(ls: SemplanLanguageServer, params) -> None:
+        # the dropped message's id is unknown, so the error has a null id, as JSON-RPC says
+        size, limit = getattr(params, "bytes", "?"), getattr(params, "limit", "?")
+        error = types.ResponseError(code=-32600, message=f"message of {size} bytes skipped: the limit is {limit} bytes")
+        ls.protocol._send_data(types.ResponseErrorMessage(id=None, error=error))
+
     @server.feature(types.TEXT_DOCUMENT_DID_OPEN)
-    def did_open(ls: SemplanLanguageServer, params: types.DidOpenTextDocumentParams) -> None:
-        ls.refresh(params.text_document.uri)
+    async def did_open(ls: SemplanLanguageServer, params: types.DidOpenTextDocumentParams) -> None:
+        await ls.refresh(params.text_document.uri)
 
     @server.feature(types.TEXT_DOCUMENT_DID_CHANGE)
     async def did_change(ls: SemplanLanguageServer, params: types.DidChangeTextDocumentParams) -> None:
@@ -194,16 +287,18 @@ def build_server() -> SemplanLanguageServer:
         ls.cancel_pending(params.text_document.uri)
         ls.checks.stop(params.text_document.uri)
         ls.documents.pop(params.text_document.uri, None)
+        for key in [k for k in ls.analyses if k[0] == params.text_document.uri]:
+            del ls.analyses[key]
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=params.text_document.uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_DID_SAVE, types.SaveOptions(include_text=False))
     async def did_save(ls: SemplanLanguageServer, params: types.DidSaveTextDocumentParams) -> None:
-        doc = ls.workspace.get_text_document(params.text_document.uri)
+        doc = ls.document(params.text_document.uri)
         ls.cancel_pending(doc.uri)
-        state = ls.refresh(doc.uri, reread=True)
+        state = await ls.refresh(doc.uri, reread=True)
         for uri in [u for u in ls.documents if u != doc.uri]:
-            ls.refresh(uri, reread=True)  # the saved file may be included by (or be the map of) this buffer
-        if state.spec is None:
+            await ls.refresh(uri, reread=True)  # the saved file may be included by (or be the map of) this buffer
+        if state is None or state.spec is None:
             return
         filename = ls.filename(doc)
         try:
@@ -220,9 +315,9 @@ def build_server() -> SemplanLanguageServer:
         ls.checks.stop_all()
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION)
-    def completion(ls: SemplanLanguageServer, params: types.CompletionParams) -> types.CompletionList:
-        doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.current(doc)
+    async def completion(ls: SemplanLanguageServer, params: types.CompletionParams) -> types.CompletionList:
+        doc = ls.document(params.text_document.uri)
+        state = await ls.latest(doc)
         text, _line, col = _cursor(doc, params.position)
         items = [
             types.CompletionItem(
@@ -235,31 +330,35 @@ def build_server() -> SemplanLanguageServer:
         return types.CompletionList(is_incomplete=False, items=items)
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
-    def hover(ls: SemplanLanguageServer, params: types.HoverParams) -> types.Hover | None:
-        doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.current(doc)
+    async def hover(ls: SemplanLanguageServer, params: types.HoverParams) -> types.Hover | None:
+        doc = ls.document(params.text_document.uri)
+        state = await ls.latest(doc)
         text, line, col = _cursor(doc, params.position)
-        markdown = analysis.hover_text(state.spec, state.table, ls.filename(doc), text, line, col)
+        spec = state.spec if state.version == doc.version else None  # an older text's clauses sit on other lines
+        markdown = analysis.hover_text(spec, state.table, ls.filename(doc), text, line, col)
         if markdown is None:
             return None
         return types.Hover(contents=types.MarkupContent(kind=types.MarkupKind.Markdown, value=markdown))
 
     @server.feature(types.TEXT_DOCUMENT_DEFINITION)
-    def definition(ls: SemplanLanguageServer, params: types.DefinitionParams) -> types.Location | None:
-        doc = ls.workspace.get_text_document(params.text_document.uri)
-        state = ls.current(doc)
+    async def definition(ls: SemplanLanguageServer, params: types.DefinitionParams) -> types.Location | None:
+        doc = ls.document(params.text_document.uri)
+        state = await ls.latest(doc)
         text, line, col = _cursor(doc, params.position)
         span = analysis.definition(state.table, text, line, col)
         return _location(span) if span else None
 
     @server.feature(types.TEXT_DOCUMENT_FORMATTING)
-    def formatting(ls: SemplanLanguageServer, params: types.DocumentFormattingParams) -> list[types.TextEdit] | None:
+    async def formatting(ls: SemplanLanguageServer, params: types.DocumentFormattingParams) -> list[types.TextEdit] | None:
         from semplan.errors import SemplanError
         from semplan.spec.format import format_text
 
-        doc = ls.workspace.get_text_document(params.text_document.uri)
+        doc = ls.document(params.text_document.uri)
+        if len(doc.source) > MAX_ANALYSED_BYTES:
+            raise JsonRpcInvalidParams(f"{doc.uri} is over the {MAX_ANALYSED_BYTES}-byte limit for formatting")
+        loop = asyncio.get_running_loop()
         try:
-            formatted = format_text(doc.source, ls.filename(doc))
+            formatted = await loop.run_in_executor(ls.analysis_pool, format_text, doc.source, ls.filename(doc))
         except SemplanError:
             return None  # the diagnostics already show the syntax error
         if formatted == doc.source:

@@ -74,6 +74,8 @@ class _Builder(Transformer):
 
     file = "<string>"
     lines: list[str] = []
+    #: the file line of ``lines[0]`` (the language server parses pieces of a buffer)
+    first_line = 1
 
     def _span(self, children: list) -> SourceSpan:
         line, col = _start_of(children[0])
@@ -92,7 +94,7 @@ class _Builder(Transformer):
         the optional full stop, is the rule as written (closing parentheses included).
         """
         line, col = _start_of(children[0])
-        text = self.lines[line - 1][col - 1:].split("#", 1)[0].rstrip().removesuffix(".").rstrip()
+        text = self.lines[line - self.first_line][col - 1:].split("#", 1)[0].rstrip().removesuffix(".").rstrip()
         return SourceSpan(self.file, line, col, line, col + len(text)), text
 
     def _rule(self, children: list, form: str, *parts: ast.Formula) -> ast.Rule:
@@ -343,6 +345,8 @@ class _SpecLexer(Lexer):
         r"|(?P<compare>==|!=|<=|>=|=|<|>)|(?P<punctuation>\.\.|[.,:()])"
     )
     FIXED_TYPES = {"newline": "_NL", "number": "SIGNED_INT", "string": "STRING", "compare": "COMPARE"}
+    #: the file line the text starts at; set per parse, under _PARSE_LOCK, like the builder's file
+    first_line = 1
 
     def __init__(self, conf):
         self.keywords: dict[str, str] = {}
@@ -360,7 +364,7 @@ class _SpecLexer(Lexer):
         keywords, punctuation, fixed = self.keywords, self.punctuation, self.FIXED_TYPES
         scan = self.SCANNER.match
         pos, end = 0, len(text)
-        line, line_start = 1, 0
+        line, line_start = self.first_line, 0
         while pos < end:
             match = scan(text, pos)
             if match is None:
@@ -423,14 +427,16 @@ def gc_paused():
 _PARSE_LOCK = threading.Lock()
 
 
-def parse_text(text: str, filename: str = "<string>") -> ast.SpecAST:
-    """Parse one file's text (includes are not followed; see the compiler)."""
+def parse_text(text: str, filename: str = "<string>", first_line: int = 1) -> ast.SpecAST:
+    """Parse one file's text (includes are not followed; see the compiler); ``first_line``
+    numbers the text's first line, for a piece cut from a larger buffer."""
     lark, builder = _parser()
     text = text.removeprefix("\ufeff")  # the byte order mark some Windows editors write
     source = text if text.endswith("\n") else text + "\n"
     try:
         with _PARSE_LOCK, gc_paused():
             builder.file, builder.lines = filename, source.splitlines()
+            builder.first_line = _SpecLexer.first_line = first_line
             statements = lark.parse(source)
     except UnexpectedInput as exc:
         raise SemplanError(_syntax_diagnostic(exc, lark, filename, text)) from None

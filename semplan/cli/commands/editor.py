@@ -87,4 +87,4 @@ def register(main: click.Group, check: click.Group) -> None:
         if as_json:
             emit_json({"name": server.name, "version": server.version, "features": sorted(server.feature_names)})
             return
-        server.start_io()
+        server.serve_stdio()
