@@ -6,9 +6,10 @@ runs the solver (in a child process, so typing stays responsive; an edit stops
 it) and adds the rules of the unrealizable core. Initialization options may set
 ``{"semantics": "robotics"}`` for the realizability check.
 
-Analyses run on a worker thread, never on the event loop: hover, completion
-and definitions wait at most REQUEST_PATIENCE for the analysis of the text they
-are about, then answer from the last finished one. Buffers over
+Analyses run on a worker thread, never on the event loop. Hover, completion
+and definitions about a small buffer wait (at most REQUEST_PATIENCE) for the
+analysis of its current text; about a large one they answer at once from the
+last finished analysis. Buffers over
 MAX_ANALYSED_BYTES get one diagnostic saying so instead of an analysis.
 """
 
@@ -39,8 +40,11 @@ logger = logging.getLogger(__name__)
 
 #: seconds without an edit before a changed buffer is analysed
 CHANGE_PAUSE = 0.2
-#: seconds a request waits for the analysis of the current text before answering from the last one
-REQUEST_PATIENCE = 0.25
+#: a request about a buffer up to this size (characters; about 500 lines) waits for the analysis of
+#: its current text, which takes milliseconds; about a larger one it answers from the last analysis
+WAIT_FOR_SMALL_BUFFERS = 20_000
+#: seconds even such a request waits at most (the worker may be busy with another, large buffer)
+REQUEST_PATIENCE = 1.0
 #: buffers larger than this (bytes of UTF-8) are not analysed; 10,000 lines are about 110 KB
 MAX_ANALYSED_BYTES = 2 * 1024 * 1024
 
@@ -163,13 +167,17 @@ class SemplanLanguageServer(LanguageServer):
         return self.analyses[key]
 
     async def latest(self, doc: TextDocument) -> DocumentState:
-        """The analysis of the buffer as it is now if it finishes within REQUEST_PATIENCE, else the last one."""
+        """The analysis of the buffer as it is now when it is small (and done within REQUEST_PATIENCE),
+        else the last finished one."""
         state = self.documents.get(doc.uri)
         if state is not None and state.version == doc.version:
             return state
         self.cancel_pending(doc.uri)  # the request wants the current text analysed now, not after the pause
+        current = self.analysis_of(doc)
+        if len(doc.source) > WAIT_FOR_SMALL_BUFFERS:
+            return state or DocumentState()
         try:
-            return await asyncio.wait_for(asyncio.shield(self.analysis_of(doc)), REQUEST_PATIENCE)
+            return await asyncio.wait_for(asyncio.shield(current), REQUEST_PATIENCE)
         except Exception:  # too slow (TimeoutError), or the analysis failed: the last one will do
             return state or DocumentState()
 
