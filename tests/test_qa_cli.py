@@ -63,7 +63,7 @@ def test_path_rejects_points_that_are_not_finite(point):
 
 @pytest.mark.parametrize(
     ("point", "reason"),
-    [("-50,1", "outside every region"), ("0.5,6", "overlap a wall or furniture")],  # (0.5, 6) is on the bed
+    [("-50,1", "outside every region"), ("0.5,6", "would overlap furniture 'bed'")],  # (0.5, 6) is on the bed
 )
 def test_path_says_why_an_end_point_has_no_path(point, reason):
     result = run("path", HOUSE, "--from", point, "--to", "fridge", "--samples", "50")

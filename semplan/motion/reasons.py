@@ -123,9 +123,11 @@ def _why_not_free(floorplan: Floorplan, obstacles: BaseGeometry, box: BaseGeomet
         return None
     nearest = min(floorplan.obstacles, key=lambda o: o.polygon.distance(centre))
     gap = nearest.polygon.distance(centre)
+    radius = floorplan.robot.radius
+    how = "would overlap" if gap < radius else "comes too close to"
     return (
-        f"at the {name} ({x:g}, {y:g}) the robot (radius {floorplan.robot.radius:g} m) is {gap:.3g} m from "
-        f"{nearest.kind} '{nearest.name}'; it needs {grown_radius(floorplan.robot.radius):.4g} m"
+        f"at the {name} ({x:g}, {y:g}) the robot (radius {radius:g} m) {how} {nearest.kind} '{nearest.name}' "
+        f"({gap:.3g} m away; it needs {grown_radius(radius):.4g} m)"
     )
 
 
