@@ -89,3 +89,40 @@ def test_reachable_counts_doors_as_passable():
     edges = [Adjacency("a", "b", "door"), Adjacency("b", "c"), Adjacency("d", "e")]
     assert reachable(edges, "a") == {"a", "b", "c"}
     assert reachable(edges, "z") == {"z"}
+
+
+def _grid_regions(side: int) -> tuple[Region, ...]:
+    return tuple(Region(f"r{x}_{y}", box(x, y, x + 1, y + 1), "room") for y in range(side) for x in range(side))
+
+
+def test_only_regions_that_touch_are_compared(monkeypatch):
+    """The R-tree gives the candidate pairs: on a grid, about 4 per room instead of every pair (issue 9, item 16)."""
+    from semplan.world import adjacency
+
+    compared: list[tuple[str, str]] = []
+    real = adjacency.open_passage_length
+
+    def counting(a, b, *rest):
+        compared.append((a.name, b.name))
+        return real(a, b, *rest)
+
+    monkeypatch.setattr(adjacency, "open_passage_length", counting)
+    regions = _grid_regions(12)
+    found = derive_adjacency(regions, (), (), radius=0.2)
+    # 2 * 12 * 11 side neighbours and 2 * 11 * 11 corner neighbours, not 144 * 143 / 2 = 10296 pairs
+    assert len(compared) == 2 * 12 * 11 + 2 * 11 * 11
+    assert len(found) == 2 * 12 * 11  # corners share no boundary of positive length
+
+
+def test_nesting_on_a_large_map_matches_the_definition():
+    from semplan.world import parse_floorplan
+
+    rooms = [f"  r{i}: {{box: [{2 * i}, 0, {2 * i + 2}, 2]}}" for i in range(60)]
+    areas = [f"  a{i}: {{box: [{2 * i + 0.5}, 0.5, {2 * i + 1.5}, 1.5]}}" for i in range(0, 60, 3)]
+    inner = [f"  b{i}: {{box: [{2 * i + 0.7}, 0.7, {2 * i + 1.3}, 1.3]}}" for i in range(0, 60, 6)]
+    text = "robot: {radius: 0.1, start: [0.2, 0.2]}\nregions:\n" + "\n".join(rooms + areas + inner) + "\n"
+    plan = parse_floorplan(text)
+    parents = {r.name: r.parent for r in plan.regions}
+    assert all(parents[f"r{i}"] is None for i in range(60))
+    assert all(parents[f"a{i}"] == f"r{i}" for i in range(0, 60, 3))
+    assert all(parents[f"b{i}"] == f"a{i}" for i in range(0, 60, 6))
