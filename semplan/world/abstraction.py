@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -65,7 +66,10 @@ def free_point(index: RegionIndex, name: str, obstacles: Sequence[Obstacle], cle
     from semplan.world.clearance import inflate
 
     space = index.own_space(name)
-    polygons = [o.polygon for o in obstacles]
+    # only the obstacles that can reach the region once grown: a map of 1,000 rooms has thousands
+    reach = shapely.box(*space.bounds).buffer(2 * clearance)
+    shapes = [o.polygon for o in obstacles]
+    polygons = [p for p, near in zip(shapes, shapely.intersects(shapes, reach)) if near] if shapes else []
     for margin in (clearance, 0.0) if clearance > 0 else (0.0,):
         free = space.difference(inflate(polygons, margin) if margin > 0 else unary_union(polygons))
         part = _largest_polygon(free)

@@ -63,7 +63,8 @@ def touching_pairs(regions: Sequence[Region]) -> list[tuple[int, int]]:
 
 
 def derive_adjacency(
-    regions: Sequence[Region], doors: Sequence[Door], obstacles: Sequence[Obstacle], radius: float
+    regions: Sequence[Region], doors: Sequence[Door], obstacles: Sequence[Obstacle], radius: float,
+    grown: GrownObstacles | None = None,
 ) -> tuple[Adjacency, ...]:
     """Every adjacent pair once per way through (a door or an open passage), in declaration order.
 

@@ -76,6 +76,8 @@ class _MapReader:
         regions = self.regions(top["regions"])
         self.index = RegionIndex(regions)
         obstacles = self.walls(top.get("walls")) + self.furniture(top.get("furniture"))
+        #: the obstacles as the planner grows them, built once for every check below
+        self.grown = GrownObstacles([o.polygon for o in obstacles], robot.radius)
         doors = self.doors(top.get("doors"), regions, obstacles, robot)
         containers = self.containers(top.get("containers"), regions)
         objects = self.objects(top.get("objects"), regions, containers)
@@ -89,7 +91,7 @@ class _MapReader:
         self.check_objects_placed(plan, objects)
         self.check_room_for_robot(plan)
         start_region = self.check_start(plan, robot_nodes)
-        plan.adjacency = derive_adjacency(regions, doors, obstacles, robot.radius)
+        plan.adjacency = derive_adjacency(regions, doors, obstacles, robot.radius, self.grown)
         self.check_reachable(plan.adjacency, regions, start_region)
         return plan
 
@@ -306,7 +308,6 @@ class _MapReader:
 
     def doors(self, node: Node | None, regions: tuple[Region, ...], obstacles: tuple[Obstacle, ...], robot: Robot) -> tuple[Door, ...]:
         walls = STRtree([o.polygon for o in obstacles if o.kind == "wall"])
-        grown = GrownObstacles([o.polygon for o in obstacles], robot.radius)
         doors = []
         for name, key_node, value in self.named_items(node, "doors"):
             self.claim(key_node, name, "door")
@@ -325,7 +326,7 @@ class _MapReader:
             self.check_door_sides(opening, joins, join_nodes, fields["opening"], regions, robot, what)
             self.check_door_in_wall(opening, walls, fields["opening"], robot, what)
             self.check_door_width(opening, walls, fields["opening"], robot, what)
-            self.check_door_clear(opening, obstacles, grown, fields["opening"], robot, what)
+            self.check_door_clear(opening, obstacles, self.grown, fields["opening"], robot, what)
             doors.append(Door(name, joins, opening, self.initial_state(fields, what, True), self.src.span(key_node)))
         return tuple(doors)
 
@@ -475,7 +476,7 @@ class _MapReader:
         """Each region must have some place of its own where the whole robot fits: inside the map's
         outline and clear of the obstacles as the planner grows them, MIN_GAP wide at least."""
         radius = plan.robot.radius
-        grown = GrownObstacles([o.polygon for o in plan.obstacles], radius)
+        grown = self.grown
         inside_map = unary_union([r.polygon for r in plan.regions]).buffer(-radius)
         shapely.prepare(inside_map)
         for region in plan.regions:
@@ -505,7 +506,7 @@ class _MapReader:
             raise self.src.error(robot_nodes["start"], f"the robot starts at ({x:g}, {y:g}), outside every region")
         centre = Point(x, y)
         radius = plan.robot.radius
-        grown = GrownObstacles([o.polygon for o in plan.obstacles], radius)
+        grown = self.grown
         if grown.blocks(centre):
             obstacle = plan.obstacles[grown.nearest(centre)]
             gap = obstacle.polygon.distance(centre)
