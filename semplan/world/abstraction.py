@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -55,16 +56,22 @@ class RegionIndex:
 
 
 def free_point(index: RegionIndex, name: str, obstacles: Sequence[Obstacle], clearance: float) -> tuple[float, float]:
-    """The pole of inaccessibility of the region's own space minus obstacles grown by ``clearance``.
+    """The pole of inaccessibility of the region's own space minus obstacles grown by ``clearance``
+    (as the planner grows them, semplan.world.clearance).
 
     Falls back to no clearance when the grown obstacles leave nothing; the pole
     is an interior point of the remaining space, so unlike a centroid it lies
     inside non-convex rooms and outside nested areas.
     """
+    from semplan.world.clearance import inflate
+
     space = index.own_space(name)
-    blocked = unary_union([o.polygon for o in obstacles])
+    # only the obstacles that can reach the region once grown: a map of 1,000 rooms has thousands
+    reach = shapely.box(*space.bounds).buffer(2 * clearance)
+    shapes = [o.polygon for o in obstacles]
+    polygons = [p for p, near in zip(shapes, shapely.intersects(shapes, reach)) if near] if shapes else []
     for margin in (clearance, 0.0) if clearance > 0 else (0.0,):
-        free = space.difference(blocked.buffer(margin)) if margin > 0 else space.difference(blocked)
+        free = space.difference(inflate(polygons, margin) if margin > 0 else unary_union(polygons))
         part = _largest_polygon(free)
         if part is None:
             continue

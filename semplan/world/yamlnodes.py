@@ -1,7 +1,7 @@
 """Reading YAML while keeping where every value came from.
 
 PyYAML's safe loader throws positions away once it builds Python objects, so we
-stop one step earlier: compose the node tree (``yaml.SafeLoader``, no custom
+stop one step earlier: compose the node tree (``yaml.CSafeLoader`` or ``yaml.SafeLoader``, no custom
 tags, nothing evaluated) and walk it. Each accessor here takes a node and either
 returns a plain value or raises :class:`SemplanError` pointing at that node's
 ``file:line:col``.
@@ -21,6 +21,9 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
 
 _TAG = "tag:yaml.org,2002:"
+#: libyaml's safe loader when PyYAML was built with it: it composes a 1,000-room map about 10 times
+#: faster than the pure-Python one (bench/world.py), and caps nesting at 1,000 levels
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 #: builds scalars only; its per-node cache is never touched (no construct_object)
 _CONSTRUCTOR = SafeConstructor()
 #: a number with an exponent that YAML 1.1 leaves as a string (``1e-3``)
@@ -40,20 +43,21 @@ _KIND_NAMES = {
 MAX_DEPTH = 100
 
 
-class _DepthLimitedLoader(yaml.SafeLoader):
-    """The safe loader, refusing nesting deeper than :data:`MAX_DEPTH` (600 levels overflowed Python's stack)."""
-
-    _depth = 0
-
-    def compose_node(self, parent, index):
-        self._depth += 1
-        try:
-            if self._depth > MAX_DEPTH:
-                mark = self.peek_event().start_mark
-                raise yaml.MarkedYAMLError(problem=f"nested more than {MAX_DEPTH} levels deep", problem_mark=mark)
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+def _too_deep(root: Node | None) -> Node | None:
+    """A collection at depth :data:`MAX_DEPTH` that holds another one, or None; iterative, as the walkers recurse."""
+    stack = [(root, 1)] if root is not None else []
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, MappingNode):
+            children = [child for pair in node.value for child in pair]
+        elif isinstance(node, SequenceNode):
+            children = list(node.value)
+        else:
+            continue
+        if depth >= MAX_DEPTH and any(isinstance(c, (MappingNode, SequenceNode)) for c in children):
+            return node
+        stack.extend((child, depth + 1) for child in children)
+    return None
 
 
 class YamlSource:
@@ -82,7 +86,7 @@ class YamlSource:
     def compose(self) -> Node | None:
         """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
         try:
-            return yaml.compose(self.text, Loader=_DepthLimitedLoader)
+            root = yaml.compose(self.text, Loader=_LOADER)
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"
@@ -94,6 +98,10 @@ class YamlSource:
             raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, hint=hint, source_text=self.text)) from None
         except yaml.YAMLError as exc:
             raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 1, 1))) from None
+        deep = _too_deep(root)
+        if deep is not None:
+            raise self.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
+        return root
 
     # -- typed accessors -------------------------------------------------
 
@@ -153,7 +161,7 @@ class YamlSource:
         YAML 1.1 reads an unquoted ``1e-3`` as a string; we take it as the number
         a user means, as YAML 1.2 does.
         """
-        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and node.style is None and _EXPONENT.match(node.value):
+        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and not node.style and _EXPONENT.match(node.value):
             value = float(node.value)
         elif isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float"):
             construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float

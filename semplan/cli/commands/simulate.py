@@ -12,6 +12,7 @@ from semplan.cli.common import (
     OutputFiles,
     console,
     emit_json,
+    err_console,
     json_option,
     load_gr1,
     map_option,
@@ -19,7 +20,7 @@ from semplan.cli.common import (
     spec_inputs,
     user_errors,
 )
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
@@ -39,20 +40,24 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--roadmap", "show_roadmap", is_flag=True, help="Draw the PRM roadmap in the pictures.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
+    @click.option("--no-verify", "skip_verify", is_flag=True, help="Run a --controller without checking it against the spec first (says so loudly).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP (docs/robots.md).")
     @strict_option
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
-                 record_path, strict, as_json):
+                 skip_verify, record_path, strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
-        Synthesizes the controller unless --controller is given. Exit codes: 0
+        Synthesizes the controller unless --controller is given; a given
+        controller is verified against SPEC first (as `check controller` does)
+        and refused when it violates it, unless --no-verify. Exit codes: 0
         every goal was reached (or the run waits for an environment assumption
         the scenario never fulfilled, which it names), 1 unrealizable, a goal
         never reached, a broken guarantee, a blocked move or an environment
         that broke an assumption (the trace says which), 2 bad input
-        (including a goal region the robot cannot reach from its start).
+        (including a goal region the robot cannot reach from its start), 3 a
+        vacuous spec with --strict.
         """
         from semplan.execution import load_scenario, simulate as run_simulation
         from semplan.motion.roadmap import Roadmap
@@ -68,7 +73,7 @@ def register(main: click.Group, check: click.Group) -> None:
         scenario = load_scenario(scenario_path) if scenario_path else None
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
         outputs = OutputFiles({"--render": render_path, "--animate": animate_path, "--record": record_path}, inputs)
-        strategy = _strategy(gr1, controller_path, as_json)
+        strategy = _strategy(gr1, controller_path, as_json, skip_verify)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
@@ -81,7 +86,8 @@ def register(main: click.Group, check: click.Group) -> None:
 
             pictures[animate_path] = render_animation_html(floorplan, trace, roadmap if show_roadmap else None)
         outputs.write(pictures)
-        report_trace(trace, as_json, (render_path, animate_path, record_path), {"vacuity": vacuity})
+        unverified = {"verified": False} if controller_path and skip_verify else {}
+        report_trace(trace, as_json, (render_path, animate_path, record_path), {"vacuity": vacuity, **unverified})
 
 
 def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, scenario: str, sync: str):
@@ -110,11 +116,13 @@ def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None =
         sys.exit(failure)
 
 
-def _strategy(gr1, controller_path: str | None, as_json: bool):
+def _strategy(gr1, controller_path: str | None, as_json: bool, skip_verify: bool = False):
     if controller_path:
         from semplan.synthesis.ctrl_file import load_controller
 
-        return load_controller(controller_path, gr1)
+        controller = load_controller(controller_path, gr1)
+        _verify_before_running(gr1, controller_path, skip_verify)
+        return controller
     from semplan.synthesis.solver import synthesize
 
     result = synthesize(gr1, counterstrategy=False)
@@ -125,6 +133,25 @@ def _strategy(gr1, controller_path: str | None, as_json: bool):
             console.print("[red]unrealizable[/red]: no controller satisfies the spec, so there is nothing to simulate")
         sys.exit(EXIT_NEGATIVE)
     return result.strategy
+
+
+def _verify_before_running(gr1, controller_path: str, skip: bool) -> None:
+    """A controller from a file may not implement the spec: refuse it, or warn that nobody checked."""
+    if skip:
+        err_console.print(
+            f"[bold yellow]warning:[/] {controller_path} was NOT verified against the spec (--no-verify); "
+            "the run shows what this controller does, not what the spec promises", highlight=False,
+        )
+        return
+    from semplan.cli.commands.verify import verify_file
+
+    report = verify_file(gr1, controller_path, None)
+    if not report.ok:
+        shown = "; ".join(report.failures[:3]) + ("; ..." if len(report.failures) > 3 else "")
+        raise SemplanError(Diagnostic(
+            f"{controller_path} violates the spec, so it is not simulated: {shown}",
+            hint="`semplan check controller` lists every failure; --no-verify runs it anyway",
+        ))
 
 
 def _picture(path: str, floorplan, trace, roadmap) -> str | bytes:

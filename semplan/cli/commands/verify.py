@@ -43,7 +43,7 @@ def register(main: click.Group, check: click.Group) -> None:
         Exit 0: the controller satisfies the spec; 1: it violates it; 2: input error.
         """
         gr1 = load_gr1(spec, map_path)
-        report = _verify(gr1, controller_path, semantics)
+        report = verify_file(gr1, controller_path, semantics)
         if as_json:
             emit_json({"spec": spec, "controller": controller_path, **report.to_json()})
         else:
@@ -61,7 +61,7 @@ def register(main: click.Group, check: click.Group) -> None:
             sys.exit(EXIT_NEGATIVE)
 
 
-def _verify(gr1, path: str, semantics: str | None):
+def verify_file(gr1, path: str, semantics: str | None):
     """The symbolic verifier on whichever controller format the file holds."""
     from semplan.synthesis.controller import ExplicitController, read_json_document
     from semplan.synthesis.ctrl_file import looks_symbolic
