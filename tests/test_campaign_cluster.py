@@ -179,4 +179,4 @@ def test_a_vacuous_spec_is_refused_with_strict(tmp_path):
     spec.write_text(f'map "{ROOT}/maps/house.yaml"\nsensor has_beer\naction grab beer\n'
                     "assume always has_beer\nassume always not has_beer\ninfinitely often in kitchen\n")
     result = CliRunner().invoke(main, ["campaign", str(spec), "--faults", FAULTS, "--runs", "3", "--strict"])
-    assert result.exit_code == 2 and "assumptions contradict each other" in result.output
+    assert result.exit_code == 3 and "assumptions contradict each other" in result.output
