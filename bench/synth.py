@@ -1,54 +1,67 @@
-"""Solver benchmark: verdict, time, memory and explicit extraction against slugs' recorded times.
+"""Solver benchmark: verdict, time, memory and explicit extraction, against slugs.
 
     python bench/synth.py --quick          # small cases only, a couple of minutes
     python bench/synth.py --timeout 300    # everything, each run capped at 300 s
+    python bench/synth.py --baseline /path/to/slugs --timeout 120
+
+With ``--baseline`` every file (the shipped and generated slugs files and the
+literature families of bench/families, written to a temporary folder) is run
+through slugs and then through ``semplan check realizability --no-explain``,
+one right after the other, each as a whole process with the same options
+(realizability only; the robotics semantics where the file's row asks for it):
+both wall times, the ratio, both peak resident memories, and the share of
+semplan's time spent encoding. Without it, the times slugs took when the
+files were recorded (VERDICTS.tsv) stand in, and the table's title says so.
 
 Rows: the shipped slugs examples (../shared/bench/slugs-examples), the generated
-slugs families (../shared/bench/slugs-generated) and semplan's own scalable
-families (semplan.synthesis.families) at growing sizes until a run takes about
---family-seconds. Each run is a fresh process, so "peak MB" is that run's own
-peak resident memory. "seconds" is reading + encoding + the fixpoint (with the
-early stop an unrealizable verdict allows); "extract s" is building the
-symbolic strategy plus the explicit controller. "ratio" is ours / slugs'.
+slugs families (../shared/bench/slugs-generated) and the literature families of
+bench/families at their listed sizes until a run takes about --family-seconds.
+Each run is a fresh process, so "peak MB" is that run's own peak resident
+memory. In the recorded-time mode "seconds" is reading + encoding + the
+fixpoint (with the early stop an unrealizable verdict allows) and "extract s"
+is building the symbolic strategy plus the explicit controller. "ratio" is
+ours / slugs'.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
+import math
 import multiprocessing as mp
+import os
 import resource
+import signal
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
 
+from families import families, write_instance
+
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT.parent / "shared" / "bench"
 #: explicit extraction gives up beyond this many transitions (memory), like the state limit
 MAX_TRANSITIONS = 5_000_000
 SUPPORTED_FLAGS = {"--sysInitRoboticsSemantics": "robotics"}
-FAMILY_SIZES = {"arbiter": [2, 4, 8, 12, 16, 24, 32, 48, 64], "lift": [4, 8, 16, 32, 64, 128, 256],
-                "evasion": [4, 8, 12, 16, 24, 32, 48, 64]}
+SLUGS_FLAGS = {"default": [], "robotics": ["--sysInitRoboticsSemantics"]}
+#: the issue's targets are stated for files slugs solves in this many seconds
+TARGET_RANGE = (1.0, 120.0)
 
 
-def load(source: tuple):
+def run_case(path: str, semantics: str, extract: bool, max_states: int, out: mp.Queue) -> None:
+    """Child process of the recorded-time mode: solve, optionally extract, report numbers."""
     from semplan.logic.slugsin import read_slugsin
-    from semplan.synthesis.families import FAMILIES
-
-    kind, what = source
-    return read_slugsin(what) if kind == "file" else FAMILIES[what[0]](what[1])
-
-
-def run_case(source: tuple, semantics: str, extract: bool, max_states: int, out: mp.Queue) -> None:
-    """Child process: solve, optionally extract, report numbers."""
     from semplan.synthesis.explicit import TooManyStates, extract_explicit
     from semplan.synthesis.solver import Solver
 
     started = time.perf_counter()
-    spec = load(source)
+    spec = read_slugsin(path)
     result = Solver(spec, semantics).solve(strategy=False)
     row = {"seconds": time.perf_counter() - started, "realizable": result.realizable, "bits": result.stats["bits"]}
     if extract and result.realizable:
@@ -63,9 +76,9 @@ def run_case(source: tuple, semantics: str, extract: bool, max_states: int, out:
     out.put(row)
 
 
-def measure(source: tuple, semantics: str, extract: bool, max_states: int, timeout: float) -> dict:
+def measure(path: str, semantics: str, extract: bool, max_states: int, timeout: float) -> dict:
     out: mp.Queue = mp.Queue()
-    child = mp.Process(target=run_case, args=(source, semantics, extract, max_states, out))
+    child = mp.Process(target=run_case, args=(path, semantics, extract, max_states, out))
     child.start()
     child.join(timeout)
     if child.is_alive():
@@ -75,6 +88,70 @@ def measure(source: tuple, semantics: str, extract: bool, max_states: int, timeo
     if out.empty():
         return {"error": f"exit code {child.exitcode}"}
     return out.get()
+
+
+#: runs one command and reports its wall time and peak memory; see run_process
+SPAWNER = """
+import json, os, signal, sys, time
+timeout, out, err, command = float(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4:]
+actions = [(os.POSIX_SPAWN_OPEN, 0, os.devnull, os.O_RDONLY, 0),
+           (os.POSIX_SPAWN_OPEN, 1, out, os.O_WRONLY, 0), (os.POSIX_SPAWN_OPEN, 2, err, os.O_WRONLY, 0)]
+started = time.perf_counter()
+pid = os.posix_spawnp(command[0], command, os.environ, file_actions=actions)
+signal.signal(signal.SIGALRM, lambda *_: os.kill(pid, signal.SIGKILL))
+signal.setitimer(signal.ITIMER_REAL, timeout)
+_, status, usage = os.wait4(pid, 0)
+seconds = time.perf_counter() - started
+print(json.dumps({"seconds": seconds, "peak_mb": usage.ru_maxrss / 1024, "code": os.waitstatus_to_exitcode(status)}))
+"""
+
+
+def run_process(command: list[str], timeout: float) -> dict:
+    """Run ``command`` as a whole process: wall seconds, its own peak resident memory, exit code, output.
+
+    A process's peak memory (wait4's ru_maxrss) includes what it held before
+    it exec'ed, that is, a copy of its parent; so a small Python (SPAWNER,
+    without site packages) starts the command, and the figure is the
+    command's own whenever it needs more than that small process.
+    """
+    with tempfile.NamedTemporaryFile() as stdout, tempfile.NamedTemporaryFile() as stderr:
+        report = subprocess.run([sys.executable, "-S", "-c", SPAWNER, str(timeout), stdout.name, stderr.name, *command],
+                                capture_output=True, text=True, check=True)
+        run = json.loads(report.stdout)
+        run["timeout"] = run["code"] == -signal.SIGKILL and run["seconds"] >= timeout
+        run["stdout"] = Path(stdout.name).read_text(errors="replace")
+        run["stderr"] = Path(stderr.name).read_text(errors="replace")
+        return run
+
+
+def slugs_run(slugs: str, path: str, semantics: str, timeout: float) -> dict:
+    run = run_process([slugs, *SLUGS_FLAGS[semantics], path], timeout)
+    text = run["stdout"] + run["stderr"]
+    if run["timeout"]:
+        run["verdict"] = "timeout"
+    elif "RESULT: Specification is realizable." in text:
+        run["verdict"] = "realizable"
+    elif "RESULT: Specification is unrealizable." in text:
+        run["verdict"] = "unrealizable"
+    else:
+        run["verdict"] = f"error (exit {run['code']})"
+    return run
+
+
+def semplan_run(path: str, semantics: str, timeout: float) -> dict:
+    command = [sys.executable, "-m", "semplan", "check", "realizability", path, "--no-explain", "--json",
+               "--semantics", semantics]
+    run = run_process(command, timeout)
+    if run["timeout"]:
+        run["verdict"] = "timeout"
+    elif run["code"] in (0, 1):
+        run["verdict"] = "realizable" if run["code"] == 0 else "unrealizable"
+        stats = json.loads(run["stdout"])["stats"]
+        run["bits"] = stats["bits"]
+        run["encode_share"] = stats["encode_seconds"] / run["seconds"]
+    else:
+        run["verdict"] = f"error (exit {run['code']})"
+    return run
 
 
 def shipped_rows(folder: str, quick_limit: float | None) -> list[dict]:
@@ -91,9 +168,22 @@ def shipped_rows(folder: str, quick_limit: float | None) -> list[dict]:
                 continue
             semantics = next((SUPPORTED_FLAGS[f] for f in flags if f in SUPPORTED_FLAGS), "default")
             rows.append({"name": row["path"] + (" (robotics)" if semantics == "robotics" else ""),
-                         "source": ("file", str(BENCH / folder / row["path"])), "semantics": semantics,
+                         "path": str(BENCH / folder / row["path"]), "semantics": semantics,
                          "slugs_verdict": row["verdict"], "slugs_seconds": float(row["slugs_seconds"])})
     return rows
+
+
+def family_rows(folder: Path, quick: bool) -> list[list[dict]]:
+    """Per family, its instances written as slugsin files into ``folder``, smallest first."""
+    groups = []
+    for name, family in families().items():
+        group = []
+        for n in family.quick_sizes if quick else family.sizes:
+            path = write_instance(family.generate(n), folder)
+            group.append({"name": f"{name} n={n}", "path": str(path), "semantics": "default",
+                          "slugs_verdict": None, "slugs_seconds": None})
+        groups.append(group)
+    return groups
 
 
 def fmt(value, digits: int = 2) -> str:
@@ -102,59 +192,131 @@ def fmt(value, digits: int = 2) -> str:
     return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
 
 
+def verdict_text(verdict: str, other: str | None, timeout: float) -> str:
+    if verdict == "timeout":
+        return f"timeout (> {timeout:.0f} s)"
+    if other in ("realizable", "unrealizable") and verdict in ("realizable", "unrealizable") and verdict != other:
+        return f"[red]{verdict} (slugs: {other})[/]"
+    return verdict
+
+
+def recorded_mode(args, console: Console, cases: list[dict], family_groups: list[list[dict]]) -> None:
+    table = Table(title="semplan GR(1) solver vs slugs' times recorded in VERDICTS.tsv (not re-run; "
+                  "pass --baseline PATH/TO/slugs for a side-by-side run)", title_justify="left")
+    for column in ("spec", "bits", "verdict", "seconds", "peak MB", "explicit states", "extract s", "slugs s", "ratio"):
+        table.add_column(column, justify="left" if column in ("spec", "verdict") else "right")
+
+    def report(case: dict, outcome: dict) -> None:
+        slugs_verdict, slugs_seconds = case["slugs_verdict"], case["slugs_seconds"]
+        if outcome.get("timeout"):
+            verdict, seconds = verdict_text("timeout", None, args.timeout), None
+        elif "error" in outcome:
+            verdict, seconds = f"error: {outcome['error']}", None
+        else:
+            seconds = outcome["seconds"]
+            verdict = verdict_text("realizable" if outcome["realizable"] else "unrealizable", slugs_verdict,
+                                   args.timeout)
+        ratio = seconds / slugs_seconds if seconds is not None and slugs_seconds and slugs_verdict != "timeout" else None
+        slugs_text = (">" if slugs_verdict == "timeout" else "") + fmt(slugs_seconds) if slugs_seconds else "-"
+        table.add_row(case["name"], fmt(outcome.get("bits")), verdict, fmt(seconds, 3), fmt(outcome.get("peak_mb"), 0),
+                      fmt(outcome.get("states")), fmt(outcome.get("extract"), 3), slugs_text, fmt(ratio))
+        console.print(f"  {case['name']}: {verdict} {fmt(seconds, 3)} s", highlight=False)
+
+    for case in cases:
+        report(case, measure(case["path"], case["semantics"], not args.no_extract, args.max_states, args.timeout))
+    for group in family_groups:
+        for case in group:
+            outcome = measure(case["path"], "default", not args.no_extract, args.max_states, args.timeout)
+            report(case, outcome)
+            if outcome.get("timeout") or outcome.get("seconds", 0) > args.family_seconds:
+                break
+    console.print(table)
+
+
+def baseline_mode(args, console: Console, cases: list[dict], family_groups: list[list[dict]]) -> None:
+    title = (f"semplan vs slugs ({args.baseline}), run one right after the other on each file, whole processes, "
+             f"realizability only")
+    table = Table(title=title, title_justify="left")
+    for column in ("spec", "bits", "slugs verdict", "semplan verdict", "slugs s", "semplan s", "ratio",
+                   "encode %", "slugs MB", "semplan MB"):
+        table.add_column(column, justify="left" if column in ("spec", "slugs verdict", "semplan verdict") else "right")
+    in_range: list[tuple[float, float]] = []
+    mismatches = 0
+
+    def run(case: dict) -> tuple[dict, dict]:
+        nonlocal mismatches
+        slugs = slugs_run(args.baseline, case["path"], case["semantics"], args.timeout)
+        ours = semplan_run(case["path"], case["semantics"], args.timeout)
+        solved = slugs["verdict"] in ("realizable", "unrealizable") and ours["verdict"] in ("realizable", "unrealizable")
+        if solved and slugs["verdict"] != ours["verdict"]:
+            mismatches += 1
+        ratio = ours["seconds"] / slugs["seconds"] if solved else None
+        if solved and TARGET_RANGE[0] <= slugs["seconds"] <= TARGET_RANGE[1]:
+            in_range.append((ratio, ours["peak_mb"] / slugs["peak_mb"]))
+        share = ours.get("encode_share")
+        table.add_row(case["name"], fmt(ours.get("bits")), verdict_text(slugs["verdict"], None, args.timeout),
+                      verdict_text(ours["verdict"], slugs["verdict"], args.timeout),
+                      fmt(None if slugs["timeout"] else slugs["seconds"]), fmt(None if ours["timeout"] else ours["seconds"]),
+                      fmt(ratio), fmt(None if share is None else 100 * share, 0), fmt(slugs["peak_mb"], 0),
+                      fmt(ours["peak_mb"], 0))
+        console.print(f"  {case['name']}: slugs {slugs['verdict']} {slugs['seconds']:.2f} s, "
+                      f"semplan {ours['verdict']} {ours['seconds']:.2f} s", highlight=False)
+        return slugs, ours
+
+    for case in cases:
+        run(case)
+    for group in family_groups:
+        for case in group:
+            slugs, ours = run(case)
+            if (slugs["timeout"] or slugs["seconds"] > args.family_seconds) and \
+                    (ours["timeout"] or ours["seconds"] > args.family_seconds):
+                break
+    if in_range:
+        ratios = [r for r, _ in in_range]
+        geomean = math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+        table.caption = (f"{len(ratios)} files slugs solves in {TARGET_RANGE[0]:.0f}-{TARGET_RANGE[1]:.0f} s: "
+                         f"time ratio geometric mean {geomean:.2f}, worst {max(ratios):.2f}; "
+                         f"memory ratio worst {max(m for _, m in in_range):.2f}; verdict mismatches: {mismatches}")
+    console.print(table)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--baseline", metavar="SLUGS", help="path to a slugs binary to run side by side")
     parser.add_argument("--quick", action="store_true", help="only cases slugs solves within a second; small families")
     parser.add_argument("--timeout", type=float, default=180.0, help="seconds per run (default 180)")
-    parser.add_argument("--family-seconds", type=float, default=60.0, help="grow each family until a run takes this long")
+    parser.add_argument("--family-seconds", type=float, default=60.0,
+                        help="stop growing a family once a run takes this long (with --baseline: both runs)")
     parser.add_argument("--no-extract", action="store_true", help="skip explicit controller extraction")
     parser.add_argument("--max-states", type=int, default=500_000, help="explicit extraction limit")
     parser.add_argument("--only", choices=["examples", "generated", "families"], action="append",
                         help="run only these groups (repeatable)")
+    parser.add_argument("--family", action="append", choices=sorted(families()),
+                        help="with the families group, run only these families (repeatable)")
     args = parser.parse_args()
+    if args.baseline and not os.access(args.baseline, os.X_OK):
+        parser.error(f"--baseline {args.baseline}: not an executable file")
     groups = set(args.only or ["examples", "generated", "families"])
     quick_limit = 1.0 if args.quick else None
-    family_seconds = min(args.family_seconds, 2.0) if args.quick else args.family_seconds
+    if args.quick:
+        args.family_seconds = min(args.family_seconds, 2.0)
 
-    console = Console(width=None if sys.stdout.isatty() else 160)
+    console = Console(width=None if sys.stdout.isatty() else 200)
     if not BENCH.is_dir():
-        console.print(f"[yellow]{BENCH} is absent: only semplan's own families run[/]")
-    table = Table(title="semplan GR(1) solver vs slugs", title_justify="left")
-    for column in ("spec", "bits", "verdict", "seconds", "peak MB", "explicit states", "extract s", "slugs s", "ratio"):
-        table.add_column(column, justify="left" if column in ("spec", "verdict") else "right")
-
-    def report(name: str, outcome: dict, slugs_verdict: str | None, slugs_seconds: float | None) -> None:
-        if outcome.get("timeout"):
-            verdict, seconds = f"timeout (> {args.timeout:.0f} s)", None
-        elif "error" in outcome:
-            verdict, seconds = f"error: {outcome['error']}", None
-        else:
-            verdict, seconds = ("realizable" if outcome["realizable"] else "unrealizable"), outcome["seconds"]
-            if slugs_verdict in ("realizable", "unrealizable") and verdict != slugs_verdict:
-                verdict = f"[red]{verdict} (slugs: {slugs_verdict})[/]"
-        ratio = seconds / slugs_seconds if seconds is not None and slugs_seconds and slugs_verdict != "timeout" else None
-        slugs_text = (">" if slugs_verdict == "timeout" else "") + fmt(slugs_seconds) if slugs_seconds else "-"
-        table.add_row(name, fmt(outcome.get("bits")), verdict, fmt(seconds, 3), fmt(outcome.get("peak_mb"), 0),
-                      fmt(outcome.get("states")), fmt(outcome.get("extract"), 3), slugs_text, fmt(ratio))
-        console.print(f"  {name}: {verdict} {fmt(seconds, 3)} s", highlight=False)
-
+        console.print(f"[yellow]{BENCH} is absent: only the families of bench/families run[/]")
     cases = []
     if "examples" in groups:
         cases += shipped_rows("slugs-examples", quick_limit)
     if "generated" in groups:
         cases += shipped_rows("slugs-generated", quick_limit)
-    for case in cases:
-        outcome = measure(case["source"], case["semantics"], not args.no_extract, args.max_states, args.timeout)
-        report(case["name"], outcome, case["slugs_verdict"], case["slugs_seconds"])
-    if "families" in groups:
-        for family, sizes in FAMILY_SIZES.items():
-            for n in sizes:
-                outcome = measure(("family", (family, n)), "default", not args.no_extract, args.max_states,
-                                  args.timeout)
-                report(f"{family} n={n}", outcome, None, None)
-                if outcome.get("timeout") or outcome.get("seconds", 0) > family_seconds:
-                    break
-    console.print(table)
+    with tempfile.TemporaryDirectory(prefix="semplan-bench-") as folder:
+        family_groups = family_rows(Path(folder), args.quick) if "families" in groups else []
+        if args.family:
+            family_groups = [g for g in family_groups if g and g[0]["name"].split()[0] in args.family]
+        if args.baseline:
+            baseline_mode(args, console, cases, family_groups)
+        else:
+            recorded_mode(args, console, cases, family_groups)
 
 
 if __name__ == "__main__":
