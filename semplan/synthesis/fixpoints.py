@@ -111,9 +111,15 @@ class Fixpoints:
     def x_fixpoint(self, reach_trans, reach_moves, i: int, start):
         """``nu X. cpre(reach \\/ (~J^e_i /\\ X'))`` starting from ``start`` (a superset of the answer).
 
-        ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions.
+        ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions;
+        ``reach_trans`` is only read when the environment's safety reads next
+        outputs. Without assumption ``i`` (``J^e_i`` true) the operator does not
+        depend on X, so one step is the fixpoint.
         """
         game = self.game
+        if not self._env_reads_outputs and self.sys_trans_not_env_live[i] == self.bdd.false:
+            self.iterations["x"] += 1
+            return self.cpre_from_moves(reach_moves)
         x = start
         while True:
             self.iterations["x"] += 1
@@ -136,18 +142,21 @@ class Fixpoints:
         round) is sound: Z only shrinks, so by monotonicity the old X at rank r,
         assumption i is a post-fixpoint of the new operator, and the greatest
         fixpoint below it is the new X.
+
+        The system's moves into Y grow with Y; since the existential image
+        distributes over union, each round adds only the moves into the states
+        Y gained (its frontier) instead of recomputing the moves into all of Y.
         """
         game = self.game
         bdd = self.bdd
         goal_trans = game.sys_live[j] & game.prime(z)
-        goal_moves = None if self._env_reads_outputs else self.sys_moves(goal_trans)
+        reach_trans = goal_trans
+        reach_moves = None if self._env_reads_outputs else self.sys_moves(goal_trans)
         layers = GoalLayers()
         y = bdd.false
         rank = 0
         while True:
             self.iterations["y"] += 1
-            reach_trans = goal_trans | game.prime(y)
-            reach_moves = None if goal_moves is None else goal_moves | self.sys_moves(game.prime(y))
             xs = []
             new_y = y
             for i in range(len(game.env_live)):
@@ -160,6 +169,10 @@ class Fixpoints:
             if new_y == y or (z & ~new_y) == bdd.false:
                 layers.y.append(new_y)
                 return new_y, layers
+            if self._env_reads_outputs:
+                reach_trans = reach_trans | game.prime(new_y)
+            else:
+                reach_moves = reach_moves | self.sys_moves(game.prime(new_y & ~y))
             y = new_y
             rank += 1
 
