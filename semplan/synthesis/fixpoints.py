@@ -67,6 +67,8 @@ class Fixpoints:
         #: env safety that constrains next outputs (allowed by slugs) needs the general cpre
         self._env_reads_outputs = bool(env_support & set(game.outputs_next))
         self.sys_trans_not_env_live = [game.sys_trans & ~j for j in game.env_live]
+        #: per assumption, the moves that stay anywhere while it is false (the stay term for X = true), on first use
+        self._stay_anywhere: list = [None] * len(game.env_live)
         self.iterations = {"z": 0, "y": 0, "x": 0}
 
     # -- predecessors ------------------------------------------------------------
@@ -108,13 +110,15 @@ class Fixpoints:
 
     # -- the system's fixpoints ----------------------------------------------------
 
-    def x_fixpoint(self, reach_trans, reach_moves, i: int, start):
+    def x_fixpoint(self, reach_trans, reach_moves, i: int, start, unreached=None):
         """``nu X. cpre(reach \\/ (~J^e_i /\\ X'))`` starting from ``start`` (a superset of the answer).
 
         ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions;
         ``reach_trans`` is only read when the environment's safety reads next
         outputs. Without assumption ``i`` (``J^e_i`` true) the operator does not
-        depend on X, so one step is the fixpoint.
+        depend on X, so one step is the fixpoint. ``unreached`` is
+        ``env_trans /\\ ~reach_moves``, shared by all assumptions of one Y step:
+        with it each step is one and_exists, ``~E x'. unreached /\\ ~stay``.
         """
         game = self.game
         if not self._env_reads_outputs and self.sys_trans_not_env_live[i] == self.bdd.false:
@@ -126,11 +130,20 @@ class Fixpoints:
             if self._env_reads_outputs:
                 new = self.cpre(reach_trans | (~game.env_live[i] & game.prime(x)))
             else:
-                stay = and_exists(self.sys_trans_not_env_live[i], game.prime(x), game.outputs_next)
-                new = self.cpre_from_moves(reach_moves | stay)
+                if unreached is None:
+                    unreached = game.env_trans & ~reach_moves
+                new = ~and_exists(unreached, ~self._stay(i, x), game.inputs_next)
             if new == x:
                 return x
             x = new
+
+    def _stay(self, i: int, x):
+        """``E y'. sys_trans /\\ ~J^e_i /\\ X'``; X = true, where every X fixpoint of the first Z round starts, is cached."""
+        if x == self.bdd.true:
+            if self._stay_anywhere[i] is None:
+                self._stay_anywhere[i] = self.bdd.exist(self.game.outputs_next, self.sys_trans_not_env_live[i])
+            return self._stay_anywhere[i]
+        return and_exists(self.sys_trans_not_env_live[i], self.game.prime(x), self.game.outputs_next)
 
     def y_fixpoint(self, j: int, z, previous: GoalLayers | None) -> tuple[object, GoalLayers]:
         """``mu Y. \\/_i nu X. cpre((J^s_j /\\ Z') \\/ Y' \\/ (~J^e_i /\\ X'))``.
@@ -159,9 +172,10 @@ class Fixpoints:
             self.iterations["y"] += 1
             xs = []
             new_y = y
+            unreached = None if reach_moves is None or len(game.env_live) == 1 else game.env_trans & ~reach_moves
             for i in range(len(game.env_live)):
                 start = previous.x[rank][i] if previous is not None and rank < len(previous.x) else bdd.true
-                x = self.x_fixpoint(reach_trans, reach_moves, i, start)
+                x = self.x_fixpoint(reach_trans, reach_moves, i, start, unreached)
                 xs.append(x)
                 new_y = new_y | x
             layers.y.append(y)
