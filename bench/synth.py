@@ -154,7 +154,7 @@ def semplan_run(path: str, semantics: str, timeout: float) -> dict:
     return run
 
 
-def shipped_rows(folder: str, quick_limit: float | None) -> list[dict]:
+def shipped_rows(folder: str, recorded_range: tuple[float, float]) -> list[dict]:
     table = BENCH / folder / "VERDICTS.tsv"
     if not table.is_file():
         return []
@@ -164,7 +164,9 @@ def shipped_rows(folder: str, quick_limit: float | None) -> list[dict]:
             flags = row.get("slugs_flags", "").split()
             if any(f not in SUPPORTED_FLAGS for f in flags) or row["verdict"] == "error":
                 continue  # slugs-only options and sections; see tests/test_synth_verdicts.py
-            if quick_limit is not None and (row["verdict"] == "timeout" or float(row["slugs_seconds"]) > quick_limit):
+            seconds = float(row["slugs_seconds"])
+            if not recorded_range[0] <= seconds <= recorded_range[1] or (
+                    row["verdict"] == "timeout" and recorded_range[1] < math.inf):
                 continue
             semantics = next((SUPPORTED_FLAGS[f] for f in flags if f in SUPPORTED_FLAGS), "default")
             rows.append({"name": row["path"] + (" (robotics)" if semantics == "robotics" else ""),
@@ -289,6 +291,9 @@ def main() -> None:
                         help="stop growing a family once a run takes this long (with --baseline: both runs)")
     parser.add_argument("--no-extract", action="store_true", help="skip explicit controller extraction")
     parser.add_argument("--max-states", type=int, default=500_000, help="explicit extraction limit")
+    parser.add_argument("--recorded-range", nargs=2, type=float, metavar=("MIN", "MAX"), default=(0.0, math.inf),
+                        help="only shipped files slugs was recorded solving in MIN-MAX seconds (a finite MAX "
+                             "leaves out its time-outs)")
     parser.add_argument("--only", choices=["examples", "generated", "families"], action="append",
                         help="run only these groups (repeatable)")
     parser.add_argument("--family", action="append", choices=sorted(families()),
@@ -297,7 +302,7 @@ def main() -> None:
     if args.baseline and not os.access(args.baseline, os.X_OK):
         parser.error(f"--baseline {args.baseline}: not an executable file")
     groups = set(args.only or ["examples", "generated", "families"])
-    quick_limit = 1.0 if args.quick else None
+    recorded_range = (args.recorded_range[0], min(args.recorded_range[1], 1.0 if args.quick else math.inf))
     if args.quick:
         args.family_seconds = min(args.family_seconds, 2.0)
 
@@ -306,9 +311,9 @@ def main() -> None:
         console.print(f"[yellow]{BENCH} is absent: only the families of bench/families run[/]")
     cases = []
     if "examples" in groups:
-        cases += shipped_rows("slugs-examples", quick_limit)
+        cases += shipped_rows("slugs-examples", recorded_range)
     if "generated" in groups:
-        cases += shipped_rows("slugs-generated", quick_limit)
+        cases += shipped_rows("slugs-generated", recorded_range)
     with tempfile.TemporaryDirectory(prefix="semplan-bench-") as folder:
         family_groups = family_rows(Path(folder), args.quick) if "families" in groups else []
         if args.family:

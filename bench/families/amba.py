@@ -116,4 +116,4 @@ def amba(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(amba, sizes=(2, 3, 4, 5, 6, 7, 8), quick_sizes=(2,))
+FAMILY = Family(amba, sizes=(3, 4, 5, 6), quick_sizes=(2,))

@@ -36,4 +36,4 @@ def arbiter(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(arbiter, sizes=(4, 6, 8, 10, 12, 14), quick_sizes=(3, 4))
+FAMILY = Family(arbiter, sizes=(16, 20, 24, 28, 32), quick_sizes=(3, 4))

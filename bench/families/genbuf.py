@@ -78,4 +78,4 @@ def genbuf(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(genbuf, sizes=(4, 8, 12, 16, 24, 32), quick_sizes=(2, 3))
+FAMILY = Family(genbuf, sizes=(8, 12, 16, 20, 24), quick_sizes=(2, 3))

@@ -55,4 +55,4 @@ def household(n: int) -> Instance:
     return Instance(replace(spec, name=f"household_{n}"), source)
 
 
-FAMILY = Family(household, sizes=(8, 12, 16, 20, 24), quick_sizes=(3, 4))
+FAMILY = Family(household, sizes=(16, 20, 24, 28, 32), quick_sizes=(3, 4))

@@ -40,4 +40,4 @@ def lift(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(lift, sizes=(16, 24, 32, 40, 48, 64), quick_sizes=(4, 8))
+FAMILY = Family(lift, sizes=(16, 24, 32, 40, 48), quick_sizes=(4, 8))
