@@ -102,12 +102,13 @@ signal.signal(signal.SIGALRM, lambda *_: os.kill(pid, signal.SIGKILL))
 signal.setitimer(signal.ITIMER_REAL, timeout)
 _, status, usage = os.wait4(pid, 0)
 seconds = time.perf_counter() - started
-print(json.dumps({"seconds": seconds, "peak_mb": usage.ru_maxrss / 1024, "code": os.waitstatus_to_exitcode(status)}))
+print(json.dumps({"seconds": seconds, "cpu": usage.ru_utime + usage.ru_stime, "peak_mb": usage.ru_maxrss / 1024,
+                  "code": os.waitstatus_to_exitcode(status)}))
 """
 
 
 def run_process(command: list[str], timeout: float) -> dict:
-    """Run ``command`` as a whole process: wall seconds, its own peak resident memory, exit code, output.
+    """Run ``command`` as a whole process: wall and CPU seconds, its own peak resident memory, exit code, output.
 
     A process's peak memory (wait4's ru_maxrss) includes what it held before
     it exec'ed, that is, a copy of its parent; so a small Python (SPAWNER,
@@ -240,9 +241,9 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
              f"realizability only")
     table = Table(title=title, title_justify="left")
     for column in ("spec", "bits", "slugs verdict", "semplan verdict", "slugs s", "semplan s", "ratio",
-                   "encode %", "slugs MB", "semplan MB"):
+                   "slugs CPU s", "semplan CPU s", "CPU ratio", "encode %", "slugs MB", "semplan MB"):
         table.add_column(column, justify="left" if column in ("spec", "slugs verdict", "semplan verdict") else "right")
-    in_range: list[tuple[float, float]] = []
+    in_range: list[tuple[float, float, float]] = []
     mismatches = 0
 
     def run(case: dict) -> tuple[dict, dict]:
@@ -253,13 +254,15 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
         if solved and slugs["verdict"] != ours["verdict"]:
             mismatches += 1
         ratio = ours["seconds"] / slugs["seconds"] if solved else None
+        cpu_ratio = ours["cpu"] / slugs["cpu"] if solved and slugs["cpu"] > 0 else None
         if solved and TARGET_RANGE[0] <= slugs["seconds"] <= TARGET_RANGE[1]:
-            in_range.append((ratio, ours["peak_mb"] / slugs["peak_mb"]))
+            in_range.append((ratio, cpu_ratio or math.inf, ours["peak_mb"] / slugs["peak_mb"]))
         share = ours.get("encode_share")
         table.add_row(case["name"], fmt(ours.get("bits")), verdict_text(slugs["verdict"], None, args.timeout),
                       verdict_text(ours["verdict"], slugs["verdict"], args.timeout),
                       fmt(None if slugs["timeout"] else slugs["seconds"]), fmt(None if ours["timeout"] else ours["seconds"]),
-                      fmt(ratio), fmt(None if share is None else 100 * share, 0), fmt(slugs["peak_mb"], 0),
+                      fmt(ratio), fmt(slugs["cpu"]), fmt(ours["cpu"]), fmt(cpu_ratio),
+                      fmt(None if share is None else 100 * share, 0), fmt(slugs["peak_mb"], 0),
                       fmt(ours["peak_mb"], 0))
         console.print(f"  {case['name']}: slugs {slugs['verdict']} {slugs['seconds']:.2f} s, "
                       f"semplan {ours['verdict']} {ours['seconds']:.2f} s", highlight=False)
@@ -274,11 +277,14 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
                     (ours["timeout"] or ours["seconds"] > args.family_seconds):
                 break
     if in_range:
-        ratios = [r for r, _ in in_range]
-        geomean = math.exp(sum(math.log(r) for r in ratios) / len(ratios))
-        table.caption = (f"{len(ratios)} files slugs solves in {TARGET_RANGE[0]:.0f}-{TARGET_RANGE[1]:.0f} s: "
-                         f"time ratio geometric mean {geomean:.2f}, worst {max(ratios):.2f}; "
-                         f"memory ratio worst {max(m for _, m in in_range):.2f}; verdict mismatches: {mismatches}")
+        def geomean(values: list[float]) -> float:
+            return math.exp(sum(math.log(v) for v in values) / len(values))
+
+        wall, cpu, memory = ([row[k] for row in in_range] for k in range(3))
+        table.caption = (f"{len(in_range)} files slugs solves in {TARGET_RANGE[0]:.0f}-{TARGET_RANGE[1]:.0f} s: "
+                         f"wall ratio geometric mean {geomean(wall):.2f}, worst {max(wall):.2f}; CPU ratio geometric "
+                         f"mean {geomean(cpu):.2f}, worst {max(cpu):.2f}; memory ratio worst {max(memory):.2f}; "
+                         f"verdict mismatches: {mismatches}")
     console.print(table)
 
 
