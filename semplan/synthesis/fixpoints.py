@@ -198,16 +198,23 @@ class Fixpoints:
         a fixpoint, so the result is the same as the textbook iteration; the
         last round computed every Y_j from the final Z, which the strategy needs.
         ``keep_going(Z)`` returning False stops early (used when Z has already lost
-        an initial state, so the answer is "unrealizable").
+        an initial state, so the answer is "unrealizable"). A goal whose Y was
+        computed from the current Z is skipped: Y_j (and its layers) depend on Z
+        alone, so often only the goals before Z's last change run again.
         """
         game = self.game
         bdd = self.bdd
         z = bdd.true
         previous: list[GoalLayers | None] = [None] * len(game.sys_live)
+        #: the Z each goal's Y was last computed from; Y_j is a function of Z, so an unchanged Z needs no new Y_j
+        computed_from: list = [None] * len(game.sys_live)
         while True:
             self.iterations["z"] += 1
             changed = False
             for j in range(len(game.sys_live)):
+                if computed_from[j] is not None and computed_from[j] == z:
+                    continue
+                computed_from[j] = z
                 y, layers = self.y_fixpoint(j, z, previous[j])
                 previous[j] = layers
                 new_z = z & y
