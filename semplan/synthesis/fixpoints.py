@@ -67,6 +67,8 @@ class Fixpoints:
         #: env safety that constrains next outputs (allowed by slugs) needs the general cpre
         self._env_reads_outputs = bool(env_support & set(game.outputs_next))
         self.sys_trans_not_env_live = [game.sys_trans & ~j for j in game.env_live]
+        #: per assumption, the moves that stay anywhere while it is false (the stay term for X = true), on first use
+        self._stay_anywhere: list = [None] * len(game.env_live)
         self.iterations = {"z": 0, "y": 0, "x": 0}
 
     # -- predecessors ------------------------------------------------------------
@@ -108,23 +110,40 @@ class Fixpoints:
 
     # -- the system's fixpoints ----------------------------------------------------
 
-    def x_fixpoint(self, reach_trans, reach_moves, i: int, start):
+    def x_fixpoint(self, reach_trans, reach_moves, i: int, start, unreached=None):
         """``nu X. cpre(reach \\/ (~J^e_i /\\ X'))`` starting from ``start`` (a superset of the answer).
 
-        ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions.
+        ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions;
+        ``reach_trans`` is only read when the environment's safety reads next
+        outputs. Without assumption ``i`` (``J^e_i`` true) the operator does not
+        depend on X, so one step is the fixpoint. ``unreached`` is
+        ``env_trans /\\ ~reach_moves``, shared by all assumptions of one Y step:
+        with it each step is one and_exists, ``~E x'. unreached /\\ ~stay``.
         """
         game = self.game
+        if not self._env_reads_outputs and self.sys_trans_not_env_live[i] == self.bdd.false:
+            self.iterations["x"] += 1
+            return self.cpre_from_moves(reach_moves)
         x = start
         while True:
             self.iterations["x"] += 1
             if self._env_reads_outputs:
                 new = self.cpre(reach_trans | (~game.env_live[i] & game.prime(x)))
             else:
-                stay = and_exists(self.sys_trans_not_env_live[i], game.prime(x), game.outputs_next)
-                new = self.cpre_from_moves(reach_moves | stay)
+                if unreached is None:
+                    unreached = game.env_trans & ~reach_moves
+                new = ~and_exists(unreached, ~self._stay(i, x), game.inputs_next)
             if new == x:
                 return x
             x = new
+
+    def _stay(self, i: int, x):
+        """``E y'. sys_trans /\\ ~J^e_i /\\ X'``; X = true, where every X fixpoint of the first Z round starts, is cached."""
+        if x == self.bdd.true:
+            if self._stay_anywhere[i] is None:
+                self._stay_anywhere[i] = self.bdd.exist(self.game.outputs_next, self.sys_trans_not_env_live[i])
+            return self._stay_anywhere[i]
+        return and_exists(self.sys_trans_not_env_live[i], self.game.prime(x), self.game.outputs_next)
 
     def y_fixpoint(self, j: int, z, previous: GoalLayers | None) -> tuple[object, GoalLayers]:
         """``mu Y. \\/_i nu X. cpre((J^s_j /\\ Z') \\/ Y' \\/ (~J^e_i /\\ X'))``.
@@ -136,23 +155,27 @@ class Fixpoints:
         round) is sound: Z only shrinks, so by monotonicity the old X at rank r,
         assumption i is a post-fixpoint of the new operator, and the greatest
         fixpoint below it is the new X.
+
+        The system's moves into Y grow with Y; since the existential image
+        distributes over union, each round adds only the moves into the states
+        Y gained (its frontier) instead of recomputing the moves into all of Y.
         """
         game = self.game
         bdd = self.bdd
         goal_trans = game.sys_live[j] & game.prime(z)
-        goal_moves = None if self._env_reads_outputs else self.sys_moves(goal_trans)
+        reach_trans = goal_trans
+        reach_moves = None if self._env_reads_outputs else self.sys_moves(goal_trans)
         layers = GoalLayers()
         y = bdd.false
         rank = 0
         while True:
             self.iterations["y"] += 1
-            reach_trans = goal_trans | game.prime(y)
-            reach_moves = None if goal_moves is None else goal_moves | self.sys_moves(game.prime(y))
             xs = []
             new_y = y
+            unreached = None if reach_moves is None or len(game.env_live) == 1 else game.env_trans & ~reach_moves
             for i in range(len(game.env_live)):
                 start = previous.x[rank][i] if previous is not None and rank < len(previous.x) else bdd.true
-                x = self.x_fixpoint(reach_trans, reach_moves, i, start)
+                x = self.x_fixpoint(reach_trans, reach_moves, i, start, unreached)
                 xs.append(x)
                 new_y = new_y | x
             layers.y.append(y)
@@ -160,6 +183,10 @@ class Fixpoints:
             if new_y == y or (z & ~new_y) == bdd.false:
                 layers.y.append(new_y)
                 return new_y, layers
+            if self._env_reads_outputs:
+                reach_trans = reach_trans | game.prime(new_y)
+            else:
+                reach_moves = reach_moves | self.sys_moves(game.prime(new_y & ~y))
             y = new_y
             rank += 1
 
@@ -171,16 +198,23 @@ class Fixpoints:
         a fixpoint, so the result is the same as the textbook iteration; the
         last round computed every Y_j from the final Z, which the strategy needs.
         ``keep_going(Z)`` returning False stops early (used when Z has already lost
-        an initial state, so the answer is "unrealizable").
+        an initial state, so the answer is "unrealizable"). A goal whose Y was
+        computed from the current Z is skipped: Y_j (and its layers) depend on Z
+        alone, so often only the goals before Z's last change run again.
         """
         game = self.game
         bdd = self.bdd
         z = bdd.true
         previous: list[GoalLayers | None] = [None] * len(game.sys_live)
+        #: the Z each goal's Y was last computed from; Y_j is a function of Z, so an unchanged Z needs no new Y_j
+        computed_from: list = [None] * len(game.sys_live)
         while True:
             self.iterations["z"] += 1
             changed = False
             for j in range(len(game.sys_live)):
+                if computed_from[j] is not None and computed_from[j] == z:
+                    continue
+                computed_from[j] = z
                 y, layers = self.y_fixpoint(j, z, previous[j])
                 previous[j] = layers
                 new_z = z & y
