@@ -18,17 +18,18 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
-from scipy.stats import qmc
 
 from semplan.motion.path import Path
 from semplan.motion.regions import CorridorChecker, RegionCorridor
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_array
+    from scipy.spatial import cKDTree
 
 Point = tuple[float, float]
 
@@ -93,6 +94,8 @@ class Roadmap:
         corner_nodes = corners.nudged(CORNER_NUDGE)
         free = checker.points_valid(corner_nodes)
         corners, corner_nodes = corners.subset(free), corner_nodes[free]
+        from scipy.spatial import cKDTree  # here, not at import: every command loads this module, few build a roadmap
+
         nodes = np.concatenate([corner_nodes, _free_halton_points(checker, samples, seed)])
         tree = cKDTree(nodes)
         edges = _unique_pairs(*_nearest_pairs(tree, k), *corners.tangent_pairs(), n=len(nodes))
@@ -211,6 +214,8 @@ class Roadmap:
 
     def _open_graph(self, blocked: tuple[int, ...]) -> csr_array:
         """The roadmap edges crossing no door in ``blocked``, both ways, as an ``N x N`` sparse matrix."""
+        from scipy.sparse import csr_array
+
         if blocked not in self._graphs:
             usable = ~self.edge_doors[:, list(blocked)].any(axis=1) if blocked else np.ones(len(self.edges), bool)
             a, b = self.edges[usable, 0], self.edges[usable, 1]
@@ -233,6 +238,9 @@ class Roadmap:
         goal_nodes, goal_dist = self._links(goal, blocked)
         if not len(start_nodes) or not len(goal_nodes):
             return None
+        from scipy.sparse import csr_array
+        from scipy.sparse.csgraph import dijkstra
+
         open_graph = self._open_graph(blocked)
         graph = csr_array(
             (
@@ -275,6 +283,8 @@ def _free_halton_points(checker: ValidityChecker, count: int, seed: int) -> np.n
     box_area = float(np.prod(space.extent))
     if count == 0 or box_area <= 0:
         return np.empty((0, 2))
+    from scipy.stats import qmc
+
     free_fraction = max(1.0 - checker.obstacles.intersection(space.polygon).area / box_area, 0.01)
     sampler = qmc.Halton(d=2, scramble=True, seed=seed)
     found, have, drawn, budget = [], 0, 0, 4 * int(count / free_fraction) + 64

@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping
 from semplan.errors import SemplanError
 from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
 from semplan.logic.gr1 import GR1Spec
+from semplan.synthesis.order import static_order
 
 try:  # pragma: no cover - which branch runs depends on the installation
     from dd import cudd as _bdd_module
@@ -57,7 +58,9 @@ class SymbolicGame:
         self.bdd = bdd if bdd is not None else _bdd_module.BDD()
         self.inputs = [v.name for v in spec.inputs]
         self.outputs = [v.name for v in spec.outputs]
-        self._declare(spec)
+        ordered = self._declare(spec)
+        if ordered:  # a good static order: sifting while the clauses are conjoined would cost more than it saves
+            self.set_reordering(False)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
         self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
@@ -73,7 +76,11 @@ class SymbolicGame:
 
     # -- variables ---------------------------------------------------------------
 
-    def _declare(self, spec: GR1Spec) -> None:
+    def _declare(self, spec: GR1Spec) -> bool:
+        """Declare every bit and its next copy; True when in semplan's static order (see order.py)."""
+        order = static_order(spec) if not self.bdd.vars else None  # a shared manager keeps its order
+        for name in order or ():
+            self.bdd.declare(name, primed(name))
         for v in spec.variables:
             if v.name not in self.bdd.vars:
                 self.bdd.declare(v.name, primed(v.name))
@@ -83,6 +90,7 @@ class SymbolicGame:
                     self.bdd.group({v.name: 2})
                 except Exception:  # already grouped when the manager is shared
                     pass
+        return order is not None
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":

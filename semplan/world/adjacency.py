@@ -41,6 +41,9 @@ def ancestors(regions: Sequence[Region], name: str) -> list[str]:
 
 def open_passage_length(a: Region, b: Region, blocked, door_cut) -> float:
     """How much of the a|b shared boundary a robot centre can stand on, outside door openings."""
+    (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = a.polygon.bounds, b.polygon.bounds
+    if ax0 > bx1 + EDGE_TOLERANCE or bx0 > ax1 + EDGE_TOLERANCE or ay0 > by1 + EDGE_TOLERANCE or by0 > ay1 + EDGE_TOLERANCE:
+        return 0.0  # far apart: skip the geometry, which makes all pairs of a large map slow
     shared = a.polygon.boundary.intersection(b.polygon.buffer(EDGE_TOLERANCE))
     if shared.length <= EDGE_TOLERANCE:
         return 0.0

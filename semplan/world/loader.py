@@ -285,6 +285,7 @@ class _MapReader:
 
     def doors(self, node: Node | None, regions: tuple[Region, ...], obstacles: tuple[Obstacle, ...], robot: Robot) -> tuple[Door, ...]:
         walls = unary_union([o.polygon for o in obstacles if o.kind == "wall"])
+        grown = unary_union([o.polygon for o in obstacles]).buffer(robot.radius)  # once: a union per door is quadratic
         doors = []
         for name, key_node, value in self.named_items(node, "doors"):
             self.claim(key_node, name, "door")
@@ -302,7 +303,7 @@ class _MapReader:
             opening = LineString(ends)
             self.check_door_sides(opening, joins, join_nodes, fields["opening"], regions, robot, what)
             self.check_door_width(opening, walls, fields["opening"], robot, what)
-            self.check_door_clear(opening, obstacles, fields["opening"], robot, what)
+            self.check_door_clear(opening, obstacles, grown, fields["opening"], robot, what)
             doors.append(Door(name, joins, opening, self.initial_state(fields, what, True), self.src.span(key_node)))
         return tuple(doors)
 
@@ -333,9 +334,8 @@ class _MapReader:
                 hint="widen the gap in the wall, or move the opening into it",
             )
 
-    def check_door_clear(self, opening: LineString, obstacles, opening_node: Node, robot: Robot, what: str) -> None:
-        """Some point of the opening must keep the whole robot clear of every obstacle."""
-        grown = unary_union([o.polygon for o in obstacles]).buffer(robot.radius)
+    def check_door_clear(self, opening: LineString, obstacles, grown, opening_node: Node, robot: Robot, what: str) -> None:
+        """Some point of the opening must keep the whole robot clear of every obstacle (``grown``: them, grown by its radius)."""
         if opening.difference(grown).length > EDGE_TOLERANCE:
             return
         near = [o.name for o in obstacles if o.kind == "furniture" and o.polygon.distance(opening) < robot.radius]

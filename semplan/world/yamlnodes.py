@@ -61,6 +61,12 @@ class YamlSource:
 
     def compose(self) -> Node | None:
         """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
+        fast = getattr(yaml, "CSafeLoader", None)  # libyaml: ten times faster on a large map
+        if fast is not None:
+            try:
+                return yaml.compose(self.text, Loader=fast)
+            except yaml.YAMLError:
+                pass  # the pure-Python parser below words the error as the messages and tests expect
         try:
             return yaml.compose(self.text, Loader=yaml.SafeLoader)
         except yaml.MarkedYAMLError as exc:
@@ -131,9 +137,9 @@ class YamlSource:
         """A finite int or float (YAML booleans are not numbers).
 
         YAML 1.1 reads an unquoted ``1e-3`` as a string; we take it as the number
-        a user means, as YAML 1.2 does.
+        a user means, as YAML 1.2 does (unquoted: style None, or '' from libyaml).
         """
-        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and node.style is None and _EXPONENT.match(node.value):
+        if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and not node.style and _EXPONENT.match(node.value):
             value = float(node.value)
         elif isinstance(node, ScalarNode) and node.tag in (_TAG + "int", _TAG + "float"):
             construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float
