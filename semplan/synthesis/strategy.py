@@ -23,7 +23,7 @@ from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ControllerState
 from semplan.synthesis.encoding import primed
-from semplan.synthesis.fixpoints import FixpointResult
+from semplan.synthesis.fixpoints import FixpointResult, and_exists
 
 KEEP = "keep"  # preference: the bit keeps its current value
 
@@ -36,8 +36,7 @@ class SymbolicStrategy:
         self._setup(solver.spec, solver.semantics, solver.encoding, game)
         self.solver = solver
         self.winning = fixpoint.winning
-        win_next = game.prime(fixpoint.winning)
-        self.goal_moves = [game.sys_trans & goal & win_next for goal in game.sys_live]
+        self.win_next = game.prime(fixpoint.winning)
         self.env_init = game.env_init
         self.initial_states = solver.initial_states(fixpoint.winning)
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
@@ -109,21 +108,28 @@ class SymbolicStrategy:
         return k
 
     def _prioritized(self, j: int, layers) -> object:
-        """One BDD over (state, next state): the moves of the first layer that has any for (state, input)."""
+        """One BDD over (state, next state): the moves of the first layer that has any for (state, input).
+
+        The layers are targets over the next state; the system's safety is
+        conjoined once, at the end (``sys_trans`` distributes over the union
+        of the layers), and which (state, input) a layer covers is one
+        ``and_exists``, so no layer's moves are built as a BDD of their own.
+        """
         game, bdd = self.game, self.bdd
-        candidates = [self.goal_moves[j]]
+        targets = [game.sys_live[j] & self.win_next]
         for r, xs in enumerate(layers.x):
             lower = game.prime(layers.y[r])
             for i, x in enumerate(xs):
-                candidates.append(game.sys_trans & (lower | (game.prime(x) & ~game.env_live[i])))
+                targets.append(lower | (game.prime(x) & ~game.env_live[i]))
+        chosen = bdd.false
+        covered = bdd.false
+        for target in targets:
+            chosen |= target & ~covered
+            covered |= and_exists(game.sys_trans, target, game.outputs_next)
+        relation = game.sys_trans & chosen
         if bdd.support(game.env_trans) & set(game.outputs_next):
             # last resort, as cpre counts it: an answer that breaks the environment's rule on next outputs
-            candidates.append(~game.env_trans)
-        relation = bdd.false
-        covered = bdd.false
-        for moves in candidates:
-            relation |= moves & ~covered
-            covered |= bdd.exist(game.outputs_next, moves)
+            relation |= ~game.env_trans & ~covered
         return relation
 
     def _keeping_env_rules(self, relation):
