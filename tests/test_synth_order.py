@@ -38,3 +38,14 @@ def test_a_slugsin_file_keeps_its_authors_order():
     game = SymbolicGame(spec)
     assert sorted(game.bdd.vars, key=game.bdd.level_of_var) == ["b", "b'", "a", "a'", "c", "c'"]
 
+
+
+def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():
+    from semplan.synthesis.encoding import _bdd_module
+    from semplan.synthesis.symbolic_verifier import memory_bits, memory_on_top
+
+    bdd = _bdd_module.BDD()
+    bdd.declare("a", "a'", "b", "b'")
+    memory = memory_bits(bdd, 3)
+    memory_on_top(bdd, memory)
+    assert sorted(bdd.vars, key=bdd.level_of_var) == ["@m0", "@m0'", "@m1", "@m1'", "a", "a'", "b", "b'"]

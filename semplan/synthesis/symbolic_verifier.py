@@ -36,8 +36,10 @@ from semplan.logic.bitblast import bitblast
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ExplicitController, describe_state
 from semplan.synthesis.encoding import _bdd_module
+from semplan.synthesis.order import static_order
 from semplan.synthesis.verifier import Check, VerificationReport, _Verifier, clause_words, formula_to_bdd
 
+and_exists = _bdd_module.and_exists
 MEMORY = "@m"  # memory bit names: @m0, @m1, ... (no spec name starts with @)
 
 
@@ -71,6 +73,13 @@ def memory_bits(bdd, count: int) -> list[str]:
         if n not in bdd.vars:
             bdd.declare(n, primed(n))
     return names
+
+
+def memory_on_top(bdd, names: list[str]) -> None:
+    """Move the memory bits above every other bit: a controller branches on its memory first."""
+    top = [m for b in names for m in (b, primed(b))]
+    rest = sorted((v for v in bdd.vars if v not in top), key=bdd.level_of_var)
+    bdd.reorder({v: level for level, v in enumerate(top + rest)})
 
 
 def memory_cube(bdd, names: list[str], value: int, next_state: bool = False):
@@ -160,9 +169,12 @@ class _Checker:
         self.report = VerificationReport()
         self.bdd = bdd
         self.blasted, self.encoding = blasted, _ = bitblast(spec)
-        for v in blasted.variables:
-            if v.name not in bdd.vars:
-                bdd.declare(v.name, primed(v.name))
+        order = static_order(blasted)
+        for name in order or [v.name for v in blasted.variables]:
+            if name not in bdd.vars:
+                bdd.declare(name, primed(name))
+        if order is not None:  # a good static order: sifting while the clauses are conjoined costs more than it saves
+            bdd.configure(reordering=False)
         self.inputs = [v.name for v in blasted.variables if v.owner == "env"]
         self.outputs = [v.name for v in blasted.variables if v.owner == "sys"]
 
@@ -224,8 +236,11 @@ class _Checker:
 
     # -- fixpoints ----------------------------------------------------------------------------
 
-    def post(self, states, transitions):
-        return self.bdd.let(self.unprime_map, self.bdd.exist(set(self.state_bits), states & transitions))
+    def post(self, states):
+        """The successors of ``states`` along transitions whose inputs the environment's safety allows (an image:
+        the relation conjoined with the rules is never built for all states)."""
+        found = and_exists(states & self.env_trans, self.system.trans, set(self.state_bits))
+        return self.bdd.let(self.unprime_map, found)
 
     def pre(self, transitions):
         return self.bdd.exist(set(self.next_bits), transitions)
@@ -260,11 +275,10 @@ class _Checker:
                 failures.append(f"no initial state for the initial inputs {self.input_words(self.prime_inputs(missing))}")
         self.finish("initial states", failures, f"{self.semantics} semantics")
         # reachable states
-        moves = system.trans & self.env_trans
         reach = frontier = init & self.env_init
         rounds = 0
         while frontier != bdd.false:
-            found = self.post(frontier, moves)
+            found = self.post(frontier)
             frontier = found & ~reach
             reach |= frontier
             rounds += 1
@@ -283,7 +297,7 @@ class _Checker:
         bad = init & self.env_init & ~self.sys_init
         if bad != bdd.false:
             failures.append(f"initial {self.words(bad)} breaks the {self.first_broken('sys_init', bad)}")
-        steps = reach & moves
+        steps = reach & self.env_trans & system.trans
         bad = steps & ~self.sys_trans
         if bad != bdd.false:
             one = self.pick(bad)
@@ -313,16 +327,15 @@ class _Checker:
     def fair_cycle(self, reach, steps, fairness: list):
         """The states of ``reach`` from which ``steps`` allow a path visiting every fairness set infinitely often."""
         bdd = self.bdd
+        prime = {b: primed(b) for b in self.state_bits}
         z = reach
         while True:
-            z_next = bdd.let({b: primed(b) for b in self.state_bits}, z)
+            target = steps & bdd.let(prime, z)
             new = z
             for fair in fairness:
-                target = steps & z_next
                 y = bdd.false
                 while True:
-                    y_next = bdd.let({b: primed(b) for b in self.state_bits}, y)
-                    y_new = z & self.pre(target & (fair | y_next))
+                    y_new = z & self.pre(target & (fair | bdd.let(prime, y)))
                     if y_new == y:
                         break
                     y = y_new
@@ -366,7 +379,10 @@ def verify_symbolic(spec: GR1Spec, data: dict, source: str, semantics: str | Non
     semantics = semantics or str(data.get("semantics", "default"))
     _check_semantics(semantics)
     bdd = _bdd_module.BDD()
+    # the file's order is the synthesizer's, already a good one: sifting here would cost more than the checks
+    bdd.configure(reordering=False)
     loaded = symbolic_roots(data, spec, bdd, source)  # first: dd's loader sets the file's variable order
+    memory_on_top(bdd, memory_bits(bdd, loaded["count"]))
     checker = _Checker(spec, bdd, semantics)
     report = checker.run(symbolic_system(loaded, spec, bdd))
     report.stats["semantics"] = semantics
