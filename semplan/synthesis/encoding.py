@@ -71,6 +71,7 @@ class SymbolicGame:
                             ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
         self._memo.clear()
         self._keep.clear()
+        self._conjoined: dict[str, tuple[tuple[int, ...], object]] = {}
         self.set_parts(None)
         self.set_reordering(reorder)
 
@@ -165,7 +166,8 @@ class SymbolicGame:
         """Combine the clauses into the game; ``selection`` maps a part to the clause indices kept.
 
         Parts missing from ``selection`` keep all their clauses. Diagnosis can
-        call this repeatedly on one manager to test subsets of the rules.
+        call this repeatedly on one manager to test subsets of the rules; a
+        part whose clauses are those of the last call keeps its conjunction.
         """
         bdd = self.bdd
 
@@ -175,16 +177,22 @@ class SymbolicGame:
                 return list(bdds)
             return [bdds[i] for i in selection[part]]
 
-        def conjoin(items: list):
-            result = bdd.true
-            for u in items:
-                result &= u
-            return result
+        def conjoin(part: str):
+            indices = tuple(range(len(self.clause_bdds[part]))) if selection is None or part not in selection \
+                else tuple(selection[part])
+            last = self._conjoined.get(part)
+            if last is not None and last[0] == indices:
+                return last[1]
+            items = chosen(part) or [bdd.true]
+            while len(items) > 1:  # pairwise, so the intermediate results stay small
+                items = [items[i] & items[i + 1] if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
+            self._conjoined[part] = (indices, items[0])
+            return items[0]
 
-        self.env_init = conjoin(chosen("env_init"))
-        self.sys_init = conjoin(chosen("sys_init"))
-        self.env_trans = conjoin(chosen("env_safety"))
-        self.sys_trans = conjoin(chosen("sys_safety"))
+        self.env_init = conjoin("env_init")
+        self.sys_init = conjoin("sys_init")
+        self.env_trans = conjoin("env_safety")
+        self.sys_trans = conjoin("sys_safety")
         # GR(1) with no liveness on a side means "GF true" on that side
         self.env_live = chosen("env_liveness") or [bdd.true]
         self.sys_live = chosen("sys_liveness") or [bdd.true]
