@@ -1,4 +1,4 @@
-"""Houses of real size: each stage as its own process, whole-process seconds and peak memory.
+"""Houses of real size: each stage as its own process, whole-process CPU seconds, wall seconds and peak memory.
 
     python bench/house_scale.py [--sizes 2x2,3x3,5x5,10x10] [--office 75] [--timeout 300]
 
@@ -6,11 +6,14 @@ Per building (bench/house_family.py): compile, check realizability, synth to a
 symbolic controller (.ctrl), check controller on it, and a simulate of the
 fetch task with that controller. Targets (issue 10): 100 rooms in <= 10 s for
 realizability and <= 20 s for synth + symbolic verification, peak <= 2 GB.
+CPU seconds (user + sys) are what to compare on a shared machine: wall
+seconds grow with the load, which the title states (the 1-minute load average).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -26,20 +29,21 @@ from house_family import grid, office, write_building  # noqa: E402
 SEMPLAN = [sys.executable, "-m", "semplan"]
 
 
-def run(args: list[str], timeout: float) -> tuple[str, float, float]:
-    """(exit status, wall seconds, peak resident MB) of one semplan process, measured by GNU time or rusage."""
+def run(args: list[str], timeout: float) -> tuple[str, float, float, float]:
+    """(exit status, CPU seconds, wall seconds, peak resident MB) of one semplan process, measured by GNU time."""
     started = time.perf_counter()
     try:
-        proc = subprocess.run(["/usr/bin/time", "-f", "%M", *SEMPLAN, *args], capture_output=True, text=True,
+        proc = subprocess.run(["/usr/bin/time", "-f", "%U %S %M", *SEMPLAN, *args], capture_output=True, text=True,
                               timeout=timeout)
     except subprocess.TimeoutExpired:
-        return "timeout", timeout, float("nan")
+        return "timeout", float("nan"), timeout, float("nan")
     seconds = time.perf_counter() - started
     try:
-        peak = int(proc.stderr.strip().splitlines()[-1]) / 1024
+        user, system, peak = proc.stderr.strip().splitlines()[-1].split()
+        cpu, peak_mb = float(user) + float(system), int(peak) / 1024
     except (ValueError, IndexError):
-        peak = float("nan")
-    return str(proc.returncode), seconds, peak
+        cpu, peak_mb = float("nan"), float("nan")
+    return str(proc.returncode), cpu, seconds, peak_mb
 
 
 def stages(spec: Path, folder: Path) -> list[tuple[str, list[str]]]:
@@ -63,7 +67,9 @@ def main() -> None:
     if args.office:
         buildings.append(office(args.office))
     console = Console()
-    table = Table(title="houses of real size (seconds / peak MB per whole process)")
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    table = Table(title=f"houses of real size: CPU s (wall s) / peak MB per whole process; "
+                        f"load average {load} on {os.cpu_count()} cores")
     table.add_column("building")
     table.add_column("rooms / doors", justify="right")
     names = [name for name, _ in stages(Path("x.spec"), Path("."))]
@@ -75,9 +81,9 @@ def main() -> None:
             spec = write_building(b, folder)
             row = [b.name, f"{b.rooms} / {len(b.doors)}"]
             for _, command in stages(spec, folder):
-                status, seconds, peak = run(command, args.timeout)
+                status, cpu, seconds, peak = run(command, args.timeout)
                 mark = "" if status in ("0",) else f" (exit {status})"
-                row.append(f"{seconds:.1f} s / {peak:.0f} MB{mark}")
+                row.append(f"{cpu:.1f} s ({seconds:.0f} s) / {peak:.0f} MB{mark}")
             table.add_row(*row)
             console.print(f"{b.name}: {' | '.join(row[2:])}", highlight=False)
     console.print(table)

@@ -71,7 +71,8 @@ class SymbolicGame:
                             ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
         self._memo.clear()
         self._keep.clear()
-        self._conjoined: dict[str, tuple[tuple[int, ...], object]] = {}
+        #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
+        self._conjoined: dict[str, tuple[int, ...]] = {}
         self.set_parts(None)
         self.set_reordering(reorder)
 
@@ -177,22 +178,17 @@ class SymbolicGame:
                 return list(bdds)
             return [bdds[i] for i in selection[part]]
 
-        def conjoin(part: str):
+        for part, attribute in (("env_init", "env_init"), ("sys_init", "sys_init"), ("env_safety", "env_trans"),
+                                ("sys_safety", "sys_trans")):
             indices = tuple(range(len(self.clause_bdds[part]))) if selection is None or part not in selection \
                 else tuple(selection[part])
-            last = self._conjoined.get(part)
-            if last is not None and last[0] == indices:
-                return last[1]
+            if self._conjoined.get(part) == indices:
+                continue  # the attribute already holds this conjunction
             items = chosen(part) or [bdd.true]
             while len(items) > 1:  # pairwise, so the intermediate results stay small
                 items = [items[i] & items[i + 1] if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
-            self._conjoined[part] = (indices, items[0])
-            return items[0]
-
-        self.env_init = conjoin("env_init")
-        self.sys_init = conjoin("sys_init")
-        self.env_trans = conjoin("env_safety")
-        self.sys_trans = conjoin("sys_safety")
+            setattr(self, attribute, items[0])
+            self._conjoined[part] = indices
         # GR(1) with no liveness on a side means "GF true" on that side
         self.env_live = chosen("env_liveness") or [bdd.true]
         self.sys_live = chosen("sys_liveness") or [bdd.true]
