@@ -156,16 +156,38 @@ class SymbolicStrategy:
         """
         game, bdd = self.game, self.bdd
         quantified = game.outputs_next if next_state else game.outputs
+        literals = []
         for bit, wanted in self.output_preferences:
             if next_state:
                 chosen = bdd.var(primed(bit))
-                preferred = chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen)
+                literals.append(chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen))
             else:
-                preferred = ~bdd.var(bit)
-            with_preferred = relation & preferred
-            possible = bdd.exist(quantified, with_preferred)
-            relation = with_preferred | (relation & ~preferred & ~possible)
-        return relation
+                literals.append(~bdd.var(bit))
+        return self._lazy_run(relation, literals, quantified)
+
+    def _lazy_run(self, relation, literals: list, quantified):
+        """The bit-by-bit choice over a run of preferred ``literals``, a whole run at a time where it can be.
+
+        Where (for a state and input) every bit of the run can take its
+        preferred value at once, the bit-by-bit choice takes each of them, so
+        those moves are decided in one step; only the rest is split in halves
+        (earlier bits first). Most steps leave most actions off, so this costs
+        a few operations per bit the controller actually sets, not one per bit.
+        """
+        bdd = self.bdd
+        if relation == bdd.false or not literals:
+            return relation
+        preferred = bdd.true
+        for literal in literals:
+            preferred &= literal
+        with_preferred = relation & preferred
+        possible = bdd.exist(quantified, with_preferred)
+        rest = relation & ~possible
+        if rest == bdd.false or len(literals) == 1:
+            return with_preferred | rest  # one bit: the other value only where the preferred one is impossible
+        half = len(literals) // 2
+        rest = self._lazy_run(self._lazy_run(rest, literals[:half], quantified), literals[half:], quantified)
+        return with_preferred | rest
 
     def _preferences(self) -> list[tuple[str, object]]:
         """Next-state output bits in declaration order with the value a lazy controller prefers."""
