@@ -132,3 +132,20 @@ def test_bad_map_exits_2_with_position(tmp_path):
     assert result.exit_code == 2 and "Traceback" not in result.output
     line = next(i for i, text in enumerate(bad.read_text().splitlines(), 1) if "speed: fast" in text)
     assert f"{bad}:{line}:" in result.output
+
+
+def test_simulate_checks_vacuity_on_the_solver_it_synthesized_with(monkeypatch):
+    from semplan.synthesis import solver as solver_module
+
+    built = []
+    original = solver_module.Solver.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(self)
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(solver_module.Solver, "__init__", counting)
+    result = simulate(BEER, "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["vacuity"] == []
+    assert len(built) == 1

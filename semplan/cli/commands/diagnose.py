@@ -26,8 +26,9 @@ def vacuity_gate(spec, semantics: str, strict: bool, as_json: bool, solver=None)
 
     Assumptions the environment cannot keep are warnings (on stderr; returned
     as JSON for the command's document); with ``strict`` they refuse the spec
-    like an input error (exit 2). ``solver`` may be one whose strategy is no
-    longer needed, so its clause BDDs are reused.
+    like an input error (exit 2). ``solver`` may be the synthesizer's, so its
+    clause BDDs are reused: the check recombines the game's parts, which a
+    strategy built from it no longer reads.
     """
     from dataclasses import replace
 

@@ -66,7 +66,7 @@ def register(main: click.Group, check: click.Group) -> None:
         floorplan = load_floorplan(str(floor_path))
         scenario = load_scenario(scenario_path) if scenario_path else None
         strategy = _strategy(gr1, controller_path, as_json)
-        vacuity = vacuity_gate(gr1, "default", strict, as_json)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json, getattr(strategy, "solver", None))
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync)
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
