@@ -88,9 +88,13 @@ def memory_cube(bdd, names: list[str], value: int, next_state: bool = False):
 
 def _disjoin(bdd, items: list):
     """OR of many BDDs, pairwise, so intermediate results stay small."""
-    items = list(items) or [bdd.false]
+    return _pairwise(list(items) or [bdd.false], lambda u, v: u | v)
+
+
+def _pairwise(items: list, combine):
+    """``combine`` folded over nonempty ``items`` as a balanced tree, so intermediate results stay small."""
     while len(items) > 1:
-        items = [items[i] | items[i + 1] if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
+        items = [combine(items[i], items[i + 1]) if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
     return items[0]
 
 
@@ -189,10 +193,7 @@ class _Checker:
         self.sys_trans = self.conjoin("sys_safety")
 
     def conjoin(self, part: str):
-        result = self.bdd.true
-        for u in self.clauses[part]:
-            result &= u
-        return result
+        return _pairwise(list(self.clauses[part]) or [self.bdd.true], lambda u, v: u & v)
 
     # -- words --------------------------------------------------------------------------------
 
@@ -242,8 +243,9 @@ class _Checker:
         found = and_exists(states & self.env_trans, self.system.trans, set(self.state_bits))
         return self.bdd.let(self.unprime_map, found)
 
-    def pre(self, transitions):
-        return self.bdd.exist(set(self.next_bits), transitions)
+    def pre(self, transitions, target):
+        """The states with a transition in ``transitions`` into ``target`` (a set of transitions too)."""
+        return and_exists(transitions, target, set(self.next_bits))
 
     def run(self, system: ControllerSystem) -> VerificationReport:
         bdd = self.bdd
@@ -335,7 +337,7 @@ class _Checker:
             for fair in fairness:
                 y = bdd.false
                 while True:
-                    y_new = z & self.pre(target & (fair | bdd.let(prime, y)))
+                    y_new = z & self.pre(target, fair | bdd.let(prime, y))
                     if y_new == y:
                         break
                     y = y_new
