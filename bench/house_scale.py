@@ -66,7 +66,7 @@ def main() -> None:
     buildings = [grid(*map(int, size.split("x"))) for size in args.sizes.split(",") if size]
     if args.office:
         buildings.append(office(args.office))
-    console = Console()
+    console = Console(width=None if sys.stdout.isatty() else 150)  # a file gets the whole table, not 80 columns
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     table = Table(title=f"houses of real size: CPU s (wall s) / peak MB per whole process; "
                         f"load average {load} on {os.cpu_count()} cores")

@@ -7,6 +7,7 @@ from semplan.logic.slugsin import parse_slugsin
 from semplan.spec.compiler import compile_file
 from semplan.synthesis.encoding import SymbolicGame
 from semplan.synthesis.order import static_order
+from semplan.synthesis.solver import Solver
 
 ROOT = Path(__file__).resolve().parents[1]
 DOORS = ("bedroom_door", "bathroom_door", "fridge_door")
@@ -49,3 +50,21 @@ def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():
     memory = memory_bits(bdd, 3)
     memory_on_top(bdd, memory)
     assert sorted(bdd.vars, key=bdd.level_of_var) == ["@m0", "@m0'", "@m1", "@m1'", "a", "a'", "b", "b'"]
+
+
+def test_the_strategy_bounds_sifting_while_it_is_built_and_restores_it_after(monkeypatch):
+    from semplan.synthesis import strategy as strategy_module
+
+    seen = []
+    original = strategy_module.SymbolicStrategy._prioritized
+
+    def recording(self, j, layers):
+        seen.append(self.bdd.configure()["max_vars"])
+        return original(self, j, layers)
+
+    monkeypatch.setattr(strategy_module.SymbolicStrategy, "_prioritized", recording)
+    solver = Solver(compile_file(str(ROOT / "specs" / "beer.spec")))
+    before = solver.game.bdd.configure()["max_vars"]
+    result = solver.solve()
+    assert seen and set(seen) == {strategy_module.SIFT_VARIABLES}
+    assert result.strategy.bdd.configure()["max_vars"] == before

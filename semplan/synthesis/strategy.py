@@ -17,15 +17,40 @@ keeps a move available (a lexicographically minimal choice).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from contextlib import contextmanager
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ControllerState
-from semplan.synthesis.encoding import primed
+from semplan.synthesis.encoding import BACKEND, primed
 from semplan.synthesis.fixpoints import FixpointResult, and_exists
 
 KEEP = "keep"  # preference: the bit keeps its current value
+
+
+#: while the strategy is built, dynamic reordering sifts at most this many variables per run
+SIFT_VARIABLES = 20
+
+
+@contextmanager
+def _bounded_sifting(bdd):
+    """Bound CUDD's sifting while the strategy's layers are folded.
+
+    The folding grows the manager past the sifting thresholds again and
+    again; sifting every one of hundreds of bits each time was three
+    quarters of the construction time on a 150-door office floor (13.5 s
+    against 3.4 s), while sifting only the bits with the most nodes (CUDD
+    takes those first) keeps the BDDs about as small.
+    """
+    if BACKEND != "cudd":
+        yield
+        return
+    before = bdd.configure(max_vars=SIFT_VARIABLES)["max_vars"]
+    try:
+        yield
+    finally:
+        bdd.configure(max_vars=before)
 
 
 class SymbolicStrategy:
@@ -42,8 +67,9 @@ class SymbolicStrategy:
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
         self.env_allows = self.bdd.exist(game.outputs_next, game.env_trans)
         #: per goal, the strategy's deterministic moves (state, next state)
-        self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
-                          for j, layers in enumerate(fixpoint.layers)]
+        with _bounded_sifting(self.bdd):
+            self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
+                              for j, layers in enumerate(fixpoint.layers)]
         #: the system goals as sets of transitions; a step advances the counter past every goal it meets
         self.goals = list(game.sys_live)
         #: one lazy initial state per initial input (default semantics)
