@@ -161,3 +161,20 @@ def test_no_verify_runs_the_controller_and_says_loudly_it_was_not_verified(tmp_p
     result = CliRunner().invoke(main, ["simulate", BEER, "--controller", str(path), "--no-verify", "--json", *SAMPLES])
     assert result.exit_code in (0, 1), result.output
     assert "NOT verified" in result.stderr and json.loads(result.stdout)["verified"] is False
+
+
+def test_simulate_checks_vacuity_on_the_solver_it_synthesized_with(monkeypatch):
+    from semplan.synthesis import solver as solver_module
+
+    built = []
+    original = solver_module.Solver.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(self)
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(solver_module.Solver, "__init__", counting)
+    result = simulate(BEER, "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["vacuity"] == []
+    assert len(built) == 1

@@ -18,11 +18,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
 
 from semplan.motion.halton import ScrambledHalton
 from semplan.motion.path import Path
@@ -30,6 +28,10 @@ from semplan.motion.regions import CorridorChecker, RegionCorridor
 from semplan.motion.reasons import NoPath, explain
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_array
+    from scipy.spatial import cKDTree
 
 Point = tuple[float, float]
 
@@ -94,6 +96,8 @@ class Roadmap:
         corner_nodes = corners.nudged(CORNER_NUDGE)
         free = checker.points_valid(corner_nodes)
         corners, corner_nodes = corners.subset(free), corner_nodes[free]
+        from scipy.spatial import cKDTree  # here, not at import: every command loads this module, few build a roadmap
+
         nodes = np.concatenate([corner_nodes, _free_halton_points(checker, samples, seed)])
         tree = cKDTree(nodes)
         edges = _unique_pairs(*_nearest_pairs(tree, k), *corners.tangent_pairs(), n=len(nodes))
@@ -220,6 +224,8 @@ class Roadmap:
 
     def _open_graph(self, blocked: tuple[int, ...]) -> csr_array:
         """The roadmap edges crossing no door in ``blocked``, both ways, as an ``N x N`` sparse matrix."""
+        from scipy.sparse import csr_array
+
         if blocked not in self._graphs:
             usable = ~self.edge_doors[:, list(blocked)].any(axis=1) if blocked else np.ones(len(self.edges), bool)
             a, b = self.edges[usable, 0], self.edges[usable, 1]
@@ -242,6 +248,9 @@ class Roadmap:
         goal_nodes, goal_dist = self._links(goal, blocked)
         if not len(start_nodes) or not len(goal_nodes):
             return None
+        from scipy.sparse import csr_array
+        from scipy.sparse.csgraph import dijkstra
+
         open_graph = self._open_graph(blocked)
         graph = csr_array(
             (

@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping
 from semplan.errors import SemplanError
 from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
 from semplan.logic.gr1 import GR1Spec
+from semplan.synthesis.order import static_order
 
 try:  # pragma: no cover - which branch runs depends on the installation
     from dd import cudd as _bdd_module
@@ -57,7 +58,9 @@ class SymbolicGame:
         self.bdd = bdd if bdd is not None else _bdd_module.BDD()
         self.inputs = [v.name for v in spec.inputs]
         self.outputs = [v.name for v in spec.outputs]
-        self._declare(spec)
+        ordered = self._declare(spec)
+        if ordered:  # a good static order: sifting while the clauses are conjoined would cost more than it saves
+            self.set_reordering(False)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
         self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
@@ -68,12 +71,18 @@ class SymbolicGame:
                             ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
         self._memo.clear()
         self._keep.clear()
+        #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
+        self._conjoined: dict[str, tuple[int, ...]] = {}
         self.set_parts(None)
         self.set_reordering(reorder)
 
     # -- variables ---------------------------------------------------------------
 
-    def _declare(self, spec: GR1Spec) -> None:
+    def _declare(self, spec: GR1Spec) -> bool:
+        """Declare every bit and its next copy; True when in semplan's static order (see order.py)."""
+        order = static_order(spec) if not self.bdd.vars else None  # a shared manager keeps its order
+        for name in order or ():
+            self.bdd.declare(name, primed(name))
         for v in spec.variables:
             if v.name not in self.bdd.vars:
                 self.bdd.declare(v.name, primed(v.name))
@@ -83,6 +92,7 @@ class SymbolicGame:
                     self.bdd.group({v.name: 2})
                 except Exception:  # already grouped when the manager is shared
                     pass
+        return order is not None
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":
@@ -157,7 +167,8 @@ class SymbolicGame:
         """Combine the clauses into the game; ``selection`` maps a part to the clause indices kept.
 
         Parts missing from ``selection`` keep all their clauses. Diagnosis can
-        call this repeatedly on one manager to test subsets of the rules.
+        call this repeatedly on one manager to test subsets of the rules; a
+        part whose clauses are those of the last call keeps its conjunction.
         """
         bdd = self.bdd
 
@@ -167,16 +178,17 @@ class SymbolicGame:
                 return list(bdds)
             return [bdds[i] for i in selection[part]]
 
-        def conjoin(items: list):
-            result = bdd.true
-            for u in items:
-                result &= u
-            return result
-
-        self.env_init = conjoin(chosen("env_init"))
-        self.sys_init = conjoin(chosen("sys_init"))
-        self.env_trans = conjoin(chosen("env_safety"))
-        self.sys_trans = conjoin(chosen("sys_safety"))
+        for part, attribute in (("env_init", "env_init"), ("sys_init", "sys_init"), ("env_safety", "env_trans"),
+                                ("sys_safety", "sys_trans")):
+            indices = tuple(range(len(self.clause_bdds[part]))) if selection is None or part not in selection \
+                else tuple(selection[part])
+            if self._conjoined.get(part) == indices:
+                continue  # the attribute already holds this conjunction
+            items = chosen(part) or [bdd.true]
+            while len(items) > 1:  # pairwise, so the intermediate results stay small
+                items = [items[i] & items[i + 1] if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
+            setattr(self, attribute, items[0])
+            self._conjoined[part] = indices
         # GR(1) with no liveness on a side means "GF true" on that side
         self.env_live = chosen("env_liveness") or [bdd.true]
         self.sys_live = chosen("sys_liveness") or [bdd.true]

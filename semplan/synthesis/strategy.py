@@ -17,15 +17,40 @@ keeps a move available (a lexicographically minimal choice).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from contextlib import contextmanager
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ControllerState
-from semplan.synthesis.encoding import primed
-from semplan.synthesis.fixpoints import FixpointResult
+from semplan.synthesis.encoding import BACKEND, primed
+from semplan.synthesis.fixpoints import FixpointResult, and_exists
 
 KEEP = "keep"  # preference: the bit keeps its current value
+
+
+#: while the strategy is built, dynamic reordering sifts at most this many variables per run
+SIFT_VARIABLES = 20
+
+
+@contextmanager
+def _bounded_sifting(bdd):
+    """Bound CUDD's sifting while the strategy's layers are folded.
+
+    The folding grows the manager past the sifting thresholds again and
+    again; sifting every one of hundreds of bits each time was three
+    quarters of the construction time on a 150-door office floor (13.5 s
+    against 3.4 s), while sifting only the bits with the most nodes (CUDD
+    takes those first) keeps the BDDs about as small.
+    """
+    if BACKEND != "cudd":
+        yield
+        return
+    before = bdd.configure(max_vars=SIFT_VARIABLES)["max_vars"]
+    try:
+        yield
+    finally:
+        bdd.configure(max_vars=before)
 
 
 class SymbolicStrategy:
@@ -36,15 +61,15 @@ class SymbolicStrategy:
         self._setup(solver.spec, solver.semantics, solver.encoding, game)
         self.solver = solver
         self.winning = fixpoint.winning
-        win_next = game.prime(fixpoint.winning)
-        self.goal_moves = [game.sys_trans & goal & win_next for goal in game.sys_live]
+        self.win_next = game.prime(fixpoint.winning)
         self.env_init = game.env_init
         self.initial_states = solver.initial_states(fixpoint.winning)
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
         self.env_allows = self.bdd.exist(game.outputs_next, game.env_trans)
         #: per goal, the strategy's deterministic moves (state, next state)
-        self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
-                          for j, layers in enumerate(fixpoint.layers)]
+        with _bounded_sifting(self.bdd):
+            self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
+                              for j, layers in enumerate(fixpoint.layers)]
         #: the system goals as sets of transitions; a step advances the counter past every goal it meets
         self.goals = list(game.sys_live)
         #: one lazy initial state per initial input (default semantics)
@@ -109,21 +134,28 @@ class SymbolicStrategy:
         return k
 
     def _prioritized(self, j: int, layers) -> object:
-        """One BDD over (state, next state): the moves of the first layer that has any for (state, input)."""
+        """One BDD over (state, next state): the moves of the first layer that has any for (state, input).
+
+        The layers are targets over the next state; the system's safety is
+        conjoined once, at the end (``sys_trans`` distributes over the union
+        of the layers), and which (state, input) a layer covers is one
+        ``and_exists``, so no layer's moves are built as a BDD of their own.
+        """
         game, bdd = self.game, self.bdd
-        candidates = [self.goal_moves[j]]
+        targets = [game.sys_live[j] & self.win_next]
         for r, xs in enumerate(layers.x):
             lower = game.prime(layers.y[r])
             for i, x in enumerate(xs):
-                candidates.append(game.sys_trans & (lower | (game.prime(x) & ~game.env_live[i])))
+                targets.append(lower | (game.prime(x) & ~game.env_live[i]))
+        chosen = bdd.false
+        covered = bdd.false
+        for target in targets:
+            chosen |= target & ~covered
+            covered |= and_exists(game.sys_trans, target, game.outputs_next)
+        relation = game.sys_trans & chosen
         if bdd.support(game.env_trans) & set(game.outputs_next):
             # last resort, as cpre counts it: an answer that breaks the environment's rule on next outputs
-            candidates.append(~game.env_trans)
-        relation = bdd.false
-        covered = bdd.false
-        for moves in candidates:
-            relation |= moves & ~covered
-            covered |= bdd.exist(game.outputs_next, moves)
+            relation |= ~game.env_trans & ~covered
         return relation
 
     def _keeping_env_rules(self, relation):
@@ -150,16 +182,39 @@ class SymbolicStrategy:
         """
         game, bdd = self.game, self.bdd
         quantified = game.outputs_next if next_state else game.outputs
+        literals = []
         for bit, wanted in self.output_preferences:
             if next_state:
                 chosen = bdd.var(primed(bit))
-                preferred = chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen)
+                literals.append(chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen))
             else:
-                preferred = ~bdd.var(bit)
-            with_preferred = relation & preferred
-            possible = bdd.exist(quantified, with_preferred)
-            relation = with_preferred | (relation & ~preferred & ~possible)
-        return relation
+                literals.append(~bdd.var(bit))
+        return self._lazy_run(relation, literals, quantified)
+
+    def _lazy_run(self, relation, literals: list, quantified):
+        """The bit-by-bit choice over a run of preferred ``literals``, a whole run at a time where it can be.
+
+        Where (for a state and input) every bit of the run can take its
+        preferred value at once, the bit-by-bit choice takes each of them, so
+        those moves are decided in one step; only the rest is split in halves
+        (earlier bits first). Most moves leave most actions off, so the deeper
+        splits work on the few moves still undecided, and their operations
+        stay cheap (office floor: 10.2 s bit by bit, 4.5 s by runs).
+        """
+        bdd = self.bdd
+        if relation == bdd.false or not literals:
+            return relation
+        preferred = bdd.true
+        for literal in literals:
+            preferred &= literal
+        with_preferred = relation & preferred
+        possible = bdd.exist(quantified, with_preferred)
+        rest = relation & ~possible
+        if rest == bdd.false or len(literals) == 1:
+            return with_preferred | rest  # one bit: the other value only where the preferred one is impossible
+        half = len(literals) // 2
+        rest = self._lazy_run(self._lazy_run(rest, literals[:half], quantified), literals[half:], quantified)
+        return with_preferred | rest
 
     def _preferences(self) -> list[tuple[str, object]]:
         """Next-state output bits in declaration order with the value a lazy controller prefers."""

@@ -85,6 +85,12 @@ class YamlSource:
 
     def compose(self) -> Node | None:
         """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
+        fast = getattr(yaml, "CSafeLoader", None)  # libyaml: ten times faster on a large map
+        if fast is not None:
+            try:
+                return yaml.compose(self.text, Loader=fast)
+            except yaml.YAMLError:
+                pass  # the pure-Python parser below words the error as the messages and tests expect
         try:
             root = yaml.compose(self.text, Loader=_LOADER)
         except yaml.MarkedYAMLError as exc:
@@ -159,7 +165,7 @@ class YamlSource:
         """A finite int or float (YAML booleans are not numbers).
 
         YAML 1.1 reads an unquoted ``1e-3`` as a string; we take it as the number
-        a user means, as YAML 1.2 does.
+        a user means, as YAML 1.2 does (unquoted: style None, or '' from libyaml).
         """
         if isinstance(node, ScalarNode) and node.tag == _TAG + "str" and not node.style and _EXPONENT.match(node.value):
             value = float(node.value)

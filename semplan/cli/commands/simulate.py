@@ -74,7 +74,7 @@ def register(main: click.Group, check: click.Group) -> None:
         inputs = spec_inputs(gr1, spec, floor_path, scenario_path, controller_path)
         outputs = OutputFiles({"--render": render_path, "--animate": animate_path, "--record": record_path}, inputs)
         strategy = _strategy(gr1, controller_path, as_json, skip_verify)
-        vacuity = vacuity_gate(gr1, "default", strict, as_json)
+        vacuity = vacuity_gate(gr1, "default", strict, as_json, getattr(strategy, "solver", None))
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder)
