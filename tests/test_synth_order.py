@@ -10,7 +10,8 @@ from semplan.synthesis.order import static_order
 from semplan.synthesis.solver import Solver
 
 ROOT = Path(__file__).resolve().parents[1]
-DOORS = ("bedroom_door", "bathroom_door", "fridge_door")
+#: the doors beer.spec reads (bathroom_door is left out: the robot never goes there)
+DOORS = ("bedroom_door", "fridge_door")
 
 
 def beer_bits():

@@ -84,15 +84,27 @@ class YamlSource:
         return SemplanError(self.diagnostic(node, message, hint))
 
     def compose(self) -> Node | None:
-        """The document's root node; a YAML syntax error becomes a diagnostic at its mark."""
-        fast = getattr(yaml, "CSafeLoader", None)  # libyaml: ten times faster on a large map
-        if fast is not None:
-            try:
-                return yaml.compose(self.text, Loader=fast)
-            except yaml.YAMLError:
-                pass  # the pure-Python parser below words the error as the messages and tests expect
+        """The document's root node; a YAML syntax error becomes a diagnostic at its mark.
+
+        libyaml composes (ten times faster on a large map); a document it
+        rejects is parsed again by the pure-Python parser, which words the
+        error as the messages and tests expect.
+        """
         try:
             root = yaml.compose(self.text, Loader=_LOADER)
+        except yaml.YAMLError:
+            root = self._compose_slowly()
+        deep = _too_deep(root)
+        if deep is not None:
+            raise self.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
+        return root
+
+    def _compose_slowly(self) -> Node | None:
+        try:
+            return yaml.compose(self.text, Loader=yaml.SafeLoader)
+        except RecursionError:
+            raise SemplanError(Diagnostic(f"invalid YAML: nested more than {MAX_DEPTH} levels deep",
+                                          SourceSpan(self.path, 1, 1))) from None
         except yaml.MarkedYAMLError as exc:
             mark = exc.problem_mark or exc.context_mark
             problem = exc.problem or exc.context or "malformed YAML"
@@ -104,10 +116,6 @@ class YamlSource:
             raise SemplanError(Diagnostic(f"invalid YAML: {problem}", span, hint=hint, source_text=self.text)) from None
         except yaml.YAMLError as exc:
             raise SemplanError(Diagnostic(f"invalid YAML: {exc}", SourceSpan(self.path, 1, 1))) from None
-        deep = _too_deep(root)
-        if deep is not None:
-            raise self.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
-        return root
 
     # -- typed accessors -------------------------------------------------
 
