@@ -211,6 +211,8 @@ class _Compiler:
         #: the member the placeholder 'it' names while a rule is compiled for one member of its each-group
         self._member: str | None = None
         self._start_rule: ast.StartRule | None = None
+        #: set by _world_clauses: a user rule kept the robot out of a region the map lets it reach
+        self._pruned_by_rules = False
         self._start_region: str | None = None
         #: the inputs left out because no clause reads them: name, role and why
         self.left_out: list[dict] = []
@@ -1152,6 +1154,8 @@ class _Compiler:
                 )
             )
         reachable = self._reachable(generated["sys_init"], by_rules)
+        if by_rules:  # whether the user's rules pruned anything the map alone would keep
+            self._pruned_by_rules = reachable != self._reachable(generated["sys_init"], False)
         for a, b, door in world.connections:
             if door is None or a not in reachable or b not in reachable:
                 continue
@@ -1259,6 +1263,8 @@ class _Compiler:
         metadata = {**metadata, "left_out": self.left_out,
                     "start_region": self._start_rule.region.text if self._start_rule else self.world.start_region}
         spec = self._spec(name, metadata, generated)
+        if not self._pruned_by_rules:  # the world's clauses depend on the rules only through the regions reached
+            return spec
         pruned = (self.variables, self.parts, self.left_out)
         self.variables, self.parts, self.left_out = dict(rules[0]), {p: list(c) for p, c in rules[1].items()}, []
         unpruned = self._spec(name, metadata, self._world_clauses(by_rules=False))
