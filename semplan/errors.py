@@ -135,6 +135,15 @@ class SemplanError(Exception):
         return "\n".join(d.render() for d in self.diagnostics)
 
 
+class QuotesItsText:
+    """For a parsed input that keeps its ``text``: errors that quote the offending line under a caret."""
+
+    text: str | None
+
+    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> SemplanError:
+        return SemplanError(Diagnostic(message, span, hint=hint, source_text=self.text))
+
+
 #: the largest file read as a spec, map, scenario or controller, unless the user raises it
 DEFAULT_MAX_INPUT_MB = 50.0
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from yaml.nodes import Node, ScalarNode
 
-from semplan.errors import SemplanError, SourceSpan, read_user_file
+from semplan.errors import QuotesItsText, SourceSpan, read_user_file
 from semplan.execution.scenario import FAULTY_VERBS
 from semplan.execution.world import SimWorld
 from semplan.logic.gr1 import BoolDomain, GR1Spec
@@ -78,7 +78,7 @@ class SensorFaults:
 
 
 @dataclass(frozen=True)
-class FaultModel:
+class FaultModel(QuotesItsText):
     name: str = ""
     description: str = ""
     person: PersonModel | None = None
@@ -88,11 +88,6 @@ class FaultModel:
     horizon: float = DEFAULT_HORIZON
     path: str | None = None
     text: str | None = field(default=None, repr=False, compare=False)
-
-    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> SemplanError:
-        from semplan.errors import Diagnostic
-
-        return SemplanError(Diagnostic(message, span, hint=hint, source_text=self.text))
 
 
 def load_faults(path: str) -> FaultModel:

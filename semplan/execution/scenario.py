@@ -15,7 +15,7 @@ from pathlib import Path
 
 from yaml.nodes import Node, ScalarNode
 
-from semplan.errors import SemplanError, SourceSpan, read_user_file
+from semplan.errors import QuotesItsText, SourceSpan, read_user_file
 from semplan.execution.world import SimWorld, in_domain
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
@@ -90,7 +90,7 @@ class Fault:
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Scenario(QuotesItsText):
     name: str = ""
     description: str = ""
     person: str | None = None
@@ -102,11 +102,6 @@ class Scenario:
     faults: tuple[Fault, ...] = ()
     path: str | None = None
     text: str | None = field(default=None, repr=False, compare=False)
-
-    def error(self, span: SourceSpan | None, message: str, hint: str | None = None) -> SemplanError:
-        from semplan.errors import Diagnostic
-
-        return SemplanError(Diagnostic(message, span, hint=hint, source_text=self.text))
 
 
 def load_scenario(path: str) -> Scenario:
