@@ -177,6 +177,18 @@ def reference_realizable(spec: GR1Spec, semantics: str = "default") -> bool:
     return game.initial_ok(game.winning(), semantics)
 
 
+def assert_same_winning_region(game: ExplicitGame, solver) -> None:
+    """The solver's whole winning region (not only its verdict) equals the reference's, state by state.
+
+    ``solver`` is a ``semplan.synthesis.solver.Solver`` for the same spec; it is
+    passed in so that this module never imports the code it checks.
+    """
+    symbolic = solver.winning(record=False, stop_early=False).winning
+    bdd = solver.game.bdd
+    for state, expected in zip(game.states, game.winning()):
+        assert (bdd.let(solver.encoding.encode(state), symbolic) == bdd.true) == expected, f"state {state}"
+
+
 def controller_problems(game: ExplicitGame, controller, semantics: str) -> list[str]:
     """What is wrong with an explicit controller, judged on the explicit game (empty when nothing is).
 

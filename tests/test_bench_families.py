@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from reference_gr1 import ExplicitGame
+from reference_gr1 import ExplicitGame, assert_same_winning_region
 
 from semplan.logic.slugsin import read_slugsin
 from semplan.synthesis.solver import Solver
@@ -21,12 +21,7 @@ TINY = [("arbiter", 2), ("arbiter", 3), ("lift", 2), ("lift", 3), ("household", 
 @pytest.mark.parametrize(("family", "n"), TINY)
 def test_winning_region_matches_reference(family, n):
     spec = families()[family].generate(n).spec
-    game = ExplicitGame(spec)
-    solver = Solver(spec)
-    symbolic = solver.winning(record=False, stop_early=False).winning
-    bdd = solver.game.bdd
-    for state, expected in zip(game.states, game.winning()):
-        assert (bdd.let(solver.encoding.encode(state), symbolic) == bdd.true) == expected, f"state {state}"
+    assert_same_winning_region(ExplicitGame(spec), Solver(spec))
 
 
 @pytest.mark.parametrize("family", sorted(families()))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from reference_gr1 import ExplicitGame, controller_problems, domain_values, play_problems, reference_realizable
+from reference_gr1 import ExplicitGame, assert_same_winning_region, controller_problems, domain_values, play_problems, reference_realizable
 
 from semplan.diagnosis.rules import RuleGame
 from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
@@ -118,12 +118,7 @@ def test_verdict_matches_reference(spec):
 @given(specs())
 def test_winning_states_match_reference(spec):
     """The whole winning region, not only the verdict: a far finer comparison of the fixpoints."""
-    game = ExplicitGame(spec)
-    solver = Solver(spec)
-    symbolic = solver.winning(record=False, stop_early=False).winning
-    bdd = solver.game.bdd
-    for state, expected in zip(game.states, game.winning()):
-        assert (bdd.let(solver.encoding.encode(state), symbolic) == bdd.true) == expected, f"state {state}"
+    assert_same_winning_region(ExplicitGame(spec), Solver(spec))
 
 
 @settings(CROSSCHECK, max_examples=80)
