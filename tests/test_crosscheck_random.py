@@ -10,7 +10,14 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from reference_gr1 import ExplicitGame, assert_same_winning_region, controller_problems, domain_values, play_problems, reference_realizable
+from reference_gr1 import (
+    ExplicitGame,
+    assert_same_winning_region,
+    controller_problems,
+    domain_values,
+    play_problems,
+    reference_realizable,
+)
 
 from semplan.diagnosis.rules import RuleGame
 from semplan.logic.expr import COMPARE_OPS, FALSE, TRUE, And, Compare, Iff, Implies, Not, Or, Var, Xor
