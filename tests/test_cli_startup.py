@@ -41,6 +41,16 @@ def test_fmt_loads_the_grammar_but_no_compiler_geometry_or_solver(tmp_path):
     assert loaded & {"scipy", "shapely", "numpy", "dd", "networkx", "yaml"} == set()
 
 
+def test_check_syntax_lists_actions_without_a_primitive_without_loading_the_simulator(tmp_path):
+    spec = tmp_path / "s.spec"
+    spec.write_text("sensor s\naction wave\nif s then wave\n", encoding="utf-8")
+    code = f"from semplan.cli import main\ntry:\n    main(['check', 'syntax', {str(spec)!r}])\nexcept SystemExit:\n    pass"
+    probe = code + "\nimport sys\nprint('semplan.execution.primitives' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert "no built-in primitive for wave" in done.stdout
+    assert done.stdout.splitlines()[-1] == "False"
+
+
 def test_simulating_does_not_import_scipy_stats():
     code = "import semplan.execution.executor, semplan.motion.roadmap"
     probe = code + "\nimport sys\nprint('scipy.stats' in sys.modules)"

@@ -11,6 +11,7 @@ from semplan.execution.context import ActionContext
 from semplan.execution.coverage import coverage_lanes, free_part
 from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime
+from semplan.execution.verbs import BUILT_IN_VERBS
 from semplan.execution.world import HELD, SimWorld
 
 
@@ -24,6 +25,12 @@ def context(house, roadmap, region=None, scenario=None):
 
 def test_built_in_verbs():
     assert set(known_verbs()) >= {"move", "open", "close", "grab", "drop", "find", "clean", "stay"}
+
+
+def test_the_light_verb_list_names_exactly_the_built_in_primitives():
+    """check syntax reports actions without a primitive from BUILT_IN_VERBS, without importing the registry."""
+    built_in = {verb for verb in known_verbs() if primitive(verb).__module__ == "semplan.execution.primitives"}
+    assert BUILT_IN_VERBS == built_in
 
 
 def test_move_goes_to_the_region_and_a_closed_door_blocks(house, roadmap):

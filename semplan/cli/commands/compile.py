@@ -94,9 +94,9 @@ def summary(spec: GR1Spec) -> dict:
 
 def _without_primitive(spec: GR1Spec) -> list[str]:
     """The actions whose verb has no built-in primitive: simulate refuses them unless one is registered."""
-    from semplan.execution.primitives import primitive
+    from semplan.execution.verbs import BUILT_IN_VERBS
 
-    return [v.name for v in spec.outputs if v.role == "action" and primitive(v.verb) is None]
+    return [v.name for v in spec.outputs if v.role == "action" and v.verb not in BUILT_IN_VERBS]
 
 
 def register(main: click.Group, check: click.Group) -> None:
