@@ -100,11 +100,13 @@ def simulate(
     max_steps: int = DEFAULT_MAX_STEPS,
     sync: str = "on-completion",
     recorder=None,
+    reenter: bool = True,
 ) -> Trace:
     """Run ``strategy`` in ``floorplan`` under ``scenario`` and return the trace.
 
     This is the runtime (semplan.runtime) on the simulated house, a robot on a
-    virtual clock; ``recorder`` keeps the run as it happens (an MCAP recorder).
+    virtual clock; ``recorder`` keeps the run as it happens (an MCAP recorder);
+    ``reenter`` carries a run on from where the robot is after a failed move.
     """
     # the runtime builds on this package, so it can only be imported once this module is
     from semplan.runtime.loop import Runtime
@@ -119,4 +121,4 @@ def simulate(
     house = SimRobot(floorplan, planner, scenario, seed=seed,
                      interrupt_on_region_change=policy.interrupt_on_region_change, period=policy.period)
     labels = {"map": floorplan.path, "scenario": scenario.name, "seed": seed}
-    return Runtime(strategy, house, max_steps=max_steps, sync=sync, recorder=recorder, labels=labels).run()
+    return Runtime(strategy, house, max_steps=max_steps, sync=sync, recorder=recorder, labels=labels, reenter=reenter).run()

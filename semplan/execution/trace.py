@@ -11,6 +11,27 @@ from semplan.logic.expr import Value
 TRACE_FORMAT = "semplan-trace"
 
 
+@dataclass(frozen=True)
+class Reentry:
+    """A failed move after which the controller was re-entered where the robot really is (docs/simulation.md)."""
+
+    #: the region the controller chose for the step, where it believed the robot would be
+    believed: str | None
+    #: A(x, y) of the robot's pose after the failed move
+    actual: str | None
+    #: why the move failed
+    why: str
+    #: the controller state re-entered at, None when every state consistent with the world is losing
+    state: int | None
+
+    def to_json(self) -> dict:
+        return {"believed": self.believed, "actual": self.actual, "why": self.why, "state": self.state}
+
+    @classmethod
+    def from_json(cls, data: dict) -> "Reentry":
+        return cls(data["believed"], data["actual"], data["why"], data["state"])
+
+
 @dataclass
 class StepRecord:
     index: int
@@ -39,6 +60,8 @@ class StepRecord:
     events: list[str] = field(default_factory=list)
     #: the controller's other outputs (memory, the user's system variables), for the run monitor
     memory: dict[str, Value] = field(default_factory=dict)
+    #: set when the step's move failed and the controller was re-entered (or could not be) where the robot is
+    reentry: Reentry | None = None
 
     @property
     def moved(self) -> bool:
@@ -59,6 +82,7 @@ class StepRecord:
             "regions_crossed": self.regions_crossed,
             "crossed_at": self.crossed_at,
             "memory": self.memory,
+            "reentry": self.reentry.to_json() if self.reentry else None,
             "events": self.events,
             "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
             "times": [round(t, 3) for t in self.times],
@@ -89,6 +113,11 @@ class Trace:
     person_moves: list[tuple[float, str]] = field(default_factory=list)
     #: what the run achieved: goals reached, what it waited for, a broken guarantee (the run monitor's verdict)
     outcome: RunOutcome | None = None
+
+    @property
+    def reentries(self) -> list[Reentry]:
+        """The times the controller was re-entered where the robot really was, in order."""
+        return [s.reentry for s in self.steps if s.reentry is not None and s.reentry.state is not None]
 
     def to_json(self) -> dict:
         return {

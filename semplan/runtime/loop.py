@@ -27,7 +27,7 @@ from semplan.execution.executor import (
 from semplan.execution.monitor import RunMonitor
 from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 from semplan.execution.primitives import Outcome
-from semplan.execution.trace import StepRecord, Trace
+from semplan.execution.trace import Reentry, StepRecord, Trace
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
 from semplan.synthesis.controller import ControllerState, Strategy
 
@@ -79,6 +79,7 @@ class Runtime:
         timeouts: Mapping[str, float] | None = None,
         recorder: RunRecorder | None = None,
         labels: Mapping[str, object] | None = None,
+        reenter: bool = True,
     ):
         if sync not in SYNC_POLICIES:
             raise SemplanError(f"unknown synchronisation policy '{sync}' (known: {', '.join(SYNC_POLICIES)})")
@@ -92,6 +93,8 @@ class Runtime:
         self.recorder = recorder
         #: map, scenario and seed for the trace's header
         self.labels = dict(labels or {})
+        #: after a failed move, carry on from where the robot really is (docs/simulation.md, "Re-entry")
+        self.reenter = reenter
         self.location = location_variable(self.spec)
         self.actions = action_variables(self.spec)
         self.monitor = RunMonitor(self.spec)
@@ -190,18 +193,25 @@ class Runtime:
     def _loop(self, trace: Trace, state: ControllerState) -> None:
         #: controller states met since the robot last did anything; meeting one again means a loop of idling
         idle_states: set = set()
+        #: states re-entered at since the robot last got anything done; re-entering one again repeats a failed move
+        reentered: set = set()
+        before: ControllerState | None = None
+        believed: str | None = None
         for index in range(self.max_steps):
             self._step = index
-            record = self._execute(index, state, trace.steps[-1].location if trace.steps else None)
+            record = self._execute(index, state, believed)
             trace.steps.append(record)
+            if record.events or any(o.success and not o.no_effect and o.verb != "stay" for o in record.outcomes):
+                reentered = set()
+            stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
+            recovered, why_not = self._recover(record, stuck, before or state, reentered) if stuck else (None, "")
             if self.recorder is not None:
                 self.recorder.step(record, state)
-            stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
-            if stuck is not None:
+            if stuck is not None and recovered is None:
                 trace.stop = "blocked"
                 trace.stop_message = (
                     f"step {index}: could not {stuck.words} ({stuck.note}); the robot is in"
-                    f" {self.robot.region()} but the controller believes it is in {record.location}"
+                    f" {self.robot.region()} but the controller believes it is in {record.location}{why_not}"
                 )
                 return
             broken = self.monitor.observe_step(record)
@@ -209,6 +219,10 @@ class Runtime:
                 trace.stop = "guarantee-violated"
                 trace.stop_message = broken[0].describe()
                 return
+            if recovered is not None:
+                reentered.add(state_key(recovered))
+                before, state, believed, idle_states = state, recovered, record.actual_region, set()
+                continue
             inputs = self.robot.sense(self.spec.inputs)
             successor = self.strategy.successor(state, inputs)
             if successor is None:
@@ -216,7 +230,7 @@ class Runtime:
                 return
             idle = not (record.moved or record.events or any(o.verb != "stay" and not o.no_effect for o in record.outcomes))
             idle_states = idle_states | {state_key(state)} if idle else set()
-            state = successor
+            before, state, believed = state, successor, record.location
             if idle and state_key(state) in idle_states and self.robot.quiet():
                 trace.stop = "settled"
                 trace.stop_message = (
@@ -224,6 +238,41 @@ class Runtime:
                     " and no scripted event is pending"
                 )
                 return
+
+    def _recover(
+        self, record: StepRecord, stuck: Outcome, before: ControllerState, reentered: set
+    ) -> tuple[ControllerState | None, str]:
+        """After the failed move of ``record``: the state to carry on from, or None and why not (for the stop line).
+
+        The failed step did not happen in the world: the robot stands in A(x, y)
+        of its pose and did nothing. So the controller is re-entered at the
+        state before the step (``before``: its memory and the goal it pursued)
+        with the robot's actual region, the sensors as sampled now and every
+        action off, if that state is winning (docs/simulation.md, "Re-entry").
+        The step records the re-entry, or the attempt, in ``record.reentry``.
+        """
+        if not self.reenter:
+            return None, ""
+        reenter = getattr(self.strategy, "reenter", None)
+        if reenter is None:
+            return None, "; this controller offers no re-entry (a Strategy without reenter), so the run cannot continue"
+        actual = self.robot.region()
+        if actual is None:
+            record.reentry = Reentry(record.location, None, stuck.note, None)
+            return None, "; its pose lies in no region of the map, so the controller cannot continue from there"
+        inputs = self.robot.sense(self.spec.inputs)
+        values = {**before.values, **inputs, self.location.name: actual, **{v.name: False for v in self.actions}}
+        state = reenter(values, before.goal)
+        if state is not None and state_key(state) in reentered and self.robot.quiet():
+            record.reentry = Reentry(record.location, actual, stuck.note, None)
+            return None, (f"; the controller was re-entered in {actual} in this same state before and nothing has"
+                          " changed since, so it would choose the same move again")
+        record.reentry = Reentry(record.location, actual, stuck.note, None if state is None else state.id)
+        if state is None:
+            return None, (f"; the controller cannot continue from where the robot is: with the robot in {actual}"
+                          f" and the sensors as they are now ({describe_inputs(inputs)}), every state is losing")
+        record.words += f"; re-entered in {actual}"
+        return state, ""
 
     def _execute(self, index: int, state: ControllerState, believed: str | None) -> StepRecord:
         """Carry out one controller state; ``believed`` is where the previous state put the robot."""
@@ -313,8 +362,7 @@ class Runtime:
             names = "; ".join(f"'{c.text}'" + (f" ({c.origin})" if c.origin else "") for c in broken)
             trace.stop_message = f"{when}, the environment broke the assumption {names}"
         else:
-            readings = ", ".join(f"{k}={v}" for k, v in (nxt or current).items())
-            trace.stop_message = f"{when}, the controller has no move for the sensor readings {readings}"
+            trace.stop_message = f"{when}, the controller has no move for the sensor readings {describe_inputs(nxt or current)}"
 
 
 def action_words(verb: str, target: str | None, region: str | None) -> str:
@@ -332,6 +380,10 @@ def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str 
         status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
         status.blocked_by, status.interrupted_in, status.no_effect, verb, target,
     )
+
+
+def describe_inputs(inputs: Mapping[str, object]) -> str:
+    return ", ".join(f"{k}={v}" for k, v in inputs.items())
 
 
 def state_key(state: ControllerState) -> tuple:

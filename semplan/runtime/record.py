@@ -19,7 +19,7 @@ from pathlib import Path
 from semplan.errors import SemplanError, SourceSpan, read_user_file
 from semplan.execution.monitor import RunOutcome, Tally, Violation
 from semplan.execution.primitives import Outcome
-from semplan.execution.trace import StepRecord, Trace
+from semplan.execution.trace import Reentry, StepRecord, Trace
 from semplan.logic.expr import TRUE
 from semplan.logic.gr1 import Clause
 from semplan.synthesis.controller import ControllerState
@@ -158,6 +158,7 @@ def trace_from_json(data: dict) -> Trace:
             sensors=s["sensors"], words=s["words"], outcomes=[_outcome(o) for o in s["outcomes"]],
             path=[tuple(p) for p in s["path"]], times=s["times"], regions_crossed=s["regions_crossed"],
             crossed_at=s["crossed_at"], events=s["events"], memory=s["memory"],
+            reentry=Reentry.from_json(s["reentry"]) if s.get("reentry") else None,
         )
         for s in data["steps"]
     ]

@@ -37,6 +37,10 @@ class Strategy(Protocol):
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None: ...
 
+    def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
+        """A winning state agreeing with ``values`` that pursues goal ``mode``, or None (docs/simulation.md, "Re-entry")."""
+        ...
+
 
 def _matches(values: Mapping[str, Value], inputs: Mapping[str, Value]) -> bool:
     return all(values.get(k) == v for k, v in inputs.items())
@@ -78,6 +82,15 @@ class ExplicitController:
             if _matches(self.state(sid).values, wanted):
                 return self.state(sid)
         return None
+
+    def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
+        """The first of the machine's states that agrees with ``values`` and pursues goal ``mode``, or None.
+
+        The machine holds only the states reachable under its strategy, all of
+        them winning; a winning state it never reaches is not among them (the
+        symbolic strategy has every one).
+        """
+        return next((s for s in self.states if s.goal == mode and _matches(s.values, values)), None)
 
     # -- serialisation -------------------------------------------------------------
 

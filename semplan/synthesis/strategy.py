@@ -255,10 +255,19 @@ class SymbolicStrategy:
     def initial_bits(self, given_bits: Mapping[str, bool]) -> dict[str, bool] | None:
         """A lazy initial state agreeing with ``given_bits`` (inputs, maybe some outputs)."""
         bdd = self.bdd
-        game = self.game
-        if bdd.let(dict(given_bits), bdd.exist(game.outputs, self.env_init)) == bdd.false:
+        if bdd.let(dict(given_bits), bdd.exist(self.game.outputs, self.env_init)) == bdd.false:
             return None
-        options = bdd.let(dict(given_bits), self.initial_states)
+        return self.state_bits_in(self.initial_states, given_bits)
+
+    def state_bits_in(self, states, given_bits: Mapping[str, bool]) -> dict[str, bool] | None:
+        """A state of ``states`` (a BDD over current bits) agreeing with ``given_bits``, or None.
+
+        Inputs not given are false; outputs not given are chosen lazily (false
+        wherever possible, bit by bit), as for an initial state.
+        """
+        bdd = self.bdd
+        game = self.game
+        options = bdd.let(dict(given_bits), states)
         if options == bdd.false:
             return None
         free_inputs = {n: False for n in game.inputs if n not in given_bits}
@@ -288,6 +297,20 @@ class SymbolicStrategy:
     def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
         bits = self.initial_bits(self._encode(inputs))
         return None if bits is None else self.make_state(bits, 0)
+
+    def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
+        """A winning state agreeing with ``values`` that pursues goal ``mode``; None when every such state is losing.
+
+        For a robot found elsewhere than the controller believes (a move that
+        failed half-way): the runtime gives what is true, and the strategy
+        carries on from there as from any of its states. Every state of the
+        winning region is winning for every goal (it is the fixpoint of all
+        of them), so ``mode`` only says which goal the strategy pursues next.
+        """
+        if not 0 <= mode < len(self.goals):
+            raise SemplanError(f"goal {mode} out of range: the strategy has {len(self.goals)} goals")
+        bits = self.state_bits_in(self.winning, self._encode(values))
+        return None if bits is None else self.make_state(bits, mode)
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
         input_names = [v.name for v in self.spec.inputs]

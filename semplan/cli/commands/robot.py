@@ -8,6 +8,7 @@ import threading
 import click
 
 from semplan.cli.commands.diagnose import strict_option
+from semplan.cli.commands.simulate import reenter_option
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     OutputFiles,
@@ -38,10 +39,11 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
+    @reenter_option
     @strict_option
     @json_option
     @user_errors
-    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, strict, as_json):
+    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, reenter, strict, as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
 
         Ctrl-C cancels the running action, stops the robot and completes the
@@ -76,7 +78,7 @@ def register(main: click.Group, check: click.Group) -> None:
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:
             runtime = Runtime(strategy, robot, max_steps=max_steps, sync=sync, timeouts=timeouts, recorder=recorder,
-                              labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0})
+                              labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0}, reenter=reenter)
             trace = runtime.run()
         finally:
             robot.close()

@@ -22,6 +22,13 @@ from semplan.cli.common import (
 )
 from semplan.errors import Diagnostic, SemplanError
 
+reenter_option = click.option(
+    "--reenter/--no-reenter", default=True, show_default=True,
+    help="After a failed move, carry on from where the robot really is when that state is winning; "
+         "--no-reenter stops the run as blocked (docs/simulation.md).",
+)
+
+
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
@@ -42,11 +49,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @click.option("--no-verify", "skip_verify", is_flag=True, help="Run a --controller without checking it against the spec first (says so loudly).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP (docs/robots.md).")
+    @reenter_option
     @strict_option
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
-                 skip_verify, record_path, strict, as_json):
+                 skip_verify, record_path, reenter, strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given; a given
@@ -77,7 +85,8 @@ def register(main: click.Group, check: click.Group) -> None:
         vacuity = vacuity_gate(gr1, "default", strict, as_json, getattr(strategy, "solver", None))
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
-        trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder)
+        trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder,
+                               reenter=reenter)
         pictures = {}
         if render_path:
             pictures[render_path] = _picture(render_path, floorplan, trace, roadmap if show_roadmap else None)
