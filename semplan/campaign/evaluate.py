@@ -37,6 +37,8 @@ class RunVerdict:
     violations: list[tuple[str, str | None]] = field(default_factory=list)
     #: environment assumptions the generated world broke (the run is excused)
     assumptions: list[tuple[str, str | None]] = field(default_factory=list)
+    #: how often the controller was re-entered where the robot really was after a failed move
+    reentries: int = 0
 
     @property
     def excused(self) -> bool:
@@ -56,6 +58,7 @@ class RunVerdict:
             "task_time": None if self.task_time is None else round(self.task_time, 3),
             "violations": [list(v) for v in self.violations],
             "assumptions": [list(a) for a in self.assumptions],
+            "reentries": self.reentries,
             "success": self.success,
             "excused": self.excused,
         }
@@ -77,4 +80,5 @@ def evaluate_run(spec: GR1Spec, trace: Trace) -> RunVerdict:
         violations=[(violation.clause.text, str(violation.clause.origin) if violation.clause.origin else None)]
         if violation else [],
         assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated],
+        reentries=len(trace.reentries),
     )

@@ -39,13 +39,16 @@ def _runs(n: int) -> str:
 
 def headline(summary: CampaignSummary) -> str:
     low, high = summary.interval
+    reentered = (f"; {_runs(summary.runs_reentered)} carried on after a failed move"
+                 f" ({summary.reentries} re-entr{'y' if summary.reentries == 1 else 'ies'})" if summary.reentries else "")
     if summary.counted == 0:
-        return f"{_runs(summary.runs)}, none counted: the world broke an assumption in every run"
+        return f"{_runs(summary.runs)}, none counted: the world broke an assumption in every run{reentered}"
     return (
         f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
         f" 95 % confidence {_percent(low)} to {_percent(high)}"
         + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world)"
            if summary.runs > summary.counted else "")
+        + reentered
     )
 
 

@@ -56,6 +56,9 @@ class CampaignSummary:
     goals_reached: list[int]
     goals_mean: list[float]
     worst: list[dict]
+    #: runs in which the controller was re-entered after a failed move, and re-entries in all (docs/simulation.md)
+    runs_reentered: int = 0
+    reentries: int = 0
 
     @property
     def rate(self) -> float | None:
@@ -79,6 +82,8 @@ class CampaignSummary:
             "success_rate": self.rate,
             "confidence_95": list(self.interval),
             "stops": self.stops,
+            "runs_reentered": self.runs_reentered,
+            "reentries": self.reentries,
             "task_time": self.time_stats(),
             "goals": [{**goal, "runs_reached": n, "mean_times": round(m, 3)}
                       for goal, n, m in zip(goals, self.goals_reached, self.goals_mean)],
@@ -109,4 +114,7 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
         goals_mean=[sum(r["goal_counts"][i] for r in counted) / len(counted) if counted else 0.0 for i in range(goals)],
         worst=sorted(counted, key=badness)[:worst],
+        # records written before re-entry existed have no count
+        runs_reentered=sum(1 for r in records if r.get("reentries", 0)),
+        reentries=sum(r.get("reentries", 0) for r in records),
     )
