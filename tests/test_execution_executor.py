@@ -124,14 +124,21 @@ def test_a_controller_that_starts_elsewhere_places_the_robot_there(house, roadma
     assert trace.steps[0].actual_region == "kitchen"
 
 
-def test_door_closed_in_front_of_the_robot_stops_the_run(house, roadmap):
+def test_door_closed_in_front_of_the_robot_stops_the_run_without_reentry(house, roadmap):
     # the robot drives to the door and opens it by t=4.8 s, sets off for the kitchen at t=5.8 s;
-    # a moment later the door shuts in its face
-    trace = run(house, roadmap, "events:\n  - when: {at_time: 6.0}\n    close: bedroom_door\n")
+    # a moment later the door shuts in its face (tests/test_execution_reentry.py: the run carries on)
+    trace = run(house, roadmap, "events:\n  - when: {at_time: 6.0}\n    close: bedroom_door\n", reenter=False)
     assert trace.stop == "blocked"
     assert "bedroom_door closed in the way" in trace.stop_message
+    assert trace.stop_message.endswith("but the controller believes it is in kitchen") and trace.reentries == []
     last = trace.steps[-1]
     assert last.location == "kitchen" and last.actual_region == "bedroom"
     door = house.door("bedroom_door").opening
     # it stopped with its body just short of the door
     assert house.robot.radius <= door.distance(Point(last.path[-1])) < house.robot.radius + 0.1
+
+
+def test_a_strategy_that_cannot_reenter_stops_blocked_and_says_so(house, roadmap):
+    """A Strategy of the user's without ``reenter`` (this one) cannot carry on from where the robot is."""
+    trace = run(house, roadmap, "events:\n  - when: {at_time: 6.0}\n    close: bedroom_door\n")
+    assert trace.stop == "blocked" and "offers no re-entry" in trace.stop_message

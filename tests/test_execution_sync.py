@@ -189,4 +189,6 @@ def test_a_move_that_needs_a_third_region_fails_with_the_reason(tmp_path):
     trace = simulate(strategy, floorplan, roadmap, None, max_steps=8)
     assert trace.stop == "blocked" and not in_porch(floorplan, trace)
     assert "passes through porch, which the controller did not choose" in trace.stop_message
+    # re-entered in west once; the controller chose the same move again, and nothing had changed
+    assert len(trace.reentries) == 1 and "in this same state before and nothing has changed" in trace.stop_message
     assert trace.outcome.exit_code == 1
