@@ -157,3 +157,14 @@ def test_a_campaign_succeeds_more_often_with_reentry_and_counts_the_reentries(ho
     assert off.runs_reentered == off.reentries == 0
     assert f"{on.runs_reentered} runs carried on after a failed move" in headline(on)
     assert on.to_json([])["runs_reentered"] == on.runs_reentered
+
+
+def test_a_controller_cut_to_the_inputs_of_a_run_with_a_reentry_can_still_reenter(tmp_path):
+    """`synth --inputs-from` follows the whole run, the re-entry and what comes after it included."""
+    cli = CliRunner()
+    controller = str(tmp_path / "cut.json")
+    made = cli.invoke(main, ["synth", BEER, "--inputs-from", SHUT_IN_FRONT, "-o", controller])
+    assert made.exit_code == 0, made.output
+    ran = cli.invoke(main, ["simulate", BEER, "--controller", controller, "--no-verify", "--scenario", SHUT_IN_FRONT, "--json"])
+    trace = json.loads(ran.stdout)["trace"]
+    assert ran.exit_code == 0 and trace["outcome"]["task"] == "done" and any(s["reentry"] for s in trace["steps"])

@@ -27,13 +27,20 @@ def beer():
 
 @pytest.fixture(autouse=True)
 def fresh_toy():
-    """Every test starts with the toy robot's doors as the map has them and no stop seen."""
+    reset_toy()
+
+
+def reset_toy():
+    """Every test starts with the toy robot's doors as the map has them, in the bedroom, and no stop seen."""
     toyrobot.OPENED.clear()
     toyrobot.OPENED.add("bathroom_door")
     toyrobot.STOPS.clear()
+    toyrobot.POSE[0] = toyrobot.START
+    toyrobot.FAILING_DRIVES[0] = 0
 
 
-def robot_file(tmp_path, open_handler="toyrobot:open_door", sensor="toyrobot:read", extra="", timeouts="call: 0.5"):
+def robot_file(tmp_path, open_handler="toyrobot:open_door", sensor="toyrobot:read", extra="", timeouts="call: 0.5",
+               move="toyrobot:open_door"):
     text = f"""format: 1
 name: toy
 map: {ROOT / 'maps' / 'house.yaml'}
@@ -45,7 +52,7 @@ sensors:
   bathroom_door_open: toyrobot:read
   fridge_door_open: toyrobot:read
 actions:
-  move: toyrobot:open_door
+  move: {move}
   open: {open_handler}
   grab beer: toyrobot:open_door
 {extra}timeouts:
@@ -193,3 +200,21 @@ def test_a_robot_class_registered_under_the_entry_points_serves_plugin_handlers(
     assert trace.stop == "max-steps", trace.stop_message
     assert trace.steps[1].actions == ["open bedroom_door"] and trace.steps[2].sensors["bedroom_door_open"] is True
     assert toyrobot.STOPS[-1] == -1.0  # closed after it was stopped
+
+
+def test_a_move_the_robot_reports_failed_is_reentered_where_the_robot_says_it_is(beer, tmp_path):
+    """The robot's handler says the move failed and its pose is still in the bedroom: the run carries on from there."""
+    from semplan.world.loader import load_floorplan
+
+    house = load_floorplan(str(ROOT / "maps" / "house.yaml"))
+    toyrobot.POINTS.update({r: house.free_point_in_region(r) for r in house.region_names})
+    toyrobot.FAILING_DRIVES[0] = 1
+    path, text = robot_file(tmp_path, move="toyrobot:drive")
+    trace = run(beer, path, text, max_steps=7)
+    assert trace.stop == "max-steps", trace.stop_message
+    [reentry] = trace.reentries
+    assert (reentry.believed, reentry.actual) == ("kitchen", "bedroom") and "reported failure" in reentry.why
+    assert any(s.location == s.actual_region == "kitchen" for s in trace.steps)  # the second try got there
+    reset_toy()
+    toyrobot.FAILING_DRIVES[0] = 1
+    assert run(beer, path, text, max_steps=7, reenter=False).stop == "blocked"

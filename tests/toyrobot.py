@@ -14,8 +14,24 @@ STOPS: list[float] = []
 OPENED: set[str] = {"bathroom_door"}
 
 
+#: where the robot stands (the bedroom), and where ``drive`` puts it in each region (filled in by a test)
+START = (2.5, 5.0)
+POSE = [START]
+POINTS: dict[str, tuple[float, float]] = {}
+#: how many more calls of ``drive`` fail, leaving the robot where it is
+FAILING_DRIVES = [0]
+
+
 def pose():
-    return (2.5, 5.0)
+    return POSE[0]
+
+
+def drive(verb, target):
+    """A move that fails (the robot stays put) while FAILING_DRIVES lasts, else arrives at POINTS[target]."""
+    if FAILING_DRIVES[0] > 0:
+        FAILING_DRIVES[0] -= 1
+        return False
+    POSE[0] = POINTS[target]
 
 
 def read(name):

@@ -276,3 +276,8 @@ class RecordingStrategy:
     def successor(self, state, inputs):
         self.seen.append(dict(inputs))
         return self.strategy.successor(state, inputs)
+
+    def reenter(self, values, mode):
+        """A re-entry after a failed move (docs/simulation.md): its inputs are among those the run hands over."""
+        self.seen.append({v.name: values[v.name] for v in self.spec.inputs})
+        return self.strategy.reenter(values, mode)
