@@ -68,6 +68,19 @@ def test_the_door_shut_in_front_is_opened_again_and_the_task_is_done(beer, house
     assert effective(trace)[:2] == ["open bedroom_door", "open bedroom_door"]
 
 
+def test_the_table_shows_the_reentry_whole_on_80_columns(beer, house):
+    """The blocked step's location is wide ("kitchen (in bedroom)"): no column may be cropped for it."""
+    trace = shut_in_front(beer, house)
+    narrow = Console(width=80, record=True, file=io.StringIO())
+    narrow.print(trace_table(trace))
+    lines = narrow.export_text().splitlines()
+    assert max(len(line) for line in lines) <= 80
+    shown = {w for line in lines for w in line.split()}
+    for step in trace.steps:
+        assert set(step.words.split()) <= shown, step.words
+    assert "re-entered" in shown
+
+
 def test_with_reentry_off_the_run_ends_blocked(beer, house):
     trace = shut_in_front(beer, house, reenter=False)
     assert trace.stop == "blocked" and trace.outcome.task == "derailed"

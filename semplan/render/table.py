@@ -65,10 +65,12 @@ def trace_table(trace) -> Table:
         ("step", "bold", None), ("t (s)", None, None), ("location", "cyan", None),
         ("actions", "magenta", ACTION_WIDTH), ("sensors", None, SENSOR_WIDTH), ("what happened", "green", None),
     )):
-        # the longest name in the column, so rich breaks the cell between names rather than inside one
-        longest = max((len(word) for row in rows for word in row[number].split()), default=0)
+        # a capped column gets a fixed width, its widest cell up to the cap: when a wide location ("kitchen (in
+        # bedroom)") makes rich shrink the table, it then shrinks only the free columns; cutting a capped column
+        # below its longest name made the table wider than the terminal, and its last column was cropped
+        widest = max((len(line) for row in rows for line in row[number].splitlines()), default=0)
         table.add_column(column, style=style, justify="right" if number < 2 else "left", overflow="fold",
-                         min_width=min(longest, cap) if cap else None, max_width=cap)
+                         width=max(min(widest, cap), len(column)) if cap else None)
     for row in rows:
         table.add_row(*row)
     return table
