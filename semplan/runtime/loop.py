@@ -6,7 +6,9 @@ sensors are sampled and the controller is asked for its next state. While an
 action runs the runtime polls it, records what the robot observes, applies the
 synchronisation policy (cancelling a move that entered another region, or
 that outlasted the sampling period), and cancels an action that outlasts its
-timeout. A broken environment assumption, a robot fault or Ctrl-C end the run
+timeout. After a move that failed, the controller is re-entered where the
+robot really is, when that state is winning (docs/simulation.md, "Re-entry
+after a failed move"). A broken environment assumption, a robot fault or Ctrl-C end the run
 with the robot stopped and the reason in the trace (docs/robots.md).
 """
 
@@ -193,18 +195,12 @@ class Runtime:
     def _loop(self, trace: Trace, state: ControllerState) -> None:
         #: controller states met since the robot last did anything; meeting one again means a loop of idling
         idle_states: set = set()
-        #: states re-entered at since the robot last got anything done; re-entering one again repeats a failed move
-        reentered: set = set()
-        before: ControllerState | None = None
-        believed: str | None = None
         for index in range(self.max_steps):
             self._step = index
-            record = self._execute(index, state, believed)
+            record = self._execute(index, state, trace.steps[-1].location if trace.steps else None)
             trace.steps.append(record)
-            if record.events or any(o.success and not o.no_effect and o.verb != "stay" for o in record.outcomes):
-                reentered = set()
             stuck = next((o for o in record.outcomes if o.verb == "move" and not o.success and not o.interrupted_in), None)
-            recovered, why_not = self._recover(record, stuck, before or state, reentered) if stuck else (None, "")
+            recovered, why_not = self._recover(trace, stuck, state) if stuck is not None else (None, "")
             if self.recorder is not None:
                 self.recorder.step(record, state)
             if stuck is not None and recovered is None:
@@ -220,8 +216,7 @@ class Runtime:
                 trace.stop_message = broken[0].describe()
                 return
             if recovered is not None:
-                reentered.add(state_key(recovered))
-                before, state, believed, idle_states = state, recovered, record.actual_region, set()
+                state, idle_states = recovered, set()
                 continue
             inputs = self.robot.sense(self.spec.inputs)
             successor = self.strategy.successor(state, inputs)
@@ -230,7 +225,7 @@ class Runtime:
                 return
             idle = not (record.moved or record.events or any(o.verb != "stay" and not o.no_effect for o in record.outcomes))
             idle_states = idle_states | {state_key(state)} if idle else set()
-            before, state, believed = state, successor, record.location
+            state = successor
             if idle and state_key(state) in idle_states and self.robot.quiet():
                 trace.stop = "settled"
                 trace.stop_message = (
@@ -239,40 +234,42 @@ class Runtime:
                 )
                 return
 
-    def _recover(
-        self, record: StepRecord, stuck: Outcome, before: ControllerState, reentered: set
-    ) -> tuple[ControllerState | None, str]:
-        """After the failed move of ``record``: the state to carry on from, or None and why not (for the stop line).
+    def _recover(self, trace: Trace, stuck: Outcome, state: ControllerState) -> tuple[ControllerState | None, str]:
+        """After the failed move of the last step (``state``'s): the state to carry on from, or None and why not.
 
         The failed step did not happen in the world: the robot stands in A(x, y)
-        of its pose and did nothing. So the controller is re-entered at the
-        state before the step (``before``: its memory and the goal it pursued)
-        with the robot's actual region, the sensors as sampled now and every
-        action off, if that state is winning (docs/simulation.md, "Re-entry").
-        The step records the re-entry, or the attempt, in ``record.reentry``.
+        of its pose and did nothing. So the controller is re-entered with the
+        memory and the goal of the step before (what it was when it chose the
+        move), the robot's actual region, the sensors as sampled now and every
+        action off, if that state is winning (docs/simulation.md, "Re-entry
+        after a failed move"). The step records the re-entry, or the attempt,
+        in its ``reentry``; why not is said after the stop line.
         """
         if not self.reenter:
             return None, ""
         reenter = getattr(self.strategy, "reenter", None)
         if reenter is None:
             return None, "; this controller offers no re-entry (a Strategy without reenter), so the run cannot continue"
+        record = trace.steps[-1]
+        before = trace.steps[-2] if len(trace.steps) > 1 else record
         actual = self.robot.region()
         if actual is None:
             record.reentry = Reentry(record.location, None, stuck.note, None)
             return None, "; its pose lies in no region of the map, so the controller cannot continue from there"
         inputs = self.robot.sense(self.spec.inputs)
-        values = {**before.values, **inputs, self.location.name: actual, **{v.name: False for v in self.actions}}
-        state = reenter(values, before.goal)
-        if state is not None and state_key(state) in reentered and self.robot.quiet():
+        values = {**state.values, **before.memory, **inputs, self.location.name: actual,
+                  **{v.name: False for v in self.actions}}
+        found = reenter(values, before.goal)
+        if found is not None and found.id in reentered_since_progress(trace) and self.robot.quiet():
             record.reentry = Reentry(record.location, actual, stuck.note, None)
             return None, (f"; the controller was re-entered in {actual} in this same state before and nothing has"
                           " changed since, so it would choose the same move again")
-        record.reentry = Reentry(record.location, actual, stuck.note, None if state is None else state.id)
-        if state is None:
+        record.reentry = Reentry(record.location, actual, stuck.note, None if found is None else found.id)
+        if found is None:
             return None, (f"; the controller cannot continue from where the robot is: with the robot in {actual}"
                           f" and the sensors as they are now ({describe_inputs(inputs)}), every state is losing")
         record.words += f"; re-entered in {actual}"
-        return state, ""
+        return found, ""
 
     def _execute(self, index: int, state: ControllerState, believed: str | None) -> StepRecord:
         """Carry out one controller state; ``believed`` is where the previous state put the robot."""
@@ -380,6 +377,17 @@ def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str 
         status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
         status.blocked_by, status.interrupted_in, status.no_effect, verb, target,
     )
+
+
+def reentered_since_progress(trace: Trace) -> set[int]:
+    """The states re-entered at since the robot last got anything done (an action that took effect, an event)."""
+    states: set[int] = set()
+    for step in reversed(trace.steps):
+        if step.events or any(o.success and not o.no_effect and o.verb != "stay" for o in step.outcomes):
+            break
+        if step.reentry is not None and step.reentry.state is not None:
+            states.add(step.reentry.state)
+    return states
 
 
 def describe_inputs(inputs: Mapping[str, object]) -> str:
