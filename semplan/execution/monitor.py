@@ -37,6 +37,8 @@ class Moment:
     values: Mapping[str, Value]
     point: tuple[float, float]
     time: float
+    #: the inputs the controller had a late report of at this moment (the values above are the world's)
+    stale: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True)
@@ -48,12 +50,16 @@ class Violation:
     point: tuple[float, float]
     time: float
     region: str | None
+    #: the rule held on what the controller was told: it broke only because these inputs reached it late
+    late: tuple[str, ...] = ()
 
     def describe(self) -> str:
         where = f" ({self.clause.origin})" if self.clause.origin else ""
         x, y = self.point
+        cause = (f"; it held on what the controller was told: the robot reported {', '.join(self.late)} late"
+                 if self.late else "")
         return (f"step {self.step}: the robot broke '{self.clause.text}'{where} at ({x:.2f}, {y:.2f})"
-                f" in {self.region}, t={self.time:.1f}s")
+                f" in {self.region}, t={self.time:.1f}s{cause}")
 
     def to_json(self) -> dict:
         return {
@@ -63,6 +69,7 @@ class Violation:
             "point": [round(self.point[0], 4), round(self.point[1], 4)],
             "time": round(self.time, 3),
             "region": self.region,
+            **({"late": list(self.late)} if self.late else {}),
         }
 
 
@@ -124,13 +131,18 @@ class RunOutcome:
         }
 
 
-def moments(spec: GR1Spec, record) -> list[Moment]:
+def moments(spec: GR1Spec, record, told: bool = False) -> list[Moment]:
     """The moments of one step: one per region entered, the last one with the actions that succeeded.
 
     A step in which the robot entered no region is one moment where it stands.
-    Inputs are those the controller saw for the step; memory is the controller's.
+    Inputs are the world's when the step was chosen: those the controller saw,
+    with the late reports put right (``record.late``); with ``told``, what the
+    controller was told. Memory is the controller's.
     """
     base = dict(record.sensors) | dict(record.memory)
+    if not told:
+        base |= record.late
+    stale = frozenset(record.late)
     location = next((v.name for v in spec.variables if v.role == "location"), None)
     actions = [v for v in spec.variables if v.role == "action"]
     done = {(o.verb, o.target) for o in record.outcomes if o.success}
@@ -145,7 +157,7 @@ def moments(spec: GR1Spec, record) -> list[Moment]:
         if last:
             values |= {v.name: (v.verb, v.target) in done for v in actions}
         index = len(record.path) - 1 if last and done else at
-        found.append(Moment(record.index, values, tuple(record.path[index]), record.times[index]))
+        found.append(Moment(record.index, values, tuple(record.path[index]), record.times[index], stale))
     return found
 
 
@@ -161,21 +173,27 @@ class RunMonitor:
         self.fairness = [Tally(c) for c in spec.env_liveness]
         self.violations: list[Violation] = []
         self._last: Moment | None = None
+        #: the last moment as the controller was told it (the same object as ``_last`` when nothing was late)
+        self._last_told: Moment | None = None
 
     def observe_step(self, record) -> list[Violation]:
         """Check one step; the violations it found (also kept in ``violations``)."""
         found = []
-        for moment in moments(self.spec, record):
-            found += self.observe(moment)
+        told = moments(self.spec, record, told=True) if record.late else None
+        for number, moment in enumerate(moments(self.spec, record)):
+            found += self.observe(moment, told[number] if told else None)
         return found
 
-    def observe(self, moment: Moment) -> list[Violation]:
+    def observe(self, moment: Moment, told: Moment | None = None) -> list[Violation]:
+        """Check one moment of the world; ``told`` is the same moment as the controller was told it, when they differ."""
         previous, self._last = self._last, moment
+        told_before, self._last_told = self._last_told, told or moment
         if previous is None:
             broken = [c for c in self.spec.sys_init if self._false(c, moment.values, None)]
         else:
             broken = [c for c in self.spec.sys_safety if self._false(c, previous.values, moment.values)]
-        found = [Violation(c, moment.step, moment.point, moment.time, moment.values.get(self.location)) for c in broken]
+        found = [Violation(c, moment.step, moment.point, moment.time, moment.values.get(self.location),
+                           self._late_cause(c, previous, moment, told_before, told or moment)) for c in broken]
         self.violations += found
         for tally in self.goals + self.fairness:
             if has_primed(tally.clause.formula):
@@ -184,6 +202,17 @@ class RunMonitor:
                 holds = not self._false(tally.clause, moment.values, None)
             tally.note(holds, moment)
         return found
+
+    def _late_cause(self, clause: Clause, previous: Moment | None, moment: Moment, told_before: Moment | None,
+                    told: Moment) -> tuple[str, ...]:
+        """The inputs reported late, when ``clause`` holds on what the controller was told; else ()."""
+        if told is moment and told_before is previous:
+            return ()
+        if previous is None:
+            holds = not self._false(clause, told.values, None)
+        else:
+            holds = not self._false(clause, told_before.values, told.values)
+        return tuple(sorted(moment.stale | (previous.stale if previous else frozenset()))) if holds else ()
 
     def _false(self, clause: Clause, current: Mapping[str, Value], nxt: Mapping[str, Value] | None) -> bool:
         """False for sure; a clause about values the run does not know is not judged."""

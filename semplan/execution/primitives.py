@@ -48,6 +48,8 @@ class Outcome:
     #: the primitive's verb and target; the executor fills them in
     verb: str = ""
     target: str | None = None
+    #: seconds the action was held up before it began (a scenario's delay)
+    delay: float = 0.0
 
     def describe(self) -> str:
         """The words, with why it failed or why it changed nothing."""
@@ -57,7 +59,7 @@ class Outcome:
 
     def to_json(self) -> dict:
         data = {"verb": self.verb, "target": self.target, "success": self.success, "words": self.words}
-        for key in ("note", "blocked_by", "interrupted_in", "no_effect"):
+        for key in ("note", "blocked_by", "interrupted_in", "no_effect", "delay"):
             if getattr(self, key):
                 data[key] = getattr(self, key)
         return data

@@ -26,6 +26,10 @@ TRIGGERS = ("at_time", "at_step", "after_passing", "robot_enters", "robot_leaves
 EFFECTS = ("close", "open", "set", "move_object", "move_person")
 #: actions a fault can make fail: on objects, and on doors and containers
 FAULTY_VERBS = ("grab", "drop", "open", "close")
+#: the target of a delay on every move, whatever region it goes to
+ANY_MOVE = "any"
+#: what a delay says besides the action it holds up
+DELAY_KEYS = ("seconds", "attempts", "at_steps")
 
 
 @dataclass(frozen=True)
@@ -90,6 +94,35 @@ class Fault:
 
 
 @dataclass(frozen=True)
+class Delay:
+    """``verb target`` takes ``seconds`` longer: at every attempt, or at the given ``attempts`` (counted from 1),
+    or at attempts made in the given steps; ``move any`` holds up every move."""
+
+    verb: str
+    target: str
+    seconds: float
+    attempts: tuple[int, ...] | None = None
+    at_steps: tuple[int, ...] | None = None
+    span: SourceSpan | None = None
+
+    def holds_up(self, attempt: int, step: int) -> bool:
+        if self.attempts is not None:
+            return attempt in self.attempts
+        return self.at_steps is None or step in self.at_steps
+
+
+@dataclass(frozen=True)
+class LateReport:
+    """Changes of the input ``sensor`` reach the controller ``steps_late`` samplings after they happened:
+    every change, or the given ``changes`` (counted from 1)."""
+
+    sensor: str
+    steps_late: int
+    changes: tuple[int, ...] | None = None
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
 class Scenario(QuotesItsText):
     name: str = ""
     description: str = ""
@@ -100,6 +133,8 @@ class Scenario(QuotesItsText):
     sensor_spans: dict[str, SourceSpan] = field(default_factory=dict)
     events: tuple[Event, ...] = ()
     faults: tuple[Fault, ...] = ()
+    delays: tuple[Delay, ...] = ()
+    late_reports: tuple[LateReport, ...] = ()
     path: str | None = None
     text: str | None = field(default=None, repr=False, compare=False)
 
@@ -114,7 +149,8 @@ def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:
     root = src.compose()
     if root is None:
         return Scenario(path=filename, text=text)
-    top = src.mapping(root, "the scenario", ("name", "description", "person", "sensors", "events", "faults"))
+    top = src.mapping(root, "the scenario",
+                      ("name", "description", "person", "sensors", "events", "faults", "delays", "late_reports"))
     person = src.string(top["person"], "person") if "person" in top else None
     sensors: dict[str, Value] = {}
     sensor_spans: dict[str, SourceSpan] = {}
@@ -124,6 +160,8 @@ def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:
             sensor_spans[name] = src.span(key_node)
     events = tuple(_event(src, node, i) for i, node in enumerate(src.sequence(top["events"], "events"))) if "events" in top else ()
     faults = tuple(_fault(src, node) for node in src.sequence(top["faults"], "faults")) if "faults" in top else ()
+    delays = tuple(_delay(src, node) for node in src.sequence(top["delays"], "delays")) if "delays" in top else ()
+    late = tuple(_late(src, node) for node in src.sequence(top["late_reports"], "late_reports")) if "late_reports" in top else ()
     return Scenario(
         name=src.string(top["name"], "name") if "name" in top else Path(filename).stem,
         description=src.string(top["description"], "description") if "description" in top else "",
@@ -133,6 +171,8 @@ def parse_scenario(text: str, filename: str = "<scenario>") -> Scenario:
         sensor_spans=sensor_spans,
         events=events,
         faults=faults,
+        delays=delays,
+        late_reports=late,
         path=filename,
         text=text,
     )
@@ -211,6 +251,85 @@ def _fault(src: YamlSource, node: Node) -> Fault:
     return Fault(verb, target, times=int(times), span=span)
 
 
+def action_key(src: YamlSource, node: Node, what: str, options: tuple[str, ...]) -> tuple[str, str, SourceSpan, dict[str, Node]]:
+    """The action an entry names by its verb (``{grab: beer, ...}``, ``{move: kitchen, ...}``) and its other keys.
+
+    The verbs are ``move`` and those with a primitive (docs/simulation.md);
+    whether the spec has the action is checked by :func:`check_action`.
+    """
+    from semplan.execution.primitives import known_verbs  # the registry imports this module
+
+    verbs = ("move",) + tuple(v for v in known_verbs() if v not in ("move", "stay"))
+    entries = src.mapping(node, what, verbs + options)
+    named = [v for v in verbs if v in entries]
+    if len(named) != 1:
+        raise src.error(node, f"{what} names one action", hint="e.g. 'grab: beer', 'open: fridge_door', 'move: any'")
+    target = entries[named[0]]
+    return named[0], src.string(target, named[0]), src.span(target), entries
+
+
+def _whole_numbers(src: YamlSource, node: Node, what: str, low: int) -> tuple[int, ...]:
+    values = []
+    for item in src.sequence(node, what):
+        value = src.number(item, what)
+        if value != int(value) or value < low:
+            raise src.error(item, f"{what} are whole numbers >= {low}, not {item.value}")
+        values.append(int(value))
+    if not values:
+        raise src.error(node, f"{what} must not be empty", hint=f"leave the key out to mean all {what}")
+    return tuple(values)
+
+
+def _delay(src: YamlSource, node: Node) -> Delay:
+    verb, target, span, entries = action_key(src, node, "a delay", DELAY_KEYS)
+    if "seconds" not in entries:
+        raise src.error(node, "a delay needs the key 'seconds' (how much longer the action takes)")
+    seconds = src.number(entries["seconds"], "seconds")
+    if seconds <= 0:
+        raise src.error(entries["seconds"], f"the seconds of a delay must be positive, not {seconds:g}")
+    if "attempts" in entries and "at_steps" in entries:
+        raise src.error(entries["at_steps"], "a delay gives either 'attempts' or 'at_steps', not both")
+    attempts = _whole_numbers(src, entries["attempts"], "attempts", 1) if "attempts" in entries else None
+    at_steps = _whole_numbers(src, entries["at_steps"], "at_steps", 0) if "at_steps" in entries else None
+    return Delay(verb, target, seconds, attempts, at_steps, span)
+
+
+def _late(src: YamlSource, node: Node) -> LateReport:
+    entries = src.mapping(node, "a late report", ("sensor", "steps_late", "changes"), required=("sensor", "steps_late"))
+    late = src.number(entries["steps_late"], "steps_late")
+    if late != int(late) or late < 1:
+        raise src.error(entries["steps_late"], f"steps_late is a whole number of samplings >= 1, not {entries['steps_late'].value}")
+    changes = _whole_numbers(src, entries["changes"], "changes", 1) if "changes" in entries else None
+    return LateReport(src.string(entries["sensor"], "sensor"), int(late), changes, src.span(entries["sensor"]))
+
+
+def check_action(source: QuotesItsText, verb: str, target: str, span: SourceSpan | None, spec: GR1Spec,
+                 floorplan: Floorplan) -> None:
+    """``verb target`` is something the robot of ``spec`` does: a move into a region of the map (or ``move any``),
+    or one of the spec's actions."""
+    if verb == "move":
+        if target != ANY_MOVE and target not in floorplan.region_names:
+            raise source.error(span, f"unknown region '{target}'",
+                               suggest(target, [ANY_MOVE, *floorplan.region_names], "'any' or a region"))
+        return
+    targets = [v.target for v in spec.variables if v.role == "action" and v.verb == verb]
+    if target not in targets:
+        actions = [f"{v.verb} {v.target}" if v.target else v.verb for v in spec.variables if v.role == "action"]
+        hint = suggest(target, targets, f"{verb} targets of the spec") if targets else suggest(f"{verb} {target}", actions, "the spec's actions")
+        raise source.error(span, f"the spec has no action '{verb} {target}'", hint)
+
+
+def check_reported_input(source: QuotesItsText, name: str, span: SourceSpan | None, spec: GR1Spec) -> None:
+    """``name`` is an input the controller of ``spec`` reads, so a report of it can be late."""
+    left_out = {v["name"]: v["why"] for v in spec.metadata.get("left_out", [])}
+    if name in left_out:
+        raise source.error(span, f"'{name}' is not an input of the compiled spec: it was left out ({left_out[name]})",
+                           hint="the controller never reads it, so its reports cannot be late")
+    inputs = [v.name for v in spec.inputs]
+    if name not in inputs:
+        raise source.error(span, f"unknown sensor '{name}'", suggest(name, inputs))
+
+
 def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> None:
     """Every name the scenario uses exists, and it scripts only what the world does not compute."""
     regions = set(floorplan.region_names)
@@ -268,6 +387,10 @@ def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> N
             known(fault.target, objects, "object", fault.span)
         else:
             known(fault.target, doors_and_containers, "door or container", fault.span)
+    for delay in scenario.delays:
+        check_action(scenario, delay.verb, delay.target, delay.span, spec, floorplan)
+    for late in scenario.late_reports:
+        check_reported_input(scenario, late.sensor, late.span, spec)
 
 
 class ScenarioRuntime:
@@ -278,8 +401,12 @@ class ScenarioRuntime:
         self.pending: list[Event] = list(scenario.events)
         self.rng = random.Random(seed)
         self.attempts: dict[tuple[str, str], int] = {}
+        #: attempts at each action so far, every try counted (a delay's attempts); ("move", ANY_MOVE) counts all moves
+        self.tries: dict[tuple[str, str | None], int] = {}
         #: doors the robot has crossed and moved clear of since the run began
         self.passed: set[str] = set()
+        #: what the controller is told of the inputs whose reports are late; None when none are
+        self.reports = LateReports(scenario.late_reports) if scenario.late_reports else None
 
     def start(self, world: SimWorld) -> None:
         world.person = self.scenario.person
@@ -323,3 +450,86 @@ class ScenarioRuntime:
             return self.rng.random() < fault.probability
         return False
 
+
+    def delay(self, verb: str, target: str | None, step: int) -> float:
+        """The seconds this attempt at ``verb target`` (in ``step``) is held up; counts the attempt."""
+        if not self.scenario.delays:
+            return 0.0
+        keys = [(verb, target)] + ([(verb, ANY_MOVE)] if verb == "move" else [])
+        for key in keys:
+            self.tries[key] = self.tries.get(key, 0) + 1
+        return sum(
+            d.seconds for d in self.scenario.delays
+            for key in keys if (d.verb, d.target) == key and d.holds_up(self.tries[key], step)
+        )
+
+
+@dataclass(frozen=True)
+class _Channel:
+    """One late-reported input after a sampling: the world's value, what the controller was told, the reports under way."""
+
+    truth: Value
+    told: Value
+    #: changes of the world's value seen so far
+    changes: int = 0
+    #: (sampling at which the controller is told, value), oldest first
+    under_way: tuple[tuple[int, Value], ...] = ()
+
+
+class LateReports:
+    """The inputs a scenario reports late, sampling by sampling (docs/simulation.md, "Late sensor reports").
+
+    A change is what the world's value did between two samplings; the
+    controller is told of change *c* ``steps_late`` samplings after the
+    sampling that saw it, and in order: a report never overtakes an earlier
+    one, as on one message channel. :meth:`report` may be called more than
+    once per sampling (a served house republishes); the last call of a
+    sampling is the one that counts when the next begins.
+    """
+
+    def __init__(self, reports: tuple[LateReport, ...]):
+        self.rules: dict[str, list[LateReport]] = {}
+        for report in reports:
+            self.rules.setdefault(report.sensor, []).append(report)
+        #: the channels after the last finished sampling, and the sampling being taken with its channels
+        self._done: dict[str, _Channel] = {}
+        self._taking: tuple[int, dict[str, _Channel]] | None = None
+        #: the world's value of every input the controller was told otherwise at the last sampling
+        self.stale: dict[str, Value] = {}
+
+    def lateness(self, sensor: str, change: int) -> int:
+        return next((r.steps_late for r in self.rules[sensor] if r.changes is None or change in r.changes), 0)
+
+    def report(self, values: dict[str, Value], sampling: int) -> dict[str, Value]:
+        """``values`` (the world's, read at ``sampling``) as the controller is told them."""
+        if self._taking is not None and self._taking[0] != sampling:
+            self._done = self._taking[1]
+        channels = {}
+        for name in self.rules:
+            if name in values:
+                channels[name] = self._advance(name, self._done.get(name), values[name], sampling)
+        self._taking = (sampling, channels)
+        told = dict(values)
+        for name, channel in channels.items():
+            told[name] = channel.told
+        self.stale = {name: c.truth for name, c in channels.items() if c.told != c.truth}
+        return told
+
+    def _advance(self, name: str, channel: _Channel | None, truth: Value, sampling: int) -> _Channel:
+        if channel is None:
+            return _Channel(truth, truth)
+        changes, under_way = channel.changes, channel.under_way
+        if truth != channel.truth:
+            changes += 1
+            due = sampling + self.lateness(name, changes)
+            if under_way:
+                due = max(due, under_way[-1][0])
+            under_way += ((due, truth),)
+        told = channel.told
+        while under_way and under_way[0][0] <= sampling:
+            told, under_way = under_way[0][1], under_way[1:]
+        return _Channel(truth, told, changes, under_way)
+
+    def pending(self) -> bool:
+        """Some change has not reached the controller yet."""
+        return self._taking is not None and any(c.under_way for c in self._taking[1].values())

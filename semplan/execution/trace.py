@@ -39,6 +39,8 @@ class StepRecord:
     events: list[str] = field(default_factory=list)
     #: the controller's other outputs (memory, the user's system variables), for the run monitor
     memory: dict[str, Value] = field(default_factory=dict)
+    #: the world's value of each input ``sensors`` holds a late report of (it reached the controller late)
+    late: dict[str, Value] = field(default_factory=dict)
 
     @property
     def moved(self) -> bool:
@@ -59,6 +61,7 @@ class StepRecord:
             "regions_crossed": self.regions_crossed,
             "crossed_at": self.crossed_at,
             "memory": self.memory,
+            "late": self.late,
             "events": self.events,
             "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
             "times": [round(t, 3) for t in self.times],

@@ -56,6 +56,8 @@ def trace_table(trace) -> Table:
     rows, previous = [], None
     for step in trace.steps:
         happened = escape(step.words) + "".join(f"\n[yellow]! {escape(e)}[/yellow]" for e in step.events)
+        happened += "".join(f"\n[yellow]~ late report: {escape(name)} ({escape(str(value).lower())} in the world)[/yellow]"
+                            for name, value in getattr(step, "late", {}).items())
         if violation is not None and violation.step == step.index:
             happened += f"\n[bold red]!! {escape(violation.describe())}[/bold red]"
         rows.append((str(step.index), f"{step.start_time:.1f}", escape(where(step)),

@@ -28,6 +28,7 @@ from semplan.execution.monitor import RunMonitor
 from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
+from semplan.logic.expr import Value
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
 from semplan.synthesis.controller import ControllerState, Strategy
 
@@ -97,6 +98,8 @@ class Runtime:
         self.monitor = RunMonitor(self.spec)
         self._running: ActionHandle | None = None
         self._step = 0
+        #: the world's values of the inputs the last sampling reported late (the next step's record keeps them)
+        self._late: dict[str, Value] = {}
 
     def run(self) -> Trace:
         labels = self.labels
@@ -108,7 +111,7 @@ class Runtime:
         try:
             robot.begin_step(0)
             trace.initial_world = robot.world_record()
-            inputs = robot.sense(self.spec.inputs)
+            inputs = self._sense()
             state = self.strategy.initial(inputs)
             if state is None:
                 self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
@@ -160,6 +163,14 @@ class Runtime:
                 changes["openings"], changes["object_moves"], changes["person_moves"],
             )
 
+    def _sense(self) -> dict[str, Value]:
+        """The inputs the controller is given; a robot that can tell (the simulated house) also says which it
+        reported late, and their values in the world, for the run monitor."""
+        inputs = self.robot.sense(self.spec.inputs)
+        late = getattr(self.robot, "late_reports", None)
+        self._late = late() if late is not None else {}
+        return inputs
+
     def _check_start(self, state: ControllerState) -> bool:
         """Make the robot start where the controller does; True when it was placed there.
 
@@ -209,7 +220,7 @@ class Runtime:
                 trace.stop = "guarantee-violated"
                 trace.stop_message = broken[0].describe()
                 return
-            inputs = self.robot.sense(self.spec.inputs)
+            inputs = self._sense()
             successor = self.strategy.successor(state, inputs)
             if successor is None:
                 self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
@@ -260,6 +271,7 @@ class Runtime:
             crossed_at=track.crossed_at,
             events=track.events,
             memory={v.name: state.values.get(v.name) for v in self.spec.outputs if v.role not in ("location", "action")},
+            late=self._late,
         )
 
     def _act(self, verb: str, target: str | None, step_start: float, track: StepTrack) -> Outcome:
@@ -315,6 +327,9 @@ class Runtime:
         else:
             readings = ", ".join(f"{k}={v}" for k, v in (nxt or current).items())
             trace.stop_message = f"{when}, the controller has no move for the sensor readings {readings}"
+        if self._late:
+            world = ", ".join(f"{k}={v}" for k, v in self._late.items())
+            trace.stop_message += f"; the robot reported {', '.join(self._late)} late (in the world {world})"
 
 
 def action_words(verb: str, target: str | None, region: str | None) -> str:
@@ -330,7 +345,7 @@ def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str 
     note = status.note or ("cancelled" if status.state == CANCELLED else "")
     return Outcome(
         status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
-        status.blocked_by, status.interrupted_in, status.no_effect, verb, target,
+        status.blocked_by, status.interrupted_in, status.no_effect, verb, target, status.delay,
     )
 
 

@@ -157,7 +157,7 @@ def trace_from_json(data: dict) -> Trace:
             goal=s["goal"], location=s["location"], actual_region=s["actual_region"], actions=s["actions"],
             sensors=s["sensors"], words=s["words"], outcomes=[_outcome(o) for o in s["outcomes"]],
             path=[tuple(p) for p in s["path"]], times=s["times"], regions_crossed=s["regions_crossed"],
-            crossed_at=s["crossed_at"], events=s["events"], memory=s["memory"],
+            crossed_at=s["crossed_at"], events=s["events"], memory=s["memory"], late=s.get("late", {}),
         )
         for s in data["steps"]
     ]
@@ -186,7 +186,7 @@ def _run_outcome(data: dict) -> RunOutcome:
     violation = data.get("violation")
     if violation is not None:
         violation = Violation(_clause(violation), violation["step"], tuple(violation["point"]), violation["time"],
-                              violation["region"])
+                              violation["region"], tuple(violation.get("late", ())))
     return RunOutcome(data["task"], data["message"], [_tally(g) for g in data["goals"]],
                       [_tally(w) for w in data["waiting_for"]], violation)
 
@@ -194,5 +194,5 @@ def _run_outcome(data: dict) -> RunOutcome:
 def _outcome(data: dict) -> Outcome:
     return Outcome(
         data["success"], data["words"], data.get("note", ""), data.get("blocked_by"), data.get("interrupted_in"),
-        data.get("no_effect", False), data["verb"], data.get("target"),
+        data.get("no_effect", False), data["verb"], data.get("target"), data.get("delay", 0.0),
     )

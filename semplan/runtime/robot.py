@@ -43,6 +43,8 @@ class ActionStatus:
     interrupted_in: str | None = None
     #: the action in words, when the robot says it better than "verb target"
     words: str | None = None
+    #: seconds the action was held up before it began (a scenario's delay)
+    delay: float = 0.0
 
     @property
     def done(self) -> bool:

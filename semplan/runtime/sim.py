@@ -18,6 +18,7 @@ from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import BoolDomain, Variable
 from semplan.motion.regions import MoveGeometry
+from semplan.runtime.loop import action_words
 from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose
 from semplan.world.model import Floorplan
 
@@ -51,6 +52,8 @@ class SimRobot:
         self._seen = (0, 0, 0)
         #: the outcome of the last action, with the primitive's words and notes, for the trace
         self.last_outcome: Outcome | None = None
+        #: an action was started in the current step, so a sampling now is the one after it
+        self._acted = False
 
     # -- Robot -----------------------------------------------------------
 
@@ -64,13 +67,30 @@ class SimRobot:
             allowed=frozenset(r for r in (believed,) if r is not None), geometry=self.geometry,
         )
         ctx.events.extend(self.runtime.fire(self.world, index))
-        self.ctx, self._seen = ctx, (0, 0, 0)
+        self.ctx, self._seen, self._acted = ctx, (0, 0, 0), False
 
     def sense(self, inputs: Sequence[Variable]) -> dict[str, Value]:
-        return {v.name: self.world.sensor_value(v) for v in inputs}
+        """The inputs as the controller is told them: the world's values, some of them late (the scenario's late_reports)."""
+        values = {v.name: self.world.sensor_value(v) for v in inputs}
+        reports = self.runtime.reports
+        if reports is None:
+            return values
+        # sampling k is taken before step k: before the step's first action, or after the last action of step k-1
+        return reports.report(values, self.ctx.step + self._acted)
+
+    def late_reports(self) -> dict[str, Value]:
+        """The world's value of each input the last sampling told the controller otherwise (for the run monitor)."""
+        reports = self.runtime.reports
+        return dict(reports.stale) if reports is not None else {}
 
     def start(self, verb: str, target: str | None) -> DoneHandle:
+        self._acted = True
+        delay = self.runtime.delay(verb, target, self.ctx.step)
+        if delay:
+            self.ctx.events.append(f"{action_words(verb, target, self.world.region)} is held up {delay:g} s (scenario delay)")
+            self.ctx.wait(delay)
         outcome = perform(self.ctx, verb, target)
+        outcome.delay = delay
         self.last_outcome = outcome
         return DoneHandle(status_of(outcome))
 
@@ -95,7 +115,9 @@ class SimRobot:
         return seen
 
     def quiet(self) -> bool:
-        return not any(e.trigger.kind in ("at_time", "at_step") for e in self.runtime.pending)
+        reports = self.runtime.reports
+        return not any(e.trigger.kind in ("at_time", "at_step") for e in self.runtime.pending) and not (
+            reports is not None and reports.pending())
 
     def world_record(self) -> dict:
         return self.world.snapshot()
@@ -143,5 +165,5 @@ def perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
 def status_of(outcome: Outcome) -> ActionStatus:
     return ActionStatus(
         SUCCEEDED if outcome.success else FAILED, outcome.note, outcome.no_effect, outcome.blocked_by,
-        outcome.interrupted_in, outcome.words,
+        outcome.interrupted_in, outcome.words, outcome.delay,
     )
