@@ -16,7 +16,8 @@ from semplan.execution.trace import Trace
 from semplan.logic.gr1 import GR1Spec
 
 #: run outcomes the world, not the controller, is to blame for: an assumption broken, or a
-#: liveness assumption never fulfilled within the run
+#: liveness assumption never fulfilled within the run (and a rule broken only because a sensor
+#: reached the controller late, see RunVerdict.late_violations)
 EXCUSED = ("assumption-violated",)
 EXCUSED_TASKS = ("waiting",)
 
@@ -37,10 +38,18 @@ class RunVerdict:
     violations: list[tuple[str, str | None]] = field(default_factory=list)
     #: environment assumptions the generated world broke (the run is excused)
     assumptions: list[tuple[str, str | None]] = field(default_factory=list)
+    #: safety guarantees broken in the world that held on what the controller was told: a late report's doing
+    #: (the run is excused)
+    late_violations: list[tuple[str, str | None]] = field(default_factory=list)
+    #: attempts the scenario held up, and the seconds they lost
+    delays: int = 0
+    delay_seconds: float = 0.0
+    #: steps chosen on a late report (the controller was told some input otherwise than the world had it)
+    late_steps: int = 0
 
     @property
     def excused(self) -> bool:
-        return self.stop in EXCUSED or self.task in EXCUSED_TASKS
+        return self.stop in EXCUSED or self.task in EXCUSED_TASKS or bool(self.late_violations)
 
     @property
     def success(self) -> bool:
@@ -56,6 +65,10 @@ class RunVerdict:
             "task_time": None if self.task_time is None else round(self.task_time, 3),
             "violations": [list(v) for v in self.violations],
             "assumptions": [list(a) for a in self.assumptions],
+            "late_violations": [list(v) for v in self.late_violations],
+            "delays": self.delays,
+            "delay_seconds": round(self.delay_seconds, 3),
+            "late_steps": self.late_steps,
             "success": self.success,
             "excused": self.excused,
         }
@@ -67,6 +80,9 @@ def evaluate_run(spec: GR1Spec, trace: Trace) -> RunVerdict:
     firsts = [g.first_time for g in outcome.goals]
     done = bool(firsts) and all(t is not None for t in firsts)
     violation = outcome.violation
+    broken = [(violation.clause.text, str(violation.clause.origin) if violation.clause.origin else None)] if violation else []
+    held_up = [o.delay for step in trace.steps for o in step.outcomes if o.delay]
+    late = bool(violation and violation.late)
     return RunVerdict(
         stop=trace.stop,
         task=outcome.task,
@@ -74,7 +90,10 @@ def evaluate_run(spec: GR1Spec, trace: Trace) -> RunVerdict:
         duration=trace.steps[-1].end_time if trace.steps else 0.0,
         goal_counts=[g.times for g in outcome.goals],
         task_time=max(firsts) if done else None,
-        violations=[(violation.clause.text, str(violation.clause.origin) if violation.clause.origin else None)]
-        if violation else [],
+        violations=[] if late else broken,
         assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated],
+        late_violations=broken if late else [],
+        delays=len(held_up),
+        delay_seconds=sum(held_up),
+        late_steps=sum(1 for step in trace.steps if step.late),
     )

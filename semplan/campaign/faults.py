@@ -16,7 +16,7 @@ from pathlib import Path
 from yaml.nodes import Node, ScalarNode
 
 from semplan.errors import QuotesItsText, SourceSpan, read_user_file
-from semplan.execution.scenario import FAULTY_VERBS
+from semplan.execution.scenario import FAULTY_VERBS, action_key, check_action, check_reported_input
 from semplan.execution.world import SimWorld
 from semplan.logic.gr1 import BoolDomain, GR1Spec
 from semplan.world.model import Floorplan
@@ -78,6 +78,45 @@ class SensorFaults:
 
 
 @dataclass(frozen=True)
+class Spread:
+    """How many seconds (or samplings): ``fixed`` at ``low``, ``uniform`` between ``low`` and ``high``, or
+    ``exponential`` with mean ``low``; ``whole`` draws whole numbers (uniform only)."""
+
+    kind: str
+    low: float
+    high: float = 0.0
+    whole: bool = False
+
+    def draw(self, rng) -> float:
+        if self.kind == "fixed":
+            return self.low
+        if self.kind == "exponential":
+            return rng.expovariate(1.0 / self.low)
+        return rng.randint(int(self.low), int(self.high)) if self.whole else rng.uniform(self.low, self.high)
+
+
+@dataclass(frozen=True)
+class DelayModel:
+    """Each attempt at ``verb target`` (``move any``: each move) is held up with ``probability``, for ``seconds``."""
+
+    verb: str
+    target: str
+    probability: float
+    seconds: Spread
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
+class LateModel:
+    """Each change of the input ``sensor`` reaches the controller late with ``probability``, ``steps_late`` samplings."""
+
+    sensor: str
+    probability: float
+    steps_late: Spread
+    span: SourceSpan | None = None
+
+
+@dataclass(frozen=True)
 class FaultModel(QuotesItsText):
     name: str = ""
     description: str = ""
@@ -85,6 +124,8 @@ class FaultModel(QuotesItsText):
     openables: tuple[OpenableFaults, ...] = ()
     actions: tuple[ActionFault, ...] = ()
     sensors: tuple[SensorFaults, ...] = ()
+    delays: tuple[DelayModel, ...] = ()
+    late_reports: tuple[LateModel, ...] = ()
     horizon: float = DEFAULT_HORIZON
     path: str | None = None
     text: str | None = field(default=None, repr=False, compare=False)
@@ -100,7 +141,8 @@ def parse_faults(text: str, filename: str = "<faults>") -> FaultModel:
     root = src.compose()
     if root is None:
         return FaultModel(name=Path(filename).stem, path=filename, text=text)
-    top = src.mapping(root, "the fault model", ("name", "description", "person", "doors", "actions", "sensors", "horizon"))
+    top = src.mapping(root, "the fault model", ("name", "description", "person", "doors", "actions", "sensors", "delays",
+                                                "late_reports", "horizon"))
     horizon = DEFAULT_HORIZON
     if "horizon" in top:
         horizon = src.number(top["horizon"], "horizon")
@@ -115,6 +157,9 @@ def parse_faults(text: str, filename: str = "<faults>") -> FaultModel:
         actions=tuple(_action(src, node) for node in src.sequence(top["actions"], "actions")) if "actions" in top else (),
         sensors=tuple(_sensor(src, name, key, node) for name, key, node in src.entries(top["sensors"], "sensors"))
         if "sensors" in top else (),
+        delays=tuple(_delay(src, node) for node in src.sequence(top["delays"], "delays")) if "delays" in top else (),
+        late_reports=tuple(_late(src, name, key, node) for name, key, node in src.entries(top["late_reports"], "late_reports"))
+        if "late_reports" in top else (),
         horizon=horizon,
         path=filename,
         text=text,
@@ -191,6 +236,51 @@ def _sensor(src: YamlSource, name: str, key: Node, node: Node) -> SensorFaults:
     )
 
 
+def _spread(src: YamlSource, node: Node, what: str, whole: bool) -> Spread:
+    """A number, ``{uniform: [low, high]}`` or (seconds only) ``{exponential: mean}``."""
+    kinds = ("uniform",) if whole else ("uniform", "exponential")
+    least, words = (1, "a whole number >= 1") if whole else (0, "a number >= 0")
+
+    def amount(number: Node, positive: bool) -> float:
+        value = src.number(number, what)
+        if value < least or (whole and value != int(value)) or (positive and value <= 0):
+            raise src.error(number, f"{what} must be {'positive' if positive and not whole else words}, not {number.value}")
+        return value
+
+    if isinstance(node, ScalarNode):
+        return Spread("fixed", amount(node, True), whole=whole)
+    entries = src.mapping(node, what, kinds)
+    if len(entries) != 1:
+        raise src.error(node, f"{what} needs a number or exactly one of: {', '.join(kinds)}")
+    (kind, value), = entries.items()
+    if kind == "exponential":
+        return Spread(kind, amount(value, True))
+    bounds = src.sequence(value, f"{what} uniform")
+    if len(bounds) != 2:
+        raise src.error(value, f"{what} uniform needs [low, high]")
+    low, high = amount(bounds[0], False), amount(bounds[1], True)
+    if high < low:
+        raise src.error(value, f"{what} uniform needs low <= high")
+    return Spread(kind, low, high, whole)
+
+
+def _delay(src: YamlSource, node: Node) -> DelayModel:
+    verb, target, span, entries = action_key(src, node, "a delay", ("probability", "seconds"))
+    for key in ("probability", "seconds"):
+        if key not in entries:
+            raise src.error(node, f"a delay needs the key '{key}'",
+                            hint="e.g. '{grab: beer, probability: 0.2, seconds: {uniform: [1, 5]}}'")
+    return DelayModel(verb, target, _probability(src, entries["probability"], "probability"),
+                      _spread(src, entries["seconds"], "seconds", whole=False), span)
+
+
+def _late(src: YamlSource, name: str, key: Node, node: Node) -> LateModel:
+    entries = src.mapping(node, f"the late reports of {name}", ("probability", "steps_late"),
+                          required=("probability", "steps_late"))
+    return LateModel(name, _probability(src, entries["probability"], "probability"),
+                     _spread(src, entries["steps_late"], "steps_late", whole=True), src.span(key))
+
+
 def check_faults(model: FaultModel, spec: GR1Spec, floorplan: Floorplan) -> None:
     """Every name exists in the map or the spec; only scripted boolean sensors are flipped."""
     regions = list(floorplan.region_names)
@@ -226,3 +316,7 @@ def check_faults(model: FaultModel, spec: GR1Spec, floorplan: Floorplan) -> None
                               hint="disturb the world instead: doors, the person, action faults")
         if not isinstance(variable.domain, BoolDomain):
             raise model.error(sensor.span, f"'{sensor.name}' is not a boolean sensor; only those can flip")
+    for delay in model.delays:
+        check_action(model, delay.verb, delay.target, delay.span, spec, floorplan)
+    for late in model.late_reports:
+        check_reported_input(model, late.sensor, late.span, spec)

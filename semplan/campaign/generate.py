@@ -2,7 +2,8 @@
 
 Every random choice is made here, up front, from the run's own seed, and the
 result is the ordinary scenario format (docs/simulation.md): timed and
-per-step events, and action faults as "the first N attempts fail". Nothing
+per-step events, action faults as "the first N attempts fail", delays of
+given attempts and late reports of given changes. Nothing
 random is left for the executor, so ``semplan simulate --scenario`` on the
 written file replays the run exactly.
 """
@@ -15,7 +16,7 @@ import random
 import yaml
 
 from semplan.campaign.faults import FaultModel, Rate
-from semplan.execution.scenario import Effect, Event, Fault, Scenario, Trigger
+from semplan.execution.scenario import DELAY_KEYS, Delay, Effect, Event, Fault, LateReport, Scenario, Trigger
 from semplan.world.model import Floorplan
 
 
@@ -64,7 +65,38 @@ def scenario_data(model: FaultModel, floorplan: Floorplan, seed: int, steps: int
             faults.append({fault.verb: fault.target, "fails": failures})
     if faults:
         data["faults"] = faults
+    delays = _delays(rng, model, steps)
+    if delays:
+        data["delays"] = delays
+    late = _late_reports(rng, model, steps)
+    if late:
+        data["late_reports"] = late
     return data
+
+
+def _delays(rng: random.Random, model: FaultModel, steps: int) -> list[dict]:
+    """Per attempt (an action is tried at most once a step, so ``steps`` of them), held up or not, and how long."""
+    delays = []
+    for entry in model.delays:
+        for attempt in range(1, steps + 1):
+            if rng.random() < entry.probability:
+                seconds = round(entry.seconds.draw(rng), 3)
+                if seconds > 0:
+                    delays.append({entry.verb: entry.target, "seconds": seconds, "attempts": [attempt]})
+    return delays
+
+
+def _late_reports(rng: random.Random, model: FaultModel, steps: int) -> list[dict]:
+    """Per change (at most one per sampling, so ``steps`` of them), late or not, and by how many samplings."""
+    reports = []
+    for entry in model.late_reports:
+        changes_by_lateness: dict[int, list[int]] = {}
+        for change in range(1, steps + 1):
+            if rng.random() < entry.probability:
+                changes_by_lateness.setdefault(int(entry.steps_late.draw(rng)), []).append(change)
+        reports.extend({"sensor": entry.sensor, "steps_late": late, "changes": changes}
+                       for late, changes in sorted(changes_by_lateness.items()))
+    return reports
 
 
 def _draw_start(rng: random.Random, model: FaultModel) -> str:
@@ -141,9 +173,15 @@ def scenario_of(data: dict) -> Scenario:
         (verb, target), = ((k, v) for k, v in fault.items() if k != "fails")
         fails = fault["fails"]
         faults.append(Fault(verb, target, always=True) if fails == "always" else Fault(verb, target, times=fails))
+    delays = []
+    for delay in data.get("delays", ()):
+        (verb, target), = ((k, v) for k, v in delay.items() if k not in DELAY_KEYS)
+        delays.append(Delay(verb, target, delay["seconds"], tuple(delay["attempts"])))
+    late = tuple(LateReport(r["sensor"], r["steps_late"], tuple(r["changes"])) for r in data.get("late_reports", ()))
     return Scenario(
         name=data["name"], description=data["description"], person=data.get("person"),
         sensors=dict(data.get("sensors", {})), events=tuple(events), faults=tuple(faults),
+        delays=tuple(delays), late_reports=late,
     )
 
 

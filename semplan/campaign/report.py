@@ -44,7 +44,8 @@ def headline(summary: CampaignSummary) -> str:
     return (
         f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
         f" 95 % confidence {_percent(low)} to {_percent(high)}"
-        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world)"
+        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world"
+           + (", or a rule broken only on a late sensor report)" if summary.late_violations else ")")
            if summary.runs > summary.counted else "")
     )
 
@@ -75,7 +76,8 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
                         f"{mean:.1f}")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
-                        ("assumptions broken by the world (runs excused)", summary.assumptions)):
+                        ("assumptions broken by the world (runs excused)", summary.assumptions),
+                        ("rules broken only on a late sensor report (runs excused)", summary.late_violations)):
         if rows:
             table = Table(title=title, title_justify="left")
             table.add_column("rule")
@@ -84,6 +86,14 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
             for row in rows:
                 table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
             parts.append(table)
+    moved = summary.disturbances
+    if moved["delayed_runs"] or moved["late_runs"]:
+        table = Table(title="delays and late reports", title_justify="left")
+        for column in ("runs held up", "attempts held up", "seconds lost", "runs with a late report", "steps on a late report"):
+            table.add_column(column, justify="right")
+        table.add_row(str(moved["delayed_runs"]), str(moved["delayed_attempts"]), f"{moved['delay_seconds']:.1f}",
+                      str(moved["late_runs"]), str(moved["late_steps"]))
+        parts.append(table)
     if summary.worst:
         worst = Table(title="worst runs (each file's header has the command that replays it)", title_justify="left")
         for column in ("run", "seed", "stop", "time to goal", "rules broken", "scenario"):
@@ -170,6 +180,10 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Assumptions broken by the world (runs excused)</h2>"
         + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.assumptions])
            if summary.assumptions else "<p>none</p>"),
+        "<h2>Rules broken only on a late sensor report (runs excused)</h2>"
+        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.late_violations])
+           if summary.late_violations else "<p>none</p>"),
+        "<h2>Delays and late reports</h2>" + table(list(summary.disturbances), [list(summary.disturbances.values())]),
         "<h2>Worst runs</h2>"
         + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],
                 [[r["run"], r["seed"], r["stop"], "never" if r["task_time"] is None else f"{r['task_time']:.1f}",

@@ -52,6 +52,11 @@ class CampaignSummary:
     #: rule text and origin -> runs that broke it
     violations: list[dict]
     assumptions: list[dict]
+    #: rules broken in the world only because a sensor reached the controller late (runs excused)
+    late_violations: list[dict]
+    #: what the delays and late reports of the fault model did: runs touched, attempts held up, seconds lost,
+    #: steps the controller chose on a late report
+    disturbances: dict
     #: per goal: runs in which it was reached, and how often it was reached in a run on average
     goals_reached: list[int]
     goals_mean: list[float]
@@ -84,13 +89,27 @@ class CampaignSummary:
                       for goal, n, m in zip(goals, self.goals_reached, self.goals_mean)],
             "violations": self.violations,
             "assumptions_broken": self.assumptions,
+            "late_violations": self.late_violations,
+            "disturbances": self.disturbances,
             "worst": self.worst,
         }
 
 
 def _by_rule(records: list[dict], key: str) -> list[dict]:
-    counts = Counter((text, origin) for r in records for text, origin in r[key])
+    counts = Counter((text, origin) for r in records for text, origin in r.get(key, ()))
     return [{"rule": text, "origin": origin, "runs": n} for (text, origin), n in counts.most_common()]
+
+
+def disturbances(records: list[dict]) -> dict:
+    """How many runs had an action held up or a late report, how many attempts, seconds and steps in all
+    (records written before delays existed count none)."""
+    return {
+        "delayed_runs": sum(1 for r in records if r.get("delays")),
+        "delayed_attempts": sum(r.get("delays", 0) for r in records),
+        "delay_seconds": round(sum(r.get("delay_seconds", 0.0) for r in records), 3),
+        "late_runs": sum(1 for r in records if r.get("late_steps")),
+        "late_steps": sum(r.get("late_steps", 0) for r in records),
+    }
 
 
 def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
@@ -106,6 +125,8 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         task_times=[r["task_time"] for r in counted if r["task_time"] is not None],
         violations=_by_rule(counted, "violations"),
         assumptions=_by_rule(records, "assumptions"),
+        late_violations=_by_rule(records, "late_violations"),
+        disturbances=disturbances(records),
         goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
         goals_mean=[sum(r["goal_counts"][i] for r in counted) / len(counted) if counted else 0.0 for i in range(goals)],
         worst=sorted(counted, key=badness)[:worst],
