@@ -275,7 +275,7 @@ def _delay(src: YamlSource, node: Node) -> DelayModel:
 
 
 def _late(src: YamlSource, name: str, key: Node, node: Node) -> LateModel:
-    entries = src.mapping(node, f"the late reports of {name}", ("probability", "steps_late"),
+    entries = src.mapping(node, f"the entry of {name} in late_reports", ("probability", "steps_late"),
                           required=("probability", "steps_late"))
     return LateModel(name, _probability(src, entries["probability"], "probability"),
                      _spread(src, entries["steps_late"], "steps_late", whole=True), src.span(key))

@@ -1,0 +1,168 @@
+"""Delays and late reports in fault models: the file, the draws, the replay of a drawn run, the summary's counts."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.campaign.driver import explicit_controller, prepare, replay_scenario
+from semplan.campaign.faults import check_faults, load_faults, parse_faults
+from semplan.campaign.generate import run_seed, scenario_data, scenario_of, scenario_yaml
+from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
+from semplan.campaign.summary import summarize
+from semplan.errors import SemplanError
+from semplan.execution import load_scenario, parse_scenario, simulate
+from semplan.motion.roadmap import Roadmap
+from semplan.spec import compile_file
+from semplan.synthesis.controller import ExplicitController
+
+ROOT = Path(__file__).resolve().parent.parent
+SLOW = ROOT / "scenarios" / "faults-household-slow.yaml"
+
+
+@pytest.fixture(scope="module")
+def beer():
+    return compile_file(str(ROOT / "specs" / "beer.spec"))
+
+
+def checked(text: str, spec, floorplan):
+    model = parse_faults(text, "faults.yaml")
+    check_faults(model, spec, floorplan)
+    return model
+
+
+@pytest.mark.parametrize(
+    "text, where, message",
+    [
+        ("delays:\n  - {grab: beer, probability: 0.2}\n", "faults.yaml:2:5", "needs the key 'seconds'"),
+        ("delays:\n  - {grab: beer, probability: 2, seconds: 1}\n", "faults.yaml:2:31", "is a probability"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: 0}\n", "faults.yaml:2:45", "must be positive"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {uniform: [5, 1]}}\n", "faults.yaml:2:55",
+         "low <= high"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {normal: 3}}\n", "faults.yaml:2:46",
+         "unknown key 'normal'"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {exponential: 0}}\n", "faults.yaml:2:59",
+         "must be positive"),
+        ("delays:\n  - {move: kichen, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12", "unknown region 'kichen'"),
+        ("delays:\n  - {drop: beer, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12",
+         "the spec has no action 'drop beer'"),
+        ("late_reports:\n  has_bear: {probability: 0.1, steps_late: 1}\n", "faults.yaml:2:3", "unknown sensor 'has_bear'"),
+        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: 1.5}\n", "faults.yaml:2:44", "whole number >= 1"),
+        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: {exponential: 2}}\n", "faults.yaml:2:45",
+         "unknown key 'exponential'"),
+        ("late_reports:\n  has_beer: {probability: 0.1}\n", "faults.yaml:2:13", "needs the key 'steps_late'"),
+    ],
+)
+def test_bad_delays_and_late_reports_point_at_the_offending_node(text, where, message, beer, house):
+    with pytest.raises(SemplanError) as caught:
+        checked(text, beer, house)
+    rendered = caught.value.render()
+    assert rendered.startswith(f"{where}: error:"), rendered
+    assert message in rendered
+    assert "^" in rendered
+
+
+def test_the_shipped_slow_household_is_valid_and_draws_both(beer, house):
+    model = load_faults(str(SLOW))
+    check_faults(model, beer, house)
+    assert model.delays and model.late_reports
+    drawn = [scenario_data(model, house, run_seed(0, i), 60) for i in range(20)]
+    assert sum(1 for d in drawn if "delays" in d) >= 15 and sum(1 for d in drawn if "late_reports" in d) >= 10
+
+
+def _plain(scenario):
+    return (
+        scenario.person, dict(scenario.sensors),
+        [(e.trigger.kind, e.trigger.value, [(f.kind, f.name, f.value) for f in e.effects]) for e in scenario.events],
+        [(f.verb, f.target, f.times, f.always) for f in scenario.faults],
+        [(d.verb, d.target, d.seconds, d.attempts, d.at_steps) for d in scenario.delays],
+        [(r.sensor, r.steps_late, r.changes) for r in scenario.late_reports],
+    )
+
+
+def test_drawn_delays_and_late_reports_are_the_ones_their_file_replays(beer, house):
+    model = load_faults(str(SLOW))
+    for index in range(30):
+        data = scenario_data(model, house, run_seed(5, index), 60)
+        assert _plain(scenario_of(data)) == _plain(parse_scenario(scenario_yaml(data, "header"), "run.yaml"))
+
+
+def test_what_each_entry_draws(beer, house):
+    model = checked(
+        "delays:\n  - {grab: beer, probability: 1, seconds: 2}\n  - {move: any, probability: 0, seconds: 5}\n"
+        "  - {open: fridge_door, probability: 0.5, seconds: {uniform: [1, 3]}}\n"
+        "late_reports:\n  has_beer: {probability: 1, steps_late: {uniform: [1, 3]}}\n"
+        "  fridge_door_open: {probability: 0, steps_late: 1}\n", beer, house)
+    data = scenario_data(model, house, 9, 20)
+    grabs = [d for d in data["delays"] if "grab" in d]
+    assert grabs == [{"grab": "beer", "seconds": 2.0, "attempts": [a]} for a in range(1, 21)]  # every attempt
+    assert not any("move" in d for d in data["delays"])
+    opens = [d for d in data["delays"] if "open" in d]
+    assert 3 <= len(opens) <= 17 and all(1 <= d["seconds"] <= 3 for d in opens)
+    late = data["late_reports"]
+    assert {r["sensor"] for r in late} == {"has_beer"} and {r["steps_late"] for r in late} <= {1, 2, 3}
+    assert sorted(c for r in late for c in r["changes"]) == list(range(1, 21))  # every change, each once
+
+
+def test_same_seed_same_draw_and_a_model_without_them_draws_none(house):
+    model = load_faults(str(SLOW))
+    assert scenario_data(model, house, 11, 60) == scenario_data(model, house, 11, 60)
+    assert scenario_data(model, house, 11, 60) != scenario_data(model, house, 12, 60)
+    plain = load_faults(str(ROOT / "scenarios" / "faults-household.yaml"))
+    assert not any("delays" in scenario_data(plain, house, s, 60) or "late_reports" in scenario_data(plain, house, s, 60)
+                   for s in range(20))
+
+
+@pytest.fixture(scope="module")
+def job(beer, house):
+    return prepare(beer, explicit_controller(beer), house, load_faults(str(SLOW)), seed=2, steps=40,
+                   sync="on-completion", samples=600)
+
+
+def test_a_drawn_run_with_delays_and_late_reports_replays_exactly(job, tmp_path):
+    """A run whose trace shows a held-up action and a step chosen on a late report, written as a scenario
+    file and replayed by simulate with the campaign's controller, gives the very same trace."""
+    context = WorkerContext.load(job)
+    for index in range(60):
+        original = context.trace(index)
+        delayed = any(o.delay for s in original.steps for o in s.outcomes)
+        if delayed and any(s.late for s in original.steps):
+            break
+    else:
+        pytest.fail("no run of 60 had both a delay and a late report")
+    record = {"run": index, "seed": run_seed(job.seed, index), "stop": original.stop, "task_time": None}
+    path = tmp_path / "run.yaml"
+    path.write_text(replay_scenario(job, record, "semplan simulate ..."))
+    controller = ExplicitController.from_json(job.controller, job.spec)
+    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
+    replayed = simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
+                        max_steps=job.steps, sync=job.sync)
+    assert replayed.to_json() == original.to_json()
+
+
+def test_the_campaign_records_and_summary_count_delays_and_late_reports(job):
+    chunks = plan_chunks(40, 20)
+    records = [r for chunk in chunks for r in run_chunk(job, chunk).records]
+    assert run_chunk(job, chunks[0]).records == records[:20]  # same seed, same runs
+    summary = summarize(records)
+    moved = summary.disturbances
+    assert moved["delayed_runs"] == sum(1 for r in records if r["delays"]) > 0
+    assert moved["delayed_attempts"] == sum(r["delays"] for r in records) >= moved["delayed_runs"]
+    assert moved["delay_seconds"] == pytest.approx(sum(r["delay_seconds"] for r in records)) and moved["delay_seconds"] > 0
+    assert moved["late_runs"] == sum(1 for r in records if r["late_steps"]) > 0
+    late_broken = [r for r in records if r["late_violations"]]
+    assert all(r["excused"] and not r["violations"] for r in late_broken)
+    assert sum(v["runs"] for v in summary.late_violations) == len(late_broken)
+    assert summary.counted == sum(1 for r in records if not r["excused"])
+    assert summary.to_json([])["disturbances"] == moved
+
+
+def test_summary_of_records_without_the_new_fields_counts_none():
+    """A results file written before delays existed still sums up (--resume reads it back)."""
+    old = {"chunk": 0, "run": 0, "seed": 0, "stop": "max-steps", "task": "done", "steps": 10, "duration": 5.0,
+           "goal_counts": [1], "task_time": 4.0, "violations": [], "assumptions": [], "success": True, "excused": False}
+    summary = summarize([old])
+    assert summary.disturbances == {"delayed_runs": 0, "delayed_attempts": 0, "delay_seconds": 0,
+                                    "late_runs": 0, "late_steps": 0}
+    assert summary.late_violations == []
