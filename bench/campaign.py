@@ -41,6 +41,8 @@ REPO = Path(__file__).resolve().parent.parent
 TASKS = {
     "beer": (REPO / "specs" / "beer.spec", REPO / "scenarios" / "faults-household.yaml"),
     "big-house": (REPO / "bench" / "big-house.spec", REPO / "bench" / "faults-big-house.yaml"),
+    # the beer task with held-up actions and late sensor reports
+    "beer-slow": (REPO / "specs" / "beer.spec", REPO / "scenarios" / "faults-household-slow.yaml"),
 }
 TARGET = "targets: 10,000 beer runs in under 10 minutes; speed-up 1 -> 2 workers >= 1.7x"
 

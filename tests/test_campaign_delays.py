@@ -7,29 +7,18 @@ from pathlib import Path
 import pytest
 
 from semplan.campaign.driver import explicit_controller, prepare, replay_scenario
-from semplan.campaign.faults import check_faults, load_faults, parse_faults
+from semplan.campaign.faults import check_faults, load_faults
 from semplan.campaign.generate import run_seed, scenario_data, scenario_of, scenario_yaml
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
 from semplan.campaign.summary import summarize
 from semplan.errors import SemplanError
 from semplan.execution import load_scenario, parse_scenario, simulate
 from semplan.motion.roadmap import Roadmap
-from semplan.spec import compile_file
 from semplan.synthesis.controller import ExplicitController
+from test_campaign_faults import _plain, beer, checked  # noqa: F401 (beer is a fixture)
 
 ROOT = Path(__file__).resolve().parent.parent
 SLOW = ROOT / "scenarios" / "faults-household-slow.yaml"
-
-
-@pytest.fixture(scope="module")
-def beer():
-    return compile_file(str(ROOT / "specs" / "beer.spec"))
-
-
-def checked(text: str, spec, floorplan):
-    model = parse_faults(text, "faults.yaml")
-    check_faults(model, spec, floorplan)
-    return model
 
 
 @pytest.mark.parametrize(
@@ -69,16 +58,6 @@ def test_the_shipped_slow_household_is_valid_and_draws_both(beer, house):
     assert model.delays and model.late_reports
     drawn = [scenario_data(model, house, run_seed(0, i), 60) for i in range(20)]
     assert sum(1 for d in drawn if "delays" in d) >= 15 and sum(1 for d in drawn if "late_reports" in d) >= 10
-
-
-def _plain(scenario):
-    return (
-        scenario.person, dict(scenario.sensors),
-        [(e.trigger.kind, e.trigger.value, [(f.kind, f.name, f.value) for f in e.effects]) for e in scenario.events],
-        [(f.verb, f.target, f.times, f.always) for f in scenario.faults],
-        [(d.verb, d.target, d.seconds, d.attempts, d.at_steps) for d in scenario.delays],
-        [(r.sensor, r.steps_late, r.changes) for r in scenario.late_reports],
-    )
 
 
 def test_drawn_delays_and_late_reports_are_the_ones_their_file_replays(beer, house):

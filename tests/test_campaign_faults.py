@@ -74,6 +74,8 @@ def _plain(scenario):
         scenario.person, dict(scenario.sensors),
         [(e.trigger.kind, e.trigger.value, [(f.kind, f.name, f.value) for f in e.effects]) for e in scenario.events],
         [(f.verb, f.target, f.times, f.always, f.probability) for f in scenario.faults],
+        [(d.verb, d.target, d.seconds, d.attempts, d.at_steps) for d in scenario.delays],
+        [(r.sensor, r.steps_late, r.changes) for r in scenario.late_reports],
     )
 
 

@@ -56,37 +56,6 @@ late_reports:
     ]
 
 
-BAD = [
-    ("delays:\n  - {grab: beer}\n", 2, 5, "needs the key 'seconds'"),
-    ("delays:\n  - {grab: beer, seconds: -1}\n", 2, 27, "must be positive"),
-    ("delays:\n  - {grab: bear, seconds: 1}\n", 2, 12, "the spec has no action 'grab bear'"),
-    ("delays:\n  - {close: fridge_door, seconds: 1}\n", 2, 13, "the spec has no action 'close fridge_door'"),
-    ("delays:\n  - {move: kitchn, seconds: 1}\n", 2, 12, "unknown region 'kitchn'"),
-    ("delays:\n  - {grab: beer, seconds: 1, attempts: [0]}\n", 2, 41, "whole numbers >= 1"),
-    ("delays:\n  - {grab: beer, seconds: 1, attempts: [1], at_steps: [2]}\n", 2, 55, "either 'attempts' or 'at_steps'"),
-    ("delays:\n  - {grab: beer, secnds: 1}\n", 2, 18, "unknown key 'secnds'"),
-    ("delays:\n  - {seconds: 1}\n", 2, 5, "names one action"),
-    ("delays: {grab: beer}\n", 1, 9, "delays must be a list"),
-    ("late_reports:\n  - {sensor: has_bear, steps_late: 1}\n", 2, 14, "unknown sensor 'has_bear'"),
-    ("late_reports:\n  - {sensor: has_beer, steps_late: 0}\n", 2, 36, "steps_late is a whole number"),
-    ("late_reports:\n  - {sensor: has_beer}\n", 2, 5, "needs the key 'steps_late'"),
-    ("late_reports:\n  - {sensor: has_beer, steps_late: 1, changes: []}\n", 2, 48, "changes must not be empty"),
-]
-
-
-@pytest.mark.parametrize("text, line, col, message", BAD, ids=[b[3] for b in BAD])
-def test_bad_delays_and_late_reports_point_at_the_mistake(tmp_path, beer, house, text, line, col, message):
-    path = tmp_path / "bad.yaml"
-    path.write_text(text)
-    with pytest.raises(SemplanError) as caught:
-        check_scenario(load_scenario(str(path)), beer[0], house)
-    diagnostic = caught.value.diagnostics[0]
-    assert message in diagnostic.message
-    assert (diagnostic.span.line, diagnostic.span.col) == (line, col)
-    rendered = diagnostic.render()
-    assert rendered.startswith(f"{path}:{line}:{col}: error:") and "^" in rendered
-
-
 @pytest.mark.parametrize("text, close", [
     ("delays:\n  - {grab: bear, seconds: 1}\n", "beer"),
     ("delays:\n  - {grab: beer, secnds: 1}\n", "seconds"),
@@ -212,3 +181,15 @@ def test_a_rule_broken_only_on_a_late_report_is_named_and_excused(beer, house):
 def test_same_scenario_same_run_with_delays_and_late_reports(beer, house):
     scenario = load_scenario(str(SLOW_AND_LATE))
     assert run(beer, house, scenario).to_json() == run(beer, house, scenario).to_json()
+
+
+def test_a_recording_keeps_the_delays_and_late_reports(beer, house):
+    """semplan replay reads a run back from its MCAP file: the held-up attempts and late reports come back too."""
+    from semplan.runtime.record import trace_from_json
+
+    trace = run(beer, house, load_scenario(str(SLOW_AND_LATE)))
+    again = trace_from_json(trace.to_json())
+    assert [s.late for s in again.steps] == [s.late for s in trace.steps] and any(s.late for s in again.steps)
+    assert [o.delay for s in again.steps for o in s.outcomes] == [o.delay for s in trace.steps for o in s.outcomes]
+    broken = run(beer, house, Scenario(late_reports=(LateReport("has_beer", 1),)))
+    assert trace_from_json(broken.to_json()).outcome.violation.late == ("has_beer",)

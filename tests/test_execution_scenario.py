@@ -80,6 +80,21 @@ BAD = [
     ("faults:\n  - {open: beer, fails: 1}\n", 2, 12, "unknown door or container 'beer'"),
     ("faults:\n  - {open: fridge_door, grab: beer, fails: 1}\n", 2, 5, "a fault names one action"),
     ("events: {when: {at_step: 1}}\n", 1, 9, "events must be a list"),
+    # delays and late reports (docs/simulation.md)
+    ("delays:\n  - {grab: beer}\n", 2, 5, "needs the key 'seconds'"),
+    ("delays:\n  - {grab: beer, seconds: -1}\n", 2, 27, "must be positive"),
+    ("delays:\n  - {grab: bear, seconds: 1}\n", 2, 12, "the spec has no action 'grab bear'"),
+    ("delays:\n  - {close: fridge_door, seconds: 1}\n", 2, 13, "the spec has no action 'close fridge_door'"),
+    ("delays:\n  - {move: kitchn, seconds: 1}\n", 2, 12, "unknown region 'kitchn'"),
+    ("delays:\n  - {grab: beer, seconds: 1, attempts: [0]}\n", 2, 41, "whole numbers >= 1"),
+    ("delays:\n  - {grab: beer, seconds: 1, attempts: [1], at_steps: [2]}\n", 2, 55, "either 'attempts' or 'at_steps'"),
+    ("delays:\n  - {grab: beer, secnds: 1}\n", 2, 18, "unknown key 'secnds'"),
+    ("delays:\n  - {seconds: 1}\n", 2, 5, "names one action"),
+    ("delays: {grab: beer}\n", 1, 9, "delays must be a list"),
+    ("late_reports:\n  - {sensor: has_bear, steps_late: 1}\n", 2, 14, "unknown sensor 'has_bear'"),
+    ("late_reports:\n  - {sensor: has_beer, steps_late: 0}\n", 2, 36, "steps_late is a whole number"),
+    ("late_reports:\n  - {sensor: has_beer}\n", 2, 5, "needs the key 'steps_late'"),
+    ("late_reports:\n  - {sensor: has_beer, steps_late: 1, changes: []}\n", 2, 48, "changes must not be empty"),
 ]
 
 
@@ -136,6 +151,11 @@ events:
 faults:
   - {grab: beer, fails: 2}
   - {grab: book, probability: 0.25}
+delays:
+  - {grab: beer, seconds: 2, attempts: [1, 3]}
+  - {move: any, seconds: 1.5, at_steps: [2]}
+late_reports:
+  - {sensor: has_beer, steps_late: 2, changes: [1]}
 """
 
 
