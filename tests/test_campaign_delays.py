@@ -5,11 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from rich.console import Console
 
 from semplan.campaign.driver import explicit_controller, prepare, replay_scenario
 from semplan.campaign.faults import check_faults, load_faults
 from semplan.campaign.generate import run_seed, scenario_data, scenario_of, scenario_yaml
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
+from semplan.campaign.report import html_report, summary_tables
 from semplan.campaign.summary import summarize
 from semplan.errors import SemplanError
 from semplan.execution import load_scenario, parse_scenario, simulate
@@ -135,6 +137,11 @@ def test_the_campaign_records_and_summary_count_delays_and_late_reports(job):
     assert sum(v["runs"] for v in summary.late_violations) == len(late_broken)
     assert summary.counted == sum(1 for r in records if not r["excused"])
     assert summary.to_json([])["disturbances"] == moved
+    page = html_report(summary, {"campaign": {}, "summary": summary.to_json([])}, {})
+    assert "Rules broken only on a late sensor report" in page and "Delays and late reports" in page
+    console = Console(record=True, width=100)
+    console.print(summary_tables(summary, [], {}))
+    assert "delays and late reports" in console.export_text()
 
 
 def test_summary_of_records_without_the_new_fields_counts_none():

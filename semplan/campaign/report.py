@@ -142,6 +142,7 @@ def plots(summary: CampaignSummary) -> dict[str, str]:
         pictures["cumulative: runs done by time t"] = _svg(figure)
     for title, rows, colour in (("safety rules broken (runs)", summary.violations, "#c0392b"),
                                 ("assumptions broken by the world (runs)", summary.assumptions, "#999999"),
+                                ("rules broken only on a late report (runs)", summary.late_violations, "#e67e22"),
                                 ("how the runs ended", [{"rule": k, "origin": None, "runs": v}
                                                         for k, v in summary.stops.items()], "#4878a8")):
         if not rows:

@@ -76,7 +76,7 @@ class SimRobot:
         if reports is None:
             return values
         # sampling k is taken before step k: before the step's first action, or after the last action of step k-1
-        return reports.report(values, self.ctx.step + self._acted)
+        return reports.report(values, self.ctx.step + int(self._acted))
 
     def late_reports(self) -> dict[str, Value]:
         """The world's value of each input the last sampling told the controller otherwise (for the run monitor)."""
