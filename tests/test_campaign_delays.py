@@ -135,6 +135,9 @@ def test_the_campaign_records_and_summary_count_delays_and_late_reports(job):
     late_broken = [r for r in records if r["late_violations"]]
     assert all(r["excused"] and not r["violations"] for r in late_broken)
     assert sum(v["runs"] for v in summary.late_violations) == len(late_broken)
+    late_assumed = [r for r in records if r["late_assumptions"]]
+    assert late_assumed and all(r["excused"] and r["stop"] == "assumption-violated" for r in late_assumed)
+    assert sum(v["runs"] for v in summary.late_assumptions) == len(late_assumed)
     assert summary.counted == sum(1 for r in records if not r["excused"])
     assert summary.to_json([])["disturbances"] == moved
     page = html_report(summary, {"campaign": {}, "summary": summary.to_json([])}, {})

@@ -12,7 +12,9 @@ from semplan.campaign.evaluate import evaluate_run
 from semplan.errors import SemplanError
 from semplan.execution import check_scenario, load_scenario, parse_scenario, simulate
 from semplan.execution.monitor import check_trace
-from semplan.execution.scenario import Delay, LateReport, LateReports, Scenario, ScenarioRuntime
+from semplan.execution.scenario import (
+    Delay, Effect, Event, Fault, LateReport, LateReports, Scenario, ScenarioRuntime, Trigger,
+)
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.solver import synthesize
@@ -156,8 +158,24 @@ def test_a_late_report_can_break_an_assumption_and_the_stop_says_so(beer, house)
     assert trace.stop == "assumption-violated"
     assert [v["text"] for v in trace.violated] == ["after the robot opens each container, it is open [fridge_door]"]
     assert "reported fridge_door_open late (in the world fridge_door_open=True)" in trace.stop_message
+    assert trace.violated[0]["late"] == ["fridge_door_open"]  # in the world the fridge was open: the report broke it
     verdict = evaluate_run(beer[0], trace)
     assert verdict.excused and verdict.late_steps == 0  # the stop came at the sampling itself
+    assert verdict.late_assumptions == verdict.assumptions == [
+        ("after the robot opens each container, it is open [fridge_door]", trace.violated[0]["origin"])]
+
+
+def test_an_assumption_the_world_broke_is_not_put_on_a_late_report(beer, house):
+    """The open of the fridge fails (a fault) while the controller has not yet heard that the person shut the
+    bedroom door: a report is late, but the fridge is shut in the world too, so the world broke the assumption."""
+    shut = Event(Trigger("robot_enters", "fridge"), (Effect("close", "bedroom_door"),))
+    trace = run(beer, house, Scenario(events=(shut,), faults=(Fault("open", "fridge_door", times=1),),
+                                      late_reports=(LateReport("bedroom_door_open", 3, (2,)),)))
+    assert trace.stop == "assumption-violated" and "reported bedroom_door_open late" in trace.stop_message
+    assert [v["text"] for v in trace.violated] == ["after the robot opens each container, it is open [fridge_door]"]
+    assert "late" not in trace.violated[0]
+    verdict = evaluate_run(beer[0], trace)
+    assert verdict.excused and verdict.late_assumptions == [] and verdict.late_steps > 0
 
 
 def test_a_rule_broken_only_on_a_late_report_is_named_and_excused(beer, house):

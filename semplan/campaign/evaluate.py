@@ -41,6 +41,8 @@ class RunVerdict:
     #: safety guarantees broken in the world that held on what the controller was told: a late report's doing
     #: (the run is excused)
     late_violations: list[tuple[str, str | None]] = field(default_factory=list)
+    #: those of ``assumptions`` that held on the world's values: the controller's late readings broke them
+    late_assumptions: list[tuple[str, str | None]] = field(default_factory=list)
     #: attempts the scenario held up, and the seconds they lost
     delays: int = 0
     delay_seconds: float = 0.0
@@ -66,6 +68,7 @@ class RunVerdict:
             "violations": [list(v) for v in self.violations],
             "assumptions": [list(a) for a in self.assumptions],
             "late_violations": [list(v) for v in self.late_violations],
+            "late_assumptions": [list(a) for a in self.late_assumptions],
             "delays": self.delays,
             "delay_seconds": round(self.delay_seconds, 3),
             "late_steps": self.late_steps,
@@ -93,6 +96,7 @@ def evaluate_run(spec: GR1Spec, trace: Trace) -> RunVerdict:
         violations=[] if late else broken,
         assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated],
         late_violations=broken if late else [],
+        late_assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated if v.get("late")],
         delays=len(held_up),
         delay_seconds=sum(held_up),
         late_steps=sum(1 for step in trace.steps if step.late),

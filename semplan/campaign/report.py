@@ -77,6 +77,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
                         ("assumptions broken by the world (runs excused)", summary.assumptions),
+                        ("of those, broken only on a late sensor report", summary.late_assumptions),
                         ("rules broken only on a late sensor report (runs excused)", summary.late_violations)):
         if rows:
             table = Table(title=title, title_justify="left")
@@ -181,6 +182,9 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Assumptions broken by the world (runs excused)</h2>"
         + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.assumptions])
            if summary.assumptions else "<p>none</p>"),
+        "<h2>Assumptions broken only on a late sensor report (of those above)</h2>"
+        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.late_assumptions])
+           if summary.late_assumptions else "<p>none</p>"),
         "<h2>Rules broken only on a late sensor report (runs excused)</h2>"
         + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.late_violations])
            if summary.late_violations else "<p>none</p>"),

@@ -54,6 +54,8 @@ class CampaignSummary:
     assumptions: list[dict]
     #: rules broken in the world only because a sensor reached the controller late (runs excused)
     late_violations: list[dict]
+    #: of ``assumptions``, those the controller's late readings broke while the world kept them
+    late_assumptions: list[dict]
     #: what the delays and late reports of the fault model did: runs touched, attempts held up, seconds lost,
     #: steps the controller chose on a late report
     disturbances: dict
@@ -90,6 +92,7 @@ class CampaignSummary:
             "violations": self.violations,
             "assumptions_broken": self.assumptions,
             "late_violations": self.late_violations,
+            "late_assumptions": self.late_assumptions,
             "disturbances": self.disturbances,
             "worst": self.worst,
         }
@@ -126,6 +129,7 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         violations=_by_rule(counted, "violations"),
         assumptions=_by_rule(records, "assumptions"),
         late_violations=_by_rule(records, "late_violations"),
+        late_assumptions=_by_rule(records, "late_assumptions"),
         disturbances=disturbances(records),
         goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
         goals_mean=[sum(r["goal_counts"][i] for r in counted) / len(counted) if counted else 0.0 for i in range(goals)],

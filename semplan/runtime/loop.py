@@ -330,6 +330,16 @@ class Runtime:
         if self._late:
             world = ", ".join(f"{k}={v}" for k, v in self._late.items())
             trace.stop_message += f"; the robot reported {', '.join(self._late)} late (in the world {world})"
+            self._mark_late_breaks(trace, clauses, broken, current, nxt)
+
+    def _mark_late_breaks(self, trace: Trace, clauses, broken, current, nxt) -> None:
+        """Mark the broken assumptions that hold on the world's values: a late report broke them, not the world."""
+        before = trace.steps[-1].late if trace.steps and nxt is not None else {}
+        world_now, world_next = (current | self._late, None) if nxt is None else (current | before, nxt | self._late)
+        in_world = {id(c) for c in violated_assumptions(self.spec, clauses, world_now, world_next)}
+        for entry, clause in zip(trace.violated, broken):
+            if id(clause) not in in_world:
+                entry["late"] = sorted(set(self._late) | set(before))
 
 
 def action_words(verb: str, target: str | None, region: str | None) -> str:
