@@ -105,18 +105,22 @@ def test_same_seed_same_results_other_seed_other_results(client, job, reference,
     assert [r["seed"] for r in by_run(store.records)] != [r["seed"] for r in reference]
 
 
+def replayed(job, record: dict, tmp_path):
+    """The run of ``record`` written as its scenario file, replayed by simulate with the campaign's controller."""
+    path = tmp_path / "run.yaml"
+    path.write_text(replay_scenario(job, record, "semplan simulate ..."))
+    controller = ExplicitController.from_json(job.controller, job.spec)
+    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
+    return simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
+                    max_steps=job.steps, sync=job.sync)
+
+
 def test_a_written_run_replays_exactly(job, reference, tmp_path):
     """The scenario file of a run, replayed by simulate with the campaign's controller, gives the same trace."""
     record = next(r for r in reference if r["events"] if False) if False else reference[1]
     context = WorkerContext.load(job)
     original = context.trace(record["run"])
-    path = tmp_path / "run.yaml"
-    path.write_text(replay_scenario(job, record, "semplan simulate ..."))
-    controller = ExplicitController.from_json(job.controller, job.spec)
-    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
-    replayed = simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
-                        max_steps=job.steps, sync=job.sync)
-    assert replayed.to_json() == original.to_json()
+    assert replayed(job, record, tmp_path).to_json() == original.to_json()
     assert len(original.steps) > 1 and (original.openings or original.person_moves)
 
 

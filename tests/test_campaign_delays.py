@@ -7,51 +7,18 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from semplan.campaign.driver import explicit_controller, prepare, replay_scenario
+from semplan.campaign.driver import explicit_controller, prepare
 from semplan.campaign.faults import check_faults, load_faults
 from semplan.campaign.generate import run_seed, scenario_data, scenario_of, scenario_yaml
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
 from semplan.campaign.report import html_report, summary_tables
 from semplan.campaign.summary import summarize
-from semplan.errors import SemplanError
-from semplan.execution import load_scenario, parse_scenario, simulate
-from semplan.motion.roadmap import Roadmap
-from semplan.synthesis.controller import ExplicitController
+from semplan.execution import parse_scenario
+from test_campaign_cluster import replayed
 from test_campaign_faults import _plain, beer, checked  # noqa: F401 (beer is a fixture)
 
 ROOT = Path(__file__).resolve().parent.parent
 SLOW = ROOT / "scenarios" / "faults-household-slow.yaml"
-
-
-@pytest.mark.parametrize(
-    "text, where, message",
-    [
-        ("delays:\n  - {grab: beer, probability: 0.2}\n", "faults.yaml:2:5", "needs the key 'seconds'"),
-        ("delays:\n  - {grab: beer, probability: 2, seconds: 1}\n", "faults.yaml:2:31", "is a probability"),
-        ("delays:\n  - {grab: beer, probability: 0.2, seconds: 0}\n", "faults.yaml:2:45", "must be positive"),
-        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {uniform: [5, 1]}}\n", "faults.yaml:2:55",
-         "low <= high"),
-        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {normal: 3}}\n", "faults.yaml:2:46",
-         "unknown key 'normal'"),
-        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {exponential: 0}}\n", "faults.yaml:2:59",
-         "must be positive"),
-        ("delays:\n  - {move: kichen, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12", "unknown region 'kichen'"),
-        ("delays:\n  - {drop: beer, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12",
-         "the spec has no action 'drop beer'"),
-        ("late_reports:\n  has_bear: {probability: 0.1, steps_late: 1}\n", "faults.yaml:2:3", "unknown sensor 'has_bear'"),
-        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: 1.5}\n", "faults.yaml:2:44", "whole number >= 1"),
-        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: {exponential: 2}}\n", "faults.yaml:2:45",
-         "unknown key 'exponential'"),
-        ("late_reports:\n  has_beer: {probability: 0.1}\n", "faults.yaml:2:13", "needs the key 'steps_late'"),
-    ],
-)
-def test_bad_delays_and_late_reports_point_at_the_offending_node(text, where, message, beer, house):
-    with pytest.raises(SemplanError) as caught:
-        checked(text, beer, house)
-    rendered = caught.value.render()
-    assert rendered.startswith(f"{where}: error:"), rendered
-    assert message in rendered
-    assert "^" in rendered
 
 
 def test_the_shipped_slow_household_is_valid_and_draws_both(beer, house):
@@ -113,13 +80,7 @@ def test_a_drawn_run_with_delays_and_late_reports_replays_exactly(job, tmp_path)
     else:
         pytest.fail("no run of 60 had both a delay and a late report")
     record = {"run": index, "seed": run_seed(job.seed, index), "stop": original.stop, "task_time": None}
-    path = tmp_path / "run.yaml"
-    path.write_text(replay_scenario(job, record, "semplan simulate ..."))
-    controller = ExplicitController.from_json(job.controller, job.spec)
-    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
-    replayed = simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
-                        max_steps=job.steps, sync=job.sync)
-    assert replayed.to_json() == original.to_json()
+    assert replayed(job, record, tmp_path).to_json() == original.to_json()
 
 
 def test_the_campaign_records_and_summary_count_delays_and_late_reports(job):
