@@ -176,18 +176,12 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
                                  [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]
                                   for g in data["summary"]["goals"]]),
-        "<h2>Safety rules broken by the robot</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.violations])
-           if summary.violations else "<p>none</p>"),
-        "<h2>Assumptions broken by the world (runs excused)</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.assumptions])
-           if summary.assumptions else "<p>none</p>"),
-        "<h2>Assumptions broken only on a late sensor report (of those above)</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.late_assumptions])
-           if summary.late_assumptions else "<p>none</p>"),
-        "<h2>Rules broken only on a late sensor report (runs excused)</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.late_violations])
-           if summary.late_violations else "<p>none</p>"),
+        *(f"<h2>{esc(title)}</h2>" + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in rows])
+                                    if rows else "<p>none</p>")
+          for title, rows in (("Safety rules broken by the robot", summary.violations),
+                              ("Assumptions broken by the world (runs excused)", summary.assumptions),
+                              ("Assumptions broken only on a late sensor report (of those above)", summary.late_assumptions),
+                              ("Rules broken only on a late sensor report (runs excused)", summary.late_violations))),
         "<h2>Delays and late reports</h2>" + table(list(summary.disturbances), [list(summary.disturbances.values())]),
         "<h2>Worst runs</h2>"
         + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],
