@@ -211,3 +211,13 @@ def test_a_recording_keeps_the_delays_and_late_reports(beer, house):
     assert [o.delay for s in again.steps for o in s.outcomes] == [o.delay for s in trace.steps for o in s.outcomes]
     broken = run(beer, house, Scenario(late_reports=(LateReport("has_beer", 1),)))
     assert trace_from_json(broken.to_json()).outcome.violation.late == ("has_beer",)
+
+
+def test_a_run_does_not_settle_while_a_report_is_under_way(beer, house):
+    """The robot idles at home with the beer; the fridge close is still on its way to the controller, so
+    the run goes on until the controller has heard of it."""
+    scenario = load_scenario(str(SLOW_AND_LATE))
+    trace = run(beer, house, replace(scenario, late_reports=(LateReport("fridge_door_open", 6, (2,)),)))
+    assert trace.stop == "settled"
+    assert trace.steps[-1].sensors["fridge_door_open"] is False and not trace.steps[-1].late
+    assert sum(1 for s in trace.steps if s.late) == 6
