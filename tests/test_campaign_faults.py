@@ -45,6 +45,24 @@ def checked(text: str, spec, floorplan):
         ("actions:\n  - {grab: beer}\n", "faults.yaml:2:5", "needs the key 'probability'"),
         ("person:\n  start: {kitchen: 0}\n", "faults.yaml:2:10", "positive weight"),
         ("doors: [bedroom_door]\n", "faults.yaml:1:8", "doors must be a mapping"),
+        # delays and late reports
+        ("delays:\n  - {grab: beer, probability: 0.2}\n", "faults.yaml:2:5", "needs the key 'seconds'"),
+        ("delays:\n  - {grab: beer, probability: 2, seconds: 1}\n", "faults.yaml:2:31", "is a probability"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: 0}\n", "faults.yaml:2:45", "must be positive"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {uniform: [5, 1]}}\n", "faults.yaml:2:55",
+         "low <= high"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {normal: 3}}\n", "faults.yaml:2:46",
+         "unknown key 'normal'"),
+        ("delays:\n  - {grab: beer, probability: 0.2, seconds: {exponential: 0}}\n", "faults.yaml:2:59",
+         "must be positive"),
+        ("delays:\n  - {move: kichen, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12", "unknown region 'kichen'"),
+        ("delays:\n  - {drop: beer, probability: 0.2, seconds: 1}\n", "faults.yaml:2:12",
+         "the spec has no action 'drop beer'"),
+        ("late_reports:\n  has_bear: {probability: 0.1, steps_late: 1}\n", "faults.yaml:2:3", "unknown sensor 'has_bear'"),
+        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: 1.5}\n", "faults.yaml:2:44", "whole number >= 1"),
+        ("late_reports:\n  has_beer: {probability: 0.1, steps_late: {exponential: 2}}\n", "faults.yaml:2:45",
+         "unknown key 'exponential'"),
+        ("late_reports:\n  has_beer: {probability: 0.1}\n", "faults.yaml:2:13", "needs the key 'steps_late'"),
     ],
 )
 def test_bad_fault_files_point_at_the_offending_node(text, where, message, beer, house):
@@ -74,6 +92,8 @@ def _plain(scenario):
         scenario.person, dict(scenario.sensors),
         [(e.trigger.kind, e.trigger.value, [(f.kind, f.name, f.value) for f in e.effects]) for e in scenario.events],
         [(f.verb, f.target, f.times, f.always, f.probability) for f in scenario.faults],
+        [(d.verb, d.target, d.seconds, d.attempts, d.at_steps) for d in scenario.delays],
+        [(r.sensor, r.steps_late, r.changes) for r in scenario.late_reports],
     )
 
 

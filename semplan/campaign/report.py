@@ -46,7 +46,8 @@ def headline(summary: CampaignSummary) -> str:
     return (
         f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
         f" 95 % confidence {_percent(low)} to {_percent(high)}"
-        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world)"
+        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world"
+           + (", or a rule broken only on a late sensor report)" if summary.late_violations else ")")
            if summary.runs > summary.counted else "")
         + reentered
     )
@@ -78,7 +79,9 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
                         f"{mean:.1f}")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
-                        ("assumptions broken by the world (runs excused)", summary.assumptions)):
+                        ("assumptions broken by the world (runs excused)", summary.assumptions),
+                        ("of those, broken only on a late sensor report", summary.late_assumptions),
+                        ("rules broken only on a late sensor report (runs excused)", summary.late_violations)):
         if rows:
             table = Table(title=title, title_justify="left")
             table.add_column("rule")
@@ -87,6 +90,14 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
             for row in rows:
                 table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
             parts.append(table)
+    moved = summary.disturbances
+    if moved["delayed_runs"] or moved["late_runs"]:
+        table = Table(title="delays and late reports", title_justify="left")
+        for column in ("runs held up", "attempts held up", "seconds lost", "runs with a late report", "steps on a late report"):
+            table.add_column(column, justify="right")
+        table.add_row(str(moved["delayed_runs"]), str(moved["delayed_attempts"]), f"{moved['delay_seconds']:.1f}",
+                      str(moved["late_runs"]), str(moved["late_steps"]))
+        parts.append(table)
     if summary.worst:
         worst = Table(title="worst runs (each file's header has the command that replays it)", title_justify="left")
         for column in ("run", "seed", "stop", "time to goal", "rules broken", "scenario"):
@@ -135,6 +146,7 @@ def plots(summary: CampaignSummary) -> dict[str, str]:
         pictures["cumulative: runs done by time t"] = _svg(figure)
     for title, rows, colour in (("safety rules broken (runs)", summary.violations, "#c0392b"),
                                 ("assumptions broken by the world (runs)", summary.assumptions, "#999999"),
+                                ("rules broken only on a late report (runs)", summary.late_violations, "#e67e22"),
                                 ("how the runs ended", [{"rule": k, "origin": None, "runs": v}
                                                         for k, v in summary.stops.items()], "#4878a8")):
         if not rows:
@@ -167,12 +179,13 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
                                  [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]
                                   for g in data["summary"]["goals"]]),
-        "<h2>Safety rules broken by the robot</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.violations])
-           if summary.violations else "<p>none</p>"),
-        "<h2>Assumptions broken by the world (runs excused)</h2>"
-        + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in summary.assumptions])
-           if summary.assumptions else "<p>none</p>"),
+        *(f"<h2>{esc(title)}</h2>" + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in rows])
+                                    if rows else "<p>none</p>")
+          for title, rows in (("Safety rules broken by the robot", summary.violations),
+                              ("Assumptions broken by the world (runs excused)", summary.assumptions),
+                              ("Assumptions broken only on a late sensor report (of those above)", summary.late_assumptions),
+                              ("Rules broken only on a late sensor report (runs excused)", summary.late_violations))),
+        "<h2>Delays and late reports</h2>" + table(list(summary.disturbances), [list(summary.disturbances.values())]),
         "<h2>Worst runs</h2>"
         + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],
                 [[r["run"], r["seed"], r["stop"], "never" if r["task_time"] is None else f"{r['task_time']:.1f}",

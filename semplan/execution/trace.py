@@ -62,6 +62,8 @@ class StepRecord:
     memory: dict[str, Value] = field(default_factory=dict)
     #: set when the step's move failed and the controller was re-entered (or could not be) where the robot is
     reentry: Reentry | None = None
+    #: the world's value of each input ``sensors`` holds a late report of (it reached the controller late)
+    late: dict[str, Value] = field(default_factory=dict)
 
     @property
     def moved(self) -> bool:
@@ -83,6 +85,7 @@ class StepRecord:
             "crossed_at": self.crossed_at,
             "memory": self.memory,
             "reentry": self.reentry.to_json() if self.reentry else None,
+            "late": self.late,
             "events": self.events,
             "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
             "times": [round(t, 3) for t in self.times],

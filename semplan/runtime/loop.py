@@ -30,6 +30,7 @@ from semplan.execution.monitor import RunMonitor
 from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import Reentry, StepRecord, Trace
+from semplan.logic.expr import Value
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
 from semplan.synthesis.controller import ControllerState, Strategy
 
@@ -102,6 +103,8 @@ class Runtime:
         self.monitor = RunMonitor(self.spec)
         self._running: ActionHandle | None = None
         self._step = 0
+        #: the world's values of the inputs the last sampling reported late (the next step's record keeps them)
+        self._late: dict[str, Value] = {}
 
     def run(self) -> Trace:
         labels = self.labels
@@ -113,7 +116,7 @@ class Runtime:
         try:
             robot.begin_step(0)
             trace.initial_world = robot.world_record()
-            inputs = robot.sense(self.spec.inputs)
+            inputs = self._sense()
             state = self.strategy.initial(inputs)
             if state is None:
                 self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
@@ -164,6 +167,14 @@ class Runtime:
             trace.openings, trace.object_moves, trace.person_moves = (
                 changes["openings"], changes["object_moves"], changes["person_moves"],
             )
+
+    def _sense(self) -> dict[str, Value]:
+        """The inputs the controller is given; a robot that can tell (the simulated house) also says which it
+        reported late, and their values in the world, for the run monitor."""
+        inputs = self.robot.sense(self.spec.inputs)
+        late = getattr(self.robot, "late_reports", None)
+        self._late = late() if late is not None else {}
+        return inputs
 
     def _check_start(self, state: ControllerState) -> bool:
         """Make the robot start where the controller does; True when it was placed there.
@@ -218,7 +229,7 @@ class Runtime:
             if recovered is not None:
                 state, idle_states = recovered, set()
                 continue
-            inputs = self.robot.sense(self.spec.inputs)
+            inputs = self._sense()
             successor = self.strategy.successor(state, inputs)
             if successor is None:
                 self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
@@ -256,7 +267,7 @@ class Runtime:
         if actual is None:
             record.reentry = Reentry(record.location, None, stuck.note, None)
             return None, "; its pose lies in no region of the map, so the controller cannot continue from there"
-        inputs = self.robot.sense(self.spec.inputs)
+        inputs = self._sense()
         values = {**state.values, **before.memory, **inputs, self.location.name: actual,
                   **{v.name: False for v in self.actions}}
         found = reenter(values, before.goal)
@@ -306,6 +317,7 @@ class Runtime:
             crossed_at=track.crossed_at,
             events=track.events,
             memory={v.name: state.values.get(v.name) for v in self.spec.outputs if v.role not in ("location", "action")},
+            late=self._late,
         )
 
     def _act(self, verb: str, target: str | None, step_start: float, track: StepTrack) -> Outcome:
@@ -360,6 +372,19 @@ class Runtime:
             trace.stop_message = f"{when}, the environment broke the assumption {names}"
         else:
             trace.stop_message = f"{when}, the controller has no move for the sensor readings {describe_inputs(nxt or current)}"
+        if self._late:
+            world = ", ".join(f"{k}={v}" for k, v in self._late.items())
+            trace.stop_message += f"; the robot reported {', '.join(self._late)} late (in the world {world})"
+            self._mark_late_breaks(trace, clauses, broken, current, nxt)
+
+    def _mark_late_breaks(self, trace: Trace, clauses, broken, current, nxt) -> None:
+        """Mark the broken assumptions that hold on the world's values: a late report broke them, not the world."""
+        before = trace.steps[-1].late if trace.steps and nxt is not None else {}
+        world_now, world_next = (current | self._late, None) if nxt is None else (current | before, nxt | self._late)
+        in_world = {id(c) for c in violated_assumptions(self.spec, clauses, world_now, world_next)}
+        for entry, clause in zip(trace.violated, broken):
+            if id(clause) not in in_world:
+                entry["late"] = sorted(set(self._late) | set(before))
 
 
 def action_words(verb: str, target: str | None, region: str | None) -> str:
@@ -375,7 +400,7 @@ def outcome_of(verb: str, target: str | None, status: ActionStatus, region: str 
     note = status.note or ("cancelled" if status.state == CANCELLED else "")
     return Outcome(
         status.state == SUCCEEDED, status.words or action_words(verb, target, region), note,
-        status.blocked_by, status.interrupted_in, status.no_effect, verb, target,
+        status.blocked_by, status.interrupted_in, status.no_effect, verb, target, status.delay,
     )
 
 
