@@ -28,7 +28,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from semplan.campaign.driver import dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
+from semplan.campaign.controller import campaign_controller
+from semplan.campaign.driver import dask_client, default_chunk_size, prepare, run_campaign
 from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, WorkerContext, plan_chunks
@@ -49,7 +50,7 @@ def make_job(task: str, seed: int = 0):
     spec_path, faults_path = TASKS[task]
     spec = compile_file(str(spec_path))
     floorplan = load_floorplan(spec.metadata["map"])
-    return prepare(spec, explicit_controller(spec), floorplan, load_faults(str(faults_path)), seed=seed, steps=60,
+    return prepare(spec, campaign_controller(spec), floorplan, load_faults(str(faults_path)), seed=seed, steps=60,
                    sync="on-completion", samples=2000)
 
 

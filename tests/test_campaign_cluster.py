@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from semplan.campaign.driver import dask_client, explicit_controller, prepare, replay_scenario, run_campaign
+from semplan.campaign.controller import campaign_controller
+from semplan.campaign.driver import dask_client, prepare, replay_scenario, run_campaign
 from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
@@ -19,7 +20,6 @@ from semplan.cli import main
 from semplan.execution import load_scenario, simulate
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
-from semplan.synthesis.controller import ExplicitController
 
 ROOT = Path(__file__).resolve().parents[1]
 BEER = str(ROOT / "specs" / "beer.spec")
@@ -37,7 +37,7 @@ def client():
 @pytest.fixture(scope="module")
 def job(house):
     spec = compile_file(BEER)
-    return prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=3, steps=40,
+    return prepare(spec, campaign_controller(spec), house, load_faults(FAULTS), seed=3, steps=40,
                    sync="on-completion", samples=SAMPLES)
 
 
@@ -98,7 +98,7 @@ def test_same_seed_same_results_other_seed_other_results(client, job, reference,
     run_campaign(client, job, RUNS, CHUNK, again)
     assert by_run(again.records) == reference
     spec = compile_file(BEER)
-    other = prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=4, steps=40,
+    other = prepare(spec, campaign_controller(spec), house, load_faults(FAULTS), seed=4, steps=40,
                     sync="on-completion", samples=SAMPLES)
     store = ResultStore({"key": other.key}, plan_chunks(RUNS, CHUNK))
     run_campaign(client, other, RUNS, CHUNK, store)
@@ -112,7 +112,7 @@ def test_a_written_run_replays_exactly(job, reference, tmp_path):
     original = context.trace(record["run"])
     path = tmp_path / "run.yaml"
     path.write_text(replay_scenario(job, record, "semplan simulate ..."))
-    controller = ExplicitController.from_json(job.controller, job.spec)
+    controller = job.controller.load(job.spec)
     roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
     replayed = simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
                         max_steps=job.steps, sync=job.sync)

@@ -183,13 +183,13 @@ def test_the_campaign_key_is_stable_and_follows_the_map_and_the_model(beer, hous
     """--resume trusts the key: the same inputs give the same key, a changed map or fault model another."""
     from dataclasses import replace
 
-    from semplan.campaign.driver import explicit_controller
+    from semplan.campaign.controller import campaign_controller
     from semplan.campaign.runner import CampaignJob
 
     model = load_faults(str(HOUSEHOLD))
 
     def key(spec, floorplan, faults):
-        return CampaignJob.create(spec, explicit_controller(spec), floorplan, faults, seed=0, steps=60,
+        return CampaignJob.create(spec, campaign_controller(spec), floorplan, faults, seed=0, steps=60,
                                   sync="on-completion", samples=2000).key
 
     first = key(beer, house, model)

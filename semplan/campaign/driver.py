@@ -13,20 +13,24 @@ import os
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from semplan.campaign.controller import ShippedController
 from semplan.campaign.faults import FaultModel, check_faults
 from semplan.campaign.generate import draw_scenario, run_seed, scenario_data, scenario_yaml
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, ROADMAP_K, CampaignJob, ChunkResult, plan_chunks, run_chunks
-from semplan.errors import Diagnostic, SemplanError
-from semplan.execution import check_runnable, check_scenario
+from semplan.errors import SemplanError
+from semplan.execution import check_runnable, check_scenario, simulate
+from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
-from semplan.synthesis.controller import ExplicitController
+from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
 
-#: an explicit controller larger than this is not extracted (the campaign would not fit the workers' memory)
-MAX_CONTROLLER_STATES = 200_000
+#: without --steps, a run gets this many times the steps a run without faults needs to do the task
+STEPS_PER_FAULT_FREE_STEP = 3
+#: the longest fault-free run tried when choosing the steps
+FAULT_FREE_LIMIT = 1000
 
 
 def default_chunk_size(runs: int) -> int:
@@ -34,27 +38,61 @@ def default_chunk_size(runs: int) -> int:
     return max(1, min(50, runs // 16))
 
 
-def explicit_controller(spec) -> ExplicitController | None:
-    """Solve once; the explicit controller that every worker gets, or None when the spec is unrealizable."""
-    from semplan.synthesis.explicit import TooManyStates, extract_explicit
-    from semplan.synthesis.solver import synthesize
+@dataclass(frozen=True)
+class StepsChoice:
+    """How many controller steps a run gets, and why (said in the output)."""
 
-    result = synthesize(spec, counterstrategy=False)
-    if not result.realizable:
-        return None
-    try:
-        return extract_explicit(result.strategy, max_states=MAX_CONTROLLER_STATES)
-    except TooManyStates as exc:
-        raise SemplanError(Diagnostic(f"{exc}: too large to ship to the workers",
-                                      hint="leave out what the task does not need (docs/campaigns.md)")) from None
+    steps: int
+    #: the steps after which a run without faults had reached every goal once, or None (not within the limit)
+    fault_free: int | None
+    given: bool
+
+    def explain(self) -> str:
+        if self.given:
+            return f"{self.steps} steps per run (--steps)"
+        if self.fault_free is None:
+            return (f"{self.steps} steps per run: a run without faults did not reach every goal within {FAULT_FREE_LIMIT}"
+                    " steps, so runs are judged on the default; give --steps")
+        return (f"{self.steps} steps per run: {STEPS_PER_FAULT_FREE_STEP} times the {self.fault_free} a run without"
+                f" faults needs to reach every goal (at least {DEFAULT_MAX_STEPS}; --steps to choose)")
+
+    def to_json(self) -> dict:
+        return {"steps": self.steps, "fault_free_steps": self.fault_free, "given": self.given}
 
 
-def prepare(spec, controller: ExplicitController, floorplan: Floorplan, faults: FaultModel, *,
-            seed: int, steps: int, sync: str, samples: int) -> CampaignJob:
+def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap, *, seed: int, sync: str) -> int | None:
+    """The step at which a run without faults has reached every goal once, or None within FAULT_FREE_LIMIT.
+
+    The runs are tried with ever more steps (the runtime does not stop when
+    the task is done: goals are "infinitely often"), so the cost is at most
+    about twice that of the run needed.
+    """
+    limit = DEFAULT_MAX_STEPS
+    while True:
+        outcome = simulate(strategy, floorplan, roadmap, seed=seed, max_steps=limit, sync=sync).outcome
+        firsts = [g.first_step for g in outcome.goals] if outcome else []
+        if firsts and all(f is not None for f in firsts):
+            return max(firsts)
+        if limit >= FAULT_FREE_LIMIT or (outcome and outcome.task != "not-done"):
+            return None
+        limit = min(FAULT_FREE_LIMIT, 4 * limit)
+
+
+def prepare(spec, controller: ShippedController, floorplan: Floorplan, faults: FaultModel, *,
+            seed: int, steps: int | None, sync: str, samples: int) -> CampaignJob:
+    """The job every worker gets, after checking every input; ``steps`` None: chosen from a run without faults."""
     check_faults(faults, spec, floorplan)
-    check_scenario(draw_scenario(faults, floorplan, run_seed(seed, 0), steps), spec, floorplan)
-    check_runnable(spec, floorplan, Roadmap.build(floorplan, samples=samples, k=ROADMAP_K, seed=seed))
-    return CampaignJob.create(spec, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
+    roadmap = Roadmap.build(floorplan, samples=samples, k=ROADMAP_K, seed=seed)
+    check_runnable(spec, floorplan, roadmap)
+    if steps is None:
+        fault_free = fault_free_steps(controller.load(spec), floorplan, roadmap, seed=seed, sync=sync)
+        chosen = StepsChoice(DEFAULT_MAX_STEPS if fault_free is None
+                             else max(DEFAULT_MAX_STEPS, STEPS_PER_FAULT_FREE_STEP * fault_free), fault_free, False)
+    else:
+        chosen = StepsChoice(steps, None, True)
+    check_scenario(draw_scenario(faults, floorplan, run_seed(seed, 0), chosen.steps), spec, floorplan)
+    job = CampaignJob.create(spec, controller, floorplan, faults, seed=seed, steps=chosen.steps, sync=sync, samples=samples)
+    return replace(job, steps_choice=chosen)
 
 
 @contextmanager

@@ -1,9 +1,9 @@
 """Runs of a campaign, in chunks, on Dask workers.
 
-The driver solves once and ships a :class:`CampaignJob` (spec, explicit
-controller, floorplan, fault model) to every worker once; a worker builds the
-roadmap and loads the controller the first time it sees a job and keeps them
-for all later chunks. A chunk is a fixed range of run indices with its own id,
+The driver solves once and ships a :class:`CampaignJob` (spec, controller
+file, floorplan, fault model) to every worker once; a worker builds the
+roadmap and loads the controller (the symbolic one into a BDD manager of its
+own) the first time it sees a job and keeps them for all later chunks. A chunk is a fixed range of run indices with its own id,
 so a chunk that is computed twice (its worker died after finishing, Dask ran
 it again) is recognised and written once.
 """
@@ -17,6 +17,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from semplan.campaign.controller import ShippedController, start_run
 from semplan.campaign.evaluate import evaluate_run
 from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
@@ -24,7 +25,7 @@ from semplan.errors import Diagnostic, SemplanError
 from semplan.execution import Trace, simulate
 from semplan.logic.gr1 import GR1Spec
 from semplan.motion.roadmap import Roadmap
-from semplan.synthesis.controller import ExplicitController
+from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
 
 #: what the cost of a run is split into (CPU seconds, summed over the runs of a chunk): the controller's
@@ -42,7 +43,7 @@ class CampaignJob:
     """Everything a worker needs; shipped once per worker, identified by ``key``."""
 
     spec: GR1Spec
-    controller: dict
+    controller: ShippedController
     floorplan: Floorplan
     faults: FaultModel
     seed: int
@@ -50,17 +51,17 @@ class CampaignJob:
     sync: str
     samples: int
     key: str = ""
+    #: how ``steps`` was chosen (semplan.campaign.driver.StepsChoice), for the output; not part of the key
+    steps_choice: object = None
 
     @classmethod
-    def create(cls, spec, controller: ExplicitController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
-        data = controller.to_json()
-        machine = {k: v for k, v in data.items() if k != "stats"}  # timings differ from one solve to the next
+    def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
         identity = json.dumps(
-            {"controller": machine, "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
+            {"controller": controller.identity(), "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
              "sync": sync, "samples": samples}, sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]
-        return cls(spec, data, floorplan, faults, seed, steps, sync, samples, key)
+        return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key)
 
 
 def _text_of(path: str) -> str:
@@ -155,7 +156,7 @@ class WorkerContext:
     """What a worker keeps between chunks of one job."""
 
     job: CampaignJob
-    controller: ExplicitController
+    controller: Strategy
     roadmap: Roadmap
     #: path queries answered so far (see _Measured)
     paths: dict = field(default_factory=dict)
@@ -163,7 +164,7 @@ class WorkerContext:
 
     @classmethod
     def load(cls, job: CampaignJob) -> "WorkerContext":
-        controller = ExplicitController.from_json(job.controller, job.spec)
+        controller = job.controller.load(job.spec)
         roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=ROADMAP_K, seed=job.seed)
         return cls(job, controller, roadmap)
 
@@ -173,6 +174,7 @@ class WorkerContext:
         started = time.thread_time()
         scenario = draw_scenario(job.faults, job.floorplan, run_seed(job.seed, index), job.steps)
         drawn = time.thread_time()
+        start_run(self.controller)
         before = costs["controller"] + costs["planning"]
         trace = simulate(
             _Measured(self.controller, costs, "controller"), job.floorplan,

@@ -278,6 +278,10 @@ class SymbolicStrategy:
         state_id = self._ids.setdefault(key, len(self._ids))
         return ControllerState(state_id, values, goal)
 
+    def forget_states(self) -> None:
+        """Number the states from 0 again, as a fresh strategy does (a new run; the table does not grow across runs)."""
+        self._ids.clear()
+
     def _encode(self, values: Mapping[str, Value]) -> dict[str, bool]:
         known = {v.name for v in self.spec.variables}
         try:

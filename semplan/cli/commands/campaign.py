@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import shlex
 import sys
 from pathlib import Path
@@ -26,10 +25,6 @@ from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
-#: what a controller file written by a campaign holds in its first lines
-CONTROLLER_MARK = '"format": "semplan-controller"'
-
-
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
@@ -47,7 +42,8 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--worst", type=click.IntRange(0, None), default=5, show_default=True, help="Write this many worst runs as scenario files.")
     @click.option("--worst-dir", type=click.Path(file_okay=False), help="Where the worst runs go [default: beside --out, else campaign-worst].")
     @click.option("--chunk", "chunk_size", type=click.IntRange(1, None), help="Runs per chunk [default: runs/16, at most 50].")
-    @click.option("--steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Controller steps per run.")
+    @click.option("--steps", type=click.IntRange(1, None),
+                  help=f"Controller steps per run [default: 3 times what a run without faults needs to reach every goal, at least {DEFAULT_MAX_STEPS}].")
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
                   help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
@@ -64,7 +60,8 @@ def register(main: click.Group, check: click.Group) -> None:
         that `semplan simulate --scenario` replays. Exit codes: 0 no safety
         rule broken, 1 unrealizable or a rule broken in some run, 2 bad input.
         """
-        from semplan.campaign.driver import CampaignRun, dask_client, default_chunk_size, explicit_controller, prepare, run_campaign
+        from semplan.campaign.controller import campaign_controller
+        from semplan.campaign.driver import CampaignRun, dask_client, default_chunk_size, prepare, run_campaign
         from semplan.campaign.faults import load_faults
         from semplan.campaign.results import ResultStore
         from semplan.campaign.runner import plan_chunks
@@ -80,7 +77,7 @@ def register(main: click.Group, check: click.Group) -> None:
         faults = load_faults(faults_path)
         inputs = spec_inputs(gr1, spec, floor_path, faults_path)
         with _status("solving", as_json):
-            controller = explicit_controller(gr1)
+            controller = campaign_controller(gr1)
         if controller is None:
             if as_json:
                 emit_json({"ok": False, "realizable": False, "message": "the spec is unrealizable; nothing to run"})
@@ -88,15 +85,16 @@ def register(main: click.Group, check: click.Group) -> None:
                 console.print("[red]unrealizable[/red]: no controller satisfies the spec, so there is nothing to run")
             sys.exit(EXIT_NEGATIVE)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
-        job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
+        with _status("checking the inputs" if steps else "choosing the steps from a run without faults", as_json):
+            job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
         chunk_size = chunk_size or default_chunk_size(runs)
         chunks = plan_chunks(runs, chunk_size)
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
-                    "steps": steps, "sync": sync, "samples": samples, "key": job.key}
+                    "steps": job.steps, "sync": sync, "samples": samples, "key": job.key}
         if worst_dir is None:
             worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
         worst_dir = Path(worst_dir)
-        _replaceable(worst_dir / "controller.json", CONTROLLER_MARK)  # before the runs, not after
+        _replaceable(worst_dir / controller.file_name, controller.mark)  # before the runs, not after
         store = ResultStore(identity, chunks, out_path, resume)
         if len(store.done) < len(chunks):
             with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
@@ -111,6 +109,8 @@ def register(main: click.Group, check: click.Group) -> None:
         data = {
             "ok": not summary.violations,
             "campaign": identity,
+            "controller": {"form": controller.form, "why": controller.why},
+            "steps": job.steps_choice.to_json(),
             "vacuity": vacuity,
             "summary": summary.to_json(goals),
             "worst_files": {str(k): v for k, v in worst_files.items()},
@@ -126,6 +126,7 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             from semplan.campaign.report import headline, summary_tables
 
+            console.print(f"controller: {controller.why}; {job.steps_choice.explain()}", highlight=False)
             console.print(summary_tables(summary, goals, worst_files))
             style = "red" if summary.violations else "green"
             console.print(f"[{style}]{headline(summary)}[/{style}]", highlight=False)
@@ -167,9 +168,9 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
     """Each worst run as a scenario file, and the controller they ran, so a replay is exact."""
     from semplan.campaign.driver import replay_scenario
 
-    controller = directory / "controller.json"
-    _replaceable(controller, CONTROLLER_MARK)
-    write_output(controller, json.dumps(job.controller, indent=1) + "\n", inputs)
+    controller = directory / job.controller.file_name
+    _replaceable(controller, job.controller.mark)
+    write_output(controller, job.controller.text(), inputs)
     written = {}
     for record in records:
         path = directory / f"run-{record['run']:06d}.yaml"
