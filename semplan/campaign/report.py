@@ -46,6 +46,8 @@ def headline(summary: CampaignSummary) -> str:
         f" 95 % confidence {_percent(low)} to {_percent(high)}"
         + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world)"
            if summary.runs > summary.counted else "")
+        + (f"; {_runs(summary.cut_short)} ran out of steps before every goal was reached (more --steps?)"
+           if summary.cut_short else "")
     )
 
 

@@ -56,6 +56,8 @@ class CampaignSummary:
     goals_reached: list[int]
     goals_mean: list[float]
     worst: list[dict]
+    #: counted runs that used up their steps before every goal was reached (they count as failures)
+    cut_short: int = 0
 
     @property
     def rate(self) -> float | None:
@@ -85,6 +87,7 @@ class CampaignSummary:
             "violations": self.violations,
             "assumptions_broken": self.assumptions,
             "worst": self.worst,
+            "cut_short": self.cut_short,
         }
 
 
@@ -109,4 +112,5 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         goals_reached=[sum(1 for r in counted if r["goal_counts"][i]) for i in range(goals)],
         goals_mean=[sum(r["goal_counts"][i] for r in counted) / len(counted) if counted else 0.0 for i in range(goals)],
         worst=sorted(counted, key=badness)[:worst],
+        cut_short=sum(1 for r in counted if r["stop"] == "max-steps" and r["task"] == "not-done"),
     )

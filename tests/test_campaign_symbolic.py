@@ -1,0 +1,138 @@
+"""Campaigns that ship the symbolic strategy (.ctrl): over the explicit controller's cap, on the office floor.
+
+The symbolic and the explicit controller of one strategy make the same moves,
+so the same seeds give the same runs; a worker's strategy numbers its states
+afresh for each run, so a run replays exactly from the written ``.ctrl`` file
+whatever ran before it on that worker.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from semplan.campaign.controller import campaign_controller, canonical
+from semplan.campaign.driver import STEPS_PER_FAULT_FREE_STEP, fault_free_steps, prepare, replay_scenario
+from semplan.campaign.faults import load_faults
+from semplan.campaign.runner import CampaignJob, WorkerContext, run_chunk, plan_chunks
+from semplan.cli import main
+from semplan.execution import load_scenario, simulate
+from semplan.execution.policies import DEFAULT_MAX_STEPS
+from semplan.motion.roadmap import Roadmap
+from semplan.spec import compile_file
+from semplan.synthesis.ctrl_file import load_controller
+
+ROOT = Path(__file__).resolve().parents[1]
+BEER = str(ROOT / "specs" / "beer.spec")
+HOUSEHOLD = str(ROOT / "scenarios" / "faults-household.yaml")
+OFFICE = str(ROOT / "specs" / "office-delivery.spec")
+OFFICE_FAULTS = str(ROOT / "scenarios" / "faults-office.yaml")
+SAMPLES, RUNS = 600, 6
+
+
+def make_job(spec, controller, house):
+    return prepare(spec, controller, house, load_faults(HOUSEHOLD), seed=3, steps=40, sync="on-completion", samples=SAMPLES)
+
+
+@pytest.fixture(scope="module")
+def beer():
+    return compile_file(BEER)
+
+
+@pytest.fixture(scope="module")
+def jobs(beer, house):
+    """The beer campaign with the explicit controller, and with a cap of 10 states, which it exceeds."""
+    return make_job(beer, campaign_controller(beer), house), make_job(beer, campaign_controller(beer, max_states=10), house)
+
+
+def without_state_numbers(trace) -> dict:
+    """A trace as JSON without the controller's state numbers (the two forms number their states differently)."""
+    data = trace.to_json()
+    for step in data["steps"]:
+        step.pop("controller_state")
+    return data
+
+
+def test_over_the_cap_the_symbolic_strategy_is_shipped_and_runs_the_same_runs(jobs):
+    explicit, symbolic = jobs
+    assert explicit.controller.form == "explicit" and explicit.controller.file_name == "controller.json"
+    assert symbolic.controller.form == "symbolic" and symbolic.controller.file_name == "controller.ctrl"
+    assert "more than 10 states" in symbolic.controller.why
+    assert symbolic.controller.document["format"] == "semplan-symbolic-controller"
+    explicit_context, symbolic_context = WorkerContext.load(explicit), WorkerContext.load(symbolic)
+    for run in range(RUNS):
+        assert without_state_numbers(symbolic_context.trace(run)) == without_state_numbers(explicit_context.trace(run))
+    chunk = plan_chunks(RUNS, RUNS)[0]
+    assert run_chunk(symbolic, chunk).records == run_chunk(explicit, chunk).records
+    assert explicit.key != symbolic.key
+
+
+def test_a_run_from_the_ctrl_file_replays_exactly_after_other_runs_on_the_worker(jobs, tmp_path):
+    """State numbers included: the worker's strategy starts each run afresh, as `simulate --controller` does."""
+    job = jobs[1]
+    context = WorkerContext.load(job)
+    for run in range(3):
+        context.trace(run)
+    record = context.run(3)
+    original = context.trace(3)
+    controller_file = tmp_path / job.controller.file_name
+    controller_file.write_text(job.controller.text())
+    scenario = tmp_path / "run.yaml"
+    scenario.write_text(replay_scenario(job, record, "semplan simulate ..."))
+    roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
+    replayed = simulate(load_controller(str(controller_file), job.spec), job.floorplan, roadmap,
+                        load_scenario(str(scenario)), seed=job.seed, max_steps=job.steps, sync=job.sync)
+    assert replayed.to_json() == original.to_json()
+    assert len({s.controller_state for s in original.steps}) > 3
+
+
+def test_the_symbolic_controller_is_the_same_document_whatever_the_solve(beer, house):
+    """dd numbers nodes by address; the shipped document (and the key --resume trusts) must not depend on it."""
+    first, second = (campaign_controller(beer, symbolic=True) for _ in range(2))
+    assert first.document == second.document
+    nodes = [k for k in first.document["bdd"] if k.isdigit()]
+    assert nodes[0] == "2" and nodes[-1] == str(len(nodes) + 1)  # 1 and -1 are dd's constants
+    assert canonical(first.document) == first.document
+    faults = load_faults(HOUSEHOLD)
+    keys = {CampaignJob.create(beer, c, house, faults, seed=0, steps=60, sync="on-completion", samples=2000).key
+            for c in (first, second)}
+    assert len(keys) == 1
+
+
+def test_without_steps_a_run_gets_three_times_what_a_run_without_faults_needs(beer, house):
+    controller = campaign_controller(beer)
+    roadmap = Roadmap.build(house, samples=SAMPLES, k=12, seed=3)
+    needed = fault_free_steps(controller.load(beer), house, roadmap, seed=3, sync="on-completion")
+    assert needed is not None and 1 < needed < DEFAULT_MAX_STEPS
+    job = prepare(beer, controller, house, load_faults(HOUSEHOLD), seed=3, steps=None, sync="on-completion", samples=SAMPLES)
+    assert job.steps == max(DEFAULT_MAX_STEPS, STEPS_PER_FAULT_FREE_STEP * needed)
+    assert job.steps_choice.fault_free == needed and f"the {needed} a run without faults" in job.steps_choice.explain()
+    given = prepare(beer, controller, house, load_faults(HOUSEHOLD), seed=3, steps=25, sync="on-completion", samples=SAMPLES)
+    assert given.steps == 25 and "(--steps)" in given.steps_choice.explain()
+
+
+def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_its_worst_run_replays(tmp_path):
+    out, worst = tmp_path / "office.jsonl", tmp_path / "worst"
+    args = ["campaign", OFFICE, "--faults", OFFICE_FAULTS, "--runs", "4", "--workers", "1", "--samples", "1000",
+            "--out", str(out), "--worst", "1", "--worst-dir", str(worst), "--json"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code in (0, 1), result.output
+    data = json.loads(result.output)
+    assert data["controller"]["form"] == "symbolic" and "200,000 states" in data["controller"]["why"]
+    steps = data["steps"]
+    assert not steps["given"] and steps["fault_free_steps"] > DEFAULT_MAX_STEPS // STEPS_PER_FAULT_FREE_STEP
+    assert data["campaign"]["steps"] == STEPS_PER_FAULT_FREE_STEP * steps["fault_free_steps"]
+    summary = data["summary"]
+    assert summary["runs"] == 4 and summary["counted"] + summary["excused"] == 4
+    assert (worst / "controller.ctrl").exists() and not (worst / "controller.json").exists()
+    [(run, path)] = data["worst_files"].items()
+    replay = next(line for line in Path(path).read_text().splitlines() if line.startswith("# replay: "))
+    assert "--controller " + str(worst / "controller.ctrl") in replay
+    command = replay.removeprefix("# replay: semplan ").split() + ["--json"]
+    replayed = json.loads(CliRunner().invoke(main, command).output)["trace"]
+    recorded = next(r for r in map(json.loads, out.read_text().splitlines()[1:]) if r["run"] == int(run))
+    assert (replayed["stop"], len(replayed["steps"])) == (recorded["stop"], recorded["steps"])
+    assert [g["times"] for g in replayed["outcome"]["goals"]] == recorded["goal_counts"]
