@@ -133,7 +133,7 @@ def test_campaign_command_against_a_scheduler_address(client, tmp_path):
     assert summary["runs"] == 6 and summary["counted"] + summary["excused"] == 6
     low, high = summary["confidence_95"]
     assert low <= (summary["success_rate"] or 0) <= high
-    assert len(data["worst_files"]) == 2 and (worst / "controller.json").exists()
+    assert len(data["worst_files"]) == 2 and (worst / "controller.ctrl").exists()
     page = report.read_text()
     assert page.startswith("<!DOCTYPE html>") and page.count("<svg") >= 2 and "http" not in page.split("<svg")[0]
     # the worst run, replayed with the command in its header, ends as the campaign recorded
@@ -168,10 +168,10 @@ def test_a_bad_faults_file_is_an_input_error_with_its_position(tmp_path):
 def test_a_file_of_the_user_in_the_worst_runs_folder_is_never_replaced(tmp_path):
     worst = tmp_path / "mine"
     worst.mkdir()
-    (worst / "controller.json").write_text("my notes\n")
+    (worst / "controller.ctrl").write_text("my notes\n")
     result = CliRunner().invoke(main, ["campaign", BEER, "--faults", FAULTS, "--runs", "3", "--worst-dir", str(worst)])
     assert result.exit_code == 2 and "refusing to replace" in result.output
-    assert (worst / "controller.json").read_text() == "my notes\n"
+    assert (worst / "controller.ctrl").read_text() == "my notes\n"
 
 
 def test_a_vacuous_spec_is_refused_with_strict(tmp_path):

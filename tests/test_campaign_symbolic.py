@@ -1,4 +1,4 @@
-"""Campaigns that ship the symbolic strategy (.ctrl): over the explicit controller's cap, on the office floor.
+"""Campaigns ship the symbolic strategy (.ctrl): the same runs as the explicit machine, exact replays, the office floor.
 
 The symbolic and the explicit controller of one strategy make the same moves,
 so the same seeds give the same runs; a worker's strategy numbers its states
@@ -14,16 +14,18 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from semplan.campaign.controller import campaign_controller, canonical
+from semplan.campaign.controller import RememberedSteps, campaign_controller, canonical
 from semplan.campaign.driver import STEPS_PER_FAULT_FREE_STEP, fault_free_steps, prepare, replay_scenario
 from semplan.campaign.faults import load_faults
-from semplan.campaign.runner import CampaignJob, WorkerContext, run_chunk, plan_chunks
+from semplan.campaign.runner import CampaignJob, WorkerContext
 from semplan.cli import main
 from semplan.execution import load_scenario, simulate
 from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.ctrl_file import load_controller
+from semplan.synthesis.explicit import extract_explicit
+from semplan.synthesis.solver import synthesize
 
 ROOT = Path(__file__).resolve().parents[1]
 BEER = str(ROOT / "specs" / "beer.spec")
@@ -33,19 +35,15 @@ OFFICE_FAULTS = str(ROOT / "scenarios" / "faults-office.yaml")
 SAMPLES, RUNS = 600, 6
 
 
-def make_job(spec, controller, house):
-    return prepare(spec, controller, house, load_faults(HOUSEHOLD), seed=3, steps=40, sync="on-completion", samples=SAMPLES)
-
-
 @pytest.fixture(scope="module")
 def beer():
     return compile_file(BEER)
 
 
 @pytest.fixture(scope="module")
-def jobs(beer, house):
-    """The beer campaign with the explicit controller, and with a cap of 10 states, which it exceeds."""
-    return make_job(beer, campaign_controller(beer), house), make_job(beer, campaign_controller(beer, max_states=10), house)
+def job(beer, house):
+    return prepare(beer, campaign_controller(beer), house, load_faults(HOUSEHOLD), seed=3, steps=40,
+                   sync="on-completion", samples=SAMPLES)
 
 
 def without_state_numbers(trace) -> dict:
@@ -56,23 +54,20 @@ def without_state_numbers(trace) -> dict:
     return data
 
 
-def test_over_the_cap_the_symbolic_strategy_is_shipped_and_runs_the_same_runs(jobs):
-    explicit, symbolic = jobs
-    assert explicit.controller.form == "explicit" and explicit.controller.file_name == "controller.json"
-    assert symbolic.controller.form == "symbolic" and symbolic.controller.file_name == "controller.ctrl"
-    assert "more than 10 states" in symbolic.controller.why
-    assert symbolic.controller.document["format"] == "semplan-symbolic-controller"
-    explicit_context, symbolic_context = WorkerContext.load(explicit), WorkerContext.load(symbolic)
-    for run in range(RUNS):
-        assert without_state_numbers(symbolic_context.trace(run)) == without_state_numbers(explicit_context.trace(run))
-    chunk = plan_chunks(RUNS, RUNS)[0]
-    assert run_chunk(symbolic, chunk).records == run_chunk(explicit, chunk).records
-    assert explicit.key != symbolic.key
+def test_the_symbolic_controller_runs_the_same_runs_as_the_explicit_one(beer, job):
+    """Same seeds, same traces, whether the worker steps the shipped BDDs (remembering its answers) or the machine."""
+    assert job.controller.document["format"] == "semplan-symbolic-controller"
+    worker = WorkerContext.load(job)
+    assert isinstance(worker.controller, RememberedSteps)
+    explicit = WorkerContext(job, extract_explicit(synthesize(beer, counterstrategy=False).strategy), worker.roadmap)
+    for _ in range(2):  # the second time round, every answer of the symbolic strategy is a remembered one
+        for run in range(RUNS):
+            assert without_state_numbers(worker.trace(run)) == without_state_numbers(explicit.trace(run))
+    assert worker.controller._answers, "no answer was remembered"
 
 
-def test_a_run_from_the_ctrl_file_replays_exactly_after_other_runs_on_the_worker(jobs, tmp_path):
+def test_a_run_from_the_ctrl_file_replays_exactly_after_other_runs_on_the_worker(job, tmp_path):
     """State numbers included: the worker's strategy starts each run afresh, as `simulate --controller` does."""
-    job = jobs[1]
     context = WorkerContext.load(job)
     for run in range(3):
         context.trace(run)
@@ -91,7 +86,7 @@ def test_a_run_from_the_ctrl_file_replays_exactly_after_other_runs_on_the_worker
 
 def test_the_symbolic_controller_is_the_same_document_whatever_the_solve(beer, house):
     """dd numbers nodes by address; the shipped document (and the key --resume trusts) must not depend on it."""
-    first, second = (campaign_controller(beer, symbolic=True) for _ in range(2))
+    first, second = (campaign_controller(beer) for _ in range(2))
     assert first.document == second.document
     nodes = [k for k in first.document["bdd"] if k.isdigit()]
     assert nodes[0] == "2" and nodes[-1] == str(len(nodes) + 1)  # 1 and -1 are dd's constants
@@ -121,7 +116,7 @@ def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_it
     result = CliRunner().invoke(main, args)
     assert result.exit_code in (0, 1), result.output
     data = json.loads(result.output)
-    assert data["controller"]["form"] == "symbolic" and "200,000 states" in data["controller"]["why"]
+    assert data["controller"]["form"] == "symbolic" and data["controller"]["bdd_nodes"] > 100
     steps = data["steps"]
     assert not steps["given"] and steps["fault_free_steps"] > DEFAULT_MAX_STEPS // STEPS_PER_FAULT_FREE_STEP
     assert data["campaign"]["steps"] == STEPS_PER_FAULT_FREE_STEP * steps["fault_free_steps"]

@@ -1,96 +1,117 @@
-"""The controller a campaign ships to its workers: the explicit machine while it is small, else the symbolic strategy.
+"""The controller a campaign ships to its workers: the symbolic strategy, as the document of its ``.ctrl`` file.
 
-Both forms travel as the JSON document of their controller file (a
-``semplan-controller`` or a ``.ctrl`` ``semplan-symbolic-controller``), so
-what a worker runs is exactly what the worst-runs folder holds for a replay.
-The symbolic document is put in a canonical form first: dd numbers its nodes
-by their memory addresses, which differ from one solve to the next, and the
-campaign's key (what ``--resume`` trusts) must not.
+Always the symbolic form: with the answers a worker remembers
+(:class:`RememberedSteps`) a step costs about what a look-up in the explicit
+machine costs (11 against 9 microseconds on the beer task), while the
+explicit machine of a house of real size does not fit (the office floor's has
+more than 262,000 states) and a large one is slow to extract and to ship;
+docs/campaigns.md has the figures. What a worker runs is exactly the
+``controller.ctrl`` the worst-runs folder holds for a replay. The document is
+put in a canonical form first: dd numbers its nodes by their memory
+addresses, which differ from one solve to the next, and the campaign's key
+(what ``--resume`` trusts) must not.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
 
+from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec
-from semplan.synthesis.controller import ExplicitController, Strategy
+from semplan.synthesis.controller import ControllerState, Strategy
 
-#: an explicit controller larger than this is not extracted: the campaign ships the symbolic strategy instead
-MAX_CONTROLLER_STATES = 200_000
+#: answers a worker remembers before it starts over (a few kilobytes each)
+REMEMBERED_STEPS = 10_000
 
 
 @dataclass(frozen=True)
 class ShippedController:
-    #: "explicit" or "symbolic"
-    form: str
-    #: the controller file's JSON document
+    #: the ``.ctrl`` file's JSON document, in canonical form
     document: dict
-    #: one sentence for the output: why this form
-    why: str
-
-    @property
-    def file_name(self) -> str:
-        """The name of its file in the worst-runs folder (``simulate --controller`` tells the forms by content)."""
-        return "controller.json" if self.form == "explicit" else "controller.ctrl"
+    #: the name of its file in the worst-runs folder
+    file_name = "controller.ctrl"
 
     @property
     def mark(self) -> str:
         """What the first lines of its file hold, so that a campaign replaces only a file a campaign wrote."""
         return f'"format": "{self.document["format"]}"'
 
+    @property
+    def nodes(self) -> int:
+        return sum(1 for key in (self.document.get("bdd") or {}) if key.isdigit())
+
     def text(self) -> str:
         return json.dumps(self.document, indent=1) + "\n"
 
-    def identity(self) -> dict:
-        """The document without what differs from one solve to the next (the explicit one's timings)."""
-        return {k: v for k, v in self.document.items() if k != "stats"}
-
-    def load(self, spec: GR1Spec) -> Strategy:
-        """The controller to step (a worker does this once, into a BDD manager of its own for the symbolic form)."""
-        if self.form == "explicit":
-            return ExplicitController.from_json(self.document, spec)
+    def load(self, spec: GR1Spec) -> "RememberedSteps":
+        """The strategy to step, in a BDD manager of its own (a worker does this once per campaign)."""
         from semplan.synthesis.ctrl_file import parse_controller
 
-        return parse_controller(self.document, spec, source="<campaign controller>")
+        return RememberedSteps(parse_controller(self.document, spec, source="<campaign controller>"))
 
 
 def start_run(strategy: Strategy) -> None:
-    """Before each run: a symbolic strategy numbers states from 0 again, as a freshly loaded one does.
+    """Before each run of a worker: a symbolic strategy numbers its states from 0 again (see RememberedSteps)."""
+    if isinstance(strategy, RememberedSteps):
+        strategy.start_run()
 
-    Then a run's trace is the same on a worker that ran a thousand runs
-    before as in ``simulate --controller c.ctrl``, and the strategy's table of
-    state numbers holds one run's states, not every state of every run.
+
+class RememberedSteps:
+    """A symbolic strategy whose answers a worker remembers across runs.
+
+    Stepping the BDDs costs about ten times what a look-up in the explicit
+    machine costs (134 against 13 microseconds on the beer task), while the
+    runs of a campaign visit the same few states again and again; the
+    strategy is deterministic, so an answer, once known, is the answer. States are numbered per run in the
+    order they first appear, which is how a freshly loaded strategy numbers
+    them: a run's trace is the same on a worker that ran a thousand runs
+    before as in ``simulate --controller c.ctrl``. Both tables are bounded:
+    the numbers hold one run's states, the answers at most ``limit``.
     """
-    from semplan.synthesis.strategy import SymbolicStrategy
 
-    if isinstance(strategy, SymbolicStrategy):
-        strategy.forget_states()
+    def __init__(self, strategy, limit: int = REMEMBERED_STEPS):
+        self.strategy, self.spec, self.limit = strategy, strategy.spec, limit
+        self._inputs = [v.name for v in strategy.spec.inputs]
+        self._answers: dict[tuple, tuple | None] = {}
+        self._numbers: dict[tuple, int] = {}
+
+    def start_run(self) -> None:
+        self._numbers.clear()
+        self.strategy.forget_states()
+
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        return self._answer(("initial", tuple(sorted(inputs.items()))), lambda: self.strategy.initial(inputs))
+
+    def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
+        # the strategy reads only the inputs of the spec
+        key = (tuple(sorted(state.values.items())), state.goal, tuple(inputs.get(name) for name in self._inputs))
+        return self._answer(key, lambda: self.strategy.successor(state, inputs))
+
+    def _answer(self, key: tuple, step) -> ControllerState | None:
+        if key not in self._answers:
+            if len(self._answers) >= self.limit:
+                self._answers.clear()
+            answer = step()
+            self._answers[key] = None if answer is None else (answer.values, answer.goal)
+        known = self._answers[key]
+        if known is None:
+            return None
+        values, goal = known
+        number = self._numbers.setdefault((tuple(sorted(values.items())), goal), len(self._numbers))
+        return ControllerState(number, values, goal)
 
 
-def campaign_controller(spec: GR1Spec, max_states: int = MAX_CONTROLLER_STATES,
-                        symbolic: bool = False) -> ShippedController | None:
-    """Solve once; the controller every worker gets, or None when the spec is unrealizable.
-
-    Explicit when it has at most ``max_states`` states, else (or with
-    ``symbolic``) the symbolic strategy; docs/campaigns.md says why the rule
-    is this one.
-    """
+def campaign_controller(spec: GR1Spec) -> ShippedController | None:
+    """Solve once; the controller every worker gets, or None when the spec is unrealizable."""
     from semplan.synthesis.ctrl_file import controller_text
-    from semplan.synthesis.explicit import TooManyStates, extract_explicit
     from semplan.synthesis.solver import synthesize
 
     result = synthesize(spec, counterstrategy=False)
     if not result.realizable:
         return None
-    why = "symbolic, as asked"
-    if not symbolic:
-        try:
-            controller = extract_explicit(result.strategy, max_states=max_states)
-            return ShippedController("explicit", controller.to_json(), f"explicit, {len(controller.states):,} states")
-        except TooManyStates:
-            why = f"symbolic: the explicit controller would have more than {max_states:,} states"
-    return ShippedController("symbolic", canonical(json.loads(controller_text(result.strategy))), why)
+    return ShippedController(canonical(json.loads(controller_text(result.strategy))))
 
 
 def canonical(document: dict) -> dict:

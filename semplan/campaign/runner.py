@@ -57,7 +57,7 @@ class CampaignJob:
     @classmethod
     def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
         identity = json.dumps(
-            {"controller": controller.identity(), "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
+            {"controller": controller.document, "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
              "sync": sync, "samples": samples}, sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]

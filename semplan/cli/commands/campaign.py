@@ -109,7 +109,7 @@ def register(main: click.Group, check: click.Group) -> None:
         data = {
             "ok": not summary.violations,
             "campaign": identity,
-            "controller": {"form": controller.form, "why": controller.why},
+            "controller": {"form": "symbolic", "bdd_nodes": controller.nodes},
             "steps": job.steps_choice.to_json(),
             "vacuity": vacuity,
             "summary": summary.to_json(goals),
@@ -126,7 +126,7 @@ def register(main: click.Group, check: click.Group) -> None:
         else:
             from semplan.campaign.report import headline, summary_tables
 
-            console.print(f"controller: {controller.why}; {job.steps_choice.explain()}", highlight=False)
+            console.print(f"symbolic controller of {controller.nodes:,} BDD nodes; {job.steps_choice.explain()}", highlight=False)
             console.print(summary_tables(summary, goals, worst_files))
             style = "red" if summary.violations else "green"
             console.print(f"[{style}]{headline(summary)}[/{style}]", highlight=False)
