@@ -131,3 +131,19 @@ def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_it
     recorded = next(r for r in map(json.loads, out.read_text().splitlines()[1:]) if r["run"] == int(run))
     assert (replayed["stop"], len(replayed["steps"])) == (recorded["stop"], recorded["steps"])
     assert [g["times"] for g in replayed["outcome"]["goals"]] == recorded["goal_counts"]
+
+
+def test_the_terminal_report_shows_goal_names_in_brackets():
+    """`visit each of ...` goals are told apart by the room in brackets, which rich would read as markup."""
+    from rich.console import Console
+
+    from semplan.campaign.report import summary_tables
+    from semplan.campaign.summary import summarize
+
+    record = {"run": 0, "seed": 1, "stop": "max-steps", "task": "done", "steps": 3, "duration": 9.0, "goal_counts": [1, 1],
+              "task_time": 8.0, "violations": [], "assumptions": [], "success": True, "excused": False}
+    goals = [{"rule": f"visit each of office_1, office_8 [{room}]", "origin": None} for room in ("office_1", "office_8")]
+    console = Console(record=True, width=200)
+    console.print(summary_tables(summarize([record]), goals, {}))
+    shown = console.export_text()
+    assert "visit each of office_1, office_8 [office_1]" in shown and "[office_8]" in shown

@@ -12,6 +12,7 @@ import textwrap
 from pathlib import Path
 
 from rich.console import Group
+from rich.markup import escape
 from rich.table import Table
 
 from semplan.campaign.summary import CampaignSummary
@@ -73,7 +74,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     reached.add_column("runs that reached it", justify="right")
     reached.add_column("times per run", justify="right")
     for goal, n, mean in zip(goals, summary.goals_reached, summary.goals_mean):
-        reached.add_row(goal["rule"], where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
+        reached.add_row(escape(goal["rule"]), where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
                         f"{mean:.1f}")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
@@ -84,7 +85,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
             table.add_column("where")
             table.add_column("runs", justify="right")
             for row in rows:
-                table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
+                table.add_row(escape(row["rule"]), where(row["origin"]), str(row["runs"]))
             parts.append(table)
     if summary.worst:
         worst = Table(title="worst runs (each file's header has the command that replays it)", title_justify="left")
