@@ -1,12 +1,18 @@
 """Benchmark of fault campaigns: runs per second, the speed-up from one to two workers, the cost of a run.
 
-For each task (the beer errand on maps/house.yaml, and the same errand on the
-larger bench/maps/big-house.yaml) the campaign is solved once, then
+For each task (the beer errand on maps/house.yaml, the same errand on the
+larger bench/maps/big-house.yaml, and the deliveries of
+specs/office-delivery.spec on the 20 rooms of maps/office.yaml) the campaign
+is solved once, then
 
 * run in this process, one run after another, to split the CPU time of a run
   into the controller's steps, path planning, the rest of the executor (of
   which driving along the paths and the run monitor are measured apart), and
-  the campaign's bookkeeping (drawing the scenario, judging the run);
+  the campaign's bookkeeping (drawing the scenario, judging the run); the
+  growth of the process's memory over those runs is printed with them;
+* where the explicit machine fits (at most 200,000 states), the same runs
+  again with the explicit machine instead of the shipped symbolic strategy,
+  for the controller's cost per step of the two forms;
 * run on a LocalCluster of 1 and of 2 worker processes, wall clock, to give
   runs per second and the speed-up.
 
@@ -15,7 +21,10 @@ the wall-clock rows are, so the load average is printed with them, and the
 projection of 10,000 runs is given both from the measured rate and from the
 CPU time (as if the workers had the cores to themselves).
 
-    python bench/campaign.py [--runs 300] [--tasks beer big-house]
+Each task runs the steps the campaign command would choose (three times
+what a run without faults needs to reach every goal, at least 60).
+
+    python bench/campaign.py [--runs 300] [--tasks beer big-house office]
 """
 
 from __future__ import annotations
@@ -36,13 +45,18 @@ from semplan.campaign.runner import COST_PARTS, WorkerContext, plan_chunks
 from semplan.execution.context import ActionContext
 from semplan.execution.monitor import check_trace
 from semplan.spec import compile_file
+from semplan.synthesis.explicit import TooManyStates, extract_explicit
+from semplan.synthesis.solver import synthesize
 from semplan.world.loader import load_floorplan
 
 REPO = Path(__file__).resolve().parent.parent
 TASKS = {
     "beer": (REPO / "specs" / "beer.spec", REPO / "scenarios" / "faults-household.yaml"),
     "big-house": (REPO / "bench" / "big-house.spec", REPO / "bench" / "faults-big-house.yaml"),
+    "office": (REPO / "specs" / "office-delivery.spec", REPO / "scenarios" / "faults-office.yaml"),
 }
+#: explicit machines larger than this are not extracted for the comparison
+EXPLICIT_CAP = 200_000
 TARGET = "targets: 10,000 beer runs in under 10 minutes; speed-up 1 -> 2 workers >= 1.7x"
 
 
@@ -50,11 +64,25 @@ def make_job(task: str, seed: int = 0):
     spec_path, faults_path = TASKS[task]
     spec = compile_file(str(spec_path))
     floorplan = load_floorplan(spec.metadata["map"])
-    return prepare(spec, campaign_controller(spec), floorplan, load_faults(str(faults_path)), seed=seed, steps=60,
+    return prepare(spec, campaign_controller(spec), floorplan, load_faults(str(faults_path)), seed=seed, steps=None,
                    sync="on-completion", samples=2000)
 
 
-def cost_split(job, runs: int) -> dict[str, float]:
+def explicit_context(job) -> WorkerContext | None:
+    """A worker's context with the explicit machine instead of the symbolic strategy, or None when it does not fit."""
+    try:
+        machine = extract_explicit(synthesize(job.spec, counterstrategy=False).strategy, max_states=EXPLICIT_CAP)
+    except TooManyStates:
+        return None
+    return WorkerContext(job, machine, WorkerContext.load(job).roadmap)
+
+
+def resident_mb() -> float:
+    with open("/proc/self/statm", encoding="ascii") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def cost_split(context: WorkerContext, runs: int) -> dict[str, float]:
     """CPU milliseconds per run, by part.
 
     Two shares of the executor are measured apart here, for this table only:
@@ -72,21 +100,26 @@ def cost_split(job, runs: int) -> dict[str, float]:
         finally:
             driving[0] += time.process_time() - started
 
-    context = WorkerContext.load(job)
     context.trace(0)  # warm the caches of the first run out of the figures
     context.costs = dict.fromkeys(COST_PARTS, 0.0)
     ActionContext.follow = timed_follow
+    memory = resident_mb()
+    steps = 0
+    monitor = 0.0
     try:
-        traces = [context.trace(index) for index in range(runs)]
+        for index in range(runs):
+            trace = context.trace(index)
+            steps += len(trace.steps)
+            started = time.process_time()
+            check_trace(context.job.spec, trace)
+            monitor += time.process_time() - started
     finally:
         ActionContext.follow = follow
-    started = time.process_time()
-    for trace in traces:
-        check_trace(job.spec, trace)
-    monitor = time.process_time() - started
     split = {part: 1000 * seconds / runs for part, seconds in context.costs.items()}
     split["driving"] = 1000 * driving[0] / runs
     split["monitor"] = 1000 * monitor / runs
+    split["step_us"] = 1e6 * context.costs["controller"] / steps
+    split["memory"] = resident_mb() - memory
     return split
 
 
@@ -109,13 +142,21 @@ def main() -> None:
                    "10,000 runs\nfrom CPU time"):
         speed.add_column(column, justify="right")
     costs = Table(title="CPU ms per run, by part (one process, no other work counted)")
-    for column in ("task", *COST_PARTS, "executor:\ndriving", "executor:\nmonitor", "total"):
+    for column in ("task", "steps", *COST_PARTS, "executor:\ndriving", "executor:\nmonitor", "total",
+                   "controller\nus/step", "memory\ngrowth MB"):
         costs.add_column(column, justify="right")
     for task in args.tasks:
         job = make_job(task)
-        split = cost_split(job, args.runs)
-        total = sum(split[p] for p in COST_PARTS)
-        costs.add_row(task, *(f"{split[p]:.1f}" for p in (*COST_PARTS, "driving", "monitor")), f"{total:.1f}")
+        contexts = {"symbolic (shipped)": WorkerContext.load(job), "explicit machine": explicit_context(job)}
+        for form, context in contexts.items():
+            if context is None:
+                costs.add_row(f"{task}, {form}", str(job.steps), *["-"] * (len(COST_PARTS) + 4),
+                              f"more than {EXPLICIT_CAP:,} states")
+                continue
+            split = cost_split(context, args.runs)
+            total = sum(split[p] for p in COST_PARTS)
+            costs.add_row(f"{task}, {form}", str(job.steps), *(f"{split[p]:.1f}" for p in (*COST_PARTS, "driving", "monitor")),
+                          f"{total:.1f}", f"{split['step_us']:.0f}", f"{split['memory']:+.1f}")
         load = os.getloadavg()[0]
         one, _ = cluster_rate(job, args.runs, 1)
         two, _ = cluster_rate(job, args.runs, 2)

@@ -13,11 +13,11 @@ doors:
   mail_room_door:
     close: {per_second: 0.004} # about once in 250 s of simulated time, also mid-move
     open: 0.05                 # per step
-  meeting_room_door: {close: 0.15, open: 0.1, near_person: true}
-  office_1_door: {close: 0.1, open: 0.1, near_person: true}
-  office_8_door: {close: 0.1, open: 0.1, near_person: true}
-  office_11_door: {close: 0.1, open: 0.1, near_person: true}
-  kitchen_door: {close: 0.1, open: 0.1, near_person: true}
+  meeting_room_door: {close: 0.1, open: 0.1, near_person: true}
+  office_1_door: {close: 0.05, open: 0.1, near_person: true}
+  office_8_door: {close: 0.05, open: 0.1, near_person: true}
+  office_11_door: {close: 0.05, open: 0.1, near_person: true}
+  kitchen_door: {close: 0.05, open: 0.1, near_person: true}
   supply_cabinet: {close: 0.2, near_person: true}
 actions:
   - {grab: parcel, probability: 0.3}     # each attempt, until the first success

@@ -147,3 +147,14 @@ def test_the_terminal_report_shows_goal_names_in_brackets():
     console.print(summary_tables(summarize([record]), goals, {}))
     shown = console.export_text()
     assert "visit each of office_1, office_8 [office_1]" in shown and "[office_8]" in shown
+
+
+def test_when_a_run_without_faults_never_does_the_task_the_runs_get_the_default_and_are_told(house, tmp_path):
+    spec_path = tmp_path / "alarm.spec"
+    spec_path.write_text(f'map "{ROOT}/maps/house.yaml"\nsensor alarm\nassume infinitely often alarm\n'
+                         "infinitely often alarm\n")
+    spec = compile_file(str(spec_path))
+    job = prepare(spec, campaign_controller(spec), house, load_faults(HOUSEHOLD), seed=3, steps=None,
+                  sync="on-completion", samples=SAMPLES)
+    assert job.steps == DEFAULT_MAX_STEPS and job.steps_choice.fault_free is None
+    assert "did not reach every goal" in job.steps_choice.explain() and "--steps" in job.steps_choice.explain()

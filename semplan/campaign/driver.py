@@ -51,8 +51,8 @@ class StepsChoice:
         if self.given:
             return f"{self.steps} steps per run (--steps)"
         if self.fault_free is None:
-            return (f"{self.steps} steps per run: a run without faults did not reach every goal within {FAULT_FREE_LIMIT}"
-                    " steps, so runs are judged on the default; give --steps")
+            return (f"{self.steps} steps per run (the default): a run without faults did not reach every goal"
+                    f" (within {FAULT_FREE_LIMIT} steps, or it stopped early); give --steps")
         return (f"{self.steps} steps per run: {STEPS_PER_FAULT_FREE_STEP} times the {self.fault_free} a run without"
                 f" faults needs to reach every goal (at least {DEFAULT_MAX_STEPS}; --steps to choose)")
 
