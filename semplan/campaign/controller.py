@@ -64,11 +64,12 @@ class RememberedSteps:
     Stepping the BDDs costs about ten times what a look-up in the explicit
     machine costs (134 against 13 microseconds on the beer task), while the
     runs of a campaign visit the same few states again and again; the
-    strategy is deterministic, so an answer, once known, is the answer. States are numbered per run in the
-    order they first appear, which is how a freshly loaded strategy numbers
-    them: a run's trace is the same on a worker that ran a thousand runs
-    before as in ``simulate --controller c.ctrl``. Both tables are bounded:
-    the numbers hold one run's states, the answers at most ``limit``.
+    strategy is deterministic, so an answer, once known, is the answer.
+    States are numbered per run in the order they first appear, which is how
+    a freshly loaded strategy numbers them: a run's trace is the same on a
+    worker that ran a thousand runs before as in ``simulate --controller
+    c.ctrl``. Both tables are bounded: the numbers hold one run's states, the
+    answers at most ``limit``.
     """
 
     def __init__(self, strategy, limit: int = REMEMBERED_STEPS):

@@ -1,10 +1,10 @@
 """Runs of a campaign, in chunks, on Dask workers.
 
-The driver solves once and ships a :class:`CampaignJob` (spec, controller
-file, floorplan, fault model) to every worker once; a worker builds the
-roadmap and loads the controller (the symbolic one into a BDD manager of its
-own) the first time it sees a job and keeps them for all later chunks. A chunk is a fixed range of run indices with its own id,
-so a chunk that is computed twice (its worker died after finishing, Dask ran
+The driver solves once and ships a :class:`CampaignJob` (spec, symbolic
+controller, floorplan, fault model) to every worker once; a worker builds the
+roadmap and loads the controller into a BDD manager of its own the first
+time it sees a job and keeps them for all later chunks. A chunk is a fixed
+range of run indices with its own id, so a chunk that is computed twice (its worker died after finishing, Dask ran
 it again) is recognised and written once.
 """
 
@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from semplan.campaign.controller import ShippedController, start_run
 from semplan.campaign.evaluate import evaluate_run
@@ -27,6 +28,9 @@ from semplan.logic.gr1 import GR1Spec
 from semplan.motion.roadmap import Roadmap
 from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
+
+if TYPE_CHECKING:
+    from semplan.campaign.driver import StepsChoice
 
 #: what the cost of a run is split into (CPU seconds, summed over the runs of a chunk): the controller's
 #: steps, path planning, the rest of the executor (driving, the world, events, the run monitor), and
@@ -51,8 +55,8 @@ class CampaignJob:
     sync: str
     samples: int
     key: str = ""
-    #: how ``steps`` was chosen (semplan.campaign.driver.StepsChoice), for the output; not part of the key
-    steps_choice: object = None
+    #: how ``steps`` was chosen, for the output; not part of the key
+    steps_choice: StepsChoice | None = None
 
     @classmethod
     def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
