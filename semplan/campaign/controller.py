@@ -1,8 +1,8 @@
 """The controller a campaign ships to its workers: the symbolic strategy, as the document of its ``.ctrl`` file.
 
 Always the symbolic form: with the answers a worker remembers
-(:class:`RememberedSteps`) a step costs about what a look-up in the explicit
-machine costs (11 against 9 microseconds on the beer task), while the
+(:class:`RememberedSteps`) a step costs what a look-up in the explicit
+machine costs (about 10 microseconds on the beer task), while the
 explicit machine of a house of real size does not fit (the office floor's has
 more than 262,000 states) and a large one is slow to extract and to ship;
 docs/campaigns.md has the figures. What a worker runs is exactly the
