@@ -111,8 +111,9 @@ def test_without_steps_a_run_gets_three_times_what_a_run_without_faults_needs(be
 
 def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_its_worst_run_replays(tmp_path):
     out, worst = tmp_path / "office.jsonl", tmp_path / "worst"
+    report = tmp_path / "office.html"
     args = ["campaign", OFFICE, "--faults", OFFICE_FAULTS, "--runs", "4", "--workers", "1", "--samples", "1000",
-            "--out", str(out), "--worst", "1", "--worst-dir", str(worst), "--json"]
+            "--out", str(out), "--worst", "1", "--worst-dir", str(worst), "--report", str(report), "--json"]
     result = CliRunner().invoke(main, args)
     assert result.exit_code in (0, 1), result.output
     data = json.loads(result.output)
@@ -120,6 +121,7 @@ def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_it
     steps = data["steps"]
     assert not steps["given"] and steps["fault_free_steps"] > DEFAULT_MAX_STEPS // STEPS_PER_FAULT_FREE_STEP
     assert data["campaign"]["steps"] == STEPS_PER_FAULT_FREE_STEP * steps["fault_free_steps"]
+    assert f"{STEPS_PER_FAULT_FREE_STEP} times the {steps['fault_free_steps']} a run without faults needs" in report.read_text()
     summary = data["summary"]
     assert summary["runs"] == 4 and summary["counted"] + summary["excused"] == 4
     assert (worst / "controller.ctrl").exists() and not (worst / "controller.json").exists()

@@ -57,7 +57,7 @@ class StepsChoice:
                 f" faults needs to reach every goal (at least {DEFAULT_MAX_STEPS}; --steps to choose)")
 
     def to_json(self) -> dict:
-        return {"steps": self.steps, "fault_free_steps": self.fault_free, "given": self.given}
+        return {"steps": self.steps, "fault_free_steps": self.fault_free, "given": self.given, "why": self.explain()}
 
 
 def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap, *, seed: int, sync: str) -> int | None:

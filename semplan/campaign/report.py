@@ -162,7 +162,8 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
     campaign = data["campaign"]
     stats = summary.time_stats() or {}
     tables = [
-        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]),
+        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]
+                                    + ([["steps per run", data["steps"]["why"]]] if "steps" in data else [])),
         "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
         "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
                                  [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]
