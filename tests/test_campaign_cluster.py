@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from semplan.campaign.driver import dask_client, explicit_controller, prepare, replay_scenario, run_campaign
+from semplan.campaign.controller import campaign_controller
+from semplan.campaign.driver import dask_client, prepare, replay_scenario, run_campaign
 from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
@@ -19,7 +20,6 @@ from semplan.cli import main
 from semplan.execution import load_scenario, simulate
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
-from semplan.synthesis.controller import ExplicitController
 
 ROOT = Path(__file__).resolve().parents[1]
 BEER = str(ROOT / "specs" / "beer.spec")
@@ -37,7 +37,7 @@ def client():
 @pytest.fixture(scope="module")
 def job(house):
     spec = compile_file(BEER)
-    return prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=3, steps=40,
+    return prepare(spec, campaign_controller(spec), house, load_faults(FAULTS), seed=3, steps=40,
                    sync="on-completion", samples=SAMPLES)
 
 
@@ -98,7 +98,7 @@ def test_same_seed_same_results_other_seed_other_results(client, job, reference,
     run_campaign(client, job, RUNS, CHUNK, again)
     assert by_run(again.records) == reference
     spec = compile_file(BEER)
-    other = prepare(spec, explicit_controller(spec), house, load_faults(FAULTS), seed=4, steps=40,
+    other = prepare(spec, campaign_controller(spec), house, load_faults(FAULTS), seed=4, steps=40,
                     sync="on-completion", samples=SAMPLES)
     store = ResultStore({"key": other.key}, plan_chunks(RUNS, CHUNK))
     run_campaign(client, other, RUNS, CHUNK, store)
@@ -109,7 +109,7 @@ def replayed(job, record: dict, tmp_path):
     """The run of ``record`` written as its scenario file, replayed by simulate with the campaign's controller."""
     path = tmp_path / "run.yaml"
     path.write_text(replay_scenario(job, record, "semplan simulate ..."))
-    controller = ExplicitController.from_json(job.controller, job.spec)
+    controller = job.controller.load(job.spec)
     roadmap = Roadmap.build(job.floorplan, samples=job.samples, k=12, seed=job.seed)
     return simulate(controller, job.floorplan, roadmap, load_scenario(str(path)), seed=job.seed,
                     max_steps=job.steps, sync=job.sync)
@@ -117,7 +117,7 @@ def replayed(job, record: dict, tmp_path):
 
 def test_a_written_run_replays_exactly(job, reference, tmp_path):
     """The scenario file of a run, replayed by simulate with the campaign's controller, gives the same trace."""
-    record = next(r for r in reference if r["events"] if False) if False else reference[1]
+    record = reference[1]
     context = WorkerContext.load(job)
     original = context.trace(record["run"])
     assert replayed(job, record, tmp_path).to_json() == original.to_json()
@@ -137,7 +137,7 @@ def test_campaign_command_against_a_scheduler_address(client, tmp_path):
     assert summary["runs"] == 6 and summary["counted"] + summary["excused"] == 6
     low, high = summary["confidence_95"]
     assert low <= (summary["success_rate"] or 0) <= high
-    assert len(data["worst_files"]) == 2 and (worst / "controller.json").exists()
+    assert len(data["worst_files"]) == 2 and (worst / "controller.ctrl").exists()
     page = report.read_text()
     assert page.startswith("<!DOCTYPE html>") and page.count("<svg") >= 2 and "http" not in page.split("<svg")[0]
     # the worst run, replayed with the command in its header, ends as the campaign recorded
@@ -172,10 +172,10 @@ def test_a_bad_faults_file_is_an_input_error_with_its_position(tmp_path):
 def test_a_file_of_the_user_in_the_worst_runs_folder_is_never_replaced(tmp_path):
     worst = tmp_path / "mine"
     worst.mkdir()
-    (worst / "controller.json").write_text("my notes\n")
+    (worst / "controller.ctrl").write_text("my notes\n")
     result = CliRunner().invoke(main, ["campaign", BEER, "--faults", FAULTS, "--runs", "3", "--worst-dir", str(worst)])
     assert result.exit_code == 2 and "refusing to replace" in result.output
-    assert (worst / "controller.json").read_text() == "my notes\n"
+    assert (worst / "controller.ctrl").read_text() == "my notes\n"
 
 
 def test_a_vacuous_spec_is_refused_with_strict(tmp_path):

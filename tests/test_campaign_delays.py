@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from semplan.campaign.driver import explicit_controller, prepare
+from semplan.campaign.controller import campaign_controller
+from semplan.campaign.driver import prepare
 from semplan.campaign.faults import check_faults, load_faults
 from semplan.campaign.generate import run_seed, scenario_data, scenario_of, scenario_yaml
 from semplan.campaign.runner import WorkerContext, plan_chunks, run_chunk
@@ -64,7 +65,7 @@ def test_same_seed_same_draw_and_a_model_without_them_draws_none(house):
 
 @pytest.fixture(scope="module")
 def job(beer, house):
-    return prepare(beer, explicit_controller(beer), house, load_faults(str(SLOW)), seed=2, steps=40,
+    return prepare(beer, campaign_controller(beer), house, load_faults(str(SLOW)), seed=2, steps=40,
                    sync="on-completion", samples=600)
 
 

@@ -17,7 +17,8 @@ from click.testing import CliRunner
 from rich.console import Console
 
 from semplan.campaign import runner
-from semplan.campaign.driver import explicit_controller, prepare
+from semplan.campaign.controller import campaign_controller
+from semplan.campaign.driver import prepare
 from semplan.campaign.faults import load_faults
 from semplan.campaign.report import headline
 from semplan.campaign.summary import summarize
@@ -155,7 +156,7 @@ def test_the_cli_reenters_by_default_records_the_reentry_and_replays_it(tmp_path
 def test_a_campaign_succeeds_more_often_with_reentry_and_counts_the_reentries(house, monkeypatch):
     """The household fault model closes the bedroom door at random moments, also in front of the robot."""
     spec = compile_file(BEER)
-    job = prepare(spec, explicit_controller(spec), house, load_faults(str(ROOT / "scenarios" / "faults-household.yaml")),
+    job = prepare(spec, campaign_controller(spec), house, load_faults(str(ROOT / "scenarios" / "faults-household.yaml")),
                   seed=3, steps=60, sync="on-completion", samples=600)
     chunk = runner.plan_chunks(16, 16)[0]
     runner._CONTEXTS.clear()
@@ -181,3 +182,27 @@ def test_a_controller_cut_to_the_inputs_of_a_run_with_a_reentry_can_still_reente
     ran = cli.invoke(main, ["simulate", BEER, "--controller", controller, "--no-verify", "--scenario", SHUT_IN_FRONT, "--json"])
     trace = json.loads(ran.stdout)["trace"]
     assert ran.exit_code == 0 and trace["outcome"]["task"] == "done" and any(s["reentry"] for s in trace["steps"])
+
+
+def test_a_controller_file_re_enters_as_the_strategy_it_was_written_from(beer, house, tmp_path):
+    """A .ctrl file carries the winning region: `simulate --controller c.ctrl` re-enters like the solver's strategy."""
+    controller = tmp_path / "beer.ctrl"
+    written = CliRunner().invoke(main, ["synth", BEER, "-o", str(controller)])
+    assert written.exit_code == 0, written.output
+    result = CliRunner().invoke(main, ["simulate", BEER, "--scenario", SHUT_IN_FRONT, "--controller", str(controller),
+                                       "--samples", "1000", "--json"])
+    assert result.exit_code == 0, result.output
+    from_file = json.loads(result.output)["trace"]
+    direct = shut_in_front(beer, house, 1)
+    assert [s["reentry"]["actual"] for s in from_file["steps"] if s["reentry"]] == ["bedroom"]
+    assert [(s["location"], s["actions"]) for s in from_file["steps"]] == [(s.location, s.actions) for s in direct.steps]
+
+
+def test_a_campaign_worker_re_enters_with_the_shipped_controller(house):
+    """The workers step the shipped .ctrl through their remembered answers; those answer re-entries too."""
+    spec = compile_file(BEER)
+    shipped = campaign_controller(spec)
+    strategy = shipped.load(spec)
+    roadmap = Roadmap.build(house, samples=1000, k=12, seed=0)
+    trace = simulate(strategy, house, roadmap, load_scenario(SHUT_IN_FRONT))
+    assert trace.stop == "settled" and [r.actual for r in trace.reentries] == ["bedroom"]

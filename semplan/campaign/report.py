@@ -12,6 +12,7 @@ import textwrap
 from pathlib import Path
 
 from rich.console import Group
+from rich.markup import escape
 from rich.table import Table
 
 from semplan.campaign.summary import CampaignSummary
@@ -50,6 +51,8 @@ def headline(summary: CampaignSummary) -> str:
            + (", or a rule broken only on a late sensor report)" if summary.late_violations else ")")
            if summary.runs > summary.counted else "")
         + reentered
+        + (f"; {_runs(summary.cut_short)} ran out of steps before every goal was reached (more --steps?)"
+           if summary.cut_short else "")
     )
 
 
@@ -75,7 +78,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     reached.add_column("runs that reached it", justify="right")
     reached.add_column("times per run", justify="right")
     for goal, n, mean in zip(goals, summary.goals_reached, summary.goals_mean):
-        reached.add_row(goal["rule"], where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
+        reached.add_row(escape(goal["rule"]), where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
                         f"{mean:.1f}")
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
@@ -88,7 +91,7 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
             table.add_column("where")
             table.add_column("runs", justify="right")
             for row in rows:
-                table.add_row(row["rule"], where(row["origin"]), str(row["runs"]))
+                table.add_row(escape(row["rule"]), where(row["origin"]), str(row["runs"]))
             parts.append(table)
     moved = summary.disturbances
     if moved["delayed_runs"] or moved["late_runs"]:
@@ -174,7 +177,8 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
     campaign = data["campaign"]
     stats = summary.time_stats() or {}
     tables = [
-        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]),
+        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]
+                                    + ([["steps per run", data["steps"]["why"]]] if "steps" in data else [])),
         "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
         "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
                                  [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]

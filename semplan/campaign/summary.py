@@ -66,6 +66,8 @@ class CampaignSummary:
     #: runs in which the controller was re-entered after a failed move, and re-entries in all (docs/simulation.md)
     runs_reentered: int = 0
     reentries: int = 0
+    #: counted runs that used up their steps before every goal was reached (they count as failures)
+    cut_short: int = 0
 
     @property
     def rate(self) -> float | None:
@@ -100,6 +102,7 @@ class CampaignSummary:
             "late_assumptions": self.late_assumptions,
             "disturbances": self.disturbances,
             "worst": self.worst,
+            "cut_short": self.cut_short,
         }
 
 
@@ -142,4 +145,5 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         # records written before re-entry existed have no count
         runs_reentered=sum(1 for r in records if r.get("reentries", 0)),
         reentries=sum(r.get("reentries", 0) for r in records),
+        cut_short=sum(1 for r in counted if r["stop"] == "max-steps" and r["task"] == "not-done"),
     )

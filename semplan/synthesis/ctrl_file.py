@@ -32,9 +32,10 @@ from semplan.synthesis.controller import check_same_variables, machine_header, r
 from semplan.synthesis.encoding import _bdd_module, primed
 
 FORMAT = "semplan-symbolic-controller"
-VERSION = 1
+#: 2 added the winning region, which a run needs to re-enter the strategy after a failed move
+VERSION = 2
 #: the BDDs a controller file holds besides the per-goal relations and goals
-SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial")
+SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial", "winning")
 #: CUDD keeps each bit next to its copy under reordering when they are grouped
 BACKEND_GROUPS = hasattr(_bdd_module.BDD, "group")
 
@@ -79,7 +80,7 @@ def _roots(strategy) -> dict[str, object]:
     roots = {f"relation/{j}": u for j, u in enumerate(strategy.relations)}
     roots.update({f"goal/{k}": u for k, u in enumerate(strategy.goals)})
     roots.update(env_allows=strategy.env_allows, env_init=strategy.env_init, initial=strategy.initial_states,
-                 lazy_initial=strategy.lazy_initial_states)
+                 lazy_initial=strategy.lazy_initial_states, winning=strategy.winning)
     return roots
 
 
@@ -156,7 +157,7 @@ def _header(data: dict, source: str) -> dict:
     """The fields of a ``.ctrl`` document besides the BDDs, checked."""
     if data.get("version") != VERSION:
         raise SemplanError(f"{source}: symbolic controller format version {data.get('version')!r} is not supported "
-                           f"(this semplan reads version {VERSION})")
+                           f"(this semplan reads version {VERSION}); synthesize it again with 'semplan synth'")
     try:
         variables = tuple(variable_from_json(v) for v in data["variables"])
         bits = data["bits"]
@@ -244,7 +245,6 @@ def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<co
         "relations": [roots[f"relation/{j}"] for j in range(count)],
         "goals": [roots[f"goal/{k}"] for k in range(count)],
         **{name: roots[name] for name in SINGLE_ROOTS},
-        "winning": None,
     }
     return SymbolicStrategy.from_parts(spec, header["semantics"], header["encoding"], BitLayout(bdd, inputs, outputs), parts)
 
