@@ -184,3 +184,16 @@ def test_a_vacuous_spec_is_refused_with_strict(tmp_path):
                     "assume always has_beer\nassume always not has_beer\ninfinitely often in kitchen\n")
     result = CliRunner().invoke(main, ["campaign", str(spec), "--faults", FAULTS, "--runs", "3", "--strict"])
     assert result.exit_code == 3 and "assumptions contradict each other" in result.output
+
+
+def test_campaign_without_reentry_says_so_in_each_replay_line(client, tmp_path):
+    """--no-reenter reaches the workers (a run blocked mid-move stays blocked) and the replay command keeps it."""
+    worst = tmp_path / "worst"
+    args = ["campaign", BEER, "--faults", FAULTS, "--runs", "16", "--seed", "3", "--steps", "60", "--samples", "600",
+            "--scheduler", client.scheduler.address, "--worst", "16", "--worst-dir", str(worst), "--no-reenter", "--json"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.output)["summary"]
+    assert summary["stops"].get("blocked", 0) >= 2 and summary["runs_reentered"] == 0
+    replays = [line for path in worst.glob("run-*.yaml") for line in path.read_text().splitlines() if line.startswith("# replay: ")]
+    assert replays and all(line.endswith("--no-reenter") for line in replays)

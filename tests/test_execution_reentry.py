@@ -7,7 +7,6 @@ whose actual state after the block is losing; the CLI, the recording and its rep
 
 from __future__ import annotations
 
-import functools
 import io
 import json
 from pathlib import Path
@@ -153,17 +152,16 @@ def test_the_cli_reenters_by_default_records_the_reentry_and_replays_it(tmp_path
     assert strict.exit_code == 1 and "blocked" in strict.output
 
 
-def test_a_campaign_succeeds_more_often_with_reentry_and_counts_the_reentries(house, monkeypatch):
+def test_a_campaign_succeeds_more_often_with_reentry_and_counts_the_reentries(house):
     """The household fault model closes the bedroom door at random moments, also in front of the robot."""
     spec = compile_file(BEER)
-    job = prepare(spec, campaign_controller(spec), house, load_faults(str(ROOT / "scenarios" / "faults-household.yaml")),
-                  seed=3, steps=60, sync="on-completion", samples=600)
+    controller, faults = campaign_controller(spec), load_faults(str(ROOT / "scenarios" / "faults-household.yaml"))
+    jobs = [prepare(spec, controller, house, faults, seed=3, steps=60, sync="on-completion", samples=600, reenter=reenter)
+            for reenter in (True, False)]
+    assert jobs[0].key != jobs[1].key  # --resume does not mix the two
     chunk = runner.plan_chunks(16, 16)[0]
     runner._CONTEXTS.clear()
-    on = summarize(runner.run_chunk(job, chunk).records)
-    monkeypatch.setattr(runner, "simulate", functools.partial(simulate, reenter=False))
-    runner._CONTEXTS.clear()
-    off = summarize(runner.run_chunk(job, chunk).records)
+    on, off = (summarize(runner.run_chunk(job, chunk).records) for job in jobs)
     runner._CONTEXTS.clear()
     assert off.stops.get("blocked", 0) >= 2 and "blocked" not in on.stops
     assert on.rate > off.rate

@@ -79,7 +79,7 @@ def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap,
 
 
 def prepare(spec, controller: ShippedController, floorplan: Floorplan, faults: FaultModel, *,
-            seed: int, steps: int | None, sync: str, samples: int) -> CampaignJob:
+            seed: int, steps: int | None, sync: str, samples: int, reenter: bool = True) -> CampaignJob:
     """The job every worker gets, after checking every input; ``steps`` None: chosen from a run without faults."""
     check_faults(faults, spec, floorplan)
     roadmap = Roadmap.build(floorplan, samples=samples, k=ROADMAP_K, seed=seed)
@@ -91,7 +91,8 @@ def prepare(spec, controller: ShippedController, floorplan: Floorplan, faults: F
     else:
         chosen = StepsChoice(steps, None, True)
     check_scenario(draw_scenario(faults, floorplan, run_seed(seed, 0), chosen.steps), spec, floorplan)
-    job = CampaignJob.create(spec, controller, floorplan, faults, seed=seed, steps=chosen.steps, sync=sync, samples=samples)
+    job = CampaignJob.create(spec, controller, floorplan, faults, seed=seed, steps=chosen.steps, sync=sync, samples=samples,
+                             reenter=reenter)
     return replace(job, steps_choice=chosen)
 
 

@@ -55,17 +55,20 @@ class CampaignJob:
     sync: str
     samples: int
     key: str = ""
+    #: re-enter the strategy after a failed move (docs/simulation.md); part of the key
+    reenter: bool = True
     #: how ``steps`` was chosen, for the output; not part of the key
     steps_choice: StepsChoice | None = None
 
     @classmethod
-    def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples) -> "CampaignJob":
+    def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples,
+               reenter: bool = True) -> "CampaignJob":
         identity = json.dumps(
             {"controller": controller.document, "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
-             "sync": sync, "samples": samples}, sort_keys=True, default=str,
+             "sync": sync, "samples": samples, **({} if reenter else {"reenter": False})}, sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]
-        return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key)
+        return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key, reenter)
 
 
 def _text_of(path: str) -> str:
@@ -183,6 +186,7 @@ class WorkerContext:
         trace = simulate(
             _Measured(self.controller, costs, "controller"), job.floorplan,
             _Measured(self.roadmap, costs, "planning", self.paths), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
+            reenter=job.reenter,
         )
         costs["bookkeeping"] += drawn - started
         costs["executor"] += (time.thread_time() - drawn) - (costs["controller"] + costs["planning"] - before)

@@ -22,6 +22,7 @@ from semplan.cli.common import (
     write_output,
 )
 from semplan.cli.commands.diagnose import strict_option, vacuity_gate
+from semplan.cli.commands.simulate import reenter_option
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
@@ -47,11 +48,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
                   help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
+    @reenter_option
     @strict_option
     @json_option
     @user_errors
     def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, out_path, resume, report_path, worst,
-                 worst_dir, chunk_size, steps, sync, samples, strict, as_json):
+                 worst_dir, chunk_size, steps, sync, samples, reenter, strict, as_json):
         """Run the controller of SPEC in RUNS households drawn from a fault model.
 
         Solves once, ships the controller and the floorplan to the workers and
@@ -86,7 +88,8 @@ def register(main: click.Group, check: click.Group) -> None:
             sys.exit(EXIT_NEGATIVE)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         with _status("checking the inputs" if steps else "choosing the steps from a run without faults", as_json):
-            job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples)
+            job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples,
+                          reenter=reenter)
         chunk_size = chunk_size or default_chunk_size(runs)
         chunks = plan_chunks(runs, chunk_size)
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
@@ -176,7 +179,7 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
         path = directory / f"run-{record['run']:06d}.yaml"
         command = ["semplan", "simulate", spec, *(["--map", map_path] if map_path else []), "--scenario", str(path),
                    "--controller", str(controller), "--seed", str(job.seed), "--steps", str(job.steps),
-                   "--sync", job.sync, "--samples", str(job.samples)]
+                   "--sync", job.sync, "--samples", str(job.samples), *([] if job.reenter else ["--no-reenter"])]
         _replaceable(path, "of a semplan campaign")
         write_output(path, replay_scenario(job, record, shlex.join(command)), inputs)
         written[record["run"]] = str(path)
