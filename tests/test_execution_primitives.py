@@ -153,3 +153,28 @@ def test_put_in_a_room_from_an_area_nested_in_it(house, roadmap):
     ctx.world.place_object("cup", HELD)
     assert not primitive("put")(ctx, "cup in living_room").success
     assert primitive("put")(ctx, "cup in kitchen").success and ctx.world.lies_in("cup", "kitchen")
+
+
+def test_a_drive_looks_only_at_the_doors_near_its_route_and_misses_none(house, roadmap):
+    """Every door a drive's segments (to the next stop, and a radius ahead) touch is among doors_near."""
+    from semplan.execution.context import FOLLOW_STEP, doors_near, follow_stations
+
+    radius = house.robot.radius
+    kept = []
+    for start, goal in (("bedroom", "kitchen"), ("kitchen", "fridge"), ("bedroom", "bathroom"), ("living_room", "hallway")):
+        route = roadmap.plan(house.free_point_in_region(start), house.free_point_in_region(goal))
+        if route is None:
+            continue
+        stations = follow_stations(route.length)
+        points = [route.point_at(s) for s in stations]
+        near = doors_near(house.doors, [route.start, *points], radius + FOLLOW_STEP)
+        touched = set()
+        for here, there, s in zip([route.start, *points], points, stations):
+            for door in house.doors:
+                if door.opening.intersects(LineString([here, route.point_at(s + radius)])) or \
+                        door.opening.intersects(LineString([here, there])):
+                    touched.add(door.name)
+        assert touched <= {d.name for d in near}
+        kept.append(len(near))
+    assert min(kept) < len(house.doors) == max(kept)  # it leaves out the doors far from a route, not those on it
+    assert follow_stations(0.12) == pytest.approx([0.05, 0.1, 0.12]) and follow_stations(0.0) == []

@@ -132,3 +132,15 @@ def test_free_point_of_a_non_convex_room_is_inside_it_and_outside_its_nested_are
     x, y = plan.free_point_in_region("room", clearance=0.1)
     assert plan.abstraction(x, y) == "room"
     assert not inner.covers(Point(x, y))
+
+
+@pytest.mark.parametrize("floorplan", [HOUSE, LSHAPE], ids=["house", "lshape"])
+def test_points_located_together_get_the_regions_they_get_one_by_one(floorplan):
+    """A drive locates all its stops in one query; it must agree with A(x, y) on boundaries, nests and gaps."""
+    x0, y0, x1, y1 = -1.0, -1.0, 13.0, 11.0  # a margin around both maps
+    points = [(x0 + (x1 - x0) * i / 56, y0 + (y1 - y0) * j / 44) for i in range(57) for j in range(45)]
+    points += [(8.0, 7.0), (7.7, 7.0), (4.0, 6.0), (2.0, 4.0), (12.5, 4.0), (3.0, 3.0), (5.0, 5.0)]
+    together = floorplan.abstraction_of_points(points)
+    assert together == [floorplan.abstraction(x, y) for x, y in points]
+    assert len(set(together)) >= 3 and None in together
+    assert floorplan.abstraction_of_points([]) == []

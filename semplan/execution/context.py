@@ -101,26 +101,35 @@ class ActionContext:
 
         ``interruptible=False`` for the drive that is part of an action (to within reach of a door):
         actions are atomic, the synchronisation policy does not cut them short.
+
+        The points the robot stops at, their regions and the doors close enough
+        to the route to matter are found before it sets off (a region or a
+        door's place does not change during a drive; whether a door is open
+        does, so that is looked at on the way).
         """
         world = self.world
         speed, radius = world.floorplan.robot.speed, world.floorplan.robot.radius
+        stations = follow_stations(route.length)
+        points = [route.point_at(s) for s in stations]
+        regions = world.floorplan.abstraction_of_points(points)
+        near = doors_near(world.floorplan.doors, [world.pose, *points], radius + FOLLOW_STEP)
         s = 0.0
-        while s < route.length - 1e-12:
-            s_next = min(s + FOLLOW_STEP, route.length)
-            here, there = world.pose, route.point_at(s_next)
-            segment = LineString([here, there])
-            ahead = LineString([here, route.point_at(s_next + radius)])
-            for door in world.floorplan.doors:
-                if not world.open_state[door.name] and door.opening.intersects(ahead):
-                    return FollowResult(False, blocked_by=door.name)
-                if door.opening.intersects(segment):
-                    self._crossing.add(door.name)
+        for s_next, there, region in zip(stations, points, regions):
+            here = world.pose
+            if near:
+                segment = LineString([here, there])
+                ahead = LineString([here, route.point_at(s_next + radius)])
+                for door in near:
+                    if not world.open_state[door.name] and door.opening.intersects(ahead):
+                        return FollowResult(False, blocked_by=door.name)
+                    if door.opening.intersects(segment):
+                        self._crossing.add(door.name)
             world.pose = there
             world.time += (s_next - s) / speed
             s = s_next
             self._mark()
             self._note_doors_passed()
-            entered, left = self._note_region_change()
+            entered, left = self._note_region_change(region)
             self.events.extend(self.runtime.fire(world, self.step, entered, left))
             if not interruptible:
                 continue
@@ -131,6 +140,8 @@ class ActionContext:
         return FollowResult(True)
 
     def _note_doors_passed(self) -> None:
+        if not self._crossing:
+            return
         radius = self.world.floorplan.robot.radius
         pose = Point(self.world.pose)
         for door in self.world.floorplan.doors:
@@ -138,12 +149,33 @@ class ActionContext:
                 self._crossing.discard(door.name)
                 self.runtime.passed.add(door.name)
 
-    def _note_region_change(self) -> tuple[str | None, str | None]:
-        """(entered, left) when A(pose) changed; points outside every region (a wall gap) change nothing."""
-        region = self.world.region
+    def _note_region_change(self, region: str | None) -> tuple[str | None, str | None]:
+        """(entered, left) when A(pose), ``region``, changed; points outside every region (a wall gap) change nothing."""
         if region is None or region == self._last_region:
             return None, None
         left, self._last_region = self._last_region, region
         self.regions_crossed.append(region)
         self.crossed_at.append(len(self.path) - 1)
         return region, left
+
+
+def follow_stations(length: float) -> list[float]:
+    """The arc lengths a drive of ``length`` stops at to look around: every FOLLOW_STEP, and the end."""
+    stations, s = [], 0.0
+    while s < length - 1e-12:
+        s = min(s + FOLLOW_STEP, length)
+        stations.append(s)
+    return stations
+
+
+def doors_near(doors, points: list[tuple[float, float]], reach: float) -> list:
+    """The doors (in map order) whose opening comes within ``reach`` of the polyline through ``points``.
+
+    The segments a drive tests against a door join two points of the route at
+    most ``reach`` apart along it, so a door farther than that from the route
+    can neither block the drive nor be crossed.
+    """
+    if len(points) < 2:
+        return [d for d in doors if d.opening.distance(Point(points[0])) <= reach] if points else []
+    line = LineString(points)
+    return [d for d in doors if d.opening.distance(line) <= reach + 1e-9]

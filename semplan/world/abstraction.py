@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import shapely
+import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -42,6 +43,18 @@ class RegionIndex:
         if len(hits) == 0:
             return None
         return self._regions[min(hits, key=self._rank.__getitem__)].name
+
+    def locate_all(self, points: Sequence[tuple[float, float]]) -> list[str | None]:
+        """``locate`` of each point, in one query of the tree (a drive asks for hundreds at a time)."""
+        found: list[int | None] = [None] * len(points)
+        if not points:
+            return []
+        queried, hits = self._tree.query(shapely.points(points), predicate="covered_by")
+        for i, hit in zip(queried.tolist(), hits.tolist()):
+            best = found[i]
+            if best is None or self._rank[hit] < self._rank[best]:
+                found[i] = hit
+        return [None if i is None else self._regions[i].name for i in found]
 
     def own_space(self, name: str) -> BaseGeometry:
         """The points that ``locate`` maps to ``name``: its polygon minus every region that outranks it."""

@@ -7,6 +7,7 @@ area is "fridge", not "kitchen"; adjacency is derived from geometry.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from shapely.geometry import LineString, Polygon
@@ -115,6 +116,10 @@ class Floorplan:
         Equal areas go to the region declared first (see semplan.world.abstraction).
         """
         return self._region_index().locate(x, y)
+
+    def abstraction_of_points(self, points: Sequence[tuple[float, float]]) -> list[str | None]:
+        """``abstraction`` of each point, answered together."""
+        return self._region_index().locate_all(points)
 
     def own_space(self, name: str):
         """The points the abstraction maps to ``name``: its polygon without the regions nested in it."""
