@@ -22,8 +22,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from semplan.logic.expr import Value, evaluate, has_primed
+from semplan.logic.expr import Value, evaluate, has_primed, variables_of
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec
+
+#: judgements a monitor remembers before it starts over (see RunMonitor._false)
+MAX_JUDGEMENTS = 100_000
+#: the value of a variable a moment does not know, in a remembered judgement's key
+_UNKNOWN = object()
 
 #: how a run can end, and which endings are the environment's or the world's fault
 DERAILED = ("assumption-violated", "blocked", "guarantee-violated", "robot-fault", "interrupted")
@@ -175,6 +180,9 @@ class RunMonitor:
         self._last: Moment | None = None
         #: the last moment as the controller was told it (the same object as ``_last`` when nothing was late)
         self._last_told: Moment | None = None
+        #: per clause, the variables it reads now and next; judgements are remembered by their values
+        self._reads: dict[int, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+        self._judged: dict[tuple, bool] = {}
 
     def observe_step(self, record) -> list[Violation]:
         """Check one step; the violations it found (also kept in ``violations``)."""
@@ -215,11 +223,30 @@ class RunMonitor:
         return tuple(sorted(moment.stale | (previous.stale if previous else frozenset()))) if holds else ()
 
     def _false(self, clause: Clause, current: Mapping[str, Value], nxt: Mapping[str, Value] | None) -> bool:
-        """False for sure; a clause about values the run does not know is not judged."""
-        try:
-            return not evaluate(clause.formula, current, nxt, self.order)
-        except (KeyError, ValueError):
-            return False
+        """False for sure; a clause about values the run does not know is not judged.
+
+        A run meets the same values again and again (a robot waiting, a door
+        that stays shut), so each judgement is remembered by the values of
+        the variables the clause reads.
+        """
+        reads = self._reads.get(id(clause))
+        if reads is None:
+            support = variables_of(clause.formula)
+            reads = self._reads[id(clause)] = (tuple(sorted(n for n, primed in support if not primed)),
+                                               tuple(sorted(n for n, primed in support if primed)))
+        now, later = reads
+        key = (id(clause), tuple(current.get(n, _UNKNOWN) for n in now),
+               None if nxt is None else tuple(nxt.get(n, _UNKNOWN) for n in later))
+        judged = self._judged.get(key)
+        if judged is None:
+            try:
+                judged = not evaluate(clause.formula, current, nxt, self.order)
+            except (KeyError, ValueError):
+                judged = False
+            if len(self._judged) >= MAX_JUDGEMENTS:
+                self._judged.clear()
+            self._judged[key] = judged
+        return judged
 
     def outcome(self, stop: str, stop_message: str = "") -> RunOutcome:
         """What the run achieved, given how it stopped."""
