@@ -78,3 +78,23 @@ def test_periodic_sampling_breaks_the_beer_run(setup):
     trace = simulate(strategy, floorplan, roadmap, sync="periodic")
     assert trace.stop == "assumption-violated"
     assert [v["text"] for v in trace.violated] == ["after the robot opens each container, it is open [fridge_door]"]
+
+
+def test_conditional_goals_count_when_they_were_carried_out_not_when_their_condition_was_false(setup):
+    """GR(1) holds "when C, grab beer" while C is false (from step 0); the run says when the grab was done."""
+    from rich.console import Console
+
+    from semplan.render.table import print_outcome
+    from semplan.runtime.record import trace_from_json
+
+    trace = run(setup, "beer-basic.yaml")
+    go, grab, home = trace.outcome.goals
+    grabbed = next(s.index for s in trace.steps if any(o.words == "grab beer" and o.success for o in s.outcomes))
+    assert grab.first_step == 0 and grab.met == 1 and grab.first_met_step == grabbed
+    assert go.met == 1 and go.first_met_step > 0 and home.met is None
+    console = Console(width=200, record=True)
+    print_outcome(console, trace)
+    text = console.export_text()
+    assert f"carried out 1 time when its condition held, first at step {grabbed}" in text
+    again = trace_from_json(trace.to_json()).outcome.goals[1]
+    assert (again.met, again.first_met_step) == (1, grabbed)

@@ -94,7 +94,8 @@ def evaluate_run(spec: GR1Spec, trace: Trace) -> RunVerdict:
         task=outcome.task,
         steps=len(trace.steps),
         duration=trace.steps[-1].end_time if trace.steps else 0.0,
-        goal_counts=[g.times for g in outcome.goals],
+        # a conditional goal counts the times it was carried out, not the moments its condition was false
+        goal_counts=[g.times if g.met is None else g.met for g in outcome.goals],
         task_time=max(firsts) if done else None,
         violations=[] if late else broken,
         assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated],

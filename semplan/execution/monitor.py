@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from semplan.logic.expr import Value, evaluate, has_primed, variables_of
+from semplan.logic.expr import Implies, Not, Value, evaluate, has_primed, variables_of
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec
 
 #: judgements a monitor remembers before it starts over (see RunMonitor._false)
@@ -87,14 +87,31 @@ class Tally:
     times: int = 0
     first_step: int | None = None
     first_time: float | None = None
+    #: for a conditional goal "when C, P" (C -> P), which GR(1) counts as held whenever C is false:
+    #: how many times C and P held together, and the first; None for other clauses
+    met: int | None = None
+    first_met_step: int | None = None
+    first_met_time: float | None = None
     _holding: bool = field(default=False, repr=False)
+    _meeting: bool = field(default=False, repr=False)
 
-    def note(self, holds: bool, moment: Moment) -> None:
+    def note(self, holds: bool, moment: Moment, met: bool = False) -> None:
         if holds and not self._holding:
             self.times += 1
             if self.first_step is None:
                 self.first_step, self.first_time = moment.step, moment.time
         self._holding = holds
+        if self.met is not None:
+            if met and not self._meeting:
+                self.met += 1
+                if self.first_met_step is None:
+                    self.first_met_step, self.first_met_time = moment.step, moment.time
+            self._meeting = met
+
+    @property
+    def only_vacuously(self) -> bool:
+        """A conditional goal that held only while its condition was false."""
+        return self.met == 0 and self.times > 0
 
     def describe(self) -> str:
         where = f" ({self.clause.origin})" if self.clause.origin else ""
@@ -107,6 +124,9 @@ class Tally:
             "times": self.times,
             "first_step": self.first_step,
             "first_time": None if self.first_time is None else round(self.first_time, 3),
+            "met": self.met,
+            "first_met_step": self.first_met_step,
+            "first_met_time": None if self.first_met_time is None else round(self.first_met_time, 3),
         }
 
 
@@ -174,7 +194,9 @@ class RunMonitor:
         self.order = {v.name: {x: i for i, x in enumerate(v.domain.values)}
                       for v in spec.variables if isinstance(v.domain, EnumDomain)}
         self.location = next((v.name for v in spec.variables if v.role == "location"), None)
-        self.goals = [Tally(c) for c in spec.sys_liveness]
+        self.goals = [Tally(c, met=0 if isinstance(c.formula, Implies) else None) for c in spec.sys_liveness]
+        #: per conditional goal, "not C" as a clause of its own (kept, so its remembered judgements stay its own)
+        self._unmet = {id(g): Clause(Not(g.clause.formula.left)) for g in self.goals if g.met is not None}
         self.fairness = [Tally(c) for c in spec.env_liveness]
         self.violations: list[Violation] = []
         self._last: Moment | None = None
@@ -204,11 +226,14 @@ class RunMonitor:
                            self._late_cause(c, previous, moment, told_before, told or moment)) for c in broken]
         self.violations += found
         for tally in self.goals + self.fairness:
-            if has_primed(tally.clause.formula):
-                holds = previous is not None and not self._false(tally.clause, previous.values, moment.values)
-            else:
-                holds = not self._false(tally.clause, moment.values, None)
-            tally.note(holds, moment)
+            primed = has_primed(tally.clause.formula)
+            if primed and previous is None:
+                tally.note(False, moment)
+                continue
+            now, later = (previous.values, moment.values) if primed else (moment.values, None)
+            holds = not self._false(tally.clause, now, later)
+            unmet = self._unmet.get(id(tally))
+            tally.note(holds, moment, met=holds and unmet is not None and self._false(unmet, now, later))
         return found
 
     def _late_cause(self, clause: Clause, previous: Moment | None, moment: Moment, told_before: Moment | None,

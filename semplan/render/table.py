@@ -82,14 +82,26 @@ def trace_table(trace) -> Table:
 TASK_STYLES = {"done": "green", "waiting": "yellow", "not-done": "red", "derailed": "red"}
 
 
+def goal_reached(goal) -> str:
+    """How often a goal was reached, in words; a conditional goal says how often its condition came true too."""
+    if not goal.times:
+        return "[red]never reached[/red]"
+    if goal.met is None:
+        return (f"reached {goal.times} time{'s' if goal.times > 1 else ''}, first at step {goal.first_step}"
+                f" (t={goal.first_time:.1f}s)")
+    if not goal.met:
+        return f"held only while its condition was false (from step {goal.first_step}), never carried out"
+    return (f"carried out {goal.met} time{'s' if goal.met > 1 else ''} when its condition held, first at step"
+            f" {goal.first_met_step} (t={goal.first_met_time:.1f}s)")
+
+
 def print_outcome(console, trace) -> None:
     """How the run stopped, each goal and how often it was reached, and whether the task was done."""
     outcome = trace.outcome
     stop_style = "red" if outcome.task == "derailed" else "green"
     console.print(f"[{stop_style}]{trace.stop}[/{stop_style}]: {escape(trace.stop_message)}", highlight=False)
     for goal in outcome.goals:
-        reached = (f"reached {goal.times} time{'s' if goal.times > 1 else ''}, first at step {goal.first_step}"
-                   f" (t={goal.first_time:.1f}s)" if goal.times else "[red]never reached[/red]")
-        console.print(Padding(f"goal {escape(goal.describe())}: {reached}", (0, 0, 0, 2), expand=False), highlight=False)
+        console.print(Padding(f"goal {escape(goal.describe())}: {goal_reached(goal)}", (0, 0, 0, 2), expand=False),
+                      highlight=False)
     style = TASK_STYLES[outcome.task]
     console.print(f"[{style}]task {outcome.task}[/{style}]: {escape(outcome.message)}", highlight=False)

@@ -180,7 +180,9 @@ def _clause(data: dict) -> Clause:
 
 
 def _tally(data: dict) -> Tally:
-    return Tally(_clause(data), data["times"], data["first_step"], data["first_time"])
+    # recordings made before conditional goals were told apart have no "met"
+    return Tally(_clause(data), data["times"], data["first_step"], data["first_time"], data.get("met"),
+                 data.get("first_met_step"), data.get("first_met_time"))
 
 
 def _run_outcome(data: dict) -> RunOutcome:
