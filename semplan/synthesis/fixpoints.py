@@ -110,31 +110,31 @@ class Fixpoints:
 
     # -- the system's fixpoints ----------------------------------------------------
 
-    def x_fixpoint(self, reach_trans, reach_moves, i: int, start, unreached=None):
+    def x_fixpoint(self, reach_trans, reach_moves, i: int, start, unreached, lower):
         """``nu X. cpre(reach \\/ (~J^e_i /\\ X'))`` starting from ``start`` (a superset of the answer).
 
         ``reach_moves`` is ``sys_moves(reach_trans)``, shared by all assumptions;
         ``reach_trans`` is only read when the environment's safety reads next
-        outputs. Without assumption ``i`` (``J^e_i`` true) the operator does not
-        depend on X, so one step is the fixpoint. ``unreached`` is
-        ``env_trans /\\ ~reach_moves``, shared by all assumptions of one Y step:
-        with it each step is one and_exists, ``~E x'. unreached /\\ ~stay``.
+        outputs. ``unreached`` is ``env_trans /\\ ~reach_moves``, shared by all
+        assumptions of one Y step: with it each step is one and_exists,
+        ``~E x'. unreached /\\ ~stay``. ``lower`` is a subset of the answer
+        (see ``y_fixpoint``): every iterate contains the answer, so an iterate
+        inside ``lower`` is the answer, without the step that would confirm it.
+        Without assumption ``i`` (``J^e_i`` true) the operator does not depend
+        on X, so the answer is ``cpre(reach)``, which ``lower`` contains.
         """
         game = self.game
         if not self._env_reads_outputs and self.sys_trans_not_env_live[i] == self.bdd.false:
-            self.iterations["x"] += 1
-            return self.cpre_from_moves(reach_moves)
+            return lower
         x = start
         while True:
             self.iterations["x"] += 1
             if self._env_reads_outputs:
                 new = self.cpre(reach_trans | (~game.env_live[i] & game.prime(x)))
             else:
-                if unreached is None:
-                    unreached = game.env_trans & ~reach_moves
                 new = ~and_exists(unreached, ~self._stay(i, x), game.inputs_next)
-            if new == x:
-                return x
+            if new == x or new <= lower:
+                return new
             x = new
 
     def _stay(self, i: int, x):
@@ -159,6 +159,12 @@ class Fixpoints:
         The system's moves into Y grow with Y; since the existential image
         distributes over union, each round adds only the moves into the states
         Y gained (its frontier) instead of recomputing the moves into all of Y.
+
+        Each X fixpoint gets a lower bound: ``cpre(reach)`` (the operator at
+        X = false, below the answer by monotonicity; one and_exists shared by
+        all assumptions) united with the same assumption's X at the previous
+        rank (Y grew, so the operator grew). Most X fixpoints of a Y step
+        reach it at their first iterate, which then needs no confirming step.
         """
         game = self.game
         bdd = self.bdd
@@ -172,10 +178,16 @@ class Fixpoints:
             self.iterations["y"] += 1
             xs = []
             new_y = y
-            unreached = None if reach_moves is None or len(game.env_live) == 1 else game.env_trans & ~reach_moves
+            if self._env_reads_outputs:
+                unreached, forced = None, self.cpre(reach_trans)
+            else:
+                unreached = game.env_trans & ~reach_moves
+                forced = ~bdd.exist(game.inputs_next, unreached)
+            below = layers.x[-1] if layers.x else None
             for i in range(len(game.env_live)):
                 start = previous.x[rank][i] if previous is not None and rank < len(previous.x) else bdd.true
-                x = self.x_fixpoint(reach_trans, reach_moves, i, start, unreached)
+                lower = forced if below is None else forced | below[i]
+                x = self.x_fixpoint(reach_trans, reach_moves, i, start, unreached, lower)
                 xs.append(x)
                 new_y = new_y | x
             layers.y.append(y)
