@@ -51,6 +51,12 @@ def test_check_syntax_lists_actions_without_a_primitive_without_loading_the_simu
     assert done.stdout.splitlines()[-1] == "False"
 
 
+def test_solving_loads_dd_without_networkx_and_networkx_still_imports_afterwards():
+    # dd would import networkx (for pictures semplan never draws): a quarter second of every solve
+    assert "networkx" not in imported_after("import semplan.synthesis.solver")
+    assert "networkx" in imported_after("import semplan.synthesis.solver, networkx")
+
+
 def test_simulating_does_not_import_scipy_stats():
     code = "import semplan.execution.executor, semplan.motion.roadmap"
     probe = code + "\nimport sys\nprint('scipy.stats' in sys.modules)"

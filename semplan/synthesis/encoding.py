@@ -10,6 +10,7 @@ explicit post-order walk memoized on ``id(node)``.
 from __future__ import annotations
 
 import logging
+import sys
 import warnings
 from collections.abc import Iterable, Mapping
 
@@ -18,6 +19,11 @@ from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or,
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.order import static_order
 
+# dd imports networkx for its pictures (``to_nx``), which semplan never draws: a tenth of a
+# second of every solve. A ``None`` in sys.modules makes that import fail, and dd goes without.
+_networkx_absent = "networkx" not in sys.modules
+if _networkx_absent:
+    sys.modules["networkx"] = None  # type: ignore[assignment]
 try:  # pragma: no cover - which branch runs depends on the installation
     from dd import cudd as _bdd_module
 
@@ -27,6 +33,9 @@ except ImportError:  # pragma: no cover
 
     BACKEND = "autoref"
     warnings.warn("dd.cudd is not available; falling back to the pure-Python dd.autoref, which is slow", stacklevel=1)
+finally:
+    if _networkx_absent:
+        del sys.modules["networkx"]  # the enumerating verifier imports the real one
 
 # dd logs notes such as "`BDD.let` with no effect" (a let over no variables, which
 # is correct for a spec without inputs) through Python's last-resort handler,
