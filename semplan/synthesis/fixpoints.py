@@ -67,6 +67,8 @@ class Fixpoints:
         #: env safety that constrains next outputs (allowed by slugs) needs the general cpre
         self._env_reads_outputs = bool(env_support & set(game.outputs_next))
         self.sys_trans_not_env_live = [game.sys_trans & ~j for j in game.env_live]
+        #: False when every assumption is true (no X fixpoint iterates; see ``x_fixpoint``)
+        self._some_x_iterates = any(moves != bdd.false for moves in self.sys_trans_not_env_live)
         #: per assumption, the moves that stay anywhere while it is false (the stay term for X = true), on first use
         self._stay_anywhere: list = [None] * len(game.env_live)
         self.iterations = {"z": 0, "y": 0, "x": 0}
@@ -180,9 +182,11 @@ class Fixpoints:
             new_y = y
             if self._env_reads_outputs:
                 unreached, forced = None, self.cpre(reach_trans)
-            else:
+            elif self._some_x_iterates:
                 unreached = game.env_trans & ~reach_moves
                 forced = ~bdd.exist(game.inputs_next, unreached)
+            else:  # no X step needs the conjunction: one and_exists, which never builds it
+                unreached, forced = None, self.cpre_from_moves(reach_moves)
             below = layers.x[-1] if layers.x else None
             for i in range(len(game.env_live)):
                 start = previous.x[rank][i] if previous is not None and rank < len(previous.x) else bdd.true
