@@ -139,6 +139,15 @@ def test_near_person_doors_change_only_beside_the_person(house):
 # -- statistics -----------------------------------------------------------------------------------------------------
 
 
+def test_rates_near_certainty_are_not_rounded_to_it():
+    """8,125 successes of 8,125 runs: the interval's lower end is 99.95 %, and the page must not say 100.0 %."""
+    from semplan.campaign.report import _percent
+
+    low, high = wilson_interval(8125, 8125)
+    assert _percent(low) == "99.95 %" and _percent(high) == "100.0 %"
+    assert _percent(0.908) == "90.8 %" and _percent(0.0) == "0.0 %" and _percent(None) == "-"
+
+
 def test_wilson_interval_matches_known_values():
     low, high = wilson_interval(50, 100)
     assert (round(low, 4), round(high, 4)) == (0.4038, 0.5962)

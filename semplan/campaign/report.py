@@ -31,7 +31,14 @@ def where(origin: str | None) -> str:
 
 
 def _percent(x: float | None) -> str:
-    return "-" if x is None else f"{100 * x:.1f} %"
+    """One decimal, or as many as it takes not to round a rate that is not 0 or 1 to 0.0 % or 100.0 %."""
+    if x is None:
+        return "-"
+    for digits in (1, 2, 3):
+        text = f"{100 * x:.{digits}f}"
+        if float(text) not in (0.0, 100.0) or min(abs(x), abs(1.0 - x)) < 1e-12:
+            return f"{text} %"
+    return f"{text} %"
 
 
 def _runs(n: int) -> str:
