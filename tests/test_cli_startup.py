@@ -57,6 +57,14 @@ def test_solving_loads_dd_without_networkx_and_networkx_still_imports_afterwards
     assert "networkx" in imported_after("import semplan.synthesis.solver, networkx")
 
 
+def test_keeping_networkx_out_does_not_cost_the_cudd_backend():
+    """Were dd to need networkx after all, the import would fail into the slow pure-Python fallback."""
+    pytest.importorskip("dd.cudd", reason="this installation has no dd.cudd wheel")
+    probe = "import warnings\nwarnings.simplefilter('error')\nfrom semplan.synthesis import encoding\nprint(encoding.BACKEND)"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "cudd"
+
+
 def test_simulating_does_not_import_scipy_stats():
     code = "import semplan.execution.executor, semplan.motion.roadmap"
     probe = code + "\nimport sys\nprint('scipy.stats' in sys.modules)"
