@@ -373,8 +373,8 @@ class Runtime:
         else:
             trace.stop_message = f"{when}, the controller has no move for the sensor readings {describe_inputs(nxt or current)}"
         if self._late:
-            world = ", ".join(f"{k}={v}" for k, v in self._late.items())
-            trace.stop_message += f"; the robot reported {', '.join(self._late)} late (in the world {world})"
+            trace.stop_message += (f"; the robot reported {', '.join(self._late)} late"
+                                   f" (in the world {describe_inputs(self._late)})")
             self._mark_late_breaks(trace, clauses, broken, current, nxt)
 
     def _mark_late_breaks(self, trace: Trace, clauses, broken, current, nxt) -> None:
