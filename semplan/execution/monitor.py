@@ -108,11 +108,6 @@ class Tally:
                     self.first_met_step, self.first_met_time = moment.step, moment.time
             self._meeting = met
 
-    @property
-    def only_vacuously(self) -> bool:
-        """A conditional goal that held only while its condition was false."""
-        return self.met == 0 and self.times > 0
-
     def describe(self) -> str:
         where = f" ({self.clause.origin})" if self.clause.origin else ""
         return f"'{self.clause.text}'{where}"
