@@ -110,6 +110,8 @@ class ActionContext:
         world = self.world
         speed, radius = world.floorplan.robot.speed, world.floorplan.robot.radius
         stations = follow_stations(route.length)
+        if not stations:  # already there
+            return FollowResult(True)
         points = [route.point_at(s) for s in stations]
         regions = world.floorplan.abstraction_of_points(points)
         near = doors_near(world.floorplan.doors, [world.pose, *points], radius + FOLLOW_STEP)
@@ -169,13 +171,11 @@ def follow_stations(length: float) -> list[float]:
 
 
 def doors_near(doors, points: list[tuple[float, float]], reach: float) -> list:
-    """The doors (in map order) whose opening comes within ``reach`` of the polyline through ``points``.
+    """The doors (in map order) whose opening comes within ``reach`` of the polyline through ``points`` (two or more).
 
     The segments a drive tests against a door join two points of the route at
     most ``reach`` apart along it, so a door farther than that from the route
     can neither block the drive nor be crossed.
     """
-    if len(points) < 2:
-        return [d for d in doors if d.opening.distance(Point(points[0])) <= reach] if points else []
     line = LineString(points)
     return [d for d in doors if d.opening.distance(line) <= reach + 1e-9]
