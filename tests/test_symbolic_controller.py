@@ -59,18 +59,34 @@ def test_ctrl_round_trip_runs_the_same(path):
     assert walk(loaded, 25, seed=7) == walk(strategy, 25, seed=7)
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
-def test_symbolic_and_enumerating_verifiers_agree_on_shipped_specs(path):
-    from semplan.synthesis.verifier import verify
+def both_controllers(path: Path):
+    """The spec, its explicit machine and its ``.ctrl`` document, or why the machine is too large; no BDD outlives this.
 
+    pytest keeps a skipped or failed test's exception in a reference cycle
+    with its frames; a BDD reachable from them (a local of the test, or of
+    the frames of a ``TooManyStates`` it skips on) is then freed by the
+    cycle collector, which may free dd's manager before its nodes ("Still N
+    nodes referenced upon shutdown").
+    """
     spec, strategy = strategy_of(path)
     try:  # the enumerating verifier is the reference here; it is meant for machines of this size
         controller = extract_explicit(strategy, max_states=5000, max_memory_mb=1500)
     except TooManyStates as exc:
-        pytest.skip(f"{path.name}: its explicit machine is too large for the enumerating verifier ({exc})")
+        return f"{path.name}: its explicit machine is too large for the enumerating verifier ({exc})"
+    return spec, controller, json.loads(controller_text(strategy))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_symbolic_and_enumerating_verifiers_agree_on_shipped_specs(path):
+    from semplan.synthesis.verifier import verify
+
+    found = both_controllers(path)
+    if isinstance(found, str):
+        pytest.skip(found)
+    spec, controller, document = found
     assert verify(spec, controller).ok
     assert verify_explicit(spec, controller).ok
-    assert verify_symbolic(spec, json.loads(controller_text(strategy)), "<test>").ok
+    assert verify_symbolic(spec, document, "<test>").ok
 
 
 def test_ctrl_for_other_rules_is_refused_for_running_but_verified():
