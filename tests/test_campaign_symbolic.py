@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from semplan.campaign.controller import RememberedSteps, campaign_controller, canonical
+from semplan.campaign.controller import RememberedSteps, campaign_controller
 from semplan.campaign.driver import STEPS_PER_FAULT_FREE_STEP, fault_free_steps, prepare, replay_scenario
 from semplan.campaign.faults import load_faults
 from semplan.campaign.runner import CampaignJob, WorkerContext
@@ -23,7 +23,7 @@ from semplan.execution import load_scenario, simulate
 from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
-from semplan.synthesis.ctrl_file import load_controller
+from semplan.synthesis.ctrl_file import canonical, controller_text, load_controller
 from semplan.synthesis.explicit import extract_explicit
 from semplan.synthesis.solver import synthesize
 
@@ -91,6 +91,8 @@ def test_the_symbolic_controller_is_the_same_document_whatever_the_solve(beer, h
     nodes = [k for k in first.document["bdd"] if k.isdigit()]
     assert nodes[0] == "2" and nodes[-1] == str(len(nodes) + 1)  # 1 and -1 are dd's constants
     assert canonical(first.document) == first.document
+    # one writer: the worst-runs folder's controller.ctrl holds the bytes `synth -o` writes
+    assert first.text() == controller_text(synthesize(beer, counterstrategy=False).strategy)
     faults = load_faults(HOUSEHOLD)
     keys = {CampaignJob.create(beer, c, house, faults, seed=0, steps=60, sync="on-completion", samples=2000).key
             for c in (first, second)}

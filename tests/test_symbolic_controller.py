@@ -4,6 +4,7 @@ of explicit extraction."""
 from __future__ import annotations
 
 import json
+import os
 import random
 import subprocess
 import sys
@@ -14,7 +15,7 @@ import pytest
 from semplan.errors import SemplanError
 from semplan.logic.slugsin import parse_slugsin
 from semplan.spec import compile_file
-from semplan.synthesis.ctrl_file import controller_text, parse_controller
+from semplan.synthesis.ctrl_file import canonical, controller_text, parse_controller
 from semplan.synthesis.explicit import TooManyStates, extract_explicit
 from semplan.synthesis.slugs_json import from_slugs_json, to_slugs_json
 from semplan.synthesis.solver import synthesize
@@ -106,6 +107,30 @@ def test_damaged_ctrl_is_an_error_not_a_crash():
     document["bdd"][first] = [0, 12345, "T"]
     with pytest.raises(SemplanError, match="malformed"):
         parse_controller(document, spec)
+
+
+def synth_ctrl(spec: Path, out: Path, hash_seed: str) -> bytes:
+    """``semplan synth SPEC -o out`` in a process of its own, with its own string hashes and memory layout."""
+    proc = subprocess.run([sys.executable, "-m", "semplan", "synth", str(spec), "-o", str(out), "--json"], capture_output=True,
+                          text=True, timeout=300, env={**os.environ, "PYTHONHASHSEED": hash_seed})
+    assert proc.returncode == 0, proc.stderr
+    return out.read_bytes()
+
+
+@pytest.mark.parametrize("name", ["beer.spec", "office-delivery.spec"])
+def test_synth_writes_the_same_ctrl_bytes_whatever_the_process(name, tmp_path):
+    """dd numbers nodes by address; the file is canonical: nodes 2, 3, ... in dump order, levels sorted by name."""
+    spec = ROOT / "specs" / name
+    first, second = (synth_ctrl(spec, tmp_path / f"c{run}.ctrl", seed) for run, seed in ((1, "1"), (2, "2")))
+    assert first == second
+    document = json.loads(first)
+    assert canonical(document) == document
+    nodes = [k for k in document["bdd"] if k.isdigit()]
+    assert nodes == [str(n) for n in range(2, len(nodes) + 2)]  # 1 and -1 are dd's constants
+    assert list(document["bdd"]["level_of_var"]) == sorted(document["bdd"]["level_of_var"])
+    check = subprocess.run([sys.executable, "-m", "semplan", "check", "controller", str(spec), str(tmp_path / "c1.ctrl"),
+                            "--json"], capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0 and json.loads(check.stdout)["ok"], check.stdout + check.stderr
 
 
 GAME = """[INPUT]

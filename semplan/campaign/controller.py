@@ -6,15 +6,14 @@ machine costs (about 10 microseconds on the beer task), while the
 explicit machine of a house of real size does not fit (the office floor's has
 more than 262,000 states) and a large one is slow to extract and to ship;
 docs/campaigns.md has the figures. What a worker runs is exactly the
-``controller.ctrl`` the worst-runs folder holds for a replay. The document is
-put in a canonical form first: dd numbers its nodes by their memory
-addresses, which differ from one solve to the next, and the campaign's key
-(what ``--resume`` trusts) must not.
+``controller.ctrl`` the worst-runs folder holds for a replay, the same bytes
+``synth -o`` writes: the document is in the canonical form of
+:func:`semplan.synthesis.ctrl_file.canonical`, so the campaign's key (what
+``--resume`` trusts) does not depend on the solve.
 """
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -43,7 +42,9 @@ class ShippedController:
         return sum(1 for key in (self.document.get("bdd") or {}) if key.isdigit())
 
     def text(self) -> str:
-        return json.dumps(self.document, indent=1) + "\n"
+        from semplan.synthesis.ctrl_file import document_text
+
+        return document_text(self.document)
 
     def load(self, spec: GR1Spec) -> "RememberedSteps":
         """The strategy to step, in a BDD manager of its own (a worker does this once per campaign)."""
@@ -109,35 +110,10 @@ class RememberedSteps:
 
 def campaign_controller(spec: GR1Spec) -> ShippedController | None:
     """Solve once; the controller every worker gets, or None when the spec is unrealizable."""
-    from semplan.synthesis.ctrl_file import controller_text
+    from semplan.synthesis.ctrl_file import controller_document
     from semplan.synthesis.solver import synthesize
 
     result = synthesize(spec, counterstrategy=False)
     if not result.realizable:
         return None
-    return ShippedController(canonical(json.loads(controller_text(result.strategy))))
-
-
-def canonical(document: dict) -> dict:
-    """A ``.ctrl`` document with its nodes numbered 2, 3, ... in dump order and its levels sorted by name.
-
-    dd writes the nodes children first from the roots in a fixed order, so
-    equal BDDs under the same variable order give equal documents; the sign
-    of a reference (a complemented edge) is kept. Numbering starts at 2: dd's
-    loader reads 1 and -1 as the constants.
-    """
-    dump = document.get("bdd")
-    if dump is None:
-        return document
-    numbers: dict[int, int] = {}
-
-    def ref(x):
-        return x if x in ("T", "F") else (numbers[abs(x)] if x > 0 else -numbers[abs(x)])
-
-    nodes = {}
-    for key, (level, low, high) in ((k, v) for k, v in dump.items() if k not in ("level_of_var", "roots")):
-        numbers[int(key)] = len(numbers) + 2
-        nodes[str(numbers[int(key)])] = [level, ref(low), ref(high)]
-    renumbered = {"level_of_var": dict(sorted(dump["level_of_var"].items())),
-                  "roots": {name: ref(u) for name, u in dump["roots"].items()}, **nodes}
-    return {**document, "bdd": renumbered}
+    return ShippedController(controller_document(result.strategy))

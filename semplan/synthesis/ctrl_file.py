@@ -38,6 +38,8 @@ VERSION = 2
 SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial", "winning")
 #: CUDD keeps each bit next to its copy under reordering when they are grouped
 BACKEND_GROUPS = hasattr(_bdd_module.BDD, "group")
+#: the smallest node id in a file: dd's loader reads 1 and -1 as the constants true and false
+FIRST_NODE = 2
 
 
 class BitLayout:
@@ -84,15 +86,15 @@ def _roots(strategy) -> dict[str, object]:
     return roots
 
 
-def controller_text(strategy, digest: str | None = None) -> str:
-    """The ``.ctrl`` document of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`."""
+def controller_document(strategy, digest: str | None = None) -> dict:
+    """The ``.ctrl`` document of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`, in canonical form."""
     from dd import _copy
 
     spec, bdd = strategy.spec, strategy.bdd
     roots = _roots(strategy)
     constants = {name: u == bdd.true for name, u in roots.items() if u in (bdd.true, bdd.false)}
     nodes = {name: u for name, u in roots.items() if name not in constants}
-    header = {
+    document = {
         **machine_header(FORMAT, VERSION, spec, strategy.semantics),
         "spec_sha256": digest or spec_digest(spec),
         "bits": {"inputs": list(strategy.game.inputs), "outputs": list(strategy.game.outputs),
@@ -100,10 +102,10 @@ def controller_text(strategy, digest: str | None = None) -> str:
                  "next": "a bit's next-state copy is its name followed by '"},
         "goal_count": len(strategy.relations),
         "constants": constants,
+        "bdd": None,
     }
-    text = json.dumps(header, indent=1)[:-2]  # reopen the object to append the BDDs
     if not nodes:
-        return text + ',\n "bdd": null\n}\n'
+        return document
     dumped = io.StringIO()
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 4 * len(bdd.vars) + 1000))  # dd's dump recurses once per level
@@ -111,7 +113,51 @@ def controller_text(strategy, digest: str | None = None) -> str:
         _copy._dump_json(nodes, dumped, {})
     finally:
         sys.setrecursionlimit(limit)
-    return text + ',\n "bdd": ' + dumped.getvalue().rstrip() + "\n}\n"
+    return canonical({**document, "bdd": json.loads(dumped.getvalue())})
+
+
+def canonical(document: dict) -> dict:
+    """A ``.ctrl`` document with its nodes numbered 2, 3, ... in dump order and its levels sorted by name.
+
+    dd numbers the nodes it dumps by their memory addresses, which differ
+    from one solve to the next; it writes them children first from the roots
+    in a fixed order, so equal BDDs under the same variable order give equal
+    documents once renumbered: ``synth -o`` writes the same bytes for the
+    same spec, and a campaign's key (what ``--resume`` trusts) does not
+    change. The sign of a reference (a complemented edge) is kept.
+    Numbering starts at 2: dd's loader reads 1 and -1 as the constants.
+    """
+    dump = document.get("bdd")
+    if dump is None:
+        return document
+    numbers: dict[int, int] = {}
+
+    def ref(x):
+        return x if x in ("T", "F") else (numbers[abs(x)] if x > 0 else -numbers[abs(x)])
+
+    nodes = {}
+    for key, (level, low, high) in ((k, v) for k, v in dump.items() if k not in ("level_of_var", "roots")):
+        numbers[int(key)] = len(numbers) + FIRST_NODE
+        nodes[str(numbers[int(key)])] = [level, ref(low), ref(high)]
+    renumbered = {"level_of_var": dict(sorted(dump["level_of_var"].items())),
+                  "roots": {name: ref(u) for name, u in dump["roots"].items()}, **nodes}
+    return {**document, "bdd": renumbered}
+
+
+def document_text(document: dict) -> str:
+    """The text of a ``.ctrl`` file: the header indented, then the BDDs one entry a line, as dd writes them."""
+    header = {key: value for key, value in document.items() if key != "bdd"}
+    text = json.dumps(header, indent=1)[:-2]  # reopen the object to append the BDDs
+    dump = document.get("bdd")
+    if dump is None:
+        return text + ',\n "bdd": null\n}\n'
+    entries = ",\n".join(f"{json.dumps(key)}: {json.dumps(value)}" for key, value in dump.items())
+    return text + ',\n "bdd": {\n' + entries + "\n}\n}\n"
+
+
+def controller_text(strategy, digest: str | None = None) -> str:
+    """The ``.ctrl`` file of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`: the same bytes for the same spec."""
+    return document_text(controller_document(strategy, digest))
 
 
 def looks_symbolic(data: object) -> bool:
