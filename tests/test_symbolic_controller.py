@@ -133,6 +133,66 @@ def test_synth_writes_the_same_ctrl_bytes_whatever_the_process(name, tmp_path):
     assert check.returncode == 0 and json.loads(check.stdout)["ok"], check.stdout + check.stderr
 
 
+def renumbered(document: dict, old: int, new: int) -> dict:
+    """The document with node ``old`` called ``new``, in its definition and in every reference to it."""
+    def ref(x):
+        return x if x in ("T", "F") or abs(x) != old else (new if x > 0 else -new)
+
+    dump = document["bdd"]
+    nodes = {(str(new) if key == str(old) else key): [level, ref(low), ref(high)]
+             for key, (level, low, high) in ((k, v) for k, v in dump.items() if k.isdigit())}
+    bdd = {"level_of_var": dump["level_of_var"], "roots": {n: ref(u) for n, u in dump["roots"].items()}, **nodes}
+    return {**document, "bdd": bdd}
+
+
+def with_node(document: dict, key: str, change) -> dict:
+    """The document with node ``key`` replaced by ``change([level, low, high])``."""
+    return {**document, "bdd": {**document["bdd"], key: change(document["bdd"][key])}}
+
+
+def damages(document: dict) -> dict[str, tuple[dict, str]]:
+    """Files dd's loader would misread or crash on, with what the error says."""
+    nodes = document["bdd"]
+    first = next(k for k in nodes if k.isdigit())  # a bit's node: its children are the constants
+    inner = next(k for k, node in nodes.items() if k.isdigit() and all(isinstance(c, int) for c in node[1:]))
+    return {
+        "node 1": (renumbered(document, int(first), 1), "node id '1'"),
+        "leading zero": ({**document, "bdd": {(("0" + k) if k == first else k): v for k, v in nodes.items()}}, f"node id '0{first}'"),
+        "complemented high": (with_node(document, inner, lambda n: [n[0], n[1], -n[2]]), f"node {inner} is not reduced"),
+        "high false": (with_node(document, first, lambda n: [n[0], "T", "F"]), f"node {first} is not reduced"),
+        "equal children": (with_node(document, first, lambda n: [n[0], "T", "T"]), f"node {first} is not reduced"),
+        "child above": (with_node(document, inner, lambda n: [nodes[str(n[2])][0], n[1], n[2]]),
+                        f"node {inner} at level"),
+    }
+
+
+def test_ctrl_nodes_dd_would_misread_are_input_errors():
+    spec, strategy = strategy_of(ROOT / "specs" / "beer.spec")
+    good = json.loads(controller_text(strategy))
+    del strategy
+    assert parse_controller(good, spec) is not None
+    for name, (document, message) in damages(good).items():
+        try:  # not pytest.raises: its saved traceback would keep BDDs alive past their manager
+            parse_controller(document, spec, source="c.ctrl")
+        except SemplanError as exc:
+            said = str(exc)
+        else:
+            pytest.fail(f"{name}: loaded")
+        assert "c.ctrl: malformed symbolic controller file" in said and message in said, (name, said)
+
+
+def test_ctrl_with_a_node_numbered_1_exits_2_naming_the_file(tmp_path):
+    spec = ROOT / "specs" / "beer.spec"
+    good = json.loads(synth_ctrl(spec, tmp_path / "good.ctrl", "0"))
+    bad = tmp_path / "bad.ctrl"
+    bad.write_text(json.dumps(damages(good)["node 1"][0]))
+    for command in (["check", "controller", str(spec), str(bad)], ["simulate", str(spec), "--controller", str(bad)]):
+        proc = subprocess.run([sys.executable, "-m", "semplan", *command], capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        assert f"{bad}: malformed symbolic controller file" in " ".join(proc.stderr.split()), proc.stderr
+        assert "Traceback" not in proc.stderr and "Still" not in proc.stderr
+
+
 GAME = """[INPUT]
 r
 [OUTPUT]

@@ -169,30 +169,45 @@ def _malformed(source: str, why: str) -> SemplanError:
 
 
 def _checked_lines(dump: object, names: list[str], source: str) -> list[str]:
-    """dd's dump as the lines dd's loader reads, after checking every node refers only to known ones."""
+    """dd's dump as the lines dd's loader reads, after checking it is a reduced ordered BDD as dd writes one.
+
+    Every node has an id from 2 on, a level, and children defined before it
+    at lower levels (further down), its high child not complemented and
+    unlike its low child: the form both of dd's backends keep. dd's loader
+    checks none of this; CUDD crashes on a complemented high child, and dd
+    reads a node numbered 1 as the constant true.
+    """
     if not isinstance(dump, dict) or not isinstance(dump.get("level_of_var"), dict) or not isinstance(dump.get("roots"), dict):
         raise _malformed(source, "'bdd' needs 'level_of_var' and 'roots'")
     levels = dump["level_of_var"]
     if set(levels) != set(names) or sorted(levels.values()) != list(range(len(names))):
         raise _malformed(source, "'level_of_var' must give each bit and its next copy one distinct level")
-    seen: set[int] = set()
+    level_of: dict[int, int] = {}  # the nodes defined so far
 
-    def ref(x, what: str) -> None:
+    def ref(x, what: str) -> int:
+        """The level of the node ``x`` refers to (the constants lie below every bit)."""
         if x in ("T", "F"):
-            return
-        if not isinstance(x, int) or isinstance(x, bool) or abs(x) not in seen:
+            return len(names)
+        if not isinstance(x, int) or isinstance(x, bool) or abs(x) not in level_of:
             raise _malformed(source, f"{what} refers to node {x!r}, which is not defined before it")
+        return level_of[abs(x)]
 
     lines = [f'"level_of_var": {json.dumps(levels)}', f'"roots": {json.dumps(dump["roots"])}']
     for key, node in dump.items():
         if key in ("level_of_var", "roots"):
             continue
-        if not key.isdigit() or not isinstance(node, list) or len(node) != 3 or not isinstance(node[0], int) \
-                or not 0 <= node[0] < len(names):
+        if not (key.isascii() and key.isdigit()) or not isinstance(node, list) or len(node) != 3 \
+                or not isinstance(node[0], int) or isinstance(node[0], bool) or not 0 <= node[0] < len(names):
             raise _malformed(source, f"node {key!r} is not [level, low, high]")
-        ref(node[1], f"node {key}")
-        ref(node[2], f"node {key}")
-        seen.add(int(key))
+        if key != str(int(key)) or int(key) < FIRST_NODE:  # dd would read "01" as node 1, and node 1 as true
+            raise _malformed(source, f"node id {key!r} is not a number from {FIRST_NODE} on without leading zeros "
+                                     "(1 and -1 stand for the constants true and false)")
+        level, low, high = node
+        if min(ref(low, f"node {key}"), ref(high, f"node {key}")) <= level:
+            raise _malformed(source, f"node {key} at level {level} has a child at its level or above it")
+        if high == "F" or (isinstance(high, int) and high < 0) or low == high:
+            raise _malformed(source, f"node {key} is not reduced (its high child is complemented, or equals its low one)")
+        level_of[int(key)] = level
         lines.append(f'"{key}": {json.dumps(node)}')
     for name, root in dump["roots"].items():
         ref(root, f"root {name}")
