@@ -250,6 +250,59 @@ def test_symbolic_verifier_finds_a_goal_never_reached():
     assert "never reached" in "\n".join(report.failures)
 
 
+#: the robot keeps h off: its states with h on are winning but never reached from a start
+HIDDEN = """[INPUT]
+r
+[OUTPUT]
+g
+h
+[SYS_INIT]
+! g
+! h
+[SYS_TRANS]
+| ! r' g'
+[SYS_LIVENESS]
+g
+"""
+
+
+def test_symbolic_verifier_checks_the_winning_region_runs_re_enter():
+    """Past the reachable states: a run re-enters anywhere in `winning` after a failed move (SymbolicStrategy.reenter)."""
+    spec = parse_slugsin(HIDDEN, "hidden.slugsin")
+    strategy = synthesize(spec, counterstrategy=False).strategy
+    good = json.loads(controller_text(strategy))
+    del strategy
+    report = verify_symbolic(spec, good, "<good>")
+    assert report.ok and {c.name: c.ok for c in report.checks}["re-entry"]
+
+    def h(s):
+        return s.bdd.var("h")
+
+    def starts_outside(s):
+        s.winning &= s.bdd.var("g")
+
+    def region_not_closed(s):  # the robot must grant r, which leads out of "g off"
+        s.winning &= ~s.bdd.var("g")
+
+    def no_answer_when_h(s):
+        s.relations[0] &= ~(h(s) & s.bdd.var("r'"))
+
+    def unsafe_when_h(s):
+        s.relations[0] = (s.relations[0] & ~h(s)) | (h(s) & ~s.bdd.var("g'"))
+
+    broken = {
+        starts_outside: "lies outside the winning region",
+        region_not_closed: "leaves the winning region",
+        no_answer_when_h: "in the winning region, from [h] pursuing goal 1 the controller has no successor",
+        unsafe_when_h: "in the winning region, a transition from [h] pursuing goal 1 to",
+    }
+    for change, message in broken.items():
+        report = verify_symbolic(spec, ctrl_with(good, spec, change), "<mutant>")
+        checks = {c.name: c.ok for c in report.checks}
+        assert not checks.pop("re-entry") and all(checks.values()), (change.__name__, report.checks)
+        assert message in "\n".join(report.failures), (change.__name__, report.failures)
+
+
 def test_one_step_meeting_several_goals_advances_past_all():
     spec = parse_slugsin(GAME.replace("[SYS_LIVENESS]\ng\n", "[SYS_LIVENESS]\ng\n\ng\n"), "twice.slugsin")
     controller = extract_explicit(synthesize(spec, counterstrategy=False).strategy)

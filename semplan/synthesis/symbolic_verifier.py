@@ -19,7 +19,12 @@ synthesizer's encoding, fixpoints or strategy decides anything. With
   under ``E`` the safety guarantees;
 * system goals: for each goal ``k``, no reachable fair cycle avoids it: the
   Emerson-Lei fixpoint ``nu Z. /\\_i mu Y. pre(T_k /\\ Z' /\\ (J^e_i \\/ Y'))``
-  over the reachable transitions ``T_k`` that miss goal ``k`` is empty.
+  over the reachable transitions ``T_k`` that miss goal ``k`` is empty;
+* re-entry (``.ctrl`` files): the winning region, where a run re-enters the
+  strategy after a failed move, holds the starts, and from each of its
+  states, pursuing any goal, every next input ``E`` allows has a move, which
+  keeps the safety guarantees and stays in the region (that the goals are
+  met again from all of it is not checked: see :meth:`_Checker.check_reentry`).
 
 Reachable means: from a start the environment's initial assumption allows,
 along transitions whose inputs ``E`` allows.
@@ -61,6 +66,8 @@ class ControllerSystem:
     explicit: ExplicitController | None = None
     #: notes for the report (e.g. a controller made for other rules)
     notes: tuple[str, ...] = ()
+    #: a ``.ctrl``'s winning region, pursuing any goal: where a run may re-enter the controller after a failed move
+    reentry: object | None = None
 
     def memory_value(self, bits: Mapping[str, bool]) -> int:
         return sum(1 << i for i, b in enumerate(self.memory) if bits.get(b))
@@ -158,8 +165,9 @@ def symbolic_system(loaded: dict, spec: GR1Spec, bdd) -> ControllerSystem:
             pieces.append(here & rest & ~goal & memory_cube(bdd, memory, k, True))
             rest &= goal
         pieces.append(here & rest & memory_cube(bdd, memory, j, True))
+    goals = _disjoin(bdd, [memory_cube(bdd, memory, j) for j in range(count)])
     return ControllerSystem(bdd, memory, memory_cube(bdd, memory, 0) & roots["initial"], _disjoin(bdd, pieces),
-                            "symbolic", notes=loaded["notes"])
+                            "symbolic", notes=loaded["notes"], reentry=goals & roots["winning"])
 
 
 # -- the checks ---------------------------------------------------------------------------------
@@ -285,12 +293,8 @@ class _Checker:
             reach |= frontier
             rounds += 1
         # environment moves
-        failures = []
         answered = bdd.exist({primed(b) for b in self.outputs + list(system.memory)}, system.trans)
-        unanswered = reach & self.env_trans & ~answered
-        if unanswered != bdd.false:
-            failures.append(f"from {self.words(unanswered)} the controller has no successor for the inputs "
-                            f"{self.input_words(unanswered)}, which the environment's assumptions allow")
+        failures = self.unanswered(reach, answered)
         if system.explicit is not None:
             failures += self.explicit_answers(reach)
         self.finish("environment moves", failures, f"{rounds} breadth-first rounds from the starts")
@@ -300,11 +304,7 @@ class _Checker:
         if bad != bdd.false:
             failures.append(f"initial {self.words(bad)} breaks the {self.first_broken('sys_init', bad)}")
         steps = reach & self.env_trans & system.trans
-        bad = steps & ~self.sys_trans
-        if bad != bdd.false:
-            one = self.pick(bad)
-            failures.append(f"a transition from {self.words(bad, picked=one)} to {self.words(bad, True, one)} breaks the "
-                            f"{self.first_broken('sys_safety', bad)}")
+        failures += self.unsafe(steps)
         self.finish("system safety", failures, "every reachable transition")
         # goals
         failures = []
@@ -318,10 +318,53 @@ class _Checker:
                                 "environment liveness assumption holds infinitely often")
         self.finish("system goals", failures, f"{len(self.clauses['sys_liveness'])} goals, "
                     f"{len(self.clauses['env_liveness'])} liveness assumptions")
+        if system.reentry is not None:
+            self.check_reentry(init & self.env_init, answered)
         self.report.stats.update(verifier="symbolic", controller=system.kind, rounds=rounds,
                                  reachable_states=int(reach.count(len(self.state_bits))),
                                  seconds=round(time.perf_counter() - started, 3))
         return self.report
+
+    def unanswered(self, states, answered) -> list[str]:
+        """Every next input the environment's safety allows from ``states`` has a successor in ``answered``."""
+        unanswered = states & self.env_trans & ~answered
+        if unanswered == self.bdd.false:
+            return []
+        return [f"from {self.words(unanswered)} the controller has no successor for the inputs "
+                f"{self.input_words(unanswered)}, which the environment's assumptions allow"]
+
+    def unsafe(self, steps) -> list[str]:
+        """Every transition of ``steps`` keeps the safety guarantees."""
+        bad = steps & ~self.sys_trans
+        if bad == self.bdd.false:
+            return []
+        one = self.pick(bad)
+        return [f"a transition from {self.words(bad, picked=one)} to {self.words(bad, True, one)} breaks the "
+                f"{self.first_broken('sys_safety', bad)}"]
+
+    def check_reentry(self, starts, answered) -> None:
+        """The promise a ``.ctrl``'s winning region makes to a run that re-enters it after a failed move.
+
+        The region holds the starts, and from each of its states, pursuing
+        any goal, the controller answers every input the environment allows
+        with a safe move that stays in the region. That the goals are met
+        again from every state of the region is not checked: the fair-cycle
+        fixpoint over the whole region made the check five times as slow
+        (the 10x10 house: 1.6 against 7.6 CPU seconds).
+        """
+        bdd, region = self.bdd, self.system.reentry
+        failures = []
+        outside = starts & ~region
+        if outside != bdd.false:
+            failures.append(f"the start {self.words(outside)} lies outside the winning region")
+        steps = region & self.env_trans & self.system.trans
+        leaving = steps & ~bdd.let({b: primed(b) for b in self.state_bits}, region)
+        if leaving != bdd.false:
+            one = self.pick(leaving)
+            failures.append(f"a move from {self.words(leaving, picked=one)} leaves the winning region, "
+                            f"to {self.words(leaving, True, one)}")
+        failures += [f"in the winning region, {failure}" for failure in self.unanswered(region, answered) + self.unsafe(steps)]
+        self.finish("re-entry", failures, "moves from the winning region, pursuing any goal")
 
     def prime_inputs(self, u):
         return self.bdd.let({b: primed(b) for b in self.inputs}, self.bdd.exist(set(self.state_bits) - set(self.inputs), u))
