@@ -4,7 +4,8 @@ A ``.ctrl`` file is one JSON document (the layout is documented in
 docs/synthesis.md): the header every machine file has (format, version,
 spec name, semantics, variables, goals), the spec's digest, the bit groups of
 each variable, and under ``bdd`` the BDDs in dd's own JSON dump format
-(``level_of_var``, ``roots``, one entry per node). dd's public ``dump``/``load``
+(``level_of_var``, ``roots``, one entry per node), renumbered so that the same
+spec gives the same bytes (:func:`canonical`). dd's public ``dump``/``load``
 keep a ``shelve`` in a ``__shelve__`` folder of the working directory, which
 concurrent runs would share; the same dump and load routines are called here
 with an in-memory cache instead. The nodes are checked before dd sees them, so
