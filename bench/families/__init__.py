@@ -43,7 +43,7 @@ def write_instance(instance: Instance, folder: Path) -> Path:
 
 
 def families() -> dict[str, Family]:
-    from . import amba, arbiter, evasion, genbuf, household, lift
+    from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, traffic
 
     return {
         "arbiter": arbiter.FAMILY,
@@ -52,4 +52,6 @@ def families() -> dict[str, Family]:
         "genbuf": genbuf.FAMILY,
         "evasion": evasion.FAMILY,
         "household": household.FAMILY,
+        "loadbalancer": loadbalancer.FAMILY,
+        "traffic": traffic.FAMILY,
     }
