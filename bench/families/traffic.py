@@ -74,4 +74,4 @@ def traffic(n: int, capacity: int = 7) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(traffic, sizes=(4, 5, 6, 7, 8), quick_sizes=(2, 3))
+FAMILY = Family(traffic, sizes=(20, 28, 36, 44, 48), quick_sizes=(2, 3))
