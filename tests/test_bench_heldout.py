@@ -1,4 +1,4 @@
-"""The held-out families of bench/families (loadbalancer, traffic): solved as the reference solves them, written faithfully.
+"""The held-out families of bench/families (loadbalancer, traffic, philosophers): solved as the reference solves them, written faithfully.
 
 They are the evidence that tuning the solver on the other families did not
 overfit it, so a mistake in them would hide exactly what they are for: their
@@ -27,12 +27,13 @@ BENCH = Path(__file__).resolve().parents[1] / "bench"
 sys.path.insert(0, str(BENCH))
 from families import families  # noqa: E402
 from families.loadbalancer import loadbalancer  # noqa: E402
+from families.philosophers import philosophers  # noqa: E402
 from families.traffic import traffic  # noqa: E402
 
-HELD_OUT = ("loadbalancer", "traffic")
-#: (clients, servers) and (approaches, capacity) small enough for the explicit reference solver
+HELD_OUT = ("loadbalancer", "traffic", "philosophers")
+#: (clients, servers), (approaches, capacity) and philosophers small enough for the explicit reference solver
 TINY = [loadbalancer(1, 2), loadbalancer(2, 2), loadbalancer(2, 3), loadbalancer(3, 2),
-        traffic(2, 1), traffic(2, 3), traffic(3, 2)]
+        traffic(2, 1), traffic(2, 3), traffic(3, 2), philosophers(2), philosophers(3)]
 
 
 @pytest.mark.parametrize("instance", TINY, ids=lambda instance: instance.spec.name)
@@ -54,6 +55,8 @@ def _without(spec, part: str, text_start: str):
     (_without(traffic(2, 2).spec, "env_safety", "nobody joins"), "cars join during emergencies"),
     # an emergency forever keeps every light red
     (_without(traffic(2, 1).spec, "env_liveness", "emergencies end"), "emergencies never end"),
+    # a philosopher who eats for ever keeps both forks, and his neighbour starves
+    (_without(philosophers(3).spec, "env_liveness", "philosopher 0"), "philosopher 0 is never full"),
 ], ids=lambda value: value if isinstance(value, str) else "")
 def test_each_assumption_the_families_rely_on_matters(spec, why):
     assert not reference_realizable(spec), why
@@ -62,7 +65,7 @@ def test_each_assumption_the_families_rely_on_matters(spec, why):
 
 
 #: explicit controllers stay small here (the traffic light's quick size 3 has 4,096 states and takes minutes)
-CONTROLLED = [loadbalancer(2), loadbalancer(4), traffic(2), traffic(3, 3)]
+CONTROLLED = [loadbalancer(2), loadbalancer(4), traffic(2), traffic(3, 3), philosophers(3), philosophers(4)]
 
 
 @pytest.mark.parametrize("instance", CONTROLLED, ids=lambda instance: instance.spec.name)

@@ -5,6 +5,9 @@ runs (chosen on the 2-core development machine to span about 1 s to 120 s of
 slugs' time). A generator returns a :class:`Instance`: the GR(1) spec, from
 which the slugsin file is written, and, where the spec language can say it, the
 ``.spec`` text it was compiled from.
+
+loadbalancer, traffic and philosophers are held out: the solver is tuned on
+the other families, and these show whether what it learnt carries over.
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ def write_instance(instance: Instance, folder: Path) -> Path:
 
 
 def families() -> dict[str, Family]:
-    from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, traffic
+    from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, philosophers, traffic
 
     return {
         "arbiter": arbiter.FAMILY,
@@ -54,4 +57,5 @@ def families() -> dict[str, Family]:
         "household": household.FAMILY,
         "loadbalancer": loadbalancer.FAMILY,
         "traffic": traffic.FAMILY,
+        "philosophers": philosophers.FAMILY,
     }
