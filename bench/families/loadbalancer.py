@@ -23,14 +23,10 @@ clients slugs' time jumps from 3 s (n = 5) to over a minute (n = 6).
 
 from __future__ import annotations
 
-from semplan.logic.expr import Compare, Expr, Not, Var, conj, disj
+from semplan.logic.expr import Compare, Expr, Implies, Not, Var, conj, disj
 from semplan.logic.gr1 import Clause, GR1Spec, IntDomain, Variable
 
 from . import Family, Instance
-
-
-def _implies(a: Expr, b: Expr) -> Expr:
-    return disj((Not(a), b))
 
 
 def loadbalancer(n: int, servers_count: int = 3) -> Instance:
@@ -52,20 +48,20 @@ def loadbalancer(n: int, servers_count: int = 3) -> Instance:
                  + tuple(Variable(f"assign{j}", "sys", IntDomain(0, n)) for j in servers))
     env_init = tuple(Clause(Not(r)) for r in request) + tuple(Clause(x) for x in idle)
     env_safety = tuple(
-        Clause(_implies(conj((idle[j], assigned(j, -1))), idle_next[j]), text=f"server {j} given nothing stays idle")
+        Clause(Implies(conj((idle[j], assigned(j, -1))), idle_next[j]), text=f"server {j} given nothing stays idle")
         for j in servers) + tuple(
-        Clause(_implies(Not(assigned(j, -1)), Not(idle_next[j])), text=f"server {j} busy after a grant")
+        Clause(Implies(Not(assigned(j, -1)), Not(idle_next[j])), text=f"server {j} busy after a grant")
         for j in servers) + tuple(
-        Clause(_implies(granted(i), Not(request_next[i])), text=f"client {i} lowers its request once granted")
+        Clause(Implies(granted(i), Not(request_next[i])), text=f"client {i} lowers its request once granted")
         for i in clients) + tuple(
-        Clause(_implies(conj((request[i], Not(granted(i)))), request_next[i]), text=f"client {i} holds its request")
+        Clause(Implies(conj((request[i], Not(granted(i)))), request_next[i]), text=f"client {i} holds its request")
         for i in clients)
     env_liveness = tuple(Clause(x, text=f"server {j} finishes its jobs") for j, x in enumerate(idle))
     sys_init = tuple(Clause(assigned(j, -1)) for j in servers)
     sys_safety = tuple(
-        Clause(_implies(assigned(j, i, True), request_next[i]), text=f"server {j} takes client {i} only on request")
+        Clause(Implies(assigned(j, i, True), request_next[i]), text=f"server {j} takes client {i} only on request")
         for j in servers for i in clients) + tuple(
-        Clause(_implies(Not(assigned(j, -1, True)), idle_next[j]), text=f"server {j} takes jobs only when idle")
+        Clause(Implies(Not(assigned(j, -1, True)), idle_next[j]), text=f"server {j} takes jobs only when idle")
         for j in servers) + tuple(
         Clause(Not(conj((assigned(j, i, True), assigned(k, i, True)))),
                text=f"client {i}'s job not to both servers {j} and {k}")

@@ -19,16 +19,12 @@ table free of deadlock (everybody holding one fork) and of starvation
 
 from __future__ import annotations
 
-from semplan.logic.expr import Compare, Expr, Not, Var, conj, disj
+from semplan.logic.expr import Compare, Expr, Implies, Not, Var, conj, disj
 from semplan.logic.gr1 import Clause, GR1Spec, IntDomain, Variable
 
 from . import Family, Instance
 
 TABLE, LEFT_HAND, RIGHT_HAND = 0, 1, 2
-
-
-def _implies(a: Expr, b: Expr) -> Expr:
-    return disj((Not(a), b))
 
 
 def philosophers(n: int) -> Instance:
@@ -49,18 +45,18 @@ def philosophers(n: int) -> Instance:
     variables = tuple(Variable(f"hungry{p}", "env") for p in table) + tuple(
         Variable(f"fork{f}", "sys", IntDomain(TABLE, RIGHT_HAND)) for f in table)
     env_init = tuple(Clause(Not(h)) for h in hungry)
-    env_safety = tuple(Clause(_implies(conj((hungry[p], Not(eats(p)))), hungry_next[p]),
+    env_safety = tuple(Clause(Implies(conj((hungry[p], Not(eats(p)))), hungry_next[p]),
                               text=f"philosopher {p} stays hungry until he eats") for p in table)
     env_liveness = tuple(Clause(Not(conj((hungry[p], eats(p)))), text=f"philosopher {p} gets full") for p in table)
     sys_init = tuple(Clause(fork(f, TABLE)) for f in table)
     through_table = tuple(
-        Clause(_implies(fork(f, a), Not(fork(f, b, True))), text=f"fork {f} passes only through the table")
+        Clause(Implies(fork(f, a), Not(fork(f, b, True))), text=f"fork {f} passes only through the table")
         for f in table for a, b in ((LEFT_HAND, RIGHT_HAND), (RIGHT_HAND, LEFT_HAND)))
     only_hungry = tuple(
-        Clause(_implies(held_next, hungry_next[p]), text=f"philosopher {p} holds forks only while hungry")
+        Clause(Implies(held_next, hungry_next[p]), text=f"philosopher {p} holds forks only while hungry")
         for p in table for held_next in holds(p, True))
     keeps = tuple(
-        Clause(_implies(conj((held, hungry_next[p])), held_next), text=f"philosopher {p} keeps his forks while hungry")
+        Clause(Implies(conj((held, hungry_next[p])), held_next), text=f"philosopher {p} keeps his forks while hungry")
         for p in table for held, held_next in zip(holds(p), holds(p, True)))
     one_at_a_time = tuple(
         Clause(Not(conj([Not(held) for held in holds(p)] + list(holds(p, True)))),

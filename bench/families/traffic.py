@@ -22,14 +22,10 @@ approach while the others fill up.
 
 from __future__ import annotations
 
-from semplan.logic.expr import Compare, Expr, Not, Var, conj, disj
+from semplan.logic.expr import Compare, Expr, Implies, Not, Var, conj, disj
 from semplan.logic.gr1 import Clause, GR1Spec, IntDomain, Variable
 
 from . import Family, Instance
-
-
-def _implies(a: Expr, b: Expr) -> Expr:
-    return disj((Not(a), b))
 
 
 def traffic(n: int, capacity: int = 7) -> Instance:
@@ -47,24 +43,24 @@ def traffic(n: int, capacity: int = 7) -> Instance:
                  + (Variable("emergency", "env"), Variable("green", "sys", IntDomain(0, n))))
     env_init = tuple(Clause(queue(d, "==", 0)) for d in approaches) + (Clause(Not(emergency)),)
     flows = tuple(
-        Clause(_implies(conj((green(d), Not(emergency), queue(d, "==", q))), queue(d, "==", max(q - 1, 0), True)),
+        Clause(Implies(conj((green(d), Not(emergency), queue(d, "==", q))), queue(d, "==", max(q - 1, 0), True)),
                text=f"approach {d} moves on at green ({q} waiting)")
         for d in approaches for q in levels)
     arrivals = tuple(
-        Clause(_implies(conj((Not(green(d)), queue(d, "==", q))),
+        Clause(Implies(conj((Not(green(d)), queue(d, "==", q))),
                         disj(queue(d, "==", k, True) for k in (q, q + 1) if k <= capacity)),
                text=f"approach {d} gains one car at most at red ({q} waiting)")
         for d in approaches for q in levels)
     frozen = tuple(
-        Clause(_implies(conj((emergency, queue(d, "==", q))), queue(d, "==", q, True)),
+        Clause(Implies(conj((emergency, queue(d, "==", q))), queue(d, "==", q, True)),
                text=f"nobody joins approach {d} during an emergency ({q} waiting)")
         for d in approaches for q in levels)
     env_liveness = (Clause(Not(emergency), text="emergencies end"),)
     sys_init = (Clause(green(-1)),)
-    sys_safety = (Clause(_implies(emergency_next, green(-1, True)), text="all red during an emergency"),) + tuple(
-        Clause(_implies(green(d, True), queue(d, ">", 0, True)), text=f"green to approach {d} only while cars wait")
+    sys_safety = (Clause(Implies(emergency_next, green(-1, True)), text="all red during an emergency"),) + tuple(
+        Clause(Implies(green(d, True), queue(d, ">", 0, True)), text=f"green to approach {d} only while cars wait")
         for d in approaches) + tuple(
-        Clause(_implies(green(d), disj((green(d, True), green(-1, True)))),
+        Clause(Implies(green(d), disj((green(d, True), green(-1, True)))),
                text=f"green passes from approach {d} only through all red")
         for d in approaches)
     sys_liveness = tuple(Clause(queue(d, "==", 0), text=f"approach {d} cleared") for d in approaches)
