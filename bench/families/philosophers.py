@@ -69,4 +69,4 @@ def philosophers(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(philosophers, sizes=(7, 9, 11, 13, 15), quick_sizes=(2, 3))
+FAMILY = Family(philosophers, sizes=(7, 9, 11, 13, 14), quick_sizes=(2, 3))
