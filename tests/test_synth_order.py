@@ -1,4 +1,4 @@
-"""The static BDD order of compiled specs: the location on top, each door's state beside its action."""
+"""The static BDD order: the location on top, each door's state beside its action; sifting only when the order is slow."""
 
 from pathlib import Path
 
@@ -34,12 +34,73 @@ def test_the_game_declares_in_that_order_and_keeps_each_bit_beside_its_next_copy
     assert all(levels[n + "'"] == levels[n] + 1 for n in order)
 
 
-def test_a_slugsin_file_keeps_its_authors_order():
-    spec = parse_slugsin("[INPUT]\nb\na\n[OUTPUT]\nc\n[SYS_TRANS]\n| a c\n")
-    assert static_order(spec) is None
+def test_a_slugsin_file_gets_the_structural_order_too():
+    spec = parse_slugsin("[INPUT]\nb\na\n[OUTPUT]\nc\n[SYS_TRANS]\n| a c\n| b ! a\n")
+    assert static_order(spec) == ["a", "c", "b"]  # a is in both clauses: a hub; c meets it first
     game = SymbolicGame(spec)
-    assert sorted(game.bdd.vars, key=game.bdd.level_of_var) == ["b", "b'", "a", "a'", "c", "c'"]
+    assert sorted(game.bdd.vars, key=game.bdd.level_of_var) == ["a", "a'", "c", "c'", "b", "b'"]
 
+
+def arbiter_text(n: int) -> str:
+    """Requests r_i, grants g_i, one grant at a time: every g_i is in n-1 exclusion clauses, each r_i in one."""
+    clauses = [f"| ! g{i} r{i}" for i in range(n)]
+    clauses += [f"! & g{i} g{k}" for i in range(n) for k in range(i + 1, n)]
+    return ("[INPUT]\n" + "\n".join(f"r{i}" for i in range(n)) + "\n[OUTPUT]\n"
+            + "\n".join(f"g{i}" for i in range(n)) + "\n[SYS_TRANS]\n" + "\n".join(clauses) + "\n")
+
+
+def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
+    order = static_order(parse_slugsin(arbiter_text(6)))
+    # half the bits are "mentioned most": no bit goes on top, and each request stays beside its grant
+    assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
+
+
+def test_sifting_starts_only_once_the_frozen_start_took_its_time(monkeypatch):
+    from semplan.synthesis import encoding
+
+    spec = parse_slugsin(arbiter_text(4))
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 3600.0)
+    game = SymbolicGame(spec)
+    game.reorder_if_slow()
+    assert not game.reordering and game.capped
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 0.0)
+    game = SymbolicGame(spec)
+    game.reorder_if_slow()
+    assert game.reordering and not game.capped
+    never = SymbolicGame(spec, reorder=False)
+    never.reorder_if_slow()
+    assert not never.reordering and not never.capped
+
+
+def blowup_text(n: int) -> str:
+    """AND_i (x_i -> y_i'), after a rule that names every x first: the structural order puts all x above
+    all y, where the BDD has 2^n nodes; with each x beside its y it has 3n."""
+    any_x = "| " * (2 * n - 1) + " ".join(f"x{i} ! x{i}" for i in range(n))
+    pairs = "& " * (n - 1) + " ".join(f"| ! x{i} y{i}'" for i in range(n))
+    return ("[INPUT]\n" + "\n".join(f"x{i}" for i in range(n)) + "\n[OUTPUT]\n"
+            + "\n".join(f"y{i}" for i in range(n)) + f"\n[SYS_TRANS]\n{any_x}\n{pairs}\n")
+
+
+def test_a_frozen_start_that_outgrows_its_memory_starts_over_sifting(monkeypatch):
+    from semplan.synthesis import encoding
+
+    if encoding.BACKEND != "cudd":
+        return
+    monkeypatch.setattr(encoding, "FROZEN_MEMORY_MB", 24)
+    spec = parse_slugsin(blowup_text(24))
+    assert static_order(spec)[:24] == [f"x{i}" for i in range(24)]
+    solver = Solver(spec)
+    assert solver.start == "started over"
+    assert solver.game.reordering and not solver.game.capped
+    result = solver.solve(strategy=False)
+    assert result.realizable and result.stats["start"] == "started over"
+
+
+def test_the_memory_cap_ends_with_the_first_fixpoint():
+    solver = Solver(parse_slugsin(arbiter_text(3)))
+    assert solver.start == "frozen" and solver.game.capped == (solver.game.reorder_wanted and solver.game.frozen)
+    solver.solve(strategy=False)
+    assert not solver.game.capped
 
 
 def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():

@@ -152,8 +152,6 @@ class RuleGame:
         self.sources = dict(sources or {})
         self.solver = solver if solver is not None and solver.spec is spec else Solver(spec, semantics)
         self.semantics = self.solver.semantics
-        self.game = self.solver.game
-        self.bdd = self.game.bdd
         self.checks = 0
         self.seconds = 0.0
         self._answers: dict[tuple, bool] = {}
@@ -170,6 +168,15 @@ class RuleGame:
             part: [i for i in range(len(blasted.part(part))) if (part, i) not in gone]
             for part in PARTS
         }
+
+    @property
+    def game(self):
+        """The solver's game (a new one if its frozen start began again, synthesis/encoding.py)."""
+        return self.solver.game
+
+    @property
+    def bdd(self):
+        return self.solver.game.bdd
 
     def realizable(self, dropped: Iterable[ClauseRef] = (), goals_false: bool = False) -> bool:
         key = (frozenset(dropped), goals_false)

@@ -31,6 +31,7 @@ from semplan.logic.gr1 import GR1Spec
 from semplan.logic.slugsin import prefix_formula
 from semplan.synthesis.controller import check_same_variables, machine_header, read_json_document, variable_from_json
 from semplan.synthesis.encoding import _bdd_module, primed
+from semplan.synthesis.order import static_order
 
 FORMAT = "semplan-symbolic-controller"
 #: 2 added the winning region, which a run needs to re-enter the strategy after a failed move
@@ -87,6 +88,24 @@ def _roots(strategy) -> dict[str, object]:
     return roots
 
 
+def _in_declared_order(game, nodes: dict[str, object]) -> dict[str, object]:
+    """``nodes`` copied into a manager with the bits in the order the solver declared them (order.py).
+
+    The solver's own manager may have sifted its bits, and when it starts to
+    sift depends on the clock (encoding.py), so its order is not the same from
+    one run to the next; dumped in the declared order, the file is. A loaded
+    controller (no spec to order by) keeps its order, which came from its file.
+    """
+    if not hasattr(game, "spec"):
+        return nodes
+    target = _bdd_module.BDD()
+    if hasattr(target, "configure"):
+        target.configure(reordering=False)
+    for name in static_order(game.spec):
+        target.declare(name, primed(name))
+    return {name: game.bdd.copy(u, target) for name, u in nodes.items()}
+
+
 def controller_document(strategy, digest: str | None = None) -> dict:
     """The ``.ctrl`` document of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`, in canonical form."""
     from dd import _copy
@@ -107,6 +126,7 @@ def controller_document(strategy, digest: str | None = None) -> dict:
     }
     if not nodes:
         return document
+    nodes = _in_declared_order(strategy.game, nodes)
     dumped = io.StringIO()
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 4 * len(bdd.vars) + 1000))  # dd's dump recurses once per level

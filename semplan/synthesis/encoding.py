@@ -5,12 +5,29 @@ The variable order interleaves each bit with its next-state copy
 bit and its copy together and priming stays a cheap swap of neighbours.
 Formulas read from slugsin files are deep DAGs, so the translation is an
 explicit post-order walk memoized on ``id(node)``.
+
+A game starts frozen: the bits in the structural order of order.py, no
+sifting, and a cap of ``FROZEN_MEMORY_MB`` on the manager's memory. In a good
+order most specs are solved that way, and the sifting CUDD would otherwise do
+from 4,000 nodes on was most of their run (lift n=48: 3.6 of 4.6 s; factory
+assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order does not suit
+a spec, one of two things ends the frozen start: the BDDs outgrow the cap (an
+operation fails, and the solver starts over with ``frozen=False``: the
+spec's own order for a slugsin file, sifting from the first conjunction, as
+before), or the work takes ``FROZEN_SECONDS`` of CPU time (``reorder_if_slow``,
+called between operations, switches CUDD's sifting on and lifts the cap).
+The solver lifts the cap too once its first fixpoint is done.
+The clock decides only how fast, never an answer: a BDD is the same
+function in every order, and controller files are written in the declared
+order (ctrl_file.py). dd has no cheap count of live nodes to decide by
+(``len(bdd)`` walks the unique table). docs/synthesis.md has the figures.
 """
 
 from __future__ import annotations
 
 import logging
 import sys
+import time
 import warnings
 from collections.abc import Iterable, Mapping
 
@@ -44,9 +61,20 @@ logging.getLogger("dd").addHandler(logging.NullHandler())
 
 PRIME = "'"
 
+#: CPU seconds of BDD work in the frozen start after which dynamic reordering starts (see the module doc)
+FROZEN_SECONDS = 1.0
+#: the memory a frozen start may give CUDD (a new manager takes about 16 MB)
+FROZEN_MEMORY_MB = 64
+#: dd's message when CUDD returns no node: here, a frozen start past its memory cap
+_NO_NODE = "NULL"
+
 
 def primed(name: str) -> str:
     return name + PRIME
+
+
+class OutgrewFrozenStart(Exception):
+    """The clauses of a frozen start outgrew its memory cap while they were conjoined (see the module doc)."""
 
 
 class SymbolicGame:
@@ -59,7 +87,7 @@ class SymbolicGame:
     the rules can be recombined without re-translating (``parts``).
     """
 
-    def __init__(self, spec: GR1Spec, reorder: bool = True, bdd=None):
+    def __init__(self, spec: GR1Spec, reorder: bool = True, bdd=None, frozen: bool = True):
         non_bool = [v.name for v in spec.variables if not v.is_bool]
         if non_bool:
             raise ValueError(f"SymbolicGame needs a bit-blasted spec; not boolean: {', '.join(non_bool)}")
@@ -67,29 +95,49 @@ class SymbolicGame:
         self.bdd = bdd if bdd is not None else _bdd_module.BDD()
         self.inputs = [v.name for v in spec.inputs]
         self.outputs = [v.name for v in spec.outputs]
-        ordered = self._declare(spec)
-        if ordered:  # a good static order: sifting while the clauses are conjoined would cost more than it saves
-            self.set_reordering(False)
+        #: whether dynamic reordering may start (``reorder_if_slow``); it never does when False
+        self.reorder_wanted = bool(reorder)
+        #: a frozen start (module doc): structural order, sifting held back, memory capped while reordering is wanted
+        self.frozen = bool(frozen) and bdd is None
+        structural = self.frozen or spec.metadata.get("format") != "slugsin"
+        self._declare(spec, structural)
+        self._frozen_until = time.process_time() + FROZEN_SECONDS
+        #: True while the memory cap of a frozen start holds: an operation past it fails (``outgrown``)
+        self.capped = False
+        if self.frozen and self.reorder_wanted and BACKEND == "cudd":
+            self._memory_before = self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)["max_memory"]
+            self.capped = True
+        self.set_reordering(reorder and not structural)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
         self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
         self.unprime_map = {p: n for n, p in self.prime_map.items()}
         self._memo: dict[int, object] = {}
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
-        self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
-                            ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
-        self._memo.clear()
-        self._keep.clear()
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
         self._conjoined: dict[str, tuple[int, ...]] = {}
-        self.set_parts(None)
-        self.set_reordering(reorder)
+        outgrown = False
+        try:
+            self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
+                                ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
+            self.set_parts(None)
+        except ValueError as error:
+            if not self.outgrown(error):
+                raise
+            outgrown = True
+        if outgrown:  # raised here, past the handler, so no frame of the failed work keeps a BDD alive
+            self.__dict__.clear()
+            raise OutgrewFrozenStart()
+        self._memo.clear()
+        self._keep.clear()
+        if not self.frozen:
+            self.set_reordering(reorder)
 
     # -- variables ---------------------------------------------------------------
 
-    def _declare(self, spec: GR1Spec) -> bool:
-        """Declare every bit and its next copy; True when in semplan's static order (see order.py)."""
-        order = static_order(spec) if not self.bdd.vars else None  # a shared manager keeps its order
+    def _declare(self, spec: GR1Spec, structural: bool) -> None:
+        """Declare every bit and its next copy, in the structural order of order.py or as the spec declares them."""
+        order = static_order(spec) if structural and not self.bdd.vars else None  # a shared manager keeps its order
         for name in order or ():
             self.bdd.declare(name, primed(name))
         for v in spec.variables:
@@ -101,12 +149,27 @@ class SymbolicGame:
                     self.bdd.group({v.name: 2})
                 except Exception:  # already grouped when the manager is shared
                     pass
-        return order is not None
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":
             self.bdd.configure(reordering=bool(on))
         self.reordering = bool(on)
+
+    def reorder_if_slow(self) -> None:
+        """Switch dynamic reordering on (if wanted) once a frozen start took ``FROZEN_SECONDS``."""
+        if self.reorder_wanted and not self.reordering and time.process_time() > self._frozen_until:
+            self.lift_cap()
+            self.set_reordering(True)
+
+    def lift_cap(self) -> None:
+        """End the memory cap of a frozen start (its fixpoint is done, or sifting takes over)."""
+        if self.capped:
+            self.bdd.configure(max_memory=self._memory_before)
+            self.capped = False
+
+    def outgrown(self, error: Exception) -> bool:
+        """Whether ``error`` is an operation that failed against the memory cap of this frozen start."""
+        return self.capped and isinstance(error, ValueError) and _NO_NODE in str(error)
 
     def prime(self, u):
         return self.bdd.let(self.prime_map, u)
@@ -118,6 +181,7 @@ class SymbolicGame:
 
     def to_bdd(self, e: Expr):
         """The BDD of ``e``; iterative post-order, memoized on node identity."""
+        self.reorder_if_slow()
         bdd = self.bdd
         memo = self._memo
         stack: list[tuple[Expr, bool]] = [(e, False)]
@@ -172,6 +236,10 @@ class SymbolicGame:
 
     # -- parts -------------------------------------------------------------------
 
+    def _conjoin(self, u, v):
+        self.reorder_if_slow()
+        return u & v
+
     def set_parts(self, selection: Mapping[str, Iterable[int]] | None) -> None:
         """Combine the clauses into the game; ``selection`` maps a part to the clause indices kept.
 
@@ -195,7 +263,8 @@ class SymbolicGame:
                 continue  # the attribute already holds this conjunction
             items = chosen(part) or [bdd.true]
             while len(items) > 1:  # pairwise, so the intermediate results stay small
-                items = [items[i] & items[i + 1] if i + 1 < len(items) else items[i] for i in range(0, len(items), 2)]
+                items = [self._conjoin(items[i], items[i + 1]) if i + 1 < len(items) else items[i]
+                         for i in range(0, len(items), 2)]
             setattr(self, attribute, items[0])
             self._conjoined[part] = indices
         # GR(1) with no liveness on a side means "GF true" on that side

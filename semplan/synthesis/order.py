@@ -1,4 +1,4 @@
-"""A static BDD variable order for compiled specs: hubs first, then the bits that meet in a clause side by side.
+"""A static BDD variable order from the formulas: hubs first, then the bits that meet in a clause side by side.
 
 The compiler declares variables by kind: every door's state among the
 inputs, every action among the outputs. ``after the robot opens d, d is
@@ -10,8 +10,12 @@ most clauses mention (the location) on top, where every other bit's clauses
 can branch on it, and the rest in the order they first appear in the
 transition clauses, so a door's state and its action end up neighbours.
 
-A slugsin file keeps its own order: its author (and slugs) chose it, and
-benchmarks against slugs compare like with like.
+Slugsin files get the same order. Their declaration order is by kind too
+(inputs, then outputs), and with it the solver needed CUDD's sifting from
+the first conjunction on, which was most of its time (factory assembly 5x5:
+0.62 of 0.66 s of encoding); in this order the families of bench/families and
+the shipped slugs files mostly need no sifting at all (encoding.py starts it
+only once the BDDs grow large, where this order does not suit a spec).
 """
 
 from __future__ import annotations
@@ -21,8 +25,12 @@ from semplan.logic.gr1 import GR1Spec
 
 #: the parts whose first appearances decide the order: the transition relations first, they are the big BDDs
 ORDER_PARTS = ("env_safety", "sys_safety", "env_init", "sys_init", "env_liveness", "sys_liveness")
-#: a bit mentioned in more than this share of the clauses that mention the most mentioned bit is a hub
-HUB_SHARE = 0.5
+#: a variable mentioned in more than this share of the clauses that mention the most mentioned one is a hub
+HUB_SHARE = 0.75
+#: hubs are a few variables that meet all others (a location, a turn); when more than this share of the
+#: variables qualify, the counts come from pairwise rules such as mutual exclusion
+#: (every grant of an arbiter), and no bit is put on top
+MAX_HUB_SHARE = 0.25
 
 
 def _first_appearances(formula) -> list[str]:
@@ -41,18 +49,31 @@ def _first_appearances(formula) -> list[str]:
     return list(names)
 
 
-def static_order(spec: GR1Spec) -> list[str] | None:
-    """The bits of a boolean ``spec`` in the order to declare them, or None to keep the declaration order."""
-    if spec.metadata.get("format") == "slugsin":
-        return None
-    clauses = [c for part in ORDER_PARTS for c in spec.part(part)]
+def _variable(bit: str) -> str:
+    """The variable a bit belongs to: bit-blasting names an integer's bits ``x@0.low.high``, ``x@1``, ..."""
+    return bit.split("@", 1)[0]
+
+
+def static_order(spec: GR1Spec) -> list[str]:
+    """The bits of a boolean ``spec`` in the order to declare them: the variables ordered, each one's bits together.
+
+    An integer's bits stay side by side, least significant first, as they were
+    declared: the rules compare and count with the whole number, and a hub
+    among its bits would tear it apart.
+    """
+    bits: dict[str, list[str]] = {}
+    for v in spec.variables:
+        bits.setdefault(_variable(v.name), []).append(v.name)
     first: dict[str, int] = {}
     count: dict[str, int] = {}
-    for clause in clauses:
-        for name in _first_appearances(clause.formula):
-            first.setdefault(name, len(first))
-            count[name] = count.get(name, 0) + 1
+    for clause in (c for part in ORDER_PARTS for c in spec.part(part)):
+        for variable in dict.fromkeys(_variable(name) for name in _first_appearances(clause.formula)):
+            first.setdefault(variable, len(first))
+            count[variable] = count.get(variable, 0) + 1
     hub = HUB_SHARE * max(count.values(), default=0)
+    hubs = {x for x in bits if count.get(x, 0) > hub}
+    if len(hubs) > MAX_HUB_SHARE * len(bits):
+        hubs = set()
     unused = len(first)
-    names = [v.name for v in spec.variables]
-    return sorted(names, key=lambda n: (count.get(n, 0) <= hub, first.get(n, unused)))
+    ordered = sorted(bits, key=lambda x: (x not in hubs, first.get(x, unused)))
+    return [bit for variable in ordered for bit in bits[variable]]

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from semplan.errors import SemplanError
 from semplan.logic.bitblast import bitblast
 from semplan.logic.gr1 import GR1Spec
-from semplan.synthesis.encoding import BACKEND, SymbolicGame
+from semplan.synthesis.encoding import BACKEND, OutgrewFrozenStart, SymbolicGame
 from semplan.synthesis.fixpoints import FixpointResult, Fixpoints
 
 SEMANTICS = ("default", "robotics")
@@ -56,7 +56,13 @@ class Solver:
         self.spec = spec
         self.semantics = semantics
         self.boolean_spec, self.encoding = bitblast(spec)
-        self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
+        self.reorder = reorder
+        #: "frozen", or "started over" when the frozen start outgrew its memory cap (encoding.py)
+        self.start = "frozen"
+        try:
+            self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
+        except OutgrewFrozenStart:
+            self._start_over()
         self.stats: dict = {
             "backend": BACKEND,
             "variables": len(spec.variables),
@@ -65,6 +71,13 @@ class Solver:
             "output_bits": len(self.game.outputs),
             "encode_seconds": time.perf_counter() - started,
         }
+
+    def _start_over(self) -> None:
+        """Build the game again as before the frozen start (encoding.py), the abandoned manager with nothing left in it."""
+        self.game = None
+        self.fixpoints = None
+        self.start = "started over"
+        self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False)
 
     def _reorderings(self) -> int:
         if BACKEND != "cudd":
@@ -94,28 +107,41 @@ class Solver:
     # -- questions ----------------------------------------------------------------
 
     def winning(self, record: bool, stop_early: bool) -> FixpointResult:
+        """The fixpoint of the game's current parts; the memory cap of a frozen start ends with the first one."""
         fixpoints = Fixpoints(self.game)
         keep_going = (lambda z: self.initial_ok(z)) if stop_early else None
         result = fixpoints.z_fixpoint(record=record, keep_going=keep_going)
         self.fixpoints = fixpoints
+        self.game.lift_cap()
         return result
+
+    def _winning_of(self, selection, record: bool, stop_early: bool) -> FixpointResult:
+        """``winning`` of the clauses in ``selection``; a frozen start that outgrows its cap starts over (encoding.py)."""
+        try:
+            self.game.set_parts(selection)
+            return self.winning(record, stop_early)
+        except ValueError as error:
+            if not self.game.outgrown(error):
+                raise
+        self._start_over()  # past the handler, so no frame of the failed work keeps a BDD alive
+        self.game.set_parts(selection)
+        return self.winning(record, stop_early)
 
     def realizable(self, selection: Mapping[str, Iterable[int]] | None = None) -> bool:
         """Realizability of the spec restricted to ``selection`` (part -> kept clause indices; None = all)."""
-        self.game.set_parts(selection)
-        result = self.winning(record=False, stop_early=True)
+        result = self._winning_of(selection, record=False, stop_early=True)
         return result.complete and self.initial_ok(result.winning)
 
     def solve(self, strategy: bool = True, counterstrategy: bool = False) -> SynthesisResult:
         """Decide realizability of the whole spec; build the strategy or counterstrategy when asked."""
-        self.game.set_parts(None)
         started = time.perf_counter()
-        fixpoint = self.winning(record=strategy, stop_early=not strategy)
+        fixpoint = self._winning_of(None, record=strategy, stop_early=not strategy)
         realizable = fixpoint.complete and self.initial_ok(fixpoint.winning)
         stats = dict(self.stats)
         stats["fixpoint_seconds"] = time.perf_counter() - started
         stats["iterations"] = fixpoint.iterations
         stats["stopped_early"] = not fixpoint.complete
+        stats["start"] = self.start
         result = SynthesisResult(realizable, self.semantics, stats=stats)
         if realizable and strategy:
             from semplan.synthesis.strategy import SymbolicStrategy
