@@ -89,7 +89,7 @@ def _roots(strategy) -> dict[str, object]:
 
 
 def _in_declared_order(game, nodes: dict[str, object]) -> dict[str, object]:
-    """``nodes`` copied into a manager with the bits in the order the solver declared them (order.py).
+    """``nodes`` in a manager with the bits in the order the solver declared them (order.py).
 
     The solver's own manager may have sifted its bits, and when it starts to
     sift depends on the clock (encoding.py), so its order is not the same from
@@ -98,11 +98,13 @@ def _in_declared_order(game, nodes: dict[str, object]) -> dict[str, object]:
     """
     if not hasattr(game, "spec"):
         return nodes
+    declared = [bit for name in static_order(game.spec) for bit in (name, primed(name))]
+    if all(game.bdd.level_of_var(bit) == level for level, bit in enumerate(declared)):
+        return nodes  # never sifted
     target = _bdd_module.BDD()
     if hasattr(target, "configure"):
         target.configure(reordering=False)
-    for name in static_order(game.spec):
-        target.declare(name, primed(name))
+    target.declare(*declared)
     return {name: game.bdd.copy(u, target) for name, u in nodes.items()}
 
 
