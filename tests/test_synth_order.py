@@ -55,21 +55,31 @@ def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
     assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
 
 
-def test_sifting_starts_only_once_the_frozen_start_took_its_time(monkeypatch):
+def test_a_frozen_start_sifts_only_once_it_took_its_time(monkeypatch):
     from semplan.synthesis import encoding
 
     spec = parse_slugsin(arbiter_text(4))
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 3600.0)
+    monkeypatch.setattr(encoding, "SIFT_AFTER_SECONDS", 3600.0)
     game = SymbolicGame(spec)
     game.reorder_if_slow()
-    assert not game.reordering and game.capped
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 0.0)
+    assert not game.reordering and game.on_trial
+    monkeypatch.setattr(encoding, "SIFT_AFTER_SECONDS", 0.0)
     game = SymbolicGame(spec)
     game.reorder_if_slow()
-    assert game.reordering and not game.capped
+    assert game.reordering and game.on_trial
     never = SymbolicGame(spec, reorder=False)
     never.reorder_if_slow()
-    assert not never.reordering and not never.capped
+    assert not never.reordering and not never.on_trial
+
+
+def test_a_frozen_start_past_its_time_starts_over_as_before(monkeypatch):
+    from semplan.synthesis import encoding
+
+    monkeypatch.setattr(encoding, "ABANDON_AFTER_SECONDS", 0.0)
+    solver = Solver(parse_slugsin(arbiter_text(4)))
+    assert solver.start == "started over"
+    assert [v for v in sorted(solver.game.bdd.vars, key=solver.game.bdd.level_of_var) if "'" not in v][:2] == ["r0", "r1"]
+    assert solver.solve(strategy=False).realizable
 
 
 def blowup_text(n: int) -> str:
@@ -91,16 +101,20 @@ def test_a_frozen_start_that_outgrows_its_memory_starts_over_sifting(monkeypatch
     assert static_order(spec)[:24] == [f"x{i}" for i in range(24)]
     solver = Solver(spec)
     assert solver.start == "started over"
-    assert solver.game.reordering and not solver.game.capped
+    assert solver.game.reordering and not solver.game.on_trial
     result = solver.solve(strategy=False)
     assert result.realizable and result.stats["start"] == "started over"
 
 
-def test_the_memory_cap_ends_with_the_first_fixpoint():
+def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
+    from semplan.synthesis import encoding
+
     solver = Solver(parse_slugsin(arbiter_text(3)))
-    assert solver.start == "frozen" and solver.game.capped == (solver.game.reorder_wanted and solver.game.frozen)
+    assert solver.start == "frozen" and solver.game.on_trial
     solver.solve(strategy=False)
-    assert not solver.game.capped
+    assert not solver.game.on_trial
+    monkeypatch.setattr(encoding, "ABANDON_AFTER_SECONDS", 0.0)
+    solver.game.reorder_if_slow()  # kept whatever the clock says
 
 
 def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():

@@ -6,21 +6,27 @@ bit and its copy together and priming stays a cheap swap of neighbours.
 Formulas read from slugsin files are deep DAGs, so the translation is an
 explicit post-order walk memoized on ``id(node)``.
 
-A game starts frozen: the bits in the structural order of order.py, no
-sifting, and a cap of ``FROZEN_MEMORY_MB`` on the manager's memory. In a good
-order most specs are solved that way, and the sifting CUDD would otherwise do
-from 4,000 nodes on was most of their run (lift n=48: 3.6 of 4.6 s; factory
-assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order does not suit
-a spec, one of two things ends the frozen start: the BDDs outgrow the cap (an
-operation fails, and the solver starts over with ``frozen=False``: the
-spec's own order for a slugsin file, sifting from the first conjunction, as
-before), or the work takes ``FROZEN_SECONDS`` of CPU time (``reorder_if_slow``,
-called between operations, switches CUDD's sifting on and lifts the cap).
-The solver lifts the cap too once its first fixpoint is done.
-The clock decides only how fast, never an answer: a BDD is the same
-function in every order, and controller files are written in the declared
-order (ctrl_file.py). dd has no cheap count of live nodes to decide by
-(``len(bdd)`` walks the unique table). docs/synthesis.md has the figures.
+A game starts frozen, on trial: the bits in the structural order of
+order.py, no sifting, and CUDD's memory capped at ``FROZEN_MEMORY_MB``. In a
+good order most specs are solved that way, and the sifting CUDD would
+otherwise do from 4,000 nodes on was most of their run (lift n=48: 3.6 of
+4.6 s; factory assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order
+does not suit a spec, the trial ends early:
+
+* an operation fails against the cap (the BDDs got big): the trial is
+  abandoned (``FrozenStartAbandoned``) and the solver starts over with
+  ``frozen=False``, as before: a slugsin file in its own order, sifting from
+  the first conjunction;
+* after ``SIFT_AFTER_SECONDS`` of CPU time (the operations got slow) CUDD's
+  sifting starts from the structural order and the cap is lifted;
+* after ``ABANDON_AFTER_SECONDS`` the trial is abandoned as well.
+
+``reorder_if_slow``, called between operations by the encoding, the
+fixpoints and the strategy, reads the clock. The solver ends the trial after
+its first fixpoint. The clock decides how fast, never an answer: a BDD is the
+same function in every order, and controller files are written in the
+declared order (ctrl_file.py). dd has no cheap count of live nodes to decide
+by (``len(bdd)`` walks the unique table). docs/synthesis.md has the figures.
 """
 
 from __future__ import annotations
@@ -61,10 +67,12 @@ logging.getLogger("dd").addHandler(logging.NullHandler())
 
 PRIME = "'"
 
-#: CPU seconds of BDD work in the frozen start after which dynamic reordering starts (see the module doc)
-FROZEN_SECONDS = 1.0
-#: the memory a frozen start may give CUDD (a new manager takes about 16 MB)
-FROZEN_MEMORY_MB = 64
+#: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB); see the module doc
+FROZEN_MEMORY_MB = 32
+#: CPU seconds since the game was made after which a frozen start on trial sifts
+SIFT_AFTER_SECONDS = 1.0
+#: CPU seconds since the game was made after which a frozen start still on trial is abandoned
+ABANDON_AFTER_SECONDS = 4.0
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
 
@@ -73,8 +81,8 @@ def primed(name: str) -> str:
     return name + PRIME
 
 
-class OutgrewFrozenStart(Exception):
-    """The clauses of a frozen start outgrew its memory cap while they were conjoined (see the module doc)."""
+class FrozenStartAbandoned(Exception):
+    """A frozen start on trial outgrew its memory cap or its time (see the module doc): start over unfrozen."""
 
 
 class SymbolicGame:
@@ -97,16 +105,17 @@ class SymbolicGame:
         self.outputs = [v.name for v in spec.outputs]
         #: whether dynamic reordering may start (``reorder_if_slow``); it never does when False
         self.reorder_wanted = bool(reorder)
-        #: a frozen start (module doc): structural order, sifting held back, memory capped while reordering is wanted
+        #: a frozen start (module doc): the structural order, sifting held back
         self.frozen = bool(frozen) and bdd is None
         structural = self.frozen or spec.metadata.get("format") != "slugsin"
         self._declare(spec, structural)
-        self._frozen_until = time.process_time() + FROZEN_SECONDS
-        #: True while the memory cap of a frozen start holds: an operation past it fails (``outgrown``)
-        self.capped = False
-        if self.frozen and self.reorder_wanted and BACKEND == "cudd":
+        #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
+        self.on_trial = self.frozen and self.reorder_wanted
+        started = time.process_time()
+        self._sift_at, self._abandon_at = started + SIFT_AFTER_SECONDS, started + ABANDON_AFTER_SECONDS
+        self._memory_before = None
+        if self.on_trial and BACKEND == "cudd":
             self._memory_before = self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)["max_memory"]
-            self.capped = True
         self.set_reordering(reorder and not structural)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
@@ -116,7 +125,7 @@ class SymbolicGame:
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
         self._conjoined: dict[str, tuple[int, ...]] = {}
-        outgrown = False
+        abandoned = False
         try:
             self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
                                 ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
@@ -124,10 +133,10 @@ class SymbolicGame:
         except ValueError as error:
             if not self.outgrown(error):
                 raise
-            outgrown = True
-        if outgrown:  # raised here, past the handler, so no frame of the failed work keeps a BDD alive
+            abandoned = True
+        if abandoned:  # raised here, past the handler, so no frame of the failed work keeps a BDD alive
             self.__dict__.clear()
-            raise OutgrewFrozenStart()
+            raise FrozenStartAbandoned()
         self._memo.clear()
         self._keep.clear()
         if not self.frozen:
@@ -156,20 +165,29 @@ class SymbolicGame:
         self.reordering = bool(on)
 
     def reorder_if_slow(self) -> None:
-        """Switch dynamic reordering on (if wanted) once a frozen start took ``FROZEN_SECONDS``."""
-        if self.reorder_wanted and not self.reordering and time.process_time() > self._frozen_until:
-            self.lift_cap()
+        """On trial: sift once ``SIFT_AFTER_SECONDS`` have passed, give up once ``ABANDON_AFTER_SECONDS`` have."""
+        if not self.on_trial:
+            return
+        now = time.process_time()
+        if now > self._abandon_at:
+            raise FrozenStartAbandoned()
+        if now > self._sift_at and not self.reordering:
+            self._lift_cap()
             self.set_reordering(True)
 
-    def lift_cap(self) -> None:
-        """End the memory cap of a frozen start (its fixpoint is done, or sifting takes over)."""
-        if self.capped:
+    def end_trial(self) -> None:
+        """Keep this game whatever the clock says (its first fixpoint is done): no cap, no abandoning."""
+        self._lift_cap()
+        self.on_trial = False
+
+    def _lift_cap(self) -> None:
+        if self._memory_before is not None:
             self.bdd.configure(max_memory=self._memory_before)
-            self.capped = False
+            self._memory_before = None
 
     def outgrown(self, error: Exception) -> bool:
-        """Whether ``error`` is an operation that failed against the memory cap of this frozen start."""
-        return self.capped and isinstance(error, ValueError) and _NO_NODE in str(error)
+        """Whether ``error`` is an operation that failed against the memory cap of a frozen start on trial."""
+        return self.on_trial and isinstance(error, ValueError) and _NO_NODE in str(error)
 
     def prime(self, u):
         return self.bdd.let(self.prime_map, u)

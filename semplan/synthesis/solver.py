@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from semplan.errors import SemplanError
 from semplan.logic.bitblast import bitblast
 from semplan.logic.gr1 import GR1Spec
-from semplan.synthesis.encoding import BACKEND, OutgrewFrozenStart, SymbolicGame
+from semplan.synthesis.encoding import BACKEND, FrozenStartAbandoned, SymbolicGame
 from semplan.synthesis.fixpoints import FixpointResult, Fixpoints
 
 SEMANTICS = ("default", "robotics")
@@ -57,11 +57,11 @@ class Solver:
         self.semantics = semantics
         self.boolean_spec, self.encoding = bitblast(spec)
         self.reorder = reorder
-        #: "frozen", or "started over" when the frozen start outgrew its memory cap (encoding.py)
+        #: "frozen", or "started over" when the frozen start was abandoned (encoding.py)
         self.start = "frozen"
         try:
             self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
-        except OutgrewFrozenStart:
+        except FrozenStartAbandoned:
             self._start_over()
         self.stats: dict = {
             "backend": BACKEND,
@@ -107,25 +107,35 @@ class Solver:
     # -- questions ----------------------------------------------------------------
 
     def winning(self, record: bool, stop_early: bool) -> FixpointResult:
-        """The fixpoint of the game's current parts; the memory cap of a frozen start ends with the first one."""
+        """The fixpoint of the game's current parts, in the game as it is (its frozen start, if any, is kept)."""
+        self.game.end_trial()
+        return self._fixpoint(record, stop_early)
+
+    def _fixpoint(self, record: bool, stop_early: bool) -> FixpointResult:
         fixpoints = Fixpoints(self.game)
         keep_going = (lambda z: self.initial_ok(z)) if stop_early else None
         result = fixpoints.z_fixpoint(record=record, keep_going=keep_going)
         self.fixpoints = fixpoints
-        self.game.lift_cap()
         return result
 
     def _winning_of(self, selection, record: bool, stop_early: bool) -> FixpointResult:
-        """``winning`` of the clauses in ``selection``; a frozen start that outgrows its cap starts over (encoding.py)."""
+        """The fixpoint of the clauses in ``selection``; a frozen start abandoned on the way starts over (encoding.py)."""
+        abandoned = False
         try:
             self.game.set_parts(selection)
-            return self.winning(record, stop_early)
+            result = self._fixpoint(record, stop_early)
+        except FrozenStartAbandoned:
+            abandoned = True
         except ValueError as error:
             if not self.game.outgrown(error):
                 raise
-        self._start_over()  # past the handler, so no frame of the failed work keeps a BDD alive
-        self.game.set_parts(selection)
-        return self.winning(record, stop_early)
+            abandoned = True
+        if abandoned:  # past the handlers, so no frame of the failed work keeps a BDD alive
+            self._start_over()
+            self.game.set_parts(selection)
+            result = self._fixpoint(record, stop_early)
+        self.game.end_trial()
+        return result
 
     def realizable(self, selection: Mapping[str, Iterable[int]] | None = None) -> bool:
         """Realizability of the spec restricted to ``selection`` (part -> kept clause indices; None = all)."""
