@@ -55,27 +55,30 @@ def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
     assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
 
 
-def test_a_frozen_start_sifts_only_once_it_took_its_time(monkeypatch):
+def test_a_frozen_game_sifts_only_when_the_work_after_its_trial_is_slow(monkeypatch):
     from semplan.synthesis import encoding
 
     spec = parse_slugsin(arbiter_text(4))
-    monkeypatch.setattr(encoding, "SIFT_AFTER_SECONDS", 3600.0)
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 3600.0)
     game = SymbolicGame(spec)
+    game.end_trial()
     game.reorder_if_slow()
-    assert not game.reordering and game.on_trial
-    monkeypatch.setattr(encoding, "SIFT_AFTER_SECONDS", 0.0)
+    assert not game.reordering and not game.on_trial
     game = SymbolicGame(spec)
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
+    game.end_trial()
     game.reorder_if_slow()
-    assert game.reordering and game.on_trial
+    assert game.reordering
     never = SymbolicGame(spec, reorder=False)
+    never.end_trial()
     never.reorder_if_slow()
-    assert not never.reordering and not never.on_trial
+    assert not never.reordering
 
 
 def test_a_frozen_start_past_its_time_starts_over_as_before(monkeypatch):
     from semplan.synthesis import encoding
 
-    monkeypatch.setattr(encoding, "ABANDON_AFTER_SECONDS", 0.0)
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
     solver = Solver(parse_slugsin(arbiter_text(4)))
     assert solver.start == "started over"
     assert [v for v in sorted(solver.game.bdd.vars, key=solver.game.bdd.level_of_var) if "'" not in v][:2] == ["r0", "r1"]
@@ -111,10 +114,11 @@ def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
 
     solver = Solver(parse_slugsin(arbiter_text(3)))
     assert solver.start == "frozen" and solver.game.on_trial
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)  # the time after the trial is up at once
     solver.solve(strategy=False)
-    assert not solver.game.on_trial
-    monkeypatch.setattr(encoding, "ABANDON_AFTER_SECONDS", 0.0)
-    solver.game.reorder_if_slow()  # kept whatever the clock says
+    assert not solver.game.on_trial and not solver.game.reordering
+    solver.game.reorder_if_slow()  # kept whatever the clock says: it sifts instead of starting over
+    assert solver.game.reordering
 
 
 def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():

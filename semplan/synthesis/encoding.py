@@ -11,22 +11,21 @@ order.py, no sifting, and CUDD's memory capped at ``FROZEN_MEMORY_MB``. In a
 good order most specs are solved that way, and the sifting CUDD would
 otherwise do from 4,000 nodes on was most of their run (lift n=48: 3.6 of
 4.6 s; factory assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order
-does not suit a spec, the trial ends early:
+does not suit a spec, an operation fails against the cap (the BDDs got big)
+or the first fixpoint is not done within ``FROZEN_SECONDS`` of CPU time (the
+operations got slow): the trial is abandoned (``FrozenStartAbandoned``) and
+the solver starts over with ``frozen=False``, as before the frozen start (a
+slugsin file in its own order, sifting from the first conjunction). So a
+frozen start costs at most that second more than the old way.
 
-* an operation fails against the cap (the BDDs got big): the trial is
-  abandoned (``FrozenStartAbandoned``) and the solver starts over with
-  ``frozen=False``, as before: a slugsin file in its own order, sifting from
-  the first conjunction;
-* after ``SIFT_AFTER_SECONDS`` of CPU time (the operations got slow) CUDD's
-  sifting starts from the structural order and the cap is lifted;
-* after ``ABANDON_AFTER_SECONDS`` the trial is abandoned as well.
-
-``reorder_if_slow``, called between operations by the encoding, the
-fixpoints and the strategy, reads the clock. The solver ends the trial after
-its first fixpoint. The clock decides how fast, never an answer: a BDD is the
-same function in every order, and controller files are written in the
-declared order (ctrl_file.py). dd has no cheap count of live nodes to decide
-by (``len(bdd)`` walks the unique table). docs/synthesis.md has the figures.
+The solver ends the trial with its first fixpoint; what follows (the
+strategy, diagnosis) keeps the order, and sifting starts only if it takes
+another ``FROZEN_SECONDS``. ``reorder_if_slow``, called between operations
+by the encoding, the fixpoints and the strategy, reads the clock. The clock
+decides how fast, never an answer: a BDD is the same function in every
+order, and controller files are written in the declared order (ctrl_file.py).
+dd has no cheap count of live nodes to decide by (``len(bdd)`` walks the
+unique table). docs/synthesis.md has the figures.
 """
 
 from __future__ import annotations
@@ -69,10 +68,8 @@ PRIME = "'"
 
 #: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB); see the module doc
 FROZEN_MEMORY_MB = 32
-#: CPU seconds since the game was made after which a frozen start on trial sifts
-SIFT_AFTER_SECONDS = 1.0
-#: CPU seconds since the game was made after which a frozen start still on trial is abandoned
-ABANDON_AFTER_SECONDS = 4.0
+#: CPU seconds a frozen start has for its first fixpoint (else it is abandoned), then for the rest before sifting
+FROZEN_SECONDS = 1.0
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
 
@@ -111,8 +108,7 @@ class SymbolicGame:
         self._declare(spec, structural)
         #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
         self.on_trial = self.frozen and self.reorder_wanted
-        started = time.process_time()
-        self._sift_at, self._abandon_at = started + SIFT_AFTER_SECONDS, started + ABANDON_AFTER_SECONDS
+        self._deadline = time.process_time() + FROZEN_SECONDS
         self._memory_before = None
         if self.on_trial and BACKEND == "cudd":
             self._memory_before = self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)["max_memory"]
@@ -129,6 +125,8 @@ class SymbolicGame:
         try:
             self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
                                 ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
+            self._memo.clear()  # before the conjunction: its subformulas would be sifted along
+            self._keep.clear()
             self.set_parts(None)
         except ValueError as error:
             if not self.outgrown(error):
@@ -137,8 +135,6 @@ class SymbolicGame:
         if abandoned:  # raised here, past the handler, so no frame of the failed work keeps a BDD alive
             self.__dict__.clear()
             raise FrozenStartAbandoned()
-        self._memo.clear()
-        self._keep.clear()
         if not self.frozen:
             self.set_reordering(reorder)
 
@@ -165,19 +161,18 @@ class SymbolicGame:
         self.reordering = bool(on)
 
     def reorder_if_slow(self) -> None:
-        """On trial: sift once ``SIFT_AFTER_SECONDS`` have passed, give up once ``ABANDON_AFTER_SECONDS`` have."""
-        if not self.on_trial:
+        """Past ``FROZEN_SECONDS``: abandon a frozen start on trial, or let CUDD sift a frozen game after its trial."""
+        if not self.frozen or not self.reorder_wanted or self.reordering or time.process_time() <= self._deadline:
             return
-        now = time.process_time()
-        if now > self._abandon_at:
+        if self.on_trial:
             raise FrozenStartAbandoned()
-        if now > self._sift_at and not self.reordering:
-            self._lift_cap()
-            self.set_reordering(True)
+        self.set_reordering(True)
 
     def end_trial(self) -> None:
-        """Keep this game whatever the clock says (its first fixpoint is done): no cap, no abandoning."""
+        """Keep this game (its first fixpoint is done): no cap, no abandoning, sifting only if the rest is slow."""
         self._lift_cap()
+        if self.on_trial:
+            self._deadline = time.process_time() + FROZEN_SECONDS
         self.on_trial = False
 
     def _lift_cap(self) -> None:
