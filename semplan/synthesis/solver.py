@@ -74,10 +74,13 @@ class Solver:
 
     def _start_over(self) -> None:
         """Build the game again as before the frozen start (encoding.py), the abandoned manager with nothing left in it."""
+        started = time.perf_counter()
         self.game = None
         self.fixpoints = None
         self.start = "started over"
         self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False)
+        if hasattr(self, "stats"):  # abandoned in the fixpoint: the new encoding is encoding time too
+            self.stats["encode_seconds"] += time.perf_counter() - started
 
     def _reorderings(self) -> int:
         if BACKEND != "cudd":
