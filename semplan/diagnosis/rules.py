@@ -171,7 +171,9 @@ class RuleGame:
 
     @property
     def game(self):
-        """The solver's game (a new one if its frozen start began again, synthesis/encoding.py)."""
+        """The solver's game, kept as it is from here on (a frozen start still on trial could otherwise
+        be abandoned under a caller that holds it, synthesis/encoding.py)."""
+        self.solver.game.end_trial()
         return self.solver.game
 
     @property
