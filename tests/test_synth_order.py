@@ -148,3 +148,19 @@ def test_the_strategy_bounds_sifting_while_it_is_built_and_restores_it_after(mon
     result = solver.solve()
     assert seen and set(seen) == {strategy_module.SIFT_VARIABLES}
     assert result.strategy.bdd.configure()["max_vars"] == before
+
+
+def test_a_controller_file_has_the_same_bytes_whichever_way_the_solve_went(monkeypatch):
+    from semplan.synthesis import encoding
+    from semplan.synthesis.ctrl_file import controller_text
+
+    spec = compile_file(str(ROOT / "specs" / "beer.spec"))
+    frozen = Solver(spec)
+    kept = frozen.solve()
+    assert frozen.start == "frozen"
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
+    over = Solver(spec)
+    again = over.solve()
+    assert over.start == "started over"
+    over.game.bdd.reorder()  # and sifted besides
+    assert controller_text(again.strategy) == controller_text(kept.strategy)

@@ -23,7 +23,7 @@ strategy, diagnosis) keeps the order, and sifting starts only if it takes
 another ``FROZEN_SECONDS``. ``reorder_if_slow``, called between operations
 by the encoding, the fixpoints and the strategy, reads the clock. The clock
 decides how fast, never an answer: a BDD is the same function in every
-order, and controller files are written in the declared order (ctrl_file.py).
+order, and controller files are written in the structural order (ctrl_file.py).
 dd has no cheap count of live nodes to decide by (``len(bdd)`` walks the
 unique table). docs/synthesis.md has the figures.
 """
