@@ -55,24 +55,19 @@ def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
     assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
 
 
-def test_a_frozen_game_sifts_only_when_the_work_after_its_trial_is_slow(monkeypatch):
+def test_a_kept_frozen_game_never_looks_at_the_clock_again(monkeypatch):
     from semplan.synthesis import encoding
 
     spec = parse_slugsin(arbiter_text(4))
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", 3600.0)
     game = SymbolicGame(spec)
-    game.end_trial()
-    game.reorder_if_slow()
-    assert not game.reordering and not game.on_trial
-    game = SymbolicGame(spec)
+    assert game.on_trial and not game.reordering
     monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
     game.end_trial()
-    game.reorder_if_slow()
-    assert game.reordering
+    game.check_trial()  # no FrozenStartAbandoned
+    assert not game.on_trial and not game.reordering
     never = SymbolicGame(spec, reorder=False)
-    never.end_trial()
-    never.reorder_if_slow()
-    assert not never.reordering
+    never.check_trial()
+    assert not never.on_trial and not never.reordering
 
 
 def test_a_frozen_start_past_its_time_starts_over_as_before(monkeypatch):
@@ -114,11 +109,12 @@ def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
 
     solver = Solver(parse_slugsin(arbiter_text(3)))
     assert solver.start == "frozen" and solver.game.on_trial
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)  # the time after the trial is up at once
     solver.solve(strategy=False)
-    assert not solver.game.on_trial and not solver.game.reordering
-    solver.game.reorder_if_slow()  # kept whatever the clock says: it sifts instead of starting over
-    assert solver.game.reordering
+    assert not solver.game.on_trial and not solver.game.reordering  # realizability: no sifting at all
+    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
+    solver.game.check_trial()  # kept whatever the clock says
+    synthesized = Solver(parse_slugsin(arbiter_text(3))).solve()
+    assert synthesized.strategy.game.reordering  # CUDD sifts while the strategy is built, as before
 
 
 def test_the_verifier_puts_a_controllers_memory_above_the_spec_bits():
@@ -148,19 +144,3 @@ def test_the_strategy_bounds_sifting_while_it_is_built_and_restores_it_after(mon
     result = solver.solve()
     assert seen and set(seen) == {strategy_module.SIFT_VARIABLES}
     assert result.strategy.bdd.configure()["max_vars"] == before
-
-
-def test_a_controller_file_has_the_same_bytes_whichever_way_the_solve_went(monkeypatch):
-    from semplan.synthesis import encoding
-    from semplan.synthesis.ctrl_file import controller_text
-
-    spec = compile_file(str(ROOT / "specs" / "beer.spec"))
-    frozen = Solver(spec)
-    kept = frozen.solve()
-    assert frozen.start == "frozen"
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
-    over = Solver(spec)
-    again = over.solve()
-    assert over.start == "started over"
-    over.game.bdd.reorder()  # and sifted besides
-    assert controller_text(again.strategy) == controller_text(kept.strategy)

@@ -31,7 +31,6 @@ from semplan.logic.gr1 import GR1Spec
 from semplan.logic.slugsin import prefix_formula
 from semplan.synthesis.controller import check_same_variables, machine_header, read_json_document, variable_from_json
 from semplan.synthesis.encoding import _bdd_module, primed
-from semplan.synthesis.order import static_order
 
 FORMAT = "semplan-symbolic-controller"
 #: 2 added the winning region, which a run needs to re-enter the strategy after a failed move
@@ -88,27 +87,6 @@ def _roots(strategy) -> dict[str, object]:
     return roots
 
 
-def _in_structural_order(game, nodes: dict[str, object]) -> dict[str, object]:
-    """``nodes`` in a manager with the bits in the structural order of order.py, whatever the solver's did.
-
-    The solver's own manager may have sifted its bits, or started over in a
-    slugsin file's own order, and both depend on the clock (encoding.py), so
-    its order is not the same from one run to the next; dumped in the
-    structural order, the file is. A loaded controller (no spec to order by)
-    keeps its order, which came from its file.
-    """
-    if not hasattr(game, "spec"):
-        return nodes
-    structural = [bit for name in static_order(game.spec) for bit in (name, primed(name))]
-    if all(game.bdd.level_of_var(bit) == level for level, bit in enumerate(structural)):
-        return nodes  # a frozen start that never sifted
-    target = _bdd_module.BDD()
-    if hasattr(target, "configure"):
-        target.configure(reordering=False)
-    target.declare(*structural)
-    return {name: game.bdd.copy(u, target) for name, u in nodes.items()}
-
-
 def controller_document(strategy, digest: str | None = None) -> dict:
     """The ``.ctrl`` document of a :class:`~semplan.synthesis.strategy.SymbolicStrategy`, in canonical form."""
     from dd import _copy
@@ -129,7 +107,6 @@ def controller_document(strategy, digest: str | None = None) -> dict:
     }
     if not nodes:
         return document
-    nodes = _in_structural_order(strategy.game, nodes)
     dumped = io.StringIO()
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 4 * len(bdd.vars) + 1000))  # dd's dump recurses once per level

@@ -18,14 +18,14 @@ the solver starts over with ``frozen=False``, as before the frozen start (a
 slugsin file in its own order, sifting from the first conjunction). So a
 frozen start costs at most that second more than the old way.
 
-The solver ends the trial with its first fixpoint; what follows (the
-strategy, diagnosis) keeps the order, and sifting starts only if it takes
-another ``FROZEN_SECONDS``. ``reorder_if_slow``, called between operations
-by the encoding, the fixpoints and the strategy, reads the clock. The clock
-decides how fast, never an answer: a BDD is the same function in every
-order, and controller files are written in the structural order (ctrl_file.py).
-dd has no cheap count of live nodes to decide by (``len(bdd)`` walks the
-unique table). docs/synthesis.md has the figures.
+``check_trial``, called between operations by the encoding and the
+fixpoints, reads the clock. The solver ends the trial with its first
+fixpoint, and sifting starts (as CUDD does it, by node counts) only where
+the solver builds a strategy or a counterstrategy: after the trial nothing
+depends on the clock. The clock decides how fast, never an answer: a BDD is
+the same function in every order. dd has no cheap count of live nodes to
+decide by (``len(bdd)`` walks the unique table). docs/synthesis.md has the
+figures.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from collections.abc import Iterable, Mapping
 from semplan.errors import SemplanError
 from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
 from semplan.logic.gr1 import GR1Spec
-from semplan.synthesis.order import static_order
+from semplan.synthesis.order import declared_order, static_order
 
 # dd imports networkx for its pictures (``to_nx``), which semplan never draws: a tenth of a
 # second of every solve. A ``None`` in sys.modules makes that import fail, and dd goes without.
@@ -68,7 +68,7 @@ PRIME = "'"
 
 #: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB); see the module doc
 FROZEN_MEMORY_MB = 32
-#: CPU seconds a frozen start has for its first fixpoint (else it is abandoned), then for the rest before sifting
+#: CPU seconds a frozen start has for its encoding and first fixpoint, else it is abandoned
 FROZEN_SECONDS = 1.0
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
@@ -100,19 +100,19 @@ class SymbolicGame:
         self.bdd = bdd if bdd is not None else _bdd_module.BDD()
         self.inputs = [v.name for v in spec.inputs]
         self.outputs = [v.name for v in spec.outputs]
-        #: whether dynamic reordering may start (``reorder_if_slow``); it never does when False
+        #: whether dynamic reordering may start (after a frozen start: see the module doc); never when False
         self.reorder_wanted = bool(reorder)
         #: a frozen start (module doc): the structural order, sifting held back
         self.frozen = bool(frozen) and bdd is None
-        structural = self.frozen or spec.metadata.get("format") != "slugsin"
-        self._declare(spec, structural)
+        order = None if self.bdd.vars else static_order(spec) if self.frozen else declared_order(spec)
+        self._declare(spec, order)
         #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
         self.on_trial = self.frozen and self.reorder_wanted
         self._deadline = time.process_time() + FROZEN_SECONDS
         self._memory_before = None
         if self.on_trial and BACKEND == "cudd":
             self._memory_before = self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)["max_memory"]
-        self.set_reordering(reorder and not structural)
+        self.set_reordering(reorder and order is None)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
         self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
@@ -140,9 +140,8 @@ class SymbolicGame:
 
     # -- variables ---------------------------------------------------------------
 
-    def _declare(self, spec: GR1Spec, structural: bool) -> None:
-        """Declare every bit and its next copy, in the structural order of order.py or as the spec declares them."""
-        order = static_order(spec) if structural and not self.bdd.vars else None  # a shared manager keeps its order
+    def _declare(self, spec: GR1Spec, order: list[str] | None) -> None:
+        """Declare every bit and its next copy, in ``order`` (order.py), else as the spec declares them."""
         for name in order or ():
             self.bdd.declare(name, primed(name))
         for v in spec.variables:
@@ -160,19 +159,14 @@ class SymbolicGame:
             self.bdd.configure(reordering=bool(on))
         self.reordering = bool(on)
 
-    def reorder_if_slow(self) -> None:
-        """Past ``FROZEN_SECONDS``: abandon a frozen start on trial, or let CUDD sift a frozen game after its trial."""
-        if not self.frozen or not self.reorder_wanted or self.reordering or time.process_time() <= self._deadline:
-            return
-        if self.on_trial:
+    def check_trial(self) -> None:
+        """Abandon a frozen start on trial once ``FROZEN_SECONDS`` have passed (see the module doc)."""
+        if self.on_trial and time.process_time() > self._deadline:
             raise FrozenStartAbandoned()
-        self.set_reordering(True)
 
     def end_trial(self) -> None:
-        """Keep this game (its first fixpoint is done): no cap, no abandoning, sifting only if the rest is slow."""
+        """Keep this game as it is (its first fixpoint is done): no cap, no abandoning."""
         self._lift_cap()
-        if self.on_trial:
-            self._deadline = time.process_time() + FROZEN_SECONDS
         self.on_trial = False
 
     def _lift_cap(self) -> None:
@@ -194,7 +188,7 @@ class SymbolicGame:
 
     def to_bdd(self, e: Expr):
         """The BDD of ``e``; iterative post-order, memoized on node identity."""
-        self.reorder_if_slow()
+        self.check_trial()
         bdd = self.bdd
         memo = self._memo
         stack: list[tuple[Expr, bool]] = [(e, False)]
@@ -250,7 +244,7 @@ class SymbolicGame:
     # -- parts -------------------------------------------------------------------
 
     def _conjoin(self, u, v):
-        self.reorder_if_slow()
+        self.check_trial()
         return u & v
 
     def set_parts(self, selection: Mapping[str, Iterable[int]] | None) -> None:

@@ -77,3 +77,14 @@ def static_order(spec: GR1Spec) -> list[str]:
     unused = len(first)
     ordered = sorted(bits, key=lambda x: (x not in hubs, first.get(x, unused)))
     return [bit for variable in ordered for bit in bits[variable]]
+
+
+def declared_order(spec: GR1Spec) -> list[str] | None:
+    """The order to declare in where sifting does the rest: structural for a compiled spec, None for a slugsin file.
+
+    A compiled spec declares its bits by kind, an order sifting cannot repair
+    in time over a building; a slugsin file keeps its author's order, from
+    which CUDD's sifting finds a good one (the shipped slugs files' orders are
+    what the frozen start falls back on, encoding.py).
+    """
+    return None if spec.metadata.get("format") == "slugsin" else static_order(spec)

@@ -156,6 +156,8 @@ class Solver:
         stats["stopped_early"] = not fixpoint.complete
         stats["start"] = self.start
         result = SynthesisResult(realizable, self.semantics, stats=stats)
+        if (realizable and strategy) or (not realizable and counterstrategy):
+            self.game.set_reordering(self.game.reorder_wanted)  # CUDD's sifting for what is built from here
         if realizable and strategy:
             from semplan.synthesis.strategy import SymbolicStrategy
 

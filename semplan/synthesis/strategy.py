@@ -150,7 +150,6 @@ class SymbolicStrategy:
         chosen = bdd.false
         covered = bdd.false
         for target in targets:
-            game.reorder_if_slow()
             chosen |= target & ~covered
             covered |= and_exists(game.sys_trans, target, game.outputs_next)
         relation = game.sys_trans & chosen

@@ -41,7 +41,7 @@ from semplan.logic.bitblast import bitblast
 from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ExplicitController, describe_state
 from semplan.synthesis.encoding import _bdd_module
-from semplan.synthesis.order import static_order
+from semplan.synthesis.order import declared_order
 from semplan.synthesis.verifier import Check, VerificationReport, _Verifier, clause_words, formula_to_bdd
 
 and_exists = _bdd_module.and_exists
@@ -181,7 +181,7 @@ class _Checker:
         self.report = VerificationReport()
         self.bdd = bdd
         self.blasted, self.encoding = blasted, _ = bitblast(spec)
-        order = static_order(blasted)
+        order = declared_order(blasted)
         for name in order or [v.name for v in blasted.variables]:
             if name not in bdd.vars:
                 bdd.declare(name, primed(name))
