@@ -147,11 +147,12 @@ class Solver:
 
     def solve(self, strategy: bool = True, counterstrategy: bool = False) -> SynthesisResult:
         """Decide realizability of the whole spec; build the strategy or counterstrategy when asked."""
-        started = time.perf_counter()
+        started, encoded = time.perf_counter(), self.stats["encode_seconds"]
         fixpoint = self._winning_of(None, record=strategy, stop_early=not strategy)
         realizable = fixpoint.complete and self.initial_ok(fixpoint.winning)
         stats = dict(self.stats)
-        stats["fixpoint_seconds"] = time.perf_counter() - started
+        # a start-over on the way encoded again: that time is in encode_seconds, not here
+        stats["fixpoint_seconds"] = time.perf_counter() - started - (stats["encode_seconds"] - encoded)
         stats["iterations"] = fixpoint.iterations
         stats["stopped_early"] = not fixpoint.complete
         stats["start"] = self.start
