@@ -34,7 +34,8 @@ import logging
 import sys
 import time
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
@@ -121,20 +122,12 @@ class SymbolicGame:
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
         self._conjoined: dict[str, tuple[int, ...]] = {}
-        abandoned = False
-        try:
+        with self.abandoned_when_outgrown():
             self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
                                 ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
             self._memo.clear()  # before the conjunction: its subformulas would be sifted along
             self._keep.clear()
             self.set_parts(None)
-        except ValueError as error:
-            if not self.outgrown(error):
-                raise
-            abandoned = True
-        if abandoned:  # raised here, past the handler, so no frame of the failed work keeps a BDD alive
-            self.__dict__.clear()
-            raise FrozenStartAbandoned()
         if not self.frozen:
             self.set_reordering(reorder)
 
@@ -174,9 +167,19 @@ class SymbolicGame:
             self.bdd.configure(max_memory=self._memory_before)
             self._memory_before = None
 
-    def outgrown(self, error: Exception) -> bool:
-        """Whether ``error`` is an operation that failed against the memory cap of a frozen start on trial."""
-        return self.on_trial and isinstance(error, ValueError) and _NO_NODE in str(error)
+    @contextmanager
+    def abandoned_when_outgrown(self) -> Iterator[None]:
+        """Report an operation that failed against the memory cap of a frozen start on trial as ``FrozenStartAbandoned``.
+
+        Whoever catches it starts over once its handler is done, when no
+        frame of the failed work holds a BDD of this manager any more.
+        """
+        try:
+            yield
+        except ValueError as error:
+            if not (self.on_trial and _NO_NODE in str(error)):
+                raise
+            raise FrozenStartAbandoned() from None
 
     def prime(self, u):
         return self.bdd.let(self.prime_map, u)

@@ -13,9 +13,11 @@ transition clauses, so a door's state and its action end up neighbours.
 Slugsin files get the same order. Their declaration order is by kind too
 (inputs, then outputs), and with it the solver needed CUDD's sifting from
 the first conjunction on, which was most of its time (factory assembly 5x5:
-0.62 of 0.66 s of encoding); in this order the families of bench/families and
-the shipped slugs files mostly need no sifting at all (encoding.py starts it
-only once the BDDs grow large, where this order does not suit a spec).
+0.62 of 0.66 s of encoding); in this order most families of bench/families
+need no sifting at all. Where it does not suit a spec (the shipped
+Cinderella and moving-obstacle files, whose authors ordered them with care),
+the solver's frozen start gives up on it and starts over in
+``declared_order`` (encoding.py).
 """
 
 from __future__ import annotations

@@ -62,6 +62,8 @@ class Solver:
         try:
             self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
         except FrozenStartAbandoned:
+            self.game = None
+        if self.game is None:  # past the handler, so no frame of the failed encoding keeps a BDD alive
             self._start_over()
         self.stats: dict = {
             "backend": BACKEND,
@@ -125,15 +127,12 @@ class Solver:
         """The fixpoint of the clauses in ``selection``; a frozen start abandoned on the way starts over (encoding.py)."""
         abandoned = False
         try:
-            self.game.set_parts(selection)
-            result = self._fixpoint(record, stop_early)
+            with self.game.abandoned_when_outgrown():
+                self.game.set_parts(selection)
+                result = self._fixpoint(record, stop_early)
         except FrozenStartAbandoned:
             abandoned = True
-        except ValueError as error:
-            if not self.game.outgrown(error):
-                raise
-            abandoned = True
-        if abandoned:  # past the handlers, so no frame of the failed work keeps a BDD alive
+        if abandoned:  # past the handler, so no frame of the failed work keeps a BDD alive
             self._start_over()
             self.game.set_parts(selection)
             result = self._fixpoint(record, stop_early)
