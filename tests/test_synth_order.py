@@ -55,13 +55,20 @@ def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
     assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
 
 
-def test_a_kept_frozen_game_never_looks_at_the_clock_again(monkeypatch):
+def no_work_allowed(monkeypatch) -> None:
+    """Every read of the work count finds the trial past its budget: the probe's and the trial's."""
     from semplan.synthesis import encoding
 
+    monkeypatch.setattr(encoding, "READ_INTERVAL_SECONDS", 0.0)
+    monkeypatch.setattr(encoding, "PROBE_LOOKUPS", -1)
+    monkeypatch.setattr(encoding, "FROZEN_LOOKUPS", -1)
+
+
+def test_a_kept_frozen_game_never_counts_its_work_again(monkeypatch):
     spec = parse_slugsin(arbiter_text(4))
     game = SymbolicGame(spec)
     assert game.on_trial and not game.reordering
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
+    no_work_allowed(monkeypatch)
     game.end_trial()
     game.check_trial()  # no FrozenStartAbandoned
     assert not game.on_trial and not game.reordering
@@ -70,14 +77,50 @@ def test_a_kept_frozen_game_never_looks_at_the_clock_again(monkeypatch):
     assert not never.on_trial and not never.reordering
 
 
-def test_a_frozen_start_past_its_time_starts_over_as_before(monkeypatch):
-    from semplan.synthesis import encoding
-
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
+def test_a_frozen_start_past_its_work_starts_over_as_before(monkeypatch):
+    no_work_allowed(monkeypatch)
     solver = Solver(parse_slugsin(arbiter_text(4)))
     assert solver.start == "started over"
     assert [v for v in sorted(solver.game.bdd.vars, key=solver.game.bdd.level_of_var) if "'" not in v][:2] == ["r0", "r1"]
-    assert solver.solve(strategy=False).realizable
+
+
+def test_an_order_that_suits_the_rules_is_kept_past_the_probe(monkeypatch):
+    from semplan.synthesis import encoding
+
+    monkeypatch.setattr(encoding, "READ_INTERVAL_SECONDS", 0.0)
+    monkeypatch.setattr(encoding, "PROBE_LOOKUPS", -1)
+    solver = Solver(parse_slugsin(arbiter_text(4)))
+    result = solver.solve(strategy=False)
+    assert result.realizable and result.stats["start"] == "frozen"
+
+
+def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
+    from semplan.synthesis import encoding
+
+    if encoding.BACKEND != "cudd":
+        return
+    monkeypatch.setattr(encoding, "READ_INTERVAL_SECONDS", 0.0)
+    monkeypatch.setattr(encoding, "PROBE_LOOKUPS", -1)
+    spec = parse_slugsin(blowup_text(8))  # 2^8 nodes in the structural order, 3 * 8 after sifting
+    game = SymbolicGame(spec)
+    assert game._order_misfits()
+    assert sorted(game.bdd.vars, key=game.bdd.level_of_var)[:2] == ["x0", "x0'"]  # the probe sifted a copy only
+    result = Solver(spec).solve(strategy=False)
+    assert result.realizable and result.stats["start"] == "started over"
+
+
+def test_the_trials_work_is_the_same_count_on_every_run():
+    """The count the trial is judged by is CUDD's own, not the clock: two runs of one spec agree on it."""
+    from semplan.synthesis import encoding
+
+    if encoding.BACKEND != "cudd":
+        return
+    counts = []
+    for _ in range(2):
+        solver = Solver(parse_slugsin(blowup_text(8)))
+        solver.solve(strategy=False)
+        counts.append(solver.game._work())
+    assert counts[0] == counts[1] > 0
 
 
 def blowup_text(n: int) -> str:
@@ -111,8 +154,8 @@ def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
     assert solver.start == "frozen" and solver.game.on_trial
     solver.solve(strategy=False)
     assert not solver.game.on_trial and not solver.game.reordering  # realizability: no sifting at all
-    monkeypatch.setattr(encoding, "FROZEN_SECONDS", -1.0)
-    solver.game.check_trial()  # kept whatever the clock says
+    no_work_allowed(monkeypatch)
+    solver.game.check_trial()  # kept whatever its work
     synthesized = Solver(parse_slugsin(arbiter_text(3))).solve()
     assert synthesized.strategy.game.reordering  # CUDD sifts while the strategy is built, as before
 

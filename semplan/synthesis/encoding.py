@@ -11,21 +11,35 @@ order.py, no sifting, and CUDD's memory capped at ``FROZEN_MEMORY_MB``. In a
 good order most specs are solved that way, and the sifting CUDD would
 otherwise do from 4,000 nodes on was most of their run (lift n=48: 3.6 of
 4.6 s; factory assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order
-does not suit a spec, an operation fails against the cap (the BDDs got big)
-or the first fixpoint is not done within ``FROZEN_SECONDS`` of CPU time (the
-operations got slow): the trial is abandoned (``FrozenStartAbandoned``) and
+does not suit a spec, the trial is abandoned (``FrozenStartAbandoned``) and
 the solver starts over with ``frozen=False``, as before the frozen start (a
-slugsin file in its own order, sifting from the first conjunction). So a
-frozen start costs at most that second more than the old way.
+slugsin file in its own order, sifting from the first conjunction):
 
+* an operation fails against the memory cap (the BDDs got big):
+  ``ENCODING_MEMORY_MB`` while the rules are built, ``FROZEN_MEMORY_MB`` in
+  the fixpoint (in an order that suits them, the rules of every benchmark
+  file take less than 10 MB; Cinderella-Stepmother's take gigabytes in the
+  structural order);
+* the trial's work passes ``PROBE_LOOKUPS`` and one sifting pass, tried on a
+  copy of the rules, makes them more than ``MISFIT_SHRINK`` times smaller
+  (the order does not suit the rules, and the fixpoint would pay for it):
+  the solver starts over in the order that pass found, sifting on after the
+  encoding;
+* its work passes ``FROZEN_LOOKUPS`` before the first fixpoint is done.
+
+Work is counted in CUDD's computed-table lookups, which CUDD keeps itself:
+one per recursive step of a BDD operation, the same count on every machine,
+so whether a spec is solved frozen does not depend on the machine's speed or
+load (a trial judged by CPU seconds did: household n=28 was kept at 1.3 s on
+a quiet machine and started over, 8.5 s, on a loaded one). dd reads the count
+only in ``statistics()``, which walks CUDD's tables (about a millisecond), so
 ``check_trial``, called between operations by the encoding and the
-fixpoints, reads the clock. The solver ends the trial with its first
-fixpoint, and sifting starts (as CUDD does it, by node counts) only where
-the solver builds a strategy or a counterstrategy: after the trial nothing
-depends on the clock. The clock decides how fast, never an answer: a BDD is
-the same function in every order. dd has no cheap count of live nodes to
-decide by (``len(bdd)`` walks the unique table). docs/synthesis.md has the
-figures.
+fixpoints, reads it once every ``READ_INTERVAL_SECONDS`` of CPU: the clock
+decides only when the count is looked at. The solver ends the trial with its
+first fixpoint, and sifting starts (as CUDD does it, by node counts) only
+where the solver builds a strategy or a counterstrategy. Neither way changes
+an answer: a BDD is the same function in every order. docs/synthesis.md has
+the figures.
 """
 
 from __future__ import annotations
@@ -69,8 +83,17 @@ PRIME = "'"
 
 #: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB); see the module doc
 FROZEN_MEMORY_MB = 32
-#: CPU seconds a frozen start has for its encoding and first fixpoint, else it is abandoned
-FROZEN_SECONDS = 1.0
+#: the same while it builds the rules: in an order that suits them they are small (module doc)
+ENCODING_MEMORY_MB = 20
+#: the work (CUDD's computed-table lookups, see the module doc) a frozen start may do on trial: its
+#: encoding and first fixpoint; past it the trial is abandoned
+FROZEN_LOOKUPS = 12_000_000
+#: the work after which the trial checks whether its order suits the rules (``_order_misfits``)
+PROBE_LOOKUPS = 1_000_000
+#: the order misfits when one sifting pass makes the rules more than this many times smaller
+MISFIT_SHRINK = 2.0
+#: CPU seconds between two reads of the work count (a read walks CUDD's tables: about a millisecond)
+READ_INTERVAL_SECONDS = 0.05
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
 
@@ -80,7 +103,15 @@ def primed(name: str) -> str:
 
 
 class FrozenStartAbandoned(Exception):
-    """A frozen start on trial outgrew its memory cap or its time (see the module doc): start over unfrozen."""
+    """A frozen start on trial outgrew its memory cap or its work, or its order misfits (module doc): start over.
+
+    ``order`` is the order to start over in when the probe found one (the bits
+    as one sifting pass left the rules), else None (``declared_order``).
+    """
+
+    def __init__(self, order: list[str] | None = None):
+        super().__init__()
+        self.order = order
 
 
 class SymbolicGame:
@@ -93,7 +124,8 @@ class SymbolicGame:
     the rules can be recombined without re-translating (``parts``).
     """
 
-    def __init__(self, spec: GR1Spec, reorder: bool = True, bdd=None, frozen: bool = True):
+    def __init__(self, spec: GR1Spec, reorder: bool = True, bdd=None, frozen: bool = True,
+                 start_order: list[str] | None = None):
         non_bool = [v.name for v in spec.variables if not v.is_bool]
         if non_bool:
             raise ValueError(f"SymbolicGame needs a bit-blasted spec; not boolean: {', '.join(non_bool)}")
@@ -105,14 +137,18 @@ class SymbolicGame:
         self.reorder_wanted = bool(reorder)
         #: a frozen start (module doc): the structural order, sifting held back
         self.frozen = bool(frozen) and bdd is None
-        order = None if self.bdd.vars else static_order(spec) if self.frozen else declared_order(spec)
+        order = None if self.bdd.vars else static_order(spec) if self.frozen else start_order or declared_order(spec)
+        #: the probe's order when the structural one misfits the rules (``_order_misfits``)
+        self.better_order: list[str] | None = None
         self._declare(spec, order)
         #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
         self.on_trial = self.frozen and self.reorder_wanted
-        self._deadline = time.process_time() + FROZEN_SECONDS
+        #: the work the trial may do before its next test: the order probe first, then the end of the trial
+        self._work_budget = PROBE_LOOKUPS
+        self._next_read = 0.0
         self._memory_before = None
         if self.on_trial and BACKEND == "cudd":
-            self._memory_before = self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)["max_memory"]
+            self._memory_before = self.bdd.configure(max_memory=ENCODING_MEMORY_MB * 2**20)["max_memory"]
         self.set_reordering(reorder and order is None)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
@@ -122,12 +158,15 @@ class SymbolicGame:
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
         self._conjoined: dict[str, tuple[int, ...]] = {}
+        self.clause_bdds: dict[str, list] = {}
         with self.abandoned_when_outgrown():
-            self.clause_bdds = {part: [self.to_bdd(c.formula) for c in spec.part(part)] for part in
-                                ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness")}
+            for part in ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness"):
+                self.clause_bdds[part] = [self.to_bdd(c.formula) for c in spec.part(part)]
             self._memo.clear()  # before the conjunction: its subformulas would be sifted along
             self._keep.clear()
             self.set_parts(None)
+        if self._memory_before is not None:
+            self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)  # the rules are built: the fixpoint's cap
         if not self.frozen:
             self.set_reordering(reorder)
 
@@ -153,9 +192,52 @@ class SymbolicGame:
         self.reordering = bool(on)
 
     def check_trial(self) -> None:
-        """Abandon a frozen start on trial once ``FROZEN_SECONDS`` have passed (see the module doc)."""
-        if self.on_trial and time.process_time() > self._deadline:
-            raise FrozenStartAbandoned()
+        """Abandon a frozen start on trial past its work, or past the probe's when its order misfits (module doc)."""
+        if not self.on_trial:
+            return
+        now = time.process_time()
+        if now < self._next_read:
+            return
+        self._next_read = now + READ_INTERVAL_SECONDS
+        if self._work() <= self._work_budget:
+            return
+        if self._work_budget < FROZEN_LOOKUPS:
+            if not hasattr(self, "sys_live"):
+                return  # still encoding: the probe looks at the rules once they are all built
+            if not self._order_misfits():
+                self._work_budget = FROZEN_LOOKUPS
+                return
+        raise FrozenStartAbandoned(self.better_order)
+
+    def _work(self) -> float:
+        """CUDD's computed-table lookups in this manager so far: its count of recursive steps (module doc)."""
+        if BACKEND != "cudd":
+            return 0.0
+        with warnings.catch_warnings():  # dd warns about a changed unit of a key we do not read
+            warnings.simplefilter("ignore")
+            return float(self.bdd.statistics()["cache_lookups"])
+
+    def _order_misfits(self) -> bool:
+        """Whether one sifting pass makes the rules more than ``MISFIT_SHRINK`` times smaller.
+
+        Tried on a copy in a scratch manager, in the same order and with the
+        same pairs grouped, so the game's own order and BDDs stay as they are.
+        """
+        rules = [self.env_trans, self.sys_trans, *self.env_live, *self.sys_live]
+        scratch = _bdd_module.BDD()
+        for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
+            scratch.declare(name)
+        for v in self.spec.variables:
+            scratch.group({v.name: 2})
+        copies = [self.bdd.copy(u, scratch) for u in rules]
+        before = sum(u.dag_size for u in copies)
+        _bdd_module.reorder(scratch)
+        after = sum(u.dag_size for u in copies)
+        del copies
+        if before <= MISFIT_SHRINK * after:
+            return False
+        self.better_order = [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
+        return True
 
     def end_trial(self) -> None:
         """Keep this game as it is (its first fixpoint is done): no cap, no abandoning."""

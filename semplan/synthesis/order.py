@@ -16,8 +16,8 @@ the first conjunction on, which was most of its time (factory assembly 5x5:
 0.62 of 0.66 s of encoding); in this order most families of bench/families
 need no sifting at all. Where it does not suit a spec (the shipped
 Cinderella and moving-obstacle files, whose authors ordered them with care),
-the solver's frozen start gives up on it and starts over in
-``declared_order`` (encoding.py).
+the solver's frozen start gives up on it and starts over, in the order one
+sifting pass gives the rules or in ``declared_order`` (encoding.py).
 """
 
 from __future__ import annotations

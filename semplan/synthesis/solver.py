@@ -59,12 +59,14 @@ class Solver:
         self.reorder = reorder
         #: "frozen", or "started over" when the frozen start was abandoned (encoding.py)
         self.start = "frozen"
+        order = None
         try:
             self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
-        except FrozenStartAbandoned:
+        except FrozenStartAbandoned as e:
             self.game = None
+            order = e.order
         if self.game is None:  # past the handler, so no frame of the failed encoding keeps a BDD alive
-            self._start_over()
+            self._start_over(order)
         self.stats: dict = {
             "backend": BACKEND,
             "variables": len(spec.variables),
@@ -74,13 +76,13 @@ class Solver:
             "encode_seconds": time.perf_counter() - started,
         }
 
-    def _start_over(self) -> None:
+    def _start_over(self, order=None) -> None:
         """Build the game again as before the frozen start (encoding.py), the abandoned manager with nothing left in it."""
         started = time.perf_counter()
         self.game = None
         self.fixpoints = None
         self.start = "started over"
-        self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False)
+        self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False, start_order=order)
         if hasattr(self, "stats"):  # abandoned in the fixpoint: the new encoding is encoding time too
             self.stats["encode_seconds"] += time.perf_counter() - started
 
@@ -130,10 +132,11 @@ class Solver:
             with self.game.abandoned_when_outgrown():
                 self.game.set_parts(selection)
                 result = self._fixpoint(record, stop_early)
-        except FrozenStartAbandoned:
+        except FrozenStartAbandoned as e:
             abandoned = True
+            order = e.order
         if abandoned:  # past the handler, so no frame of the failed work keeps a BDD alive
-            self._start_over()
+            self._start_over(order)
             self.game.set_parts(selection)
             result = self._fixpoint(record, stop_early)
         self.game.end_trial()
