@@ -220,20 +220,21 @@ class SymbolicGame:
     def _order_misfits(self) -> bool:
         """Whether one sifting pass makes the rules more than ``MISFIT_SHRINK`` times smaller.
 
-        Tried on a copy in a scratch manager, in the same order and with the
-        same pairs grouped, so the game's own order and BDDs stay as they are.
+        Tried on the rules built again in a scratch manager, in the same order
+        and with the same pairs grouped (building them again is cheaper than
+        dd's node-by-node copy between managers), so the game's own order and
+        BDDs stay as they are; when it does, the order that pass found is kept
+        in ``better_order``.
         """
-        rules = [self.env_trans, self.sys_trans, *self.env_live, *self.sys_live]
         scratch = _bdd_module.BDD()
         for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
             scratch.declare(name)
-        for v in self.spec.variables:
-            scratch.group({v.name: 2})
-        copies = [self.bdd.copy(u, scratch) for u in rules]
-        before = sum(u.dag_size for u in copies)
+        probe = SymbolicGame(self.spec, reorder=False, bdd=scratch)
+        rules = [probe.env_trans, probe.sys_trans, *probe.env_live, *probe.sys_live]
+        before = sum(u.dag_size for u in rules)
         _bdd_module.reorder(scratch)
-        after = sum(u.dag_size for u in copies)
-        del copies
+        after = sum(u.dag_size for u in rules)
+        del rules, probe
         if before <= MISFIT_SHRINK * after:
             return False
         self.better_order = [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
