@@ -82,6 +82,7 @@ def test_a_frozen_start_past_its_work_starts_over_as_before(monkeypatch):
     solver = Solver(parse_slugsin(arbiter_text(4)))
     assert solver.start == "started over"
     assert [v for v in sorted(solver.game.bdd.vars, key=solver.game.bdd.level_of_var) if "'" not in v][:2] == ["r0", "r1"]
+    assert solver.solve(strategy=False).realizable
 
 
 def test_an_order_that_suits_the_rules_is_kept_past_the_probe(monkeypatch):
@@ -148,8 +149,6 @@ def test_a_frozen_start_that_outgrows_its_memory_starts_over_sifting(monkeypatch
 
 
 def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
-    from semplan.synthesis import encoding
-
     solver = Solver(parse_slugsin(arbiter_text(3)))
     assert solver.start == "frozen" and solver.game.on_trial
     solver.solve(strategy=False)

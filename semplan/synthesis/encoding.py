@@ -17,11 +17,12 @@ slugsin file in its own order, sifting from the first conjunction):
 
 * an operation fails against the memory cap (the BDDs got big):
   ``ENCODING_MEMORY_MB`` while the rules are built, ``FROZEN_MEMORY_MB`` in
-  the fixpoint (in an order that suits them, the rules of every benchmark
-  file take less than 10 MB; Cinderella-Stepmother's take gigabytes in the
-  structural order);
-* the trial's work passes ``PROBE_LOOKUPS`` and one sifting pass, tried on a
-  copy of the rules, makes them more than ``MISFIT_SHRINK`` times smaller
+  the fixpoint (Cinderella-Stepmother's rules take gigabytes in the
+  structural order; those of AMBA n>=5, evasion 48x48 and factory assembly
+  7x5 outgrow the encoding's cap too);
+* the trial's work passes ``PROBE_LOOKUPS`` and one sifting pass, tried on
+  the rules built again in a scratch manager, makes them more than
+  ``MISFIT_SHRINK`` times smaller
   (the order does not suit the rules, and the fixpoint would pay for it):
   the solver starts over in the order that pass found, sifting on after the
   encoding;
@@ -209,13 +210,17 @@ class SymbolicGame:
                 return
         raise FrozenStartAbandoned(self.better_order)
 
-    def _work(self) -> float:
-        """CUDD's computed-table lookups in this manager so far: its count of recursive steps (module doc)."""
+    def cudd_statistic(self, key: str) -> float:
+        """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD."""
         if BACKEND != "cudd":
             return 0.0
         with warnings.catch_warnings():  # dd warns about a changed unit of a key we do not read
             warnings.simplefilter("ignore")
-            return float(self.bdd.statistics()["cache_lookups"])
+            return float(self.bdd.statistics()[key])
+
+    def _work(self) -> float:
+        """CUDD's computed-table lookups in this manager so far: its count of recursive steps (module doc)."""
+        return self.cudd_statistic("cache_lookups")
 
     def _order_misfits(self) -> bool:
         """Whether one sifting pass makes the rules more than ``MISFIT_SHRINK`` times smaller.

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import resource
 import time
-import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
@@ -76,7 +75,7 @@ class Solver:
             "encode_seconds": time.perf_counter() - started,
         }
 
-    def _start_over(self, order=None) -> None:
+    def _start_over(self, order: list[str] | None = None) -> None:
         """Build the game again as before the frozen start (encoding.py), the abandoned manager with nothing left in it."""
         started = time.perf_counter()
         self.game = None
@@ -87,11 +86,7 @@ class Solver:
             self.stats["encode_seconds"] += time.perf_counter() - started
 
     def _reorderings(self) -> int:
-        if BACKEND != "cudd":
-            return 0
-        with warnings.catch_warnings():  # dd warns about a changed unit of a key we do not read
-            warnings.simplefilter("ignore")
-            return int(self.game.bdd.statistics()["n_reorderings"])
+        return int(self.game.cudd_statistic("n_reorderings"))
 
     # -- initial conditions ------------------------------------------------------
 
