@@ -104,7 +104,7 @@ def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
     monkeypatch.setattr(encoding, "PROBE_LOOKUPS", -1)
     spec = parse_slugsin(blowup_text(8))  # 2^8 nodes in the structural order, 3 * 8 after sifting
     game = SymbolicGame(spec)
-    assert game._order_misfits()
+    assert game._better_order() is not None
     assert sorted(game.bdd.vars, key=game.bdd.level_of_var)[:2] == ["x0", "x0'"]  # the probe sifted a copy only
     result = Solver(spec).solve(strategy=False)
     assert result.realizable and result.stats["start"] == "started over"

@@ -89,7 +89,7 @@ ENCODING_MEMORY_MB = 20
 #: the work (CUDD's computed-table lookups, see the module doc) a frozen start may do on trial: its
 #: encoding and first fixpoint; past it the trial is abandoned
 FROZEN_LOOKUPS = 12_000_000
-#: the work after which the trial checks whether its order suits the rules (``_order_misfits``)
+#: the work after which the trial checks whether its order suits the rules (``_better_order``)
 PROBE_LOOKUPS = 1_000_000
 #: the order misfits when one sifting pass makes the rules more than this many times smaller
 MISFIT_SHRINK = 2.0
@@ -139,8 +139,6 @@ class SymbolicGame:
         #: a frozen start (module doc): the structural order, sifting held back
         self.frozen = bool(frozen) and bdd is None
         order = None if self.bdd.vars else static_order(spec) if self.frozen else start_order or declared_order(spec)
-        #: the probe's order when the structural one misfits the rules (``_order_misfits``)
-        self.better_order: list[str] | None = None
         self._declare(spec, order)
         #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
         self.on_trial = self.frozen and self.reorder_wanted
@@ -205,10 +203,12 @@ class SymbolicGame:
         if self._work_budget < FROZEN_LOOKUPS:
             if not hasattr(self, "sys_live"):
                 return  # still encoding: the probe looks at the rules once they are all built
-            if not self._order_misfits():
-                self._work_budget = FROZEN_LOOKUPS
-                return
-        raise FrozenStartAbandoned(self.better_order)
+            better = self._better_order()
+            if better is not None:
+                raise FrozenStartAbandoned(better)
+            self._work_budget = FROZEN_LOOKUPS
+            return
+        raise FrozenStartAbandoned()
 
     def cudd_statistic(self, key: str) -> float:
         """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD."""
@@ -222,14 +222,13 @@ class SymbolicGame:
         """CUDD's computed-table lookups in this manager so far: its count of recursive steps (module doc)."""
         return self.cudd_statistic("cache_lookups")
 
-    def _order_misfits(self) -> bool:
-        """Whether one sifting pass makes the rules more than ``MISFIT_SHRINK`` times smaller.
+    def _better_order(self) -> list[str] | None:
+        """The order one sifting pass gives the rules when it makes them more than ``MISFIT_SHRINK`` times smaller.
 
         Tried on the rules built again in a scratch manager, in the same order
         and with the same pairs grouped (building them again is cheaper than
         dd's node-by-node copy between managers), so the game's own order and
-        BDDs stay as they are; when it does, the order that pass found is kept
-        in ``better_order``.
+        BDDs stay as they are. None when the structural order suits the rules.
         """
         scratch = _bdd_module.BDD()
         for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
@@ -241,9 +240,8 @@ class SymbolicGame:
         after = sum(u.dag_size for u in rules)
         del rules, probe
         if before <= MISFIT_SHRINK * after:
-            return False
-        self.better_order = [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
-        return True
+            return None
+        return [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
 
     def end_trial(self) -> None:
         """Keep this game as it is (its first fixpoint is done): no cap, no abandoning."""
