@@ -55,6 +55,13 @@ def test_bits_that_many_pairwise_rules_mention_are_not_hubs():
     assert all(abs(order.index(f"r{i}") - order.index(f"g{i}")) == 1 for i in range(6)), order
 
 
+def test_the_state_components_share_goes_above_the_numbered_components():
+    # two senders (req_i, ack_i) share a FIFO flag; "spare1" is numbered but of no family
+    spec = parse_slugsin("[INPUT]\nreq0\nreq1\nfull\n[OUTPUT]\nack0\nack1\nspare1\n[SYS_TRANS]\n"
+                         "| ! req0 ! ack0'\n| ! req1 ! ack1'\n| ! full & ! ack0' ! ack1'\n| spare1 ! spare1'\n")
+    assert static_order(spec) == ["full", "spare1", "req0", "ack0", "req1", "ack1"]
+
+
 def no_work_allowed(monkeypatch) -> None:
     """Every read of the work count finds the trial past its budget: the probe's and the trial's."""
     from semplan.synthesis import encoding

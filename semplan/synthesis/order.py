@@ -1,4 +1,4 @@
-"""A static BDD variable order from the formulas: hubs first, then the bits that meet in a clause side by side.
+"""A static BDD variable order from the formulas: hubs first, then shared state, then the bits that meet side by side.
 
 The compiler declares variables by kind: every door's state among the
 inputs, every action among the outputs. ``after the robot opens d, d is
@@ -9,6 +9,17 @@ conjoined costs more than the whole fixpoint. This order puts the bits that
 most clauses mention (the location) on top, where every other bit's clauses
 can branch on it, and the rest in the order they first appear in the
 transition clauses, so a door's state and its action end up neighbours.
+
+Between the two go the variables outside any numbered family. A spec of n
+like components (GenBuf's senders ``stob_req0``.. with their acks, AMBA's
+masters) names each component's bits with its number, and the bits without
+one are the state the components share (GenBuf's FIFO and receiver
+handshake). Every component's rules read that state, as they read a hub,
+but each shared bit is in few clauses, so counts do not find it. Below the
+components, every path through them ends in its own copy of the shared
+part; on top, the components see it decided: the fixpoint of GenBuf n=12
+does 2.6 million lookups instead of 6.0, AMBA n=3 2.7 instead of 7.0, and
+the specs without numbered families keep their order.
 
 Slugsin files get the same order. Their declaration order is by kind too
 (inputs, then outputs), and with it the solver needed CUDD's sifting from
@@ -21,6 +32,8 @@ sifting pass gives the rules or in ``declared_order`` (encoding.py).
 """
 
 from __future__ import annotations
+
+import re
 
 from semplan.logic.expr import Var, children
 from semplan.logic.gr1 import GR1Spec
@@ -56,8 +69,23 @@ def _variable(bit: str) -> str:
     return bit.split("@", 1)[0]
 
 
+def _indexed(variables) -> set[str]:
+    """The variables that are one of a numbered family (``req3`` of ``req0``..``req11``, ``door2_open``).
+
+    A family is two or more names that differ only in their numbers.
+    """
+    pattern = {x: re.sub(r"\d+", "#", x) for x in variables}
+    size: dict[str, int] = {}
+    for shape in pattern.values():
+        size[shape] = size.get(shape, 0) + 1
+    return {x for x, shape in pattern.items() if "#" in shape and size[shape] > 1}
+
+
 def static_order(spec: GR1Spec) -> list[str]:
     """The bits of a boolean ``spec`` in the order to declare them: the variables ordered, each one's bits together.
+
+    Hubs first, then the variables of no numbered family, then the rest;
+    within each, by first appearance (module doc).
 
     An integer's bits stay side by side, least significant first, as they were
     declared: the rules compare and count with the whole number, and a hub
@@ -76,8 +104,9 @@ def static_order(spec: GR1Spec) -> list[str]:
     hubs = {x for x in bits if count.get(x, 0) > hub}
     if len(hubs) > MAX_HUB_SHARE * len(bits):
         hubs = set()
+    indexed = _indexed(bits)
     unused = len(first)
-    ordered = sorted(bits, key=lambda x: (x not in hubs, first.get(x, unused)))
+    ordered = sorted(bits, key=lambda x: (x not in hubs, x in indexed, first.get(x, unused)))
     return [bit for variable in ordered for bit in bits[variable]]
 
 
