@@ -36,6 +36,11 @@ COMMANDS = (
     (["simulate", "specs/beer.spec"], 1.5),
 )
 
+#: the runs' environment. Without PYTHONDONTWRITEBYTECODE (some shells and sandboxes set it) the warm-up
+#: writes the bytecode a user's first run writes; with it, every run would compile semplan's modules again
+#: (0.03-0.05 s of each command here)
+RUN_ENV = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}, "PYTHONHASHSEED": "0"}
+
 #: how a process starts the command line from a given source folder (the console script does the same)
 LAUNCH = "import sys; sys.path.insert(0, sys.argv.pop(1)); from semplan.cli import main; main()"
 
@@ -54,10 +59,7 @@ def wall_seconds_of(command: list[str], cpu: list[float] | None = None) -> float
     """
     before = _children_cpu()
     start = time.perf_counter()
-    done = subprocess.run(
-        command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        env={**os.environ, "PYTHONHASHSEED": "0"},
-    )
+    done = subprocess.run(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=RUN_ENV)
     elapsed = time.perf_counter() - start
     if done.returncode not in (0, 1):
         raise SystemExit(f"{' '.join(command)} exited {done.returncode}")
