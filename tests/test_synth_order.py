@@ -87,7 +87,7 @@ def test_a_kept_frozen_game_never_counts_its_work_again(monkeypatch):
 def test_a_frozen_start_past_its_work_starts_over_as_before(monkeypatch):
     no_work_allowed(monkeypatch)
     solver = Solver(parse_slugsin(arbiter_text(4)))
-    assert solver.start == "started over"
+    assert (solver.start, solver.start_reason) == ("started over", "work budget")
     assert [v for v in sorted(solver.game.bdd.vars, key=solver.game.bdd.level_of_var) if "'" not in v][:2] == ["r0", "r1"]
     assert solver.solve(strategy=False).realizable
 
@@ -99,7 +99,7 @@ def test_an_order_that_suits_the_rules_is_kept_past_the_probe(monkeypatch):
     monkeypatch.setattr(encoding, "PROBE_LOOKUPS", -1)
     solver = Solver(parse_slugsin(arbiter_text(4)))
     result = solver.solve(strategy=False)
-    assert result.realizable and result.stats["start"] == "frozen"
+    assert result.realizable and result.stats["start"] == "frozen" and result.stats["start_reason"] is None
 
 
 def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
@@ -115,6 +115,7 @@ def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
     assert sorted(game.bdd.vars, key=game.bdd.level_of_var)[:2] == ["x0", "x0'"]  # the probe sifted a copy only
     result = Solver(spec).solve(strategy=False)
     assert result.realizable and result.stats["start"] == "started over"
+    assert result.stats["start_reason"] == "order misfits the rules"
 
 
 def test_the_trials_work_is_the_same_count_on_every_run():
@@ -152,7 +153,7 @@ def test_a_frozen_start_that_outgrows_its_memory_starts_over_sifting(monkeypatch
     assert solver.start == "started over"
     assert solver.game.reordering and not solver.game.on_trial
     result = solver.solve(strategy=False)
-    assert result.realizable and result.stats["start"] == "started over"
+    assert result.realizable and (result.stats["start"], result.stats["start_reason"]) == ("started over", "memory cap")
 
 
 def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):

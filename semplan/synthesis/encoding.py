@@ -95,6 +95,8 @@ PROBE_LOOKUPS = 1_000_000
 MISFIT_SHRINK = 2.0
 #: CPU seconds between two reads of the work count (a read walks CUDD's tables: about a millisecond)
 READ_INTERVAL_SECONDS = 0.05
+#: why a frozen start was abandoned, as ``stats["start_reason"]`` says it (module doc)
+START_REASONS = ("memory cap", "order misfits the rules", "work budget")
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
 
@@ -106,12 +108,14 @@ def primed(name: str) -> str:
 class FrozenStartAbandoned(Exception):
     """A frozen start on trial outgrew its memory cap or its work, or its order misfits (module doc): start over.
 
-    ``order`` is the order to start over in when the probe found one (the bits
-    as one sifting pass left the rules), else None (``declared_order``).
+    ``reason`` is one of ``START_REASONS``; ``order`` is the order to start
+    over in when the probe found one (the bits as one sifting pass left the
+    rules), else None (``declared_order``).
     """
 
-    def __init__(self, order: list[str] | None = None):
-        super().__init__()
+    def __init__(self, reason: str, order: list[str] | None = None):
+        super().__init__(reason)
+        self.reason = reason
         self.order = order
 
 
@@ -205,10 +209,10 @@ class SymbolicGame:
                 return  # still encoding: the probe looks at the rules once they are all built
             better = self._better_order()
             if better is not None:
-                raise FrozenStartAbandoned(better)
+                raise FrozenStartAbandoned("order misfits the rules", better)
             self._work_budget = FROZEN_LOOKUPS
             return
-        raise FrozenStartAbandoned()
+        raise FrozenStartAbandoned("work budget")
 
     def cudd_statistic(self, key: str) -> float:
         """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD."""
@@ -265,7 +269,7 @@ class SymbolicGame:
         except ValueError as error:
             if not (self.on_trial and _NO_NODE in str(error)):
                 raise
-            raise FrozenStartAbandoned() from None
+            raise FrozenStartAbandoned("memory cap") from None
 
     def prime(self, u):
         return self.bdd.let(self.prime_map, u)

@@ -58,14 +58,16 @@ class Solver:
         self.reorder = reorder
         #: "frozen", or "started over" when the frozen start was abandoned (encoding.py)
         self.start = "frozen"
-        order = None
+        #: why it was abandoned (one of encoding.START_REASONS), None while it is not
+        self.start_reason: str | None = None
+        abandoned = None
         try:
             self.game = SymbolicGame(self.boolean_spec, reorder=reorder)
         except FrozenStartAbandoned as e:
             self.game = None
-            order = e.order
-        if self.game is None:  # past the handler, so no frame of the failed encoding keeps a BDD alive
-            self._start_over(order)
+            abandoned = (e.reason, e.order)  # not the exception: its traceback holds the failed frames
+        if abandoned is not None:  # past the handler, so no frame of the failed encoding keeps a BDD alive
+            self._start_over(*abandoned)
         self.stats: dict = {
             "backend": BACKEND,
             "variables": len(spec.variables),
@@ -75,12 +77,13 @@ class Solver:
             "encode_seconds": time.perf_counter() - started,
         }
 
-    def _start_over(self, order: list[str] | None = None) -> None:
+    def _start_over(self, reason: str, order: list[str] | None) -> None:
         """Build the game again as before the frozen start (encoding.py), the abandoned manager with nothing left in it."""
         started = time.perf_counter()
         self.game = None
         self.fixpoints = None
         self.start = "started over"
+        self.start_reason = reason
         self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False, start_order=order)
         if hasattr(self, "stats"):  # abandoned in the fixpoint: the new encoding is encoding time too
             self.stats["encode_seconds"] += time.perf_counter() - started
@@ -122,16 +125,15 @@ class Solver:
 
     def _winning_of(self, selection, record: bool, stop_early: bool) -> FixpointResult:
         """The fixpoint of the clauses in ``selection``; a frozen start abandoned on the way starts over (encoding.py)."""
-        abandoned = False
+        abandoned = None
         try:
             with self.game.abandoned_when_outgrown():
                 self.game.set_parts(selection)
                 result = self._fixpoint(record, stop_early)
         except FrozenStartAbandoned as e:
-            abandoned = True
-            order = e.order
-        if abandoned:  # past the handler, so no frame of the failed work keeps a BDD alive
-            self._start_over(order)
+            abandoned = (e.reason, e.order)
+        if abandoned is not None:  # past the handler, so no frame of the failed work keeps a BDD alive
+            self._start_over(*abandoned)
             self.game.set_parts(selection)
             result = self._fixpoint(record, stop_early)
         self.game.end_trial()
@@ -153,6 +155,7 @@ class Solver:
         stats["iterations"] = fixpoint.iterations
         stats["stopped_early"] = not fixpoint.complete
         stats["start"] = self.start
+        stats["start_reason"] = self.start_reason
         result = SynthesisResult(realizable, self.semantics, stats=stats)
         if (realizable and strategy) or (not realizable and counterstrategy):
             self.game.set_reordering(self.game.reorder_wanted)  # CUDD's sifting for what is built from here

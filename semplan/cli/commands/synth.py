@@ -55,6 +55,8 @@ def _timing_table(stats: dict) -> Table:
         if key in stats:
             table.add_row(words, f"{stats[key]:.3f} s")
     table.add_row("variables / bits", f"{stats['variables']} / {stats['bits']}")
+    if stats.get("start_reason"):  # docs/synthesis.md, "the frozen start"
+        table.add_row("variable order", f"started over: {stats['start_reason']}")
     table.add_row("winning set (BDD nodes)", str(stats["winning_nodes"]))
     table.add_row("system safety (BDD nodes)", str(stats["sys_trans_nodes"]))
     if "states" in stats:
