@@ -118,6 +118,48 @@ def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
     assert result.stats["start_reason"] == "order misfits the rules"
 
 
+def probe_of(game: SymbolicGame) -> SymbolicGame:
+    """The game's rules built again in a scratch manager, in the game's order, as the order probe builds them."""
+    from semplan.synthesis import encoding
+
+    scratch = encoding._bdd_module.BDD()
+    for name in sorted(game.bdd.vars, key=game.bdd.level_of_var):
+        scratch.declare(name)
+    return SymbolicGame(game.spec, reorder=False, bdd=scratch)
+
+
+def test_the_probe_replays_the_trials_fixpoint_steps_and_compares_their_work():
+    from semplan.synthesis import encoding
+    from semplan.synthesis.fixpoints import Fixpoints
+
+    if encoding.BACKEND != "cudd":
+        return
+    game = SymbolicGame(parse_slugsin(arbiter_text(5)))
+    Fixpoints(game).z_fixpoint(record=False)
+    steps, work = game.fixpoint_steps, game._work() - game._fixpoint_start_work
+    assert steps > 2 and work > 0
+    probe = probe_of(game)
+    assert game._replay_cheaper(probe, steps, work + 1e9)  # the same steps, in far less than that
+    assert probe.fixpoint_steps == steps  # stopped where the trial was, before doing that step
+    assert not game._replay_cheaper(probe_of(game), steps, 0.0)  # no order does them in no work
+
+
+def test_rules_that_misfit_start_over_only_where_the_replay_is_cheaper(monkeypatch):
+    from semplan.synthesis import encoding
+
+    if encoding.BACKEND != "cudd":
+        return
+    game = SymbolicGame(parse_slugsin(blowup_text(8)))  # rules 2^8 nodes here, 3 * 8 sifted
+    assert game._better_order() is not None  # no fixpoint work yet: the rules alone decide
+    game.fixpoint_steps, game._fixpoint_start_work = 7, game._work() - 1000.0  # as if 7 steps had done 1000 lookups
+    asked = []
+    for verdict in (False, True):
+        monkeypatch.setattr(SymbolicGame, "_replay_cheaper",
+                            lambda self, probe, steps, work, verdict=verdict: asked.append((steps, work)) or verdict)
+        assert (game._better_order() is not None) == verdict
+    assert [steps for steps, _ in asked] == [7, 7] and all(work >= 1000.0 for _, work in asked)
+
+
 def test_the_trials_work_is_the_same_count_on_every_run():
     """The count the trial is judged by is CUDD's own, not the clock: two runs of one spec agree on it."""
     from semplan.synthesis import encoding

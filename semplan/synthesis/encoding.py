@@ -20,12 +20,13 @@ slugsin file in its own order, sifting from the first conjunction):
   the fixpoint (Cinderella-Stepmother's rules take gigabytes in the
   structural order; those of AMBA n>=5, evasion 48x48 and factory assembly
   7x5 outgrow the encoding's cap too);
-* the trial's work passes ``PROBE_LOOKUPS`` and one sifting pass, tried on
+* the trial's work passes ``PROBE_LOOKUPS``, one sifting pass, tried on
   the rules built again in a scratch manager, makes them more than
-  ``MISFIT_SHRINK`` times smaller
-  (the order does not suit the rules, and the fixpoint would pay for it):
-  the solver starts over in the order that pass found, sifting on after the
-  encoding;
+  ``MISFIT_SHRINK`` times smaller (the order does not suit the rules), and
+  the fixpoint steps the trial has taken so far, replayed in the scratch
+  manager, take fewer lookups there (the fixpoint would pay for the order
+  too; evasion's rules misfit, its fixpoint does not): the solver starts
+  over in the order that pass found, sifting on after the encoding;
 * its work passes ``FROZEN_LOOKUPS`` before the first fixpoint is done.
 
 Work is counted in CUDD's computed-table lookups, which CUDD keeps itself:
@@ -119,6 +120,14 @@ class FrozenStartAbandoned(Exception):
         self.order = order
 
 
+class _ReplayOver(Exception):
+    """A probe's replay reached the trial's step or outgrew the trial's work (``SymbolicGame._replay_cheaper``)."""
+
+    def __init__(self, cheaper: bool):
+        super().__init__()
+        self.cheaper = cheaper
+
+
 class SymbolicGame:
     """The BDDs of a boolean GR(1) spec; ``spec`` must only contain boolean variables.
 
@@ -149,6 +158,13 @@ class SymbolicGame:
         #: the work the trial may do before its next test: the order probe first, then the end of the trial
         self._work_budget = PROBE_LOOKUPS
         self._next_read = 0.0
+        #: the fixpoints' steps so far (``fixpoint_step``), and the work count when the first one began
+        self.fixpoint_steps = 0
+        self._fixpoint_start_work = 0.0
+        #: in a probe's replay: the step to stop at and the work to stay under (``_replay_cheaper``)
+        self._replay_until: tuple[int, float] | None = None
+        #: the clauses the parts were last combined from (``set_parts``)
+        self.selection: Mapping[str, Iterable[int]] | None = None
         self._memory_before = None
         if self.on_trial and BACKEND == "cudd":
             self._memory_before = self.bdd.configure(max_memory=ENCODING_MEMORY_MB * 2**20)["max_memory"]
@@ -194,6 +210,23 @@ class SymbolicGame:
             self.bdd.configure(reordering=bool(on))
         self.reordering = bool(on)
 
+    def fixpoint_step(self) -> None:
+        """Called by the fixpoints before each iteration: counted for the probe's replay, then ``check_trial``."""
+        self.fixpoint_steps += 1
+        if self.fixpoint_steps == 1 and (self.on_trial or self._replay_until is not None):
+            self._fixpoint_start_work = self._work()
+        if self._replay_until is None:
+            self.check_trial()
+            return
+        steps, work = self._replay_until
+        if self.fixpoint_steps >= steps:
+            raise _ReplayOver(self._work() - self._fixpoint_start_work < work)
+        now = time.process_time()
+        if now >= self._next_read:
+            self._next_read = now + READ_INTERVAL_SECONDS
+            if self._work() - self._fixpoint_start_work >= work:
+                raise _ReplayOver(False)
+
     def check_trial(self) -> None:
         """Abandon a frozen start on trial past its work, or past the probe's when its order misfits (module doc)."""
         if not self.on_trial:
@@ -227,12 +260,14 @@ class SymbolicGame:
         return self.cudd_statistic("cache_lookups")
 
     def _better_order(self) -> list[str] | None:
-        """The order one sifting pass gives the rules when it makes them more than ``MISFIT_SHRINK`` times smaller.
+        """The order one sifting pass gives the rules, when it makes them more than ``MISFIT_SHRINK`` times
+        smaller and, once the trial's fixpoint has done work, does that work again in fewer lookups.
 
         Tried on the rules built again in a scratch manager, in the same order
         and with the same pairs grouped (building them again is cheaper than
         dd's node-by-node copy between managers), so the game's own order and
-        BDDs stay as they are. None when the structural order suits the rules.
+        BDDs stay as they are. None when the structural order suits the rules,
+        or suits the fixpoint although the rules are smaller in the other.
         """
         scratch = _bdd_module.BDD()
         for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
@@ -242,10 +277,41 @@ class SymbolicGame:
         before = sum(u.dag_size for u in rules)
         _bdd_module.reorder(scratch)
         after = sum(u.dag_size for u in rules)
-        del rules, probe
+        del rules
         if before <= MISFIT_SHRINK * after:
             return None
-        return [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
+        order = [v for v in sorted(scratch.vars, key=scratch.level_of_var) if not v.endswith(PRIME)]
+        trial_work = self._work() - self._fixpoint_start_work if self.fixpoint_steps else 0.0
+        if trial_work > 0 and not self._replay_cheaper(probe, self.fixpoint_steps, trial_work):
+            return None
+        return order
+
+    def _replay_cheaper(self, probe: "SymbolicGame", steps: int, work: float) -> bool:
+        """Whether ``probe`` does the first ``steps`` fixpoint steps of this game in less than ``work`` lookups.
+
+        The fixpoints take the same steps in every variable order (each BDD is
+        the same function in all of them), so the trial's steps so far, done
+        again in the probe's order, are the same computation: the replay
+        compares the two orders on the work the fixpoint actually does, which
+        the rules' sizes do not tell (evasion's rules are 28x smaller sifted,
+        yet its fixpoint does 4.6x the work in that order). The probe's
+        manager is capped as a frozen start is; outgrowing it is no cheaper.
+        """
+        from semplan.synthesis.fixpoints import Fixpoints  # fixpoints.py imports this module
+
+        if BACKEND == "cudd":
+            probe.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)
+        probe.set_parts(self.selection)
+        probe._replay_until = (steps, work)
+        try:
+            Fixpoints(probe).z_fixpoint(record=False)
+        except _ReplayOver as over:
+            return over.cheaper
+        except ValueError as error:
+            if _NO_NODE not in str(error):
+                raise
+            return False
+        return True  # the whole fixpoint, in less work than the trial's steps so far
 
     def end_trial(self) -> None:
         """Keep this game as it is (its first fixpoint is done): no cap, no abandoning."""
@@ -348,6 +414,7 @@ class SymbolicGame:
         part whose clauses are those of the last call keeps its conjunction.
         """
         bdd = self.bdd
+        self.selection = selection
 
         def chosen(part: str) -> list:
             bdds = self.clause_bdds[part]

@@ -131,7 +131,7 @@ class Fixpoints:
         x = start
         while True:
             self.iterations["x"] += 1
-            game.check_trial()
+            game.fixpoint_step()
             if self._env_reads_outputs:
                 new = self.cpre(reach_trans | (~game.env_live[i] & game.prime(x)))
             else:
@@ -179,7 +179,7 @@ class Fixpoints:
         rank = 0
         while True:
             self.iterations["y"] += 1
-            game.check_trial()
+            game.fixpoint_step()
             xs = []
             new_y = y
             if self._env_reads_outputs:
@@ -251,7 +251,7 @@ class Fixpoints:
         game = self.game
         ranks = [self.bdd.false]
         while True:
-            game.check_trial()
+            game.fixpoint_step()
             new = self.epre(stay_trans & (game.env_live[i] | game.prime(ranks[-1])))
             if new == ranks[-1]:
                 return ranks
