@@ -96,8 +96,6 @@ PROBE_LOOKUPS = 1_000_000
 MISFIT_SHRINK = 2.0
 #: CPU seconds between two reads of the work count (a read walks CUDD's tables: about a millisecond)
 READ_INTERVAL_SECONDS = 0.05
-#: why a frozen start was abandoned, as ``stats["start_reason"]`` says it (module doc)
-START_REASONS = ("memory cap", "order misfits the rules", "work budget")
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
 
@@ -109,7 +107,8 @@ def primed(name: str) -> str:
 class FrozenStartAbandoned(Exception):
     """A frozen start on trial outgrew its memory cap or its work, or its order misfits (module doc): start over.
 
-    ``reason`` is one of ``START_REASONS``; ``order`` is the order to start
+    ``reason`` is what ``stats["start_reason"]`` says: "memory cap", "order
+    misfits the rules" or "work budget"; ``order`` is the order to start
     over in when the probe found one (the bits as one sifting pass left the
     rules), else None (``declared_order``).
     """
@@ -221,20 +220,21 @@ class SymbolicGame:
         steps, work = self._replay_until
         if self.fixpoint_steps >= steps:
             raise _ReplayOver(self._work() - self._fixpoint_start_work < work)
+        if self._read_due() and self._work() - self._fixpoint_start_work >= work:
+            raise _ReplayOver(False)
+
+    def _read_due(self) -> bool:
+        """Whether ``READ_INTERVAL_SECONDS`` of CPU have passed since the work count was last read (module doc)."""
         now = time.process_time()
-        if now >= self._next_read:
-            self._next_read = now + READ_INTERVAL_SECONDS
-            if self._work() - self._fixpoint_start_work >= work:
-                raise _ReplayOver(False)
+        if now < self._next_read:
+            return False
+        self._next_read = now + READ_INTERVAL_SECONDS
+        return True
 
     def check_trial(self) -> None:
         """Abandon a frozen start on trial past its work, or past the probe's when its order misfits (module doc)."""
-        if not self.on_trial:
+        if not self.on_trial or not self._read_due():
             return
-        now = time.process_time()
-        if now < self._next_read:
-            return
-        self._next_read = now + READ_INTERVAL_SECONDS
         if self._work() <= self._work_budget:
             return
         if self._work_budget < FROZEN_LOOKUPS:

@@ -58,7 +58,7 @@ class Solver:
         self.reorder = reorder
         #: "frozen", or "started over" when the frozen start was abandoned (encoding.py)
         self.start = "frozen"
-        #: why it was abandoned (one of encoding.START_REASONS), None while it is not
+        #: why it was abandoned (``FrozenStartAbandoned.reason``), None while it is not
         self.start_reason: str | None = None
         abandoned = None
         try:
