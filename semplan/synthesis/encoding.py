@@ -88,8 +88,10 @@ FROZEN_MEMORY_MB = 32
 #: the same while it builds the rules: in an order that suits them they are small (module doc)
 ENCODING_MEMORY_MB = 20
 #: the work (CUDD's computed-table lookups, see the module doc) a frozen start may do on trial: its
-#: encoding and first fixpoint; past it the trial is abandoned
-FROZEN_LOOKUPS = 12_000_000
+#: encoding and first fixpoint; past it the trial is abandoned. No benchmark file reaches it since the
+#: probe's replay (docs/synthesis.md, session 6): it bounds what a frozen order that neither the memory
+#: cap nor the probe catches can waste (here about 5-7 s of CPU)
+FROZEN_LOOKUPS = 24_000_000
 #: the work after which the trial checks whether its order suits the rules (``_better_order``)
 PROBE_LOOKUPS = 1_000_000
 #: the order misfits when one sifting pass makes the rules more than this many times smaller
