@@ -118,16 +118,6 @@ def test_an_order_that_misfits_the_rules_is_abandoned_at_the_probe(monkeypatch):
     assert result.stats["start_reason"] == "order misfits the rules"
 
 
-def probe_of(game: SymbolicGame) -> SymbolicGame:
-    """The game's rules built again in a scratch manager, in the game's order, as the order probe builds them."""
-    from semplan.synthesis import encoding
-
-    scratch = encoding._bdd_module.BDD()
-    for name in sorted(game.bdd.vars, key=game.bdd.level_of_var):
-        scratch.declare(name)
-    return SymbolicGame(game.spec, reorder=False, bdd=scratch)
-
-
 def test_the_probe_replays_the_trials_fixpoint_steps_and_compares_their_work():
     from semplan.synthesis import encoding
     from semplan.synthesis.fixpoints import Fixpoints
@@ -138,10 +128,10 @@ def test_the_probe_replays_the_trials_fixpoint_steps_and_compares_their_work():
     Fixpoints(game).z_fixpoint(record=False)
     steps, work = game.fixpoint_steps, game._work() - game._fixpoint_start_work
     assert steps > 2 and work > 0
-    probe = probe_of(game)
+    probe = game._rebuilt_in_scratch()
     assert game._replay_cheaper(probe, steps, work + 1e9)  # the same steps, in far less than that
     assert probe.fixpoint_steps == steps  # stopped where the trial was, before doing that step
-    assert not game._replay_cheaper(probe_of(game), steps, 0.0)  # no order does them in no work
+    assert not game._replay_cheaper(game._rebuilt_in_scratch(), steps, 0.0)  # no order does them in no work
 
 
 def test_rules_that_misfit_start_over_only_where_the_replay_is_cheaper(monkeypatch):

@@ -271,10 +271,8 @@ class SymbolicGame:
         BDDs stay as they are. None when the structural order suits the rules,
         or suits the fixpoint although the rules are smaller in the other.
         """
-        scratch = _bdd_module.BDD()
-        for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
-            scratch.declare(name)
-        probe = SymbolicGame(self.spec, reorder=False, bdd=scratch)
+        probe = self._rebuilt_in_scratch()
+        scratch = probe.bdd
         rules = [probe.env_trans, probe.sys_trans, *probe.env_live, *probe.sys_live]
         before = sum(u.dag_size for u in rules)
         _bdd_module.reorder(scratch)
@@ -287,6 +285,13 @@ class SymbolicGame:
         if trial_work > 0 and not self._replay_cheaper(probe, self.fixpoint_steps, trial_work):
             return None
         return order
+
+    def _rebuilt_in_scratch(self) -> "SymbolicGame":
+        """This game's spec built again in a new manager, in this game's order, reordering off."""
+        scratch = _bdd_module.BDD()
+        for name in sorted(self.bdd.vars, key=self.bdd.level_of_var):
+            scratch.declare(name)
+        return SymbolicGame(self.spec, reorder=False, bdd=scratch)
 
     def _replay_cheaper(self, probe: "SymbolicGame", steps: int, work: float) -> bool:
         """Whether ``probe`` does the first ``steps`` fixpoint steps of this game in less than ``work`` lookups.
