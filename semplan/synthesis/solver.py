@@ -56,9 +56,7 @@ class Solver:
         self.semantics = semantics
         self.boolean_spec, self.encoding = bitblast(spec)
         self.reorder = reorder
-        #: "frozen", or "started over" when the frozen start was abandoned (encoding.py)
-        self.start = "frozen"
-        #: why it was abandoned (``FrozenStartAbandoned.reason``), None while it is not
+        #: why the frozen start was abandoned (``FrozenStartAbandoned.reason``), None while it is not
         self.start_reason: str | None = None
         abandoned = None
         try:
@@ -82,11 +80,15 @@ class Solver:
         started = time.perf_counter()
         self.game = None
         self.fixpoints = None
-        self.start = "started over"
         self.start_reason = reason
         self.game = SymbolicGame(self.boolean_spec, reorder=self.reorder, frozen=False, start_order=order)
         if hasattr(self, "stats"):  # abandoned in the fixpoint: the new encoding is encoding time too
             self.stats["encode_seconds"] += time.perf_counter() - started
+
+    @property
+    def start(self) -> str:
+        """Either "frozen", or "started over" when the frozen start was abandoned (encoding.py)."""
+        return "frozen" if self.start_reason is None else "started over"
 
     def _reorderings(self) -> int:
         return int(self.game.cudd_statistic("n_reorderings"))
