@@ -152,10 +152,8 @@ class _Target:
 
     def write_through(self, data: bytes) -> None:
         with self._open_through() as fd:
-            view = memoryview(data)
             try:
-                while view:
-                    view = view[os.write(fd, view):]
+                _write_all(fd, data)
             except OSError as exc:
                 raise SemplanError(f"cannot write {self.named}: {_reason(exc)}") from None
 
@@ -166,8 +164,8 @@ class _TempFiles:
     def __init__(self) -> None:
         self.paths: list[str] = []
 
-    def create(self, beside: Path) -> tuple[int, str]:
-        fd, tmp = tempfile.mkstemp(dir=beside.parent, prefix=f".{beside.name[:200]}.", suffix=".tmp")
+    def create(self, beside: Path, suffix: str = ".tmp") -> tuple[int, str]:
+        fd, tmp = tempfile.mkstemp(dir=beside.parent, prefix=f".{beside.name[:200]}.", suffix=suffix)
         self.paths.append(tmp)
         return fd, tmp
 
@@ -274,7 +272,7 @@ def rewrite_in_place(path: str | Path, content: str) -> None:
 
     A symlink is followed (the real file is rewritten, the link stays); mode and
     owner are kept; a file with several hard links is rewritten in its own
-    inode, so the links keep sharing it (not atomically: there is no other way).
+    inode (:func:`_rewrite_linked`), so the links keep sharing it.
     """
     real = Path(path).resolve()
     try:
@@ -283,12 +281,7 @@ def rewrite_in_place(path: str | Path, content: str) -> None:
         raise SemplanError(f"cannot write {path}: {_reason(exc)}") from None
     data = _encoded(content)
     if info.st_nlink > 1:
-        try:
-            with open(real, "r+b") as fh:
-                fh.write(data)
-                fh.truncate()
-        except OSError as exc:
-            raise SemplanError(f"cannot write {path}: {_reason(exc)}") from None
+        _rewrite_linked(real, str(path), data)
         return
     temps = _TempFiles()
     with temps.guarded():
@@ -303,3 +296,75 @@ def rewrite_in_place(path: str | Path, content: str) -> None:
             os.replace(tmp, real)
         except OSError as exc:
             raise SemplanError(f"cannot write {path}: {_reason(exc)}") from None
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+#: the signals that would stop a process half-way through rewriting an inode; held back until it is whole again
+_HELD_SIGNALS = {signal.SIGINT, *_FATAL_SIGNALS}
+
+
+def _rewrite_linked(real: Path, named: str, data: bytes) -> None:
+    """Write ``data`` into the inode of a hard-linked file, which has the old text or the new, never part of one.
+
+    Renaming a new file over one name would cut it off from its other links,
+    so the inode is overwritten, and an overwrite can fail half-way (a full
+    disk, a quota, an I/O error). Before it, the old text goes to a backup
+    beside the file and is synced, proving there is room for it; if the
+    overwrite then fails, the old text is written back from memory: it fits in
+    the blocks the file already had, so restoring needs no space the overwrite
+    could not get. Only if that fails too is the backup kept, and the message
+    names it. Ctrl-C, SIGTERM, SIGHUP and SIGQUIT are held back until the file
+    is whole; after a SIGKILL or a crash mid-write the backup is still beside
+    it (``.NAME.*.bak``). No full disk leaves a cut-off file.
+    """
+    temps = _TempFiles()
+    with temps.guarded():
+        try:
+            target = os.open(real, os.O_RDWR | getattr(os, "O_CLOEXEC", 0))
+        except OSError as exc:
+            raise SemplanError(f"cannot write {named}: {_reason(exc)}") from None
+        try:
+            old = _read_all(target)
+            try:
+                fd, backup = temps.create(real, suffix=".bak")
+                try:
+                    _write_all(fd, old)
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+            except OSError as exc:
+                raise SemplanError(f"cannot write {named}: {_reason(exc)} (the file is unchanged)") from None
+            held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+            try:
+                _overwrite(target, data)
+            except OSError as exc:
+                try:
+                    _overwrite(target, old)
+                except OSError:
+                    temps.paths.remove(backup)  # the one copy of the old text left: keep it
+                    raise SemplanError(f"cannot write {named}: {_reason(exc)}; restoring it failed too,"
+                                       f" its previous text is in {backup}") from None
+                raise SemplanError(f"cannot write {named}: {_reason(exc)} (the file is unchanged)") from None
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        finally:
+            os.close(target)
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while chunk := os.read(fd, 1 << 16):
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _overwrite(fd: int, data: bytes) -> None:
+    os.lseek(fd, 0, os.SEEK_SET)
+    _write_all(fd, data)
+    os.ftruncate(fd, len(data))
+    os.fsync(fd)
