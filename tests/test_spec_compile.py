@@ -125,6 +125,42 @@ def test_start_and_initially_split_by_owner_and_override_the_door_default():
     assert clauses(spec, "sys_init", text) == [Not(Var("m"))]
 
 
+#: the shipped house: bedroom_door starts closed, bathroom_door open; the robot starts in the bedroom
+HOUSE_MAP = f'map "{Path(__file__).resolve().parents[1] / "maps" / "house.yaml"}"\n'
+#: realizable only from the house's start: the robot is in the bedroom, so bedroom_door must not start open
+DOORS_STAY_SHUT = HOUSE_MAP + """\
+assume never (bedroom_door is open and bathroom_door is open)
+assume if bedroom_door is closed then next bedroom_door is closed
+never bedroom_door is open unless in kitchen
+visit bedroom
+"""
+
+
+def test_an_assumption_about_a_door_keeps_the_maps_initial_state():
+    from semplan.synthesis.solver import check_realizable
+
+    spec = compile_text(DOORS_STAY_SHUT)
+    env_init = {c.text: c.formula for c in spec.env_init}
+    assert env_init["initially bedroom_door is closed (from the map)"] == Not(Var("bedroom_door_open"))
+    assert env_init["initially bathroom_door is open (from the map)"] == Var("bathroom_door_open")
+    assert env_init["assume never (bedroom_door is open and bathroom_door is open)"] == Not(
+        conj([Var("bedroom_door_open"), Var("bathroom_door_open")])
+    )
+    # from the house's start the door stays shut; were the doors' starts free (as the assumption alone
+    # allows), the environment would start with bedroom_door open while the robot is in the bedroom
+    assert check_realizable(spec).realizable
+
+
+def test_an_initially_rule_replaces_the_maps_initial_state():
+    from semplan.synthesis.solver import check_realizable
+
+    spec = compile_text(DOORS_STAY_SHUT + "initially bedroom_door is open and bathroom_door is closed\n")
+    texts = [c.text for c in spec.env_init]
+    assert texts.count("initially bedroom_door is open and bathroom_door is closed") == 2
+    assert not any(t.endswith("(from the map)") for t in texts)
+    assert not check_realizable(spec).realizable
+
+
 def test_keywords_are_case_insensitive_and_a_full_stop_may_end_a_rule():
     spec = spec_of("The robot starts in b.\nAlways Not s Or m.\n")
     assert clauses(spec, "sys_init", "The robot starts in b") == [at("b")]

@@ -214,6 +214,8 @@ class _Compiler:
         #: set by _world_clauses: a user rule kept the robot out of a region the map lets it reach
         self._pruned_by_rules = False
         self._start_region: str | None = None
+        #: the doors, containers and placements an `initially` rule sets: only those lose the map's initial state
+        self._initially_set: set[str] = set()
         #: the inputs left out because no clause reads them: name, role and why
         self.left_out: list[dict] = []
 
@@ -1059,7 +1061,11 @@ class _Compiler:
                     primed[1],
                     "move it into a rule: if ... then next ...",
                 )
-            self._add("env_init" if self._only_env(leaves) else "sys_init", formula, rule.span, text)
+            if self._only_env(leaves):
+                self._initially_set |= {n for n, _ in leaves if self.variables[n].role in ("openable", "placement")}
+                self._add("env_init", formula, rule.span, text)
+            else:
+                self._add("sys_init", formula, rule.span, text)
 
     def _only_env(self, leaves: set[tuple[str, bool]]) -> bool:
         return bool(leaves) and all(self.variables[n].owner == "env" for n, _ in leaves)
@@ -1226,16 +1232,13 @@ class _Compiler:
             self.left_out.append({"name": name, "role": variable.role, "why": why})
 
     def _initial_world_inputs(self) -> list[Clause]:
-        """The initial states of the doors, containers and placements the map gives, unless the spec sets them."""
+        """The initial states of the doors, containers and placements the map gives, unless an `initially` rule
+        sets them; an assumption invariant that mentions one (its initial half is env_init too) keeps the map's."""
         world = self.world
-        set_by_spec = {
-            n for clause in self.parts["env_init"] for n, _ in variables_of(clause.formula)
-            if self.variables[n].role in ("openable", "placement")
-        }
         source = "the map" if world.map_path else "its declaration"
         clauses = []
         for variable in self.variables.values():
-            if variable.name in set_by_spec or variable.role not in ("openable", "placement"):
+            if variable.name in self._initially_set or variable.role not in ("openable", "placement"):
                 continue
             thing, _, place = variable.target.partition(" in ")
             if variable.role == "openable":
