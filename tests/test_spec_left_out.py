@@ -79,6 +79,16 @@ def test_an_assumption_the_environment_cannot_always_keep_keeps_its_input():
     assert synthesize(spec, counterstrategy=False).realizable
 
 
+def test_an_assumption_the_maps_start_breaks_keeps_its_input():
+    # the map has fridge_door closed: with the assumption that it is open the initial assumptions
+    # contradict each other, so the spec holds only vacuously, and leaving the door out would hide that
+    spec = compile_text('map "../maps/house.yaml"\nassume fridge_door is open\nvisit kitchen\n',
+                        str(ROOT / "specs" / "t.spec"))
+    assert "fridge_door_open" in [v.name for v in spec.inputs]
+    assert {c.text for c in spec.env_init} >= {"initially fridge_door is closed (from the map)",
+                                                 "assume fridge_door is open"}
+
+
 def test_check_syntax_lists_what_was_left_out(tmp_path):
     runner = CliRunner()
     patrol = str(ROOT / "specs" / "patrol.spec")

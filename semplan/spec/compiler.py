@@ -1215,7 +1215,8 @@ class _Compiler:
                 continue
             own = assumed.get(name, [])
             if own:
-                init = [c.formula for part, c in own if part == "env_init"]
+                from_map = self._map_initial(variable)
+                init = [c.formula for part, c in own if part == "env_init"] + ([from_map.formula] if from_map else [])
                 safety = [c.formula for part, c in own if part == "env_safety"]
                 if not always_satisfiable(init, safety, name, domains, order):
                     continue
@@ -1232,24 +1233,24 @@ class _Compiler:
             self.left_out.append({"name": name, "role": variable.role, "why": why})
 
     def _initial_world_inputs(self) -> list[Clause]:
-        """The initial states of the doors, containers and placements the map gives, unless an `initially` rule
-        sets them; an assumption invariant that mentions one (its initial half is env_init too) keeps the map's."""
+        """The initial states of the doors, containers and placements the map gives (see :meth:`_map_initial`)."""
+        return [c for c in map(self._map_initial, self.variables.values()) if c is not None]
+
+    def _map_initial(self, variable: Variable) -> Clause | None:
+        """The map's initial state of a door, container or placement, unless an `initially` rule sets it; an
+        assumption invariant that mentions it (its initial half is env_init too) keeps the map's beside it."""
+        if variable.name in self._initially_set or variable.role not in ("openable", "placement"):
+            return None
         world = self.world
         source = "the map" if world.map_path else "its declaration"
-        clauses = []
-        for variable in self.variables.values():
-            if variable.name in self._initially_set or variable.role not in ("openable", "placement"):
-                continue
-            thing, _, place = variable.target.partition(" in ")
-            if variable.role == "openable":
-                holds = world.openables[thing]
-                text = f"initially {thing} is {'open' if holds else 'closed'} (from {source})"
-            else:
-                holds = world.lies_in(thing, place)
-                text = f"initially {thing} is {'' if holds else 'not '}in {place} (from {source})"
-            initial = Var(variable.name) if holds else Not(Var(variable.name))
-            clauses.append(Clause(initial, world.origins.get(thing), text))
-        return clauses
+        thing, _, place = variable.target.partition(" in ")
+        if variable.role == "openable":
+            holds = world.openables[thing]
+            text = f"initially {thing} is {'open' if holds else 'closed'} (from {source})"
+        else:
+            holds = world.lies_in(thing, place)
+            text = f"initially {thing} is {'' if holds else 'not '}in {place} (from {source})"
+        return Clause(Var(variable.name) if holds else Not(Var(variable.name)), world.origins.get(thing), text)
 
     # ---- driver
 
