@@ -41,23 +41,97 @@ _KIND_NAMES = {
 
 #: deeper nesting than any map or scenario needs; PyYAML's composer recurses once per level
 MAX_DEPTH = 100
+#: values that aliases may add to a document beyond those written out in it (or as many as are
+#: written, if that is more): every reader walks the tree as if it were written out, so nested
+#: aliases (an "alias bomb": nine lists of nine aliases is 9**9 values in 300 bytes) are refused here
+MAX_REPEATED_VALUES = 10_000
 
 
-def _too_deep(root: Node | None) -> Node | None:
-    """A collection at depth :data:`MAX_DEPTH` that holds another one, or None; iterative, as the walkers recurse."""
-    stack = [(root, 1)] if root is not None else []
-    while stack:
-        node, depth = stack.pop()
-        if isinstance(node, MappingNode):
-            children = [child for pair in node.value for child in pair]
-        elif isinstance(node, SequenceNode):
-            children = list(node.value)
-        else:
-            continue
-        if depth >= MAX_DEPTH and any(isinstance(c, (MappingNode, SequenceNode)) for c in children):
-            return node
-        stack.extend((child, depth + 1) for child in children)
-    return None
+def _children(node: Node) -> list[Node]:
+    if isinstance(node, MappingNode):
+        return [child for pair in node.value for child in pair]
+    if isinstance(node, SequenceNode):
+        return list(node.value)
+    return []
+
+
+class _Shape:
+    """The height and written-out size of every distinct node of a composed tree, each node visited once.
+
+    An alias is the very node its anchor names, so a walk that follows every
+    reference re-walks each alias (exponential in nested aliases); this one
+    visits each node once and adds up the sizes. ``visits`` counts the nodes
+    it looked at, so tests can bound the work without a timer.
+    """
+
+    def __init__(self, root: Node):
+        self.height: dict[int, int] = {}
+        self.size: dict[int, int] = {}
+        self.references: dict[int, int] = {}
+        self.nodes: dict[int, Node] = {}
+        self.recursive: Node | None = None
+        self.visits = 0
+        self._measure(root)
+
+    def _measure(self, root: Node) -> None:
+        """Post-order, iterative (the readers recurse, so this must not); a node still open when reached again is its own ancestor."""
+        open_nodes: set[int] = set()
+        stack: list[tuple[Node, bool]] = [(root, False)]
+        while stack:
+            node, closing = stack.pop()
+            key = id(node)
+            children = _children(node)
+            if closing:
+                open_nodes.discard(key)
+                self.height[key] = 1 + max((self.height[id(c)] for c in children), default=0)
+                self.size[key] = 1 + sum(self.size[id(c)] for c in children)
+                continue
+            self.visits += 1
+            if key in open_nodes:
+                self.recursive = node
+                return
+            if key in self.nodes:
+                continue
+            self.nodes[key] = node
+            if isinstance(node, ScalarNode):
+                self.height[key], self.size[key] = 0, 1
+                continue
+            open_nodes.add(key)
+            stack.append((node, True))
+            for child in children:
+                self.references[id(child)] = self.references.get(id(child), 0) + 1
+                stack.append((child, False))
+
+    def too_deep(self, root: Node) -> Node | None:
+        """A collection at depth :data:`MAX_DEPTH` that holds another one, or None."""
+        if self.height[id(root)] <= MAX_DEPTH:
+            return None
+        node = root
+        for _ in range(MAX_DEPTH - 1):
+            node = max(_children(node), key=lambda child: self.height[id(child)])
+        return node
+
+    def most_repeated(self) -> Node:
+        """The value that aliases repeat that is the largest written out (where the bomb's top anchor is)."""
+        shared = [key for key, count in self.references.items() if count > 1]
+        return self.nodes[max(shared, key=lambda key: self.size[key])]
+
+
+def _check_shape(src: "YamlSource", root: Node) -> None:
+    """Refuse a tree nested too deep, recursive through an alias, or grown by aliases far beyond its text."""
+    shape = _Shape(root)
+    if shape.recursive is not None:
+        raise src.error(shape.recursive, "invalid YAML: this value contains itself through an alias")
+    deep = shape.too_deep(root)
+    if deep is not None:
+        raise src.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
+    written, expanded = len(shape.nodes), shape.size[id(root)]
+    if expanded - written > max(MAX_REPEATED_VALUES, written):
+        raise src.error(shape.most_repeated(),
+                        f"invalid YAML: its aliases repeat values until the document holds {expanded:,} values, "
+                        f"{written:,} of them written out",
+                        hint=f"aliases may add at most {MAX_REPEATED_VALUES:,} values, or as many as the file "
+                             f"writes out; write the values out, or nest fewer aliases")
 
 
 class YamlSource:
@@ -94,9 +168,8 @@ class YamlSource:
             root = yaml.compose(self.text, Loader=_LOADER)
         except yaml.YAMLError:
             root = self._compose_slowly()
-        deep = _too_deep(root)
-        if deep is not None:
-            raise self.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
+        if root is not None:
+            _check_shape(self, root)
         return root
 
     def _compose_slowly(self) -> Node | None:
