@@ -83,8 +83,8 @@ def test_resume_runs_only_the_chunks_not_yet_in_the_file(client, job, reference,
     def interrupt(result):
         raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        run_campaign(client, job, RUNS, CHUNK, ResultStore({"key": job.key}, chunks, str(out)), on_chunk=interrupt)
+    with pytest.raises(KeyboardInterrupt), ResultStore({"key": job.key}, chunks, str(out)) as interrupted:
+        run_campaign(client, job, RUNS, CHUNK, interrupted, on_chunk=interrupt)
     store = ResultStore({"key": job.key}, chunks, str(out), resume=True)
     assert len(store.done) == 1
     run = run_campaign(client, job, RUNS, CHUNK, store)

@@ -186,6 +186,7 @@ def test_results_file_keeps_a_chunk_once_and_resumes_after_a_torn_write(tmp_path
     assert store.add(chunks[0], [_record(0), _record(1)])
     assert not store.add(chunks[0], [_record(0), _record(1)])  # computed twice: written once
     assert store.add(chunks[1], [_record(2, chunk=1), _record(3, chunk=1)])
+    store.close()
     with open(out, "a") as fh:  # a crash in the middle of chunk 2's write
         fh.write(json.dumps(_record(4, chunk=2)) + "\n" + '{"chunk": 2, "ru')
     with pytest.raises(SemplanError, match="already exists; pass --resume"):

@@ -4,17 +4,21 @@ The first line says which campaign the file belongs to; every other line is
 one run, tagged with its chunk. A chunk's lines go out in one write and are
 flushed to disk, so after a crash only the last chunk can be incomplete;
 ``--resume`` drops that torn tail and skips every complete chunk. A chunk that
-arrives a second time (Dask recomputed it) is not written again.
+arrives a second time (Dask recomputed it) is not written again. The file
+is locked (``flock``) from the moment it is opened until the campaign ends,
+so a second campaign on the same ``--out`` is refused instead of appending
+the same runs again.
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import json
 import os
-from pathlib import Path
 
 from semplan.campaign.runner import Chunk
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 
 FORMAT = "semplan-campaign-results"
 VERSION = 1
@@ -30,15 +34,30 @@ class ResultStore:
         self.records: list[dict] = []
         self.done: set[int] = set()
         self.duplicates = 0
+        self._file = None
         if path is None:
             return
-        target = Path(path)
-        if target.exists() and not resume:
-            raise SemplanError(f"{path} already exists; pass --resume to continue that campaign, or choose another --out")
-        if target.exists() and target.stat().st_size:
-            self._read_back(target)
-        else:
-            self._append([self.header()])
+        self._file = _locked(path, resume)
+        try:
+            if os.fstat(self._file.fileno()).st_size:
+                self._read_back()
+            else:
+                self._append([self.header()])
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        """Release the file (and its lock); the records stay in memory."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> "ResultStore":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     def header(self) -> dict:
         return {"format": FORMAT, "version": VERSION, "campaign": self.campaign}
@@ -59,16 +78,15 @@ class ResultStore:
     def _append(self, lines: list[dict]) -> None:
         text = "".join(json.dumps(line, sort_keys=True, allow_nan=False) + "\n" for line in lines)
         try:
-            with open(self.path, "a", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
+            self._file.write(text.encode("utf-8"))
+            self._file.flush()
+            os.fsync(self._file.fileno())
         except OSError as exc:
             raise SemplanError(f"cannot write {self.path}: {exc.strerror}") from None
 
-    def _read_back(self, target: Path) -> None:
+    def _read_back(self) -> None:
         """Load a file of an interrupted run of this same campaign; cut off a chunk it did not finish."""
-        raw = target.read_bytes()
+        raw = self._file.read()
         offset, good_end, line_no = 0, 0, 0
         pending: list[dict] = []
         for line in raw.splitlines(keepends=True):
@@ -98,8 +116,7 @@ class ResultStore:
                 pending = []
                 good_end = offset
         if good_end < len(raw):
-            with open(target, "r+b") as fh:
-                fh.truncate(good_end)
+            self._file.truncate(good_end)
 
     def _check_header(self, data) -> None:
         if not isinstance(data, dict) or data.get("format") != FORMAT:
@@ -110,3 +127,27 @@ class ResultStore:
             raise SemplanError(
                 f"{self.path} holds another campaign (it differs in {', '.join(differ)}); --resume continues only the same one"
             )
+
+
+def _locked(path: str, resume: bool):
+    """``path`` opened for appending and locked against every other campaign, or a SemplanError saying why not."""
+    try:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_APPEND | os.O_CLOEXEC, 0o666)
+        except FileExistsError:
+            if not resume:
+                raise SemplanError(f"{path} already exists; pass --resume to continue that campaign, or choose another --out") from None
+            fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CLOEXEC)
+    except OSError as exc:
+        raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+            raise SemplanError(Diagnostic(
+                f"{path} is being written by another campaign that is still running",
+                hint="wait for it to end (then --resume continues it), or give this one another --out",
+            )) from None
+        raise SemplanError(f"cannot lock {path}: {exc.strerror}") from None
+    return os.fdopen(fd, "r+b")

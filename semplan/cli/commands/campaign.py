@@ -98,12 +98,12 @@ def register(main: click.Group, check: click.Group) -> None:
             worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
         worst_dir = Path(worst_dir)
         _replaceable(worst_dir / controller.file_name, controller.mark)  # before the runs, not after
-        store = ResultStore(identity, chunks, out_path, resume)
-        if len(store.done) < len(chunks):
-            with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
-                result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
-        else:  # --resume of a finished campaign: only the report
-            result = CampaignRun(store, 0.0, 0, {}, 0.0)
+        with ResultStore(identity, chunks, out_path, resume) as store:  # --out stays locked until the runs are done
+            if len(store.done) < len(chunks):
+                with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
+                    result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
+            else:  # --resume of a finished campaign: only the report
+                result = CampaignRun(store, 0.0, 0, {}, 0.0)
         from semplan.campaign.summary import summarize
 
         summary = summarize(store.records, worst)
