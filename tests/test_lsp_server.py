@@ -46,10 +46,10 @@ visit bedroom
 class Client:
     """A minimal LSP client: one reader thread, messages in a queue, bounded waits."""
 
-    def __init__(self, cwd: Path):
+    def __init__(self, cwd: Path, stderr=subprocess.DEVNULL):
         self.process = subprocess.Popen(
             [sys.executable, "-m", "semplan", "lsp"],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, cwd=cwd,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=stderr, cwd=cwd,
         )
         self.messages: queue.Queue = queue.Queue()
         self.next_id = 0

@@ -34,7 +34,7 @@ from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import GR1Spec
 from semplan.lsp import analysis
 from semplan.lsp.background import RealizabilityChecks
-from semplan.lsp.transport import OVERSIZED, CappedStdin, UnreadableDocument, readable_file
+from semplan.lsp.transport import OVERSIZED, CappedStdin, ClientStdout, UnreadableDocument, readable_file
 
 logger = logging.getLogger(__name__)
 
@@ -92,17 +92,24 @@ class SemplanLanguageServer(LanguageServer):
         self.analysis_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="semplan-analysis")
         #: (uri, version, reread) -> the analysis of that text, running or done
         self.analyses: dict[tuple[str, int | None, bool], asyncio.Future] = {}
+        #: the process's exit code: 1 only after an exit notification without a shutdown request first,
+        #: as the protocol says; the end of stdin or a client gone is a normal end
+        self.exit_code = 0
+        self.shut_down = False
 
     def serve_stdio(self) -> None:
         """Serve on stdin/stdout until stdin closes or the client says exit; then stop everything at once."""
+        logging.getLogger("pygls.protocol.json_rpc").addFilter(_without_refusals)
         try:
-            self.start_io(stdin=CappedStdin(sys.stdin.buffer, on_close=self.checks.stop_all))
+            self.start_io(
+                stdin=CappedStdin(sys.stdin.buffer, on_close=self.checks.stop_all),
+                stdout=ClientStdout(sys.stdout.buffer, on_lost=self.checks.stop_all),
+            )
         finally:
             self.checks.stop_all()
-            sys.stdout.flush()
-            sys.stderr.flush()
+            sys.stderr.flush()  # stdout is flushed after every message (and closed at exit)
             # a running analysis thread would keep the interpreter alive until it ends; nobody waits for it
-            os._exit(0)
+            os._exit(self.exit_code)
 
     def document(self, uri: str) -> TextDocument:
         """The open buffer of ``uri``; an unopened one only when it is a regular file in the workspace
@@ -172,7 +179,8 @@ class SemplanLanguageServer(LanguageServer):
         state = self.documents.get(doc.uri)
         if state is not None and state.version == doc.version:
             return state
-        self.cancel_pending(doc.uri)  # the request wants the current text analysed now, not after the pause
+        # started now, not after the pause; a refresh waiting for the pause stays, to publish this
+        # analysis (editors such as eglot send a hover after every edit)
         current = self.analysis_of(doc)
         if len(doc.source) > WAIT_FOR_SMALL_BUFFERS:
             return state or DocumentState()
@@ -217,6 +225,12 @@ class SemplanLanguageServer(LanguageServer):
                 uri=doc.uri, version=doc.version, diagnostics=[to_lsp_diagnostic(doc, d) for d in diagnostics]
             )
         )
+
+
+def _without_refusals(record: logging.LogRecord) -> bool:
+    """Drop pygls' traceback for a request refused on purpose (JsonRpcInvalidParams: a URI the server
+    may not read, a buffer too large to format): the client has the reason in the error answer."""
+    return not (record.exc_info and isinstance(record.exc_info[1], JsonRpcInvalidParams))
 
 
 def _line_length(doc: TextDocument, line: int) -> int:
@@ -320,7 +334,12 @@ def build_server() -> SemplanLanguageServer:
 
     @server.feature(types.SHUTDOWN)
     def shutdown(ls: SemplanLanguageServer, params: None) -> None:
+        ls.shut_down = True
         ls.checks.stop_all()
+
+    @server.feature(types.EXIT)
+    def exit_(ls: SemplanLanguageServer, params: None) -> None:
+        ls.exit_code = 0 if ls.shut_down else 1
 
     @server.feature(types.TEXT_DOCUMENT_COMPLETION)
     async def completion(ls: SemplanLanguageServer, params: types.CompletionParams) -> types.CompletionList:

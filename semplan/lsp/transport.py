@@ -6,7 +6,8 @@ here hands pygls a body only up to MAX_MESSAGE_BYTES; in place of a longer one
 it hands over at once a notification the server answers with a JSON-RPC error,
 and drops the body's bytes in small chunks before it reads the next header (so
 the next message still starts where it should). At the end of stdin it calls ``on_close`` first, so running checks
-stop and the server exits instead of waiting for them.
+stop and the server exits instead of waiting for them. On the way out, answers to a client that
+has gone are dropped quietly.
 """
 
 from __future__ import annotations
@@ -61,6 +62,36 @@ class CappedStdin:
         return json.dumps({"jsonrpc": "2.0", "method": OVERSIZED, "params": {"bytes": size, "limit": self.limit}}).encode()
 
 
+class ClientStdout:
+    """The server's stdout for pygls' writer: once the client has gone (a broken pipe) or the stream
+    was closed (at ``exit``), answers are dropped instead of raised, since pygls would print a
+    traceback for each. The first broken pipe calls ``on_lost``; the end of stdin ends the server."""
+
+    def __init__(self, stream: BinaryIO, on_lost: Callable[[], None]):
+        self.stream = stream
+        self.on_lost = on_lost
+        self.gone = False
+
+    def write(self, data: bytes) -> None:
+        self._while_there(self.stream.write, data)
+
+    def flush(self) -> None:
+        self._while_there(self.stream.flush)
+
+    def close(self) -> None:
+        self._while_there(self.stream.close)  # the close flushes what a broken pipe left in the buffer
+        self.gone = True
+
+    def _while_there(self, operation: Callable, *args) -> None:
+        if self.gone:
+            return
+        try:
+            operation(*args)
+        except BrokenPipeError:
+            self.gone = True
+            self.on_lost()
+
+
 class UnreadableDocument(Exception):
     """A URI names no file the server may read; the message says why."""
 
@@ -86,10 +117,11 @@ def read_regular_file(path: str | Path) -> str:
         raise UnreadableDocument(f"{path}: no such file") from None
     except OSError as exc:
         raise UnreadableDocument(f"{path}: {exc.strerror}") from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):  # checked before fdopen, which refuses a directory with IsADirectoryError
+        os.close(fd)
+        raise UnreadableDocument(f"{path} is not a regular file")
     with os.fdopen(fd, "rb") as handle:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise UnreadableDocument(f"{path} is not a regular file")
         if info.st_size > MAX_FILE_BYTES:
             raise UnreadableDocument(f"{path} is {info.st_size} bytes, over the {MAX_FILE_BYTES}-byte limit for unopened files")
         data = handle.read(MAX_FILE_BYTES + 1)
