@@ -20,7 +20,7 @@ from semplan.campaign.faults import FaultModel, check_faults
 from semplan.campaign.generate import draw_scenario, run_seed, scenario_data, scenario_yaml
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, ROADMAP_K, CampaignJob, ChunkResult, plan_chunks, run_chunks
-from semplan.errors import SemplanError
+from semplan.errors import Diagnostic, SemplanError
 from semplan.execution import check_runnable, check_scenario, simulate
 from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
@@ -31,6 +31,10 @@ from semplan.world.model import Floorplan
 STEPS_PER_FAULT_FREE_STEP = 3
 #: the longest fault-free run tried when choosing the steps
 FAULT_FREE_LIMIT = 1000
+#: seconds a --scheduler has to answer and to offer a worker
+SCHEDULER_TIMEOUT = 10.0
+#: where every server of a local cluster listens (scheduler, workers, nannies, the dashboard): nobody else may reach them
+LOOPBACK = "127.0.0.1"
 
 
 def default_chunk_size(runs: int) -> int:
@@ -97,26 +101,83 @@ def prepare(spec, controller: ShippedController, floorplan: Floorplan, faults: F
 
 
 @contextmanager
-def dask_client(scheduler: str | None, workers: int | None):
-    """A client of the cluster at ``scheduler``, or of a local cluster of ``workers`` processes (default: the cores)."""
+def dask_client(scheduler: str | None, workers: int | None, timeout: float | None = None):
+    """A client of the cluster at ``scheduler``, or of a local cluster of ``workers`` processes (default: the cores).
+
+    ``scheduler`` must answer and have a worker within ``timeout`` seconds (default SCHEDULER_TIMEOUT), else
+    the cause is an input error: a campaign never waits on a cluster that cannot run it.
+    """
     from distributed import Client, LocalCluster
 
     if scheduler:
+        timeout = timeout or SCHEDULER_TIMEOUT
+        security = _answering_scheduler(scheduler, timeout)
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=timeout, security=security)
         except (OSError, TimeoutError) as exc:
             raise SemplanError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
         with client:
+            try:
+                client.wait_for_workers(1, timeout=timeout)
+            except TimeoutError:
+                raise SemplanError(Diagnostic(
+                    f"the Dask scheduler at {scheduler} has no workers (none joined within {timeout:g} s)",
+                    hint=f"start one with 'dask worker {scheduler}', or leave out --scheduler to run on this machine",
+                )) from None
             yield client
         return
-    # the scheduler's HTTP server (health, metrics) always listens: on a free port, not on 8787, which
-    # another local cluster may hold
+    # the scheduler's HTTP server (dashboard, health, metrics) always starts and has no authentication:
+    # on loopback only, and on a free port, not on 8787, which another local cluster may hold
     cluster = LocalCluster(
-        n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-        dashboard_address=":0", silence_logs=logging.ERROR,
+        n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True, host=LOOPBACK,
+        dashboard_address=f"{LOOPBACK}:0", silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as client:
         yield client
+
+
+def _answering_scheduler(address: str, timeout: float):
+    """The Dask security settings for ``address``, once a Dask server has spoken there; else why not, at once.
+
+    Dask's own client retries a refused connection until its timeout and then
+    says only "timed out", and waits for ever on a port that accepts and stays
+    silent; a Dask server sends its handshake first, so one byte within
+    ``timeout`` tells a scheduler from anything else.
+    """
+    import socket
+
+    from distributed.comm import parse_address, parse_host_port
+    from distributed.comm.registry import get_backend
+    from distributed.security import Security
+
+    try:
+        scheme, location = parse_address(address)
+        get_backend(scheme)
+        host, port = parse_host_port(location) if scheme in ("tcp", "tls") else (None, None)
+    except ValueError as exc:
+        raise SemplanError(Diagnostic(f"--scheduler {address}: {exc}", hint="e.g. tcp://host:8786")) from None
+    security = Security()
+    if host is None:  # another transport (ws, ucx): Dask's own client and timeout
+        return security
+    context = security.get_connection_args("client").get("ssl_context") if scheme == "tls" else None
+    if scheme == "tls" and context is None:
+        raise SemplanError(Diagnostic(
+            f"--scheduler {address}: a tls:// scheduler needs Dask's TLS settings, and none are configured",
+            hint="set distributed.comm.tls.ca-file, .client.cert and .client.key in the Dask configuration",
+        ))
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as raw:
+            with (context.wrap_socket(raw, server_hostname=host) if context else raw) as connection:
+                if not connection.recv(1):
+                    raise SemplanError(f"the server at {address} closed the connection without a word: not a Dask scheduler")
+    except TimeoutError:
+        raise SemplanError(Diagnostic(
+            f"the server at {address} did not answer within {timeout:g} s: something accepts connections there,"
+            " but it does not speak as a Dask scheduler", hint="check the host and the port of --scheduler",
+        )) from None
+    except OSError as exc:
+        raise SemplanError(f"cannot reach the Dask scheduler at {address}: {exc.strerror or exc}") from None
+    return security
 
 
 @dataclass

@@ -37,6 +37,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the roadmap and of every run's draw.")
     @click.option("--workers", type=click.IntRange(1, None), help="Local worker processes [default: the machine's cores].")
     @click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786) instead of a local cluster.")
+    @click.option("--dashboard", is_flag=True, help="Print the address of the cluster's Dask dashboard (a local cluster's is on 127.0.0.1).")
     @click.option("--out", "out_path", type=click.Path(dir_okay=False), help="Stream the run records to this JSON Lines file.")
     @click.option("--resume", is_flag=True, help="Continue the campaign in --out: skip the chunks it already holds.")
     @click.option("--report", "report_path", type=click.Path(dir_okay=False), help="Write a self-contained HTML report with plots.")
@@ -52,7 +53,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @strict_option
     @json_option
     @user_errors
-    def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, out_path, resume, report_path, worst,
+    def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, dashboard, out_path, resume, report_path, worst,
                  worst_dir, chunk_size, steps, sync, samples, reenter, strict, as_json):
         """Run the controller of SPEC in RUNS households drawn from a fault model.
 
@@ -101,6 +102,8 @@ def register(main: click.Group, check: click.Group) -> None:
         with ResultStore(identity, chunks, out_path, resume) as store:  # --out stays locked until the runs are done
             if len(store.done) < len(chunks):
                 with _progress(as_json, runs, len(store.records)) as advance, dask_client(scheduler, workers) as client:
+                    if dashboard:
+                        err_console.print(f"Dask dashboard: {client.dashboard_link}", markup=False)
                     result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
             else:  # --resume of a finished campaign: only the report
                 result = CampaignRun(store, 0.0, 0, {}, 0.0)
