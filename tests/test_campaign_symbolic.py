@@ -60,10 +60,26 @@ def test_the_symbolic_controller_runs_the_same_runs_as_the_explicit_one(beer, jo
     worker = WorkerContext.load(job)
     assert isinstance(worker.controller, RememberedSteps)
     explicit = WorkerContext(job, extract_explicit(synthesize(beer, counterstrategy=False).strategy), worker.roadmap)
+    compared = 0
     for _ in range(2):  # the second time round, every answer of the symbolic strategy is a remembered one
         for run in range(RUNS):
-            assert without_state_numbers(worker.trace(run)) == without_state_numbers(explicit.trace(run))
+            symbolic, machine = without_state_numbers(worker.trace(run)), without_state_numbers(explicit.trace(run))
+            apart = first_reentry_only_symbolic(symbolic, machine)
+            if apart is None:
+                assert symbolic == machine
+                compared += 1
+            else:  # the machine holds only the states its strategy reaches (docs/simulation.md, "Re-entry")
+                assert symbolic["steps"][:apart] == machine["steps"][:apart]
+    assert compared >= RUNS, "too few runs were compared whole"
     assert worker.controller._answers, "no answer was remembered"
+
+
+def first_reentry_only_symbolic(symbolic: dict, machine: dict) -> int | None:
+    """The first step where the symbolic strategy re-entered a state the explicit machine does not hold, or None."""
+    for a, b in zip(symbolic["steps"], machine["steps"]):
+        if a["reentry"] and a["reentry"]["state"] is not None and b["reentry"] and b["reentry"]["state"] is None:
+            return a["step"]
+    return None
 
 
 def test_a_run_from_the_ctrl_file_replays_exactly_after_other_runs_on_the_worker(job, tmp_path):

@@ -54,7 +54,7 @@ def walk(strategy, steps: int, seed: int) -> list[tuple]:
 def test_ctrl_round_trip_runs_the_same(path):
     spec, strategy = strategy_of(path)
     document = json.loads(controller_text(strategy))
-    assert document["format"] == "semplan-symbolic-controller" and document["version"] == 2
+    assert document["format"] == "semplan-symbolic-controller" and document["version"] == 3
     assert len(document["spec_sha256"]) == 64
     loaded = parse_controller(document, spec)
     assert walk(loaded, 25, seed=7) == walk(strategy, 25, seed=7)

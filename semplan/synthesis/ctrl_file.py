@@ -33,8 +33,9 @@ from semplan.synthesis.controller import check_same_variables, machine_header, r
 from semplan.synthesis.encoding import _bdd_module, primed
 
 FORMAT = "semplan-symbolic-controller"
-#: 2 added the winning region, which a run needs to re-enter the strategy after a failed move
-VERSION = 2
+#: 2 added the winning region, which a run needs to re-enter the strategy after a failed move;
+#: 3 has the eager relations and, per goal and assumption, the (state, input) pairs that wait on it
+VERSION = 3
 #: the BDDs a controller file holds besides the per-goal relations and goals
 SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial", "winning")
 #: CUDD keeps each bit next to its copy under reordering when they are grouped
@@ -82,6 +83,7 @@ def spec_digest(spec: GR1Spec) -> str:
 def _roots(strategy) -> dict[str, object]:
     roots = {f"relation/{j}": u for j, u in enumerate(strategy.relations)}
     roots.update({f"goal/{k}": u for k, u in enumerate(strategy.goals)})
+    roots.update({f"wait/{j}/{i}": u for j, waits in enumerate(strategy.waits) for i, u in enumerate(waits)})
     roots.update(env_allows=strategy.env_allows, env_init=strategy.env_init, initial=strategy.initial_states,
                  lazy_initial=strategy.lazy_initial_states, winning=strategy.winning)
     return roots
@@ -102,6 +104,7 @@ def controller_document(strategy, digest: str | None = None) -> dict:
                  "groups": {name: list(f.bits) for name, f in strategy.encoding.fields.items()},
                  "next": "a bit's next-state copy is its name followed by '"},
         "goal_count": len(strategy.relations),
+        "assumption_count": len(strategy.waits[0]) if strategy.waits else 0,
         "constants": constants,
         "bdd": None,
     }
@@ -229,6 +232,7 @@ def _header(data: dict, source: str) -> dict:
             "outputs": [str(b) for b in bits["outputs"]],
             "groups": {str(k): tuple(str(b) for b in v) for k, v in bits["groups"].items()},
             "count": int(data["goal_count"]),
+            "assumptions": int(data["assumption_count"]),
             "constants": {str(k): bool(v) for k, v in data.get("constants", {}).items()},
             "semantics": str(data.get("semantics", "default")),
         }
@@ -256,6 +260,7 @@ def load_roots(data: dict, spec: GR1Spec | None, bdd, source: str) -> tuple[dict
     count, constants = header["count"], header["constants"]
     names = [n for b in header["inputs"] + header["outputs"] for n in (b, primed(b))]
     wanted = [f"relation/{j}" for j in range(count)] + [f"goal/{k}" for k in range(count)] + list(SINGLE_ROOTS)
+    wanted += [f"wait/{j}/{i}" for j in range(count) for i in range(header["assumptions"])]
     loaded: dict[str, object] = {}
     if data.get("bdd") is not None:
         lines = _checked_lines(data["bdd"], names, source)
@@ -306,6 +311,7 @@ def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<co
     parts = {
         "relations": [roots[f"relation/{j}"] for j in range(count)],
         "goals": [roots[f"goal/{k}"] for k in range(count)],
+        "waits": [[roots[f"wait/{j}/{i}"] for i in range(header["assumptions"])] for j in range(count)],
         **{name: roots[name] for name in SINGLE_ROOTS},
     }
     return SymbolicStrategy.from_parts(spec, header["semantics"], header["encoding"], BitLayout(bdd, inputs, outputs), parts)

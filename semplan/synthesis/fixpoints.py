@@ -208,6 +208,24 @@ class Fixpoints:
             y = new_y
             rank += 1
 
+    def attractor(self, j: int, z) -> list:
+        """``mu A. Z /\\ cpre((J^s_j /\\ Z') \\/ A')`` with every approximant: ``a[k]`` forces goal ``j`` in at most k steps.
+
+        These are the states from which the system reaches its goal whatever
+        the environment does, without waiting for any environment liveness;
+        the strategy serves them first (the eager layers, docs/synthesis.md).
+        ``a[0]`` is empty.
+        """
+        game = self.game
+        goal_trans = game.sys_live[j] & game.prime(z)
+        ranks = [self.bdd.false]
+        while True:
+            game.fixpoint_step()
+            new = z & self.cpre(goal_trans | game.prime(ranks[-1]))
+            if new == ranks[-1]:
+                return ranks
+            ranks.append(new)
+
     def z_fixpoint(self, record: bool = True, keep_going: Callable[[object], bool] | None = None) -> FixpointResult:
         """``nu Z. /\\_j Y_j(Z)``, updating Z after each goal (a chaotic iteration).
 

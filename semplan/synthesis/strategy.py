@@ -1,13 +1,22 @@
 """The symbolic strategy: per-goal prioritized transition relations and a goal counter.
 
-For goal ``j`` the strategy prefers, in order: a step that satisfies the goal
-(and stays winning, then the counter moves on to goal ``j+1``); a step into a
-lower Y approximant; a step that stays in the X fixpoint of rank ``r`` and
-assumption ``i`` while that assumption is false, for increasing ``(r, i)``.
+For goal ``j`` the strategy prefers, in order (the eager layers,
+docs/synthesis.md "Eager strategies"):
+
+1. a step that satisfies the goal (and stays winning; the counter then moves on);
+2. a step into the goal's attractor ``a[k]`` for the smallest ``k``: the states
+   from which the goal is forced in at most ``k`` steps whatever the
+   environment does, without waiting for any of its liveness assumptions;
+3. for increasing rank ``r``: a step into a lower Y approximant, and only when
+   there is none, a step that stays in the X fixpoint of rank ``r`` and
+   assumption ``i`` while that assumption is false (a *wait* on assumption ``i``).
+
 The layers are folded into one BDD per goal that keeps, for each state and
 next input, only the moves of the first layer that has any. Along a play the
-pair ``(r, i)`` never increases, and it can only stay put while the
-environment keeps assumption ``i`` false, which is why the goal is reached.
+measure (attractor index, or else the pair ``(r, i)``) never increases, and it
+can only stay put while the environment keeps assumption ``i`` false, which is
+why the goal is reached. Which (state, input) pairs wait on which assumption is
+kept (``waits``), so a run can say what it waits for.
 
 Among the moves of that layer the strategy picks "lazy" outputs, bit by bit:
 actions off, location and memory unchanged, other outputs false, whenever that
@@ -67,11 +76,15 @@ class SymbolicStrategy:
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
         self.env_allows = self.bdd.exist(game.outputs_next, game.env_trans)
         #: per goal, the strategy's deterministic moves (state, next state)
+        self.relations, self.waits = [], []
         with _bounded_sifting(self.bdd):
-            self.relations = [self._lazy(self._keeping_env_rules(self._prioritized(j, layers)))
-                              for j, layers in enumerate(fixpoint.layers)]
+            for j, layers in enumerate(fixpoint.layers):
+                relation, waits = self._prioritized(j, layers, solver.fixpoints.attractor(j, fixpoint.winning))
+                self.relations.append(self._lazy(self._keeping_env_rules(relation)))
+                self.waits.append(waits)
         #: the system goals as sets of transitions; a step advances the counter past every goal it meets
         self.goals = list(game.sys_live)
+        self.relations, self.waits = self._moving_on(self.relations, self.waits)
         #: one lazy initial state per initial input (default semantics)
         self.lazy_initial_states = self._lazy(self.initial_states, next_state=False)
 
@@ -88,6 +101,7 @@ class SymbolicStrategy:
         self.env_allows = parts["env_allows"]
         self.relations = list(parts["relations"])
         self.goals = list(parts["goals"])
+        self.waits = [list(w) for w in parts.get("waits", [[] for _ in self.relations])]
         return self
 
     def _setup(self, spec: GR1Spec, semantics: str, encoding, layout) -> None:
@@ -133,30 +147,59 @@ class SymbolicStrategy:
             k = (k + 1) % count
         return k
 
-    def _prioritized(self, j: int, layers) -> object:
-        """One BDD over (state, next state): the moves of the first layer that has any for (state, input).
+    def _prioritized(self, j: int, layers, attractor: list) -> tuple[object, list]:
+        """The moves of the first layer that has any for (state, input), and per assumption the pairs that wait on it.
 
-        The layers are targets over the next state; the system's safety is
-        conjoined once, at the end (``sys_trans`` distributes over the union
-        of the layers), and which (state, input) a layer covers is one
-        ``and_exists``, so no layer's moves are built as a BDD of their own.
+        The layers are targets over the next state, in the order of the module
+        docstring; the system's safety is conjoined once, at the end
+        (``sys_trans`` distributes over the union of the layers), and which
+        (state, input) a layer covers is one ``and_exists``, so no layer's
+        moves are built as a BDD of their own.
         """
         game, bdd = self.game, self.bdd
-        targets = [game.sys_live[j] & self.win_next]
+        targets: list[tuple[object, int | None]] = [(game.sys_live[j] & self.win_next, None)]
+        targets += [(game.prime(a), None) for a in attractor[1:]]
         for r, xs in enumerate(layers.x):
-            lower = game.prime(layers.y[r])
-            for i, x in enumerate(xs):
-                targets.append(lower | (game.prime(x) & ~game.env_live[i]))
+            targets.append((game.prime(layers.y[r]), None))
+            targets += [(game.prime(x) & ~game.env_live[i], i) for i, x in enumerate(xs)]
         chosen = bdd.false
         covered = bdd.false
-        for target in targets:
+        waits = [bdd.false] * len(game.env_live)
+        for target, assumption in targets:
             chosen |= target & ~covered
-            covered |= and_exists(game.sys_trans, target, game.outputs_next)
+            newly = and_exists(game.sys_trans, target, game.outputs_next) & ~covered
+            if assumption is not None:
+                waits[assumption] |= newly
+            covered |= newly
         relation = game.sys_trans & chosen
         if bdd.support(game.env_trans) & set(game.outputs_next):
             # last resort, as cpre counts it: an answer that breaks the environment's rule on next outputs
             relation |= ~game.env_trans & ~covered
-        return relation
+        return relation, waits
+
+    def _moving_on(self, relations: list, waits: list) -> tuple[list, list]:
+        """Where every move meets goal ``j`` already (its condition is false, or the current state meets it), take goal ``j+1``'s move.
+
+        A goal read on the current state is met by the step *from* that state
+        whatever the robot does, so the lazy choice of goal ``j``'s layer would
+        stand still for a step; goal ``j+1``'s move meets goal ``j`` too, so the
+        counter moves past ``j`` and the play is the one that pursued ``j+1``
+        from here (docs/synthesis.md, "Eager strategies"). Folded from the last
+        goal back, so a state that meets several goals at once takes the move
+        of the first goal it does not meet; the last goal folds in goal 0's
+        unfolded move. What a pair waits on comes along with its move.
+        """
+        bdd, game = self.bdd, self.game
+        count = len(relations)
+        if count < 2:
+            return relations, waits
+        folded, folded_waits = list(relations), list(waits)
+        for j in reversed(range(count)):
+            k = (j + 1) % count
+            meets = bdd.exist(game.outputs_next, folded[k] & self.goals[j])
+            folded[j] = (folded[k] & meets) | (relations[j] & ~meets)
+            folded_waits[j] = [(mine & ~meets) | (theirs & meets) for mine, theirs in zip(waits[j], folded_waits[k])]
+        return folded, folded_waits
 
     def _keeping_env_rules(self, relation):
         """Prefer moves that keep the environment's safety when it talks about next outputs.
@@ -315,6 +358,60 @@ class SymbolicStrategy:
             raise SemplanError(f"goal {mode} out of range: the strategy has {len(self.goals)} goals")
         bits = self.state_bits_in(self.winning, self._encode(values))
         return None if bits is None else self.make_state(bits, mode)
+
+    def retarget(self, state: ControllerState, goal: int) -> ControllerState:
+        """The same state pursuing ``goal`` instead: every state of the winning region is winning for every goal."""
+        if not 0 <= goal < len(self.goals):
+            raise SemplanError(f"goal {goal} out of range: the strategy has {len(self.goals)} goals")
+        return state if state.goal == goal else self.make_state(self._encode(state.values), goal)
+
+    def goals_met(self, state: ControllerState, following: ControllerState) -> frozenset[int]:
+        """The goals the step from ``state`` to ``following`` meets (goals are sets of transitions)."""
+        here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
+        return frozenset(k for k, goal in enumerate(self.goals) if self.bdd.let(here, goal) == self.bdd.true)
+
+    def expected_inputs(self, state: ControllerState, previous: Mapping[str, Value]) -> dict[str, Value] | None:
+        """The next inputs of a cooperative world, for looking ahead: what it allows, with the strategy not waiting where it can.
+
+        Of those, the ones closest to ``previous`` bit by bit (a sensor keeps
+        its value unless a rule or a wait needs it changed): doors open when
+        opened, a grab succeeds, a person leaves the room the robot waits for.
+        None when the environment's safety allows no next input at all.
+        """
+        bdd = self.bdd
+        state_bits = self._encode(state.values)
+        allowed = self.allowed_inputs(state_bits)
+        waiting = bdd.false
+        for waits in self.waits[state.goal]:
+            waiting |= bdd.let(state_bits, waits)
+        options = allowed & ~waiting
+        if options == bdd.false:
+            options = allowed
+        if options == bdd.false:
+            return None
+        wanted = self._encode({v.name: previous[v.name] for v in self.spec.inputs if v.name in previous})
+        chosen: dict[str, bool] = {}
+        for bit in self.game.inputs:
+            name = primed(bit)
+            preferred = bdd.let({name: wanted.get(bit, False)}, options)
+            value = wanted.get(bit, False) if preferred != bdd.false else not wanted.get(bit, False)
+            chosen[bit] = value
+            options = preferred if preferred != bdd.false else bdd.let({name: value}, options)
+        return self.encoding.decode(chosen)
+
+    def waiting_on(self, state: ControllerState, inputs: Mapping[str, Value]) -> int | None:
+        """The environment liveness assumption (its index) the strategy waits for on these next inputs, or None.
+
+        None means the move it takes makes progress toward the goal it pursues
+        (the goal itself, its attractor or a lower rank).
+        """
+        input_names = {v.name for v in self.spec.inputs}
+        here = {**self._encode(state.values),
+                **{primed(k): v for k, v in self._encode({k: v for k, v in inputs.items() if k in input_names}).items()}}
+        for i, waits in enumerate(self.waits[state.goal]):
+            if self.bdd.let(here, waits) == self.bdd.true:
+                return i
+        return None
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
         input_names = [v.name for v in self.spec.inputs]

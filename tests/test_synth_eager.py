@@ -1,0 +1,77 @@
+"""Eager strategies (docs/synthesis.md, "Eager strategies"): the robot works toward its goal whenever it can.
+
+The controller waits on an environment liveness assumption only where no move
+makes progress, and a goal met by the state it is in (a condition that is
+false, a goal reached) does not cost the robot a step of standing still.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.execution import load_scenario, simulate
+from semplan.motion.roadmap import Roadmap
+from semplan.spec import compile_file
+from semplan.synthesis.explicit import extract_explicit
+from semplan.synthesis.solver import synthesize
+from semplan.synthesis.verifier import verify
+from semplan.world.loader import load_floorplan
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def clean():
+    spec = compile_file(str(ROOT / "specs" / "clean.spec"))
+    result = synthesize(spec, counterstrategy=False)
+    assert result.realizable
+    floorplan = load_floorplan(spec.metadata["map"])
+    return spec, result.strategy, floorplan, Roadmap.build(floorplan, samples=800, k=12, seed=0)
+
+
+def cleaned(trace) -> list[tuple[int, str]]:
+    return [(s.index, o.target) for s in trace.steps for o in s.outcomes if o.verb == "clean" and o.success]
+
+
+def test_the_robot_cleans_while_the_person_sits_in_the_living_room(clean):
+    """The person never leaves the living room; the robot does not wait for that to clean the other rooms."""
+    spec, strategy, floorplan, roadmap = clean
+    trace = simulate(strategy, floorplan, roadmap, load_scenario(str(ROOT / "scenarios" / "clean-person-stays.yaml")),
+                     max_steps=14)
+    done = cleaned(trace)
+    assert [t for _, t in done[:2]] == ["kitchen", "bathroom"], trace.steps
+    # dirt appears at steps 2-3; the bedroom door is opened at step 4, the kitchen cleaned on arrival at step 6
+    assert done[0][0] <= 6 and done[1][0] <= 8
+    assert not any(s.goal is None for s in trace.steps)
+
+
+def test_no_step_stands_still_after_a_goal_met_by_the_current_state(clean):
+    """Cleaning is read on the current state; the step after it heads for the next dirty room at once."""
+    spec, strategy, floorplan, roadmap = clean
+    trace = simulate(strategy, floorplan, roadmap, load_scenario(str(ROOT / "scenarios" / "clean-person-stays.yaml")),
+                     max_steps=12)
+    first = cleaned(trace)[0][0]
+    assert trace.steps[first + 1].moved, trace.steps[first + 1].words
+
+
+def test_the_eager_controller_passes_the_independent_verifier(clean):
+    spec, strategy, _, _ = clean
+    controller = extract_explicit(strategy)
+    assert verify(spec, controller).ok
+
+
+def test_waiting_is_on_a_named_assumption_only_where_no_move_makes_progress(clean):
+    """In the living room with the person there and only the living room dirty, the robot can only wait."""
+    spec, strategy, _, _ = clean
+    goal = next(j for j, c in enumerate(spec.sys_liveness) if "living_room_dirty" in c.text)
+    values = {v.name: False for v in spec.variables}
+    values.update(location="living_room", living_room_dirty=True, person_in_living_room=True, bathroom_door_open=True)
+    state = strategy.reenter(values, goal)
+    assert state is not None
+    inputs = {v.name: values[v.name] for v in spec.inputs}
+    assumption = strategy.waiting_on(state, inputs)
+    assert assumption is not None and "person_in_living_room" in spec.env_liveness[assumption].text
+    # once the person has gone, cleaning the living room is progress, not a wait
+    assert strategy.waiting_on(state, {**inputs, "person_in_living_room": False}) is None
