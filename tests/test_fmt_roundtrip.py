@@ -105,6 +105,31 @@ def test_messy_spec_becomes_canonical(tmp_path: Path) -> None:
     )
 
 
+#: the group forms: 'all' (every member at once, with 'are'), 'each', 'any', and 'assume when'
+QUANTIFIED = f"""MAP "{HOUSE}"
+SENSOR night
+ACTIONS open each door ,close EACH DOOR
+When night,  ALL Doors ARE closed
+Assume When night , all doors are not Open
+when night,close all doors
+infinitely often The Robot opens All Doors
+ASSUME always not(All Objects In kitchen Are In bedroom)
+Assume if night then never (any door is open and each door is not closed)
+"""
+
+
+def test_group_forms_round_trip(tmp_path: Path) -> None:
+    formatted = check_round_trip(QUANTIFIED, str(tmp_path / "quantified.spec"))
+    assert formatted.splitlines()[3:] == [
+        "when night, all doors are closed",
+        "assume when night, all doors are not open",
+        "when night, close all doors",
+        "infinitely often the robot opens all doors",
+        "assume always not (all objects in kitchen are in bedroom)",
+        "assume if night then never (any door is open and each door is not closed)",
+    ]
+
+
 def test_names_keep_their_case_where_keywords_lose_it() -> None:
     text = "regions Open, Kitchen\nSENSOR Never\nALWAYS Never Or In Kitchen\n"
     assert format_text(text) == "regions Open, Kitchen\nsensor Never\nalways Never or in Kitchen\n"
@@ -156,14 +181,14 @@ def scramble(canonical: str, rng: random.Random) -> str:
 
 
 @settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), which=st.sampled_from(["messy", "shipped"]))
+@given(seed=st.integers(0, 2**32 - 1), which=st.sampled_from(["messy", "quantified", "shipped"]))
 def test_scrambled_layout_formats_back(seed: int, which: str) -> None:
     rng = random.Random(seed)
     shipped = sorted((ROOT / "specs").glob("*.spec"))
     if which == "shipped" and shipped:
         canonical = format_text(rng.choice(shipped).read_text(encoding="utf-8"))
     else:
-        canonical = format_text(MESSY)
+        canonical = format_text(QUANTIFIED if which == "quantified" else MESSY)
     assert format_text(scramble(canonical, rng)) == canonical
 
 

@@ -28,7 +28,6 @@ MALFORMED = [
     ("assumption invariant about the robot", "regions a\nsensor s\nassume always s or in a\n", 3, 20,
      "'location' belongs to the robot", "assume if"),
     ("robot rule sets a sensor", "sensor s\nalways s\n", 2, 1, "the robot cannot make this true", "'assume'"),
-    ("robot goal on a sensor", "sensor s, t\nwhen s, t\n", 2, 1, "cannot make this goal true", "assume"),
     ("boolean compared with a region", "regions kitchen\nsensor s\nalways s is kitchen\n", 3, 8,
      "'s' is a boolean; it cannot be compared with 'kitchen'", None),
     ("value outside an enumeration", "robot variable mode: idle, busy\nalways mode is sleeping\n", 2, 16,

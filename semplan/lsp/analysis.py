@@ -20,7 +20,7 @@ from semplan.logic.gr1 import PARTS, Clause, GR1Spec
 from semplan.lsp.ltl import render_clause
 from semplan.lsp.transport import MAX_FILE_BYTES, UnreadableDocument, read_regular_file
 from semplan.spec import ast
-from semplan.spec.compiler import compile_text
+from semplan.spec.compiler import binding_notes, compile_text
 from semplan.spec.format import keywords
 from semplan.spec.parser import parse_text
 from semplan.spec.world import world_from_floorplan
@@ -210,11 +210,16 @@ def symbol_table(text: str, filename: str, floorplans: FloorplanCache) -> Symbol
 
 
 def compile_buffer(text: str, filename: str, table: SymbolTable) -> tuple[GR1Spec | None, list[Diagnostic]]:
-    """Compile the buffer as the CLI would; the map comes from the cache when it loaded."""
+    """Compile the buffer as the CLI would; the map comes from the cache when it loaded.
+
+    A spec that compiles gets notes (shown as information) saying who its rules bind, as `check syntax`
+    prints them; only the buffer's own rules get them, not those of the files it includes.
+    """
     try:
-        return compile_text(text, filename, floorplan=table.floorplan), []
+        spec = compile_text(text, filename, floorplan=table.floorplan)
     except SemplanError as exc:
         return None, exc.diagnostics
+    return spec, [note for note in binding_notes(spec) if same_file(note.span.file, filename)]
 
 
 def same_file(a: str, b: str) -> bool:

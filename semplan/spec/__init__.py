@@ -8,7 +8,10 @@ with shapely) is imported on first use, so the formatter does not pay for it.
 
 from semplan.lazy import lazy_exports
 
-_HOME = {"compile_file": "compiler", "compile_text": "compiler", "parse_file": "parser", "parse_text": "parser"}
+_HOME = {
+    "binding_notes": "compiler", "compile_file": "compiler", "compile_text": "compiler", "parse_file": "parser",
+    "parse_text": "parser",
+}
 
 __all__ = sorted(_HOME)
 

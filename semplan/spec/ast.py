@@ -26,8 +26,9 @@ class Member:
     """Doors, containers or objects of the map taken one at a time.
 
     ``kind`` is each (one clause per member), any (the disjunction over the
-    members) or its (an attribute of the member of the rule's each-group:
-    ``its container``, ``its region``). ``what`` is door, container or object
+    members), all (their conjunction: ``all doors are closed``) or its (an
+    attribute of the member of the rule's each-group: ``its container``,
+    ``its region``). ``what`` is door, container or object
     (None for its); ``within`` restricts the group to a region or container
     (``each object in kitchen``); ``attribute`` is the word after ``its``.
     """

@@ -15,7 +15,7 @@ from collections.abc import Iterable
 from dataclasses import replace
 from pathlib import Path
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan, show_outside_files
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, unquoted_outside
 from semplan.logic.expr import (
     FALSE,
     TRUE,
@@ -35,7 +35,7 @@ from semplan.spec import ast
 from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
 from semplan.spec.relevance import always_satisfiable, reachable_regions
 from semplan.spec.world import World, world_from_floorplan
-from semplan.world.loader import load_floorplan
+from semplan.world.loader import load_floorplan, load_named_floorplan
 from semplan.world.model import Floorplan
 
 LOCATION = "location"
@@ -67,6 +67,14 @@ MAX_INCLUDE_DEPTH = 64
 
 #: what the files named in a spec must be called: nothing else (`.env`, a key file) is read as one
 SPEC_SUFFIXES, MAP_SUFFIXES = (".spec",), (".yaml", ".yml")
+
+
+def map_line_problem(written: str, target: Path) -> str | None:
+    """Why the file a map line names (``target``, written ``written``) may not be read as a floorplan, else None.
+
+    The rule of a spec's `map` line, which a robot file's `map:` follows too.
+    """
+    return _not_a_file(written, target) or _not_named_as(target, MAP_SUFFIXES, "a floorplan")
 
 
 def _not_named_as(target: Path, suffixes: tuple[str, ...], kind: str) -> str | None:
@@ -131,15 +139,7 @@ class _Sources:
         Only the position of the first problem is kept; the including line is
         what the caret shows. ``semplan --show-outside-files`` keeps the original.
         """
-        real = file.resolve()
-        if real.is_relative_to(self.folder) or show_outside_files():
-            return exc
-        first = exc.diagnostics[0].span if exc.diagnostics else None
-        at = f" (first problem at line {first.line}, column {first.col})" if first and first.file == str(file) else ""
-        return self.error(
-            f"'{written}' is not {kind}{at}; its text is not shown because {real} is outside {self.folder}",
-            span, "semplan --show-outside-files shows it",
-        )
+        return unquoted_outside(exc, file, self.folder, written, span, kind, self.texts.get(span.file) if span else None)
 
     @staticmethod
     def _key(filename: str) -> Path | None:
@@ -218,6 +218,11 @@ class _Compiler:
         self._initially_set: set[str] = set()
         #: the inputs left out because no clause reads them: name, role and why
         self.left_out: list[dict] = []
+        #: who the rules bind, for check syntax and the language server (see binding_notes)
+        self.notes: list[dict] = []
+        #: rule span -> the rule, its consequence and the inputs it reads, for a rule that became an assumption
+        #: because its consequence reads only the environment (an each-rule gathers the inputs of every member)
+        self._assumed_by_effect: dict[SourceSpan, tuple[ast.Rule, ast.Formula, list[str]]] = {}
 
     # ---- error helpers
 
@@ -257,10 +262,9 @@ class _Compiler:
         elif map_decls:
             first = map_decls[0]
             target = self._existing_map(_base_dir(first.span.file), first.path, first.span)
-            try:
-                world = self._load_map(target)
-            except SemplanError as exc:
-                raise self.sources.unquoted(exc, target, first.path, first.span, "a valid floorplan") from None
+            floorplan = load_named_floorplan(target, self.sources.folder, first.path, first.span,
+                                             self.sources.texts.get(first.span.file))
+            world = world_from_floorplan(floorplan, str(target.resolve()))
         else:
             return self._declared_world()
         for statement in self.sources.statements:
@@ -283,9 +287,8 @@ class _Compiler:
 
     def _existing_map(self, base: Path, written: str, span: SourceSpan | None) -> Path:
         target = base / written
-        problem = _not_a_file(written, target)
-        if span is not None:  # a map line in a spec, not --map
-            problem = problem or _not_named_as(target, MAP_SUFFIXES, "a floorplan")
+        # a map line in a spec is held to the naming rule, --map is not
+        problem = map_line_problem(written, target) if span is not None else _not_a_file(written, target)
         if problem:
             raise self.error(f"cannot use the map '{written}': {problem}", span)
         if not target.is_file():
@@ -678,14 +681,22 @@ class _Compiler:
         return None
 
     def _member_actions(self, node: ast.ActionRef, place: str | None, primed: bool) -> Expr:
-        """An action on the members of a group: the member's action, or (for 'any') the disjunction of theirs."""
+        """An action on the members of a group: the member's action, or (for 'any', 'all') the disjunction
+        (conjunction) of theirs; 'all' needs the action for every member."""
         found = []
         members = self._thing_names(node.target)
+        every = _is_all(node.target)
         for member in members:
             name = self._action_name(node.verb.text, member.text, place)
             if name is not None:
                 self._record(name, primed, node.span)
                 found.append(Var(name, primed))
+            elif every:
+                verb = _verb_forms(node.verb.text)[-1]
+                raise self.error(
+                    f"no action '{verb} {member.text}' is declared, and 'all {node.target.what}s' needs it for "
+                    f"every member", node.target.span, f"declare it, e.g. 'action {verb} each {node.target.what}'",
+                )
         if not found:
             grouped = isinstance(node.target, ast.Member) and node.target.what is not None
             what = node.target.what if grouped else self.world.kind_of(members[0].text) or "member"
@@ -696,11 +707,12 @@ class _Compiler:
                 node.span,
                 f"declare it, e.g. 'action {_verb_forms(node.verb.text)[-1]} each {what}'",
             ))
-        return disj(found)
+        return _over_members(node.target, found)
 
     def _open_state(self, node: ast.OpenState, primed: bool) -> Expr:
         if isinstance(node.thing, ast.Member):
-            return disj(self._open_state(replace(node, thing=name), primed) for name in self._thing_names(node.thing))
+            states = [self._open_state(replace(node, thing=name), primed) for name in self._thing_names(node.thing)]
+            return _over_members(node.thing, states)
         thing = self._it(node.thing).text
         variable = self.variables.get(thing)
         if thing not in self.world.openables and variable is not None and isinstance(variable.domain, EnumDomain):
@@ -733,7 +745,8 @@ class _Compiler:
             name = self._placement(thing.text, place, node.span)
             self._record(name, primed, node.span)
             found.append(Var(name, primed))
-        return Not(disj(found)) if node.negated else disj(found)
+        # 'any object is not in P' and 'all objects are not in P' both say that none is
+        return Not(disj(found)) if node.negated else _over_members(node.thing, found)
 
     def _placement(self, obj: str, place: str, span: SourceSpan) -> str:
         """The input that says whether ``obj`` lies in ``place`` (the simulated world computes it); made on first use."""
@@ -961,14 +974,15 @@ class _Compiler:
         else:
             members = self.world.rooms if group.kind == "each_room" else self._listed_regions(group.names)
         unbound: _UnboundAction | None = None
-        compiled = 0
+        compiled: list[str] = []
+        before = {part: len(clauses) for part, clauses in self.parts.items()}
         try:
             for member in members:
                 self._binding, self._member = {id(group): member}, member
                 sizes = {part: len(clauses) for part, clauses in self.parts.items()}
                 try:
                     self._compile_rule(rule, f"{rule.text} [{member}]")
-                    compiled += 1
+                    compiled.append(member)
                 except _UnboundAction as exc:  # a rule about opening doors says nothing of doors it cannot open
                     unbound = unbound or exc
                     for part, size in sizes.items():
@@ -977,6 +991,33 @@ class _Compiler:
             self._member = None
         if not compiled and unbound is not None:
             raise SemplanError(unbound.diagnostics)
+        if rule.form != "patrol":  # a patrol lists its regions to make one goal each
+            self._note_each(rule, group, compiled, before)
+
+    def _note_each(self, rule: ast.Rule, group: ast.Group | ast.Member, members: list[str], before: dict) -> None:
+        """Note an each-group in a goal or fairness assumption: one per member is not all of them at once."""
+        part = next((p for p in ("sys_liveness", "env_liveness") if len(self.parts[p]) > before[p]), None)
+        if part is None:  # safety and initial rules: one clause per member is the same as all at once
+            return
+        kind = "goal" if part == "sys_liveness" else "fairness assumption"
+        written = self._written(group.span)
+        message = (f"'{written}' makes one {kind} per member ({', '.join(members)}): each holds infinitely often "
+                   f"on its own, not necessarily at the same time as the others")
+        hint = None
+        if isinstance(group, ast.Member):
+            within = f" in {group.within.text}" if group.within else ""
+            hint = f"for one {kind} that needs every member at once, write 'all {group.what}s{within}'"
+        self._note("each", rule, message, hint)
+
+    def _note(self, kind: str, rule: ast.Rule, message: str, hint: str | None) -> None:
+        self.notes.append({"kind": kind, "rule": rule.text, "message": message, "hint": hint,
+                           "span": rule.span.to_json()})
+
+    def _written(self, span: SourceSpan) -> str:
+        """The text of a one-line span as the user wrote it."""
+        lines = self.sources.texts.get(span.file, "").splitlines()
+        line = lines[span.line - 1] if 0 < span.line <= len(lines) else ""
+        return line[span.col - 1:(span.end_col - 1) if span.end_col else None]
 
     def _start(self, rule: ast.StartRule) -> None:
         if self._start_rule is not None:
@@ -1019,18 +1060,16 @@ class _Compiler:
             self._safety(Implies(condition, then), leaves | more, owner, rule, text)
         elif form == "after":
             (trigger, leaves), (effect, more) = self._compiled(parts[0]), self._compiled(parts[1], primed=True)
-            self._safety(Implies(trigger, effect), leaves | more, self._owner_of_effect(more, rule.assumed), rule, text)
-        elif form == "response":
-            (condition, leaves), (effect, more) = self._compiled(parts[0]), self._compiled(parts[1], primed=True)
-            owner = self._owner_of_effect(more, rule.assumed)
-            self._liveness(Implies(condition, effect), leaves | more, more, owner, rule, text)
-        elif form == "when":
-            (condition, leaves), (goal, more) = self._compiled(parts[0]), self._compiled(parts[1])
-            self._liveness(Implies(condition, goal), leaves | more, more, "sys", rule, text)
+            self._safety(Implies(trigger, effect), leaves | more, self._binds(rule, parts[1], more), rule, text)
+        elif form in ("response", "when"):  # when reads its consequence now, the response form in the next step
+            condition, leaves = self._compiled(parts[0])
+            effect, more = self._compiled(parts[1], primed=form == "response")
+            owner = self._binds(rule, parts[1], more)
+            self._liveness(Implies(condition, effect), leaves | more, owner, rule, text)
         else:  # often, visit, patrol
             goal, leaves = self._compiled(parts[0])
-            owner = self._owner_of_effect(leaves, rule.assumed) if form == "often" else "sys"
-            self._liveness(goal, leaves, leaves, owner, rule, text)
+            owner = self._binds(rule, parts[0], leaves) if form == "often" else "sys"
+            self._liveness(goal, leaves, owner, rule, text)
 
     def _reject_top_level(self, rule: ast.Rule) -> None:
         if rule.form == "persistence":
@@ -1070,9 +1109,26 @@ class _Compiler:
     def _only_env(self, leaves: set[tuple[str, bool]]) -> bool:
         return bool(leaves) and all(self.variables[n].owner == "env" for n, _ in leaves)
 
-    def _owner_of_effect(self, effect: set[tuple[str, bool]], assumed: bool) -> str:
-        """A consequence only the environment controls is an assumption; anything else a guarantee."""
-        return "env" if assumed or self._only_env(effect) else "sys"
+    def _binds(self, rule: ast.Rule, consequence: ast.Formula, effect: set[tuple[str, bool]]) -> str:
+        """Who the rule binds: a consequence only the environment controls makes an assumption, anything else
+        a guarantee, unless the rule starts with 'assume'. An assumption made so is noted (binding_notes)."""
+        if rule.assumed:
+            return "env"
+        if not self._only_env(effect):
+            return "sys"
+        _rule, _consequence, inputs = self._assumed_by_effect.setdefault(rule.span, (rule, consequence, []))
+        inputs.extend(n for n, _ in sorted(effect, key=lambda leaf: self._leaf_spans[leaf].col) if n not in inputs)
+        return "env"
+
+    def _note_assumptions(self) -> None:
+        """The notes for the rules that became assumptions because their consequence reads only the environment."""
+        for rule, consequence, inputs in self._assumed_by_effect.values():
+            message = (f"this rule is an assumption about the environment, not a task for the robot: "
+                       f"'{self._written(consequence.span)}' mentions only what the environment reports "
+                       f"({', '.join(inputs)})")
+            self._note("assumption", rule, message,
+                       "write 'assume' in front to say so; to make it the robot's task, say what the robot does "
+                       "or where it is")
 
     def _leaf_of(
         self, leaves: set[tuple[str, bool]], owner: str | None, primed: bool | None
@@ -1116,8 +1172,8 @@ class _Compiler:
             body = prime(body)
         self._add(f"{owner}_safety", body, rule.span, text)
 
-    def _liveness(self, body: Expr, leaves: set, goal: set, owner: str, rule: ast.Rule, text: str) -> None:
-        """``goal`` are the leaves of the part the robot must bring about."""
+    def _liveness(self, body: Expr, leaves: set, owner: str, rule: ast.Rule, text: str) -> None:
+        """A goal, or a fairness assumption (a goal about the environment alone is one: see _binds)."""
         if owner == "env":
             robot = self._leaf_of(leaves, "sys", True)
             if robot:
@@ -1126,12 +1182,6 @@ class _Compiler:
                     robot[1],
                     "fairness assumptions may read the robot's current state only",
                 )
-        elif goal and self._leaf_of(goal, "sys", None) is None:
-            raise self.error(
-                "the robot cannot make this goal true: it mentions only what the environment reports",
-                rule.span,
-                "if the world guarantees it, write: assume infinitely often ...",
-            )
         self._add(f"{owner}_liveness", body, rule.span, text)
 
     def _add(self, part: str, formula: Expr, origin: SourceSpan | None, text: str) -> None:
@@ -1262,9 +1312,11 @@ class _Compiler:
         self._collect(rules, self._rule)
         if self.diagnostics:
             raise SemplanError(self.diagnostics)
+        self._note_assumptions()
+        self.notes.sort(key=lambda n: (n["span"]["file"], n["span"]["line"], n["kind"]))
         rules = (dict(self.variables), {p: list(c) for p, c in self.parts.items()})
         generated = self._world_clauses()
-        metadata = {**metadata, "left_out": self.left_out,
+        metadata = {**metadata, "left_out": self.left_out, "notes": self.notes,
                     "start_region": self._start_rule.region.text if self._start_rule else self.world.start_region}
         spec = self._spec(name, metadata, generated)
         if not self._pruned_by_rules:  # the world's clauses depend on the rules only through the regions reached
@@ -1295,6 +1347,15 @@ def _values(variable: Variable) -> tuple:
     return (False, True)
 
 
+def _is_all(thing: ast.Thing | None) -> bool:
+    return isinstance(thing, ast.Member) and thing.kind == "all"
+
+
+def _over_members(thing: ast.Thing, formulas: list[Expr]) -> Expr:
+    """The formulas about the members a thing stands for, combined: all at once for 'all', else any of them."""
+    return conj(formulas) if _is_all(thing) else disj(formulas)
+
+
 def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
     """The each-groups (of regions, doors, containers or objects) a formula mentions, in writing order."""
     stack = [node]
@@ -1319,6 +1380,15 @@ def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
             stack.extend(reversed(n.args))
         elif isinstance(n, ast.Binary):
             stack.extend((n.right, n.left))
+
+
+def binding_notes(spec: GR1Spec) -> list[Diagnostic]:
+    """Who the rules bind, as notes at their rules: each rule that became an environment assumption because
+    its consequence reads only the environment, and each 'each' in a goal that became one goal per member."""
+    return [
+        Diagnostic(note["message"], SourceSpan(**note["span"]), "note", note["hint"])
+        for note in spec.metadata.get("notes", ())
+    ]
 
 
 def compile_text(

@@ -24,6 +24,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from lark.lexer import Lexer, PatternStr
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
+from semplan.logic.gr1 import MAX_INT_DOMAIN_VALUES
 from semplan.spec import ast
 
 #: ``semplan/grammars`` links to the top-level ``grammars/`` folder, so the grammar
@@ -40,6 +41,9 @@ TERMINAL_WORDS = {
     "$END": "the end of the file",
 }
 
+
+#: digits of a number in a spec: more than any domain bound needs, and far below Python's 4,300
+MAX_INT_DIGITS = 18
 
 #: token types that carry content; every other token is a keyword or punctuation
 CONTENT_TOKENS = frozenset({"NAME", "SIGNED_INT", "STRING", "COMPARE"})
@@ -152,9 +156,28 @@ class _Builder(Transformer):
     def environment_variable(self, children):
         return self._variable(children, "env")
 
+    def _error(self, message: str, span: SourceSpan, hint: str) -> SemplanError:
+        """An error at ``span``, quoting the text being parsed (its lines start at ``first_line``)."""
+        text = "\n" * (self.first_line - 1) + "\n".join(self.lines)
+        return SemplanError(Diagnostic(message, span, hint=hint, source_text=text))
+
+    def _integer(self, token: Token) -> int:
+        """A number as written; one of more than :data:`MAX_INT_DIGITS` digits is an error at it."""
+        digits = len(token.lstrip("-"))
+        if digits > MAX_INT_DIGITS:
+            raise self._error(f"a number of {digits:,} digits: at most {MAX_INT_DIGITS} are read", self._name(token).span,
+                              f"an integer variable takes whole numbers of at most {MAX_INT_DIGITS} digits")
+        return int(token)
+
     def int_domain(self, children):
-        low, high = _content(children)
-        return ast.IntRange(int(low), int(high), self._span(children))
+        low, high = (self._integer(token) for token in _content(children))
+        span = self._span(children)
+        if high - low + 1 > MAX_INT_DOMAIN_VALUES:
+            raise self._error(f"the range {low}..{high} has {high - low + 1:,} values; an integer variable takes at most "
+                              f"{MAX_INT_DOMAIN_VALUES:,}", span,
+                              "its values are listed one by one: use a smaller range, or sensors for the conditions "
+                              "the number stands for (such as 'battery_low')")
+        return ast.IntRange(low, high, span)
 
     def enum_domain(self, children):
         return children[-1]
@@ -316,13 +339,18 @@ class _Builder(Transformer):
     member_each, member_any = _member("each"), _member("any")
     del _member
 
+    def member_all(self, children):
+        what = str(children[1]).lower().removesuffix("s")  # all doors: the door group
+        within = self._name(children[-1]) if len(children) > 2 else None
+        return ast.Member("all", what, self._span(children), within=within)
+
     def member_its(self, children):
         return ast.Member("its", None, self._span(children), attribute=self._name(children[-1]))
 
     def value(self, children):
         token = children[0]
         if token.type == "SIGNED_INT":
-            return ast.Number(int(token), self._name(token).span)
+            return ast.Number(self._integer(token), self._name(token).span)
         return self._name(token)
 
     def is_value(self, children):

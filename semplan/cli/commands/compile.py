@@ -88,6 +88,7 @@ def summary(spec: GR1Spec) -> dict:
         "parts": {part: len(spec.part(part)) for part in PARTS},
         "rules": {part: _rules_in(spec.part(part)) for part in PARTS},
         "left_out": spec.metadata.get("left_out", []),
+        "notes": spec.metadata.get("notes", []),
         "no_primitive": _without_primitive(spec),
     }
 
@@ -133,10 +134,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @user_errors
     def check_syntax(spec, map_path, as_json):
-        """Lint SPEC: syntax, names and types, and that every rule is GR(1).
+        """Lint SPEC: syntax, names and types, and that every rule is GR(1); note who the rules bind.
 
         Exit codes: 0 no errors, 2 errors (each printed as file:line:col with a hint).
         """
+        from semplan.spec import binding_notes
+
         compiled = _compile(spec, map_path)
         facts = summary(compiled)
         if as_json:
@@ -158,6 +161,12 @@ def register(main: click.Group, check: click.Group) -> None:
             console.print("left out, as nothing the robot must do depends on them:", markup=False)
             for item in facts["left_out"]:
                 console.print(f"  {item['name']}: {item['why']}", markup=False)
+        hinted: set[str] = set()
+        for note in binding_notes(compiled):
+            console.print(f"{note.span}: note: {note.message}", markup=False)
+            if note.hint and note.hint not in hinted:  # the same advice once is enough
+                hinted.add(note.hint)
+                console.print(f"  hint: {note.hint}", markup=False)
         if facts["no_primitive"]:
             console.print(
                 f"note: no built-in primitive for {', '.join(facts['no_primitive'])}; simulate refuses these"
