@@ -49,6 +49,11 @@ MALFORMED = [
     ("missing map", 'map "nomap.yaml"\n', 1, 1, "map file not found", None),
     ("enumeration used as a boolean", "robot variable mode: idle, busy\nalways mode\n", 2, 8,
      "not a boolean", "mode is idle"),
+    ("all with a singular kind", "sensor s\nwhen s, all door is closed\n", 2, 13, "unexpected 'door'",
+     "'all' takes the plural"),
+    ("all with is", "sensor s\nwhen s, all doors is closed\n", 2, 19, "unexpected 'is'", "write 'are'"),
+    ("all rooms", "regions a, b\nvisit all rooms\n", 2, 11, "unexpected 'rooms'", "regions have no 'all'"),
+    ("all in a declaration", "action open all doors\n", 1, 17, "unexpected 'doors'", "'each door'"),
 ]
 
 

@@ -575,6 +575,27 @@ def _unknown_first_word(exc: UnexpectedInput, expected: set[str]) -> Token | Non
     return previous if isinstance(previous, Token) and previous.type == "NAME" else None
 
 
+#: the plural member groups of 'all' (docs/language.md)
+PLURAL_KINDS = ("doors", "containers", "objects")
+
+
+def _all_hint(exc: UnexpectedInput, expected: set[str], word: str) -> str | None:
+    """Advice for the slips around 'all': a singular kind, 'is' for 'are', 'all' where only one member fits."""
+    if expected and expected <= {kind.upper() for kind in PLURAL_KINDS}:
+        return f"'all' takes the plural: 'all {word.removesuffix('s')}s ... are ...'"
+    if word == "is" and "ARE" in expected:
+        return "after 'all doors' (containers, objects) write 'are': 'all doors are closed'"
+    previous = exc.state.value_stack[-1] if isinstance(exc, UnexpectedToken) and exc.state and exc.state.value_stack else None
+    if str(previous).lower() != "all" or word not in PLURAL_KINDS + ("rooms", "regions"):
+        return None
+    one = word.removesuffix("s")
+    if word in PLURAL_KINDS:
+        where = f"'all {word}' fits in 'all {word} are ...' and after an action verb in a rule"
+    else:
+        where = "regions have no 'all': the robot is in one region at a time"
+    return f"{where}; here write 'each {one}' (one per member) or 'any {one}'"
+
+
 def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: str) -> Diagnostic:
     line, col = max(exc.line, 1), max(exc.column, 1)
     token = exc.token if isinstance(exc, UnexpectedToken) else None
@@ -611,6 +632,8 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
         group = f"{exc.state.value_stack[-1]} {token}" if exc.state and exc.state.value_stack else f"each {token}"
         hint = (f"'each'/'any' here groups doors, containers or objects; a group of regions goes after 'in': "
                 f"write 'in {group}'")
+    elif token is not None and (advice := _all_hint(exc, expected, str(token).lower())):
+        hint = advice
     elif "STRING" in expected:
         hint = 'file names are written in double quotes: include "house-rules.spec"'
     elif isinstance(exc, UnexpectedCharacters) and found.startswith("character") and text[exc.pos_in_stream].isalpha():
