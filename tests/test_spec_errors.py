@@ -49,6 +49,8 @@ MALFORMED = [
     ("missing map", 'map "nomap.yaml"\n', 1, 1, "map file not found", None),
     ("enumeration used as a boolean", "robot variable mode: idle, busy\nalways mode\n", 2, 8,
      "not a boolean", "mode is idle"),
+    ("goal about the environment reading a move", "regions a, b\na connects to b\nsensor s\nwhen moves to b, s\n",
+     4, 6, "the rule is an assumption because what it requires mentions only the environment", None),
     ("all with a singular kind", "sensor s\nwhen s, all door is closed\n", 2, 13, "unexpected 'door'",
      "'all' takes the plural"),
     ("all with is", "sensor s\nwhen s, all doors is closed\n", 2, 19, "unexpected 'is'", "write 'are'"),

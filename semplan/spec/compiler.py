@@ -1157,7 +1157,8 @@ class _Compiler:
                 )
             if robot:
                 raise self.error(
-                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)",
+                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)"
+                    + _assumed_because(rule),
                     robot[1],
                     "assumptions may read the robot's current state only; state it as a robot rule instead",
                 )
@@ -1178,7 +1179,8 @@ class _Compiler:
             robot = self._leaf_of(leaves, "sys", True)
             if robot:
                 raise self.error(
-                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)",
+                    f"an assumption cannot constrain what the robot does next ('{robot[0]}' in the next step)"
+                    + _assumed_because(rule),
                     robot[1],
                     "fairness assumptions may read the robot's current state only",
                 )
@@ -1345,6 +1347,11 @@ def _values(variable: Variable) -> tuple:
     if isinstance(variable.domain, IntDomain):
         return tuple(range(variable.domain.low, variable.domain.high + 1))
     return (False, True)
+
+
+def _assumed_because(rule: ast.Rule) -> str:
+    """Why a rule without 'assume' is an assumption, for the errors about assumptions."""
+    return "" if rule.assumed else "; the rule is an assumption because what it requires mentions only the environment"
 
 
 def _is_all(thing: ast.Thing | None) -> bool:
