@@ -6,6 +6,7 @@ limit (RLIMIT_CPU), and the YAML walk counts the nodes it visits.
 
 from __future__ import annotations
 
+import json
 import resource
 import shutil
 import subprocess
@@ -16,6 +17,7 @@ import pytest
 import yaml
 
 from semplan.errors import SemplanError
+from semplan.synthesis.controller import ExplicitController
 from semplan.world.yamlnodes import MAX_REPEATED_VALUES, YamlSource, _Shape
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,3 +111,87 @@ def test_aliases_that_repeat_a_modest_part_of_a_file_are_read():
     assert YamlSource("ok.yaml", uses(repeats)).compose() is not None
     with pytest.raises(SemplanError, match="aliases repeat values"):
         YamlSource("too-many.yaml", uses(repeats + 1)).compose()
+
+
+# ---- item 12: numbers over Python's 4,300 digits, integer domains listed whole
+
+HUGE = "1" * 5000
+
+
+def _replaced(path: Path, old: str, new: str) -> None:
+    text = path.read_text(encoding="utf-8")
+    assert old in text
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+
+
+@pytest.mark.parametrize("kind, command, content, where", [
+    ("map", ("check", "map", "{file}"), None, "{file}:18:11: error: the robot radius is too large"),
+    ("scenario", ("simulate", "specs/beer.spec", "--scenario", "{file}"),
+     f"events:\n  - {{when: {{at_step: {HUGE}}}, close: bedroom_door}}\n", "{file}:2:22: error: at_step is too large"),
+    ("faults", ("campaign", "specs/beer.spec", "--faults", "{file}", "--runs", "2"),
+     f"horizon: {HUGE}\n", "{file}:1:10: error: horizon is too large"),
+    ("robot", ("run", "specs/beer.spec", "--robot", "{file}"),
+     f"format: 1\npose: math:hypot\ntimeouts: {{call: {HUGE}}}\n", "{file}:3:18: error: timeout call is too large"),
+    ("robot options", ("run", "specs/beer.spec", "--robot", "{file}"),
+     f"format: 1\npose: toy:pose\noptions: {{speed: [1, {HUGE}]}}\n", "{file}:3:18: error: this option holds a number"),
+])
+def test_a_number_of_5000_digits_is_an_error_at_it_in_every_yaml_reader(house, kind, command, content, where):
+    file = house / "huge.yaml"
+    if content is None:
+        shutil.copy(house / "maps" / "house.yaml", file)
+        _replaced(file, "radius: 0.2", f"radius: {HUGE}")
+    else:
+        file.write_text(content, encoding="utf-8")
+    result = semplan(*(part.format(file=file) for part in command), cwd=house)
+    assert where.format(file=file) in _error_of(result)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".ctrl"])
+def test_a_number_of_5000_digits_in_a_controller_file_is_an_error_at_it(house, suffix):
+    controller = house / f"c{suffix}"
+    assert semplan("synth", "specs/beer.spec", "-o", controller, cwd=house).returncode == 0
+    text = controller.read_text(encoding="utf-8")
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if '"version": ' in row)
+    _replaced(controller, '"version": ', f'"version": {HUGE}, "was": ')
+    result = semplan("check", "controller", "specs/beer.spec", controller, cwd=house)
+    col = text.splitlines()[line - 1].index('"version": ') + len('"version": ') + 1
+    assert f"{controller}:{line}:{col}: error: invalid JSON: a number of more than 4,300 digits" in _error_of(result)
+
+
+def test_an_integer_domain_in_a_controller_file_is_bounded(tmp_path):
+    """Read without a spec (nothing to compare with), the file's domain is all there is; it is checked too."""
+    spec = tmp_path / "count.spec"
+    spec.write_text("environment variable b: 0..3\nrobot variable c: 0..1\nalways c = 0\n", encoding="utf-8")
+    controller = tmp_path / "c.json"
+    assert semplan("synth", spec, "-o", controller).returncode == 0
+    _replaced(controller, '"high": 3', '"high": 1000000000000')
+    with pytest.raises(SemplanError, match="the domain 0..1000000000000 of 'b' is empty or has more than 65,536 values"):
+        ExplicitController.from_json(json.loads(controller.read_text(encoding="utf-8")), source=str(controller))
+
+
+@pytest.mark.parametrize("text, where, message", [
+    (f"environment variable b: 0..{HUGE}\n", "1:28", "a number of 5,000 digits: at most 18 are read"),
+    (f"environment variable b: 0..3\nassume always b != -{HUGE}\n", "2:20", "a number of 5,000 digits"),
+    ("environment variable b: 0..1000000000000\n", "1:23",
+     "the range 0..1000000000000 has 1,000,000,000,001 values; an integer variable takes at most 65,536"),
+    ("robot variable b: -32768..32768\n", "1:17", "the range -32768..32768 has 65,537 values"),
+])
+def test_spec_numbers_and_integer_domains_are_bounded(tmp_path, text, where, message):
+    spec = tmp_path / "count.spec"
+    spec.write_text(text + "robot variable c: 0..1\nalways c = 0\n", encoding="utf-8")
+    for command in (("check", "syntax"), ("check", "realizability"), ("fmt", "--check")):
+        stderr = _error_of(semplan(*command, spec))
+        assert f"{spec}:{where}: error: {message}" in stderr
+        assert "hint: " + ("an integer variable takes whole numbers" if "digits" in message else "its values are listed") in stderr
+
+
+def test_a_domain_of_65536_values_compiles(tmp_path):
+    spec = tmp_path / "count.spec"
+    spec.write_text("environment variable b: -32768..32767\nrobot variable c: 0..1\nalways c = 0\n", encoding="utf-8")
+    assert semplan("check", "syntax", spec).returncode == 0
+
+
+def test_a_slugsin_buffer_count_of_5000_digits_is_an_error(tmp_path):
+    spec = tmp_path / "huge.slugsin"
+    spec.write_text(f"[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n$ {HUGE} a ? 0\n", encoding="utf-8")
+    assert f"{spec}:6:3: error: '$' is followed by a number larger" in _error_of(semplan("check", "realizability", spec))

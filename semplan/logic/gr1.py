@@ -44,6 +44,11 @@ class EnumDomain:
         return len(self.values)
 
 
+#: the most values an integer variable may take: every reader checks it, as the verifier, the explicit
+#: controller and the compiler list a domain value by value (a 16-bit counter is 65,536 values)
+MAX_INT_DOMAIN_VALUES = 65_536
+
+
 @dataclass(frozen=True)
 class IntDomain:
     low: int

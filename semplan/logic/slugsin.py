@@ -228,6 +228,10 @@ class _Reader:
                     what = "the number of buffer elements" if token == "$" else "the index of a buffer element"
                     self.error(f"'{token}' must be followed by {what}", number, col)
                     return None
+                if len(count_text.lstrip("0")) > len(str(len(tokens))):  # also keeps int() below Python's 4,300 digits
+                    self.error(f"'{token}' is followed by a number larger than the line has tokens",
+                               number, count_col, len(count_text))
+                    return None
                 count = int(count_text)
                 if token == "$":
                     if count < 1:

@@ -156,7 +156,10 @@ def _plain(src: YamlSource, node: Node):
     """An option value as plain data (scalars, lists, mappings), for a plugin's constructor."""
     import yaml
 
-    return yaml.safe_load(yaml.serialize(node))
+    try:
+        return yaml.safe_load(yaml.serialize(node))
+    except ValueError:  # an int over Python's 4,300 digits
+        raise src.error(node, "this option holds a number too large to read") from None
 
 
 def _handler(src: YamlSource, node: Node, config: RobotConfig, what: str) -> Handler:

@@ -9,13 +9,15 @@ picks the one that matches what the sensors report.
 from __future__ import annotations
 
 import json
+import re
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.expr import Value
-from semplan.logic.gr1 import BoolDomain, EnumDomain, GR1Spec, IntDomain, Variable
+from semplan.logic.gr1 import MAX_INT_DOMAIN_VALUES, BoolDomain, EnumDomain, GR1Spec, IntDomain, Variable
 
 FORMAT = "semplan-controller"
 VERSION = 1
@@ -147,6 +149,17 @@ def read_json_document(path: str) -> object:
         raise SemplanError(f"{path}: not a controller file (its JSON is nested too deeply)") from None
     except json.JSONDecodeError as exc:
         raise SemplanError(Diagnostic(f"invalid JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno))) from None
+    except ValueError:  # json's int() of a number over Python's digit limit, with no position
+        raise SemplanError(_too_long_number(path, text)) from None
+
+
+def _too_long_number(path: str, text: str) -> Diagnostic:
+    """Where the number json refused to convert is: the first one of more digits than Python converts."""
+    limit = sys.get_int_max_str_digits()
+    found = re.search(rf"[0-9]{{{limit + 1},}}", text)
+    start = found.start() if found else 0
+    line, col = text.count("\n", 0, start) + 1, start - text.rfind("\n", 0, start)
+    return Diagnostic(f"invalid JSON: a number of more than {limit:,} digits", SourceSpan(path, line, col))
 
 
 def _whole(value) -> int:
@@ -198,7 +211,10 @@ def variable_from_json(d: dict) -> Variable:
     if kind == "enum":
         domain = EnumDomain(tuple(d["domain"]["values"]))
     elif kind == "int":
-        domain = IntDomain(int(d["domain"]["low"]), int(d["domain"]["high"]))
+        domain = IntDomain(_whole(d["domain"]["low"]), _whole(d["domain"]["high"]))
+        if not 1 <= domain.size() <= MAX_INT_DOMAIN_VALUES:
+            raise ValueError(f"the domain {domain.low}..{domain.high} of {d['name']!r} is empty or has more than "
+                             f"{MAX_INT_DOMAIN_VALUES:,} values")
     elif kind == "bool":
         domain = BoolDomain()
     else:

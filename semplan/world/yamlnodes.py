@@ -254,8 +254,8 @@ class YamlSource:
             construct = _CONSTRUCTOR.construct_yaml_int if node.tag == _TAG + "int" else _CONSTRUCTOR.construct_yaml_float
             try:
                 value = float(construct(node))
-            except OverflowError:
-                raise self.error(node, f"{what} is too large") from None
+            except (OverflowError, ValueError):  # ValueError: over Python's 4,300 digits of an int
+                raise self.error(node, f"{what} is too large: a number of {len(node.value):,} characters") from None
         else:
             raise self.error(node, f"{what} must be a number, not {self.describe(node)}")
         if not math.isfinite(value):
