@@ -90,6 +90,19 @@ def test_check_realizability_explains_an_unrealizable_spec():
     assert_core_printed(result.output)
 
 
+def test_check_realizability_names_the_trick_and_the_assumption_that_stops_it():
+    result = run("check", "realizability", DOOR)
+    lines = result.output.splitlines()
+    error = lines.index(f"{DOOR}:11:1: error: unrealizable: the environment can keep the robot from goal "
+                        f"'visit bedroom' ({DOOR}:11:1) forever")
+    assert lines[error + 3] == ("  hint: the environment's trick, forever: it keeps bedroom_door closed; an assumption "
+                                "rules this out, e.g. add the line 'assume infinitely often bedroom_door is open' "
+                                "(checked: with it the spec is realizable)")
+    assert "  the environment's trick, forever: it keeps bedroom_door closed" in lines
+    hint = json.loads(run("check", "realizability", DOOR, "--json").stdout)["explanation"]["hint"]
+    assert hint["sentence"] == "assume infinitely often bedroom_door is open"
+
+
 def test_check_realizability_without_explanation():
     result = run("check", "realizability", DOOR, "--no-explain")
     assert result.exit_code == 1

@@ -19,16 +19,23 @@ def test_goal_failure_names_the_goal_and_plays_it_out():
     e = explained("unrealizable-door.spec")
     assert not e.realizable and e.failure.kind == "goal"
     assert "'visit bedroom'" in e.failure.message and "unrealizable-door.spec:11:1" in e.failure.message
-    assert e.playout[0] == "step 0: in kitchen, bedroom_door open"
-    assert all("bedroom_door closed" in line for line in e.playout[1:-2])
-    assert "back at step" in e.playout[-2]
-    assert e.playout[-1].startswith("the robot never reaches goal 'visit bedroom' (")
+    # the full start, then only what changed, by whom: the robot walks to the door the environment keeps closed
+    assert e.playout[:5] == [
+        "step 0: in kitchen, bedroom_door open, not person_in_hall",
+        "step 1: environment: bedroom_door closed; robot: in hall",
+        "  (with bedroom_door open the robot could get closer to its goal)",
+        "step 2: no change",
+        "  (with bedroom_door open the robot could get closer to its goal)",
+    ]
+    assert "back at step 1" in e.playout[-3]
+    assert e.playout[-2].startswith("the robot never reaches goal 'visit bedroom' (")
+    assert e.playout[-1] == "the environment's trick, forever: it keeps bedroom_door closed"
 
 
 def test_deadlock_play_ends_with_no_move():
     e = explained("unrealizable-deadlock.spec")
     assert e.failure.kind == "safety"
-    assert e.playout[0] == "step 0: in kitchen"
+    assert e.playout[0] == "step 0: in kitchen, not alarm, not person_in_hall"
     assert "alarm" in e.playout[1] and "person_in_hall" in e.playout[1]
     assert e.playout[-1].strip() == "no move of the robot satisfies its safety rules"
 
@@ -65,7 +72,9 @@ def test_json_document():
     assert [g["span"]["line"] for g in data["failure"]["goals"]] == [11]
     assert [r["span"]["line"] for r in data["core"]["rules"]] == [10, 11]
     assert data["core"]["checks"] >= 1 and data["checks"] >= data["core"]["checks"]
-    assert data["playout"][-1].startswith("the robot never reaches goal")
+    assert data["playout"][-2].startswith("the robot never reaches goal")
+    assert data["hint"] == {"trick": data["playout"][-1], "sentence": "assume infinitely often bedroom_door is open",
+                            "tried": 1}
 
 
 def test_realizable_spec_gets_only_the_vacuity_check(tmp_path):

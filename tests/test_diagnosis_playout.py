@@ -74,6 +74,14 @@ def check_play(spec: GR1Spec):
         now, nxt = p.states[k], p.states[k + 1]
         assert {n: nxt[n] for n in inputs} == p.answers[k]
         assert holds(kept["env_safety"] + kept["sys_safety"], now, nxt, order), f"step {k} breaks a rule"
+    for k, blocked in enumerate(p.blocked):
+        if blocked is None or k + 1 >= len(p.states):
+            continue
+        helping = {**p.answers[k], **dict(blocked.wanted)}
+        assert helping != p.answers[k]
+        assert holds(kept["env_safety"], p.states[k], {**p.states[k + 1], **helping}, order), \
+            "the answer that would have helped must be one the environment may give"
+    check_lines(spec, p)
     if failure.kind == "goal":
         assert p.end != "stuck", "a robot that could stay safe must not be shown stuck"
     if p.end == "stuck":
@@ -90,6 +98,23 @@ def check_play(spec: GR1Spec):
             goal = spec.sys_liveness[p.goal]
             assert not any(evaluate(goal.formula, a, b, order) for a, b in loop), "the loop must miss the goal"
     return p
+
+
+def check_lines(spec: GR1Spec, p) -> None:
+    """Step 0 names every variable (but actions not taken); each later step exactly the variables that changed."""
+    lines = [line for line in p.lines(spec) if line.startswith("step ")]
+
+    def named(line: str) -> list[str]:
+        """``environment: a, b; robot: c`` -> [a, b, c]."""
+        return [] if line == "no change" else [
+            word for part in line.split("; ") for word in part.split(": ", 1)[-1].split(", ")]
+
+    first = p.states[0]
+    assert len(named(lines[0].split(": ", 1)[1])) == sum(
+        1 for v in spec.variables if not (v.role == "action" and not first[v.name]))
+    for k in range(1, len(p.states)):
+        changed = [v for v in spec.variables if p.states[k][v.name] != p.states[k - 1][v.name]]
+        assert len(named(lines[k].split(": ", 1)[1])) == len(changed), lines[k]
 
 
 @pytest.mark.parametrize("path", SPEC_FILES, ids=lambda p: Path(p).name)

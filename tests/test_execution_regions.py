@@ -96,7 +96,7 @@ def test_a_goal_that_waits_for_the_environment_names_the_assumption(flat):
     trace = run_spec(spec, floorplan, roadmap, max_steps=20)
     assert trace.stop == "settled"
     outcome = trace.outcome
-    assert outcome.task == "waiting" and outcome.exit_code == 0
+    assert outcome.task == "waiting" and outcome.exit_code == 1  # the task was not done (docs/simulation.md)
     assert [w.clause.text for w in outcome.waiting_for] == ["assume infinitely often keys_here"]
     assert "keys.spec:4" in outcome.message and "never made true" in outcome.message
     # once the scenario sets the sensor, the goal is reached and the task is done

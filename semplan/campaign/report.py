@@ -50,17 +50,33 @@ def headline(summary: CampaignSummary) -> str:
     reentered = (f"; {_runs(summary.runs_reentered)} carried on after a failed move"
                  f" ({summary.reentries} re-entr{'y' if summary.reentries == 1 else 'ies'})" if summary.reentries else "")
     if summary.counted == 0:
-        return f"{_runs(summary.runs)}, none counted: the world broke an assumption in every run{reentered}"
+        return f"{_runs(summary.runs)}, none counted: the world broke or never kept an assumption in every run{reentered}"
     return (
-        f"success {_percent(summary.rate)} ({summary.successes} of {summary.counted} counted runs),"
-        f" 95 % confidence {_percent(low)} to {_percent(high)}"
-        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken by the world"
+        f"success{f' ({_success_words(summary)})' if summary.success_when else ''} {_percent(summary.rate)}"
+        f" ({summary.successes} of {summary.counted} counted runs), 95 % confidence {_percent(low)} to {_percent(high)}"
+        + (f"; {_runs(summary.runs - summary.counted)} excused (an assumption broken or never kept by the world"
            + (", or a rule broken only on a late sensor report)" if summary.late_violations else ")")
            if summary.runs > summary.counted else "")
         + reentered
-        + (f"; {_runs(summary.cut_short)} ran out of steps before every goal was reached (more --steps?)"
+        + (f"; {_runs(summary.cut_short)} ran out of steps before {_success_words(summary)} (more --steps?)"
            if summary.cut_short else "")
     )
+
+
+def _success_words(summary: CampaignSummary) -> str:
+    return f"'{summary.success_when}' held" if summary.success_when else "every goal was done"
+
+
+def warnings(summary: CampaignSummary) -> list[str]:
+    """What makes the success rate mean less than it seems."""
+    if not summary.measures_nothing:
+        return []
+    if summary.success_when:
+        return [f"'{summary.success_when}' held at step 0 in every successful run, before the robot did anything:"
+                " the campaign measured nothing; name an event the robot has to bring about"]
+    return ["every goal held at step 0 in every successful run, before the robot did anything (a goal whose"
+            " condition never arose, or that the start already fulfils): the campaign measured nothing;"
+            ' name the event that counts as success with --success-when, e.g. --success-when "served"']
 
 
 def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dict[int, str]) -> Group:
@@ -207,6 +223,7 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
 <style>
 body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 62em; color: #222; }}
 .headline {{ font-size: 1.3em; padding: .6em 1em; background: #eef3f8; border-left: 6px solid #4878a8; }}
+.warning {{ padding: .6em 1em; background: #fdf5e6; border-left: 6px solid #e67e22; }}
 figure {{ display: inline-block; margin: 1em 1em 0 0; vertical-align: top; }}
 figcaption {{ font-weight: 600; }}
 figure svg {{ max-width: 30em; height: auto; }}
@@ -215,6 +232,7 @@ td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: left; }}
 </style></head><body>
 <h1>Fault campaign: {esc(str(campaign.get('spec', '')))}</h1>
 <p class="headline">{esc(headline(summary))}</p>
+{''.join(f'<p class="warning">warning: {esc(w)}</p>' for w in warnings(summary))}
 {''.join(sections)}
 {''.join(tables)}
 </body></html>

@@ -14,7 +14,7 @@ import hashlib
 import json
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,7 +24,7 @@ from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
 from semplan.errors import Diagnostic, SemplanError
 from semplan.execution import Trace, simulate
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.gr1 import Clause, GR1Spec
 from semplan.motion.roadmap import Roadmap
 from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
@@ -59,6 +59,8 @@ class CampaignJob:
     reenter: bool = True
     #: how ``steps`` was chosen, for the output; not part of the key
     steps_choice: StepsChoice | None = None
+    #: the event that counts as success (``--success-when``) instead of the task being done; see judged_by
+    success_when: Clause | None = None
 
     @classmethod
     def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples,
@@ -69,6 +71,14 @@ class CampaignJob:
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]
         return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key, reenter)
+
+
+    def judged_by(self, event: Clause | None) -> "CampaignJob":
+        """This job with ``event`` as its success; the key changes with it, as the runs' records do."""
+        if event is None:
+            return self
+        key = hashlib.sha256(f"{self.key}\0success-when\0{event.text}".encode()).hexdigest()[:16]
+        return replace(self, success_when=event, key=key)
 
 
 def _text_of(path: str) -> str:
@@ -196,7 +206,8 @@ class WorkerContext:
         """The record of run ``index``: its seed and the verdict on its trace."""
         trace = self.trace(index)
         started = time.thread_time()
-        record = {"run": index, "seed": run_seed(self.job.seed, index), **evaluate_run(self.job.spec, trace).to_json()}
+        record = {"run": index, "seed": run_seed(self.job.seed, index),
+                  **evaluate_run(self.job.spec, trace, self.job.success_when).to_json()}
         self.costs["bookkeeping"] += time.thread_time() - started
         return record
 

@@ -66,8 +66,17 @@ class CampaignSummary:
     #: runs in which the controller was re-entered after a failed move, and re-entries in all (docs/simulation.md)
     runs_reentered: int = 0
     reentries: int = 0
-    #: counted runs that used up their steps before every goal was reached (they count as failures)
+    #: counted runs that used up their steps before they succeeded (they count as failures)
     cut_short: int = 0
+    #: successful runs that were done at step 0 already (every goal held before the robot did anything)
+    done_at_start: int = 0
+    #: the event that counted as success (``--success-when``), or None: the task being done
+    success_when: str | None = None
+
+    @property
+    def measures_nothing(self) -> bool:
+        """Every success was there at step 0: the runs said nothing about what the robot does."""
+        return self.successes > 0 and self.done_at_start == self.successes
 
     @property
     def rate(self) -> float | None:
@@ -103,6 +112,9 @@ class CampaignSummary:
             "disturbances": self.disturbances,
             "worst": self.worst,
             "cut_short": self.cut_short,
+            "done_at_start": self.done_at_start,
+            "measures_nothing": self.measures_nothing,
+            "success_when": self.success_when,
         }
 
 
@@ -123,8 +135,9 @@ def disturbances(records: list[dict]) -> dict:
     }
 
 
-def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
-    counted = [r for r in records if not r["excused"]]
+def summarize(records: list[dict], worst: int = 5, success_when: str | None = None) -> CampaignSummary:
+    # a run that succeeded is never excused (RunVerdict.excused); a record that says both counts as a success
+    counted = [r for r in records if r["success"] or not r["excused"]]
     successes = sum(1 for r in counted if r["success"])
     goals = len(records[0]["goal_counts"]) if records else 0
     return CampaignSummary(
@@ -145,5 +158,8 @@ def summarize(records: list[dict], worst: int = 5) -> CampaignSummary:
         # records written before re-entry existed have no count
         runs_reentered=sum(1 for r in records if r.get("reentries", 0)),
         reentries=sum(r.get("reentries", 0) for r in records),
-        cut_short=sum(1 for r in counted if r["stop"] == "max-steps" and r["task"] == "not-done"),
+        cut_short=sum(1 for r in counted if r["stop"] == "max-steps" and not r["success"]),
+        # records written before this was kept have none
+        done_at_start=sum(1 for r in counted if r["success"] and r.get("done_at_start")),
+        success_when=success_when,
     )

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from semplan.errors import Diagnostic, SourceSpan
 from semplan.logic.gr1 import Clause, GR1Spec
 from semplan.diagnosis.ddmin import minimize
-from semplan.diagnosis.rules import ROBOT_PARTS, Rule, RuleGame, core_spec, drop_all_but
+from semplan.diagnosis.rules import ROBOT_PARTS, ClauseRef, Rule, RuleGame, core_spec, drop_all_but
 
 #: failure kinds, checked in this order on smaller and smaller sub-specs
 INITIAL, SAFETY, GOAL = "initial", "safety", "goal"
@@ -45,8 +45,8 @@ class Goal:
     index: int
     clause: Clause
 
-    def describe(self) -> str:
-        where = f" ({self.clause.origin})" if self.clause.origin else ""
+    def describe(self, located: bool = True) -> str:
+        where = f" ({self.clause.origin})" if self.clause.origin and located else ""
         return f"'{self.clause.text or f'goal {self.index + 1}'}'{where}"
 
     def to_json(self) -> dict:
@@ -73,13 +73,18 @@ class Failure:
         return {"kind": self.kind, "message": self.message, "goals": [g.to_json() for g in self.goals]}
 
 
-def classify(spec: GR1Spec, semantics: str = "default", game: RuleGame | None = None) -> Failure:
+def classify(
+    spec: GR1Spec, semantics: str = "default", game: RuleGame | None = None, among: list[ClauseRef] | None = None,
+) -> Failure:
     """Which part of an unrealizable spec fails, decided by the solver on sub-specs.
 
     Without any safety or liveness the only way to lose is at the start
     (``initial``); with all safety but no goals the robot loses only if it
     cannot stay safe (``safety``); otherwise a smallest set of goals the
-    environment can keep the robot from (``goal``), found by delta debugging.
+    environment can keep the robot from (``goal``), found by delta debugging
+    among the goal clauses ``among`` (default: all of them). Explanations pass
+    the goals of the core, so the goal named is one the core shows: the spec's
+    rules with only those goals are unrealizable, as the core is.
     """
     game = game or RuleGame(core_spec(spec), semantics)
     if game.realizable():
@@ -97,7 +102,8 @@ def classify(spec: GR1Spec, semantics: str = "default", game: RuleGame | None = 
             "the robot's safety rules deadlock: the environment can lead the robot into a state where "
             "no move satisfies them, whatever the goals",
         )
-    blocked = minimize(goals, lambda kept: not game.realizable([g for g in goals if g not in kept]))
+    blocked = minimize(goals if among is None else among,
+                       lambda kept: not game.realizable([g for g in goals if g not in kept]))
     named = [Goal(index, spec.sys_liveness[index]) for _, index in blocked]
     if len(named) == 1:
         message = f"the environment can keep the robot from goal {named[0].describe()} forever"

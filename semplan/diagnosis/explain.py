@@ -8,8 +8,9 @@ from dataclasses import dataclass, field, replace
 
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
-from semplan.diagnosis.core import Core, Failure, classify, unrealizable_core
-from semplan.diagnosis.playout import play_out
+from semplan.diagnosis.core import Core, Failure, Goal, classify, unrealizable_core
+from semplan.diagnosis.hint import Hint, hint_for
+from semplan.diagnosis.playout import play
 from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, core_spec, drop_all_but
 from semplan.diagnosis.vacuity import vacuity_problems
 from semplan.synthesis.solver import Solver
@@ -34,6 +35,8 @@ class Explanation:
     core: Core | None = None
     vacuity: list[Diagnostic] = field(default_factory=list)
     playout: list[str] = field(default_factory=list)
+    #: the environment's trick in the play-out and an assumption that rules it out
+    hint: Hint | None = None
     checks: int = 0
     seconds: float = 0.0
 
@@ -58,7 +61,8 @@ class Explanation:
             span = self.failure.span
             if span is None and self.core is not None and self.core.rules:
                 span = self.core.rules[0].origin
-            found.append(Diagnostic(f"unrealizable: {self.failure.message}", span))
+            hint = self.hint.text() if self.hint is not None else None
+            found.append(Diagnostic(f"unrealizable: {self.failure.message}", span, hint=hint))
         if self.core is not None:
             found.extend(self.core.diagnostics())
         found.extend(self.vacuity if strict else as_warnings(self.vacuity))
@@ -79,6 +83,7 @@ class Explanation:
             "core": self.core.to_json() if self.core else None,
             "vacuity": [d.to_json() for d in self.vacuity],
             "playout": list(self.playout),
+            "hint": self.hint.to_json() if self.hint else None,
             "checks": self.checks,
             "seconds": round(self.seconds, 4),
         }
@@ -99,13 +104,22 @@ def explain(
         if spec.unpruned is not None:
             spec = core_spec(spec)
             game = RuleGame(spec, semantics, None, sources)
-        result.failure = classify(spec, semantics, game)
         result.core = unrealizable_core(spec, semantics, game)
+        core_goals = [ref for rule in result.core.rules for ref in rule.clauses if ref[0] == "sys_liveness"]
+        result.failure = classify(spec, semantics, game, among=core_goals)
         # the play starts where the spec starts: initial conditions stay even when the core does not need them
         robot = game.rules(ROBOT_PARTS)
         starts = [r for r in robot if r.parts == ("sys_init",)]
         outside = drop_all_but(robot, result.core.rules + starts)
-        result.playout = play_out(game, result.failure, outside)
+        shown = play(game, result.failure, outside)
+        result.hint = hint_for(spec, shown, semantics, sources)
+        result.playout = shown.lines(spec)
+        if shown.goal is not None and result.hint is not None:
+            result.playout.append(result.hint.trick)
+        if shown.goal is not None and not shown.reachable:
+            result.failure = replace(result.failure, message=(
+                f"the robot's own rules keep it from goal {Goal(shown.goal, spec.sys_liveness[shown.goal]).describe()}"
+                ", whatever the environment does"))
     result.vacuity = vacuity_problems(spec, semantics, game)
     result.checks = game.checks
     result.seconds = time.perf_counter() - started

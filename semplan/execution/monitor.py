@@ -8,9 +8,15 @@ the last of a step with the actions that succeeded), and checks on it
 
 * the robot's safety guarantees (and initial conditions): a false one is a
   :class:`Violation`, with the rule, the step, the time and the point;
-* the robot's goals: how often each was reached, and when first;
-* the environment's liveness assumptions: whether the world ever fulfilled
-  each, so a run that never reached a goal can say what it was waiting for.
+* the robot's goals: how often each was reached, and when first; for a
+  conditional goal "when C, P", whether it was carried out (C and P together)
+  or its condition never arose;
+* the environment's liveness assumptions: when the world last fulfilled each,
+  so a run that never did a goal can say which assumption it was waiting for.
+
+A run is ``done`` only when every goal was carried out or its condition never
+arose, and, when it settled into a loop of idling, every goal holds somewhere
+in that loop (else the infinite run the loop stands for misses the goal).
 
 It works on :class:`semplan.execution.trace.StepRecord` s only, so the executor
 feeds it step by step (and stops at the first violation), and any finished
@@ -32,6 +38,16 @@ _UNKNOWN = object()
 
 #: how a run can end, and which endings are the environment's or the world's fault
 DERAILED = ("assumption-violated", "blocked", "guarantee-violated", "robot-fault", "interrupted")
+#: early stops that break the spec's contract: the run is derailed even when every goal had been done before
+BROKEN = ("assumption-violated", "guarantee-violated")
+#: what a goal's ``status`` says at the end of a run
+GOAL_STATUSES = {
+    "reached": "an unconditional goal that held at least once",
+    "carried-out": "a conditional goal 'when C, P' whose P held together with C at least once",
+    "not-needed": "a conditional goal whose condition C never arose",
+    "owed": "never reached, or its condition arose and it was never carried out",
+    "not-served-in-loop": "done before, but false throughout the idle loop a settled run ended in",
+}
 
 
 @dataclass(frozen=True)
@@ -92,21 +108,58 @@ class Tally:
     met: int | None = None
     first_met_step: int | None = None
     first_met_time: float | None = None
+    #: the last step in which it held at some moment
+    last_step: int | None = None
+    #: for a conditional goal: the first step its condition C held, and when (None: C never arose)
+    condition_step: int | None = None
+    condition_time: float | None = None
+    #: the verdict on this goal at the end of the run (RunMonitor.outcome): GOAL_STATUSES
+    status: str = ""
+    #: for a goal ``owed`` at the end: the step from which it was owed and not done
+    owed_from: int | None = None
     _holding: bool = field(default=False, repr=False)
     _meeting: bool = field(default=False, repr=False)
 
-    def note(self, holds: bool, moment: Moment, met: bool = False) -> None:
+    def note(self, holds: bool, moment: Moment, met: bool = False, condition: bool = False) -> None:
+        if holds:
+            self.last_step = moment.step
         if holds and not self._holding:
             self.times += 1
             if self.first_step is None:
                 self.first_step, self.first_time = moment.step, moment.time
         self._holding = holds
         if self.met is not None:
+            if condition and self.condition_step is None:
+                self.condition_step, self.condition_time = moment.step, moment.time
             if met and not self._meeting:
                 self.met += 1
                 if self.first_met_step is None:
                     self.first_met_step, self.first_met_time = moment.step, moment.time
             self._meeting = met
+
+    def judge(self, loop_from: int | None) -> None:
+        """Set ``status`` and ``owed_from``; ``loop_from`` is the first step of the idle loop a settled run ended in."""
+        if self.met is None:
+            self.status, self.owed_from = ("reached", None) if self.times else ("owed", 0)
+        elif self.met:
+            self.status, self.owed_from = "carried-out", None
+        elif self.condition_step is None:
+            self.status, self.owed_from = "not-needed", None
+        else:
+            self.status, self.owed_from = "owed", self.condition_step
+        if self.owed_from is None and loop_from is not None and (self.last_step is None or self.last_step < loop_from):
+            self.status, self.owed_from = "not-served-in-loop", 0 if self.last_step is None else self.last_step + 1
+
+    @property
+    def owed(self) -> bool:
+        return self.owed_from is not None
+
+    @property
+    def done_at(self) -> tuple[int, float] | None:
+        """The step and time at which this goal was first done: reached, or carried out when its condition held."""
+        if self.met is None:
+            return None if self.first_step is None else (self.first_step, self.first_time)
+        return None if self.first_met_step is None else (self.first_met_step, self.first_met_time)
 
     def describe(self) -> str:
         where = f" ({self.clause.origin})" if self.clause.origin else ""
@@ -122,6 +175,11 @@ class Tally:
             "met": self.met,
             "first_met_step": self.first_met_step,
             "first_met_time": None if self.first_met_time is None else round(self.first_met_time, 3),
+            "condition_step": self.condition_step,
+            "condition_time": None if self.condition_time is None else round(self.condition_time, 3),
+            "last_step": self.last_step,
+            "status": self.status,
+            "owed_from": self.owed_from,
         }
 
 
@@ -132,22 +190,37 @@ class RunOutcome:
     task: str
     message: str
     goals: list[Tally]
-    #: environment liveness assumptions the world never fulfilled
+    #: the environment liveness assumptions the world did not fulfil while a goal was owed (for a task not done),
+    #: or never fulfilled at all (for a task done)
     waiting_for: list[Tally]
     violation: Violation | None = None
+    #: the run stopped before its end (blocked, a robot fault, Ctrl-C), even if the task had been done before
+    stopped_early: bool = False
 
     @property
     def exit_code(self) -> int:
-        """0 when the run kept the spec's promises (a task waiting on the environment included), else 1."""
-        return 1 if self.task in ("not-done", "derailed") else 0
+        """0 only when the task was done and the run ran to its end; waiting, not-done, derailed or blocked is 1."""
+        return 0 if self.task == "done" and not self.stopped_early else 1
+
+    @property
+    def done_at(self) -> tuple[int, float] | None:
+        """The step and time by which every goal had been done (goals never needed do not count), or None."""
+        if self.task != "done":
+            return None
+        times = [g.done_at for g in self.goals if g.done_at is not None]
+        return max(times) if times else (0, 0.0)
 
     def to_json(self) -> dict:
+        done = self.done_at
         return {
             "task": self.task,
             "message": self.message,
             "goals": [g.to_json() for g in self.goals],
             "waiting_for": [w.to_json() for w in self.waiting_for],
             "violation": self.violation.to_json() if self.violation else None,
+            "stopped_early": self.stopped_early,
+            "done_step": None if done is None else done[0],
+            "done_time": None if done is None else round(done[1], 3),
         }
 
 
@@ -186,8 +259,7 @@ class RunMonitor:
 
     def __init__(self, spec: GR1Spec):
         self.spec = spec
-        self.order = {v.name: {x: i for i, x in enumerate(v.domain.values)}
-                      for v in spec.variables if isinstance(v.domain, EnumDomain)}
+        self.order = _value_order(spec)
         self.location = next((v.name for v in spec.variables if v.role == "location"), None)
         self.goals = [Tally(c, met=0 if isinstance(c.formula, Implies) else None) for c in spec.sys_liveness]
         #: per conditional goal, "not C" as a clause of its own (kept, so its remembered judgements stay its own)
@@ -228,7 +300,8 @@ class RunMonitor:
             now, later = (previous.values, moment.values) if primed else (moment.values, None)
             holds = not self._false(tally.clause, now, later)
             unmet = self._unmet.get(id(tally))
-            tally.note(holds, moment, met=holds and unmet is not None and self._false(unmet, now, later))
+            condition = unmet is not None and self._false(unmet, now, later)
+            tally.note(holds, moment, met=holds and condition, condition=condition)
         return found
 
     def _late_cause(self, clause: Clause, previous: Moment | None, moment: Moment, told_before: Moment | None,
@@ -268,22 +341,85 @@ class RunMonitor:
             self._judged[key] = judged
         return judged
 
-    def outcome(self, stop: str, stop_message: str = "") -> RunOutcome:
-        """What the run achieved, given how it stopped."""
-        missed = [g for g in self.goals if not g.times]
-        waiting = [f for f in self.fairness if not f.times]
+    def outcome(self, stop: str, stop_message: str = "", loop_from: int | None = None) -> RunOutcome:
+        """What the run achieved, given how it stopped; ``loop_from``: the first step of a settled run's idle loop."""
+        if stop == "settled" and loop_from is None and self._last is not None:
+            loop_from = self._last.step  # a trace from before loops were recorded: its last step is in the loop
+        loop = loop_from if stop == "settled" else None
+        for goal in self.goals:
+            goal.judge(loop)
+        owed = [g for g in self.goals if g.owed]
         violation = self.violations[0] if self.violations else None
-        goals = ", ".join(g.describe() for g in missed)
-        if stop in DERAILED:
-            never = f"; goal {goals} never reached" if missed else ""
-            return RunOutcome("derailed", f"the run stopped early ({stop}){never}", self.goals, waiting, violation)
-        if not missed:
-            return RunOutcome("done", "every goal was reached", self.goals, waiting)
-        if waiting:
-            names = ", ".join(w.describe() for w in waiting)
-            return RunOutcome("waiting", f"goal {goals} never reached: waiting for {names},"
-                              " which the scenario never made true", self.goals, waiting)
-        return RunOutcome("not-done", f"goal {goals} never reached", self.goals, waiting)
+        early = stop in DERAILED
+        if stop in BROKEN or (early and owed):
+            never = f"; goal {_names(owed)} never done" if owed else ""
+            return RunOutcome("derailed", f"the run stopped early ({stop}){never}", self.goals,
+                              [f for f in self.fairness if not f.times], violation, early)
+        if not owed:
+            return RunOutcome("done", _done_message(self.goals, stop if early else None), self.goals,
+                              [f for f in self.fairness if not f.times], stopped_early=early)
+        since = loop if loop is not None else min(g.owed_from for g in owed)
+        waiting = [f for f in self.fairness if f.last_step is None or f.last_step < since]
+        missed = "; ".join(_owed_words(g, loop) for g in owed)
+        if not waiting:
+            return RunOutcome("not-done", f"goal {missed}", self.goals, [])
+        if all(f.last_step is None for f in waiting):
+            kept = "which the scenario never made true"
+        else:
+            kept = f"which the scenario has not made true since step {max(f.last_step or 0 for f in waiting) + 1}"
+        if loop is not None:
+            kept += f"; the run settled into a loop of idling from step {loop}, so it never will"
+        return RunOutcome("waiting", f"goal {missed}: waiting for {_names(waiting)}, {kept}", self.goals, waiting)
+
+
+def _names(tallies: list[Tally]) -> str:
+    return ", ".join(t.describe() for t in tallies)
+
+
+def _owed_words(goal: Tally, loop: int | None) -> str:
+    """Why a goal owed at the end is not done, in words."""
+    if goal.status == "not-served-in-loop":
+        return f"{goal.describe()} does not hold in the idle loop the run settled in (from step {loop})"
+    if goal.met is None:
+        return f"{goal.describe()} never reached"
+    return f"{goal.describe()} never carried out (its condition held from step {goal.condition_step})"
+
+
+def _done_message(goals: list[Tally], early: str | None) -> str:
+    """The task line of a done run: which goals were done and which were never needed."""
+    unneeded = [g for g in goals if g.status == "not-needed"]
+    if not goals:
+        text = "the spec has no goals"
+    elif len(unneeded) == len(goals):
+        text = "no goal was needed: the condition of every goal never arose"
+    elif unneeded:
+        text = f"every goal was reached, except {_names(unneeded)}, whose condition never arose"
+    else:
+        text = "every goal was reached"
+    return text + (f", before the run stopped ({early})" if early else "")
+
+
+def _value_order(spec: GR1Spec) -> dict[str, dict[Value, int]]:
+    return {v.name: {x: i for i, x in enumerate(v.domain.values)} for v in spec.variables if isinstance(v.domain, EnumDomain)}
+
+
+def first_moment(spec: GR1Spec, trace, event: Clause) -> Moment | None:
+    """The first moment of ``trace`` at which ``event`` held for sure, on the world's values (a campaign's
+    ``--success-when``); a formula about the next state is judged on each pair of moments."""
+    order = _value_order(spec)
+    primed = has_primed(event.formula)
+    previous = None
+    for record in trace.steps:
+        for moment in moments(spec, record):
+            if previous is not None or not primed:
+                now, later = (previous.values, moment.values) if primed else (moment.values, None)
+                try:
+                    if evaluate(event.formula, now, later, order):
+                        return moment
+                except (KeyError, ValueError):
+                    pass
+            previous = moment
+    return None
 
 
 def check_trace(spec: GR1Spec, trace) -> RunOutcome:
@@ -292,4 +428,4 @@ def check_trace(spec: GR1Spec, trace) -> RunOutcome:
     for record in trace.steps:
         if monitor.observe_step(record):
             break
-    return monitor.outcome(trace.stop, trace.stop_message)
+    return monitor.outcome(trace.stop, trace.stop_message, getattr(trace, "loop_from", None))

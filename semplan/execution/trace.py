@@ -116,6 +116,8 @@ class Trace:
     person_moves: list[tuple[float, str]] = field(default_factory=list)
     #: what the run achieved: goals reached, what it waited for, a broken guarantee (the run monitor's verdict)
     outcome: RunOutcome | None = None
+    #: for a settled run: the first step of the loop of idle states the controller came back to (it repeats for ever)
+    loop_from: int | None = None
 
     @property
     def reentries(self) -> list[Reentry]:
@@ -132,6 +134,7 @@ class Trace:
             "sync": self.sync,
             "stop": self.stop,
             "stop_message": self.stop_message,
+            "loop_from": self.loop_from,
             "violated": self.violated,
             "outcome": self.outcome.to_json() if self.outcome else None,
             "initial_world": self.initial_world,

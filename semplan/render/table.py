@@ -83,22 +83,29 @@ TASK_STYLES = {"done": "green", "waiting": "yellow", "not-done": "red", "deraile
 
 
 def goal_reached(goal) -> str:
-    """How often a goal was reached, in words; a conditional goal says how often its condition came true too."""
-    if not goal.times:
-        return "[red]never reached[/red]"
+    """How often a goal was reached, in words; a conditional goal says whether it was carried out or never needed."""
     if goal.met is None:
-        return (f"reached {goal.times} time{'s' if goal.times > 1 else ''}, first at step {goal.first_step}"
-                f" (t={goal.first_time:.1f}s)")
-    if not goal.met:
-        return f"held only while its condition was false (from step {goal.first_step}), never carried out"
-    return (f"carried out {goal.met} time{'s' if goal.met > 1 else ''} when its condition held, first at step"
-            f" {goal.first_met_step} (t={goal.first_met_time:.1f}s)")
+        text = (f"reached {goal.times} time{'s' if goal.times > 1 else ''}, first at step {goal.first_step}"
+                f" (t={goal.first_time:.1f}s)" if goal.times else "[red]never reached[/red]")
+    elif goal.met:
+        text = (f"carried out {goal.met} time{'s' if goal.met > 1 else ''} when its condition held, first at step"
+                f" {goal.first_met_step} (t={goal.first_met_time:.1f}s)")
+    elif goal.condition_step is not None:
+        text = (f"[red]never carried out[/red], though its condition held from step {goal.condition_step}"
+                f" (t={goal.condition_time:.1f}s)")
+    elif goal.status == "not-needed":
+        text = "its condition never arose, so it was never needed"
+    else:  # a recording from before conditions were tracked
+        text = f"held only while its condition was false (from step {goal.first_step}), never carried out"
+    if goal.status == "not-served-in-loop":
+        text += f"; [red]but not in the idle loop the run settled in[/red] (false from step {goal.owed_from})"
+    return text
 
 
 def print_outcome(console, trace) -> None:
     """How the run stopped, each goal and how often it was reached, and whether the task was done."""
     outcome = trace.outcome
-    stop_style = "red" if outcome.task == "derailed" else "green"
+    stop_style = "red" if outcome.task == "derailed" or outcome.stopped_early else "green"
     console.print(f"[{stop_style}]{trace.stop}[/{stop_style}]: {escape(trace.stop_message)}", highlight=False)
     for goal in outcome.goals:
         console.print(Padding(f"goal {escape(goal.describe())}: {goal_reached(goal)}", (0, 0, 0, 2), expand=False),

@@ -155,7 +155,7 @@ class Runtime:
                 problems.append(f"reading the world at the end failed: {fault}")
         if problems:
             trace.stop_message += "; " + "; ".join(problems)
-        trace.outcome = self.monitor.outcome(trace.stop, trace.stop_message)
+        trace.outcome = self.monitor.outcome(trace.stop, trace.stop_message, trace.loop_from)
         if self.recorder is not None:
             self.recorder.finish(trace)
 
@@ -204,8 +204,9 @@ class Runtime:
         )
 
     def _loop(self, trace: Trace, state: ControllerState) -> None:
-        #: controller states met since the robot last did anything; meeting one again means a loop of idling
-        idle_states: set = set()
+        #: controller states met since the robot last did anything, and their steps; meeting one again means a loop
+        #: of idling
+        idle_states: dict = {}
         for index in range(self.max_steps):
             self._step = index
             record = self._execute(index, state, trace.steps[-1].location if trace.steps else None)
@@ -227,7 +228,7 @@ class Runtime:
                 trace.stop_message = broken[0].describe()
                 return
             if recovered is not None:
-                state, idle_states = recovered, set()
+                state, idle_states = recovered, {}
                 continue
             inputs = self._sense()
             successor = self.strategy.successor(state, inputs)
@@ -235,10 +236,11 @@ class Runtime:
                 self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
                 return
             idle = not (record.moved or record.events or any(o.verb != "stay" and not o.no_effect for o in record.outcomes))
-            idle_states = idle_states | {state_key(state)} if idle else set()
+            idle_states = idle_states | {state_key(state): index} if idle else {}
             state = successor
             if idle and state_key(state) in idle_states and self.robot.quiet():
                 trace.stop = "settled"
+                trace.loop_from = idle_states[state_key(state)]
                 trace.stop_message = (
                     f"from step {index + 1} the controller repeats states in which the robot does nothing,"
                     " and no scripted event is pending"

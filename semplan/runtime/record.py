@@ -167,6 +167,7 @@ def trace_from_json(data: dict) -> Trace:
         data["violated"], data["initial_world"], data["final_world"],
         [tuple(o) for o in data["openings"]], [tuple(o) for o in data["object_moves"]], [tuple(o) for o in data["person_moves"]],
         _run_outcome(data["outcome"]) if data.get("outcome") else None,
+        data.get("loop_from"),
     )
 
 
@@ -182,7 +183,8 @@ def _clause(data: dict) -> Clause:
 def _tally(data: dict) -> Tally:
     # recordings made before conditional goals were told apart have no "met"
     return Tally(_clause(data), data["times"], data["first_step"], data["first_time"], data.get("met"),
-                 data.get("first_met_step"), data.get("first_met_time"))
+                 data.get("first_met_step"), data.get("first_met_time"), data.get("last_step"),
+                 data.get("condition_step"), data.get("condition_time"), data.get("status", ""), data.get("owed_from"))
 
 
 def _run_outcome(data: dict) -> RunOutcome:
@@ -191,7 +193,7 @@ def _run_outcome(data: dict) -> RunOutcome:
         violation = Violation(_clause(violation), violation["step"], tuple(violation["point"]), violation["time"],
                               violation["region"], tuple(violation.get("late", ())))
     return RunOutcome(data["task"], data["message"], [_tally(g) for g in data["goals"]],
-                      [_tally(w) for w in data["waiting_for"]], violation)
+                      [_tally(w) for w in data["waiting_for"]], violation, data.get("stopped_early", False))
 
 
 def _outcome(data: dict) -> Outcome:

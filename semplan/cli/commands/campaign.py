@@ -49,12 +49,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
                   help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
+    @click.option("--success-when", "success_when", metavar="EVENT",
+                  help='A run succeeds when EVENT, written as in the spec (e.g. "served"), holds at some moment, '
+                       "instead of when every goal was done (docs/campaigns.md).")
     @reenter_option
     @strict_option
     @json_option
     @user_errors
     def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, dashboard, out_path, resume, report_path, worst,
-                 worst_dir, chunk_size, steps, sync, samples, reenter, strict, as_json):
+                 worst_dir, chunk_size, steps, sync, samples, success_when, reenter, strict, as_json):
         """Run the controller of SPEC in RUNS households drawn from a fault model.
 
         Solves once, ships the controller and the floorplan to the workers and
@@ -78,6 +81,7 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"{spec}: a campaign needs a floorplan: give --map or a map line in the spec")
         floorplan = load_floorplan(str(floor_path))
         faults = load_faults(faults_path)
+        event = _success_event(success_when, gr1, spec, map_path)
         inputs = spec_inputs(gr1, spec, floor_path, faults_path)
         with _status("solving", as_json):
             controller = campaign_controller(gr1)
@@ -90,11 +94,12 @@ def register(main: click.Group, check: click.Group) -> None:
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         with _status("checking the inputs" if steps else "choosing the steps from a run without faults", as_json):
             job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples,
-                          reenter=reenter)
+                          reenter=reenter).judged_by(event)
         chunk_size = chunk_size or default_chunk_size(runs)
         chunks = plan_chunks(runs, chunk_size)
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
-                    "steps": job.steps, "sync": sync, "samples": samples, "key": job.key}
+                    "steps": job.steps, "sync": sync, "samples": samples, "key": job.key,
+                    **({"success_when": success_when} if event else {})}
         if worst_dir is None:
             worst_dir = Path(out_path).with_name(Path(out_path).stem + "-worst") if out_path else Path("campaign-worst")
         worst_dir = Path(worst_dir)
@@ -107,9 +112,10 @@ def register(main: click.Group, check: click.Group) -> None:
                     result = run_campaign(client, job, runs, chunk_size, store, on_chunk=advance)
             else:  # --resume of a finished campaign: only the report
                 result = CampaignRun(store, 0.0, 0, {}, 0.0)
+        from semplan.campaign.report import warnings
         from semplan.campaign.summary import summarize
 
-        summary = summarize(store.records, worst)
+        summary = summarize(store.records, worst, success_when if event else None)
         worst_files = _write_worst(job, summary.worst, worst_dir, spec, map_path, inputs) if summary.worst else {}
         goals = [{"rule": c.text, "origin": str(c.origin) if c.origin else None} for c in gr1.sys_liveness]
         data = {
@@ -119,6 +125,7 @@ def register(main: click.Group, check: click.Group) -> None:
             "steps": job.steps_choice.to_json(),
             "vacuity": vacuity,
             "summary": summary.to_json(goals),
+            "warnings": warnings(summary),
             "worst_files": {str(k): v for k, v in worst_files.items()},
             "results": out_path,
             "timing": _timing(result),
@@ -136,6 +143,8 @@ def register(main: click.Group, check: click.Group) -> None:
             console.print(summary_tables(summary, goals, worst_files))
             style = "red" if summary.violations else "green"
             console.print(f"[{style}]{headline(summary)}[/{style}]", highlight=False)
+            for warning in data["warnings"]:
+                err_console.print(f"[bold yellow]warning:[/] {warning}", highlight=False)
             timing = data["timing"]
             if timing["computed_runs"]:
                 console.print(f"{timing['computed_runs']} runs in {timing['wall_seconds']:.1f} s"
@@ -145,6 +154,18 @@ def register(main: click.Group, check: click.Group) -> None:
                     console.print(f"wrote {written}", markup=False)
         if summary.violations:
             sys.exit(EXIT_NEGATIVE)
+
+
+def _success_event(text: str | None, gr1, spec: str, map_path: str | None):
+    """``--success-when`` compiled against the spec's own names, or None when it is not given."""
+    if text is None:
+        return None
+    if spec.endswith(".slugsin"):
+        raise SemplanError("--success-when needs a .spec file: a .slugsin file has no language to write the event in")
+    from semplan.campaign.evaluate import success_event
+    from semplan.spec.parser import read_source
+
+    return success_event(text, gr1, read_source(spec), spec, map_path)
 
 
 class _progress:

@@ -1,0 +1,243 @@
+"""The environment's trick in a play-out, and an assumption that rules it out, checked by the solver.
+
+The play (:mod:`semplan.diagnosis.playout`) records each answer of the
+environment that kept a trying robot from getting closer to its goal, with the
+inputs that would have let it closer. The part of the play the environment
+repeats forever is its trick: an input it holds against the robot (a door it
+keeps closed) or one it flips whenever the robot could use it (a towel it
+moves out of the room the robot is in).
+
+A hint is an assumption the user could add, in the spec's words: that the
+robot's action on the thing works (``after the robot opens bedroom_door, it is
+open``), that the input is sometimes as the robot needs it (``assume
+infinitely often bedroom_door is open``), or that it stays so once it is
+(``assume if towel is in bathroom then next towel is in bathroom``). Each
+sentence is appended to the spec's text and compiled, and the solver decides
+the whole spec with it; only a sentence that compiles to assumptions alone and
+makes the spec realizable, and not vacuously, is offered.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from semplan.errors import SemplanError
+from semplan.logic.expr import Value
+from semplan.logic.gr1 import GR1Spec, Variable
+from semplan.diagnosis.playout import Play, literal_words
+from semplan.diagnosis.rules import ENV_PARTS, ROBOT_PARTS, RuleGame
+
+#: sentences compiled and solved at most for one hint (each is one compile and one or two solver runs)
+MAX_TRIED = 6
+
+#: actions whose success is a value of the input they are about: verb -> (role of the input, its value)
+ACTION_EFFECTS = {"open": ("openable", True), "close": ("openable", False), "put": ("placement", True)}
+
+
+@dataclass
+class Hint:
+    """What the environment does against the robot (``trick``) and a sentence that stops it, if one was found."""
+
+    trick: str | None
+    #: an assumption in the spec's words that makes the spec realizable (checked), or None
+    sentence: str | None = None
+    #: sentences compiled and solved to find it
+    tried: int = 0
+
+    def text(self) -> str:
+        if self.sentence is None and not self.tried:
+            return self.trick
+        if self.sentence is None:
+            return f"{self.trick}; none of the {self.tried} assumptions tried against it makes the spec realizable"
+        return (f"{self.trick}; an assumption rules this out, e.g. add the line '{self.sentence}' "
+                "(checked: with it the spec is realizable)")
+
+    def to_json(self) -> dict:
+        return {"trick": self.trick, "sentence": self.sentence, "tried": self.tried}
+
+
+def spec_words(v: Variable, value: Value) -> str:
+    """One input's value as a rule writes it: ``bedroom_door is open``, ``towel is not in bathroom``, ``not alarm``."""
+    if v.role == "openable":
+        return f"{v.target} is {'open' if value else 'closed'}"
+    if v.role == "placement" and v.target:
+        thing, _, place = v.target.partition(" in ")
+        return f"{thing} is {'in' if value else 'not in'} {place}"
+    if v.is_bool:
+        return v.name if value else f"not {v.name}"
+    return f"{v.name} is {value}"
+
+
+def kept_words(v: Variable, value: Value) -> str:
+    """What an input is kept at: ``bedroom_door closed``, ``towel out of bathroom``, ``button false``."""
+    if v.role == "placement" and v.target and not value:
+        thing, _, place = v.target.partition(" in ")
+        return f"{thing} out of {place}"
+    if v.role in ("openable", "placement") or not v.is_bool:
+        return literal_words(v, value)
+    return f"{v.name} {'true' if value else 'false'}"
+
+
+def third_person(verb: str) -> str:
+    """``open`` -> ``opens``, ``push`` -> ``pushes``, ``carry`` -> ``carries`` (the compiler reads all of them)."""
+    if verb.endswith(("s", "sh", "ch", "x", "z")):
+        return verb + "es"
+    if verb.endswith("y") and verb[-2:-1] not in "aeiou":
+        return verb[:-1] + "ies"
+    return verb + "s"
+
+
+@dataclass(frozen=True)
+class _Against:
+    """An input the environment answered against the robot in the repeated part of the play."""
+
+    variable: Variable
+    answered: Value
+    wanted: Value
+    #: the input kept one value through the whole repeated part
+    held: bool
+    #: the robot's action on the same thing, taken in the repeated part (``open bedroom_door``), if any
+    tried: Variable | None
+
+
+def _against(spec: GR1Spec, play: Play) -> list[_Against]:
+    found: dict[str, _Against] = {}
+    repeated = list(play.repeated())
+    states = play.states[repeated[0]:] if repeated else []
+    for k in repeated:
+        blocked = play.blocked[k]
+        if blocked is None:
+            continue
+        for name, wanted in blocked.wanted:
+            if name in found:
+                continue
+            v = spec.variable(name)
+            held = len({s[name] for s in states}) == 1
+            tried = next((a for a in spec.outputs if a.role == "action" and a.target == v.target
+                          and any(s[a.name] for s in states)), None)
+            found[name] = _Against(v, play.answers[k][name], wanted, held, tried)
+    return list(found.values())
+
+
+def _trick(play: Play, against: list[_Against]) -> str | None:
+    if not against:
+        return None
+    parts = []
+    for a in against:
+        if a.held:
+            text = f"it keeps {kept_words(a.variable, a.answered)}"
+            if a.tried is not None:
+                text += f", even while the robot {third_person(a.tried.verb)} it"
+        else:
+            text = (f"it answers {literal_words(a.variable, a.answered)} whenever "
+                    f"{literal_words(a.variable, a.wanted)} would bring the robot closer")
+        parts.append(text)
+    repeated = "forever" if play.end == "loop" else "at every step shown"
+    return f"the environment's trick, {repeated}: {'; '.join(parts)}"
+
+
+def _sentences(spec: GR1Spec, against: list[_Against]) -> list[str]:
+    """Candidate assumptions, the most specific first: the robot's action works, the input comes (alone, then all
+    of them at once), it stays."""
+    actions, comes, stays = [], [], []
+    for a in against:
+        wanted = spec_words(a.variable, a.wanted)
+        for action in spec.outputs:
+            effect = ACTION_EFFECTS.get(action.verb or "")
+            if action.role == "action" and action.target == a.variable.target \
+                    and effect == (a.variable.role, a.wanted):
+                actions.append(f"after the robot {third_person(action.verb)} {action.target}, {wanted}")
+        comes.append(f"assume infinitely often {wanted}")
+        if not a.held:
+            stays.append(f"assume if {wanted} then next {wanted}")
+    if len(against) > 1:
+        comes.append(f"assume infinitely often ({' and '.join(spec_words(a.variable, a.wanted) for a in against)})")
+    return list(dict.fromkeys(actions + comes + stays))
+
+
+def _stuck_sentences(spec: GR1Spec, play: Play) -> list[str]:
+    """For a robot left without a safe move: that the environment never gives the fatal answer."""
+    last = play.states[-1]
+    return [f"assume never {spec_words(v, play.answers[-1][v.name])}"
+            for v in spec.inputs if play.answers[-1][v.name] != last[v.name]]
+
+
+def _initial_sentences(spec: GR1Spec, play: Play) -> list[str]:
+    """For a start no robot start fits: that the environment does not start so."""
+    start = play.answers[0]
+    return [f"initially {spec_words(v, not start[v.name] if v.is_bool else start[v.name])}"
+            for v in spec.inputs if v.is_bool]
+
+
+def _source_text(spec: GR1Spec, sources: Mapping[str, str] | None) -> tuple[str, str] | None:
+    """(file name, text) of the spec's main file, from an editor buffer or the disk; None for slugsin."""
+    spec_file = spec.metadata.get("spec_file")
+    if not spec_file or spec_file.startswith("<") or Path(spec_file).suffix != ".spec":
+        return None
+    for name, text in (sources or {}).items():
+        if Path(name).resolve() == Path(spec_file):
+            return name, text
+    from semplan.spec.parser import read_source
+
+    try:
+        return spec_file, read_source(spec_file)
+    except SemplanError:
+        return None
+
+
+def _makes_realizable(spec: GR1Spec, source: tuple[str, str], sentence: str, semantics: str) -> bool:
+    """Whether the spec with ``sentence`` appended compiles, the sentence to assumptions only, and is realizable
+    (not vacuously)."""
+    from semplan.spec import compile_text
+
+    name, text = source
+    body = text.rstrip("\n")
+    line = body.count("\n") + 2
+    try:
+        extended = compile_text(body + "\n" + sentence + "\n", name, spec.metadata.get("map"))
+    except SemplanError:
+        return False
+    added = {part for part in ENV_PARTS + ROBOT_PARTS for c in extended.part(part)
+             if c.origin is not None and c.origin.line == line and Path(c.origin.file).resolve() == Path(name).resolve()}
+    if not added or not added <= set(ENV_PARTS):
+        return False
+    game = RuleGame(extended, semantics)
+    return game.realizable() and not game.realizable(goals_false=True)
+
+
+def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
+             sources: Mapping[str, str] | None = None) -> Hint | None:
+    """The trick of ``play`` and the first candidate assumption that makes ``spec`` realizable, or None.
+
+    None when there is nothing to say: the robot's own rules keep it from its
+    goal (no assumption helps) or the play shows no answer against it.
+    """
+    if play.end == "initial":
+        start = ", ".join(literal_words(v, play.answers[0][v.name]) for v in spec.inputs) or "nothing"
+        trick, candidates = f"the environment may start with {start}", _initial_sentences(spec, play)
+    elif play.end == "stuck":
+        last = play.states[-1]
+        answer = [literal_words(v, play.answers[-1][v.name]) for v in spec.inputs
+                  if play.answers[-1][v.name] != last[v.name]]
+        trick = (f"the environment's trick: it answers {', '.join(answer) or 'as before'}, after which no move "
+                 "of the robot satisfies its safety rules")
+        candidates = _stuck_sentences(spec, play)
+    else:
+        if not play.reachable:
+            return None
+        against = _against(spec, play)
+        trick, candidates = _trick(play, against), _sentences(spec, against)
+        if trick is None:
+            return None
+    source = _source_text(spec, sources)
+    hint = Hint(trick)
+    if source is None:
+        return hint
+    for sentence in candidates[:MAX_TRIED]:
+        hint.tried += 1
+        if _makes_realizable(spec, source, sentence, semantics):
+            hint.sentence = sentence
+            break
+    return hint
