@@ -133,12 +133,17 @@ def test_a_client_that_quits_without_reading_the_answers_gets_no_tracebacks(
     workspace: Path, tmp_path: Path, says_goodbye: bool
 ) -> None:
     """Every answer (the initialize result, diagnostics, hovers) meets a closed pipe: the server drops
-    them, and ends when its stdin does (or at the exit notification)."""
-    uri = (workspace / "a.spec").as_uri()
+    them, and ends when its stdin does (or at the exit notification), cutting short the analysis of a
+    big buffer still running then."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    from compile import generated_spec
+
+    uri, big = (workspace / "a.spec").as_uri(), (workspace / "big.spec").as_uri()
     messages = [
         {"id": 1, "method": "initialize", "params": {"processId": None, "rootUri": workspace.as_uri(), "capabilities": {}}},
         {"method": "initialized", "params": {}},
         {"method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "semplan", "version": 1, "text": "regions a, b\nvisit c\n"}}},
+        {"method": "textDocument/didOpen", "params": {"textDocument": {"uri": big, "languageId": "semplan", "version": 1, "text": generated_spec(10000, 0)}}},
     ]
     messages += [
         {"id": 10 + n, "method": "textDocument/hover", "params": {"textDocument": {"uri": uri}, "position": position(1, 1)}}

@@ -99,7 +99,8 @@ class SemplanLanguageServer(LanguageServer):
 
     def serve_stdio(self) -> None:
         """Serve on stdin/stdout until stdin closes or the client says exit; then stop everything at once."""
-        logging.getLogger("pygls.protocol.json_rpc").addFilter(_without_refusals)
+        for name in ("pygls.protocol.json_rpc", "asyncio"):
+            logging.getLogger(name).addFilter(_without_expected_ends)
         try:
             self.start_io(
                 stdin=CappedStdin(sys.stdin.buffer, on_close=self.checks.stop_all),
@@ -227,10 +228,11 @@ class SemplanLanguageServer(LanguageServer):
         )
 
 
-def _without_refusals(record: logging.LogRecord) -> bool:
-    """Drop pygls' traceback for a request refused on purpose (JsonRpcInvalidParams: a URI the server
-    may not read, a buffer too large to format): the client has the reason in the error answer."""
-    return not (record.exc_info and isinstance(record.exc_info[1], JsonRpcInvalidParams))
+def _without_expected_ends(record: logging.LogRecord) -> bool:
+    """Drop the tracebacks pygls and asyncio would print for a request refused on purpose
+    (JsonRpcInvalidParams: a URI the server may not read, a buffer too large to format; the client
+    has the reason in the error answer) and for handlers cut short when stdin ends (CancelledError)."""
+    return not (record.exc_info and isinstance(record.exc_info[1], (JsonRpcInvalidParams, asyncio.CancelledError)))
 
 
 def _line_length(doc: TextDocument, line: int) -> int:
