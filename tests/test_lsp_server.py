@@ -109,7 +109,7 @@ class Client:
         try:
             self.request("shutdown", None)
             self.notify("exit", None)
-            self.process.wait(timeout=TIMEOUT)
+            assert self.process.wait(timeout=TIMEOUT) == 0, "shutdown and exit must end the server with code 0"
         finally:
             if self.process.poll() is None:
                 self.process.kill()

@@ -97,8 +97,7 @@ def test_a_request_right_after_each_edit_does_not_swallow_the_diagnostics(
         assert summary(final) == summary(published(client, reference.as_uri(), 1))
         [typo] = final
         assert "kichen" in typo["message"] and typo["range"]["start"] == position(3, len("visit "))
-        client.close()
-        assert client.process.returncode == 0
+        client.close()  # shutdown and exit, and the exit code checked
     finally:
         killed(client.process)
     assert stderr.read_text() == ""
@@ -179,8 +178,7 @@ def test_an_unopened_uri_naming_a_directory_is_an_error_answer(workspace: Path, 
         answer = client.wait_for(lambda m: m.get("id") == client.next_id and "method" not in m)
         assert answer["error"]["code"] == -32602 and "not a regular file" in answer["error"]["message"]
         assert "data" not in answer["error"]  # no traceback for the editor to show
-        client.close()
-        assert client.process.returncode == 0
+        client.close()  # shutdown and exit, and the exit code checked
     finally:
         killed(client.process)
     assert stderr.read_text() == ""
