@@ -16,7 +16,7 @@ from semplan.errors import SourceSpan
 from semplan.execution.monitor import check_trace
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import StepRecord, Trace
-from semplan.logic.expr import And, Compare, Implies, Var
+from semplan.logic.expr import And, Compare, Implies, Not, Var
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,6 +25,8 @@ CLEAN = Clause(Implies(Var("kitchen_dirty"), And((Compare("location", "==", "kit
                SourceSpan("t.spec", 9, 1), "when kitchen_dirty, clean kitchen")
 VISIT = Clause(Compare("location", "==", "corridor"), SourceSpan("t.spec", 10, 1), "visit corridor")
 AWAY = Clause(Var("person_away"), SourceSpan("t.spec", 6, 1), "assume infinitely often person_away")
+#: false whenever the kitchen is dirty, so false throughout a loop the dirty kitchen is owed in
+QUIET = Clause(Not(Var("kitchen_dirty")), SourceSpan("t.spec", 7, 1), "assume infinitely often not kitchen_dirty")
 SPEC = GR1Spec(
     (
         Variable("location", "sys", EnumDomain(("corridor", "kitchen", "living_room")), "location"),
@@ -97,6 +99,17 @@ def test_a_run_stuck_on_an_assumption_the_world_stopped_keeping_is_waiting_and_n
     assert [w.clause.text for w in outcome.waiting_for] == ["assume infinitely often person_away"]
     assert "waiting for 'assume infinitely often person_away' (t.spec:6:1)" in outcome.message
     assert "has not made true since step 1" in outcome.message and "settled into a loop of idling from step 1" in outcome.message
+
+
+def test_of_several_assumptions_never_kept_the_one_the_controller_says_it_waits_for_is_named():
+    spec = GR1Spec(SPEC.variables, env_liveness=(AWAY, QUIET), sys_liveness=(CLEAN,), name="t")
+    steps = [step(0, "corridor"), step(1, "corridor", dirty=True, away=False), step(2, "corridor", dirty=True, away=False)]
+    both = trace_of(steps, loop_from=1, spec=spec).outcome
+    assert both.task == "waiting" and [w.clause.text for w in both.waiting_for] == [AWAY.text, QUIET.text]
+    steps[-1].waiting_for = {"text": QUIET.text, "origin": str(QUIET.origin)}  # what the strategy said (runtime)
+    named = trace_of(steps, loop_from=1, spec=spec).outcome
+    assert [w.clause.text for w in named.waiting_for] == [QUIET.text]
+    assert "waiting for 'assume infinitely often not kitchen_dirty' (t.spec:7:1)" in named.message
 
 
 def test_an_assumption_the_world_kept_before_the_goal_was_owed_is_not_what_a_cut_run_waits_for():

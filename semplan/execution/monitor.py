@@ -266,6 +266,8 @@ class RunMonitor:
         self._unmet = {id(g): Clause(Not(g.clause.formula.left)) for g in self.goals if g.met is not None}
         self.fairness = [Tally(c) for c in spec.env_liveness]
         self.violations: list[Violation] = []
+        #: the assumption ({"text", "origin"}) the controller said its last step waited for, when it said so
+        self.waited_for: dict | None = None
         self._last: Moment | None = None
         #: the last moment as the controller was told it (the same object as ``_last`` when nothing was late)
         self._last_told: Moment | None = None
@@ -276,6 +278,7 @@ class RunMonitor:
     def observe_step(self, record) -> list[Violation]:
         """Check one step; the violations it found (also kept in ``violations``)."""
         found = []
+        self.waited_for = getattr(record, "waiting_for", None)
         told = moments(self.spec, record, told=True) if record.late else None
         for number, moment in enumerate(moments(self.spec, record)):
             found += self.observe(moment, told[number] if told else None)
@@ -359,7 +362,7 @@ class RunMonitor:
             return RunOutcome("done", _done_message(self.goals, stop if early else None), self.goals,
                               [f for f in self.fairness if not f.times], stopped_early=early)
         since = loop if loop is not None else min(g.owed_from for g in owed)
-        waiting = [f for f in self.fairness if f.last_step is None or f.last_step < since]
+        waiting = self._waiting_for([f for f in self.fairness if f.last_step is None or f.last_step < since])
         missed = "; ".join(_owed_words(g, loop) for g in owed)
         if not waiting:
             return RunOutcome("not-done", f"goal {missed}", self.goals, [])
@@ -370,6 +373,14 @@ class RunMonitor:
         if loop is not None:
             kept += f"; the run settled into a loop of idling from step {loop}, so it never will"
         return RunOutcome("waiting", f"goal {missed}: waiting for {_names(waiting)}, {kept}", self.goals, waiting)
+
+
+    def _waiting_for(self, unkept: list[Tally]) -> list[Tally]:
+        """Of the assumptions not kept while a goal was owed, the one the controller said it waited for, if it did."""
+        said = self.waited_for
+        named = [f for f in unkept if said is not None and f.clause.text == said.get("text")
+                 and (str(f.clause.origin) if f.clause.origin else None) == said.get("origin")]
+        return named or unkept
 
 
 def _names(tallies: list[Tally]) -> str:
