@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from semplan.diagnosis.explain import explain
-from semplan.diagnosis.hint import spec_words, third_person
+from semplan.diagnosis.hint import makes_realizable, spec_words, third_person
 from semplan.logic.gr1 import Variable
 from semplan.spec import compile_file, compile_text
 from semplan.synthesis.solver import Solver
@@ -83,12 +83,32 @@ def test_the_robot_opens_the_door_and_the_hint_is_the_house_rule():
     path = SPECS / "unrealizable.spec"
     e = explain(compile_file(str(path)))
     assert "step 1: robot: open bedroom_door" in e.playout
-    assert e.hint.trick == "the environment's trick, forever: it keeps bedroom_door closed, even while the robot opens it"
+    assert e.hint.trick == \
+        "the environment's trick, forever: it keeps bedroom_door closed, even while the robot opens bedroom_door"
     assert e.hint.sentence == "after the robot opens bedroom_door, bedroom_door is open"
     assert realizable_with(path, e.hint.sentence)
     diagnostic = e.diagnostics()[0]
     assert diagnostic.severity == "error" and "'after the robot opens bedroom_door, bedroom_door is open'" in diagnostic.hint
     assert "checked: with it the spec is realizable" in diagnostic.hint
+
+
+def test_a_grab_that_never_succeeds_gets_the_response_assumption(tmp_path):
+    """The office delivery without 'a grab at the open cabinet eventually succeeds': the robot goes on grabbing
+    (the helping environment does not put the parcel in the tray for it) and the hint is that response."""
+    shipped = SPECS / "office-delivery.spec"
+    response = "infinitely often, if the robot grabs parcel while supply_cabinet is open, has_parcel"
+    text = shipped.read_text()
+    assert response in text
+    path = write(tmp_path, "office.spec", text.replace(response, "").replace(
+        'map "../maps/office.yaml"', f'map "{ROOT / "maps" / "office.yaml"}"'))
+    e = explain(compile_file(str(path)))
+    assert e.hint.trick == "the environment's trick, forever: it keeps has_parcel false, even while the robot grabs parcel"
+    assert e.hint.sentence == "infinitely often, if the robot grabs parcel, has_parcel"
+    assert realizable_with(path, e.hint.sentence)
+    # realizable too, but only because a robot that never grabs keeps the environment from it: never offered
+    plain = "assume infinitely often has_parcel"
+    assert realizable_with(path, plain)
+    assert not makes_realizable(compile_file(str(path)), (str(path), path.read_text()), plain, "default")
 
 
 @pytest.mark.parametrize("name, sentence", [

@@ -26,14 +26,12 @@ from pathlib import Path
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec, Variable
-from semplan.diagnosis.playout import Play, literal_words
+from semplan.diagnosis.playout import ACTION_EFFECTS, Play, literal_words
 from semplan.diagnosis.rules import ENV_PARTS, ROBOT_PARTS, RuleGame
 
 #: sentences compiled and solved at most for one hint (each is one compile and one or two solver runs)
 MAX_TRIED = 6
 
-#: actions whose success is a value of the input they are about: verb -> (role of the input, its value)
-ACTION_EFFECTS = {"open": ("openable", True), "close": ("openable", False), "put": ("placement", True)}
 
 
 @dataclass
@@ -98,7 +96,8 @@ class _Against:
     wanted: Value
     #: the input kept one value through the whole repeated part
     held: bool
-    #: the robot's action on the same thing, taken in the repeated part (``open bedroom_door``), if any
+    #: the robot's action on the same thing taken in the repeated part (``open bedroom_door``), else one it takes
+    #: at every step of it (``grab parcel`` while ``has_parcel`` stays false), if any
     tried: Variable | None
 
 
@@ -106,6 +105,8 @@ def _against(spec: GR1Spec, play: Play) -> list[_Against]:
     found: dict[str, _Against] = {}
     repeated = list(play.repeated())
     states = play.states[repeated[0]:] if repeated else []
+    actions = [a for a in spec.outputs if a.role == "action" and a.verb and any(s[a.name] for s in states)]
+    always = next((a for a in actions if all(s[a.name] for s in states)), None)
     for k in repeated:
         blocked = play.blocked[k]
         if blocked is None:
@@ -115,8 +116,7 @@ def _against(spec: GR1Spec, play: Play) -> list[_Against]:
                 continue
             v = spec.variable(name)
             held = len({s[name] for s in states}) == 1
-            tried = next((a for a in spec.outputs if a.role == "action" and a.target == v.target
-                          and any(s[a.name] for s in states)), None)
+            tried = next((a for a in actions if a.target == v.target), always)
             found[name] = _Against(v, play.answers[k][name], wanted, held, tried)
     return list(found.values())
 
@@ -129,7 +129,7 @@ def _trick(play: Play, against: list[_Against]) -> str | None:
         if a.held:
             text = f"it keeps {kept_words(a.variable, a.answered)}"
             if a.tried is not None:
-                text += f", even while the robot {third_person(a.tried.verb)} it"
+                text += f", even while the robot {_does(a.tried)}"
         else:
             text = (f"it answers {literal_words(a.variable, a.answered)} whenever "
                     f"{literal_words(a.variable, a.wanted)} would bring the robot closer")
@@ -138,23 +138,30 @@ def _trick(play: Play, against: list[_Against]) -> str | None:
     return f"the environment's trick, {repeated}: {'; '.join(parts)}"
 
 
+def _does(action: Variable) -> str:
+    """``opens bedroom_door``, ``puts parcel in out_tray``."""
+    return f"{third_person(action.verb)} {action.target}"
+
+
 def _sentences(spec: GR1Spec, against: list[_Against]) -> list[str]:
-    """Candidate assumptions, the most specific first: the robot's action works, the input comes (alone, then all
-    of them at once), it stays."""
-    actions, comes, stays = [], [], []
+    """Candidate assumptions, the most specific first: the robot's action works at once, or if it keeps trying;
+    the input comes now and then (alone, then all of them at once); it stays once it is so."""
+    actions, responses, comes, stays = [], [], [], []
     for a in against:
         wanted = spec_words(a.variable, a.wanted)
         for action in spec.outputs:
             effect = ACTION_EFFECTS.get(action.verb or "")
             if action.role == "action" and action.target == a.variable.target \
                     and effect == (a.variable.role, a.wanted):
-                actions.append(f"after the robot {third_person(action.verb)} {action.target}, {wanted}")
+                actions.append(f"after the robot {_does(action)}, {wanted}")
+        if a.tried is not None:
+            responses.append(f"infinitely often, if the robot {_does(a.tried)}, {wanted}")
         comes.append(f"assume infinitely often {wanted}")
         if not a.held:
             stays.append(f"assume if {wanted} then next {wanted}")
     if len(against) > 1:
         comes.append(f"assume infinitely often ({' and '.join(spec_words(a.variable, a.wanted) for a in against)})")
-    return list(dict.fromkeys(actions + comes + stays))
+    return list(dict.fromkeys(actions + responses + comes + stays))
 
 
 def _stuck_sentences(spec: GR1Spec, play: Play) -> list[str]:
@@ -187,7 +194,7 @@ def _source_text(spec: GR1Spec, sources: Mapping[str, str] | None) -> tuple[str,
         return None
 
 
-def _makes_realizable(spec: GR1Spec, source: tuple[str, str], sentence: str, semantics: str) -> bool:
+def makes_realizable(spec: GR1Spec, source: tuple[str, str], sentence: str, semantics: str) -> bool:
     """Whether the spec with ``sentence`` appended compiles, the sentence to assumptions only, and is realizable
     (not vacuously)."""
     from semplan.spec import compile_text
@@ -237,7 +244,7 @@ def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
         return hint
     for sentence in candidates[:MAX_TRIED]:
         hint.tried += 1
-        if _makes_realizable(spec, source, sentence, semantics):
+        if makes_realizable(spec, source, sentence, semantics):
             hint.sentence = sentence
             break
     return hint

@@ -12,8 +12,10 @@ robot move.
 The robot shown is not a lazy one: it takes the move that brings it closest
 to the goal it is kept from, by the number of steps it would need if the
 environment helped (``toward``: backward layers over both sides' safety,
-inside the states where the robot can stay safe). So when the robot does not
-get closer, it is the environment's answer that stops it, and each such
+inside the states where the robot can stay safe; the helping environment
+opens a door the robot can open only when it does, see ``_helping``), then
+by the steps of its own it would need (``effort``). So when the robot does
+not get closer, it is the environment's answer that stops it, and each such
 answer is recorded with the inputs that would have let the robot closer
 (``blocked``): the environment's trick, which :mod:`semplan.diagnosis.hint`
 turns into the assumption that would rule it out.
@@ -36,6 +38,8 @@ from semplan.diagnosis.rules import ClauseRef, RuleGame
 from semplan.synthesis.fixpoints import Fixpoints, and_exists
 
 MAX_STEPS = 10
+#: actions whose success is a value of the input they are about: verb -> (role of that input, the value)
+ACTION_EFFECTS = {"open": ("openable", True), "close": ("openable", False), "put": ("placement", True)}
 #: backward images computed for one distance to a goal; states farther than they reach count as equally far
 MAX_IMAGES = 512
 
@@ -97,6 +101,7 @@ class _Play:
         self.env_wins, self.levels = self.fixpoints.env_z_fixpoint()
         self.current = self.g.inputs + self.g.outputs
         self.next_bits = self.g.inputs_next + self.g.outputs_next
+        self.helping = self._helping()
         #: transitions in which the robot changes no output
         self.waiting = self.bdd.true
         for bit in self.g.outputs:
@@ -106,6 +111,22 @@ class _Play:
 
     def decode(self, bits: Mapping[str, bool]) -> dict[str, Value]:
         return self.rules.solver.encoding.decode(bits)
+
+    def _helping(self):
+        """Transitions of an environment that helps but does not do the robot's work: a door the robot can open
+        opens, a thing it can put somewhere arrives there, only in answer to its action (or stays so)."""
+        bdd, g = self.bdd, self.g
+        helping = bdd.true
+        for action in self.spec.outputs:
+            effect = ACTION_EFFECTS.get(action.verb or "") if action.role == "action" else None
+            if effect is None or action.name not in g.outputs:
+                continue
+            role, value = effect
+            for v in self.spec.inputs:
+                if v.role == role and v.target == action.target and v.name in g.inputs:
+                    done = bdd.var(v.name) if value else ~bdd.var(v.name)
+                    helping &= ~g.prime(done) | done | bdd.var(action.name)
+        return helping
 
     def level_of(self, state) -> tuple[int, int]:
         """(level, goal blocked) of a state the environment wins from."""
@@ -179,7 +200,7 @@ class _Play:
 
     def _layers(self, goal: int, waiting_is_free: bool) -> list:
         g, bdd = self.g, self.bdd
-        moves = g.env_trans & g.sys_trans & g.prime(self.safe)
+        moves = g.env_trans & g.sys_trans & g.prime(self.safe) & self.helping
         waits = moves & self.waiting if waiting_is_free else bdd.false
         budget = [MAX_IMAGES]
 
@@ -220,7 +241,7 @@ class _Play:
         better = bdd.false
         for target in targets[: len(targets) if rank is None else rank]:
             better |= target
-        better_inputs = bdd.exist(self.current + g.outputs_next, moves & better)
+        better_inputs = bdd.exist(self.current + g.outputs_next, moves & self.helping & better)
         if better_inputs == bdd.false:
             return ()
         better_inputs = self._closest(better_inputs, g.unprime(inputs_next))
