@@ -162,6 +162,26 @@ def show_outside_files() -> bool:
     return os.environ.get("SEMPLAN_SHOW_OUTSIDE_FILES") == "1"
 
 
+def unquoted_outside(exc: SemplanError, file: Path, folder: Path, written: str, span: SourceSpan | None, kind: str,
+                     source_text: str | None = None) -> SemplanError:
+    """``exc`` (``file`` failed to parse as ``kind``) without ``file``'s text, when it lies outside ``folder``.
+
+    ``file`` was named as ``written`` at ``span`` (an include or map line, whose
+    text is ``source_text``): that line is what the caret shows, and only the
+    position of the first problem is kept, so an `include "/etc/shadow"` shows
+    nothing of it. ``semplan --show-outside-files`` keeps the original.
+    """
+    real = file.resolve()
+    if real.is_relative_to(folder) or show_outside_files():
+        return exc
+    first = exc.diagnostics[0].span if exc.diagnostics else None
+    at = f" (first problem at line {first.line}, column {first.col})" if first and first.file == str(file) else ""
+    return SemplanError(Diagnostic(
+        f"'{written}' is not {kind}{at}; its text is not shown because {real} is outside {folder}", span,
+        hint="semplan --show-outside-files shows it", source_text=source_text,
+    ))
+
+
 def _file_kind(mode: int) -> str:
     for test, kind in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
                        (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISSOCK, "a socket")):

@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import importlib
 import importlib.metadata
+import sys
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -57,6 +59,8 @@ class RobotConfig:
     name: str
     source: YamlSource
     map_path: str | None = None
+    #: the map as written in the file, and where
+    map_line: tuple[str, SourceSpan] | None = None
     zenoh: ZenohSettings | None = None
     plugin: type | None = None
     plugin_name: str | None = None
@@ -78,12 +82,43 @@ class RobotConfig:
     def call_timeout(self) -> float:
         return self.timeouts.get("call", DEFAULT_CALL_TIMEOUT)
 
+    def floorplan(self):
+        """The floorplan of ``map:``, or None; quoted in errors as a spec's map is (docs/architecture.md, "Files")."""
+        if self.map_line is None:
+            return None
+        from semplan.world.loader import load_named_floorplan
+
+        written, span = self.map_line
+        return load_named_floorplan(Path(self.map_path), Path(self.path).parent.resolve(), written, span, self.source.text)
+
 
 def load_robot(path: str) -> RobotConfig:
     return parse_robot(read_user_file(path, kind="robot file"), path)
 
 
+@contextmanager
+def _modules_beside(path: str):
+    """While a robot file's handlers are imported, its folder comes first on ``sys.path``; after, sys.path is as it was.
+
+    So `handlers:read` finds `handlers.py` beside the robot file without PYTHONPATH, and neither that folder
+    nor what a handler module adds to the path outlives the load.
+    """
+    saved = list(sys.path)
+    if not path.startswith("<"):
+        sys.path.insert(0, str(Path(path).parent.resolve()))
+        importlib.invalidate_caches()
+    try:
+        yield
+    finally:
+        sys.path[:] = saved
+
+
 def parse_robot(text: str, path: str = "<robot>") -> RobotConfig:
+    with _modules_beside(path):
+        return _parse_robot(text, path)
+
+
+def _parse_robot(text: str, path: str) -> RobotConfig:
     src = YamlSource(path, text, max_magnitude=1e9)
     root = src.compose()
     if root is None:
@@ -96,7 +131,7 @@ def parse_robot(text: str, path: str = "<robot>") -> RobotConfig:
     if "name" in entries:
         config.name = src.string(entries["name"], "name")
     if "map" in entries:
-        config.map_path = str((Path(path).parent / src.string(entries["map"], "map")))
+        config.map_path, config.map_line = _map_file(src, entries["map"], path)
     if "zenoh" in entries:
         config.zenoh = _zenoh(src, entries["zenoh"])
     if "plugin" in entries:
@@ -124,6 +159,18 @@ def parse_robot(text: str, path: str = "<robot>") -> RobotConfig:
     if config.pose is None:
         raise src.error(root, "the robot file needs a 'pose' handler", hint="the runtime reads the pose to know the region")
     return config
+
+
+def _map_file(src: YamlSource, node: Node, robot_path: str) -> tuple[str, tuple[str, SourceSpan]]:
+    """The floorplan named by ``map:``, held to the rule of a spec's map line: a `.yaml` or `.yml` file, nothing else."""
+    from semplan.spec.compiler import map_line_problem
+
+    written = src.string(node, "map")
+    target = Path(robot_path).parent / written
+    problem = map_line_problem(written, target)
+    if problem:
+        raise src.error(node, f"cannot use the map '{written}': {problem}")
+    return str(target), (written, src.span(node))
 
 
 def _zenoh(src: YamlSource, node: Node) -> ZenohSettings:

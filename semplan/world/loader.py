@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import shapely
 from shapely import STRtree
 from shapely.geometry import LinearRing, LineString, Point, Polygon, box
 from shapely.ops import unary_union
 from shapely.validation import explain_validity
-from yaml.nodes import Node
+from yaml.nodes import MappingNode, Node, ScalarNode
 
-from semplan.errors import read_user_file
+from semplan.errors import SemplanError, SourceSpan, read_user_file, unquoted_outside
 from semplan.world.abstraction import AREA_TOLERANCE, RegionIndex
 from semplan.world.adjacency import derive_adjacency, reachable
 from semplan.world.clearance import MIN_GAP, GrownObstacles, grown_radius, needed_width
@@ -43,6 +44,35 @@ class _Shape:
 def load_floorplan(path: str) -> Floorplan:
     """Parse, build and validate a floorplan; raises SemplanError with the offending node's position."""
     return parse_floorplan(read_user_file(path), str(path))
+
+
+def load_named_floorplan(path: Path, folder: Path, written: str, span: SourceSpan | None,
+                         source_text: str | None) -> Floorplan:
+    """The floorplan a spec's `map` line or a robot file's `map:` names, as ``written`` at ``span``.
+
+    Its errors are quoted when it lies in ``folder`` (of the naming file) or
+    is a floorplan at its top level, as `../maps/house.yaml` of a spec in
+    `specs/` is; otherwise only the position of the first problem is given:
+    a `.yaml` file of secrets named as a map is never shown (docs/architecture.md, "Files").
+    """
+    try:
+        return load_floorplan(str(path))
+    except SemplanError as exc:
+        if _floorplan_at_top(path):
+            raise
+        raise unquoted_outside(exc, Path(path), folder, written, span, "a valid floorplan", source_text) from None
+
+
+def _floorplan_at_top(path: Path) -> bool:
+    """Whether the file is a mapping of a floorplan's top-level keys, with its robot and regions, and no other key."""
+    try:
+        root = YamlSource(str(path), read_user_file(path)).compose()
+    except SemplanError:
+        return False
+    if not isinstance(root, MappingNode):
+        return False
+    keys = [key.value if isinstance(key, ScalarNode) else None for key, _ in root.value]
+    return {"robot", "regions"} <= set(keys) and all(key in _TOP_KEYS for key in keys)
 
 
 def parse_floorplan(text: str, path: str = "<floorplan>") -> Floorplan:

@@ -46,6 +46,10 @@ def register(main: click.Group, check: click.Group) -> None:
     def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, reenter, strict, as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
 
+        A robot file is code: each module:function handler is imported and
+        called with your rights, so only run robot files you trust. Handler
+        modules are found beside the robot file first.
+
         Ctrl-C cancels the running action, stops the robot and completes the
         recording. Exit codes as for simulate (0 every goal reached, or waiting
         on the environment; 1 a goal never reached, a rule or an assumption
@@ -65,7 +69,7 @@ def register(main: click.Group, check: click.Group) -> None:
         config = load_robot(robot_path)
         check_against_spec(config, gr1)
         map_path = config.map_path or gr1.metadata.get("map")
-        floorplan = load_floorplan(str(map_path)) if map_path else None
+        floorplan = config.floorplan() or (load_floorplan(str(map_path)) if map_path else None)
         strategy = _strategy(gr1, controller_path, as_json)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
