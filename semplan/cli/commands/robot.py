@@ -51,9 +51,9 @@ def register(main: click.Group, check: click.Group) -> None:
         modules are found beside the robot file first.
 
         Ctrl-C cancels the running action, stops the robot and completes the
-        recording. Exit codes as for simulate (0 every goal reached, or waiting
-        on the environment; 1 a goal never reached, a rule or an assumption
-        broken, a move blocked), 1 also when the robot failed (a handler raised,
+        recording. Exit codes as for simulate (0 the task was done; 1 a goal not
+        done or waiting on the environment, a rule or an assumption broken, a
+        move blocked), 1 also when the robot failed (a handler raised,
         hung or went away), 2 bad input or no robot at the endpoints, 130
         interrupted (docs/robots.md).
         """

@@ -60,12 +60,13 @@ def register(main: click.Group, check: click.Group) -> None:
         Synthesizes the controller unless --controller is given; a given
         controller is verified against SPEC first (as `check controller` does)
         and refused when it violates it, unless --no-verify. Exit codes: 0
-        every goal was reached (or the run waits for an environment assumption
-        the scenario never fulfilled, which it names), 1 unrealizable, a goal
-        never reached, a broken guarantee, a blocked move or an environment
-        that broke an assumption (the trace says which), 2 bad input
-        (including a goal region the robot cannot reach from its start), 3 a
-        vacuous spec with --strict.
+        the task was done (every goal carried out, or its condition never
+        arose), 1 unrealizable, a goal not done (also when the run waits for an
+        environment assumption the scenario never kept, which it names), a
+        broken guarantee, a blocked move or an environment that broke an
+        assumption (the trace says which), 2 bad input (including a goal
+        region the robot cannot reach from its start), 3 a vacuous spec with
+        --strict.
         """
         from semplan.execution import load_scenario, simulate as run_simulation
         from semplan.motion.roadmap import Roadmap
