@@ -195,3 +195,40 @@ def test_a_slugsin_buffer_count_of_5000_digits_is_an_error(tmp_path):
     spec = tmp_path / "huge.slugsin"
     spec.write_text(f"[INPUT]\na\n[OUTPUT]\nb\n[SYS_TRANS]\n$ {HUGE} a ? 0\n", encoding="utf-8")
     assert f"{spec}:6:3: error: '$' is followed by a number larger" in _error_of(semplan("check", "realizability", spec))
+
+
+# ---- item 13: fault rates and horizons, --runs and --chunk
+
+
+@pytest.mark.parametrize("faults, where, events", [
+    ("doors:\n  bedroom_door:\n    open: {per_second: 1e9}\n", "3:11", "300,000,000,000"),
+    ("horizon: 1e12\ndoors:\n  bedroom_door:\n    close: {per_second: 0.01}\n    open: 0.5\n", "4:12",
+     "10,000,000,000"),
+    ("doors:\n  bedroom_door: {close: {per_second: 20}}\n  bathroom_door: {close: {per_second: 21}}\n", "3:26",
+     "12,300"),
+])
+def test_fault_rates_that_would_draw_millions_of_events_are_an_error_at_the_rate(house, faults, where, events):
+    file = house / "faults.yaml"
+    file.write_text(faults, encoding="utf-8")
+    result = semplan("campaign", "specs/beer.spec", "--faults", file, "--runs", "2", cwd=house)
+    assert f"{file}:{where}: error: the changes given per_second draw about {events} events a run" in _error_of(result)
+
+
+def test_fault_rates_up_to_the_cap_are_drawn(house):
+    from semplan.campaign.faults import MAX_TIMED_CHANGES, parse_faults
+    from semplan.campaign.generate import scenario_data
+    from semplan.world.loader import load_floorplan
+
+    rate = MAX_TIMED_CHANGES / 300
+    model = parse_faults(f"doors:\n  bedroom_door: {{close: {{per_second: {rate}}}}}\n", "ok.yaml")
+    events = scenario_data(model, load_floorplan(str(house / "maps" / "house.yaml")), seed=1, steps=2)["events"]
+    assert 0.9 * MAX_TIMED_CHANGES < len(events) < 1.1 * MAX_TIMED_CHANGES
+
+
+@pytest.mark.parametrize("options, message", [
+    (("--runs", "1000000000"), "--runs 1000000000 is more than the 200,000 runs of one campaign"),
+    (("--runs", "200000", "--chunk", "1"), "--runs 200000 in chunks of 1 is 200,000 chunks; at most 10,000: give --chunk 20"),
+])
+def test_runs_and_chunks_beyond_what_a_campaign_holds_are_refused_before_any_work(house, options, message):
+    result = semplan("campaign", "specs/beer.spec", "--faults", "scenarios/faults-household.yaml", *options, cwd=house)
+    assert message in _error_of(result)

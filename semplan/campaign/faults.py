@@ -24,6 +24,9 @@ from semplan.world.yamlnodes import YamlSource, suggest
 
 #: seconds over which changes given per second are drawn, unless the file says otherwise
 DEFAULT_HORIZON = 300.0
+#: changes a rate given per second may draw for one run, on average (rate times horizon): each is an
+#: event of the run's scenario, so ``per_second: 1e9`` or ``horizon: 1e12`` would never finish drawing
+MAX_TIMED_CHANGES = 10_000
 
 
 @dataclass(frozen=True)
@@ -148,7 +151,7 @@ def parse_faults(text: str, filename: str = "<faults>") -> FaultModel:
         horizon = src.number(top["horizon"], "horizon")
         if horizon <= 0:
             raise src.error(top["horizon"], "horizon (seconds) must be positive")
-    return FaultModel(
+    model = FaultModel(
         name=src.string(top["name"], "name") if "name" in top else Path(filename).stem,
         description=src.string(top["description"], "description") if "description" in top else "",
         person=_person(src, top["person"]) if "person" in top else None,
@@ -164,6 +167,19 @@ def parse_faults(text: str, filename: str = "<faults>") -> FaultModel:
         path=filename,
         text=text,
     )
+    _check_timed_changes(model)
+    return model
+
+
+def _check_timed_changes(model: FaultModel) -> None:
+    """The changes given per second draw at most :data:`MAX_TIMED_CHANGES` a run on average, over all doors."""
+    rates = [rate for entry in model.openables for rate in (entry.close, entry.open) if rate and rate.per_second]
+    per_second = sum(rate.per_second for rate in rates)
+    if per_second * model.horizon > MAX_TIMED_CHANGES:
+        raise model.error(max(rates, key=lambda rate: rate.per_second).span,
+                          f"the changes given per_second draw about {per_second * model.horizon:,.0f} events a run "
+                          f"({per_second:g} a second over the horizon of {model.horizon:g} s); at most {MAX_TIMED_CHANGES:,}",
+                          hint="lower per_second (this is the largest) or the horizon, in seconds (300 unless the file gives it)")
 
 
 def _probability(src: YamlSource, node: Node, what: str) -> float:

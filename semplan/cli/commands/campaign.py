@@ -26,6 +26,12 @@ from semplan.cli.commands.simulate import reenter_option
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
+#: runs of one campaign: every run's record (about 2 KB) is kept for the statistics and the worst runs
+MAX_RUNS = 200_000
+#: chunks of one campaign: each is a Dask task, and a scheduler with 200,000 of them takes minutes and GBs
+MAX_CHUNKS = 10_000
+
+
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
@@ -33,7 +39,8 @@ def register(main: click.Group, check: click.Group) -> None:
     @spec_argument
     @map_option
     @click.option("--faults", "faults_path", required=True, type=click.Path(dir_okay=False), help="Fault model YAML (docs/campaigns.md).")
-    @click.option("--runs", type=click.IntRange(1, None), required=True, help="How many randomized runs.")
+    @click.option("--runs", type=click.IntRange(1, None), required=True,
+                  help=f"How many randomized runs (at most {MAX_RUNS:,}: each run's record is kept for the statistics).")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the roadmap and of every run's draw.")
     @click.option("--workers", type=click.IntRange(1, None), help="Local worker processes [default: the machine's cores].")
     @click.option("--scheduler", help="Address of a running Dask scheduler (tcp://host:8786) instead of a local cluster.")
@@ -43,7 +50,8 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--report", "report_path", type=click.Path(dir_okay=False), help="Write a self-contained HTML report with plots.")
     @click.option("--worst", type=click.IntRange(0, None), default=5, show_default=True, help="Write this many worst runs as scenario files.")
     @click.option("--worst-dir", type=click.Path(file_okay=False), help="Where the worst runs go [default: beside --out, else campaign-worst].")
-    @click.option("--chunk", "chunk_size", type=click.IntRange(1, None), help="Runs per chunk [default: runs/16, at most 50].")
+    @click.option("--chunk", "chunk_size", type=click.IntRange(1, None),
+                  help=f"Runs per chunk, at most {MAX_CHUNKS:,} chunks [default: runs/16, at most 50].")
     @click.option("--steps", type=click.IntRange(1, None),
                   help=f"Controller steps per run [default: 3 times what a run without faults needs to reach every goal, at least {DEFAULT_MAX_STEPS}].")
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
@@ -75,6 +83,12 @@ def register(main: click.Group, check: click.Group) -> None:
 
         if resume and not out_path:
             raise SemplanError("--resume continues the campaign in --out; give --out")
+        if runs > MAX_RUNS:
+            raise SemplanError(f"--runs {runs} is more than the {MAX_RUNS:,} runs of one campaign (each run's record is "
+                               f"kept for the statistics): for more, run campaigns of other --seed values")
+        if chunk_size and -(-runs // chunk_size) > MAX_CHUNKS:
+            raise SemplanError(f"--runs {runs} in chunks of {chunk_size} is {-(-runs // chunk_size):,} chunks; at most "
+                               f"{MAX_CHUNKS:,}: give --chunk {-(-runs // MAX_CHUNKS)} or more (or leave it out)")
         gr1 = load_gr1(spec, map_path)
         floor_path = map_path or gr1.metadata.get("map")
         if not floor_path:
