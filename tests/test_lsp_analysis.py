@@ -141,3 +141,18 @@ def test_every_line_between_broken_ones_counts(files: Path) -> None:
     assert [(s.span.line, [n.text for n in s.names]) for s in statements] == [
         (2, ["one"]), (4, ["two"]), (7, ["three"])
     ]
+
+
+@pytest.mark.parametrize("written", ["a\0b.spec", "loop_a.spec"], ids=["NUL byte", "symlink loop"])
+@pytest.mark.parametrize("keyword", ["include", "map"])
+def test_a_name_no_file_can_have_is_the_compilers_error_not_a_crash(tmp_path: Path, keyword: str, written: str) -> None:
+    """Path.resolve raises for these (ValueError, RuntimeError): the analysis goes on, the line shows an error."""
+    (tmp_path / "loop_a.spec").symlink_to(tmp_path / "loop_b.spec")
+    (tmp_path / "loop_b.spec").symlink_to(tmp_path / "loop_a.spec")
+    buffer = tmp_path / "main.spec"
+    text = f'{keyword} "{written}"\nregions a, b\nvisit b\n'
+    table = table_for(text, buffer)
+    _spec, found = analysis.compile_buffer(text, str(buffer), table)
+    [error] = [analysis.place_in_buffer(d, str(buffer), table) for d in found]
+    assert error.severity == "error" and error.span.line == 1
+    assert analysis.hover_text(None, table, str(buffer), text.splitlines()[0], 1, 3).startswith("`")

@@ -165,19 +165,29 @@ def test_a_client_that_quits_without_reading_the_answers_gets_no_tracebacks(
     assert stderr.read_text() == ""
 
 
-@pytest.mark.parametrize("method", ["textDocument/hover", "textDocument/formatting", "textDocument/definition"])
-def test_an_unopened_uri_naming_a_directory_is_an_error_answer(workspace: Path, tmp_path: Path, method: str) -> None:
+def test_unopened_uris_naming_no_readable_file_are_error_answers(workspace: Path, tmp_path: Path) -> None:
+    """A directory, a symlink loop, a NUL byte in the name: each a -32602 answer saying why, for every
+    request that reads an unopened document, with no traceback in the answer or on stderr."""
+    (workspace / "folder.spec").mkdir()
+    (workspace / "loop.spec").symlink_to(workspace / "loop2.spec")
+    (workspace / "loop2.spec").symlink_to(workspace / "loop.spec")
+    unreadable = {
+        (workspace / "folder.spec").as_uri(): "not a regular file",
+        (workspace / "loop.spec").as_uri(): "symlink loop",
+        workspace.as_uri() + "/a%00b.spec": "null byte",
+    }
     stderr = tmp_path / "stderr"
-    folder = workspace / "sub.spec"
-    folder.mkdir()
     client = started(workspace, stderr)
     try:
-        client.next_id += 1
-        params = {"textDocument": {"uri": folder.as_uri()}, "position": position(0, 0), "options": {"tabSize": 4, "insertSpaces": True}}
-        client.send({"id": client.next_id, "method": method, "params": params})
-        answer = client.wait_for(lambda m: m.get("id") == client.next_id and "method" not in m)
-        assert answer["error"]["code"] == -32602 and "not a regular file" in answer["error"]["message"]
-        assert "data" not in answer["error"]  # no traceback for the editor to show
+        for uri, reason in unreadable.items():
+            for method in ("textDocument/hover", "textDocument/formatting", "textDocument/definition", "textDocument/completion"):
+                client.next_id += 1
+                wanted = client.next_id
+                params = {"textDocument": {"uri": uri}, "position": position(0, 0), "options": {"tabSize": 4, "insertSpaces": True}}
+                client.send({"id": wanted, "method": method, "params": params})
+                answer = client.wait_for(lambda m: m.get("id") == wanted and "method" not in m)
+                assert answer["error"]["code"] == -32602, (method, uri, answer)
+                assert reason in answer["error"]["message"].lower() and "data" not in answer["error"]
         client.close()  # shutdown and exit, and the exit code checked
     finally:
         killed(client.process)

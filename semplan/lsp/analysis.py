@@ -74,11 +74,11 @@ class FloorplanCache:
 
         try:
             stat = path.stat()
-        except OSError:
+        except (OSError, ValueError):  # ValueError: a NUL byte in the name
             return None
         if not S_ISREG(stat.st_mode) or stat.st_size > MAX_FILE_BYTES:
             return None  # a device or FIFO would never finish loading
-        key = path.resolve()
+        key = file_key(path)
         stamp = (stat.st_mtime_ns, stat.st_size)
         cached = self._plans.get(key)
         if cached is None or cached[0] != stamp:
@@ -88,6 +88,15 @@ class FloorplanCache:
                 plan = None
             cached = self._plans[key] = (stamp, plan)
         return cached[1]
+
+
+def file_key(path: Path) -> Path:
+    """``path`` resolved, to tell files apart; as written when it cannot be resolved (a symlink loop,
+    a NUL byte), so that the analysis goes on and the compiler's error about the line shows."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError, ValueError):
+        return path
 
 
 def relative_to(spec_file: str, written: str) -> Path:
@@ -171,7 +180,7 @@ def symbol_table(text: str, filename: str, floorplans: FloorplanCache) -> Symbol
     table = SymbolTable()
     #: (text, file name, the buffer line that led here; None for the buffer itself)
     pending: list[tuple[str, str, int | None]] = [(text, filename, None)]
-    seen: set[Path] = set() if filename.startswith("<") else {Path(filename).resolve()}
+    seen: set[Path] = set() if filename.startswith("<") else {file_key(Path(filename))}
     while pending:
         source, name, via = pending.pop(0)
         statements = statements_of(source, name)
@@ -183,7 +192,7 @@ def symbol_table(text: str, filename: str, floorplans: FloorplanCache) -> Symbol
             line = s.span.line if via is None else via
             if via is None:
                 table.references.append((line, target))
-            key = target.resolve()
+            key = file_key(target)
             table.brought_in_by.setdefault(key, line)
             if isinstance(s, ast.MapDecl):
                 if table.map_path is None:
@@ -225,7 +234,7 @@ def compile_buffer(text: str, filename: str, table: SymbolTable) -> tuple[GR1Spe
 def same_file(a: str, b: str) -> bool:
     if a.startswith("<") or b.startswith("<"):
         return a == b
-    return Path(a).resolve() == Path(b).resolve()
+    return file_key(Path(a)) == file_key(Path(b))
 
 
 def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -> Diagnostic:
@@ -235,7 +244,7 @@ def place_in_buffer(diagnostic: Diagnostic, filename: str, table: SymbolTable) -
         return diagnostic
     line = 1
     if span is not None and not span.file.startswith("<"):
-        line = table.brought_in_by.get(Path(span.file).resolve(), line)
+        line = table.brought_in_by.get(file_key(Path(span.file)), line)
     message = f"{span}: {diagnostic.message}" if span is not None else diagnostic.message
     return Diagnostic(message, SourceSpan(filename, line, 1), diagnostic.severity, diagnostic.hint)
 
@@ -314,7 +323,7 @@ def hover_text(spec: GR1Spec | None, table: SymbolTable, filename: str, line_tex
             sections.append("\n".join(f"- {meaning}: `{ltl}`" for meaning, ltl in rendered))
     for ref_line, target in table.references:
         if ref_line == line:
-            sections.append(f"`{target.resolve()}`" + ("" if target.is_file() else " (no such file)"))
+            sections.append(f"`{file_key(target)}`" + ("" if target.is_file() else " (no such file)"))
     found = word_at(line_text, col)
     if found:
         for symbol in table.lookup(found[0]):

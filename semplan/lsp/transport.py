@@ -102,8 +102,12 @@ def readable_file(path: str, roots: list[str]) -> str:
     Only documents the editor has not opened are read this way; a FIFO, a device
     or a file outside the workspace is refused before anything is read.
     """
-    resolved = Path(path).resolve()
-    if not any(resolved.is_relative_to(Path(root).resolve()) for root in roots):
+    try:
+        resolved = Path(path).resolve()
+        inside = any(resolved.is_relative_to(Path(root).resolve()) for root in roots)
+    except (OSError, RuntimeError, ValueError) as exc:  # a symlink loop (RuntimeError), a NUL byte (ValueError)
+        raise UnreadableDocument(f"{path!r} names no readable file: {exc}") from None
+    if not inside:
         raise UnreadableDocument(f"{path} is not open in the editor and lies outside the workspace")
     return read_regular_file(resolved)
 
@@ -117,6 +121,8 @@ def read_regular_file(path: str | Path) -> str:
         raise UnreadableDocument(f"{path}: no such file") from None
     except OSError as exc:
         raise UnreadableDocument(f"{path}: {exc.strerror}") from None
+    except ValueError:  # a NUL byte, which no file name holds
+        raise UnreadableDocument(f"{str(path)!r}: no such file") from None
     info = os.fstat(fd)
     if not stat.S_ISREG(info.st_mode):  # checked before fdopen, which refuses a directory with IsADirectoryError
         os.close(fd)
