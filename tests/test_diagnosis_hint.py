@@ -111,6 +111,22 @@ def test_a_grab_that_never_succeeds_gets_the_response_assumption(tmp_path):
     assert not makes_realizable(compile_file(str(path)), (str(path), path.read_text()), plain, "default")
 
 
+def test_a_beer_that_never_comes_is_grabbed_for(tmp_path):
+    """The beer spec without its grab assumption: the helping environment does not hand the robot the beer,
+    so the robot grabs, and the hint is the response form rather than 'someone brings the beer'."""
+    shipped = SPECS / "beer.spec"
+    response = "infinitely often, if the robot grabs beer while fridge_door is open, has_beer"
+    text = shipped.read_text()
+    assert response in text
+    path = write(tmp_path, "beer.spec", text.replace(response, "").replace("../maps/", f"{ROOT}/maps/").replace(
+        'include "house-rules.spec"', f'include "{SPECS / "house-rules.spec"}"'))
+    e = explain(compile_file(str(path)))
+    assert "step 1: robot: grab beer" in e.playout
+    assert e.hint.trick == "the environment's trick, forever: it keeps has_beer false, even while the robot grabs beer"
+    assert e.hint.sentence == "infinitely often, if the robot grabs beer, has_beer"
+    assert realizable_with(path, e.hint.sentence)
+
+
 @pytest.mark.parametrize("name, sentence", [
     ("unrealizable-door.spec", "assume infinitely often bedroom_door is open"),
     ("unrealizable-goals.spec", "assume infinitely often button"),

@@ -26,7 +26,11 @@ from pathlib import Path
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec, Variable
-from semplan.diagnosis.playout import ACTION_EFFECTS, Play, literal_words
+from semplan.diagnosis.playout import Play, effect_of, literal_words
+
+#: verbs whose effect a house rule states as immediate (``after the robot opens d, d is open``); the others
+#: (a grab) get the response form, which lets them fail now and then
+IMMEDIATE = ("open", "close", "put")
 from semplan.diagnosis.rules import ENV_PARTS, ROBOT_PARTS, RuleGame
 
 #: sentences compiled and solved at most for one hint (each is one compile and one or two solver runs)
@@ -116,7 +120,7 @@ def _against(spec: GR1Spec, play: Play) -> list[_Against]:
                 continue
             v = spec.variable(name)
             held = len({s[name] for s in states}) == 1
-            tried = next((a for a in actions if a.target == v.target), always)
+            tried = next((a for a in actions if effect_of(a, v) is not None), always)
             found[name] = _Against(v, play.answers[k][name], wanted, held, tried)
     return list(found.values())
 
@@ -149,13 +153,10 @@ def _sentences(spec: GR1Spec, against: list[_Against]) -> list[str]:
     actions, responses, comes, stays = [], [], [], []
     for a in against:
         wanted = spec_words(a.variable, a.wanted)
-        for action in spec.outputs:
-            effect = ACTION_EFFECTS.get(action.verb or "")
-            if action.role == "action" and action.target == a.variable.target \
-                    and effect == (a.variable.role, a.wanted):
-                actions.append(f"after the robot {_does(action)}, {wanted}")
-        if a.tried is not None:
-            responses.append(f"infinitely often, if the robot {_does(a.tried)}, {wanted}")
+        meant = [action for action in spec.outputs if effect_of(action, a.variable) == a.wanted]
+        actions += [f"after the robot {_does(action)}, {wanted}" for action in meant if action.verb in IMMEDIATE]
+        for action in ([a.tried] if a.tried is not None else []) + meant:
+            responses.append(f"infinitely often, if the robot {_does(action)}, {wanted}")
         comes.append(f"assume infinitely often {wanted}")
         if not a.held:
             stays.append(f"assume if {wanted} then next {wanted}")

@@ -39,7 +39,8 @@ from semplan.synthesis.fixpoints import Fixpoints, and_exists
 
 MAX_STEPS = 10
 #: actions whose success is a value of the input they are about: verb -> (role of that input, the value)
-ACTION_EFFECTS = {"open": ("openable", True), "close": ("openable", False), "put": ("placement", True)}
+ACTION_EFFECTS = {"open": ("openable", True), "close": ("openable", False), "put": ("placement", True),
+                  "grab": ("sensor", True)}
 #: backward images computed for one distance to a goal; states farther than they reach count as equally far
 MAX_IMAGES = 512
 
@@ -58,6 +59,16 @@ def literal_words(v: Variable, value: Value) -> str:
     if v.is_bool:
         return v.name if value else f"not {v.name}"
     return f"{v.name}={value}"
+
+
+def effect_of(action: Variable, v: Variable) -> Value | None:
+    """The value ``action`` is meant to give input ``v``, or None: opening a door opens it, putting a thing
+    somewhere places it there, grabbing beer makes a sensor named after the beer (``has_beer``) true."""
+    effect = ACTION_EFFECTS.get(action.verb or "") if action.role == "action" else None
+    if effect is None or v.role != effect[0] or not v.is_bool or action.target is None:
+        return None
+    about = action.target in v.name.split("_") if v.role == "sensor" else v.target == action.target
+    return effect[1] if about else None
 
 
 def state_words(spec: GR1Spec, values: Mapping[str, Value], variables: Sequence[Variable] | None = None) -> str:
@@ -114,16 +125,14 @@ class _Play:
 
     def _helping(self):
         """Transitions of an environment that helps but does not do the robot's work: a door the robot can open
-        opens, a thing it can put somewhere arrives there, only in answer to its action (or stays so)."""
+        opens, a thing it can put somewhere arrives there, the beer it can grab is held, only in answer to its
+        action (or is so already); see :func:`effect_of`."""
         bdd, g = self.bdd, self.g
         helping = bdd.true
         for action in self.spec.outputs:
-            effect = ACTION_EFFECTS.get(action.verb or "") if action.role == "action" else None
-            if effect is None or action.name not in g.outputs:
-                continue
-            role, value = effect
             for v in self.spec.inputs:
-                if v.role == role and v.target == action.target and v.name in g.inputs:
+                value = effect_of(action, v)
+                if value is not None and action.name in g.outputs and v.name in g.inputs:
                     done = bdd.var(v.name) if value else ~bdd.var(v.name)
                     helping &= ~g.prime(done) | done | bdd.var(action.name)
         return helping
@@ -278,9 +287,9 @@ class _Play:
     def _acting_on(self, responses, blocked):
         """``responses`` narrowed to those that take the robot's actions on what the blocking inputs are about."""
         g, bdd = self.g, self.bdd
-        about = {self.spec.variable(name).target for name, _ in blocked} - {None}
+        about = [self.spec.variable(name) for name, _ in blocked]
         for v in self.spec.outputs:
-            if v.role == "action" and v.target in about:
+            if any(effect_of(v, input) is not None for input in about):
                 acting = responses & g.prime(bdd.var(v.name))
                 if acting != bdd.false:
                     responses = acting
