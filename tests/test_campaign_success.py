@@ -160,3 +160,20 @@ def test_the_headline_counts_what_the_records_say():
     summary = summarize(records)
     assert summary.successes == sum(r["success"] for r in records) == 2
     assert (summary.counted, summary.runs) == (2, 3)
+
+
+def test_the_page_and_the_headline_carry_the_warning_and_the_event():
+    from semplan.campaign.report import headline, html_report, warnings
+
+    base = {"chunk": 0, "seed": 0, "steps": 5, "duration": 5.0, "goal_counts": [1], "violations": [],
+            "assumptions": [], "task": "done", "stop": "settled", "excused": False}
+    at_start = [{**base, "run": i, "success": True, "task_time": 1.0, "done_at_start": True} for i in range(3)]
+    summary = summarize(at_start)
+    assert summary.measures_nothing and "measured nothing" in warnings(summary)[0]
+    page = html_report(summary, {"campaign": {}, "summary": summary.to_json([])}, {})
+    assert 'class="warning"' in page and "measured nothing" in page
+    # one run that had to do something: the rate measures that run, no warning
+    later = summarize(at_start + [{**base, "run": 3, "success": True, "task_time": 9.0, "done_at_start": False}])
+    assert not later.measures_nothing and not warnings(later)
+    named = summarize(at_start, success_when="served")
+    assert headline(named).startswith("success ('served' held) 100.0 %") and "'served' held at step 0" in warnings(named)[0]
