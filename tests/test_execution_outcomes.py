@@ -240,3 +240,37 @@ def test_a_request_that_never_came_is_done_and_says_the_goal_was_not_needed(tmp_
     assert result.exit_code == 0, result.output
     assert "its condition never arose, so it was never needed" in words
     assert "task done: no goal was needed: the condition of every goal never arose" in words
+
+
+LIVING_ROOM_DIRTY = """\
+name: the living room is dirty and the person never leaves it
+person: living_room
+sensors: {kitchen_dirty: false, bathroom_dirty: false, living_room_dirty: false}
+events:
+  - when: {at_step: 1}
+    set: {living_room_dirty: true}
+  - when: {at_step: 2}
+    set: {kitchen_dirty: true}
+"""
+
+
+def test_the_shipped_cleaning_task_waits_for_the_person_to_leave_the_room_it_may_not_clean(tmp_path):
+    """specs/clean.spec forbids cleaning the living room while the person is in it, and the person never leaves:
+    whatever else the robot does, that goal is owed and the run waits for the assumption, which it names."""
+    import json
+
+    from click.testing import CliRunner
+
+    from semplan.cli import main
+
+    scenario = tmp_path / "stays.yaml"
+    scenario.write_text(LIVING_ROOM_DIRTY)
+    result = CliRunner().invoke(main, ["simulate", str(ROOT / "specs" / "clean.spec"), "--scenario", str(scenario),
+                                       "--steps", "20", "--samples", "800", "--json"])
+    assert result.exit_code == 1, result.output
+    outcome = json.loads(result.stdout)["trace"]["outcome"]
+    assert outcome["task"] == "waiting"
+    living_room = next(g for g in outcome["goals"] if g["text"] == "when living_room_dirty, clean living_room")
+    assert living_room["status"] == "owed" and living_room["met"] == 0
+    assert [(w["text"], w["origin"].rsplit("/", 1)[-1]) for w in outcome["waiting_for"]] == [
+        ("assume infinitely often not person_in_living_room", "clean.spec:14:1")]
