@@ -301,6 +301,8 @@ class Runtime:
             outcomes.extend(self._act(v.verb, v.target, start_time, track) for v in requested)
         if not outcomes:
             outcomes.append(self._act("stay", None, start_time, track))
+        if not track.path:  # the robot reported no path (a minimal adapter's empty one): its pose now stands for it
+            track.take(Observation([(robot.now(), robot.pose())]))
         return StepRecord(
             index=index,
             start_time=start_time,
