@@ -100,7 +100,7 @@ def test_check_realizability_names_the_trick_and_the_assumption_that_stops_it():
                                 "(checked: with it the spec is realizable)")
     assert "  the environment's trick, forever: it keeps bedroom_door closed" in lines
     hint = json.loads(run("check", "realizability", DOOR, "--json").stdout)["explanation"]["hint"]
-    assert hint["sentence"] == "assume infinitely often bedroom_door is open"
+    assert hint["sentences"] == ["assume infinitely often bedroom_door is open"]
 
 
 def test_check_realizability_without_explanation():

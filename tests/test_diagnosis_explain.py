@@ -73,7 +73,7 @@ def test_json_document():
     assert [r["span"]["line"] for r in data["core"]["rules"]] == [10, 11]
     assert data["core"]["checks"] >= 1 and data["checks"] >= data["core"]["checks"]
     assert data["playout"][-2].startswith("the robot never reaches goal")
-    assert data["hint"] == {"trick": data["playout"][-1], "sentence": "assume infinitely often bedroom_door is open",
+    assert data["hint"] == {"trick": data["playout"][-1], "sentences": ["assume infinitely often bedroom_door is open"],
                             "tried": 1}
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from semplan.diagnosis.explain import explain
-from semplan.diagnosis.hint import makes_realizable, spec_words, third_person
+from semplan.diagnosis.hint import extended_with, spec_words, third_person, verdict
 from semplan.logic.gr1 import Variable
 from semplan.spec import compile_file, compile_text
 from semplan.synthesis.solver import Solver
@@ -57,9 +57,9 @@ def write(tmp_path, name: str, text: str) -> Path:
     return path
 
 
-def realizable_with(path: Path, sentence: str) -> bool:
-    """The spec with the hint's sentence as its last line, compiled and solved from scratch."""
-    text = path.read_text().rstrip("\n") + "\n" + sentence + "\n"
+def realizable_with(path: Path, *sentences: str) -> bool:
+    """The spec with the hint's sentences as its last lines, compiled and solved from scratch."""
+    text = path.read_text().rstrip("\n") + "".join(f"\n{sentence}" for sentence in sentences) + "\n"
     return Solver(compile_text(text, str(path))).solve(strategy=False).realizable
 
 
@@ -75,8 +75,8 @@ def test_the_robot_walks_to_the_door_the_environment_keeps_closed(tmp_path):
     assert e.playout[0] == "step 0: in a, room_door open"
     assert "back at step" in e.playout[-3] and "the robot never reaches goal 'visit room'" in e.playout[-2]
     assert e.playout[-1] == "the environment's trick, forever: it keeps room_door closed"
-    assert e.hint.sentence == "assume infinitely often room_door is open"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["assume infinitely often room_door is open"]
+    assert realizable_with(path, *e.hint.sentences)
 
 
 def test_the_robot_opens_the_door_and_the_hint_is_the_house_rule():
@@ -85,8 +85,8 @@ def test_the_robot_opens_the_door_and_the_hint_is_the_house_rule():
     assert "step 1: robot: open bedroom_door" in e.playout
     assert e.hint.trick == \
         "the environment's trick, forever: it keeps bedroom_door closed, even while the robot opens bedroom_door"
-    assert e.hint.sentence == "after the robot opens bedroom_door, bedroom_door is open"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["after the robot opens bedroom_door, bedroom_door is open"]
+    assert realizable_with(path, *e.hint.sentences)
     diagnostic = e.diagnostics()[0]
     assert diagnostic.severity == "error" and "'after the robot opens bedroom_door, bedroom_door is open'" in diagnostic.hint
     assert "checked: with it the spec is realizable" in diagnostic.hint
@@ -103,12 +103,15 @@ def test_a_grab_that_never_succeeds_gets_the_response_assumption(tmp_path):
         'map "../maps/office.yaml"', f'map "{ROOT / "maps" / "office.yaml"}"'))
     e = explain(compile_file(str(path)))
     assert e.hint.trick == "the environment's trick, forever: it keeps has_parcel false, even while the robot grabs parcel"
-    assert e.hint.sentence == "infinitely often, if the robot grabs parcel, has_parcel"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["infinitely often, if the robot grabs parcel, has_parcel"]
+    assert realizable_with(path, *e.hint.sentences)
     # realizable too, but only because a robot that never grabs keeps the environment from it: never offered
     plain = "assume infinitely often has_parcel"
     assert realizable_with(path, plain)
-    assert not makes_realizable(compile_file(str(path)), (str(path), path.read_text()), plain, "default")
+    extended, _ = extended_with(compile_file(str(path)), (str(path), path.read_text()), plain)
+    assert verdict(extended, "default") == "vacuous"
+    # a line that is no assumption is never offered
+    assert extended_with(compile_file(str(path)), (str(path), path.read_text()), "visit kitchen") is None
 
 
 def test_a_beer_that_never_comes_is_grabbed_for(tmp_path):
@@ -121,10 +124,13 @@ def test_a_beer_that_never_comes_is_grabbed_for(tmp_path):
     path = write(tmp_path, "beer.spec", text.replace(response, "").replace("../maps/", f"{ROOT}/maps/").replace(
         'include "house-rules.spec"', f'include "{SPECS / "house-rules.spec"}"'))
     e = explain(compile_file(str(path)))
-    assert "step 1: robot: grab beer" in e.playout
+    # it keeps every rule of the spec, not only the core's: it opens the doors it needs and grabs in the fridge
+    assert locations(e) == ["kitchen", "fridge"]
+    assert e.playout[1] == "step 1: robot: open bedroom_door"
+    assert e.playout[5] == "step 5: environment: fridge_door open; robot: not open fridge_door, grab beer"
     assert e.hint.trick == "the environment's trick, forever: it keeps has_beer false, even while the robot grabs beer"
-    assert e.hint.sentence == "infinitely often, if the robot grabs beer, has_beer"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["infinitely often, if the robot grabs beer, has_beer"]
+    assert realizable_with(path, *e.hint.sentences)
 
 
 @pytest.mark.parametrize("name, sentence", [
@@ -135,16 +141,39 @@ def test_a_beer_that_never_comes_is_grabbed_for(tmp_path):
 def test_hints_of_the_shipped_specs_make_them_realizable(name, sentence):
     path = SPECS / name
     e = explain(compile_file(str(path)))
-    assert e.hint.sentence == sentence
+    assert e.hint.sentences == [sentence]
     assert not Solver(compile_file(str(path))).solve(strategy=False).realizable
     assert realizable_with(path, sentence)
 
 
-def test_a_deadlock_no_single_assumption_fixes_is_said_so():
-    e = explain(compile_file(str(SPECS / "unrealizable-deadlock.spec")))
+def test_a_deadlock_no_single_assumption_fixes_gets_two_lines():
+    """Without the alarm the person in the hall still keeps the robot from its goals: the hint explains the spec
+    with its first line again and adds the line for the trick the environment turns to then."""
+    path = SPECS / "unrealizable-deadlock.spec"
+    e = explain(compile_file(str(path)))
     assert e.hint.trick.startswith("the environment's trick: it answers alarm, person_in_hall")
-    assert e.hint.sentence is None and e.hint.tried == 2
-    assert "none of the 2 assumptions tried against it makes the spec realizable" in e.diagnostics()[0].hint
+    assert e.hint.sentences == ["assume never alarm", "assume infinitely often not person_in_hall"]
+    assert not realizable_with(path, e.hint.sentences[0])
+    assert realizable_with(path, *e.hint.sentences)
+    assert "e.g. add the lines 'assume never alarm', then 'assume infinitely often not person_in_hall'" \
+        in e.diagnostics()[0].hint
+    single = explain(compile_file(str(path)), hint_lines=1).hint
+    assert single.sentences == [] and single.tried == 2
+    assert "none of the 2 assumptions tried against it makes the spec realizable" in single.text()
+
+
+def test_the_house_rules_are_found_line_by_line(tmp_path):
+    """The beer errand without house-rules.spec: the doors open only if someone says so, one line per door."""
+    shipped = SPECS / "beer.spec"
+    text = shipped.read_text().replace('include "house-rules.spec"', "action open each door, open each container")
+    path = write(tmp_path, "beer.spec", text.replace("../maps/", f"{ROOT}/maps/"))
+    e = explain(compile_file(str(path)))
+    assert e.hint.trick == \
+        "the environment's trick, forever: it keeps bedroom_door closed, even while the robot opens bedroom_door"
+    assert e.hint.sentences == ["after the robot opens bedroom_door, bedroom_door is open",
+                                "after the robot opens fridge_door, fridge_door is open"]
+    assert not realizable_with(path, e.hint.sentences[0])
+    assert realizable_with(path, *e.hint.sentences)
 
 
 def test_a_placement_the_environment_keeps_away(tmp_path):
@@ -152,8 +181,8 @@ def test_a_placement_the_environment_keeps_away(tmp_path):
     e = explain(compile_file(str(path)))
     assert locations(e) == ["bathroom"]
     assert e.hint.trick == "the environment's trick, forever: it keeps cup out of bathroom"
-    assert e.hint.sentence == "assume infinitely often cup is in bathroom"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["assume infinitely often cup is in bathroom"]
+    assert realizable_with(path, *e.hint.sentences)
 
 
 def test_two_inputs_needed_at_once(tmp_path):
@@ -163,8 +192,8 @@ def test_two_inputs_needed_at_once(tmp_path):
     assert "  (with s and t the robot could get closer to its goal)" in e.playout
     # neither alone is enough: the hint is both together
     assert not realizable_with(path, "assume infinitely often s")
-    assert e.hint.sentence == "assume infinitely often (s and t)"
-    assert realizable_with(path, e.hint.sentence)
+    assert e.hint.sentences == ["assume infinitely often (s and t)"]
+    assert realizable_with(path, *e.hint.sentences)
 
 
 def test_the_error_names_a_goal_of_the_core_and_says_when_no_assumption_helps(tmp_path):
@@ -185,7 +214,7 @@ def test_slugsin_gets_the_trick_but_no_sentence():
 
     e = explain(read_slugsin(str(SLUGS)))
     assert e.hint.trick.startswith("the environment's trick, forever: it answers ")
-    assert e.hint.sentence is None and e.hint.tried == 0
+    assert e.hint.sentences == [] and e.hint.tried == 0
     assert e.diagnostics()[0].hint == e.hint.trick
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, replace
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
 from semplan.diagnosis.core import Core, Failure, Goal, classify, unrealizable_core
-from semplan.diagnosis.hint import Hint, hint_for
+from semplan.diagnosis.hint import MAX_LINES, Hint, hint_for
 from semplan.diagnosis.playout import play
 from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, core_spec, drop_all_but
 from semplan.diagnosis.vacuity import vacuity_problems
@@ -90,12 +90,14 @@ class Explanation:
 
 
 def explain(
-    spec: GR1Spec, semantics: str = "default", solver: Solver | None = None, sources: Mapping[str, str] | None = None
+    spec: GR1Spec, semantics: str = "default", solver: Solver | None = None, sources: Mapping[str, str] | None = None,
+    hint_lines: int = MAX_LINES,
 ) -> Explanation:
-    """Diagnose ``spec``: for an unrealizable one the failure, core and play-out; vacuity in every case.
+    """Diagnose ``spec``: for an unrealizable one the failure, core, play-out and hint; vacuity in every case.
 
     ``solver`` may be the one that decided the verdict, so its BDD manager and
-    clause BDDs are reused; ``sources`` holds spec texts not (yet) on disk.
+    clause BDDs are reused; ``sources`` holds spec texts not (yet) on disk;
+    ``hint_lines`` bounds the assumptions a hint may propose (0: only the trick).
     """
     started = time.perf_counter()
     game = RuleGame(spec, semantics, solver, sources)
@@ -112,7 +114,7 @@ def explain(
         starts = [r for r in robot if r.parts == ("sys_init",)]
         outside = drop_all_but(robot, result.core.rules + starts)
         shown = play(game, result.failure, outside)
-        result.hint = hint_for(spec, shown, semantics, sources)
+        result.hint = hint_for(spec, shown, semantics, sources, hint_lines)
         result.playout = shown.lines(spec)
         if shown.goal is not None and result.hint is not None:
             result.playout.append(result.hint.trick)

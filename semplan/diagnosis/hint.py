@@ -20,7 +20,7 @@ makes the spec realizable, and not vacuously, is offered.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from semplan.errors import SemplanError
@@ -33,8 +33,10 @@ from semplan.diagnosis.playout import Play, effect_of, literal_words
 IMMEDIATE = ("open", "close", "put")
 from semplan.diagnosis.rules import ENV_PARTS, ROBOT_PARTS, RuleGame
 
-#: sentences compiled and solved at most for one hint (each is one compile and one or two solver runs)
+#: sentences compiled and solved at most for one trick (each is one compile and one or two solver runs)
 MAX_TRIED = 6
+#: lines one hint may add: past the first, each is found by explaining the spec with the lines before it again
+MAX_LINES = 3
 
 
 
@@ -43,21 +45,25 @@ class Hint:
     """What the environment does against the robot (``trick``) and a sentence that stops it, if one was found."""
 
     trick: str | None
-    #: an assumption in the spec's words that makes the spec realizable (checked), or None
-    sentence: str | None = None
-    #: sentences compiled and solved to find it
+    #: assumptions in the spec's words that together make the spec realizable (checked); empty when none was found
+    sentences: list[str] = field(default_factory=list)
+    #: sentences compiled and solved to find them
     tried: int = 0
 
     def text(self) -> str:
-        if self.sentence is None and not self.tried:
+        if not self.sentences and not self.tried:
             return self.trick
-        if self.sentence is None:
+        if not self.sentences:
             return f"{self.trick}; none of the {self.tried} assumptions tried against it makes the spec realizable"
-        return (f"{self.trick}; an assumption rules this out, e.g. add the line '{self.sentence}' "
-                "(checked: with it the spec is realizable)")
+        if len(self.sentences) == 1:
+            return (f"{self.trick}; an assumption rules this out, e.g. add the line '{self.sentences[0]}' "
+                    "(checked: with it the spec is realizable)")
+        lines = ", then ".join(f"'{s}'" for s in self.sentences)
+        return (f"{self.trick}; assumptions rule this out, e.g. add the lines {lines} (the later ones for the tricks "
+                "the environment turns to next; checked: with them all the spec is realizable)")
 
     def to_json(self) -> dict:
-        return {"trick": self.trick, "sentence": self.sentence, "tried": self.tried}
+        return {"trick": self.trick, "sentences": list(self.sentences), "tried": self.tried}
 
 
 def spec_words(v: Variable, value: Value) -> str:
@@ -195,32 +201,46 @@ def _source_text(spec: GR1Spec, sources: Mapping[str, str] | None) -> tuple[str,
         return None
 
 
-def makes_realizable(spec: GR1Spec, source: tuple[str, str], sentence: str, semantics: str) -> bool:
-    """Whether the spec with ``sentence`` appended compiles, the sentence to assumptions only, and is realizable
-    (not vacuously)."""
+def extended_with(spec: GR1Spec, source: tuple[str, str], sentence: str) -> tuple[GR1Spec, str] | None:
+    """The spec with ``sentence`` as the last line of its file, and that text; None unless it compiles and the
+    sentence became assumptions only."""
     from semplan.spec import compile_text
 
     name, text = source
     body = text.rstrip("\n")
     line = body.count("\n") + 2
+    extended_text = body + "\n" + sentence + "\n"
     try:
-        extended = compile_text(body + "\n" + sentence + "\n", name, spec.metadata.get("map"))
+        extended = compile_text(extended_text, name, spec.metadata.get("map"))
     except SemplanError:
-        return False
+        return None
     added = {part for part in ENV_PARTS + ROBOT_PARTS for c in extended.part(part)
              if c.origin is not None and c.origin.line == line and Path(c.origin.file).resolve() == Path(name).resolve()}
     if not added or not added <= set(ENV_PARTS):
-        return False
-    game = RuleGame(extended, semantics)
-    return game.realizable() and not game.realizable(goals_false=True)
+        return None
+    return extended, extended_text
+
+
+def verdict(spec: GR1Spec, semantics: str) -> str:
+    """``realizable``, ``vacuous`` (realizable only because the robot can make the environment break its
+    assumptions) or ``unrealizable``."""
+    game = RuleGame(spec, semantics)
+    if not game.realizable():
+        return "unrealizable"
+    return "vacuous" if game.realizable(goals_false=True) else "realizable"
 
 
 def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
-             sources: Mapping[str, str] | None = None) -> Hint | None:
-    """The trick of ``play`` and the first candidate assumption that makes ``spec`` realizable, or None.
+             sources: Mapping[str, str] | None = None, lines: int = MAX_LINES) -> Hint | None:
+    """The trick of ``play`` and up to ``lines`` assumptions that together make ``spec`` realizable, or None.
 
-    None when there is nothing to say: the robot's own rules keep it from its
-    goal (no assumption helps) or the play shows no answer against it.
+    The candidates for the trick are tried in order; the first that makes the
+    spec realizable is the hint. When none does, the first that leaves it
+    unrealizable (not vacuous) is kept, the spec with it is explained again,
+    and the hint for the trick the environment turns to then is added
+    (``explain`` with ``hint_lines`` one less). None when there is nothing to
+    say: the robot's own rules keep it from its goal (no assumption helps) or
+    the play shows no answer against it.
     """
     if play.end == "initial":
         start = ", ".join(literal_words(v, play.answers[0][v.name]) for v in spec.inputs) or "nothing"
@@ -241,11 +261,27 @@ def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
             return None
     source = _source_text(spec, sources)
     hint = Hint(trick)
-    if source is None:
+    if source is None or lines < 1:
         return hint
+    first_step = None
     for sentence in candidates[:MAX_TRIED]:
         hint.tried += 1
-        if makes_realizable(spec, source, sentence, semantics):
-            hint.sentence = sentence
-            break
+        extended = extended_with(spec, source, sentence)
+        if extended is None:
+            continue
+        answer = verdict(extended[0], semantics)
+        if answer == "realizable":
+            hint.sentences = [sentence]
+            return hint
+        if answer == "unrealizable" and first_step is None:
+            first_step = sentence, *extended
+    if first_step is not None and lines > 1:
+        from semplan.diagnosis.explain import explain
+
+        sentence, extended, text = first_step
+        deeper = explain(extended, semantics, sources={source[0]: text}, hint_lines=lines - 1).hint
+        if deeper is not None:
+            hint.tried += deeper.tried
+            if deeper.sentences:
+                hint.sentences = [sentence] + deeper.sentences
     return hint

@@ -104,6 +104,9 @@ class _Play:
         self.spec = game.spec
         self.g = game.game
         self.bdd = game.bdd
+        game.use([])
+        #: the robot's safety rules of the whole spec
+        self.all_rules = self.g.sys_trans
         # where the robot could stay safe forever if it had no goals: it avoids leaving that region
         game.use(dropped + game.all_clauses(["sys_liveness"]))
         self.safe = Fixpoints(self.g).z_fixpoint(record=False).winning
@@ -117,8 +120,8 @@ class _Play:
         self.waiting = self.bdd.true
         for bit in self.g.outputs:
             self.waiting &= self.bdd.var(bit).equiv(self.g.prime(self.bdd.var(bit)))
-        self._toward: dict[int, list] = {}
-        self._effort: dict[int, list] = {}
+        #: (goal, strict, waiting is free) -> cumulative distance layers (see ``toward``)
+        self._layers: dict[tuple[int, bool, bool], list] = {}
 
     def decode(self, bits: Mapping[str, bool]) -> dict[str, Value]:
         return self.rules.solver.encoding.decode(bits)
@@ -187,29 +190,35 @@ class _Play:
                 inputs_next = kept
         return inputs_next
 
-    def toward(self, goal: int) -> list:
+    def toward(self, goal: int, strict: bool = False) -> list:
         """Safe states within 0, 1, 2, ... steps of a transition that fulfils goal ``goal``, if the environment helped.
 
-        Cumulative layers; the steps keep both sides' safety and stay where the robot can remain safe.
+        Cumulative layers; the steps keep both sides' safety (with ``strict``,
+        all the robot's rules of the spec, else the core's) and stay where the
+        robot can remain safe.
         """
-        if goal not in self._toward:
-            self._toward[goal] = self._layers(goal, waiting_is_free=False)
-        return self._toward[goal]
+        key = (goal, strict, False)
+        if key not in self._layers:
+            self._layers[key] = self._distances(goal, strict, waiting_is_free=False)
+        return self._layers[key]
 
-    def effort(self, goal: int) -> list:
+    def effort(self, goal: int, strict: bool) -> list:
         """As :meth:`toward`, counting only the steps in which the robot changes something (waiting is free).
 
         Ties in :meth:`toward` are common: a robot in the kitchen and one at a
         closed door are both two steps from the room behind it, since the door
         may open while the robot walks; only the second has done its part.
         """
-        if goal not in self._effort:
-            self._effort[goal] = self._layers(goal, waiting_is_free=True)
-        return self._effort[goal]
+        key = (goal, strict, True)
+        if key not in self._layers:
+            self._layers[key] = self._distances(goal, strict, waiting_is_free=True)
+        return self._layers[key]
 
-    def _layers(self, goal: int, waiting_is_free: bool) -> list:
+    def _distances(self, goal: int, strict: bool, waiting_is_free: bool) -> list:
         g, bdd = self.g, self.bdd
         moves = g.env_trans & g.sys_trans & g.prime(self.safe) & self.helping
+        if strict:
+            moves &= self.all_rules
         waits = moves & self.waiting if waiting_is_free else bdd.false
         budget = [MAX_IMAGES]
 
@@ -235,13 +244,13 @@ class _Play:
             layer = wider
         return layers
 
-    def targets(self, goal: int) -> list:
+    def targets(self, goal: int, strict: bool) -> list:
         """Next states (over current and next bits), best first: the goal now, then one step closer each."""
         g = self.g
-        return [g.sys_live[goal] & g.prime(self.safe)] + [g.prime(layer) for layer in self.toward(goal)]
+        return [g.sys_live[goal] & g.prime(self.safe)] + [g.prime(layer) for layer in self.toward(goal, strict)]
 
     def reachable(self, state, goal: int) -> bool:
-        """Whether some safe way leads from ``state`` to goal ``goal`` if the environment helped."""
+        """Whether some safe way under the core's rules leads from ``state`` to goal ``goal`` if the environment helped."""
         return (state & self.toward(goal)[-1]) != self.bdd.false
 
     def blocking(self, moves, inputs_next, targets: list, rank: int | None) -> tuple[tuple[str, Value], ...]:
@@ -261,27 +270,34 @@ class _Play:
     def robot_move(self, state, inputs_next, goal: int):
         """The robot's best try among the responses its rules allow, and what in the answer blocked it.
 
-        It fulfils the goal it is kept from if it can, else gets as close to it
+        It keeps all the spec's safety rules while they leave it a way toward
+        the goal (so it does not open the fridge from the kitchen only because
+        the rule against that is outside the core), else the core's rules. It
+        fulfils the goal it is kept from if it can, else gets as close to it
         as the answer allows (acting on whatever the blocking inputs are about:
         it opens the door the environment keeps closed), else stays where it
         can remain safe, else takes any allowed move. Returns (a cube over the
         next outputs or None when it has no move, the blocking inputs).
         """
         g, bdd = self.g, self.bdd
-        moves = state & g.sys_trans & g.env_trans
-        here = moves & inputs_next
-        targets = self.targets(goal)
-        rank = next((k for k, t in enumerate(targets) if (here & t) != bdd.false), None)
-        blocked = self.blocking(moves, inputs_next, targets, rank)
-        if rank is not None:  # as close as it can get; of those, the move that leaves the robot the least to do
-            tries = [targets[rank] & g.prime(layer) for layer in self.effort(goal)] + [targets[rank]]
-        else:
-            tries = [g.prime(self.safe) & self.waiting, g.prime(self.safe), bdd.true]
-        for wanted in tries:
-            responses = bdd.exist(self.current + g.inputs_next, here & wanted)
-            if responses != bdd.false:
-                responses = self._acting_on(responses, blocked)
-                return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next))), blocked
+        allowed = state & g.sys_trans & g.env_trans
+        for strict in (True, False):
+            moves = allowed & self.all_rules if strict else allowed
+            here = moves & inputs_next
+            targets = self.targets(goal, strict)
+            rank = next((k for k, t in enumerate(targets) if (here & t) != bdd.false), None)
+            if rank is None and strict:
+                continue
+            blocked = self.blocking(moves, inputs_next, targets, rank)
+            if rank is not None:  # as close as it can get; of those, the move that leaves the robot the least to do
+                tries = [targets[rank] & g.prime(layer) for layer in self.effort(goal, strict)] + [targets[rank]]
+            else:
+                tries = [g.prime(self.safe) & self.waiting, g.prime(self.safe), bdd.true]
+            for wanted in tries:
+                responses = bdd.exist(self.current + g.inputs_next, here & wanted)
+                if responses != bdd.false:
+                    responses = self._acting_on(responses, blocked)
+                    return bdd.cube(bdd.pick(responses, care_vars=set(g.outputs_next))), blocked
         return None, blocked
 
     def _acting_on(self, responses, blocked):
