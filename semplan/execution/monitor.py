@@ -374,7 +374,6 @@ class RunMonitor:
             kept += f"; the run settled into a loop of idling from step {loop}, so it never will"
         return RunOutcome("waiting", f"goal {missed}: waiting for {_names(waiting)}, {kept}", self.goals, waiting)
 
-
     def _waiting_for(self, unkept: list[Tally]) -> list[Tally]:
         """Of the assumptions not kept while a goal was owed, the one the controller said it waited for, if it did."""
         said = self.waited_for
