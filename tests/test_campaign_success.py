@@ -177,3 +177,19 @@ def test_the_page_and_the_headline_carry_the_warning_and_the_event():
     assert not later.measures_nothing and not warnings(later)
     named = summarize(at_start, success_when="served")
     assert headline(named).startswith("success ('served' held) 100.0 %") and "'served' held at step 0" in warnings(named)[0]
+
+
+def test_a_goal_whose_condition_never_arose_is_counted_as_not_needed_not_as_missed():
+    from rich.console import Console
+
+    from semplan.campaign.report import summary_tables
+
+    quiet = evaluate_run(SPEC, trace_of([step(0, "corridor"), step(1, "corridor")], loop_from=0))
+    assert quiet.success and quiet.goals_not_needed == [True] and quiet.goal_counts == [0]
+    record = {"chunk": 0, "run": 0, "seed": 0, **quiet.to_json()}
+    summary = summarize([record, {**record, "run": 1, "goals_not_needed": [False], "goal_counts": [1]}])
+    goals = [{"rule": "when kitchen_dirty, clean kitchen", "origin": "t.spec:9:1"}]
+    assert summary.to_json(goals)["goals"][0]["runs_not_needed"] == 1
+    console = Console(width=200, record=True)
+    console.print(summary_tables(summary, goals, {}))
+    assert "runs it was not needed" in console.export_text()

@@ -42,6 +42,8 @@ class RunVerdict:
     done: bool = False
     #: it was done at step 0 already: such a run measures nothing (CampaignSummary.measures_nothing)
     done_at_start: bool = False
+    #: per system goal: its condition never arose in this run, so it was never needed
+    goals_not_needed: list[bool] = field(default_factory=list)
     #: safety guarantees the robot broke: (rule text, file:line:col)
     violations: list[tuple[str, str | None]] = field(default_factory=list)
     #: environment assumptions the generated world broke (the run is excused)
@@ -87,6 +89,7 @@ class RunVerdict:
             "success": self.success,
             "excused": self.excused,
             "done_at_start": self.done_at_start,
+            "goals_not_needed": self.goals_not_needed,
         }
 
 
@@ -116,6 +119,7 @@ def evaluate_run(spec: GR1Spec, trace: Trace, success_when: Clause | None = None
         task_time=None if done_at is None else done_at[1],
         done=done_at is not None,
         done_at_start=done_at is not None and done_at[0] == 0,
+        goals_not_needed=[g.status == "not-needed" for g in outcome.goals],
         violations=[] if late else broken,
         assumptions=[(v.get("text", ""), v.get("origin")) for v in trace.violated],
         reentries=len(trace.reentries),

@@ -100,9 +100,12 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     reached.add_column("where")
     reached.add_column("runs that reached it", justify="right")
     reached.add_column("times per run", justify="right")
-    for goal, n, mean in zip(goals, summary.goals_reached, summary.goals_mean):
+    unneeded = summary.goals_not_needed if any(summary.goals_not_needed) else []
+    if unneeded:
+        reached.add_column("runs it was not needed", justify="right")
+    for number, (goal, n, mean) in enumerate(zip(goals, summary.goals_reached, summary.goals_mean)):
         reached.add_row(escape(goal["rule"]), where(goal["origin"]), f"{n} ({_percent(n / summary.counted if summary.counted else None)})",
-                        f"{mean:.1f}")
+                        f"{mean:.1f}", *([str(unneeded[number])] if unneeded else []))
     parts.append(reached)
     for title, rows in (("safety rules broken by the robot", summary.violations),
                         ("assumptions broken by the world (runs excused)", summary.assumptions),
@@ -203,9 +206,9 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]
                                     + ([["steps per run", data["steps"]["why"]]] if "steps" in data else [])),
         "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
-        "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run"],
-                                 [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}"]
-                                  for g in data["summary"]["goals"]]),
+        "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run", "runs it was not needed"],
+                                 [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}",
+                                   g.get("runs_not_needed", 0)] for g in data["summary"]["goals"]]),
         *(f"<h2>{esc(title)}</h2>" + (table(["rule", "where", "runs"], [[v["rule"], where(v["origin"]), v["runs"]] for v in rows])
                                     if rows else "<p>none</p>")
           for title, rows in (("Safety rules broken by the robot", summary.violations),

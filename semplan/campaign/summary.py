@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 #: the normal quantile of a two-sided 95 % interval
 Z95 = 1.959963984540054
@@ -72,6 +72,8 @@ class CampaignSummary:
     done_at_start: int = 0
     #: the event that counted as success (``--success-when``), or None: the task being done
     success_when: str | None = None
+    #: per goal: counted runs in which its condition never arose (it was never needed)
+    goals_not_needed: list[int] = field(default_factory=list)
 
     @property
     def measures_nothing(self) -> bool:
@@ -103,8 +105,8 @@ class CampaignSummary:
             "runs_reentered": self.runs_reentered,
             "reentries": self.reentries,
             "task_time": self.time_stats(),
-            "goals": [{**goal, "runs_reached": n, "mean_times": round(m, 3)}
-                      for goal, n, m in zip(goals, self.goals_reached, self.goals_mean)],
+            "goals": [{**goal, "runs_reached": n, "mean_times": round(m, 3), "runs_not_needed": unneeded}
+                      for goal, n, m, unneeded in zip(goals, self.goals_reached, self.goals_mean, self.goals_not_needed)],
             "violations": self.violations,
             "assumptions_broken": self.assumptions,
             "late_violations": self.late_violations,
@@ -162,4 +164,6 @@ def summarize(records: list[dict], worst: int = 5, success_when: str | None = No
         # records written before this was kept have none
         done_at_start=sum(1 for r in counted if r["success"] and r.get("done_at_start")),
         success_when=success_when,
+        # records written before this was kept have none: they count as needed
+        goals_not_needed=[sum(1 for r in counted if r.get("goals_not_needed", [False] * goals)[i]) for i in range(goals)],
     )
