@@ -114,6 +114,22 @@ def test_a_grab_that_never_succeeds_gets_the_response_assumption(tmp_path):
     assert extended_with(compile_file(str(path)), (str(path), path.read_text()), "visit kitchen") is None
 
 
+def test_the_office_without_its_door_and_grab_assumptions_gets_both_back(tmp_path):
+    """15 doors, none of which opens for sure, and a grab that may never work: one line for every door at once
+    (not one per door), then the grab's response form."""
+    text = (SPECS / "office-delivery.spec").read_text()
+    for line in ("after the robot opens each door, it is open",
+                 "infinitely often, if the robot grabs parcel while supply_cabinet is open, has_parcel"):
+        assert line in text
+        text = text.replace(line, "")
+    path = write(tmp_path, "office.spec", text.replace("../maps/", f"{ROOT}/maps/"))
+    e = explain(compile_file(str(path)))
+    assert e.hint.sentences == ["after the robot opens each door, it is open",
+                                "infinitely often, if the robot grabs parcel, has_parcel"]
+    assert not realizable_with(path, e.hint.sentences[0])
+    assert realizable_with(path, *e.hint.sentences)
+
+
 def test_a_beer_that_never_comes_is_grabbed_for(tmp_path):
     """The beer spec without its grab assumption: the helping environment does not hand the robot the beer,
     so the robot grabs, and the hint is the response form rather than 'someone brings the beer'."""

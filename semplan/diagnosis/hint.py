@@ -8,13 +8,16 @@ keeps closed) or one it flips whenever the robot could use it (a towel it
 moves out of the room the robot is in).
 
 A hint is an assumption the user could add, in the spec's words: that the
-robot's action on the thing works (``after the robot opens bedroom_door, it is
-open``), that the input is sometimes as the robot needs it (``assume
-infinitely often bedroom_door is open``), or that it stays so once it is
-(``assume if towel is in bathroom then next towel is in bathroom``). Each
-sentence is appended to the spec's text and compiled, and the solver decides
-the whole spec with it; only a sentence that compiles to assumptions alone and
-makes the spec realizable, and not vacuously, is offered.
+robot's action on the thing works (``after the robot opens bedroom_door,
+bedroom_door is open``) or works if the robot keeps trying (``infinitely
+often, if the robot grabs beer, has_beer``), that the input is sometimes as
+the robot needs it (``assume infinitely often bedroom_door is open``), or that
+it stays so once it is (``assume if towel is in bathroom then next towel is in
+bathroom``). Each sentence is appended to the spec's text and compiled, and
+the solver decides the whole spec with it; only sentences that compile to
+assumptions alone and make the spec realizable, and not vacuously, are
+offered. A trick that needs several lines (two doors) gets them one by one:
+the spec with the first is explained again.
 """
 
 from __future__ import annotations
@@ -26,23 +29,21 @@ from pathlib import Path
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec, Variable
-from semplan.diagnosis.playout import Play, effect_of, literal_words
-
-#: verbs whose effect a house rule states as immediate (``after the robot opens d, d is open``); the others
-#: (a grab) get the response form, which lets them fail now and then
-IMMEDIATE = ("open", "close", "put")
+from semplan.diagnosis.playout import Play, effect_of, input_words, literal_words
 from semplan.diagnosis.rules import ENV_PARTS, ROBOT_PARTS, RuleGame
 
 #: sentences compiled and solved at most for one trick (each is one compile and one or two solver runs)
 MAX_TRIED = 6
 #: lines one hint may add: past the first, each is found by explaining the spec with the lines before it again
 MAX_LINES = 3
-
+#: verbs whose effect a house rule states as immediate (``after the robot opens d, d is open``); the others
+#: (a grab) get the response form, which lets them fail now and then
+IMMEDIATE = ("open", "close", "put")
 
 
 @dataclass
 class Hint:
-    """What the environment does against the robot (``trick``) and a sentence that stops it, if one was found."""
+    """What the environment does against the robot (``trick``) and the lines that stop it, if they were found."""
 
     trick: str | None
     #: assumptions in the spec's words that together make the spec realizable (checked); empty when none was found
@@ -160,7 +161,13 @@ def _sentences(spec: GR1Spec, against: list[_Against]) -> list[str]:
     for a in against:
         wanted = spec_words(a.variable, a.wanted)
         meant = [action for action in spec.outputs if effect_of(action, a.variable) == a.wanted]
-        actions += [f"after the robot {_does(action)}, {wanted}" for action in meant if action.verb in IMMEDIATE]
+        for action in meant:
+            if action.verb in IMMEDIATE:
+                actions.append(f"after the robot {_does(action)}, {wanted}")
+            if action.verb in IMMEDIATE and a.variable.role == "openable":  # the house rule, for every member at once
+                state = "open" if a.wanted else "closed"
+                actions += [f"after the robot {third_person(action.verb)} each {kind}, it is {state}"
+                            for kind in ("door", "container")]
         for action in ([a.tried] if a.tried is not None else []) + meant:
             responses.append(f"infinitely often, if the robot {_does(action)}, {wanted}")
         comes.append(f"assume infinitely often {wanted}")
@@ -221,6 +228,10 @@ def extended_with(spec: GR1Spec, source: tuple[str, str], sentence: str) -> tupl
     return extended, extended_text
 
 
+def _assumptions(spec: GR1Spec) -> int:
+    return sum(len(spec.part(part)) for part in ENV_PARTS)
+
+
 def verdict(spec: GR1Spec, semantics: str) -> str:
     """``realizable``, ``vacuous`` (realizable only because the robot can make the environment break its
     assumptions) or ``unrealizable``."""
@@ -235,16 +246,17 @@ def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
     """The trick of ``play`` and up to ``lines`` assumptions that together make ``spec`` realizable, or None.
 
     The candidates for the trick are tried in order; the first that makes the
-    spec realizable is the hint. When none does, the first that leaves it
-    unrealizable (not vacuous) is kept, the spec with it is explained again,
+    spec realizable is the hint. When none does, of those that leave it
+    unrealizable the one that adds the most assumption clauses (every door
+    rather than one) is kept, the spec with it is explained again,
     and the hint for the trick the environment turns to then is added
     (``explain`` with ``hint_lines`` one less). None when there is nothing to
     say: the robot's own rules keep it from its goal (no assumption helps) or
     the play shows no answer against it.
     """
     if play.end == "initial":
-        start = ", ".join(literal_words(v, play.answers[0][v.name]) for v in spec.inputs) or "nothing"
-        trick, candidates = f"the environment may start with {start}", _initial_sentences(spec, play)
+        trick = f"the environment may start with {input_words(spec, play.answers[0])}"
+        candidates = _initial_sentences(spec, play)
     elif play.end == "stuck":
         last = play.states[-1]
         answer = [literal_words(v, play.answers[-1][v.name]) for v in spec.inputs
@@ -263,7 +275,7 @@ def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
     hint = Hint(trick)
     if source is None or lines < 1:
         return hint
-    first_step = None
+    steps = []  # (clauses added, sentence, spec, text) of the sentences that leave the spec unrealizable
     for sentence in candidates[:MAX_TRIED]:
         hint.tried += 1
         extended = extended_with(spec, source, sentence)
@@ -273,12 +285,13 @@ def hint_for(spec: GR1Spec, play: Play, semantics: str = "default",
         if answer == "realizable":
             hint.sentences = [sentence]
             return hint
-        if answer == "unrealizable" and first_step is None:
-            first_step = sentence, *extended
-    if first_step is not None and lines > 1:
+        if answer == "unrealizable":
+            steps.append((_assumptions(extended[0]) - _assumptions(spec), sentence, *extended))
+    if steps and lines > 1:
         from semplan.diagnosis.explain import explain
 
-        sentence, extended, text = first_step
+        # the sentence that assumes the most (one door, or every door at once) goes on first
+        _, sentence, extended, text = max(steps, key=lambda step: step[0])
         deeper = explain(extended, semantics, sources={source[0]: text}, hint_lines=lines - 1).hint
         if deeper is not None:
             hint.tried += deeper.tried
