@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -218,3 +219,18 @@ def test_a_move_the_robot_reports_failed_is_reentered_where_the_robot_says_it_is
     reset_toy()
     toyrobot.FAILING_DRIVES[0] = 1
     assert run(beer, path, text, max_steps=7, reenter=False).stop == "blocked"
+
+
+def test_a_sensor_answer_whose_repr_raises_is_a_fault_not_a_traceback(beer, tmp_path):
+    """The message names the answer by its type when its repr and comparison (the handler's own code) raise."""
+    (tmp_path / "bad_repr_handlers.py").write_text(
+        "class Reading:\n    def __repr__(self):\n        raise RuntimeError('no repr')\n"
+        "    def __eq__(self, other):\n        raise RuntimeError('no eq')\n    __hash__ = None\n"
+        "def read(name):\n    return Reading()\n", encoding="utf-8")
+    path, text = robot_file(tmp_path, sensor="bad_repr_handlers:read")
+    try:
+        trace = run(beer, path, text, max_steps=3)
+    finally:
+        sys.modules.pop("bad_repr_handlers", None)
+    assert trace.stop == "robot-fault"
+    assert "read <Reading instance at 0x" in trace.stop_message and "for the input 'has_beer'" in trace.stop_message

@@ -168,4 +168,21 @@ def load_gr1(spec_path: str, map_path: str | None = None):
         return read_slugsin(spec_path)
     from semplan.spec import compile_file
 
-    return compile_file(spec_path, map_path=map_path)
+    return with_rules(compile_file(spec_path, map_path=map_path), spec_path)
+
+
+def rules_in(clauses) -> int:
+    """How many places of .spec files the clauses come from (a rule with an 'each' makes several clauses)."""
+    return len({(c.origin.file, c.origin.line) for c in clauses if c.origin and c.origin.file.endswith(".spec")})
+
+
+def with_rules(spec, spec_path: str):
+    """``spec``, which has a rule; a spec of nothing but declarations and comments has nothing to do (exit 2)."""
+    from semplan.logic.gr1 import PARTS
+
+    if not any(rules_in(spec.part(part)) for part in PARTS):
+        raise SemplanError(Diagnostic(
+            f"{spec_path}: the spec has no rules, so there is nothing to do",
+            hint="say what the robot must do, e.g. 'infinitely often in kitchen' (docs/language.md)",
+        ))
+    return spec

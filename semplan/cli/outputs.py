@@ -78,7 +78,10 @@ def _same_file(target: Path, other: str | Path) -> bool:
 
 
 def _writable_folder(target: Path, named: str) -> None:
-    """The folder ``target`` goes into exists (or can be made) and takes a new file, or a SemplanError."""
+    """The folder ``target`` goes into exists and takes a new file, or a SemplanError; no folder is made.
+
+    A mistyped `-o reslts/c.json` is an error, not a new folder tree.
+    """
     folder = target.parent
     existing = folder
     while not existing.exists():
@@ -87,8 +90,9 @@ def _writable_folder(target: Path, named: str) -> None:
         existing = existing.parent
     if not existing.is_dir():
         raise SemplanError(f"cannot write {named}: {existing} is a file, not a folder")
+    if existing != folder:
+        raise SemplanError(f"cannot write {named}: there is no folder {folder} (semplan makes none; create it first)")
     try:
-        folder.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{target.name[:200]}.", suffix=".tmp")
     except OSError as exc:
         raise SemplanError(f"cannot write {named}: {_reason(exc)} ({folder})") from None

@@ -9,6 +9,7 @@ a message naming it (:class:`RobotFault`) instead of a traceback or a hang.
 
 from __future__ import annotations
 
+import reprlib
 import threading
 from collections.abc import Sequence
 
@@ -34,6 +35,14 @@ from semplan.runtime.robot import (
 )
 from semplan.runtime.zenoh_link import ZenohLink
 from semplan.world.model import Floorplan
+
+
+def _in_domain(variable: Variable, value) -> bool:
+    """Whether a handler's answer is a value of the input; an answer whose comparison raises is not."""
+    try:
+        return in_domain(variable, value)
+    except Exception:  # the handler's own object: its __eq__ may do anything
+        return False
 
 
 class HandlerRobot:
@@ -73,8 +82,8 @@ class HandlerRobot:
         for variable in inputs:
             handler = self.config.sensors[variable.name]
             value = self.link.read(variable.name) if handler.kind == "zenoh" else self._call(handler, "read", variable.name)
-            if not in_domain(variable, value):
-                raise RobotFault(f"{handler.label} read {value!r} for the input '{variable.name}', which is not one of its values")
+            if not _in_domain(variable, value):
+                raise RobotFault(f"{handler.label} read {reprlib.repr(value)} for the input '{variable.name}', which is not one of its values")
             values[variable.name] = value
         return values
 
@@ -108,7 +117,7 @@ class HandlerRobot:
         ok = isinstance(value, (tuple, list)) and len(value) in (2, 3)
         ok = ok and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in value[:2])
         if not ok or (len(value) == 3 and value[2] is not None and not isinstance(value[2], str)):
-            raise RobotFault(f"{handler.label} returned {value!r}; a pose is (x, y) or (x, y, region)")
+            raise RobotFault(f"{handler.label} returned {reprlib.repr(value)}; a pose is (x, y) or (x, y, region)")
         return (float(value[0]), float(value[1])), (value[2] if len(value) == 3 else None), len(value) == 3
 
     def _abstraction(self, pose: Pose, handler: Handler) -> str | None:
@@ -215,7 +224,7 @@ class CallHandle:
             return ActionStatus(FAILED, f"{self.label} reported failure")
         if isinstance(value, tuple) and len(value) == 2 and value[0] in ACTION_STATES and isinstance(value[1], str):
             return ActionStatus(value[0], value[1])
-        raise RobotFault(f"{self.label} answered {value!r}; expected None, True, False, (state, note) or a handle")
+        raise RobotFault(f"{self.label} answered {reprlib.repr(value)}; expected None, True, False, (state, note) or a handle")
 
     def cancel(self) -> None:
         if self.inner is not None:

@@ -92,6 +92,10 @@ class _Builder(Transformer):
             str(token), SourceSpan(self.file, token.line, token.column, token.end_line, token.end_column)
         )
 
+    def _verb(self, name: ast.Name) -> ast.Name:
+        """A verb in lower case: verbs are words of the language, as its keywords are (`Action Close each door`)."""
+        return replace(name, text=name.text.lower())
+
     def _rule_span(self, children: list) -> tuple[SourceSpan, str]:
         """The span and text of a rule: from its first word to the end of its line.
 
@@ -133,14 +137,14 @@ class _Builder(Transformer):
 
     def action_item(self, children):
         target = self._name(children[1]) if len(children) > 1 else None
-        return ast.ActionItem(self._name(children[0]), target, self._span(children))
+        return ast.ActionItem(self._verb(self._name(children[0])), target, self._span(children))
 
     def put_item(self, children):
         verb, target, place = (self._name(t) for t in children if isinstance(t, Token) and t.type == "NAME")
-        return ast.ActionItem(verb, target, self._span(children), place=place)
+        return ast.ActionItem(self._verb(verb), target, self._span(children), place=place)
 
     def each_action_item(self, children):
-        return ast.ActionItem(self._name(children[0]), None, self._span(children), member=children[-1])
+        return ast.ActionItem(self._verb(self._name(children[0])), None, self._span(children), member=children[-1])
 
     def action_decl(self, children):
         return ast.ActionDecl(tuple(c for c in children if isinstance(c, ast.ActionItem)), self._span(children))
@@ -296,7 +300,7 @@ class _Builder(Transformer):
         words = [self._thing(c) for c in children if not isinstance(c, Token) or c.type == "NAME"]
         target = words[1] if len(words) > 1 else None
         place = words[2] if len(words) > 2 else None
-        return ast.ActionRef(words[0], target, self._span(children), place)
+        return ast.ActionRef(self._verb(words[0]), target, self._span(children), place)
 
     def _thing(self, item) -> ast.Thing:
         return item if isinstance(item, ast.Member) else self._name(item)

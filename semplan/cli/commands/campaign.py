@@ -10,6 +10,7 @@ import click
 
 from semplan.cli.common import (
     EXIT_NEGATIVE,
+    OutputFiles,
     console,
     emit_json,
     err_console,
@@ -97,6 +98,8 @@ def register(main: click.Group, check: click.Group) -> None:
         faults = load_faults(faults_path)
         event = _success_event(success_when, gr1, spec, map_path)
         inputs = spec_inputs(gr1, spec, floor_path, faults_path)
+        # before the runs: --out and --report are two files, neither an input, both writable
+        OutputFiles({"--out": out_path, "--report": report_path}, inputs)
         with _status("solving", as_json):
             controller = campaign_controller(gr1)
         if controller is None:
@@ -209,6 +212,10 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
     """Each worst run as a scenario file, and the controller they ran, so a replay is exact."""
     from semplan.campaign.driver import replay_scenario
 
+    try:
+        directory.mkdir(exist_ok=True)  # the folder of the worst runs, never its parents
+    except OSError as exc:
+        raise SemplanError(f"cannot make the folder {directory} for the worst runs: {exc.strerror or exc}") from None
     controller = directory / job.controller.file_name
     _replaceable(controller, job.controller.mark)
     write_output(controller, job.controller.text(), inputs)

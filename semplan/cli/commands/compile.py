@@ -13,9 +13,11 @@ from semplan.cli.common import (
     emit_json,
     json_option,
     map_option,
+    rules_in,
     spec_argument,
     spec_inputs,
     user_errors,
+    with_rules,
     write_output,
 )
 from semplan.errors import SemplanError
@@ -29,7 +31,7 @@ def _compile(spec_path: str, map_path: str | None) -> GR1Spec:
         raise SemplanError(f"{spec_path}: expected a .spec file")
     from semplan.spec import compile_file
 
-    return compile_file(spec_path, map_path=map_path)
+    return with_rules(compile_file(spec_path, map_path=map_path), spec_path)
 
 
 def _domain_text(variable) -> str:
@@ -73,11 +75,6 @@ def render(spec: GR1Spec, fmt: str) -> str:
     return spec_as_ltl(spec)
 
 
-def _rules_in(clauses) -> int:
-    """How many places of .spec files the clauses come from (a rule with an 'each' makes several clauses)."""
-    return len({(c.origin.file, c.origin.line) for c in clauses if c.origin and c.origin.file.endswith(".spec")})
-
-
 def summary(spec: GR1Spec) -> dict:
     return {
         "name": spec.name,
@@ -86,7 +83,7 @@ def summary(spec: GR1Spec) -> dict:
         "inputs": len(spec.inputs),
         "outputs": len(spec.outputs),
         "parts": {part: len(spec.part(part)) for part in PARTS},
-        "rules": {part: _rules_in(spec.part(part)) for part in PARTS},
+        "rules": {part: rules_in(spec.part(part)) for part in PARTS},
         "left_out": spec.metadata.get("left_out", []),
         "notes": spec.metadata.get("notes", []),
         "no_primitive": _without_primitive(spec),

@@ -160,12 +160,11 @@ def register(main: click.Group, check: click.Group) -> None:
     @user_errors
     def replay(recording, render_path, animate_path, as_json):
         """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone."""
-        from semplan.cli.commands.simulate import _picture, report_trace
+        from semplan.cli.commands.simulate import _picture, check_picture_names, report_trace
         from semplan.runtime.record import read_recording
         from semplan.world.loader import parse_floorplan
 
-        if render_path and not render_path.lower().endswith((".svg", ".png")):
-            raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+        check_picture_names(render_path, animate_path)
         outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, (recording,))
         trace, map_path, map_text = read_recording(recording)
         if render_path or animate_path:

@@ -72,8 +72,7 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.motion.roadmap import Roadmap
         from semplan.world.loader import load_floorplan
 
-        if render_path and not render_path.lower().endswith((".svg", ".png")):
-            raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+        check_picture_names(render_path, animate_path)
         gr1 = load_gr1(spec, map_path)
         floor_path = map_path or gr1.metadata.get("map")
         if not floor_path:
@@ -162,6 +161,19 @@ def _verify_before_running(gr1, controller_path: str, skip: bool) -> None:
             f"{controller_path} violates the spec, so it is not simulated: {shown}",
             hint="`semplan check controller` lists every failure; --no-verify runs it anyway",
         ))
+
+
+#: names of pictures a viewer opens as such, so never the name of the HTML page --animate writes
+PICTURE_SUFFIXES = (".svg", ".png")
+
+
+def check_picture_names(render_path: str | None, animate_path: str | None) -> None:
+    """--render must name a picture, --animate must not (it writes an HTML page): refused before the run."""
+    if render_path and not render_path.lower().endswith(PICTURE_SUFFIXES):
+        raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+    if animate_path and animate_path.lower().endswith(PICTURE_SUFFIXES):
+        raise SemplanError(f"--animate {animate_path}: the animation is an HTML page, not a picture; name it .html"
+                           " (--render writes a picture)")
 
 
 def _picture(path: str, floorplan, trace, roadmap) -> str | bytes:

@@ -182,8 +182,7 @@ def register(main: click.Group, check: click.Group) -> None:
             from semplan.synthesis.explicit import default_memory_mb
 
             limits = {"max_states": max_states, "max_memory_mb": max_memory or default_memory_mb(), "allowed": allowed}
-            files = ((explicit_path, lambda c: json.dumps(c.to_json(), indent=1, default=str) + "\n"),
-                     (dot_path, controller_to_dot))
+            files = ((explicit_path, lambda c: _file_json(c.to_json())), (dot_path, controller_to_dot))
             if any(path for path, _ in files):
                 controller = _extract(result, outputs, contents, minimize=minimize, **limits)
                 if allowed is not None:
@@ -200,7 +199,7 @@ def register(main: click.Group, check: click.Group) -> None:
             counter = result.counterstrategy
             document["playout"] = counter.explain()
             document["counterstrategy_states"] = len(counter.states)
-            for path, render in ((counter_path, lambda: json.dumps(counter.to_json(), indent=1, default=str) + "\n"),
+            for path, render in ((counter_path, lambda: _file_json(counter.to_json())),
                                  (counter_dot, lambda: counterstrategy_to_dot(counter))):
                 if path:
                     contents[path] = render()
@@ -217,6 +216,19 @@ def register(main: click.Group, check: click.Group) -> None:
             for path in written:
                 report.print(f"wrote {path}", markup=False, highlight=False)
         sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
+
+
+def _file_json(document: dict) -> str:
+    """A controller or counterstrategy as a file: its stats without what is measured (seconds, peak memory).
+
+    Two solves of one spec then write the same bytes; the measurements are in
+    the terminal table and in `--json` (docs/synthesis.md).
+    """
+    stats = document.get("stats")
+    if isinstance(stats, dict):
+        measured = {k for k in stats if k.endswith("_seconds") or k == "peak_rss_mb"}
+        document = {**document, "stats": {k: v for k, v in stats.items() if k not in measured}}
+    return json.dumps(document, indent=1, default=str) + "\n"
 
 
 def _extract(result, outputs: OutputFiles, contents: dict[str, str], **options):
