@@ -201,6 +201,20 @@ def test_a_placement_the_environment_keeps_away(tmp_path):
     assert realizable_with(path, *e.hint.sentences)
 
 
+def test_the_trick_is_the_person_in_the_room_not_the_dirt(tmp_path):
+    """'when living_room_dirty, go to living_room' is also met when the dirt goes away: the inputs the goal reads
+    keep the environment's answer where they can, so the person who never leaves is named, whatever the order
+    of the sensors."""
+    for sensors in ("living_room_dirty, person_in_living_room", "person_in_living_room, living_room_dirty"):
+        path = write(tmp_path, "sweep.spec", f'map "{ROOT / "maps" / "flat.yaml"}"\nsensor {sensors}\n'
+                     "if person_in_living_room then avoid living_room\nwhen living_room_dirty, go to living_room\n")
+        e = explain(compile_file(str(path)))
+        assert "  (with not person_in_living_room the robot could get closer to its goal)" in e.playout
+        assert e.hint.trick == "the environment's trick, forever: it keeps person_in_living_room true"
+        assert e.hint.sentences == ["assume infinitely often not person_in_living_room"]
+        assert realizable_with(path, *e.hint.sentences)
+
+
 def test_two_inputs_needed_at_once(tmp_path):
     path = write(tmp_path, "both.spec", "regions kitchen, hall\nkitchen connects to hall\nsensor s, t\n"
                                           "the robot starts in hall\ninfinitely often (s and t and in kitchen)\n")

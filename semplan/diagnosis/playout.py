@@ -35,6 +35,7 @@ from semplan.logic.expr import Value
 from semplan.logic.gr1 import GR1Spec, Variable
 from semplan.diagnosis.core import GOAL, INITIAL, Failure, Goal
 from semplan.diagnosis.rules import ClauseRef, RuleGame
+from semplan.synthesis.encoding import primed
 from semplan.synthesis.fixpoints import Fixpoints, and_exists
 
 MAX_STEPS = 10
@@ -176,15 +177,16 @@ class _Play:
         choices = bdd.exist(self.current, state & self.fixpoints.epre_moves(target))
         return bdd.cube(bdd.pick(self._closest(choices, state), care_vars=set(g.inputs_next)))
 
-    def _closest(self, inputs_next, state):
-        """``inputs_next`` narrowed, bit by bit, to the inputs of ``state`` where it allows them.
+    def _closest(self, inputs_next, state, first=frozenset()):
+        """``inputs_next`` narrowed, bit by bit (the bits in ``first`` first), to the inputs of ``state`` where it
+        allows them.
 
         The environment changes no input its trick does not need, and the
         fewest inputs that would have helped the robot are named.
         """
         g, bdd = self.g, self.bdd
         now = bdd.pick(state, care_vars=set(self.current))
-        for bit in g.inputs:
+        for bit in sorted(g.inputs, key=lambda b: b not in first):
             kept = inputs_next & g.prime(bdd.var(bit) if now[bit] else ~bdd.var(bit))
             if kept != bdd.false:
                 inputs_next = kept
@@ -253,7 +255,7 @@ class _Play:
         """Whether some safe way under the core's rules leads from ``state`` to goal ``goal`` if the environment helped."""
         return (state & self.toward(goal)[-1]) != self.bdd.false
 
-    def blocking(self, moves, inputs_next, targets: list, rank: int | None) -> tuple[tuple[str, Value], ...]:
+    def blocking(self, moves, inputs_next, goal: int, targets: list, rank: int | None) -> tuple[tuple[str, Value], ...]:
         """The fewest inputs that, answered instead of ``inputs_next``, would let the robot reach a better target."""
         g, bdd = self.g, self.bdd
         better = bdd.false
@@ -262,7 +264,11 @@ class _Play:
         better_inputs = bdd.exist(self.current + g.outputs_next, moves & self.helping & better)
         if better_inputs == bdd.false:
             return ()
-        better_inputs = self._closest(better_inputs, g.unprime(inputs_next))
+        # the inputs the goal reads keep the environment's answer if they can: "with the dirt gone" is no help
+        # the robot could use, "with the person gone" is
+        read = bdd.support(g.sys_live[goal])
+        goal_bits = {b for b in g.inputs if b in read or primed(b) in read}
+        better_inputs = self._closest(better_inputs, g.unprime(inputs_next), goal_bits)
         wanted = self.decode(bdd.pick(g.unprime(better_inputs), care_vars=set(g.inputs)))
         actual = self.decode(bdd.pick(g.unprime(inputs_next), care_vars=set(g.inputs)))
         return tuple((v.name, wanted[v.name]) for v in self.spec.inputs if wanted[v.name] != actual[v.name])
@@ -288,7 +294,7 @@ class _Play:
             rank = next((k for k, t in enumerate(targets) if (here & t) != bdd.false), None)
             if rank is None and strict:
                 continue
-            blocked = self.blocking(moves, inputs_next, targets, rank)
+            blocked = self.blocking(moves, inputs_next, goal, targets, rank)
             if rank is not None:  # as close as it can get; of those, the move that leaves the robot the least to do
                 tries = [targets[rank] & g.prime(layer) for layer in self.effort(goal, strict)] + [targets[rank]]
             else:
