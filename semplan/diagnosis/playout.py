@@ -336,7 +336,8 @@ class Play:
     loop_start: int | None = None
     #: index in the spec of the goal blocked at the end (None for initial and safety failures)
     goal: int | None = None
-    #: False when not even an environment that helped would let the robot reach ``goal`` from the start
+    #: False when not even an environment that helped would let the robot reach ``goal`` from the start (the
+    #: core's rules alone keep it from there)
     reachable: bool = True
 
     def lines(self, spec: GR1Spec) -> list[str]:
@@ -408,9 +409,8 @@ def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: 
     strategy = _Play(game, dropped)
     current = set(strategy.current)
     kept_goals = [i for i in range(len(game.spec.sys_liveness)) if ("sys_liveness", i) not in set(dropped)]
-    state = bdd.cube(bdd.pick(strategy.start(), care_vars=current))
+    state = start = bdd.cube(bdd.pick(strategy.start(), care_vars=current))
     level, goal = strategy.level_of(state)
-    result.reachable = strategy.reachable(state, goal)
     assumption = 0
     seen: dict[tuple, int] = {}
     for step in range(max_steps + 1):
@@ -437,5 +437,6 @@ def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: 
             level, goal = new_level, new_goal
     if failure.kind == GOAL and goal < len(kept_goals):
         result.goal = kept_goals[goal]
+        result.reachable = strategy.reachable(start, goal)
     return result
 
