@@ -11,10 +11,11 @@ from semplan.runtime.schema import SCHEMA_VERSION, SCHEMAS, check_message, encod
 
 
 def test_every_message_the_runtime_sends_fits_its_schema():
-    request = encode("request", op="start", id="a1", step=3, believed="kitchen")
-    assert check_message("request", request, "k") == {"version": SCHEMA_VERSION, "op": "start", "id": "a1", "step": 3,
-                                                       "believed": "kitchen"}
-    assert check_message("stop", encode("stop"), "k") == {"version": SCHEMA_VERSION}
+    request = encode("request", op="start", id="a1", run="r1", step=3, believed="kitchen")
+    assert check_message("request", request, "k") == {"version": SCHEMA_VERSION, "op": "start", "id": "a1", "run": "r1",
+                                                       "step": 3, "believed": "kitchen"}
+    assert check_message("stop", encode("stop", run="r1"), "k") == {"version": SCHEMA_VERSION, "run": "r1"}
+    assert check_message("lease", encode("lease", op="acquire", run="r1"), "k")["op"] == "acquire"
 
 
 @pytest.mark.parametrize(

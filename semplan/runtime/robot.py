@@ -29,6 +29,10 @@ class RobotFault(Exception):
     """The robot (or one of its handlers) failed in a way the run cannot go on from: it raised, hung or went away."""
 
 
+class RobotBusy(RobotFault):
+    """The robot refuses this run: another run holds its lease (docs/robots.md, Security)."""
+
+
 @dataclass
 class ActionStatus:
     """Where an action stands; once ``state`` is final it no longer changes."""

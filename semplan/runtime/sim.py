@@ -39,13 +39,18 @@ class SimRobot:
         self.floorplan = floorplan
         self.planner = planner
         self.scenario = scenario or Scenario(name="none")
-        self.world = SimWorld.initial(floorplan)
-        self.runtime = ScenarioRuntime(self.scenario, seed)
-        self.runtime.start(self.world)
+        self.seed = seed
         self.interrupt_on_region_change = interrupt_on_region_change
         self.period = period
-        #: where moves aim and doors are worked from, built once per run
+        #: where moves aim and doors are worked from, built once for every run
         self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
+        self.reset()
+
+    def reset(self) -> None:
+        """The house as it was built: the initial world, the scenario from its start with the same seed."""
+        self.world = SimWorld.initial(self.floorplan)
+        self.runtime = ScenarioRuntime(self.scenario, self.seed)
+        self.runtime.start(self.world)
         #: the step's context, made by begin_step (the runtime and the server begin step 0 first)
         self.ctx: ActionContext | None = None
         #: how much of the step's context the runtime has already observed

@@ -11,22 +11,38 @@ scouting off unless asked for, so nothing leaves the endpoints named.
 
 from __future__ import annotations
 
+import collections
+import ipaddress
 import itertools
 import json
+import re
 import threading
 import time
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.expr import Value
-from semplan.runtime.robot import RUNNING, ActionStatus, Observation, Pose, RobotFault, WallClock
-from semplan.runtime.schema import check_message, encode
+from semplan.runtime.robot import RUNNING, ActionStatus, Observation, Pose, RobotBusy, RobotFault, WallClock
+from semplan.runtime.schema import MAX_MESSAGE_BYTES, MAX_PATH_POINTS, check_message, encode, parse_payload
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 DEFAULT_PREFIX = "semplan/robot"
 #: seconds to wait for the optional world record of a robot
 WORLD_TIMEOUT = 1.0
+#: seconds of silence from the run holding a served robot after which the robot ends its lease
+DEFAULT_LEASE = 10.0
+#: the most sensors a link keeps readings of (a robot publishing under ever new names cannot grow the run)
+MAX_SENSORS = 10_000
+#: what semplan sets in every session itself; a --zenoh-config file that sets them is refused
+OWN_KEYS = ("mode", "listen/endpoints", "connect/endpoints", "scouting/multicast/enabled", "scouting/gossip/enabled",
+            "transport/link/rx/max_message_size")
+#: paths inside a Zenoh configuration, read relative to the configuration file's folder
+PATH_KEYS = tuple(f"transport/link/tls/{key}" for key in (
+    "root_ca_certificate", "listen_private_key", "listen_certificate", "connect_private_key", "connect_certificate",
+)) + ("transport/auth/usrpwd/dictionary_file",)
 
 
 @dataclass(frozen=True)
@@ -35,24 +51,120 @@ class ZenohSettings:
     #: endpoints to connect to (the runtime) or listen on (a served robot)
     endpoints: tuple[str, ...] = (DEFAULT_ENDPOINT,)
     scouting: bool = False
+    #: a Zenoh configuration file (JSON5) for authentication, access control and TLS (docs/robots.md, Security)
+    config_file: str | None = None
+
+
+def endpoint_host(endpoint: str) -> str | None:
+    """The host of a Zenoh endpoint (None for a local socket), or a SemplanError when it is not an endpoint."""
+    protocol, slash, address = endpoint.partition("/")
+    address = address.split("?")[0].split("#")[0]
+    if not slash or not protocol.replace("-", "").isalnum() or not address:
+        raise SemplanError(f"'{endpoint}' is not a Zenoh endpoint: write <protocol>/<address>, e.g. {DEFAULT_ENDPOINT}")
+    if protocol.startswith("unixsock"):
+        return None
+    host, colon, port = address.rpartition(":")
+    if not colon or not port.isdigit() or int(port) > 65535 or not host:
+        raise SemplanError(f"'{endpoint}' is not a Zenoh endpoint: the address needs a host and a port, e.g. {DEFAULT_ENDPOINT}")
+    return host[1:-1] if host.startswith("[") and host.endswith("]") else host
+
+
+def beyond_loopback(endpoint: str) -> bool:
+    """Whether listening on ``endpoint`` may accept connections from other machines."""
+    host = endpoint_host(endpoint)
+    if host is None or host == "localhost":
+        return False
+    try:
+        return not ipaddress.ip_address(host).is_loopback
+    except ValueError:  # a host name: it may resolve to any interface
+        return True
+
+
+def session_config(settings: ZenohSettings, *, listen: bool):
+    """The Zenoh configuration of a peer that listens on (a robot) or connects to (the runtime) the endpoints.
+
+    The file of ``settings.config_file`` gives everything but what semplan
+    sets itself (:data:`OWN_KEYS`); a mistake in it, or an endpoint that is
+    not one, is a SemplanError naming it.
+    """
+    import zenoh
+
+    for endpoint in settings.endpoints:
+        endpoint_host(endpoint)
+    config = _user_config(settings.config_file) if settings.config_file else zenoh.Config()
+    scouting = json.dumps(settings.scouting)
+    own = {
+        "mode": json.dumps("peer"),
+        "scouting/multicast/enabled": scouting,
+        "scouting/gossip/enabled": scouting,
+        "listen/endpoints": json.dumps(list(settings.endpoints) if listen else []),
+        "connect/endpoints": json.dumps([] if listen else list(settings.endpoints)),
+        "transport/link/rx/max_message_size": str(MAX_MESSAGE_BYTES),
+    }
+    for key, value in own.items():
+        try:
+            config.insert_json5(key, value)
+        except zenoh.ZError as exc:
+            raise SemplanError(f"{', '.join(settings.endpoints)}: Zenoh refuses {key} = {value}: {_zenoh_message(exc)}") from None
+    return config
+
+
+def _user_config(path: str):
+    """A --zenoh-config file as a Zenoh configuration, its paths resolved against its folder."""
+    import zenoh
+
+    text = read_user_file(path, kind="Zenoh configuration")
+
+    def error(message: str, at: tuple[int, int] | None, hint: str | None = None) -> SemplanError:
+        if at is None:
+            return SemplanError(Diagnostic(f"{path}: {message}", hint=hint))
+        return SemplanError(Diagnostic(message, SourceSpan(path, *at), hint=hint, source_text=text))
+
+    try:
+        config = zenoh.Config.from_json5(text)
+    except zenoh.ZError as exc:
+        message = _zenoh_message(exc)
+        at = re.search(r"--> (\d+):(\d+)", message)
+        field_named = re.search(r"`([^`]+)`", message)
+        where = (int(at[1]), int(at[2])) if at else _position(text, field_named[1]) if field_named else None
+        reason = message.strip().splitlines()[-1].lstrip("= ").strip()
+        raise error(f"not a Zenoh configuration: {reason}", where) from None
+    default = zenoh.Config()
+    for key in OWN_KEYS:
+        if config.get_json(key) != default.get_json(key):
+            raise error(f"the file sets '{key}', which semplan sets itself", _position(text, key.split("/")[-1]),
+                        hint="endpoints come from --endpoint (robot serve) or the robot file's 'zenoh:' settings")
+    folder = Path(path).parent
+    for key in PATH_KEYS:
+        named = json.loads(config.get_json(key))
+        if isinstance(named, str) and not Path(named).is_absolute():
+            config.insert_json5(key, json.dumps(str(folder / named)))
+    return config
+
+
+def _position(text: str, word: str) -> tuple[int, int] | None:
+    """Line and column of the first ``word`` in ``text`` (Zenoh names a wrong field but not where it is)."""
+    found = re.search(rf"(?<![\w-]){re.escape(word)}(?![\w-])", text)
+    if found is None:
+        return None
+    return text.count("\n", 0, found.start()) + 1, found.start() - text.rfind("\n", 0, found.start())
+
+
+def _zenoh_message(exc: Exception) -> str:
+    """Zenoh's message without the source location of its Rust code."""
+    return str(exc).split(" at /")[0]
 
 
 def open_session(settings: ZenohSettings, *, listen: bool):
-    """A peer session that listens on (a robot) or connects to (the runtime) the settings' endpoints."""
+    """A peer session on the settings' endpoints (:func:`session_config`)."""
     import zenoh
 
-    config = zenoh.Config()
-    config.insert_json5("mode", json.dumps("peer"))
-    scouting = json.dumps(settings.scouting)
-    config.insert_json5("scouting/multicast/enabled", scouting)
-    config.insert_json5("scouting/gossip/enabled", scouting)
-    config.insert_json5("listen/endpoints", json.dumps(list(settings.endpoints) if listen else []))
-    config.insert_json5("connect/endpoints", json.dumps([] if listen else list(settings.endpoints)))
+    config = session_config(settings, listen=listen)
     try:
         return zenoh.open(config)
     except zenoh.ZError as exc:
         where = ", ".join(settings.endpoints)
-        raise RobotFault(f"cannot open a Zenoh session on {where}: {exc}") from None
+        raise RobotFault(f"cannot open a Zenoh session on {where}: {_zenoh_message(exc)}") from None
 
 
 def action_key(prefix: str, verb: str, target: str | None) -> str:
@@ -63,7 +175,12 @@ def action_key(prefix: str, verb: str, target: str | None) -> str:
 
 
 class ZenohLink:
-    """The runtime's connection to a robot process: latest readings by subscription, actions by query."""
+    """The runtime's connection to a robot process: latest readings by subscription, actions by query.
+
+    The link holds the robot's lease for as long as it is open: it takes it
+    when it connects (a robot driven by another run refuses, :class:`RobotBusy`),
+    renews it in the background and gives it back when it closes.
+    """
 
     def __init__(self, settings: ZenohSettings, clock: WallClock, call_timeout: float):
         self.settings, self.clock, self.call_timeout = settings, clock, call_timeout
@@ -71,7 +188,8 @@ class ZenohLink:
         self._lock = threading.Lock()
         self.readings: dict[str, dict] = {}
         self.last_pose: dict | None = None
-        self._poses: list[tuple[float, Pose]] = []
+        #: poses published since the last drain, the newest MAX_PATH_POINTS of them
+        self._poses: collections.deque[tuple[float, Pose]] = collections.deque(maxlen=MAX_PATH_POINTS)
         self._extra = Observation()
         self._bad: str | None = None
         #: readings must be at least this fresh (the seq of the last finished action)
@@ -82,6 +200,9 @@ class ZenohLink:
         self.believed: str | None = None
         #: the run's clock when the action now running was started
         self.action_start = 0.0
+        #: this run, as the robot's lease names it
+        self.run_id = uuid.uuid4().hex
+        self._closing = threading.Event()
         self.session = open_session(settings, listen=False)
         self._wait_for_peer()
         prefix = settings.prefix
@@ -89,6 +210,14 @@ class ZenohLink:
             self.session.declare_subscriber(f"{prefix}/sensors/*", self._receiver("sensor", self._keep_reading)),
             self.session.declare_subscriber(f"{prefix}/pose", self._receiver("pose", self._keep_pose)),
         ]
+        try:
+            lease = self._acquire()
+        except RobotFault:
+            self._close_session()
+            raise
+        self._renewer = threading.Thread(target=self._renew, args=(lease["expires_in"] / 3,), daemon=True,
+                                         name="semplan lease renewal")
+        self._renewer.start()
 
     def _wait_for_peer(self) -> None:
         """Fail at once, clearly, when nothing answers at the endpoints (rather than at the first reading)."""
@@ -97,8 +226,37 @@ class ZenohLink:
             if time.monotonic() > deadline:
                 self.session.close()
                 raise RobotFault(f"nothing answers at {', '.join(self.settings.endpoints)} within {self.call_timeout:g} s:"
-                                 " is the robot process running?")
+                                 " is the robot process running, and does it accept this session"
+                                 " (docs/robots.md, Security)?")
             time.sleep(0.01)
+
+    def _lease_key(self) -> str:
+        return f"{self.settings.prefix}/lease"
+
+    def _acquire(self) -> dict:
+        """Take the robot's lease; a peer that has not yet declared its queryables is asked again until the call time limit."""
+        key = self._lease_key()
+        deadline = time.monotonic() + self.call_timeout
+        while True:
+            try:
+                return self.query(key, encode("lease", op="acquire", run=self.run_id), "lease_status")
+            except RobotBusy:
+                raise
+            except RobotFault as fault:
+                if time.monotonic() > deadline:
+                    raise RobotFault(f"{fault} (a robot over Zenoh answers {key}: docs/robots.md)") from None
+            time.sleep(0.05)
+
+    def _renew(self, period: float) -> None:
+        """Renew the lease until the link closes; a robot that ended it is the fault the next call raises."""
+        while not self._closing.wait(period):
+            try:
+                self.query(self._lease_key(), encode("lease", op="renew", run=self.run_id), "lease_status")
+            except RobotBusy as lost:
+                self._bad = f"the robot ended this run's lease: {lost}"
+                return
+            except RobotFault:  # silence: the next call of the run says so
+                continue
 
     def _receiver(self, kind: str, keep: Callable[[dict], None]):
         """A subscriber callback: a message that does not fit its schema is kept as the fault the next read raises."""
@@ -115,7 +273,8 @@ class ZenohLink:
         return receive
 
     def _keep_reading(self, data: dict) -> None:
-        self.readings[data["name"]] = data
+        if data["name"] in self.readings or len(self.readings) < MAX_SENSORS:
+            self.readings[data["name"]] = data
 
     def _keep_pose(self, data: dict) -> None:
         self.last_pose = data
@@ -152,19 +311,20 @@ class ZenohLink:
         pose = self.last_pose
         return (float(pose["x"]), float(pose["y"])), pose.get("region"), "region" in pose
 
-    def query(self, key: str, payload: str, kind: str = "status") -> dict:
-        """One request, its first reply; silence or an error reply is a RobotFault."""
+    def query(self, key: str, payload: str, kind: str = "status", timeout: float | None = None) -> dict:
+        """One request, its first reply; silence or an error reply is a RobotFault (RobotBusy: the lease is another run's)."""
         try:
-            replies = self.session.get(key, payload=payload, timeout=self.call_timeout)
+            replies = self.session.get(key, payload=payload, timeout=timeout or self.call_timeout)
             for reply in replies:
                 if reply.ok is None:
-                    raise RobotFault(f"{key}: the robot answered with an error: {reply.err.payload.to_string()}")
+                    raise _refusal(key, reply.err.payload.to_bytes())
                 return check_message(kind, reply.ok.payload.to_bytes(), key)
         except RobotFault:
             raise
         except Exception as exc:  # zenoh raises its own errors for a closed or broken session
             raise RobotFault(f"{key}: {type(exc).__name__}: {exc}") from None
-        raise RobotFault(f"no answer on {key} from {self.where} within {self.call_timeout:g} s: is the robot process running?")
+        raise RobotFault(f"no answer on {key} from {self.where} within {timeout or self.call_timeout:g} s:"
+                         " is the robot process running?")
 
     def start(self, verb: str, target: str | None) -> ZenohAction:
         action = ZenohAction(self, action_key(self.settings.prefix, verb, target), uuid.uuid4().hex)
@@ -172,35 +332,33 @@ class ZenohLink:
         return action
 
     def stop(self) -> None:
-        self.query(f"{self.settings.prefix}/stop", encode("stop"), "stop")
+        self.query(f"{self.settings.prefix}/stop", encode("stop", run=self.run_id), "stop")
 
     def world(self) -> dict | None:
         """The robot's own record of the world, if it keeps one (optional, so it gets a second at most)."""
         try:
-            replies = list(self.session.get(f"{self.settings.prefix}/world", timeout=min(self.call_timeout, WORLD_TIMEOUT)))
-        except Exception:
+            return self.query(f"{self.settings.prefix}/world", encode("world_request", run=self.run_id), "world",
+                              timeout=min(self.call_timeout, WORLD_TIMEOUT))
+        except RobotFault:
             return None
-        for reply in replies:
-            if reply.ok is not None:
-                try:
-                    return json.loads(reply.ok.payload.to_bytes())
-                except ValueError:
-                    return None
-        return None
 
     def finished(self, status: dict) -> None:
         """An action ended: later readings must show its effect; keep what it says it saw."""
+        path = status.get("path") or []
+        entered_at = status.get("entered_at", [])
+        if any(not 0 <= at < len(path) for at in entered_at) or len(entered_at) > len(status.get("regions_entered", [])):
+            raise RobotFault(f"the status of action {status['id']} has entered_at {entered_at[:10]} that do not index its"
+                             f" path of {len(path)} points, one for each region entered")
         with self._lock:
             self.fresh_seq = max(self.fresh_seq, int(status.get("seq", 0)))
             self.quiet = bool(status.get("quiet", False))
-            path = status.get("path")
             if path:
-                self._poses = []
+                self._poses.clear()
                 now = self.clock.now()
                 first = path[0][0]
                 self._extra.samples.extend((min(now, self.action_start + t - first), (x, y)) for t, x, y in path)
-            offset = len(self._extra.samples) - len(path or [])
-            self._extra.entered_at.extend(offset + at for at in status.get("entered_at", []))
+            offset = len(self._extra.samples) - len(path)
+            self._extra.entered_at.extend(offset + at for at in entered_at)
             self._extra.regions_entered.extend(status.get("regions_entered", []))
             self._extra.events.extend(status.get("events", []))
 
@@ -209,17 +367,42 @@ class ZenohLink:
         with self._lock:
             seen = self._extra
             has_path = bool(seen.samples)
-            seen.samples = seen.samples + self._poses
-            self._poses, self._extra = [], Observation()
+            seen.samples = seen.samples + list(self._poses)
+            self._poses.clear()
+            self._extra = Observation()
         return seen, has_path
 
     def close(self) -> None:
+        """Give the lease back (a robot that no longer answers lets it lapse) and close the session."""
+        self._closing.set()
+        self._renewer.join(self.call_timeout)
+        try:
+            self.query(self._lease_key(), encode("lease", op="release", run=self.run_id), "lease_status",
+                       timeout=min(self.call_timeout, WORLD_TIMEOUT))
+        except RobotFault:
+            pass
+        self._close_session()
+
+    def _close_session(self) -> None:
         try:
             for subscriber in self._subscribers:
                 subscriber.undeclare()
             self.session.close()
         except Exception:  # a session already broken has nothing left to close
             pass
+
+
+def _refusal(key: str, payload: bytes) -> RobotFault:
+    """An error reply as a fault: its "error" text, cut short; RobotBusy when the robot refuses this run its lease."""
+    try:
+        data = parse_payload(payload, key, "error")
+    except RobotFault:
+        data = None
+    if isinstance(data, dict):
+        text, busy = str(data.get("error", data)), data.get("busy") is True
+    else:
+        text, busy = bytes(payload[:500]).decode("utf-8", errors="replace"), False
+    return (RobotBusy if busy else RobotFault)(f"{key}: the robot answered with an error: {text[:500]}")
 
 
 @dataclass
@@ -233,7 +416,8 @@ class ZenohAction:
         if op == "start":
             self.link.action_start = self.link.clock.now()
         link = self.link
-        data = link.query(self.key, encode("request", op=op, id=self.id, step=link.step, believed=link.believed))
+        data = link.query(self.key, encode("request", op=op, id=self.id, run=link.run_id, step=link.step,
+                                           believed=link.believed))
         if data["id"] != self.id:
             raise RobotFault(f"{self.key}: the status is for action {data['id']}, not {self.id}")
         self.status = ActionStatus(
@@ -270,24 +454,34 @@ class _Served:
 
 
 class RobotServer:
-    """Serve ``robot`` (a SimRobot) over Zenoh; actions are played out ``speedup`` times faster than their duration.
+    """Serve ``robot`` (a SimRobot) over Zenoh to one run at a time; actions are played out ``speedup`` times faster.
 
     ``speedup=None`` answers at once. The simulated house carries out an action
     when it is started; playing it out only delays the answer and moves the
     published pose along the path, so a cancel ends the play-out but not the
     action (docs/robots.md).
+
+    A run takes the house's lease before anything else and holds it while it
+    is heard from at least every ``lease`` seconds; every request of another
+    run, or of none, is refused with an error reply. A run that takes the
+    lease after an earlier one finds the house reset to its initial state.
     """
 
     #: wall-clock seconds between two publications of every sensor and the pose
     REPUBLISH = 0.1
 
-    def __init__(self, robot, settings: ZenohSettings, speedup: float | None = None):
-        self.robot, self.settings, self.speedup = robot, settings, speedup
+    def __init__(self, robot, settings: ZenohSettings, speedup: float | None = None, lease: float = DEFAULT_LEASE):
+        self.robot, self.settings, self.speedup, self.lease = robot, settings, speedup, lease
         self.inputs = robot.published_inputs()
         self.seq = itertools.count(1)
         self.current_seq = 0
         self.step = 0
         self.actions: dict[str, _Served] = {}
+        #: the run holding the lease, when it took it and when it was last heard from (monotonic seconds)
+        self.holder: str | None = None
+        self.taken_at = self.heard_at = 0.0
+        #: runs that have taken the lease so far; after the first, each finds the house reset
+        self.runs = 0
         self._lock = threading.RLock()
         self._closing = threading.Event()
         self.session = open_session(settings, listen=True)
@@ -295,6 +489,7 @@ class RobotServer:
         self.publishers = {v.name: self.session.declare_publisher(f"{prefix}/sensors/{v.name}") for v in self.inputs}
         self.pose_publisher = self.session.declare_publisher(f"{prefix}/pose")
         self.queryables = [
+            self.session.declare_queryable(f"{prefix}/lease", self._guard(self._on_lease)),
             self.session.declare_queryable(f"{prefix}/actions/**", self._guard(self._on_action)),
             self.session.declare_queryable(f"{prefix}/stop", self._guard(self._on_stop)),
             self.session.declare_queryable(f"{prefix}/world", self._guard(self._on_world)),
@@ -305,13 +500,79 @@ class RobotServer:
         self._ticker.start()
 
     def _guard(self, handler):
+        """Every request gets an answer: a bad one an error reply saying why, never a traceback and silence."""
+
         def answer(query) -> None:
+            if self._closing.is_set():
+                return
             try:
                 handler(query)
+                return
+            except RobotBusy as refused:
+                error = {"error": str(refused), "busy": True}
             except RobotFault as fault:
-                query.reply_err(json.dumps({"error": str(fault)}))
+                error = {"error": str(fault)}
+            except Exception as exc:  # a request no check foresaw still gets an answer, not a traceback and silence
+                error = {"error": f"{query.key_expr}: the robot could not carry out this request: {type(exc).__name__}: {exc}"}
+            try:
+                query.reply_err(json.dumps(error))
+            except Exception:  # the session closed while answering (shutdown)
+                pass
 
         return answer
+
+    def _payload(self, query, kind: str) -> dict:
+        return check_message(kind, query.payload.to_bytes() if query.payload is not None else b"", str(query.key_expr))
+
+    # -- the lease --------------------------------------------------------------
+
+    def _current_holder(self) -> str | None:
+        """The run holding the lease, if it was heard from within the last ``lease`` seconds."""
+        if self.holder is not None and time.monotonic() - self.heard_at > self.lease:
+            self.holder = None
+        return self.holder
+
+    def _held_by(self, request: dict, key: str) -> None:
+        """Only the lease's holder commands the house; hearing from it keeps its lease."""
+        holder = self._current_holder()
+        if request["run"] != holder:
+            raise RobotBusy(f"{key}: " + (self._busy() if holder else
+                                          f"run {request['run']} does not hold this robot's lease (a lease lapses"
+                                          f" after {self.lease:g} s without word from its run)"))
+        self.heard_at = time.monotonic()
+
+    def _busy(self) -> str:
+        now = time.monotonic()
+        return (f"this robot is driven by another run (it took the lease {now - self.taken_at:.1f} s ago and was last heard"
+                f" from {now - self.heard_at:.1f} s ago; a lease lapses after {self.lease:g} s without word from its run)")
+
+    def _on_lease(self, query) -> None:
+        key = str(query.key_expr)
+        request = self._payload(query, "lease")
+        reset = False
+        with self._lock:
+            if request["op"] == "acquire" and request["run"] != self._current_holder():
+                if self.holder is not None:
+                    raise RobotBusy(f"{key}: {self._busy()}")
+                reset = self.runs > 0
+                if reset:
+                    self._reset()
+                self.holder, self.runs = request["run"], self.runs + 1
+                self.taken_at = self.heard_at = time.monotonic()
+            self._held_by(request, key)
+            if request["op"] == "release":
+                self.holder = None
+            query.reply(key, encode("lease_status", run=request["run"], expires_in=self.lease, reset=reset))
+
+    def _reset(self) -> None:
+        """The house as it was before the first run: a second run meets the world the first one did."""
+        self.robot.reset()
+        self.actions.clear()
+        self.step = 0
+        self.robot.begin_step(0)
+        self._changed()
+
+    # -- requests -----------------------------------------------------------------
 
     def _changed(self) -> None:
         self.current_seq = next(self.seq)
@@ -346,10 +607,11 @@ class RobotServer:
         key = str(query.key_expr)
         parts = key[len(self.settings.prefix) + 1:].split("/")
         if len(parts) not in (2, 3) or parts[0] != "actions":
-            raise RobotFault(f"{key}: not an action key")
+            raise RobotFault(f"{key}: not an action key (<prefix>/actions/<verb> or <prefix>/actions/<verb>/<target>)")
         verb, target = parts[1], (parts[2] if len(parts) == 3 else None)
-        request = check_message("request", query.payload.to_bytes() if query.payload is not None else b"", key)
+        request = self._payload(query, "request")
         with self._lock:
+            self._held_by(request, key)
             if request["op"] == "start":
                 served = self._start(request, verb, target)
             else:
@@ -362,10 +624,14 @@ class RobotServer:
             query.reply(key, json.dumps(self._status(served)))
 
     def _start(self, request: dict, verb: str, target: str | None) -> _Served:
-        from semplan.execution.primitives import primitive
+        from semplan.execution.primitives import known_verbs, primitive
 
         if primitive(verb) is None:
-            raise RobotFault(f"the simulated house has no action '{verb}'")
+            raise RobotFault(f"the simulated house has no action '{verb}' (it has {', '.join(known_verbs())})")
+        if verb == "move" and target not in self.robot.floorplan.region_names:
+            raise RobotFault(f"the simulated house has no region '{target}' to move to")
+        if request["id"] in self.actions:
+            raise RobotFault(f"action {request['id']} was started already")
         step = int(request.get("step", self.step))
         if step > self.step:
             self.step = step
@@ -392,19 +658,25 @@ class RobotServer:
         return {"version": 1, **served.status, "seq": self.current_seq, "quiet": self.robot.quiet()}
 
     def _on_stop(self, query) -> None:
+        request = self._payload(query, "stop")
         with self._lock:
+            self._held_by(request, str(query.key_expr))
             for served in self.actions.values():
                 served.done_at = min(served.done_at, time.monotonic())
-        query.reply(str(query.key_expr), encode("stop"))
+            query.reply(str(query.key_expr), encode("stop", run=request["run"]))
 
     def _on_world(self, query) -> None:
+        request = self._payload(query, "world_request")
         with self._lock:
+            self._held_by(request, str(query.key_expr))
             history = {k: [list(item) for item in v] for k, v in self.robot.history().items()}
             query.reply(str(query.key_expr), json.dumps({"version": 1, "world": self.robot.world_record(), **history}))
 
     def close(self) -> None:
+        """Stop answering first, so that requests still queued at shutdown end quietly."""
         self._closing.set()
         self._ticker.join(1.0)
-        for queryable in self.queryables:
-            queryable.undeclare()
-        self.session.close()
+        with self._lock:
+            for queryable in self.queryables:
+                queryable.undeclare()
+            self.session.close()

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import threading
 
 import click
+from rich.markup import escape
 
 from semplan.cli.commands.diagnose import strict_option
 from semplan.cli.commands.simulate import reenter_option
@@ -26,9 +28,14 @@ from semplan.errors import SemplanError
 EXIT_INTERRUPTED = 130
 
 
+def zenoh_config_option(what: str):
+    return click.option("--zenoh-config", type=click.Path(dir_okay=False), default=None,
+                        help=f"Zenoh configuration file (JSON5) for {what} (docs/robots.md, Security).")
+
+
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
-    from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX
+    from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_LEASE, DEFAULT_PREFIX
 
     @main.command()
     @spec_argument
@@ -39,11 +46,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
+    @zenoh_config_option("the robot's session: the user and password it connects as, TLS")
     @reenter_option
     @strict_option
     @json_option
     @user_errors
-    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, reenter, strict, as_json):
+    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, zenoh_config, reenter, strict, as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
 
         A robot file is code: each module:function handler is imported and
@@ -55,19 +63,27 @@ def register(main: click.Group, check: click.Group) -> None:
         done or waiting on the environment, a rule or an assumption broken, a
         move blocked), 1 also when the robot failed (a handler raised,
         hung or went away), 2 bad input or no robot at the endpoints, 130
-        interrupted (docs/robots.md).
+        interrupted (docs/robots.md). A robot driven by another run refuses
+        this one (exit 2).
         """
         from semplan.cli.commands.diagnose import vacuity_gate
         from semplan.cli.commands.simulate import _strategy, open_recorder, report_trace
         from semplan.runtime.config import check_against_spec, load_robot
         from semplan.runtime.handlers import HandlerRobot
         from semplan.runtime.loop import Runtime
-        from semplan.runtime.robot import RobotFault
+        from semplan.runtime.robot import RobotBusy, RobotFault
+        from semplan.runtime.zenoh_link import session_config
         from semplan.world.loader import load_floorplan
 
         gr1 = load_gr1(spec)
         config = load_robot(robot_path)
         check_against_spec(config, gr1)
+        if zenoh_config:
+            if config.zenoh is None:
+                raise SemplanError(f"--zenoh-config {zenoh_config}: the robot file {robot_path} has no 'zenoh:' settings")
+            config.zenoh = dataclasses.replace(config.zenoh, config_file=zenoh_config)
+        if config.zenoh is not None:
+            session_config(config.zenoh, listen=False)  # a mistake in it is an input error before anything runs
         map_path = config.map_path or gr1.metadata.get("map")
         floorplan = config.floorplan() or (load_floorplan(str(map_path)) if map_path else None)
         strategy = _strategy(gr1, controller_path, as_json)
@@ -77,6 +93,8 @@ def register(main: click.Group, check: click.Group) -> None:
         recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync)
         try:
             robot = HandlerRobot(config, floorplan, speedup)
+        except RobotBusy as busy:
+            raise SemplanError(f"{robot_path}: the robot refuses this run: {busy}") from None
         except RobotFault as fault:
             raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
@@ -103,14 +121,21 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--scouting/--no-scouting", default=False, show_default=True, help="Zenoh multicast and gossip scouting.")
     @click.option("--speedup", type=click.FloatRange(0, None, min_open=True), default=None,
                   help="Play each action out in wall time, this many times faster than it takes; without it, answer at once.")
+    @click.option("--lease", type=click.FloatRange(0.1, 3600), default=DEFAULT_LEASE, show_default=True,
+                  help="Seconds without word from the run driving the house after which another run may take it.")
+    @zenoh_config_option("who may connect (users and passwords), what each may do (access control), TLS")
     @json_option
     @user_errors
-    def serve(map_path, scenario_path, seed, samples, endpoints, prefix, scouting, speedup, as_json):
-        """Serve the simulated house of MAP as a robot over Zenoh, until Ctrl-C or SIGTERM.
+    def serve(map_path, scenario_path, seed, samples, endpoints, prefix, scouting, speedup, lease, zenoh_config, as_json):
+        """Serve the simulated house of MAP as a robot over Zenoh to one run at a time, until Ctrl-C or SIGTERM.
 
         The house answers actions on PREFIX/actions/VERB/TARGET and publishes
         every sensor a spec on this map can read on PREFIX/sensors/NAME and the
-        pose on PREFIX/pose (docs/robots.md).
+        pose on PREFIX/pose (docs/robots.md). A run holds the house's lease; a
+        second run is refused until the first ends or is silent for --lease
+        seconds, and each run after the first finds the house reset. Anyone who
+        reaches the endpoint may connect unless --zenoh-config restricts it
+        (docs/robots.md, Security).
         """
         import signal
 
@@ -120,24 +145,31 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.motion.roadmap import Roadmap
         from semplan.runtime.robot import RobotFault
         from semplan.runtime.sim import SimRobot
-        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings
+        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings, beyond_loopback, session_config
         from semplan.world.loader import load_floorplan
 
+        settings = ZenohSettings(prefix.strip("/"), tuple(endpoints), scouting, zenoh_config)
+        session_config(settings, listen=True)  # a bad endpoint or configuration file before the roadmap is built
+        warnings = [f"--endpoint {endpoint} listens beyond loopback: "
+                    + (f"who may connect is what {zenoh_config} allows" if zenoh_config else
+                       "anyone who reaches it can command the robot; restrict it with --zenoh-config")
+                    + " (docs/robots.md, Security)" for endpoint in endpoints if beyond_loopback(endpoint)]
+        for warning in warnings:
+            err_console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
         floorplan = load_floorplan(map_path)
         scenario = load_scenario(scenario_path) if scenario_path else None
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         house = SimRobot(floorplan, roadmap, scenario, seed=seed)
         if scenario is not None:  # names against the map; the house publishes every input a spec could read
             check_scenario(scenario, GR1Spec(tuple(house.published_inputs()), name="served house"), floorplan)
-        settings = ZenohSettings(prefix.strip("/"), tuple(endpoints), scouting)
         try:
-            server = RobotServer(house, settings, speedup)
+            server = RobotServer(house, settings, speedup, lease)
         except RobotFault as fault:
             raise SemplanError(str(fault)) from None
         stopped = threading.Event()
         signal.signal(signal.SIGTERM, lambda *_: stopped.set())
         ready = {"ok": True, "serving": map_path, "endpoints": list(endpoints), "prefix": settings.prefix,
-                 "sensors": [v.name for v in server.inputs]}
+                 "sensors": [v.name for v in server.inputs], "lease": lease, "warnings": warnings}
         if as_json:
             emit_json(ready)
         else:
