@@ -10,6 +10,7 @@ import signal
 import sys
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 import zenoh
@@ -19,6 +20,7 @@ from test_runtime_zenoh import BEER, DOOR_CLOSED, HOUSE, ROOT, SAME, Process, fr
 from semplan.cli import main
 from semplan.errors import SemplanError
 from semplan.execution import load_scenario
+from semplan.runtime.config import load_robot
 from semplan.runtime.robot import RobotBusy, RobotFault, WallClock
 from semplan.runtime.schema import MAX_DEPTH, MAX_MESSAGE_BYTES, MAX_PATH_POINTS, check_message, encode
 from semplan.runtime.sim import SimRobot
@@ -198,11 +200,16 @@ def test_listening_beyond_loopback_is_warned_of():
     assert "restrict it with --zenoh-config" in result.output and result.exit_code == 2
 
 
-def test_an_endpoint_that_is_not_one_is_an_input_error():
+def test_an_endpoint_that_is_not_one_is_an_input_error(tmp_path):
     for endpoint in ("garbage", "tcp/", "tcp/127.0.0.1", "tcp/127.0.0.1:99999"):
         result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--endpoint", endpoint])
         assert result.exit_code == 2 and "is not a Zenoh endpoint" in result.output, (endpoint, result.output)
         assert "Traceback" not in result.output
+    robot = Path(robot_file(tmp_path, "tcp/127.0.0.1"))  # in a robot file, the error points at the endpoint
+    line = next(n for n, text in enumerate(robot.read_text().splitlines(), 1) if "tcp/127.0.0.1" in text)
+    with pytest.raises(SemplanError) as caught:
+        load_robot(str(robot))
+    assert f"{robot}:{line}:" in str(caught.value) and "the address needs a host and a port" in str(caught.value)
 
 
 # -- hostile peers of the served robot ---------------------------------------------------

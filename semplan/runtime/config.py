@@ -27,7 +27,7 @@ from yaml.nodes import Node
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.gr1 import EnumDomain, GR1Spec
-from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX, ZenohSettings
+from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX, ZenohSettings, endpoint_host
 from semplan.world.yamlnodes import YamlSource, suggest
 
 ENTRY_POINT_GROUP = "semplan.robots"
@@ -182,8 +182,10 @@ def _zenoh(src: YamlSource, node: Node) -> ZenohSettings:
     if "endpoints" in entries:
         endpoints = tuple(src.string(e, "a zenoh endpoint") for e in src.sequence(entries["endpoints"], "zenoh endpoints"))
         for item, endpoint in zip(src.sequence(entries["endpoints"], "zenoh endpoints"), endpoints):
-            if "/" not in endpoint:
-                raise src.error(item, f"'{endpoint}' is not a Zenoh endpoint", hint=f"e.g. {DEFAULT_ENDPOINT}")
+            try:
+                endpoint_host(endpoint)
+            except SemplanError as wrong:
+                raise src.error(item, wrong.diagnostics[0].message) from None
     scouting = src.boolean(entries["scouting"], "scouting") if "scouting" in entries else False
     return ZenohSettings(prefix, endpoints, scouting)
 
