@@ -263,13 +263,14 @@ def test_a_served_house_flooded_with_requests_stops_on_sigterm_without_traceback
 
 
 @contextmanager
-def fake_robot(endpoint: str, status: dict | None = None):
-    """A robot that grants the lease and answers every action with ``status``; yields its session to publish with."""
+def fake_robot(endpoint: str, status: dict | None = None, lease_status: dict | None = None):
+    """A robot that grants the lease (``lease_status`` overrides its fields) and answers every action with ``status``;
+    yields its session to publish with."""
     session = zenoh.open(session_config(ZenohSettings(endpoints=(endpoint,)), listen=True))
 
     def lease(query):
-        run = json.loads(query.payload.to_bytes())["run"]
-        query.reply(str(query.key_expr), encode("lease_status", run=run, expires_in=10.0))
+        granted = {"run": json.loads(query.payload.to_bytes())["run"], "expires_in": 10.0, **(lease_status or {})}
+        query.reply(str(query.key_expr), encode("lease_status", **granted))
 
     def action(query):
         sent = json.loads(query.payload.to_bytes())
@@ -326,3 +327,19 @@ def test_messages_are_capped_in_size_here_and_in_zenoh():
     for listen in (True, False):
         config = session_config(ZenohSettings(), listen=listen)
         assert json.loads(config.get_json("transport/link/rx/max_message_size")) == MAX_MESSAGE_BYTES
+
+
+def test_a_lease_granted_to_another_run_or_for_any_length_is_handled(capfd):
+    endpoint = free_endpoint()
+    with fake_robot(endpoint, lease_status={"run": "someone"}):
+        with pytest.raises(RobotBusy) as refused:
+            link_to(endpoint)
+        assert "granted its lease to run someone, not to this run" in str(refused.value)
+    for length in (0.0, 1e300):  # renewed neither in a busy loop nor with a wait too long for a lock
+        endpoint = free_endpoint()
+        with fake_robot(endpoint, lease_status={"expires_in": length}):
+            link = link_to(endpoint)
+            time.sleep(0.2)
+            assert link._renewer.is_alive()
+            link.close()
+    assert "Traceback" not in capfd.readouterr().err

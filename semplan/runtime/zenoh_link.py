@@ -34,6 +34,8 @@ DEFAULT_PREFIX = "semplan/robot"
 WORLD_TIMEOUT = 1.0
 #: seconds of silence from the run holding a served robot after which the robot ends its lease
 DEFAULT_LEASE = 10.0
+#: the shortest and the longest wait, in seconds, between two renewals of a lease
+MIN_RENEWAL, MAX_RENEWAL = 0.05, 60.0
 #: the most sensors a link keeps readings of (a robot publishing under ever new names cannot grow the run)
 MAX_SENSORS = 10_000
 #: what semplan sets in every session itself; a --zenoh-config file that sets them is refused
@@ -215,8 +217,9 @@ class ZenohLink:
         except RobotFault:
             self._close_session()
             raise
-        self._renewer = threading.Thread(target=self._renew, args=(lease["expires_in"] / 3,), daemon=True,
-                                         name="semplan lease renewal")
+        # renewed three times a lease, within bounds whatever the robot says its lease is
+        period = min(max(lease["expires_in"] / 3, MIN_RENEWAL), MAX_RENEWAL)
+        self._renewer = threading.Thread(target=self._renew, args=(period,), daemon=True, name="semplan lease renewal")
         self._renewer.start()
 
     def _wait_for_peer(self) -> None:
@@ -239,7 +242,10 @@ class ZenohLink:
         deadline = time.monotonic() + self.call_timeout
         while True:
             try:
-                return self.query(key, encode("lease", op="acquire", run=self.run_id), "lease_status")
+                lease = self.query(key, encode("lease", op="acquire", run=self.run_id), "lease_status")
+                if lease["run"] != self.run_id:
+                    raise RobotBusy(f"{key}: the robot granted its lease to run {lease['run']}, not to this run")
+                return lease
             except RobotBusy:
                 raise
             except RobotFault as fault:
