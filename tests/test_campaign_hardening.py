@@ -136,7 +136,7 @@ def test_the_campaign_command_reports_a_bad_scheduler_without_a_traceback(silent
 
 def test_the_dashboard_address_is_printed_when_asked_for_and_is_on_loopback():
     args = ["campaign", BEER, "--faults", FAULTS, "--runs", "2", "--steps", "20", "--samples", "300", "--workers", "1",
-            "--json"]
+            "--worst", "0", "--json"]
     result = CliRunner().invoke(main, args + ["--dashboard"])
     assert result.exit_code == 0, result.output
     assert "Dask dashboard: http://127.0.0.1:" in result.stderr and json.loads(result.stdout)["ok"]
