@@ -6,7 +6,9 @@ on both sides, each answered or reported without a traceback. Loopback only.
 from __future__ import annotations
 
 import json
+import shutil
 import signal
+import subprocess
 import sys
 import time
 from contextlib import contextmanager
@@ -40,9 +42,10 @@ def beer():
 
 
 @contextmanager
-def served(house, roadmap, *, scenario: str | None = None, lease: float = 10.0, config_file: str | None = None):
+def served(house, roadmap, *, scenario: str | None = None, lease: float = 10.0, config_file: str | None = None,
+           tls: bool = False):
     """The simulated house served in this process; yields its endpoint."""
-    endpoint = free_endpoint()
+    endpoint = free_endpoint().replace("tcp/", "tls/") if tls else free_endpoint()
     robot = SimRobot(house, roadmap, load_scenario(scenario) if scenario else None)
     server = RobotServer(robot, ZenohSettings(endpoints=(endpoint,), config_file=config_file), lease=lease)
     try:
@@ -178,12 +181,59 @@ def test_the_documented_restricted_channel_refuses_strangers_and_serves_the_oper
     assert json.loads(result.output)["trace"]["stop"] == "settled"
 
 
+def make_certificates(folder: Path, ca: str = "ca") -> None:
+    """A certificate authority and, signed by it, the robot's and the run's certificates for 127.0.0.1 (docs/robots.md)."""
+    folder.mkdir(exist_ok=True)
+    (folder / "san.cnf").write_text("subjectAltName=IP:127.0.0.1,DNS:localhost\n")
+
+    def openssl(*args: str) -> None:
+        subprocess.run(["openssl", *args], cwd=folder, check=True, capture_output=True, timeout=60)
+
+    openssl("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{ca}.key", "-out", f"{ca}.pem", "-days", "2",
+            "-subj", "/CN=semplan example CA")
+    for name in ("robot", "run"):
+        openssl("req", "-newkey", "rsa:2048", "-nodes", "-keyout", f"{name}.key", "-out", f"{name}.csr", "-subj", f"/CN={name}")
+        openssl("x509", "-req", "-in", f"{name}.csr", "-CA", f"{ca}.pem", "-CAkey", f"{ca}.key", "-CAcreateserial",
+                "-out", f"{name}.pem", "-days", "2", "-extfile", "san.cnf")
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="making the example's certificates needs openssl")
+def test_the_documented_tls_channel_serves_only_runs_with_a_certificate_of_its_authority(house, roadmap, tmp_path):
+    for name in ("tls-robot.json5", "tls-run.json5"):
+        shutil.copy(SECURE / name, tmp_path / name)
+    make_certificates(tmp_path / "certs")
+    stranger = tmp_path / "stranger"  # the same file names, another authority
+    stranger.mkdir()
+    shutil.copy(SECURE / "tls-run.json5", stranger / "tls-run.json5")
+    make_certificates(stranger / "certs")
+    no_certificate = tmp_path / "no-certificate.json5"
+    no_certificate.write_text('{transport: {link: {tls: {root_ca_certificate: "certs/ca.pem"}}}}')
+
+    with served(house, roadmap, config_file=str(tmp_path / "tls-robot.json5"), tls=True) as endpoint:
+        assert endpoint.startswith("tls/127.0.0.1:")
+        for refused in (None, no_certificate, stranger / "tls-run.json5"):
+            with pytest.raises(RobotFault) as fault:
+                link_to(endpoint, refused and str(refused), call_timeout=1.0)
+            assert "does it accept this session" in str(fault.value), refused
+        result = CliRunner().invoke(main, ["run", BEER, "--robot", robot_file(tmp_path, endpoint), "--zenoh-config",
+                                           str(tmp_path / "tls-run.json5"), "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["trace"]["stop"] == "settled"
+
+
 def test_a_zenoh_configuration_that_is_wrong_is_an_input_error_with_its_place(tmp_path):
     broken = tmp_path / "broken.json5"
     broken.write_text('{\n  transport: {auth: {usrpwd: {usr: "a"}}},\n}\n')
     with pytest.raises(SemplanError) as caught:
         session_config(ZenohSettings(config_file=str(broken)), listen=False)
     assert f"{broken}:2:" in str(caught.value) and "unknown field `usr`" in str(caught.value)
+
+    missing = tmp_path / "missing.json5"
+    missing.write_text('{\n  transport: {link: {tls: {\n    root_ca_certificate: "certs/ca.pem"}}},\n}\n')
+    with pytest.raises(SemplanError) as caught:
+        session_config(ZenohSettings(config_file=str(missing)), listen=False)
+    assert f"{missing}:3:27: error: transport/link/tls/root_ca_certificate names {tmp_path / 'certs/ca.pem'}, which is not" \
+        in str(caught.value)
 
     sets_endpoints = tmp_path / "listen.json5"
     sets_endpoints.write_text('{\n  listen: {endpoints: ["tcp/0.0.0.0:7447"]},\n}\n')

@@ -105,6 +105,8 @@ class Runtime:
         self._step = 0
         #: the world's values of the inputs the last sampling reported late (the next step's record keeps them)
         self._late: dict[str, Value] = {}
+        #: the assumption the controller waits for in the state it chose last (the next step's record says so)
+        self._waiting: dict | None = None
 
     def run(self) -> Trace:
         labels = self.labels
@@ -232,6 +234,7 @@ class Runtime:
                 continue
             inputs = self._sense()
             successor = self.strategy.successor(state, inputs)
+            self._waiting = self._assumption_waited_for(state, inputs)
             if successor is None:
                 self._stop_on_assumption(trace, self.spec.env_safety, state.values, inputs, f"after step {index}")
                 return
@@ -246,6 +249,14 @@ class Runtime:
                     " and no scripted event is pending"
                 )
                 return
+
+    def _assumption_waited_for(self, state: ControllerState, inputs: Mapping[str, Value]) -> dict | None:
+        """The liveness assumption the move just chosen from ``state`` waits for, when it waits (a strategy that can tell)."""
+        waiting_on = getattr(self.strategy, "waiting_on", None)
+        index = None if waiting_on is None else waiting_on(state, inputs)
+        if index is None or index >= len(self.spec.env_liveness):
+            return None
+        return describe_clause(self.spec.env_liveness[index])
 
     def _recover(self, trace: Trace, stuck: Outcome, state: ControllerState) -> tuple[ControllerState | None, str]:
         """After the failed move of the last step (``state``'s): the state to carry on from, or None and why not.
@@ -303,6 +314,10 @@ class Runtime:
             outcomes.append(self._act("stay", None, start_time, track))
         if not track.path:  # the robot reported no path (a minimal adapter's empty one): its pose now stands for it
             track.take(Observation([(robot.now(), robot.pose())]))
+        waiting, self._waiting = self._waiting, None
+        words = ", ".join(o.describe() for o in outcomes)
+        if waiting is not None:
+            words += f"; waiting for '{waiting['text']}'" + (f" ({waiting['origin']})" if waiting["origin"] else "")
         return StepRecord(
             index=index,
             start_time=start_time,
@@ -313,7 +328,7 @@ class Runtime:
             actual_region=robot.region(),
             actions=[f"{v.verb} {v.target}" if v.target else v.verb for v in requested],
             sensors={v.name: state.values.get(v.name) for v in self.spec.inputs},
-            words=", ".join(o.describe() for o in outcomes),
+            words=words,
             outcomes=outcomes,
             path=track.path,
             times=track.times,
@@ -322,6 +337,7 @@ class Runtime:
             events=track.events,
             memory={v.name: state.values.get(v.name) for v in self.spec.outputs if v.role not in ("location", "action")},
             late=self._late,
+            waiting_for=waiting,
         )
 
     def _act(self, verb: str, target: str | None, step_start: float, track: StepTrack) -> Outcome:

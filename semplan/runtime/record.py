@@ -159,6 +159,7 @@ def trace_from_json(data: dict) -> Trace:
             path=[tuple(p) for p in s["path"]], times=s["times"], regions_crossed=s["regions_crossed"],
             crossed_at=s["crossed_at"], events=s["events"], memory=s["memory"], late=s.get("late", {}),
             reentry=Reentry.from_json(s["reentry"]) if s.get("reentry") else None,
+            waiting_for=s.get("waiting_for"),
         )
         for s in data["steps"]
     ]

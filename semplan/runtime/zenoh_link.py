@@ -139,8 +139,11 @@ def _user_config(path: str):
     folder = Path(path).parent
     for key in PATH_KEYS:
         named = json.loads(config.get_json(key))
-        if isinstance(named, str) and not Path(named).is_absolute():
-            config.insert_json5(key, json.dumps(str(folder / named)))
+        if isinstance(named, str):
+            resolved = folder / named
+            if not resolved.is_file():
+                raise error(f"{key} names {resolved}, which is not a file", _position(text, named))
+            config.insert_json5(key, json.dumps(str(resolved)))
     return config
 
 
