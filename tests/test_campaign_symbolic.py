@@ -54,8 +54,16 @@ def without_state_numbers(trace) -> dict:
     return data
 
 
-def test_the_symbolic_controller_runs_the_same_runs_as_the_explicit_one(beer, job):
+@pytest.fixture(scope="module")
+def counter_job(beer, house):
+    """The explicit machine holds only the goals its counter reaches, so it is compared under the counter alone."""
+    return prepare(beer, campaign_controller(beer), house, load_faults(HOUSEHOLD), seed=3, steps=40,
+                   sync="on-completion", samples=SAMPLES, goal_order="counter")
+
+
+def test_the_symbolic_controller_runs_the_same_runs_as_the_explicit_one(beer, counter_job):
     """Same seeds, same traces, whether the worker steps the shipped BDDs (remembering its answers) or the machine."""
+    job = counter_job
     assert job.controller.document["format"] == "semplan-symbolic-controller"
     worker = WorkerContext.load(job)
     assert isinstance(worker.controller, RememberedSteps)
@@ -137,7 +145,7 @@ def test_the_office_campaign_runs_end_to_end_with_the_symbolic_controller_and_it
     data = json.loads(result.output)
     assert data["controller"]["form"] == "symbolic" and data["controller"]["bdd_nodes"] > 100
     steps = data["steps"]
-    assert not steps["given"] and steps["fault_free_steps"] > DEFAULT_MAX_STEPS // STEPS_PER_FAULT_FREE_STEP
+    assert not steps["given"] and steps["fault_free_steps"] >= DEFAULT_MAX_STEPS // STEPS_PER_FAULT_FREE_STEP
     assert data["campaign"]["steps"] == STEPS_PER_FAULT_FREE_STEP * steps["fault_free_steps"]
     assert f"{STEPS_PER_FAULT_FREE_STEP} times the {steps['fault_free_steps']} a run without faults needs" in report.read_text()
     summary = data["summary"]

@@ -90,7 +90,8 @@ def test_with_reentry_off_the_run_ends_blocked(beer, house):
 
 def test_symbolic_and_explicit_controllers_reenter_the_same_way(beer, house):
     spec, symbolic, explicit, _ = beer
-    runs = [shut_in_front(beer, house, which) for which in (1, 2)]
+    # the explicit machine holds only the goals its counter reaches, so both run under the counter
+    runs = [shut_in_front(beer, house, which, goal_order="counter") for which in (1, 2)]
     seen = [[(s.location, s.actions, s.sensors, s.goal, s.reentry and s.reentry.actual) for s in t.steps] for t in runs]
     assert seen[0] == seen[1] and runs[0].stop == runs[1].stop == "settled"
     # the re-entered state itself, asked of both directly

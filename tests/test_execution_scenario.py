@@ -127,16 +127,17 @@ SHIPPED = sorted(p for p in (ROOT / "scenarios").glob("*.yaml") if not p.name.st
 
 
 def test_shipped_scenarios_parse(house, spec):
-    """Each shipped scenario fits the spec its name starts with (beer-*, office-*)."""
+    """Each shipped scenario fits the spec its name starts with (beer-*, office-*, clean-*, guard-*, patrol-*)."""
     files = SHIPPED
     assert files, "scenarios/ ships example scenarios"
-    office = compile_file(str(ROOT / "specs" / "office-delivery.spec"))
-    office_map = load_floorplan(office.metadata["map"])
+    specs = {"office": "office-delivery.spec", "clean": "clean.spec", "guard": "guard.spec", "patrol": "patrol-busy.spec"}
     for path in files:
-        if path.name.startswith("office-"):
-            check_scenario(load_scenario(str(path)), office, office_map)
-        else:
+        name = specs.get(path.name.split("-")[0])
+        if name is None:
             check_scenario(load_scenario(str(path)), spec, house)
+            continue
+        other = compile_file(str(ROOT / "specs" / name))
+        check_scenario(load_scenario(str(path)), other, load_floorplan(other.metadata["map"]))
 
 
 SHIPPED_TEXT = "\n".join(p.read_text() for p in SHIPPED)

@@ -79,6 +79,12 @@ class RememberedSteps:
         self._answers: dict[tuple, tuple | None] = {}
         self._numbers: dict[tuple, int] = {}
 
+    def __getattr__(self, name: str):
+        """What the goal scheduler asks besides steps (goals met, waits, look-ahead inputs) comes from the strategy."""
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return getattr(self.strategy, name)
+
     def start_run(self) -> None:
         self._numbers.clear()
         self.strategy.forget_states()

@@ -64,7 +64,8 @@ class StepsChoice:
         return {"steps": self.steps, "fault_free_steps": self.fault_free, "given": self.given, "why": self.explain()}
 
 
-def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap, *, seed: int, sync: str) -> int | None:
+def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap, *, seed: int, sync: str,
+                     goal_order: str = "shortest") -> int | None:
     """The step at which a run without faults has reached every goal once, or None within FAULT_FREE_LIMIT.
 
     The runs are tried with ever more steps (the runtime does not stop when
@@ -73,7 +74,8 @@ def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap,
     """
     limit = DEFAULT_MAX_STEPS
     while True:
-        outcome = simulate(strategy, floorplan, roadmap, seed=seed, max_steps=limit, sync=sync).outcome
+        outcome = simulate(strategy, floorplan, roadmap, seed=seed, max_steps=limit, sync=sync,
+                           goal_order=goal_order).outcome
         firsts = [g.first_step for g in outcome.goals] if outcome else []
         if firsts and all(f is not None for f in firsts):
             return max(firsts)
@@ -83,20 +85,22 @@ def fault_free_steps(strategy: Strategy, floorplan: Floorplan, roadmap: Roadmap,
 
 
 def prepare(spec, controller: ShippedController, floorplan: Floorplan, faults: FaultModel, *,
-            seed: int, steps: int | None, sync: str, samples: int, reenter: bool = True) -> CampaignJob:
+            seed: int, steps: int | None, sync: str, samples: int, reenter: bool = True,
+            goal_order: str = "shortest") -> CampaignJob:
     """The job every worker gets, after checking every input; ``steps`` None: chosen from a run without faults."""
     check_faults(faults, spec, floorplan)
     roadmap = Roadmap.build(floorplan, samples=samples, k=ROADMAP_K, seed=seed)
     check_runnable(spec, floorplan, roadmap)
     if steps is None:
-        fault_free = fault_free_steps(controller.load(spec), floorplan, roadmap, seed=seed, sync=sync)
+        fault_free = fault_free_steps(controller.load(spec), floorplan, roadmap, seed=seed, sync=sync,
+                                      goal_order=goal_order)
         chosen = StepsChoice(DEFAULT_MAX_STEPS if fault_free is None
                              else max(DEFAULT_MAX_STEPS, STEPS_PER_FAULT_FREE_STEP * fault_free), fault_free, False)
     else:
         chosen = StepsChoice(steps, None, True)
     check_scenario(draw_scenario(faults, floorplan, run_seed(seed, 0), chosen.steps), spec, floorplan)
     job = CampaignJob.create(spec, controller, floorplan, faults, seed=seed, steps=chosen.steps, sync=sync, samples=samples,
-                             reenter=reenter)
+                             reenter=reenter, goal_order=goal_order)
     return replace(job, steps_choice=chosen)
 
 

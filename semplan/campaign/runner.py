@@ -57,6 +57,8 @@ class CampaignJob:
     key: str = ""
     #: re-enter the strategy after a failed move (docs/simulation.md); part of the key
     reenter: bool = True
+    #: how the goal pursued next is chosen (docs/simulation.md, "Which goal next"); part of the key
+    goal_order: str = "shortest"
     #: how ``steps`` was chosen, for the output; not part of the key
     steps_choice: StepsChoice | None = None
     #: the event that counts as success (``--success-when``) instead of the task being done; see judged_by
@@ -64,13 +66,14 @@ class CampaignJob:
 
     @classmethod
     def create(cls, spec, controller: ShippedController, floorplan, faults, *, seed, steps, sync, samples,
-               reenter: bool = True) -> "CampaignJob":
+               reenter: bool = True, goal_order: str = "shortest") -> "CampaignJob":
         identity = json.dumps(
             {"controller": controller.document, "map": floorplan.path, "map_text": _text_of(floorplan.path), "faults": faults.text, "seed": seed, "steps": steps,
-             "sync": sync, "samples": samples, **({} if reenter else {"reenter": False})}, sort_keys=True, default=str,
+             "sync": sync, "samples": samples, **({} if reenter else {"reenter": False}), "goal_order": goal_order},
+            sort_keys=True, default=str,
         )
         key = hashlib.sha256(identity.encode()).hexdigest()[:16]
-        return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key, reenter)
+        return cls(spec, controller, floorplan, faults, seed, steps, sync, samples, key, reenter, goal_order)
 
 
     def judged_by(self, event: Clause | None) -> "CampaignJob":
@@ -196,7 +199,7 @@ class WorkerContext:
         trace = simulate(
             _Measured(self.controller, costs, "controller"), job.floorplan,
             _Measured(self.roadmap, costs, "planning", self.paths), scenario, seed=job.seed, max_steps=job.steps, sync=job.sync,
-            reenter=job.reenter,
+            reenter=job.reenter, goal_order=job.goal_order,
         )
         costs["bookkeeping"] += drawn - started
         costs["executor"] += (time.thread_time() - drawn) - (costs["controller"] + costs["planning"] - before)

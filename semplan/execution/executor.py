@@ -12,13 +12,15 @@ from collections.abc import Mapping
 
 from semplan.errors import Diagnostic, SemplanError
 from semplan.execution.context import Planner
-from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
+from semplan.execution.policies import DEFAULT_MAX_STEPS, GOAL_ORDERS, SYNC_POLICIES
 from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, check_scenario
 from semplan.execution.trace import Trace
+from semplan.execution.travel import TravelCost
 from semplan.logic.expr import Compare, Value, evaluate, leaves
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
 from semplan.synthesis.controller import Strategy
+from semplan.synthesis.scheduler import GoalScheduler
 from semplan.world.model import Floorplan
 
 
@@ -90,6 +92,24 @@ def describe_clause(clause: Clause) -> dict:
     return {"text": clause.text, "origin": str(clause.origin) if clause.origin else None}
 
 
+def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, planner: Planner | None) -> Strategy:
+    """``strategy`` with its goals served as ``goal_order`` says, for one run.
+
+    ``shortest``: pending goals in the order of least travel on the roadmap,
+    urgent ones first, never idling while another goal can progress;
+    ``listed``: the same, but pending goals in listing order; ``counter``: the
+    GR(1) goal counter alone. A strategy that cannot be re-targeted (an
+    explicit machine holds only the goals it reaches) keeps its counter.
+    """
+    if goal_order not in GOAL_ORDERS:
+        raise SemplanError(f"unknown goal order '{goal_order}' (known: {', '.join(GOAL_ORDERS)})")
+    if goal_order == "counter" or not hasattr(strategy, "retarget"):
+        return strategy
+    location = location_variable(strategy.spec)
+    metric = goal_order == "shortest" and location is not None and floorplan is not None and planner is not None
+    return GoalScheduler(strategy, TravelCost(floorplan, planner, location.name) if metric else None)
+
+
 def simulate(
     strategy: Strategy,
     floorplan: Floorplan,
@@ -101,12 +121,14 @@ def simulate(
     sync: str = "on-completion",
     recorder=None,
     reenter: bool = True,
+    goal_order: str = "shortest",
 ) -> Trace:
     """Run ``strategy`` in ``floorplan`` under ``scenario`` and return the trace.
 
     This is the runtime (semplan.runtime) on the simulated house, a robot on a
     virtual clock; ``recorder`` keeps the run as it happens (an MCAP recorder);
-    ``reenter`` carries a run on from where the robot is after a failed move.
+    ``reenter`` carries a run on from where the robot is after a failed move;
+    ``goal_order`` chooses the goal pursued next (:func:`scheduled`).
     """
     # the runtime builds on this package, so it can only be imported once this module is
     from semplan.runtime.loop import Runtime
@@ -121,4 +143,6 @@ def simulate(
     house = SimRobot(floorplan, planner, scenario, seed=seed,
                      interrupt_on_region_change=policy.interrupt_on_region_change, period=policy.period)
     labels = {"map": floorplan.path, "scenario": scenario.name, "seed": seed}
-    return Runtime(strategy, house, max_steps=max_steps, sync=sync, recorder=recorder, labels=labels, reenter=reenter).run()
+    run_strategy = scheduled(strategy, goal_order, floorplan, planner)
+    return Runtime(run_strategy, house, max_steps=max_steps, sync=sync, recorder=recorder, labels=labels,
+                   reenter=reenter).run()

@@ -9,6 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 DEFAULT_MAX_STEPS = 60
+#: how the goal pursued next is chosen (docs/simulation.md, "Which goal next"), the default first:
+#: the cheapest order by roadmap travel, the listing order, or the GR(1) goal counter alone
+GOAL_ORDERS = ("shortest", "listed", "counter")
 #: seconds between two samplings under the periodic policy
 SAMPLING_PERIOD = 1.0
 

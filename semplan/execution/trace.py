@@ -64,6 +64,8 @@ class StepRecord:
     reentry: Reentry | None = None
     #: the world's value of each input ``sensors`` holds a late report of (it reached the controller late)
     late: dict[str, Value] = field(default_factory=dict)
+    #: the environment assumption ({"text", "origin"}) the controller chose this state waiting for, when it did
+    waiting_for: dict | None = None
 
     @property
     def moved(self) -> bool:
@@ -86,6 +88,7 @@ class StepRecord:
             "memory": self.memory,
             "reentry": self.reentry.to_json() if self.reentry else None,
             "late": self.late,
+            "waiting_for": self.waiting_for,
             "events": self.events,
             "path": [[round(x, 4), round(y, 4)] for x, y in self.path],
             "times": [round(t, 3) for t in self.times],

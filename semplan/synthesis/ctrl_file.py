@@ -34,10 +34,10 @@ from semplan.synthesis.encoding import _bdd_module, primed
 
 FORMAT = "semplan-symbolic-controller"
 #: 2 added the winning region, which a run needs to re-enter the strategy after a failed move;
-#: 3 has the eager relations and, per goal and assumption, the (state, input) pairs that wait on it
+#: 3 has the eager relations, per goal and assumption the (state, input) pairs that wait on it, and the safe moves
 VERSION = 3
 #: the BDDs a controller file holds besides the per-goal relations and goals
-SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial", "winning")
+SINGLE_ROOTS = ("env_allows", "env_init", "initial", "lazy_initial", "safe", "winning")
 #: CUDD keeps each bit next to its copy under reordering when they are grouped
 BACKEND_GROUPS = hasattr(_bdd_module.BDD, "group")
 #: the smallest node id in a file: dd's loader reads 1 and -1 as the constants true and false
@@ -85,7 +85,7 @@ def _roots(strategy) -> dict[str, object]:
     roots.update({f"goal/{k}": u for k, u in enumerate(strategy.goals)})
     roots.update({f"wait/{j}/{i}": u for j, waits in enumerate(strategy.waits) for i, u in enumerate(waits)})
     roots.update(env_allows=strategy.env_allows, env_init=strategy.env_init, initial=strategy.initial_states,
-                 lazy_initial=strategy.lazy_initial_states, winning=strategy.winning)
+                 lazy_initial=strategy.lazy_initial_states, safe=strategy.safe, winning=strategy.winning)
     return roots
 
 

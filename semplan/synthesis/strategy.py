@@ -75,6 +75,8 @@ class SymbolicStrategy:
         self.initial_states = solver.initial_states(fixpoint.winning)
         #: the next inputs the environment's safety allows from a state (it may also constrain next outputs)
         self.env_allows = self.bdd.exist(game.outputs_next, game.env_trans)
+        #: every move the system's safety allows into the winning region (the choices a run may make besides the strategy's)
+        self.safe = game.sys_trans & self.win_next
         #: per goal, the strategy's deterministic moves (state, next state)
         self.relations, self.waits = [], []
         with _bounded_sifting(self.bdd):
@@ -99,6 +101,7 @@ class SymbolicStrategy:
         self.initial_states = parts["initial"]
         self.lazy_initial_states = parts["lazy_initial"]
         self.env_allows = parts["env_allows"]
+        self.safe = parts["safe"]
         self.relations = list(parts["relations"])
         self.goals = list(parts["goals"])
         self.waits = [list(w) for w in parts.get("waits", [[] for _ in self.relations])]
@@ -114,6 +117,10 @@ class SymbolicStrategy:
         self.output_preferences = self._preferences()
         self._ids: dict[tuple, int] = {}
         self._moves: list | None = None
+        #: per goal, the inputs that meet it whatever the robot does, and the states that meet it whatever
+        #: comes next (built on first use)
+        self._free: list | None = None
+        self._anyway: list | None = None
 
     def moves(self) -> list[list[tuple[object, int]]]:
         """Per goal ``j``, the strategy's moves split by the goal pursued next: ``[(transitions, next goal)]``.
@@ -369,6 +376,49 @@ class SymbolicStrategy:
         """The goals the step from ``state`` to ``following`` meets (goals are sets of transitions)."""
         here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
         return frozenset(k for k, goal in enumerate(self.goals) if self.bdd.let(here, goal) == self.bdd.true)
+
+    def goals_free_after(self, inputs: Mapping[str, Value]) -> frozenset[int]:
+        """The goals a state with these inputs meets whatever the robot and the next inputs do (``when C, X`` while C is false)."""
+        input_names = {v.name for v in self.spec.inputs}
+        bits = self._encode({k: v for k, v in inputs.items() if k in input_names})
+        return frozenset(k for k, free in enumerate(self._free_sets()) if self.bdd.let(bits, free) == self.bdd.true)
+
+    def goals_met_anyway(self, state: ControllerState) -> frozenset[int]:
+        """The goals the step from ``state`` meets whatever comes next (a goal read on the state it leaves)."""
+        if self._anyway is None:
+            nexts = set(self.game.inputs_next) | set(self.game.outputs_next)
+            self._anyway = [self.bdd.forall(nexts, goal) for goal in self.goals]
+        bits = self._encode(state.values)
+        return frozenset(k for k, anyway in enumerate(self._anyway) if self.bdd.let(bits, anyway) == self.bdd.true)
+
+    def conditional_goals(self) -> frozenset[int]:
+        """The goals some inputs meet by themselves: goals with a condition (``when C, ...``)."""
+        return frozenset(k for k, free in enumerate(self._free_sets()) if free != self.bdd.false)
+
+    def _free_sets(self) -> list:
+        """Per goal, the current inputs that meet it whatever the robot and the next inputs do (built on first use)."""
+        if self._free is None:
+            game = self.game
+            others = set(game.outputs) | set(game.outputs_next) | set(game.inputs_next)
+            self._free = [self.bdd.forall(others, goal) for goal in self.goals]
+        return self._free
+
+    def anticipate(self, state: ControllerState, inputs: Mapping[str, Value], goal: int) -> ControllerState | None:
+        """The move toward ``goal`` the strategy would take from ``state`` had its inputs already been ``inputs``, if winning.
+
+        A goal whose condition the next inputs raise is met by this step
+        anyway (it reads the state the robot leaves), so the strategy's own
+        move for it heads elsewhere; this is the move it makes one step
+        later, taken now when it is a safe move into the winning region from
+        the state as it is (a choice among winning moves).
+        """
+        input_names = {v.name for v in self.spec.inputs}
+        ahead = self.make_state(self._encode({**state.values, **{k: v for k, v in inputs.items() if k in input_names}}), goal)
+        following = self.successor(ahead, inputs)
+        if following is None:
+            return None
+        here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
+        return following if self.bdd.let(here, self.safe) == self.bdd.true else None
 
     def expected_inputs(self, state: ControllerState, previous: Mapping[str, Value]) -> dict[str, Value] | None:
         """The next inputs of a cooperative world, for looking ahead: what it allows, with the strategy not waiting where it can.

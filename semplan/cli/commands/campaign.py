@@ -23,7 +23,8 @@ from semplan.cli.common import (
     write_output,
 )
 from semplan.cli.commands.diagnose import strict_option, vacuity_gate
-from semplan.cli.commands.simulate import reenter_option
+from semplan.cli.commands.simulate import goal_order_option, reenter_option
+from semplan.execution.policies import GOAL_ORDERS
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
@@ -62,11 +63,12 @@ def register(main: click.Group, check: click.Group) -> None:
                   help='A run succeeds when EVENT, written as in the spec (e.g. "served"), holds at some moment, '
                        "instead of when every goal was done (docs/campaigns.md).")
     @reenter_option
+    @goal_order_option
     @strict_option
     @json_option
     @user_errors
     def campaign(spec, map_path, faults_path, runs, seed, workers, scheduler, dashboard, out_path, resume, report_path, worst,
-                 worst_dir, chunk_size, steps, sync, samples, success_when, reenter, strict, as_json):
+                 worst_dir, chunk_size, steps, sync, samples, success_when, reenter, goal_order, strict, as_json):
         """Run the controller of SPEC in RUNS households drawn from a fault model.
 
         Solves once, ships the controller and the floorplan to the workers and
@@ -111,7 +113,7 @@ def register(main: click.Group, check: click.Group) -> None:
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         with _status("checking the inputs" if steps else "choosing the steps from a run without faults", as_json):
             job = prepare(gr1, controller, floorplan, faults, seed=seed, steps=steps, sync=sync, samples=samples,
-                          reenter=reenter).judged_by(event)
+                          reenter=reenter, goal_order=goal_order).judged_by(event)
         chunk_size = chunk_size or default_chunk_size(runs)
         chunks = plan_chunks(runs, chunk_size)
         identity = {"spec": spec, "faults": faults_path, "runs": runs, "seed": seed, "chunk": chunk_size,
@@ -224,7 +226,8 @@ def _write_worst(job, records: list[dict], directory: Path, spec: str, map_path:
         path = directory / f"run-{record['run']:06d}.yaml"
         command = ["semplan", "simulate", spec, *(["--map", map_path] if map_path else []), "--scenario", str(path),
                    "--controller", str(controller), "--seed", str(job.seed), "--steps", str(job.steps),
-                   "--sync", job.sync, "--samples", str(job.samples), *([] if job.reenter else ["--no-reenter"])]
+                   "--sync", job.sync, "--samples", str(job.samples), *([] if job.reenter else ["--no-reenter"]),
+                   *([] if job.goal_order == GOAL_ORDERS[0] else ["--goal-order", job.goal_order])]
         _replaceable(path, "of a semplan campaign")
         write_output(path, replay_scenario(job, record, shlex.join(command)), inputs)
         written[record["run"]] = str(path)

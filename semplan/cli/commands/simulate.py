@@ -21,11 +21,20 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import Diagnostic, SemplanError
+from semplan.execution.policies import GOAL_ORDERS
 
 reenter_option = click.option(
     "--reenter/--no-reenter", default=True, show_default=True,
     help="After a failed move, carry on from where the robot really is when that state is winning; "
          "--no-reenter stops the run as blocked (docs/simulation.md).",
+)
+
+
+goal_order_option = click.option(
+    "--goal-order", type=click.Choice(GOAL_ORDERS), default=GOAL_ORDERS[0], show_default=True,
+    help="Which goal the robot serves next: 'shortest' the pending goals in the order of least travel on the roadmap, "
+         "a goal whose condition just arose first, never idling while another goal can progress; 'listed' the same in "
+         "the spec's order; 'counter' the GR(1) goal counter alone (docs/simulation.md, \"Which goal next\").",
 )
 
 
@@ -50,11 +59,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--no-verify", "skip_verify", is_flag=True, help="Run a --controller without checking it against the spec first (says so loudly).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP (docs/robots.md).")
     @reenter_option
+    @goal_order_option
     @strict_option
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
-                 skip_verify, record_path, reenter, strict, as_json):
+                 skip_verify, record_path, reenter, goal_order, strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given; a given
@@ -86,7 +96,7 @@ def register(main: click.Group, check: click.Group) -> None:
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
         recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder,
-                               reenter=reenter)
+                               reenter=reenter, goal_order=goal_order)
         pictures = {}
         if render_path:
             pictures[render_path] = _picture(render_path, floorplan, trace, roadmap if show_roadmap else None)

@@ -1,0 +1,266 @@
+"""Which goal the strategy pursues next: pending goals served in the cheapest order, urgent ones first.
+
+A GR(1) strategy pursues its goals round-robin with a counter. Every state of
+the winning region is winning for every goal, so the goal pursued may be
+chosen afresh at any step without giving up the win, as long as every goal is
+still served infinitely often. The scheduler keeps a *round*: the goals not
+met since the round began (``pending``). It commits to one pending goal and
+keeps it until a step meets it, with two bounded exceptions:
+
+* **urgency**: a goal whose condition has just become true (the inputs alone
+  met it at the last step, whatever the robot did, and do not now: a door
+  opened, dirt appeared) is pending again and served first; each goal at most
+  once a round;
+* **no idling**: when the committed goal's move is a wait on an environment
+  assumption and another pending goal, not yet tried since a goal was last met,
+  can make progress, that one is pursued instead.
+
+Between two goals met there are at most ``len(pending)`` switches of the
+second kind, and a round re-opens each goal at most once, so every round ends
+and every goal is met infinitely often: the play is winning whenever the
+counter strategy's is (docs/synthesis.md, "Which goal next").
+
+Which pending goal comes first is decided by a cost: the strategy's own moves
+are played out ahead (the world cooperating: doors open when opened, a grab
+succeeds, see ``SymbolicStrategy.expected_inputs``), their steps priced by
+``cost`` (the runtime gives metres on the roadmap), and the order of all
+pending goals with the least total cost is taken, exactly up to
+``EXACT_ORDER_GOALS`` pending goals and nearest-first beyond. Without a cost
+the order is the listing order from the last goal served, as the counter's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from semplan.logic.expr import Value
+from semplan.synthesis.controller import ControllerState
+
+#: up to this many pending goals the order is the cheapest of all orders (memoized over end states); more: nearest first
+EXACT_ORDER_GOALS = 8
+#: a look-ahead gives up after this many steps (the goal counts as unreachable in the look-ahead)
+PLAYOUT_STEPS = 200
+
+#: the price of one step from one state to the next (the runtime's travel model)
+StepCost = Callable[[Mapping[str, Value], Mapping[str, Value]], float]
+
+
+@dataclass(frozen=True)
+class Leg:
+    """A look-ahead: pursuing one goal from a state until a step meets it; ``inputs`` are the next ones after ``end``."""
+
+    cost: float
+    end: ControllerState
+    inputs: Mapping[str, Value]
+    met: frozenset[int]
+
+
+def freeze(values: Mapping[str, Value]) -> tuple:
+    return tuple(sorted(values.items()))
+
+
+class GoalScheduler:
+    """A :class:`~semplan.synthesis.controller.Strategy` around a strategy with re-targetable goals, for one run.
+
+    The wrapped strategy must offer ``retarget``, ``goals_met``,
+    ``waiting_on`` and ``expected_inputs`` (the symbolic strategy does).
+    """
+
+    def __init__(self, strategy, cost: StepCost | None = None, order: list[int] | None = None):
+        self.strategy = strategy
+        #: a fixed order of service (goals in turn, cycling), instead of the cheapest: for measuring the cheapest against
+        self.order = order
+        self.spec = strategy.spec
+        self.cost = cost
+        self.count = len(strategy.goals)
+        self.pending: set[int] = set(range(self.count))
+        #: goals switched away from (waiting) since a goal was last met
+        self.tried: set[int] = set()
+        #: goals re-opened as urgent in this round
+        self.reopened: set[int] = set()
+        #: the goals with a condition, and those whose condition holds at the next state (served before the others)
+        self.conditional = strategy.conditional_goals()
+        self.active: frozenset[int] = frozenset()
+        self._legs: dict[tuple, Leg | None] = {}
+        #: ((state id, inputs) asked, the assumption the chosen move waits for), for ``waiting_on``
+        self._last_move: tuple | None = None
+        #: (values, goal) -> the number of a state this run returned
+        self._numbers: dict[tuple, int] = {}
+        #: why the goal pursued last changed ("urgent", "waiting", "cheapest")
+        self.reason = ""
+        #: steps taken, and after how many steps each round ended (for reports and benchmarks)
+        self.steps = 0
+        self.round_ends: list[int] = []
+        #: the goals in the order their rounds met them
+        self.served: list[int] = []
+
+    # -- the Strategy protocol ---------------------------------------------------
+
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        state = self.strategy.initial(inputs)
+        if state is None:
+            return None
+        self.active = self.conditional - self.strategy.goals_free_after(inputs)
+        return self._numbered(self._commit(state, self._cheapest(state, inputs), "cheapest"))
+
+    def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
+        state = self.strategy.reenter(values, mode)
+        return None if state is None else self._numbered(state)
+
+    def forget_states(self) -> None:
+        self._numbers.clear()
+        forget = getattr(self.strategy, "forget_states", None)
+        if forget is not None:
+            forget()
+
+    def _numbered(self, state: ControllerState) -> ControllerState:
+        """``state`` numbered as the run met it: the look-ahead's states (the wrapped strategy numbers them too)
+        take no numbers, so a run's states are numbered alike whatever strategy form the scheduler wraps."""
+        number = self._numbers.setdefault((freeze(state.values), state.goal), len(self._numbers))
+        return ControllerState(number, state.values, state.goal)
+
+    def waiting_on(self, state: ControllerState, inputs: Mapping[str, Value]) -> int | None:
+        """What the move last chosen from ``state`` on ``inputs`` waits for (the goal it pursued may have changed)."""
+        if self._last_move is not None and self._last_move[0] == (state.id, freeze(inputs)):
+            return self._last_move[1]
+        return self.strategy.waiting_on(state, inputs)
+
+    def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
+        strategy, asked = self.strategy, state
+        if strategy.successor(state, inputs) is None:  # the inputs break the environment's safety (or no move)
+            return None
+        free_here, free_next = strategy.goals_free_after(state.values), strategy.goals_free_after(inputs)
+        self.active = self.conditional - free_next
+        due = set(free_here - free_next) - self.reopened
+        following, waits = None, None
+        if due:  # conditions the next inputs raise: served before the rest of the round, from the next state on
+            self.reopened |= due
+            self.pending |= due
+            state = self._commit(state, self._cheapest(state, inputs, among=self.active | due), "urgent")
+            if state.goal in due:
+                following = strategy.anticipate(state, inputs, state.goal)
+        open_goals = self._open(strategy.goals_met_anyway(state) - due)
+        if following is None:
+            if state.goal not in open_goals:
+                state = self._commit(state, self._cheapest(state, inputs, among=open_goals), "cheapest")
+            following = strategy.successor(state, inputs)
+            if following is None:
+                return None
+            waits = strategy.waiting_on(state, inputs)
+            if waits is not None:
+                switched = self._instead_of_waiting(state, inputs, open_goals)
+                if switched is not None:
+                    state, following, waits = *switched, None
+        self._last_move = ((asked.id, freeze(inputs)), waits)
+        # the step leaves a state where a goal just due was met by its inputs alone: that does not serve it
+        self._after(strategy.goals_met(state, following) - due)
+        goal = state.goal if state.goal in self.pending else self._cheapest(following, inputs)
+        return self._numbered(strategy.retarget(following, goal))
+
+    def _open(self, anyway: frozenset[int]) -> set[int]:
+        """The goals worth pursuing from a state whose step meets ``anyway`` regardless: pending ones, else the next round's."""
+        return (self.pending - anyway) or (set(range(self.count)) - anyway) or set(range(self.count))
+
+    # -- the round -------------------------------------------------------------------
+
+    def _after(self, met: frozenset[int]) -> None:
+        """A step met ``met``: those goals are done for this round; the step that ends a round counts for the next too."""
+        self.steps += 1
+        if met & self.pending:
+            self.tried.clear()
+            self.served.extend(sorted(met & self.pending))
+        self.pending -= met
+        if not self.pending:  # the round is over: every goal was met in it
+            self.round_ends.append(self.steps)
+            self.pending = set(range(self.count)) - met or set(range(self.count))
+            self.reopened.clear()
+
+    def _commit(self, state: ControllerState, goal: int, reason: str) -> ControllerState:
+        if goal != state.goal:
+            self.reason = reason
+        return self.strategy.retarget(state, goal)
+
+    def _instead_of_waiting(self, state: ControllerState, inputs, open_goals: set[int]):
+        """Another open goal, not tried since a goal was last met, whose move is progress: (state, following) or None."""
+        strategy = self.strategy
+        self.tried.add(state.goal)
+        for goal in self._by_cost(state, inputs, [k for k in open_goals if k not in self.tried]):
+            other = strategy.retarget(state, goal)
+            if strategy.waiting_on(other, inputs) is None:
+                following = strategy.successor(other, inputs)
+                if following is not None:
+                    self.reason = "waiting"
+                    return other, following
+        return None
+
+    # -- the order -------------------------------------------------------------------
+
+    def _cheapest(self, state: ControllerState, inputs, among: set[int] | None = None) -> int:
+        """The pending goal (of ``among``, when given) that the cheapest order of the pending goals serves first."""
+        choices = sorted(self.pending if among is None else (among & self.pending) or among)
+        choices = sorted(set(choices) & self.active) or choices  # a condition that holds is served first
+        if self.order is not None:
+            done = len(self.served)
+            return next((k for k in self.order[done:] + self.order if k in choices), choices[0])
+        if self.cost is None or len(choices) == 1:
+            return min(choices, key=lambda k: (k - state.goal) % self.count)
+        if len(self.pending) <= EXACT_ORDER_GOALS:
+            best, memo = None, {}
+            for goal in choices:
+                leg = self._leg(state, inputs, goal)
+                if leg is None:
+                    continue
+                total = leg.cost + self._rest(leg.end, leg.inputs, frozenset(self.pending) - leg.met - {goal}, memo)
+                if best is None or total < best[0]:
+                    best = (total, goal)
+            if best is not None:
+                return best[1]
+        return self._by_cost(state, inputs, choices)[0]
+
+    def _rest(self, state: ControllerState, inputs, remaining: frozenset[int], memo: dict) -> float:
+        """The least cost of serving every goal of ``remaining`` from ``state`` (Held and Karp over end states)."""
+        if not remaining:
+            return 0.0
+        key = (freeze(state.values), remaining)
+        if key not in memo:
+            best = float("inf")
+            for goal in remaining:
+                leg = self._leg(state, inputs, goal)
+                if leg is not None and leg.cost < best:
+                    best = min(best, leg.cost + self._rest(leg.end, leg.inputs, remaining - leg.met - {goal}, memo))
+            memo[key] = best
+        return memo[key]
+
+    def _by_cost(self, state: ControllerState, inputs, goals) -> list[int]:
+        """``goals`` ordered by the cost of reaching each from ``state`` (unreachable ones last, in listing order)."""
+        def price(goal: int) -> float:
+            leg = self._leg(state, inputs, goal)
+            return float("inf") if leg is None else leg.cost
+
+        return sorted(goals, key=lambda k: (price(k) if self.cost is not None else 0.0, (k - state.goal) % self.count))
+
+    def _leg(self, state: ControllerState, inputs, goal: int) -> Leg | None:
+        """Play the strategy ahead from ``state`` pursuing ``goal`` until a step meets it (memoized)."""
+        key = (freeze(state.values), freeze(inputs), goal)
+        if key in self._legs:
+            return self._legs[key]
+        strategy, cost = self.strategy, self.cost or (lambda a, b: 0.0)
+        here, seen, total, met = strategy.retarget(state, goal), inputs, 0.0, frozenset()
+        leg = None
+        for _ in range(PLAYOUT_STEPS):
+            following = strategy.successor(here, seen)
+            if following is None:
+                break
+            total += cost(here.values, following.values)
+            step_met = strategy.goals_met(here, following)
+            met |= step_met
+            here = strategy.retarget(following, goal)
+            seen = strategy.expected_inputs(here, seen)
+            if seen is None:
+                break
+            if goal in step_met:
+                leg = Leg(total, here, seen, met)
+                break
+        self._legs[key] = leg
+        return leg
