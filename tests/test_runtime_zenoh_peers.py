@@ -250,11 +250,14 @@ def test_listening_beyond_loopback_is_warned_of():
     assert "restrict it with --zenoh-config" in result.output and result.exit_code == 2
 
 
-def test_an_endpoint_that_is_not_one_is_an_input_error(tmp_path):
+def test_an_endpoint_or_prefix_that_is_not_one_is_an_input_error(tmp_path):
     for endpoint in ("garbage", "tcp/", "tcp/127.0.0.1", "tcp/127.0.0.1:99999"):
         result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--endpoint", endpoint])
         assert result.exit_code == 2 and "is not a Zenoh endpoint" in result.output, (endpoint, result.output)
         assert "Traceback" not in result.output
+    for prefix in ("", "a//b", "a$b", "robot/*", "my robot"):
+        result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--prefix", prefix])
+        assert result.exit_code == 2 and "is not a key prefix" in result.output, (prefix, result.output)
     robot = Path(robot_file(tmp_path, "tcp/127.0.0.1"))  # in a robot file, the error points at the endpoint
     line = next(n for n, text in enumerate(robot.read_text().splitlines(), 1) if "tcp/127.0.0.1" in text)
     with pytest.raises(SemplanError) as caught:

@@ -27,7 +27,7 @@ from yaml.nodes import Node
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.gr1 import EnumDomain, GR1Spec
-from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX, ZenohSettings, endpoint_host
+from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX, ZenohSettings, endpoint_host, prefix_problem
 from semplan.world.yamlnodes import YamlSource, suggest
 
 ENTRY_POINT_GROUP = "semplan.robots"
@@ -176,8 +176,8 @@ def _map_file(src: YamlSource, node: Node, robot_path: str) -> tuple[str, tuple[
 def _zenoh(src: YamlSource, node: Node) -> ZenohSettings:
     entries = src.mapping(node, "zenoh", ("prefix", "endpoints", "scouting"))
     prefix = src.string(entries["prefix"], "zenoh prefix").strip("/") if "prefix" in entries else DEFAULT_PREFIX
-    if not prefix or any(c in prefix for c in "*$?#"):
-        raise src.error(entries.get("prefix", node), f"'{prefix}' is not a key prefix", hint="e.g. semplan/robot")
+    if prefix_problem(prefix):
+        raise src.error(entries.get("prefix", node), prefix_problem(prefix), hint=f"e.g. {DEFAULT_PREFIX}")
     endpoints = (DEFAULT_ENDPOINT,)
     if "endpoints" in entries:
         endpoints = tuple(src.string(e, "a zenoh endpoint") for e in src.sequence(entries["endpoints"], "zenoh endpoints"))

@@ -71,6 +71,15 @@ def endpoint_host(endpoint: str) -> str | None:
     return host[1:-1] if host.startswith("[") and host.endswith("]") else host
 
 
+def prefix_problem(prefix: str) -> str | None:
+    """Why ``prefix`` cannot begin the robot's keys (written without its outer slashes), or None."""
+    if not prefix or any(not chunk for chunk in prefix.split("/")):
+        return f"'{prefix}' is not a key prefix: it needs words between its slashes"
+    if any(c in prefix for c in "*$?#") or any(c.isspace() for c in prefix):
+        return f"'{prefix}' is not a key prefix: it may not hold *, $, ?, # or spaces"
+    return None
+
+
 def beyond_loopback(endpoint: str) -> bool:
     """Whether listening on ``endpoint`` may accept connections from other machines."""
     host = endpoint_host(endpoint)

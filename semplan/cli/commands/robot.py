@@ -145,10 +145,13 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.motion.roadmap import Roadmap
         from semplan.runtime.robot import RobotFault
         from semplan.runtime.sim import SimRobot
-        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings, beyond_loopback, session_config
+        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings, beyond_loopback, prefix_problem, session_config
         from semplan.world.loader import load_floorplan
 
-        settings = ZenohSettings(prefix.strip("/"), tuple(endpoints), scouting, zenoh_config)
+        prefix = prefix.strip("/")
+        if prefix_problem(prefix):
+            raise SemplanError(f"--prefix: {prefix_problem(prefix)}")
+        settings = ZenohSettings(prefix, tuple(endpoints), scouting, zenoh_config)
         session_config(settings, listen=True)  # a bad endpoint or configuration file before the roadmap is built
         warnings = [f"--endpoint {endpoint} listens beyond loopback: "
                     + (f"who may connect is what {zenoh_config} allows" if zenoh_config else
