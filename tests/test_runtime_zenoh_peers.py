@@ -258,6 +258,11 @@ def test_an_endpoint_or_prefix_that_is_not_one_is_an_input_error(tmp_path):
     for prefix in ("", "a//b", "a$b", "robot/*", "my robot"):
         result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--prefix", prefix])
         assert result.exit_code == 2 and "is not a key prefix" in result.output, (prefix, result.output)
+    robot = Path(robot_file(tmp_path, free_endpoint()))
+    robot.write_text(robot.read_text().replace("prefix: semplan/robot", "prefix: semplan//robot"))
+    with pytest.raises(SemplanError) as caught:
+        load_robot(str(robot))
+    assert "'semplan//robot' is not a key prefix" in str(caught.value) and f"{robot}:" in str(caught.value)
     robot = Path(robot_file(tmp_path, "tcp/127.0.0.1"))  # in a robot file, the error points at the endpoint
     line = next(n for n, text in enumerate(robot.read_text().splitlines(), 1) if "tcp/127.0.0.1" in text)
     with pytest.raises(SemplanError) as caught:
