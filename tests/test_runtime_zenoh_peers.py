@@ -18,6 +18,7 @@ import pytest
 import zenoh
 from click.testing import CliRunner
 from test_runtime_zenoh import BEER, DOOR_CLOSED, HOUSE, ROOT, SAME, Process, free_endpoint, robot_file, run_here
+from test_runtime_zenoh import beer  # noqa: F401 (a fixture)
 
 from semplan.cli import main
 from semplan.errors import SemplanError
@@ -31,14 +32,6 @@ from semplan.runtime.zenoh_link import RobotServer, ZenohLink, ZenohSettings, be
 SECURE = ROOT / "robots" / "secure"
 PREFIX = "semplan/robot"
 DEEP = b"[" * 100_000 + b"]" * 100_000
-
-
-@pytest.fixture(scope="module")
-def beer():
-    from semplan.spec import compile_file
-    from semplan.synthesis.solver import synthesize
-
-    return synthesize(compile_file(BEER), counterstrategy=False).strategy
 
 
 @contextmanager
@@ -56,7 +49,7 @@ def served(house, roadmap, *, scenario: str | None = None, lease: float = 10.0, 
 
 @contextmanager
 def peer(endpoint: str, config_file: str | None = None):
-    """A bare Zenoh peer connected to ``endpoint`` (a hostile or careless client, or a fake robot when it listens)."""
+    """A bare Zenoh peer connected to ``endpoint``: a hostile or careless client."""
     session = zenoh.open(session_config(ZenohSettings(endpoints=(endpoint,), config_file=config_file), listen=False))
     try:
         for _ in range(300):
