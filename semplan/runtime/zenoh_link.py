@@ -4,9 +4,11 @@ Key expressions under a prefix (docs/robots.md): the robot publishes
 ``<prefix>/sensors/<name>`` and ``<prefix>/pose``; actions are queries on
 ``<prefix>/actions/<verb>/<target>`` (start, status, cancel) answered with a
 status; ``<prefix>/stop`` stops the robot; ``<prefix>/world`` answers the
-world's state for the trace. Payloads are the JSON messages of
-``semplan.runtime.schema``. Sessions are peers with multicast and gossip
-scouting off unless asked for, so nothing leaves the endpoints named.
+world's state for the trace; ``<prefix>/lease`` gives the robot to one run at
+a time. Payloads are the JSON messages of ``semplan.runtime.schema``, held to
+its caps. Sessions are peers with multicast and gossip scouting off unless
+asked for, so nothing leaves the endpoints named; who may connect is for a
+Zenoh configuration file to say (docs/robots.md, Security).
 """
 
 from __future__ import annotations
