@@ -693,10 +693,13 @@ class RobotServer:
             query.reply(str(query.key_expr), json.dumps({"version": 1, "world": self.robot.world_record(), **history}))
 
     def close(self) -> None:
-        """Stop answering first, so that requests still queued at shutdown end quietly."""
+        """Stop answering first, so that requests still queued at shutdown end quietly.
+
+        The lock is not taken: closing may wait for the callbacks under way,
+        and one of them may be waiting for the lock.
+        """
         self._closing.set()
         self._ticker.join(1.0)
-        with self._lock:
-            for queryable in self.queryables:
-                queryable.undeclare()
-            self.session.close()
+        for queryable in self.queryables:
+            queryable.undeclare()
+        self.session.close()
