@@ -216,9 +216,9 @@ def test_the_strategy_bounds_sifting_while_it_is_built_and_restores_it_after(mon
     seen = []
     original = strategy_module.SymbolicStrategy._prioritized
 
-    def recording(self, j, layers, attractor):
+    def recording(self, j, *parts):
         seen.append(self.bdd.configure()["max_vars"])
-        return original(self, j, layers, attractor)
+        return original(self, j, *parts)
 
     monkeypatch.setattr(strategy_module.SymbolicStrategy, "_prioritized", recording)
     solver = Solver(compile_file(str(ROOT / "specs" / "beer.spec")))

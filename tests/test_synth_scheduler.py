@@ -24,7 +24,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def prepared(name: str):
-    spec = compile_file(str(ROOT / "specs" / name))
+    return prepared_at(ROOT / "specs" / name)
+
+
+def prepared_at(path: Path):
+    spec = compile_file(str(path))
     result = synthesize(spec, counterstrategy=False)
     assert result.realizable
     floorplan = load_floorplan(spec.metadata["map"])
@@ -119,3 +123,25 @@ def test_every_goal_is_still_served_over_and_over(spec_name, metric):
     assert len(scheduler.round_ends) >= 4, scheduler.round_ends
     for k, steps in met_at.items():
         assert steps and steps[-1] > 160, (k, spec.sys_liveness[k].text, steps[-5:])
+
+
+READY_SPEC = """map "{map}"
+sensor requested, kitchen_ready
+the robot starts in corridor
+assume infinitely often kitchen_ready
+infinitely often (not requested or (in kitchen and kitchen_ready))
+"""
+READY_SCENARIO = "sensors: {requested: true, kitchen_ready: false}\nevents:\n  - when: {at_step: 12}\n    set: {kitchen_ready: true}\n"
+
+
+def test_while_only_waiting_is_left_the_robot_waits_where_the_goal_is(tmp_path):
+    """Needed: the kitchen, once the world has made it ready. One GR(1) step does both from the corridor too, but
+    the robot drives to the kitchen while it waits, not after."""
+    (tmp_path / "ready.spec").write_text(READY_SPEC.format(map=ROOT / "maps" / "flat.yaml"))
+    (tmp_path / "ready.yaml").write_text(READY_SCENARIO)
+    setup = prepared_at(tmp_path / "ready.spec")
+    trace = run(setup, str(tmp_path / "ready.yaml"), 14)
+    assert [s.location for s in trace.steps[1:12]] == ["kitchen"] * 11, [s.words for s in trace.steps]
+    assert all(s.waiting_for is not None for s in trace.steps[1:12])
+    counter = run(setup, str(tmp_path / "ready.yaml"), 14, "counter")
+    assert counter.steps[5].location == "corridor"  # the counter strategy waits where it stands

@@ -77,8 +77,10 @@ class GoalScheduler:
         self.pending: set[int] = set(range(self.count))
         #: goals switched away from (waiting) since a goal was last met
         self.tried: set[int] = set()
-        #: goals re-opened as urgent in this round
+        #: goals re-opened as urgent in this round, and regions moved to while waiting in it
         self.reopened: set[int] = set()
+        self.repositioned: set[str] = set()
+        self.location = next((v for v in strategy.spec.variables if v.role == "location"), None)
         #: the goals with a condition, and those whose condition holds at the next state (served before the others)
         self.conditional = strategy.conditional_goals()
         self.active: frozenset[int] = frozenset()
@@ -152,6 +154,8 @@ class GoalScheduler:
                 switched = self._instead_of_waiting(state, inputs, open_goals)
                 if switched is not None:
                     state, following, waits = *switched, None
+                else:
+                    following = self._nearer_while_waiting(state, inputs, following)
         self._last_move = ((asked.id, freeze(inputs)), waits)
         # the step leaves a state where a goal just due was met by its inputs alone: that does not serve it
         self._after(strategy.goals_met(state, following) - due)
@@ -175,6 +179,7 @@ class GoalScheduler:
             self.round_ends.append(self.steps)
             self.pending = set(range(self.count)) - met or set(range(self.count))
             self.reopened.clear()
+            self.repositioned.clear()
 
     def _commit(self, state: ControllerState, goal: int, reason: str) -> ControllerState:
         if goal != state.goal:
@@ -193,6 +198,42 @@ class GoalScheduler:
                     self.reason = "waiting"
                     return other, following
         return None
+
+    def _nearer_while_waiting(self, state: ControllerState, inputs, following: ControllerState) -> ControllerState:
+        """While only waiting is left, wait where the goal is nearest: a safe move into another region from which the
+        look-ahead (the world helping) has less left to drive, when the whole way is no longer than waiting where
+        the strategy would (the travel done now is travel it would do after the wait anyway).
+
+        In GR(1) steps the corridor and the kitchen can be equally near a goal
+        that needs the kitchen and something the world must do first (one step
+        does both), but not in time. At most one such move per region and
+        round, so the strategy's own moves follow after finitely many.
+        """
+        location = self.location
+        if self.cost is None or location is None or len(self.repositioned) >= len(location.domain.values):
+            return following
+        strategy, goal = self.strategy, state.goal
+
+        def left(candidate: ControllerState) -> float:
+            ahead = strategy.expected_inputs(candidate, inputs)
+            leg = None if ahead is None else self._leg(candidate, ahead, goal)
+            return float("inf") if leg is None else leg.cost
+
+        best, best_left = following, left(following)
+        budget = self.cost(state.values, following.values) + best_left + 1e-6
+        for region in location.domain.values:
+            if region in (following.values[location.name], state.values[location.name]) or region in self.repositioned:
+                continue
+            candidate = strategy.retarget(ControllerState(-1, {**following.values, location.name: region}, goal), goal)
+            if not strategy.safe_move(state, candidate):
+                continue
+            remaining = left(candidate)
+            if remaining < best_left - 1e-6 and self.cost(state.values, candidate.values) + remaining <= budget:
+                best, best_left = candidate, remaining
+        if best is not following:
+            self.repositioned.add(best.values[location.name])
+            self.reason = "nearer while waiting"
+        return best
 
     # -- the order -------------------------------------------------------------------
 

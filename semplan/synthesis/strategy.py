@@ -415,10 +415,12 @@ class SymbolicStrategy:
         input_names = {v.name for v in self.spec.inputs}
         ahead = self.make_state(self._encode({**state.values, **{k: v for k, v in inputs.items() if k in input_names}}), goal)
         following = self.successor(ahead, inputs)
-        if following is None:
-            return None
+        return following if following is not None and self.safe_move(state, following) else None
+
+    def safe_move(self, state: ControllerState, following: ControllerState) -> bool:
+        """Whether the step from ``state`` to ``following`` keeps the system's safety and stays in the winning region."""
         here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
-        return following if self.bdd.let(here, self.safe) == self.bdd.true else None
+        return self.bdd.let(here, self.safe) == self.bdd.true
 
     def expected_inputs(self, state: ControllerState, previous: Mapping[str, Value]) -> dict[str, Value] | None:
         """The next inputs of a cooperative world, for looking ahead: what it allows, with the strategy not waiting where it can.
