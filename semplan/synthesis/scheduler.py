@@ -13,12 +13,16 @@ keeps it until a step meets it, with two bounded exceptions:
   once a round;
 * **no idling**: when the committed goal's move is a wait on an environment
   assumption and another pending goal, not yet tried since a goal was last met,
-  can make progress, that one is pursued instead.
+  can make progress, that one is pursued instead; when none can, the robot
+  waits where the look-ahead has least left to drive.
 
 Between two goals met there are at most ``len(pending)`` switches of the
-second kind, and a round re-opens each goal at most once, so every round ends
-and every goal is met infinitely often: the play is winning whenever the
-counter strategy's is (docs/synthesis.md, "Which goal next").
+second kind, a round re-opens each goal at most once, and the moves the
+scheduler takes besides the strategy's (an urgent goal's move one step early,
+a move nearer while waiting) are safe, stay in the winning region and are
+finitely many per round, so every round ends and every goal is met infinitely
+often: the play is winning whenever the counter strategy's is
+(docs/synthesis.md, "Which goal next").
 
 Which pending goal comes first is decided by a cost: the strategy's own moves
 are played out ahead (the world cooperating: doors open when opened, a grab
@@ -89,8 +93,6 @@ class GoalScheduler:
         self._last_move: tuple | None = None
         #: (values, goal) -> the number of a state this run returned
         self._numbers: dict[tuple, int] = {}
-        #: why the goal pursued last changed ("urgent", "waiting", "cheapest")
-        self.reason = ""
         #: steps taken, and after how many steps each round ended (for reports and benchmarks)
         self.steps = 0
         self.round_ends: list[int] = []
@@ -104,7 +106,7 @@ class GoalScheduler:
         if state is None:
             return None
         self.active = self.conditional - self.strategy.goals_free_after(inputs)
-        return self._numbered(self._commit(state, self._cheapest(state, inputs), "cheapest"))
+        return self._numbered(self.strategy.retarget(state, self._cheapest(state, inputs)))
 
     def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
         state = self.strategy.reenter(values, mode)
@@ -139,13 +141,13 @@ class GoalScheduler:
         if due:  # conditions the next inputs raise: served before the rest of the round, from the next state on
             self.reopened |= due
             self.pending |= due
-            state = self._commit(state, self._cheapest(state, inputs, among=self.active | due), "urgent")
+            state = self.strategy.retarget(state, self._cheapest(state, inputs, among=self.active | due))
             if state.goal in due:
                 following = strategy.anticipate(state, inputs, state.goal)
         open_goals = self._open(strategy.goals_met_anyway(state) - due)
         if following is None:
             if state.goal not in open_goals:
-                state = self._commit(state, self._cheapest(state, inputs, among=open_goals), "cheapest")
+                state = self.strategy.retarget(state, self._cheapest(state, inputs, among=open_goals))
             following = strategy.successor(state, inputs)
             if following is None:
                 return None
@@ -181,11 +183,6 @@ class GoalScheduler:
             self.reopened.clear()
             self.repositioned.clear()
 
-    def _commit(self, state: ControllerState, goal: int, reason: str) -> ControllerState:
-        if goal != state.goal:
-            self.reason = reason
-        return self.strategy.retarget(state, goal)
-
     def _instead_of_waiting(self, state: ControllerState, inputs, open_goals: set[int]):
         """Another open goal, not tried since a goal was last met, whose move is progress: (state, following) or None."""
         strategy = self.strategy
@@ -195,7 +192,6 @@ class GoalScheduler:
             if strategy.waiting_on(other, inputs) is None:
                 following = strategy.successor(other, inputs)
                 if following is not None:
-                    self.reason = "waiting"
                     return other, following
         return None
 
@@ -232,7 +228,6 @@ class GoalScheduler:
                 best, best_left = candidate, remaining
         if best is not following:
             self.repositioned.add(best.values[location.name])
-            self.reason = "nearer while waiting"
         return best
 
     # -- the order -------------------------------------------------------------------
