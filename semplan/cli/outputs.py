@@ -29,6 +29,7 @@ import sys
 import tempfile
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
+from typing import BinaryIO
 
 from semplan.errors import SemplanError
 
@@ -264,6 +265,40 @@ class OutputFiles:
                 except OSError as exc:
                     raise SemplanError(f"cannot write {real}: {_reason(exc)}") from None
         return list(contents)
+
+
+    def open_stream(self, path: str) -> BinaryIO:
+        """One output opened for writing as the command goes (a recording), for a log that must outlive a kill.
+
+        A regular file is created beside the target and renamed over it at
+        once (a new inode, so the links of an earlier file keep their text;
+        the mode an earlier file had, else the umask's), then written in
+        place: a process killed half-way leaves what it wrote so far at the
+        name the user gave. A device, FIFO or standard output is written through.
+        """
+        target = self.targets[path]
+        try:
+            if target.is_stdout:
+                sys.stdout.flush()
+                return os.fdopen(os.dup(sys.stdout.fileno()), "wb")
+            if target.through:
+                with target._open_through() as fd:
+                    return os.fdopen(os.dup(fd), "wb")
+            real = target.path.resolve()
+            mode = stat.S_IMODE(real.stat().st_mode) if real.exists() else 0o666 & ~_umask()
+            temps = _TempFiles()
+            with temps.guarded():
+                fd, tmp = temps.create(real)
+                try:
+                    os.chmod(tmp, mode)
+                    os.replace(tmp, real)
+                except OSError:
+                    os.close(fd)
+                    raise
+                temps.paths.clear()
+            return os.fdopen(fd, "wb")
+        except OSError as exc:
+            raise SemplanError(f"cannot write {path}: {_reason(exc)}") from None
 
 
 def write_output(path: str | Path, content: str | bytes, protected: Iterable[str | Path] = ()) -> None:

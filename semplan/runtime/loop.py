@@ -129,9 +129,9 @@ class Runtime:
         except RobotFault as fault:
             trace.stop = "robot-fault"
             trace.stop_message = f"step {self._step}: {fault}; the run stopped"
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM turned into one by the command (its name the argument)
             trace.stop = "interrupted"
-            trace.stop_message = f"interrupted (Ctrl-C) in step {self._step}"
+            trace.stop_message = f"interrupted ({interrupt.args[0] if interrupt.args else 'Ctrl-C'}) in step {self._step}"
         finally:
             self._halt(trace)
         return trace

@@ -4,19 +4,35 @@ One JSON channel each (with its JSON schema) for the controller's states, the
 actions and their outcomes, the sensors the controller saw, the robot's pose,
 the floorplan (the map file's text, so a replay needs nothing else), whole
 steps, and the run's summary. Log times are the run's clock in nanoseconds:
-virtual seconds under ``simulate``, wall-clock seconds under ``run``. The file
-is written beside its target and moved into place when the run ends, so an
-interrupted run still leaves a complete log and never half a file.
+virtual seconds under ``simulate``, wall-clock seconds under ``run``.
+
+The recording is streamed: each step ends a compressed chunk that goes to the
+file at once, so a run that is killed (even by SIGKILL) leaves every step
+before the one it was in, which ``replay`` shows as a recording cut off.
+
+A recording is read like every other input (``read_user_bytes``: a regular
+file under the size cap), and what its chunks decompress to counts against
+the same cap, checked before anything is decompressed. Records are parsed
+within their stated lengths and every checksum is checked, so a damaged or
+foreign file is an error that says where, never a traceback.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
-from collections.abc import Callable
+import math
+import signal
+import struct
+import types
+import typing
+import zlib
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import BinaryIO, NamedTuple
 
-from semplan.errors import SemplanError, SourceSpan, read_user_file
+from semplan.errors import SemplanError, SourceSpan, max_input_bytes, read_user_bytes, read_user_file
 from semplan.execution.monitor import RunOutcome, Tally, Violation
 from semplan.execution.primitives import Outcome
 from semplan.execution.trace import Reentry, StepRecord, Trace
@@ -61,92 +77,415 @@ CHANNELS: dict[str, dict] = {
     },
 }
 
+#: the signals that would stop a write half-way through a chunk; held back until the chunk is in the file
+_HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
 
 def _ns(seconds: float) -> int:
     return max(0, int(round(seconds * 1e9)))
 
 
 class McapRecorder:
-    """Keeps a run as MCAP as it happens; ``finish`` completes it and hands the bytes to ``deliver``.
+    """Streams a run as MCAP into the file ``open_stream`` opens, one chunk per step.
 
-    The recording is built in memory and written once, through the same
-    output rules as every other file (semplan.cli.outputs: checked before the
-    run, atomic, a device written through, never over an input).
+    The file is opened when the run's first step is recorded (or its end), so
+    a run that never starts (no robot at the endpoint) leaves no file. A write
+    that fails (a full disk) stops the recording, not the run: ``finish``
+    reports it once the robot is stopped, and the file keeps what was written.
     """
 
-    def __init__(self, header: dict, map_path: str, deliver: Callable[[bytes], None]):
+    def __init__(self, header: dict, map_path: str, open_stream: Callable[[], BinaryIO], name: str = "the recording"):
+        self.header = header
+        self.name = name
+        self.open_stream = open_stream
+        self.map_path = str(map_path)
+        self.map_text = read_user_file(map_path, kind="floorplan") if map_path and Path(map_path).is_file() else ""
+        self.stream: BinaryIO | None = None
+        self.writer = None
+        self.channels: dict[str, int] = {}
+        self.sequence = 0
+        self.finished = False
+        self.failure: str | None = None
+        #: the steps that are in the file
+        self.steps_written = 0
+
+    def _start(self) -> None:
         from mcap.writer import Writer
 
-        self.deliver = deliver
-        self.stream = io.BytesIO()
-        self.writer = Writer(self.stream)
+        self.stream = self.open_stream()
+        self.writer = Writer(self.stream, enable_data_crcs=True)
         self.writer.start(profile=PROFILE, library="semplan")
-        self.channels = {}
         for topic, schema in CHANNELS.items():
             schema_id = self.writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
             self.channels[topic] = self.writer.register_channel(topic, "json", schema_id)
-        self.sequence = 0
-        self.finished = False
-        self._write("/semplan/run", 0.0, {"kind": "start", **header})
-        text = read_user_file(map_path, kind="floorplan") if map_path and Path(map_path).is_file() else ""
-        self._write("/semplan/floorplan", 0.0, {"path": str(map_path), "yaml": text})
+        self._write("/semplan/run", 0.0, {"kind": "start", **self.header})
+        self._write("/semplan/floorplan", 0.0, {"path": self.map_path, "yaml": self.map_text})
 
     def _write(self, topic: str, seconds: float, data: dict) -> None:
         self.sequence += 1
         stamp = _ns(seconds)
         self.writer.add_message(self.channels[topic], stamp, json.dumps(data, default=str).encode(), stamp, self.sequence)
 
+    def _recorded(self, write: Callable[[], None], last: bool = False) -> None:
+        """Run ``write`` and put what it wrote into the file as a whole chunk (the whole file when ``last``)."""
+        if self.failure is not None:
+            return
+        held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+        try:
+            if self.writer is None:
+                self._start()
+            write()
+            if last:
+                self.writer.finish()
+            self.writer.flush()
+        except OSError as exc:
+            self.failure = exc.strerror or exc.__class__.__name__
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+
     def step(self, record: StepRecord, state: ControllerState) -> None:
         data = record.to_json()
         index = record.index
-        self._write("/semplan/controller", record.start_time,
-                    {"step": index, "state": state.id, "goal": state.goal, "values": dict(state.values)})
-        self._write("/semplan/sensors", record.start_time, {"step": index, "values": data["sensors"]})
-        for t, (x, y) in zip(record.times, record.path):
-            self._write("/semplan/pose", t, {"step": index, "x": x, "y": y})
-        for outcome in data["outcomes"]:
-            self._write("/semplan/actions", record.end_time, {"step": index, **outcome})
-        self._write("/semplan/steps", record.end_time, data)
+
+        def write() -> None:
+            self._write("/semplan/controller", record.start_time,
+                        {"step": index, "state": state.id, "goal": state.goal, "values": dict(state.values)})
+            self._write("/semplan/sensors", record.start_time, {"step": index, "values": data["sensors"]})
+            for t, (x, y) in zip(record.times, record.path):
+                self._write("/semplan/pose", t, {"step": index, "x": x, "y": y})
+            for outcome in data["outcomes"]:
+                self._write("/semplan/actions", record.end_time, {"step": index, **outcome})
+            self._write("/semplan/steps", record.end_time, data)
+
+        self._recorded(write)
+        self.steps_written += self.failure is None
 
     def finish(self, trace: Trace) -> None:
         summary = trace.to_json()
         summary.pop("steps")
         end = trace.steps[-1].end_time if trace.steps else 0.0
-        self._write("/semplan/run", end, {"kind": "end", **summary})
-        self.writer.finish()
+        self._recorded(lambda: self._write("/semplan/run", end, {"kind": "end", **summary}), last=True)
         self.finished = True
-        self.deliver(self.stream.getvalue())
+        if self.stream is not None:
+            try:
+                self.stream.close()
+            except OSError as exc:
+                self.failure = self.failure or exc.strerror
+        if self.failure is not None:
+            raise SemplanError(f"cannot write {self.name}: {self.failure}; it holds the first {self.steps_written} steps"
+                               f" of the {len(trace.steps)} the run took (semplan replay shows them)")
 
 
-def read_recording(path: str) -> tuple[Trace, str, str]:
-    """The trace, the map's path and the map's text, from a recording alone."""
+class Recording(NamedTuple):
+    """What ``replay`` needs from a recording; ``cut_off`` says why it ends early (None when it is whole)."""
+
+    trace: Trace
+    map_path: str
+    map_text: str
+    cut_off: str | None = None
+
+
+class _Damaged(Exception):
+    """A record that cannot be what an MCAP writer wrote; ``offset`` is where it starts in the file."""
+
+    def __init__(self, offset: int, why: str):
+        super().__init__(why)
+        self.offset = offset
+
+
+class _CutOff(Exception):
+    """The file ends inside the record at ``offset``."""
+
+    def __init__(self, offset: int):
+        self.offset = offset
+
+
+_MAGIC = b"\x89MCAP0\r\n"
+_RECORD_HEAD = struct.Struct("<BQ")
+#: MCAP opcodes (mcap.opcode.Opcode), the ones a replay reads
+_HEADER, _FOOTER, _SCHEMA, _CHANNEL, _MESSAGE, _CHUNK, _DATA_END = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x0F
+
+
+def _records(data: bytes, start: int, base: int) -> Iterator[tuple[int, int, bytes]]:
+    """``(offset, opcode, body)`` of each record in ``data`` from ``start``; ``base`` is ``data``'s place in the file."""
+    offset = start
+    while offset < len(data):
+        if offset + _RECORD_HEAD.size > len(data):
+            raise _CutOff(base + offset)
+        opcode, length = _RECORD_HEAD.unpack_from(data, offset)
+        body_start = offset + _RECORD_HEAD.size
+        if length > len(data) - body_start:
+            raise _CutOff(base + offset)
+        yield base + offset, opcode, data[body_start:body_start + length]
+        offset = body_start + length
+
+
+def _parsed(record_type, body: bytes, offset: int, *extra):
+    """``record_type.read`` (mcap.records) confined to ``body``: whatever it trips on is damage at ``offset``."""
+    from mcap.data_stream import ReadDataStream
     from mcap.exceptions import McapError
-    from mcap.reader import make_reader
 
     try:
-        stream = open(path, "rb")
-    except OSError as exc:
-        raise SemplanError(f"cannot read {path}: {exc.strerror}") from None
-    end, steps, floorplan = None, [], {}
-    with stream:
+        return record_type.read(ReadDataStream(io.BytesIO(body)), *extra)
+    except (McapError, struct.error, ValueError, OverflowError) as exc:
+        raise _Damaged(offset, f"a {record_type.__name__.lower()} record that cannot be read ({exc or 'too short'})") from None
+
+
+def _decompressed(chunk, offset: int, budget: int) -> bytes:
+    """A chunk's records, decompressed without ever holding more than it says it holds (and at most ``budget``)."""
+    declared = chunk.uncompressed_size
+    if declared > budget:
+        raise _Damaged(offset, f"a chunk that decompresses to {declared:,} bytes, beyond the limit of what a recording"
+                               f" may hold ({max_input_bytes() / 2 ** 20:g} MB; raise it with semplan --max-input-mb)")
+    if chunk.compression == "":
+        data = chunk.data
+    elif chunk.compression == "zstd":
+        import zstandard
+
         try:
-            reader = make_reader(stream)
-            header = reader.get_header()
-            if header.profile != PROFILE:
-                raise SemplanError(f"{path}: an MCAP file, but not a semplan run (profile '{header.profile}')")
-            for _schema, channel, message in reader.iter_messages():
-                data = json.loads(message.data)
-                if channel.topic == "/semplan/steps":
-                    steps.append(data)
-                elif channel.topic == "/semplan/run" and data.get("kind") == "end":
-                    end = data
-                elif channel.topic == "/semplan/floorplan":
-                    floorplan = data
-        except (McapError, ValueError, EOFError) as exc:
-            raise SemplanError(f"{path}: not a readable MCAP file ({exc})") from None
-    if end is None:
-        raise SemplanError(f"{path}: the recording has no end of run (was it cut off?)")
-    return trace_from_json({**end, "steps": steps}), floorplan.get("path", ""), floorplan.get("yaml", "")
+            with zstandard.ZstdDecompressor().stream_reader(chunk.data, read_across_frames=True) as reader:
+                data = reader.read(declared + 1)
+        except zstandard.ZstdError as exc:
+            raise _Damaged(offset, f"a chunk whose zstd data is damaged ({exc})") from None
+    elif chunk.compression == "lz4":
+        import lz4.frame
+
+        try:
+            data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=declared + 1)
+        except (RuntimeError, ValueError) as exc:
+            raise _Damaged(offset, f"a chunk whose lz4 data is damaged ({exc})") from None
+    else:
+        raise _Damaged(offset, f"a chunk compressed as {chunk.compression!r}, which MCAP does not define")
+    if len(data) != declared:
+        raise _Damaged(offset, f"a chunk that says it holds {declared:,} bytes but decompresses to"
+                               f" {'more' if len(data) > declared else f'{len(data):,}'}")
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise _Damaged(offset, "a chunk whose checksum does not match its contents")
+    return data
+
+
+class _Messages:
+    """The JSON messages of a semplan recording, record by record, with the checks of the module docstring."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.channels: dict[int, str] = {}
+        self.budget = max_input_bytes()
+        self.start: dict = {}
+        self.end: dict | None = None
+        self.steps: list[dict] = []
+        self.floorplan: dict = {}
+
+    def read(self, raw: bytes) -> None:
+        """Every record of the file; raises _CutOff or _Damaged where the file stops being a whole recording."""
+        from mcap.records import Chunk, DataEnd, Footer, Header
+
+        if not raw.startswith(_MAGIC):
+            if _MAGIC.startswith(raw):
+                raise _CutOff(0)
+            raise SemplanError(f"{self.path}: not an MCAP file (it does not start as one)")
+        seen_header = False
+        for offset, opcode, body in _records(raw, len(_MAGIC), 0):
+            if not seen_header:
+                if opcode != _HEADER:
+                    raise _Damaged(offset, "the first record is not the MCAP header")
+                profile = _parsed(Header, body, offset).profile
+                if profile != PROFILE:
+                    raise SemplanError(f"{self.path}: an MCAP file, but not a semplan run (profile {profile[:80]!r})")
+                seen_header = True
+            elif opcode == _CHUNK:
+                chunk = _parsed(Chunk, body, offset)
+                data = _decompressed(chunk, offset, self.budget)
+                self.budget -= len(data)
+                for inner_offset, inner_opcode, inner_body in self._inside(data, offset):
+                    self._take(inner_opcode, inner_body, inner_offset)
+            elif opcode == _DATA_END:
+                crc = _parsed(DataEnd, body, offset).data_section_crc
+                if crc and crc != zlib.crc32(raw[:offset]):
+                    raise _Damaged(offset, "the checksum of the data does not match it")
+            elif opcode == _FOOTER:
+                footer = _parsed(Footer, body, offset)
+                self._check_summary(raw, offset, footer)
+                end = offset + _RECORD_HEAD.size + len(body)
+                if raw[end:] != _MAGIC:
+                    if _MAGIC.startswith(raw[end:]):
+                        raise _CutOff(end)
+                    raise _Damaged(end, "something follows the footer where the closing magic belongs")
+                return
+            else:
+                self._take(opcode, body, offset)
+        raise _CutOff(len(raw))
+
+    def _inside(self, data: bytes, offset: int) -> Iterator[tuple[int, int, bytes]]:
+        try:
+            yield from _records(data, 0, 0)
+        except _CutOff:
+            raise _Damaged(offset, "a chunk whose records do not fit in it") from None
+
+    @staticmethod
+    def _check_summary(raw: bytes, offset: int, footer) -> None:
+        if not footer.summary_crc:
+            return
+        start = footer.summary_start or offset
+        if not 0 < start <= offset:
+            raise _Damaged(offset, "a footer that points outside the file")
+        fields = struct.pack("<BQQQ", _FOOTER, 20, footer.summary_start, footer.summary_offset_start)
+        if zlib.crc32(fields, zlib.crc32(raw[start:offset])) != footer.summary_crc:
+            raise _Damaged(start, "the checksum of the summary does not match it")
+
+    def _take(self, opcode: int, body: bytes, offset: int) -> None:
+        from mcap.records import Channel, Message
+
+        if opcode == _CHANNEL:
+            channel = _parsed(Channel, body, offset)
+            if channel.topic in CHANNELS and channel.message_encoding != "json":
+                raise _Damaged(offset, f"channel {channel.topic[:80]} holds {channel.message_encoding[:40]!r} messages,"
+                                       " not semplan's JSON")
+            self.channels[channel.id] = channel.topic
+        elif opcode == _MESSAGE:
+            message = _parsed(Message, body, offset, len(body))
+            if message.channel_id not in self.channels:
+                raise _Damaged(offset, f"a message on channel {message.channel_id}, which the recording never declared")
+            topic = self.channels[message.channel_id]
+            if topic in CHANNELS:
+                self._message(topic, message.data, offset)
+
+    def _message(self, topic: str, data: bytes, offset: int) -> None:
+        try:
+            value = json.loads(data)
+        except (ValueError, RecursionError) as exc:
+            raise _Damaged(offset, f"a message on {topic} that is not JSON ({str(exc)[:80]})") from None
+        if not isinstance(value, dict):
+            raise _Damaged(offset, f"a message on {topic} that is not a JSON object")
+        if topic == "/semplan/steps":
+            self.steps.append(value)
+        elif topic == "/semplan/floorplan":
+            self.floorplan = value
+        elif topic == "/semplan/run":
+            if value.get("kind") == "end":
+                self.end = value
+            elif value.get("kind") == "start":
+                self.start = value
+
+
+def read_recording(path: str) -> Recording:
+    """The trace, the map's path and the map's text, from a recording alone; a cut-off recording's steps so far.
+
+    A recording cut off (its run killed, or the file truncated) gives the
+    steps it holds and ``cut_off`` saying where it ends; a damaged or foreign
+    file is a SemplanError that says what is wrong and where.
+    """
+    raw = read_user_bytes(path, kind="recording")
+    messages = _Messages(path)
+    cut_off = None
+    try:
+        messages.read(raw)
+    except _Damaged as damage:
+        raise SemplanError(f"{path}: a damaged recording: at byte {damage.offset:,}, {damage}") from None
+    except _CutOff as cut:
+        if not messages.start and not messages.steps:
+            raise SemplanError(f"{path}: the recording is cut off at byte {cut.offset:,}, before its first step"
+                               " (the run was killed as it started, or the file was truncated)") from None
+        cut_off = (f"the recording is cut off at byte {cut.offset:,}, after {len(messages.steps)} whole steps (the run"
+                   " was killed, its disk was full, or the file was truncated): the end of the run is not in it")
+    if cut_off is None and messages.end is None:
+        raise SemplanError(f"{path}: the recording has no end of run")
+    floorplan = messages.floorplan
+    map_path, map_text = floorplan.get("path", ""), floorplan.get("yaml", "")
+    if not isinstance(map_path, str) or not isinstance(map_text, str):
+        raise SemplanError(f"{path}: the recorded floorplan is not a path and a text")
+    try:
+        if cut_off is not None:
+            trace = _trace_so_far(messages.start, messages.steps, cut_off)
+        else:
+            trace = trace_from_json({**messages.end, "steps": messages.steps})
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+        raise SemplanError(f"{path}: a recording whose run is not what semplan records ({type(exc).__name__}:"
+                           f" {str(exc)[:80]})") from None
+    wrong = _misfit(trace, Trace, "the run")
+    if wrong is None and cut_off is None and trace.outcome is None:
+        wrong = "its end has no verdict on the run"
+    if wrong is not None:
+        raise SemplanError(f"{path}: a recording whose run is not what semplan records: {wrong}")
+    return Recording(trace, map_path, map_text, cut_off)
+
+
+def _misfit(value, hint, where: str) -> str | None:
+    """Where ``value`` (read back from a file) does not have the type its dataclass field declares, or None.
+
+    The trace's own annotations are the schema, so a recording is held to
+    whatever the trace holds today: a number that is a list, or a path point
+    of one coordinate, is stopped here, not in the table or the picture.
+    """
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        misfits = [_misfit(value, option, where) for option in args]
+        return None if None in misfits else misfits[0]
+    if hint is type(None):
+        return None if value is None else f"{where} is {type(value).__name__}, not empty"
+    if hint is float:
+        fits = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        return None if fits else f"{where} is {_shown(value)}, not a finite number"
+    if origin in (list, tuple, dict) or hint in (list, tuple, dict):
+        kind = origin or hint
+        if not isinstance(value, kind):
+            return f"{where} is {type(value).__name__}, not a {kind.__name__}"
+        if not args:
+            return None
+        if kind is dict:
+            items = [(key, args[0], f"{where}: a key") for key in value]
+            items += [(item, args[1], f"{where}[{str(key)[:40]!r}]") for key, item in value.items()]
+        elif kind is tuple and args[-1] is not Ellipsis:
+            if len(value) != len(args):
+                return f"{where} has {len(value)} parts, not {len(args)}"
+            items = [(item, arg, f"{where}[{i}]") for i, (item, arg) in enumerate(zip(value, args))]
+        else:
+            items = [(item, args[0], f"{where}[{i}]") for i, item in enumerate(value)]
+        return next((wrong for item, arg, at in items if (wrong := _misfit(item, arg, at)) is not None), None)
+    if dataclasses.is_dataclass(hint):
+        if not isinstance(value, hint):
+            return f"{where} is {type(value).__name__}, not a {hint.__name__}"
+        hints = typing.get_type_hints(hint)
+        return next((wrong for f in dataclasses.fields(hint)
+                     if (wrong := _misfit(getattr(value, f.name), hints[f.name], f"{where}: {f.name}")) is not None), None)
+    if isinstance(hint, type):
+        return None if isinstance(value, hint) else f"{where} is {_shown(value)}, not {hint.__name__}"
+    return None
+
+
+def drawing_problem(trace: Trace, floorplan) -> str | None:
+    """Why the recorded world cannot be drawn on the recorded floorplan (a name it does not have), or None."""
+    regions = {r.name for r in floorplan.regions}
+    openable = set(floorplan.openables)
+    places = regions | {c.name for c in floorplan.containers} | {"robot"}
+    for when, world in (("start", trace.initial_world), ("end", trace.final_world)):
+        for key, hint in (("pose", tuple[float, float]), ("open", dict[str, bool]), ("objects", dict[str, str]),
+                          ("person", str | None)):
+            value = world.get(key) if key != "pose" else tuple(world.get(key) or ())
+            wrong = _misfit(value, hint, f"the world at the {when}: {key}")
+            if wrong is not None:
+                return wrong
+        if not openable <= set(world["open"]):
+            return f"the world at the {when} does not say whether {sorted(openable - set(world['open']))[0]} is open"
+        named = [*world["objects"].values(), *([world["person"]] if world["person"] else [])]
+        if not set(named) <= places:
+            return f"the world at the {when} names {sorted(set(named) - places)[0][:60]!r}, which the floorplan has not"
+    changes = [(t[1], openable) for t in trace.openings] + [(t[2], places) for t in trace.object_moves]
+    changes += [(t[1], regions) for t in trace.person_moves]
+    unknown = next((name for name, known in changes if name not in known), None)
+    return None if unknown is None else f"a change of the run names {unknown[:60]!r}, which the floorplan has not"
+
+
+def _shown(value) -> str:
+    return repr(value)[:40] if isinstance(value, (int, float, str)) else type(value).__name__
+
+
+def _trace_so_far(start: dict, steps: list[dict], why: str) -> Trace:
+    """The trace of a run whose recording was cut off: its steps, and no verdict (the run's end is not known)."""
+    text = {key: str(start.get(key, "")) for key in ("spec", "map", "scenario", "sync")}
+    return trace_from_json({**text, "seed": 0, "stop": "cut-off", "stop_message": why, "violated": [], "initial_world": {},
+                            "final_world": {}, "openings": [], "object_moves": [], "person_moves": [], "outcome": None,
+                            "steps": steps})
 
 
 def trace_from_json(data: dict) -> Trace:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import sys
 import threading
@@ -24,8 +25,8 @@ from semplan.cli.common import (
 )
 from semplan.errors import SemplanError
 
-#: exit code of a run stopped by Ctrl-C, as a shell reports SIGINT
-EXIT_INTERRUPTED = 130
+#: exit codes of a run stopped by Ctrl-C or SIGTERM, as a shell reports SIGINT and SIGTERM
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 
 
 def zenoh_config_option(what: str):
@@ -99,13 +100,16 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:
-            runtime = Runtime(strategy, robot, max_steps=max_steps, sync=sync, timeouts=timeouts, recorder=recorder,
-                              labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0}, reenter=reenter)
-            trace = runtime.run()
+            with _sigterm_as_interrupt() as terminated:
+                runtime = Runtime(strategy, robot, max_steps=max_steps, sync=sync, timeouts=timeouts, recorder=recorder,
+                                  labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0},
+                                  reenter=reenter)
+                trace = runtime.run()
         finally:
             robot.close()
+        interrupted = EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
         report_trace(trace, as_json, (record_path,), {"vacuity": vacuity},
-                     failure=EXIT_INTERRUPTED if trace.stop == "interrupted" else EXIT_NEGATIVE)
+                     failure=interrupted if trace.stop == "interrupted" else EXIT_NEGATIVE)
 
     @main.group()
     def robot() -> None:
@@ -196,16 +200,21 @@ def register(main: click.Group, check: click.Group) -> None:
     def replay(recording, render_path, animate_path, as_json):
         """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone."""
         from semplan.cli.commands.simulate import _picture, check_picture_names, report_trace
-        from semplan.runtime.record import read_recording
+        from semplan.runtime.record import drawing_problem, read_recording
         from semplan.world.loader import parse_floorplan
 
         check_picture_names(render_path, animate_path)
         outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, (recording,))
-        trace, map_path, map_text = read_recording(recording)
+        trace, map_path, map_text, cut_off = read_recording(recording)
+        if cut_off is not None:
+            _report_cut_off(recording, trace, cut_off, as_json, bool(render_path or animate_path))
         if render_path or animate_path:
             if not map_text or "open" not in trace.final_world:
                 raise SemplanError(f"{recording}: the recording holds no floorplan or world state to draw the run on")
             floorplan = parse_floorplan(map_text, map_path or "<recorded floorplan>")
+            problem = drawing_problem(trace, floorplan)
+            if problem is not None:
+                raise SemplanError(f"{recording}: the run cannot be drawn on its recorded floorplan: {problem}")
             pictures = {}
             if render_path:
                 pictures[render_path] = _picture(render_path, floorplan, trace, None)
@@ -216,3 +225,37 @@ def register(main: click.Group, check: click.Group) -> None:
             outputs.write(pictures)
         report_trace(trace, as_json, (render_path, animate_path))
 
+
+def _report_cut_off(recording: str, trace, cut_off: str, as_json: bool, pictures: bool) -> None:
+    """The steps a cut-off recording holds, and exit 2: the run's end, and so its verdict, is not in it."""
+    from semplan.cli.common import EXIT_INPUT, emit_json
+    from semplan.errors import Diagnostic
+
+    problem = Diagnostic(f"{recording}: {cut_off}" + ("; no picture is drawn from it" if pictures else ""))
+    if as_json:
+        emit_json({"ok": False, "cut_off": cut_off, "trace": trace.to_json(), "diagnostics": [problem.to_json()]})
+    else:
+        from semplan.render.table import trace_table
+
+        console.print(trace_table(trace))
+        err_console.print(problem.render(), markup=False, soft_wrap=True)
+    sys.exit(EXIT_INPUT)
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM (systemd, ``timeout``, a CI cancel) stops a run as Ctrl-C does: the action cancelled, the robot
+    stopped, the recording completed; the list it yields says whether one came."""
+    import signal
+
+    terminated: list[int] = []
+
+    def interrupt(signum, frame):
+        terminated.append(signum)
+        raise KeyboardInterrupt("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield terminated
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -116,7 +116,7 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
     from semplan.runtime.record import McapRecorder
 
     header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
-    return McapRecorder(header, map_path, lambda data: outputs.write({path: data}))
+    return McapRecorder(header, map_path, lambda: outputs.open_stream(path), path)
 
 
 def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None, failure: int = EXIT_NEGATIVE) -> None:
