@@ -104,7 +104,6 @@ class McapRecorder:
         self.writer = None
         self.channels: dict[str, int] = {}
         self.sequence = 0
-        self.finished = False
         self.failure: str | None = None
         #: the steps that are in the file
         self.steps_written = 0
@@ -165,7 +164,6 @@ class McapRecorder:
         summary.pop("steps")
         end = trace.steps[-1].end_time if trace.steps else 0.0
         self._recorded(lambda: self._write("/semplan/run", end, {"kind": "end", **summary}), last=True)
-        self.finished = True
         if self.stream is not None:
             try:
                 self.stream.close()
