@@ -72,3 +72,15 @@ def test_the_lock_is_released_when_the_store_is_closed(tmp_path):
     with ResultStore({"key": "k"}, chunks, str(out), resume=True) as again:
         assert again.done == set()
     assert out.read_text().count("\n") == 1  # the refused store wrote no second header
+
+
+@pytest.mark.parametrize("kind", ["fifo", "too-big"])
+def test_resume_reads_back_only_a_regular_file_under_the_size_cap(tmp_path, monkeypatch, kind):
+    out = tmp_path / "r.jsonl"
+    if kind == "fifo":
+        os.mkfifo(out)  # nobody reads it: appending to it would block once its buffer is full
+    else:
+        out.write_text('{"format": "semplan-campaign-results"}\n' + "x" * 20_000)
+        monkeypatch.setenv("SEMPLAN_MAX_INPUT_MB", "0.01")
+    with pytest.raises(SemplanError, match={"fifo": "not a regular file", "too-big": "larger than the limit"}[kind]):
+        ResultStore({"key": "k"}, plan_chunks(4, 2), str(out), resume=True)
