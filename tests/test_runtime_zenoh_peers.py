@@ -394,3 +394,17 @@ def test_a_lease_granted_to_another_run_or_for_any_length_is_handled(capfd):
             assert link._renewer.is_alive()
             link.close()
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_a_run_reads_nothing_older_than_the_state_its_lease_was_granted_in():
+    endpoint = free_endpoint()
+    with fake_robot(endpoint, lease_status={"seq": 5}) as robot:
+        link = link_to(endpoint, call_timeout=0.5)
+        try:
+            robot.put(f"{PREFIX}/sensors/has_beer", encode("sensor", name="has_beer", value=True, seq=4))  # before a reset
+            with pytest.raises(RobotFault, match="no reading on semplan/robot/sensors/has_beer"):
+                link.read("has_beer")
+            robot.put(f"{PREFIX}/sensors/has_beer", encode("sensor", name="has_beer", value=False, seq=5))
+            assert link.read("has_beer") is False
+        finally:
+            link.close()

@@ -117,6 +117,7 @@ SCHEMAS: dict[str, dict] = {
             "version": _VERSION, "run": _RUN,
             "expires_in": {"type": "number", "description": "seconds of silence after which the robot ends the lease"},
             "reset": {"type": "boolean", "description": "the robot was put back in its initial state for this run"},
+            "seq": {"type": "integer", "description": "readings at least this fresh show the robot as the run finds it"},
         },
     },
     "world_request": _run_only("semplan.world_request", "query payload on <prefix>/world"),

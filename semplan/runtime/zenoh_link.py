@@ -231,6 +231,7 @@ class ZenohLink:
         except RobotFault:
             self._close_session()
             raise
+        self.fresh_seq = lease.get("seq", 0)  # no reading from before a reset of the robot for this run
         # renewed three times a lease, within bounds whatever the robot says its lease is
         period = min(max(lease["expires_in"] / 3, MIN_RENEWAL), MAX_RENEWAL)
         self._renewer = threading.Thread(target=self._renew, args=(period,), daemon=True, name="semplan lease renewal")
@@ -582,7 +583,8 @@ class RobotServer:
             self._held_by(request, key)
             if request["op"] == "release":
                 self.holder = None
-            query.reply(key, encode("lease_status", run=request["run"], expires_in=self.lease, reset=reset))
+            query.reply(key, encode("lease_status", run=request["run"], expires_in=self.lease, reset=reset,
+                                    seq=self.current_seq))
 
     def _reset(self) -> None:
         """The house as it was before the first run: a second run meets the world the first one did."""
