@@ -11,7 +11,7 @@ import click
 from rich.markup import escape
 
 from semplan.cli.commands.diagnose import strict_option
-from semplan.cli.commands.simulate import reenter_option
+from semplan.cli.commands.simulate import goal_order_option, reenter_option
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     OutputFiles,
@@ -49,10 +49,12 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @zenoh_config_option("the robot's session: the user and password it connects as, TLS")
     @reenter_option
+    @goal_order_option
     @strict_option
     @json_option
     @user_errors
-    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, zenoh_config, reenter, strict, as_json):
+    def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, zenoh_config, reenter, goal_order, strict,
+            as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
 
         A robot file is code: each module:function handler is imported and
@@ -101,7 +103,8 @@ def register(main: click.Group, check: click.Group) -> None:
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:
             with _sigterm_as_interrupt() as terminated:
-                runtime = Runtime(strategy, robot, max_steps=max_steps, sync=sync, timeouts=timeouts, recorder=recorder,
+                runtime = Runtime(scheduled_on(strategy, goal_order, floorplan), robot, max_steps=max_steps, sync=sync,
+                                  timeouts=timeouts, recorder=recorder,
                                   labels={"map": map_path or "", "scenario": f"robot {config.name}", "seed": 0},
                                   reenter=reenter)
                 trace = runtime.run()
@@ -110,6 +113,14 @@ def register(main: click.Group, check: click.Group) -> None:
         interrupted = EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
         report_trace(trace, as_json, (record_path,), {"vacuity": vacuity},
                      failure=interrupted if trace.stop == "interrupted" else EXIT_NEGATIVE)
+
+    def scheduled_on(strategy, goal_order: str, floorplan):
+        """The strategy with its goals served as ``goal_order`` says; travel is priced on a roadmap of the robot's map."""
+        from semplan.execution.executor import scheduled
+        from semplan.motion.roadmap import Roadmap
+
+        roadmap = Roadmap.build(floorplan, samples=2000, k=12, seed=0) if floorplan and goal_order == "shortest" else None
+        return scheduled(strategy, goal_order, floorplan, roadmap)
 
     @main.group()
     def robot() -> None:
