@@ -26,8 +26,8 @@ import json
 import sys
 
 from semplan.errors import SemplanError
-from semplan.logic.bitblast import BitField, Encoding, bitblast
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.bitblast import BitField, Encoding, bit_names, bitblast
+from semplan.logic.gr1 import BoolDomain, GR1Spec
 from semplan.logic.slugsin import prefix_formula
 from semplan.synthesis.controller import check_same_variables, machine_header, read_json_document, variable_from_json
 from semplan.synthesis.encoding import _bdd_module, primed
@@ -218,8 +218,10 @@ def _checked_lines(dump: object, names: list[str], source: str) -> list[str]:
     return lines
 
 
-def _header(data: dict, source: str) -> dict:
-    """The fields of a ``.ctrl`` document besides the BDDs, checked."""
+def _header(data: dict, source: str, spec: GR1Spec | None = None) -> dict:
+    """The fields of a ``.ctrl`` document besides the BDDs, each checked: against ``spec`` when given (the spec's
+    digest covers its rules, not this header), against one another, and against the BDDs the file holds, so
+    that no count of a damaged header builds more names than the file has BDDs."""
     if data.get("version") != VERSION:
         raise SemplanError(f"{source}: symbolic controller format version {data.get('version')!r} is not supported "
                            f"(this semplan reads version {VERSION}); synthesize it again with 'semplan synth'")
@@ -231,32 +233,53 @@ def _header(data: dict, source: str) -> dict:
             "inputs": [str(b) for b in bits["inputs"]],
             "outputs": [str(b) for b in bits["outputs"]],
             "groups": {str(k): tuple(str(b) for b in v) for k, v in bits["groups"].items()},
-            "count": int(data["goal_count"]),
-            "assumptions": int(data["assumption_count"]),
-            "constants": {str(k): bool(v) for k, v in data.get("constants", {}).items()},
+            "goals": [_checked(goal, str, "a goal") for goal in data["goals"]],
+            "count": _checked(data["goal_count"], int, "goal_count"),
+            "assumptions": _checked(data["assumption_count"], int, "assumption_count"),
+            "constants": {str(k): _checked(v, bool, f"constant {k}") for k, v in data.get("constants", {}).items()},
             "semantics": str(data.get("semantics", "default")),
         }
+        bdd_roots = data["bdd"]["roots"] if data.get("bdd") is not None else {}
+        held = len(header["constants"]) + len(bdd_roots)
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise _malformed(source, f"{exc.__class__.__name__}: {exc}") from None
-    by_name = {v.name: v for v in variables}
-    try:
-        header["encoding"] = encoding = Encoding(variables, {n: BitField(by_name[n], b) for n, b in header["groups"].items()})
-    except KeyError as exc:
-        raise _malformed(source, f"bit group of unknown variable {exc}") from None
+    if spec is not None:
+        check_same_variables(spec, variables, source)
+    if len({v.name for v in variables}) != len(variables):
+        raise _malformed(source, "a variable is declared twice")
+    widths = {v.name: bit_names(v.name, v.domain) for v in variables if not isinstance(v.domain, BoolDomain)}
+    if header["groups"] != widths:
+        raise _malformed(source, "the bit groups are not those of the variables' domains")
+    encoding = Encoding(variables, {v.name: BitField(v, widths[v.name]) for v in variables if v.name in widths})
     expected = [b for v in variables if v.owner == "env" for b in encoding.bits(v.name)]
     expected_out = [b for v in variables if v.owner == "sys" for b in encoding.bits(v.name)]
     if expected != header["inputs"] or expected_out != header["outputs"]:
         raise _malformed(source, "the input and output bits do not match the variables' bit groups")
+    header["encoding"] = encoding
+    goals = len(spec.sys_liveness) if spec is not None else len(header["goals"])
+    if header["count"] != max(1, goals):  # GR(1) with no goal pursues "GF true"
+        raise _malformed(source, f"goal_count is {header['count']}, but {'the spec' if spec else 'the file'} has "
+                                 f"{goals} goal{'s' * (goals != 1)}")
+    if spec is not None and header["assumptions"] != max(1, len(spec.env_liveness)):
+        raise _malformed(source, f"assumption_count is {header['assumptions']}, but the spec has "
+                                 f"{len(spec.env_liveness)} liveness assumptions")
+    if not 1 <= header["assumptions"] <= held // header["count"]:  # each goal has a BDD per assumption
+        raise _malformed(source, f"assumption_count is {header['assumptions']}: the file holds {held} BDDs")
     return header
+
+
+def _checked(value, kind: type, what: str):
+    """``value`` if it is a ``kind`` (true is no count), else a ValueError naming ``what``."""
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise ValueError(f"{what} is {json.dumps(value)[:40]}, not {'a count' if kind is int else kind.__name__}")
+    return value
 
 
 def load_roots(data: dict, spec: GR1Spec | None, bdd, source: str) -> tuple[dict[str, object], int]:
     """The named BDDs of a ``.ctrl`` document, loaded into ``bdd`` (a fresh manager), and the goal count."""
     from dd import _copy
 
-    header = _header(data, source)
-    if spec is not None:
-        check_same_variables(spec, header["variables"], source)
+    header = _header(data, source, spec)
     count, constants = header["count"], header["constants"]
     names = [n for b in header["inputs"] + header["outputs"] for n in (b, primed(b))]
     wanted = [f"relation/{j}" for j in range(count)] + [f"goal/{k}" for k in range(count)] + list(SINGLE_ROOTS)
@@ -291,11 +314,10 @@ def parse_controller(data: dict, spec: GR1Spec | None = None, source: str = "<co
     """
     from semplan.synthesis.strategy import SymbolicStrategy
 
-    header = _header(data, source)
+    header = _header(data, source, spec)
     if spec is None:
         spec = GR1Spec(variables=header["variables"], name=str(data.get("spec", "")))
     elif require_same_spec:
-        check_same_variables(spec, header["variables"], source)
         if data.get("spec_sha256") != (digest or spec_digest(spec)):
             raise SemplanError(f"{source}: the controller was synthesized for other rules than those of {spec.name or 'the spec'} "
                                "(the spec's digest differs); synthesize it again, or check it with 'semplan check controller'")
