@@ -228,6 +228,7 @@ def test_fault_rates_up_to_the_cap_are_drawn(house):
 @pytest.mark.parametrize("options, message", [
     (("--runs", "1000000000"), "--runs 1000000000 is more than the 200,000 runs of one campaign"),
     (("--runs", "200000", "--chunk", "1"), "--runs 200000 in chunks of 1 is 200,000 chunks; at most 10,000: give --chunk 20"),
+    (("--runs", "2", "--steps", "10000000"), "--steps 10000000 is more than the 10,000 controller steps a campaign's run"),
 ])
 def test_runs_and_chunks_beyond_what_a_campaign_holds_are_refused_before_any_work(house, options, message):
     result = semplan("campaign", "specs/beer.spec", "--faults", "scenarios/faults-household.yaml", *options, cwd=house)
