@@ -233,3 +233,16 @@ def test_fault_rates_up_to_the_cap_are_drawn(house):
 def test_runs_and_chunks_beyond_what_a_campaign_holds_are_refused_before_any_work(house, options, message):
     result = semplan("campaign", "specs/beer.spec", "--faults", "scenarios/faults-household.yaml", *options, cwd=house)
     assert message in _error_of(result)
+
+
+def test_a_results_line_with_a_5000_digit_number_is_a_damaged_file_on_resume(tmp_path):
+    from semplan.campaign.results import ResultStore
+    from semplan.campaign.runner import plan_chunks
+
+    campaign, chunks, path = {"runs": 4, "chunk": 2, "key": "k"}, plan_chunks(4, 2), tmp_path / "r.jsonl"
+    with ResultStore(campaign, chunks, str(path)) as store:
+        for chunk in chunks:
+            store.add(chunk, [{"run": run, "chunk": chunk.id, "duration": 1.5} for run in chunk.runs])
+    _replaced(path, '"duration": 1.5', f'"duration": {HUGE}')
+    with pytest.raises(SemplanError, match=r"r\.jsonl:2: not a run record; the file is damaged"):
+        ResultStore(campaign, chunks, str(path), resume=True)

@@ -95,7 +95,7 @@ class ResultStore:
             offset += len(line)
             try:
                 data = json.loads(line) if line.endswith(b"\n") else None
-            except (json.JSONDecodeError, UnicodeDecodeError):
+            except (ValueError, UnicodeDecodeError):  # ValueError: also a number over Python's 4,300 digits
                 data = None
             if line_no == 1:
                 self._check_header(data)
