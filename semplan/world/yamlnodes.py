@@ -12,6 +12,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+from collections import Counter
 from collections.abc import Iterator
 
 import yaml
@@ -56,19 +57,21 @@ def _children(node: Node) -> list[Node]:
 
 
 class _Shape:
-    """The height and written-out size of every distinct node of a composed tree, each node visited once.
+    """The height and written-out size of every collection of a composed tree, each collection visited once.
 
     An alias is the very node its anchor names, so a walk that follows every
     reference re-walks each alias (exponential in nested aliases); this one
-    visits each node once and adds up the sizes. ``visits`` counts the nodes
-    it looked at, so tests can bound the work without a timer.
+    expands each collection once and adds up the sizes. ``visits`` counts the
+    nodes it looked at, so tests can bound the work without a timer.
     """
 
     def __init__(self, root: Node):
+        #: of collections only (a scalar's height is 0 and its size 1, and one written twice is cheap)
         self.height: dict[int, int] = {}
         self.size: dict[int, int] = {}
-        self.references: dict[int, int] = {}
         self.nodes: dict[int, Node] = {}
+        #: the values written out: each collection once, each scalar where a collection holds it
+        self.written = 0
         self.recursive: Node | None = None
         self.visits = 0
         self._measure(root)
@@ -76,45 +79,51 @@ class _Shape:
     def _measure(self, root: Node) -> None:
         """Post-order, iterative (the readers recurse, so this must not); a node still open when reached again is its own ancestor."""
         open_nodes: set[int] = set()
-        stack: list[tuple[Node, bool]] = [(root, False)]
+        stack: list[tuple[Node, list[Node] | None]] = [(root, None)]
         while stack:
-            node, closing = stack.pop()
+            node, children = stack.pop()
             key = id(node)
-            children = _children(node)
-            if closing:
+            if children is not None:  # every child is measured
                 open_nodes.discard(key)
-                self.height[key] = 1 + max((self.height[id(c)] for c in children), default=0)
-                self.size[key] = 1 + sum(self.size[id(c)] for c in children)
+                self.height[key] = 1 + max(map(self.height_of, children), default=0)
+                self.size[key] = 1 + sum(map(self.size_of, children))
                 continue
             self.visits += 1
+            if isinstance(node, ScalarNode):
+                self.written += 1
+                continue
             if key in open_nodes:
                 self.recursive = node
                 return
             if key in self.nodes:
                 continue
             self.nodes[key] = node
-            if isinstance(node, ScalarNode):
-                self.height[key], self.size[key] = 0, 1
-                continue
+            self.written += 1
+            children = _children(node)
             open_nodes.add(key)
-            stack.append((node, True))
-            for child in children:
-                self.references[id(child)] = self.references.get(id(child), 0) + 1
-                stack.append((child, False))
+            stack.append((node, children))
+            stack.extend((child, None) for child in children)
+
+    def height_of(self, node: Node) -> int:
+        return self.height.get(id(node), 0)
+
+    def size_of(self, node: Node) -> int:
+        return self.size.get(id(node), 1)
 
     def too_deep(self, root: Node) -> Node | None:
         """A collection at depth :data:`MAX_DEPTH` that holds another one, or None."""
-        if self.height[id(root)] <= MAX_DEPTH:
+        if self.height_of(root) <= MAX_DEPTH:
             return None
         node = root
         for _ in range(MAX_DEPTH - 1):
-            node = max(_children(node), key=lambda child: self.height[id(child)])
+            node = max(_children(node), key=self.height_of)
         return node
 
     def most_repeated(self) -> Node:
         """The value that aliases repeat that is the largest written out (where the bomb's top anchor is)."""
-        shared = [key for key, count in self.references.items() if count > 1]
-        return self.nodes[max(shared, key=lambda key: self.size[key])]
+        references = Counter(id(child) for node in self.nodes.values() for child in _children(node) if id(child) in self.nodes)
+        shared = [self.nodes[key] for key, count in references.items() if count > 1]
+        return max(shared, key=self.size_of)
 
 
 def _check_shape(src: "YamlSource", root: Node) -> None:
@@ -125,7 +134,7 @@ def _check_shape(src: "YamlSource", root: Node) -> None:
     deep = shape.too_deep(root)
     if deep is not None:
         raise src.error(deep, f"invalid YAML: nested more than {MAX_DEPTH} levels deep")
-    written, expanded = len(shape.nodes), shape.size[id(root)]
+    written, expanded = shape.written, shape.size_of(root)
     if expanded - written > max(MAX_REPEATED_VALUES, written):
         raise src.error(shape.most_repeated(),
                         f"invalid YAML: its aliases repeat values until the document holds {expanded:,} values, "
