@@ -12,6 +12,8 @@ from pathlib import Path
 import pytest
 
 from semplan.execution import load_scenario, simulate
+from semplan.logic.expr import Var
+from semplan.logic.gr1 import Clause, GR1Spec, Variable
 from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.explicit import extract_explicit
@@ -75,3 +77,23 @@ def test_waiting_is_on_a_named_assumption_only_where_no_move_makes_progress(clea
     assert assumption is not None and "person_in_living_room" in spec.env_liveness[assumption].text
     # once the person has gone, cleaning the living room is progress, not a wait
     assert strategy.waiting_on(state, {**inputs, "person_in_living_room": False}) is None
+
+
+def test_a_state_the_attractor_holds_by_breaking_the_environments_rule_breaks_it():
+    """The environment's safety may read the robot's next outputs (slugs allows it): ``cpre`` then counts a move
+    that breaks that rule as winning, so every state is in the goal's attractor. The strategy must take such a
+    move where it is the only one, not a later layer's move that stands still: here it kept the rule and never
+    met its one goal, a losing play of a winning strategy."""
+    spec = GR1Spec(variables=(Variable("a", "env"), Variable("d", "sys"), Variable("f", "sys")), name="next-outputs",
+                   env_init=(), sys_init=(), env_safety=(Clause(Var("f", True), None, "assume next f"),), sys_safety=(),
+                   env_liveness=(), sys_liveness=(Clause(Var("d", False), None, "infinitely often d"),))
+    result = synthesize(spec, counterstrategy=False)
+    assert result.realizable
+    strategy, state = result.strategy, result.strategy.initial({"a": False})
+    won = False
+    for _ in range(6):
+        following = strategy.successor(state, {"a": False})
+        assert following is not None
+        won |= bool(state.values["d"]) or not following.values["f"]  # goal met, or the environment's rule broken
+        state = following
+    assert won

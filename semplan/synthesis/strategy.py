@@ -161,27 +161,35 @@ class SymbolicStrategy:
         docstring; the system's safety is conjoined once, at the end
         (``sys_trans`` distributes over the union of the layers), and which
         (state, input) a layer covers is one ``and_exists``, so no layer's
-        moves are built as a BDD of their own.
+        moves are built as a BDD of their own. When the environment's safety
+        reads next outputs, ``cpre`` also counts a move that breaks it, so a
+        state may sit in a layer by such a move alone; its uncovered pairs take
+        that move at the layer of its measure (``forced``), not a later
+        layer's move that stays put.
         """
         game, bdd = self.game, self.bdd
-        targets: list[tuple[object, int | None]] = [(game.sys_live[j] & self.win_next, None)]
-        targets += [(game.prime(a), None) for a in attractor[1:]]
+        breaks = bool(bdd.support(game.env_trans) & set(game.outputs_next))
+        # (target, the assumption a move into it waits on, the states whose measure this layer is)
+        own = attractor[1:] + [bdd.false]
+        targets: list[tuple[object, int | None, object]] = [(game.sys_live[j] & self.win_next, None, own[0])]
+        targets += [(game.prime(a), None, own[k + 1]) for k, a in enumerate(attractor[1:])]
         for r, xs in enumerate(layers.x):
-            targets.append((game.prime(layers.y[r]), None))
-            targets += [(game.prime(x) & ~game.env_live[i], i) for i, x in enumerate(xs)]
-        chosen = bdd.false
-        covered = bdd.false
+            targets.append((game.prime(layers.y[r]), None, bdd.false))
+            targets += [(game.prime(x) & ~game.env_live[i], i, x) for i, x in enumerate(xs)]
+        chosen = covered = forced = bdd.false
         waits = [bdd.false] * len(game.env_live)
-        for target, assumption in targets:
+        for target, assumption, states in targets:
             chosen |= target & ~covered
             newly = and_exists(game.sys_trans, target, game.outputs_next) & ~covered
             if assumption is not None:
                 waits[assumption] |= newly
             covered |= newly
+            if breaks:
+                forced |= states & ~covered
+                covered |= forced
         relation = game.sys_trans & chosen
-        if bdd.support(game.env_trans) & set(game.outputs_next):
-            # last resort, as cpre counts it: an answer that breaks the environment's rule on next outputs
-            relation |= ~game.env_trans & ~covered
+        if breaks:
+            relation |= ~game.env_trans & (forced | ~covered)
         return relation, waits
 
     def _moving_on(self, relations: list, waits: list) -> tuple[list, list]:
