@@ -28,6 +28,7 @@ import math
 import random
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from rich.console import Console
@@ -75,9 +76,9 @@ class Task:
         self.floorplan = load_floorplan(self.spec.metadata["map"])
         self.roadmap = Roadmap.build(self.floorplan, samples=1500, k=12, seed=0)
 
-    def run(self, strategy):
+    def run(self, strategy, steps: int = STEPS):
         self.strategy.forget_states()
-        return simulate(strategy, self.floorplan, self.roadmap, max_steps=STEPS, goal_order="counter")
+        return simulate(strategy, self.floorplan, self.roadmap, max_steps=steps, goal_order="counter")
 
     def with_order(self, goal_order: str):
         if goal_order == "counter":
@@ -110,17 +111,19 @@ def measure(task: Task) -> dict:
         row[goal_order] = (cycle_metres(trace, strategy, 1), cycle_metres(trace, strategy, 2))
         if goal_order == "shortest":
             first_cycle = strategy.served[:count]
+            # an order of service whose cycles take this many steps is far from the least
+            steps = min(STEPS, 3 * strategy.round_ends[1]) if len(strategy.round_ends) > 1 else STEPS
     if count > MAX_GOALS:
         row["optimum"] = (None, None)
         return row
     best1 = best2 = math.inf
     for order in itertools.permutations(range(count)):
         fixed = task.fixed(list(order))
-        one = cycle_metres(task.run(fixed), fixed, 1)
+        one = cycle_metres(task.run(fixed, steps), fixed, 1)
         if one is not None:
             best1 = min(best1, one)
         fixed = task.fixed(first_cycle + list(order))
-        two = cycle_metres(task.run(fixed), fixed, 2)
+        two = cycle_metres(task.run(fixed, steps), fixed, 2)
         if two is not None:
             best2 = min(best2, two)
     row["optimum"] = (best1, best2)
@@ -187,8 +190,10 @@ def main() -> None:
         if not args.quick:
             tasks += building_tasks(folder, args.seed)
         for name, spec in tasks:
+            started = time.process_time()
             with console.status(f"{name} ..."):
                 row = measure(Task(name, spec))
+            console.print(f"{name}: {time.process_time() - started:.0f} s of CPU")
             best = row["optimum"]
             cells = [name, str(row["goals"]),
                      " / ".join("-" if b is None or not math.isfinite(b) else f"{b:.1f}" for b in best)]

@@ -98,16 +98,28 @@ def fair_inputs(strategy, state, rng: random.Random):
     return strategy.encoding.decode({k[:-1]: v for k, v in rng.choice(options).items()})
 
 
+class NamesTravel:
+    """A travel model for tests: a move costs the length of the target's name; the pose is the region."""
+
+    pose = None
+
+    def start(self):
+        return (0.0, 0.0)
+
+    def step(self, pose, before, after):
+        if before.get("location") == after.get("location"):
+            return 0.0, pose
+        return 1.0 + len(str(after.get("location"))), pose
+
+
 @pytest.mark.parametrize("spec_name", ["patrol-busy.spec", "guard.spec", "clean.spec", "office-delivery.spec"])
 @pytest.mark.parametrize("metric", [False, True])
 def test_every_goal_is_still_served_over_and_over(spec_name, metric):
     """Under a random environment that keeps its assumptions, the scheduled strategy meets every goal again and again."""
     spec = compile_file(str(ROOT / "specs" / spec_name))
     strategy = synthesize(spec, counterstrategy=False).strategy
-    cost = (lambda a, b: 0.0 if a.get("location") == b.get("location") else 1.0 + len(str(b.get("location")))) \
-        if metric else None
     rng = random.Random(7)
-    scheduler = GoalScheduler(strategy, cost)
+    scheduler = GoalScheduler(strategy, NamesTravel() if metric else None)
     bdd, game = strategy.bdd, strategy.game
     start = bdd.pick(bdd.exist(set(game.outputs), strategy.initial_states), care_vars=set(game.inputs))
     state = scheduler.initial(strategy.encoding.decode(start))

@@ -103,15 +103,10 @@ def move_to(ctx: ActionContext, region: str | None) -> Outcome:
     if world.region == region:
         return Outcome(True, words, "already there", no_effect=True)
     allowed = ctx.allowed | {region} | ({world.region} if world.region else set())
-    planner = ctx.planner.within(allowed)
-    routes = [
-        route
-        for goal in ctx.geometry.arrival_points(world.region, region, world.pose)
-        if (route := planner.plan(world.pose, goal, world.closed_doors)) is not None
-    ]
-    if not routes:
+    route = ctx.geometry.way_in(ctx.planner.within(allowed), world.pose, world.region, region, world.closed_doors)
+    if route is None:
         return Outcome(False, words, _no_way(ctx, region, allowed))
-    result = ctx.follow(min(routes, key=lambda r: r.length), target=region)
+    result = ctx.follow(route, target=region)
     if result.blocked_by:
         return Outcome(False, words, f"{result.blocked_by} closed in the way", blocked_by=result.blocked_by)
     if result.interrupted_in:

@@ -1,20 +1,24 @@
-"""What a step costs on the floorplan, for choosing which goal to serve next (semplan.synthesis.scheduler).
+"""What the robot's steps cost on the floorplan, for choosing which goal to serve next (semplan.synthesis.scheduler).
 
-The look-ahead of the goal scheduler plays the controller's moves out over
-regions; a step is priced by the roadmap: the length of the shortest path
-between the places the robot stands in the two regions (a free point of each
-region's arrival space, where moves aim), plus a little for the step itself,
-so that of two equally long ways the one with fewer steps is taken.
+The goal scheduler plays the controller's moves out ahead; each move from one
+region into the next is priced as the ``move`` primitive would drive it: the
+shortest roadmap path from where the robot stands to the arrival points of the
+target region, inside the two regions, every door open (the look-ahead's world
+opens what the robot opens), ending where that path ends. A step costs a
+little besides, so that of two equally long ways the one with fewer steps is
+taken.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 from semplan.execution.context import PASS_CLEARANCE, Planner
 from semplan.logic.expr import Value
 from semplan.motion.regions import MoveGeometry
 from semplan.world.model import Floorplan
+
+Pose = tuple[float, float]
 
 #: metres one controller step costs besides its travel (ties between equally long ways go to fewer steps)
 STEP_METRES = 0.01
@@ -23,31 +27,34 @@ NO_PATH_METRES = 1e6
 
 
 class TravelCost:
-    """Metres of travel for a step from one controller state to the next (their ``location`` values)."""
+    """The scheduler's travel model: where the robot is now, and what a step from one state to the next costs."""
 
     def __init__(self, floorplan: Floorplan, planner: Planner, location: str):
         self.planner = planner
         self.location = location
+        #: the robot's pose now: the runtime's robot, told when a run begins (``GoalScheduler.attach``)
+        self.pose: Callable[[], Pose] | None = None
         self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
-        self._anchors: dict[str, tuple[float, float]] = {}
-        self._metres: dict[tuple[str, str], float] = {}
+        self._moves: dict[tuple, tuple[float, Pose]] = {}
 
-    def __call__(self, before: Mapping[str, Value], after: Mapping[str, Value]) -> float:
+    def start(self) -> Pose:
+        if self.pose is None:
+            raise RuntimeError("TravelCost.start before a run gave it the robot's pose (GoalScheduler.attach)")
+        x, y = self.pose()
+        return (round(float(x), 3), round(float(y), 3))
+
+    def step(self, pose: Pose, before: Mapping[str, Value], after: Mapping[str, Value]) -> tuple[float, Pose]:
+        """Metres and the pose after the step from ``before`` to ``after`` (their ``location`` values), from ``pose``."""
         a, b = before.get(self.location), after.get(self.location)
         if a == b or a is None or b is None:
-            return STEP_METRES
-        return STEP_METRES + self.between(str(a), str(b))
-
-    def between(self, a: str, b: str) -> float:
-        """The roadmap's shortest path between the anchors of regions ``a`` and ``b``, doors all open."""
-        key = (a, b) if a <= b else (b, a)
-        if key not in self._metres:
-            route = self.planner.plan(self.anchor(a), self.anchor(b))
-            self._metres[key] = NO_PATH_METRES if route is None else route.length
-        return self._metres[key]
-
-    def anchor(self, region: str) -> tuple[float, float]:
-        if region not in self._anchors:
-            point = self.geometry.arrival_space(region).representative_point()
-            self._anchors[region] = (float(point.x), float(point.y))
-        return self._anchors[region]
+            return STEP_METRES, pose
+        key = (pose, a, b)
+        if key not in self._moves:
+            cut = self.planner.within({str(a), str(b)})
+            route = self.geometry.way_in(cut, pose, str(a), str(b))
+            if route is None:
+                self._moves[key] = (NO_PATH_METRES, pose)
+            else:
+                x, y = route.points[-1]
+                self._moves[key] = (STEP_METRES + route.length, (round(float(x), 3), round(float(y), 3)))
+        return self._moves[key]

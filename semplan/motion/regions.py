@@ -116,6 +116,17 @@ class MoveGeometry:
                 found.append(xy)
         return found
 
+    def way_in(self, planner, start: Coordinate, origin: str | None, target: str,
+               closed_doors: frozenset[str] = frozenset()):
+        """The shortest of the planner's paths from ``start`` to the arrival points of ``target`` (one per way in), or None.
+
+        ``planner`` is the roadmap already cut down to the regions the move may
+        use (:meth:`semplan.motion.roadmap.Roadmap.within`).
+        """
+        routes = [route for goal in self.arrival_points(origin, target, start)
+                  if (route := planner.plan(start, goal, closed_doors)) is not None]
+        return min(routes, key=lambda r: r.length) if routes else None
+
     def arrival_space(self, target: str) -> BaseGeometry:
         """Where a robot that has arrived in ``target`` may stand, relaxed step by step when a region is tight."""
         if target not in self._arrival:

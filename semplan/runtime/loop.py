@@ -89,6 +89,9 @@ class Runtime:
         self.strategy = strategy
         self.spec = strategy.spec
         self.robot = robot
+        attach = getattr(strategy, "attach", None)
+        if attach is not None:  # a strategy that looks ahead from where the robot stands (the goal scheduler)
+            attach(robot)
         self.max_steps = max_steps
         self.policy = SYNC_POLICIES[sync]
         #: verb -> seconds of the run's clock; "action" is the default for every verb

@@ -27,7 +27,8 @@ often: the play is winning whenever the counter strategy's is
 Which pending goal comes first is decided by a cost: the strategy's own moves
 are played out ahead (the world cooperating: doors open when opened, a grab
 succeeds, see ``SymbolicStrategy.expected_inputs``), their steps priced by
-``cost`` (the runtime gives metres on the roadmap), and the order of all
+``travel`` (the runtime's: metres on the roadmap from where the robot stands),
+and the order of all
 pending goals with the least total cost is taken, exactly up to
 ``EXACT_ORDER_GOALS`` pending goals and nearest-first beyond. Without a cost
 the order is the listing order from the last goal served, as the counter's.
@@ -35,8 +36,9 @@ the order is the listing order from the last goal served, as the counter's.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Protocol
 
 from semplan.logic.expr import Value
 from semplan.synthesis.controller import ControllerState
@@ -46,8 +48,14 @@ EXACT_ORDER_GOALS = 8
 #: a look-ahead gives up after this many steps (the goal counts as unreachable in the look-ahead)
 PLAYOUT_STEPS = 200
 
-#: the price of one step from one state to the next (the runtime's travel model)
-StepCost = Callable[[Mapping[str, Value], Mapping[str, Value]], float]
+class Travel(Protocol):
+    """The runtime's travel model (semplan.execution.travel.TravelCost): the robot's pose now, and what a step costs."""
+
+    pose: object
+
+    def start(self) -> tuple[float, float]: ...
+
+    def step(self, pose, before: Mapping[str, Value], after: Mapping[str, Value]) -> tuple[float, tuple[float, float]]: ...
 
 
 @dataclass(frozen=True)
@@ -58,6 +66,8 @@ class Leg:
     end: ControllerState
     inputs: Mapping[str, Value]
     met: frozenset[int]
+    #: where the robot stands at ``end``
+    pose: tuple[float, float]
 
 
 def freeze(values: Mapping[str, Value]) -> tuple:
@@ -71,12 +81,12 @@ class GoalScheduler:
     ``waiting_on`` and ``expected_inputs`` (the symbolic strategy does).
     """
 
-    def __init__(self, strategy, cost: StepCost | None = None, order: list[int] | None = None):
+    def __init__(self, strategy, travel: Travel | None = None, order: list[int] | None = None):
         self.strategy = strategy
         #: a fixed order of service (goals in turn, cycling), instead of the cheapest: for measuring the cheapest against
         self.order = order
         self.spec = strategy.spec
-        self.cost = cost
+        self.travel = travel
         self.count = len(strategy.goals)
         self.pending: set[int] = set(range(self.count))
         #: goals switched away from (waiting) since a goal was last met
@@ -100,6 +110,11 @@ class GoalScheduler:
         self.served: list[int] = []
 
     # -- the Strategy protocol ---------------------------------------------------
+
+    def attach(self, robot) -> None:
+        """The run's robot, whose pose the travel model starts its look-aheads from (the runtime calls this)."""
+        if self.travel is not None:
+            self.travel.pose = robot.pose
 
     def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
         state = self.strategy.initial(inputs)
@@ -206,25 +221,27 @@ class GoalScheduler:
         round, so the strategy's own moves follow after finitely many.
         """
         location = self.location
-        if self.cost is None or location is None or len(self.repositioned) >= len(location.domain.values):
+        if self.travel is None or location is None or len(self.repositioned) >= len(location.domain.values):
             return following
-        strategy, goal = self.strategy, state.goal
+        strategy, goal, pose = self.strategy, state.goal, self.travel.start()
 
-        def left(candidate: ControllerState) -> float:
+        def way(candidate: ControllerState) -> tuple[float, float]:
+            """Metres of the step to ``candidate``, and what the look-ahead has left to drive from there."""
+            price, there = self.travel.step(pose, state.values, candidate.values)
             ahead = strategy.expected_inputs(candidate, inputs)
-            leg = None if ahead is None else self._leg(candidate, ahead, goal)
-            return float("inf") if leg is None else leg.cost
+            leg = None if ahead is None else self._leg(candidate, ahead, goal, there)
+            return price, float("inf") if leg is None else leg.cost
 
-        best, best_left = following, left(following)
-        budget = self.cost(state.values, following.values) + best_left + 1e-6
+        step, best_left = way(following)
+        best, budget = following, step + best_left + 1e-6
         for region in location.domain.values:
             if region in (following.values[location.name], state.values[location.name]) or region in self.repositioned:
                 continue
             candidate = strategy.retarget(ControllerState(-1, {**following.values, location.name: region}, goal), goal)
             if not strategy.safe_move(state, candidate):
                 continue
-            remaining = left(candidate)
-            if remaining < best_left - 1e-6 and self.cost(state.values, candidate.values) + remaining <= budget:
+            step, remaining = way(candidate)
+            if remaining < best_left - 1e-6 and step + remaining <= budget:
                 best, best_left = candidate, remaining
         if best is not following:
             self.repositioned.add(best.values[location.name])
@@ -239,56 +256,63 @@ class GoalScheduler:
         if self.order is not None:
             done = len(self.served)
             return next((k for k in self.order[done:] + self.order if k in choices), choices[0])
-        if self.cost is None or len(choices) == 1:
+        if self.travel is None or len(choices) == 1:
             return min(choices, key=lambda k: (k - state.goal) % self.count)
+        pose = self.travel.start()
         if len(self.pending) <= EXACT_ORDER_GOALS:
             best, memo = None, {}
             for goal in choices:
-                leg = self._leg(state, inputs, goal)
+                leg = self._leg(state, inputs, goal, pose)
                 if leg is None:
                     continue
-                total = leg.cost + self._rest(leg.end, leg.inputs, frozenset(self.pending) - leg.met - {goal}, memo)
-                if best is None or total < best[0]:
-                    best = (total, goal)
+                rest = self._rest(leg.end, leg.inputs, frozenset(self.pending) - leg.met - {goal}, leg.pose, memo)
+                if best is None or leg.cost + rest < best[0]:
+                    best = (leg.cost + rest, goal)
             if best is not None:
                 return best[1]
         return self._by_cost(state, inputs, choices)[0]
 
-    def _rest(self, state: ControllerState, inputs, remaining: frozenset[int], memo: dict) -> float:
+    def _rest(self, state: ControllerState, inputs, remaining: frozenset[int], pose, memo: dict) -> float:
         """The least cost of serving every goal of ``remaining`` from ``state`` (Held and Karp over end states)."""
         if not remaining:
             return 0.0
-        key = (freeze(state.values), remaining)
+        key = (freeze(state.values), remaining, pose)
         if key not in memo:
             best = float("inf")
             for goal in remaining:
-                leg = self._leg(state, inputs, goal)
+                leg = self._leg(state, inputs, goal, pose)
                 if leg is not None and leg.cost < best:
-                    best = min(best, leg.cost + self._rest(leg.end, leg.inputs, remaining - leg.met - {goal}, memo))
+                    rest = self._rest(leg.end, leg.inputs, remaining - leg.met - {goal}, leg.pose, memo)
+                    best = min(best, leg.cost + rest)
             memo[key] = best
         return memo[key]
 
     def _by_cost(self, state: ControllerState, inputs, goals) -> list[int]:
         """``goals`` ordered by the cost of reaching each from ``state`` (unreachable ones last, in listing order)."""
+        if self.travel is None:
+            return sorted(goals, key=lambda k: (k - state.goal) % self.count)
+        pose = self.travel.start()
+
         def price(goal: int) -> float:
-            leg = self._leg(state, inputs, goal)
+            leg = self._leg(state, inputs, goal, pose)
             return float("inf") if leg is None else leg.cost
 
-        return sorted(goals, key=lambda k: (price(k) if self.cost is not None else 0.0, (k - state.goal) % self.count))
+        return sorted(goals, key=lambda k: (price(k), (k - state.goal) % self.count))
 
-    def _leg(self, state: ControllerState, inputs, goal: int) -> Leg | None:
-        """Play the strategy ahead from ``state`` pursuing ``goal`` until a step meets it (memoized)."""
-        key = (freeze(state.values), freeze(inputs), goal)
+    def _leg(self, state: ControllerState, inputs, goal: int, pose) -> Leg | None:
+        """Play the strategy ahead from ``state`` (the robot at ``pose``) pursuing ``goal`` until a step meets it (memoized)."""
+        key = (freeze(state.values), freeze(inputs), goal, pose)
         if key in self._legs:
             return self._legs[key]
-        strategy, cost = self.strategy, self.cost or (lambda a, b: 0.0)
+        strategy = self.strategy
         here, seen, total, met = strategy.retarget(state, goal), inputs, 0.0, frozenset()
         leg = None
         for _ in range(PLAYOUT_STEPS):
             following = strategy.successor(here, seen)
             if following is None:
                 break
-            total += cost(here.values, following.values)
+            price, pose = self.travel.step(pose, here.values, following.values)
+            total += price
             step_met = strategy.goals_met(here, following)
             met |= step_met
             here = strategy.retarget(following, goal)
@@ -296,7 +320,7 @@ class GoalScheduler:
             if seen is None:
                 break
             if goal in step_met:
-                leg = Leg(total, here, seen, met)
+                leg = Leg(total, here, seen, met, pose)
                 break
         self._legs[key] = leg
         return leg
