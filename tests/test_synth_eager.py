@@ -14,23 +14,18 @@ import pytest
 from semplan.execution import load_scenario, simulate
 from semplan.logic.expr import Var
 from semplan.logic.gr1 import Clause, GR1Spec, Variable
-from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.explicit import extract_explicit
 from semplan.synthesis.solver import synthesize
 from semplan.synthesis.verifier import verify
-from semplan.world.loader import load_floorplan
+from solved_tasks import solved_task
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def clean():
-    spec = compile_file(str(ROOT / "specs" / "clean.spec"))
-    result = synthesize(spec, counterstrategy=False)
-    assert result.realizable
-    floorplan = load_floorplan(spec.metadata["map"])
-    return spec, result.strategy, floorplan, Roadmap.build(floorplan, samples=800, k=12, seed=0)
+    return solved_task(ROOT / "specs" / "clean.spec")
 
 
 def cleaned(trace) -> list[tuple[int, str]]:

@@ -14,25 +14,16 @@ from pathlib import Path
 import pytest
 
 from semplan.execution import load_scenario, simulate
-from semplan.motion.roadmap import Roadmap
 from semplan.spec import compile_file
 from semplan.synthesis.scheduler import GoalScheduler
 from semplan.synthesis.solver import synthesize
-from semplan.world.loader import load_floorplan
+from solved_tasks import solved_task
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def prepared(name: str):
-    return prepared_at(ROOT / "specs" / name)
-
-
-def prepared_at(path: Path):
-    spec = compile_file(str(path))
-    result = synthesize(spec, counterstrategy=False)
-    assert result.realizable
-    floorplan = load_floorplan(spec.metadata["map"])
-    return spec, result.strategy, floorplan, Roadmap.build(floorplan, samples=800, k=12, seed=0)
+    return solved_task(ROOT / "specs" / name)
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +142,7 @@ def test_while_only_waiting_is_left_the_robot_waits_where_the_goal_is(tmp_path):
     the robot drives to the kitchen while it waits, not after."""
     (tmp_path / "ready.spec").write_text(READY_SPEC.format(map=ROOT / "maps" / "flat.yaml"))
     (tmp_path / "ready.yaml").write_text(READY_SCENARIO)
-    setup = prepared_at(tmp_path / "ready.spec")
+    setup = solved_task(tmp_path / "ready.spec")
     trace = run(setup, str(tmp_path / "ready.yaml"), 14)
     assert [s.location for s in trace.steps[1:12]] == ["kitchen"] * 11, [s.words for s in trace.steps]
     assert all(s.waiting_for is not None for s in trace.steps[1:12])
