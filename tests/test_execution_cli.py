@@ -28,7 +28,7 @@ def test_json_trace_and_pictures(tmp_path):
     assert data["ok"] is True and data["trace"]["format"] == "semplan-trace"
     assert data["trace"]["final_world"]["region"] == "bedroom"
     assert svg.read_text().startswith("<svg") and 'id="roadmap"' in svg.read_text()
-    assert "animateMotion" in html.read_text()
+    assert 'id="scrubber"' in html.read_text()
 
 
 def test_png_picture(tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -62,18 +63,20 @@ def test_step_colours_run_blue_to_red():
 
 
 def test_animation_page(house, trace):
+    """The page carries the run as data its script draws from (tests/test_animation_page.py drives it in a browser)."""
     page = render_animation_html(house, trace)
     svg = page[page.index("<svg"): page.index("</svg>") + len("</svg>")]
     root = ET.fromstring(svg)
-    motion = next(root.iter(SVG + "animateMotion"))
-    key_times = [float(k) for k in motion.get("keyTimes").split(";")]
-    key_points = [float(k) for k in motion.get("keyPoints").split(";")]
-    assert key_times[0] == 0.0 and key_times[-1] == 1.0 and key_times == sorted(key_times)
-    assert key_points == sorted(key_points) and len(key_points) == len(key_times)
-    # bedroom_door: opened, closed by the person, opened again
-    sets = [s.get("to") for s in root.iter(SVG + "set") if s.get("attributeName") == "stroke"]
-    assert sets.count(OPEN_COLOUR) == 3 and sets.count(CLOSED_COLOUR) == 1  # fridge_door opens once too
-    assert "<table>" in page and "go to kitchen" in page
+    opening = '<script type="application/json" id="run">'
+    run = json.loads(page[page.index(opening) + len(opening): page.index("</script>")])
+    times = [t for t, _, _ in run["track"]]
+    assert times[0] == 0.0 and times == sorted(times) and times[-1] == run["total"]
+    # bedroom_door: closed, opened, closed by the person, opened again; fridge_door opens once
+    assert [is_open for _, is_open in run["openings"]["bedroom_door"]] == [False, True, False, True]
+    assert [is_open for _, is_open in run["openings"]["fridge_door"]] == [False, True]
+    marked = {m.get("data-openable") for m in root.iter(SVG + "metadata")} - {None}
+    assert marked == set(trace.initial_world["open"])
+    assert "<table" in page and "go to kitchen" in page and "animateMotion" not in page
 
 
 def test_png(house, trace):
