@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
-from rich import box
+import textwrap
+from dataclasses import dataclass
+
+from rich.console import Console, ConsoleOptions, RenderResult
 from rich.markup import escape
 from rich.padding import Padding
-from rich.table import Table
+from rich.text import Text
 
+from semplan.errors import printable
 from semplan.logic.expr import Value
 
 
@@ -32,10 +36,6 @@ def sensor_changes(previous: dict[str, Value] | None, sensors: dict[str, Value])
     return ", ".join(changed) or "(same)"
 
 
-#: widest the sensor and action columns get; longer names wrap onto the next line at their commas
-SENSOR_WIDTH, ACTION_WIDTH = 20, 18
-
-
 def where(step) -> str:
     """The controller's location, and where the robot really is when that differs, with regions passed on the way."""
     text = str(step.location)
@@ -46,36 +46,140 @@ def where(step) -> str:
     return text
 
 
-def trace_table(trace) -> Table:
-    """One row per step, narrow enough for an 80-column terminal: cells wrap between words, not inside names."""
-    table = Table(
-        title=f"{trace.spec_name} / {trace.scenario} (seed {trace.seed}, sync {trace.sync})", title_justify="left",
-        box=box.SIMPLE_HEAD, pad_edge=False, collapse_padding=True,
-    )
-    violation = trace.outcome.violation if getattr(trace, "outcome", None) is not None else None
-    rows, previous = [], None
-    for step in trace.steps:
-        happened = escape(step.words) + "".join(f"\n[yellow]! {escape(e)}[/yellow]" for e in step.events)
-        happened += "".join(f"\n[yellow]~ late report: {escape(name)} ({escape(str(value).lower())} in the world)[/yellow]"
-                            for name, value in getattr(step, "late", {}).items())
-        if violation is not None and violation.step == step.index:
-            happened += f"\n[bold red]!! {escape(violation.describe())}[/bold red]"
-        rows.append((str(step.index), f"{step.start_time:.1f}", escape(where(step)),
-                     escape(", ".join(step.actions) or "-"), escape(sensor_changes(previous, step.sensors)), happened))
-        previous = step.sensors
-    for number, (column, style, cap) in enumerate((
-        ("step", "bold", None), ("t (s)", None, None), ("location", "cyan", None),
-        ("actions", "magenta", ACTION_WIDTH), ("sensors", None, SENSOR_WIDTH), ("what happened", "green", None),
-    )):
-        # a capped column gets a fixed width, its widest cell up to the cap: when a wide location ("kitchen (in
-        # bedroom)") makes rich shrink the table, it then shrinks only the free columns; cutting a capped column
-        # below its longest name made the table wider than the terminal, and its last column was cropped
-        widest = max((len(line) for row in rows for line in row[number].splitlines()), default=0)
-        table.add_column(column, style=style, justify="right" if number < 2 else "left", overflow="fold",
-                         width=max(min(widest, cap), len(column)) if cap else None)
-    for row in rows:
-        table.add_row(*row)
-    return table
+def run_title(trace) -> str:
+    """The spec and the scenario of a run; a run without a scenario says so rather than naming one "none"."""
+    scenario = "no scenario" if trace.scenario in ("", "none") else trace.scenario
+    return f"{trace.spec_name} \u2014 {scenario}"
+
+
+def not_tried(step) -> list[str]:
+    """The actions the controller chose that the robot never began: a failed move ends the step before them."""
+    begun = {f"{o.verb} {o.target}" if o.target else o.verb for o in step.outcomes}
+    return [action for action in step.actions if action not in begun]
+
+
+#: a paragraph of a cell, and its rich style
+Paragraph = tuple[str, str | None]
+#: the spaces between two columns
+GAP = 2
+#: the "what happened" column stays beside the others only when it gets at least this many characters
+WORDS_BESIDE = 30
+
+
+@dataclass
+class Column:
+    head: str
+    style: str | None
+    #: one list of paragraphs per step
+    cells: list[list[Paragraph]]
+    right: bool = False
+
+    def longest_word(self) -> int:
+        return max((len(word) for text in [self.head] + [t for cell in self.cells for t, _ in cell]
+                    for word in text.split()), default=1)
+
+    def longest_line(self) -> int:
+        return max([len(self.head)] + [len(t) for cell in self.cells for t, _ in cell])
+
+
+def wrapped(text: str, width: int) -> list[str]:
+    """``text`` in lines of at most ``width`` broken only at spaces: a word wider than that stands alone, whole."""
+    return textwrap.wrap(text, width, break_long_words=False, break_on_hyphens=False) or [""]
+
+
+class TraceTable:
+    """One row per step, laid out for the width it is printed at; no name is ever broken across lines.
+
+    Columns get their natural widths, and the widest give way first, never below their longest word. When the
+    console is too narrow for "what happened" beside the others (at least ``WORDS_BESIDE`` wide), it goes on lines
+    of its own under each step; on a narrower one still, the sensors too.
+    """
+
+    def __init__(self, trace) -> None:
+        self.title = printable(f"{run_title(trace)} (seed {trace.seed}, sync {trace.sync})")
+        violation = trace.outcome.violation if getattr(trace, "outcome", None) is not None else None
+        steps, happened, previous = [], [], None
+        for step in trace.steps:
+            words = step.words + "".join(f"; not tried: {a}" for a in not_tried(step))
+            said = [(words, "green")] + [(f"! {e}", "yellow") for e in step.events]
+            said += [(f"~ late report: {name} ({str(value).lower()} in the world)", "yellow")
+                     for name, value in getattr(step, "late", {}).items()]
+            if violation is not None and violation.step == step.index:
+                said.append((f"!! {violation.describe()}", "bold red"))
+            happened.append([(printable(text), style) for text, style in said])
+            steps.append((str(step.index), f"{step.start_time:.1f}", printable(where(step)),
+                          printable(sensor_changes(previous, step.sensors))))
+            previous = step.sensors
+        self.columns = [
+            Column("step", "bold", [[(s[0], None)] for s in steps], right=True),
+            Column("t (s)", None, [[(s[1], None)] for s in steps], right=True),
+            Column("location", "cyan", [[(s[2], None)] for s in steps]),
+            Column("sensors", None, [[(s[3], None)] for s in steps]),
+            Column("what happened", None, happened),
+        ]
+
+    @property
+    def row_count(self) -> int:
+        return len(self.columns[0].cells)
+
+    def layout(self, width: int) -> tuple[list[int], int]:
+        """The widths of the columns beside one another, and how many are beside (the rest go under each row)."""
+        for beside in (5, 4, 3):
+            columns = self.columns[:beside]
+            floors = [c.longest_word() for c in columns]
+            if beside == 5:
+                floors[-1] = min(max(floors[-1], WORDS_BESIDE), columns[-1].longest_line())
+            room = width - GAP * (beside - 1)
+            under = width - sum(floors[:2]) - 2 * GAP
+            fits = sum(floors) <= room and (beside == 5 or under >= max(c.longest_word() for c in self.columns[beside:]))
+            if fits or beside == 3:  # three beside is the last resort: a word wider than the console stays whole
+                break
+        widths = [c.longest_line() for c in columns]
+        while sum(widths) > max(room, sum(floors)):  # the widest column that can give way loses one character
+            widest = max((i for i in range(beside) if widths[i] > floors[i]), key=lambda i: widths[i])
+            widths[widest] -= 1
+        return widths, beside
+
+    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
+        width = options.max_width
+        widths, beside = self.layout(width)
+        indent = sum(widths[:2]) + 2 * GAP
+        head = list(self._lines([[(c.head, "bold")] for c in self.columns], widths, beside, indent, width, False))
+        rows = [line for row in range(self.row_count)
+                for line in self._lines([c.cells[row] for c in self.columns], widths, beside, indent, width)]
+        yield from (Text(line, style="italic") for line in wrapped(self.title, width))
+        yield Text("")
+        yield from head
+        yield Text("\u2500" * min(width, max(len(line) for line in head + rows)))
+        yield from rows
+        yield Text("")
+
+    def _lines(self, cells: list[list[Paragraph]], widths: list[int], beside: int, indent: int, width: int,
+               labelled: bool = True):
+        """One row: its cells side by side, then the cells that go under it, each on lines of its own."""
+        blocks = []
+        for number, cell in enumerate(cells[:beside]):
+            style = self.columns[number].style
+            blocks.append([(line, part_style or style) for text, part_style in cell
+                           for line in wrapped(text, widths[number])])
+        for depth in range(max(len(b) for b in blocks)):
+            line = Text()
+            for number, block in enumerate(blocks):
+                text, style = block[depth] if depth < len(block) else ("", None)
+                padded = text.rjust(widths[number]) if self.columns[number].right else text.ljust(widths[number])
+                line.append(padded + " " * GAP, style=None if not text else style)
+            line.rstrip()
+            yield line
+        for number, cell in enumerate(cells[beside:], beside):
+            label = f"{self.columns[number].head}: " if labelled and number < len(self.columns) - 1 else ""
+            for index, (text, part_style) in enumerate(cell):
+                for line in wrapped((label if index == 0 else "") + text, width - indent):
+                    yield Text(" " * indent + line, style=part_style or self.columns[number].style)
+
+
+def trace_table(trace) -> TraceTable:
+    """The trace as a terminal table (rich renderable) that fits the width it is printed at."""
+    return TraceTable(trace)
 
 
 #: the colour of each task verdict in the terminal
