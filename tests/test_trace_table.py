@@ -12,6 +12,7 @@ from rich.console import Console
 
 from semplan.cli import main
 from semplan.execution import parse_scenario, simulate
+from semplan.render.animate import render_animation_html
 from semplan.render.table import run_title, trace_table
 from semplan.spec import compile_file
 from semplan.world.loader import load_floorplan
@@ -130,3 +131,5 @@ def test_a_run_without_a_scenario_is_titled_so(house, roadmap):
     trace = simulate(RuleStrategy(beer_spec(house.region_names), beer_start(), beer_rule), house, roadmap, None)
     assert run_title(trace) == "hand-written beer \u2014 no scenario"
     assert render(trace_table(trace), 80)[0].startswith("hand-written beer \u2014 no scenario (seed 0")
+    page = render_animation_html(house, trace)
+    assert "<title>hand-written beer \u2014 no scenario</title>" in page and "<h2>hand-written beer \u2014 no scenario</h2>" in page

@@ -29,7 +29,7 @@ from semplan.render.svg import (
     text,
     violation_marker,
 )
-from semplan.render.table import sensor_changes, where
+from semplan.render.table import run_title, sensor_changes, where
 from semplan.world.model import Floorplan
 
 #: simulated seconds per second of playback
@@ -145,7 +145,7 @@ def render_animation_html(floorplan: Floorplan, trace, roadmap=None, speedup: fl
     )
     stop = f"{trace.stop}: {trace.stop_message}" + (f" (task {trace.outcome.task}: {trace.outcome.message})"
                                                      if trace.outcome is not None else "")
-    title = escape(f"{trace.spec_name} — {trace.scenario}")
+    title = escape(run_title(trace))
     total = max(trace.steps[-1].end_time, track[-1][0]) if trace.steps else 0.0
     run = {
         "speedup": speedup, "total": round(total, 3), "open": OPEN_COLOUR, "closed": CLOSED_COLOUR,
