@@ -150,7 +150,9 @@ def building_tasks(folder: Path, seed: int) -> list[tuple[str, Path]]:
 
 def shipped_tasks(folder: Path, seed: int, quick: bool) -> list[tuple[str, Path]]:
     rng = random.Random(seed)
-    tasks = [("house patrol (specs/patrol.spec)", REPO / "specs" / "patrol.spec")]
+    tasks = [("house patrol (specs/patrol.spec)", REPO / "specs" / "patrol.spec"),
+             ("house patrol, placed away from the map's start (specs/patrol-busy.spec)",
+              REPO / "specs" / "patrol-busy.spec")]
     flat = folder / "flat-patrol.spec"
     flat.write_text(f'map "{REPO / "maps" / "flat.yaml"}"\npatrol living_room, fridge_area, corridor, hallway\n',
                     encoding="utf-8")

@@ -290,11 +290,15 @@ def test_symbolic_verifier_checks_the_winning_region_runs_re_enter():
     def unsafe_when_h(s):
         s.relations[0] = (s.relations[0] & ~h(s)) | (h(s) & ~s.bdd.var("g'"))
 
+    def every_move_safe(s):  # what a goal scheduler may take besides the strategy's moves
+        s.safe = s.bdd.true
+
     broken = {
         starts_outside: "lies outside the winning region",
         region_not_closed: "leaves the winning region",
         no_answer_when_h: "in the winning region, from [h] pursuing goal 1 the controller has no successor",
         unsafe_when_h: "in the winning region, a transition from [h] pursuing goal 1 to",
+        every_move_safe: "of the file's safe moves, a transition from",
     }
     for change, message in broken.items():
         report = verify_symbolic(spec, ctrl_with(good, spec, change), "<mutant>")

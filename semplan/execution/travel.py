@@ -4,7 +4,8 @@ The goal scheduler plays the controller's moves out ahead; each move from one
 region into the next is priced as the ``move`` primitive would drive it: the
 shortest roadmap path from where the robot stands to the arrival points of the
 target region, inside the two regions, every door open (the look-ahead's world
-opens what the robot opens), ending where that path ends. A step costs a
+opens what the robot opens), ending where that path ends (from a free point of the region when the robot
+stands elsewhere, as before the simulated house places it). A step costs a
 little besides, so that of two equally long ways the one with fewer steps is
 taken.
 """
@@ -50,11 +51,18 @@ class TravelCost:
             return STEP_METRES, pose
         key = (pose, a, b)
         if key not in self._moves:
-            cut = self.planner.within({str(a), str(b)})
-            route = self.geometry.way_in(cut, pose, str(a), str(b))
-            if route is None:
-                self._moves[key] = (NO_PATH_METRES, pose)
+            a, b = str(a), str(b)
+            if self.geometry.floorplan.abstraction(*pose) != a:  # where the controller will have put it (a placement)
+                pose = self.anchor(a)
+            route = self.geometry.way_in(self.planner.within({a, b}), pose, a, b)
+            if route is None:  # priced out, and the look-ahead goes on from the target
+                self._moves[key] = (NO_PATH_METRES, self.anchor(b))
             else:
                 x, y = route.points[-1]
                 self._moves[key] = (STEP_METRES + route.length, (round(float(x), 3), round(float(y), 3)))
         return self._moves[key]
+
+    def anchor(self, region: str) -> Pose:
+        """A free point of ``region`` where moves arrive: where a look-ahead puts a robot it cannot place better."""
+        point = self.geometry.arrival_space(region).representative_point()
+        return (round(float(point.x), 3), round(float(point.y), 3))

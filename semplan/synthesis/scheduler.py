@@ -77,8 +77,11 @@ def freeze(values: Mapping[str, Value]) -> tuple:
 class GoalScheduler:
     """A :class:`~semplan.synthesis.controller.Strategy` around a strategy with re-targetable goals, for one run.
 
-    The wrapped strategy must offer ``retarget``, ``goals_met``,
-    ``waiting_on`` and ``expected_inputs`` (the symbolic strategy does).
+    The wrapped strategy must offer, besides the protocol, ``goals``,
+    ``retarget``, ``goals_met``, ``goals_met_anyway``, ``goals_free_after``,
+    ``conditional_goals``, ``waiting_on``, ``expected_inputs``,
+    ``anticipate`` and ``safe_move`` (the symbolic strategy does; an explicit
+    machine holds only the goals its counter reaches and offers none).
     """
 
     def __init__(self, strategy, travel: Travel | None = None, order: list[int] | None = None):
@@ -237,7 +240,7 @@ class GoalScheduler:
         for region in location.domain.values:
             if region in (following.values[location.name], state.values[location.name]) or region in self.repositioned:
                 continue
-            candidate = strategy.retarget(ControllerState(-1, {**following.values, location.name: region}, goal), goal)
+            candidate = ControllerState(-1, {**following.values, location.name: region}, goal)
             if not strategy.safe_move(state, candidate):
                 continue
             step, remaining = way(candidate)

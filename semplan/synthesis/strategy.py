@@ -104,7 +104,7 @@ class SymbolicStrategy:
         self.safe = parts["safe"]
         self.relations = list(parts["relations"])
         self.goals = list(parts["goals"])
-        self.waits = [list(w) for w in parts.get("waits", [[] for _ in self.relations])]
+        self.waits = [list(w) for w in parts["waits"]]
         return self
 
     def _setup(self, spec: GR1Spec, semantics: str, encoding, layout) -> None:
@@ -193,7 +193,8 @@ class SymbolicStrategy:
         return relation, waits
 
     def _moving_on(self, relations: list, waits: list) -> tuple[list, list]:
-        """Where every move meets goal ``j`` already (its condition is false, or the current state meets it), take goal ``j+1``'s move.
+        """Where goal ``j+1``'s move meets goal ``j`` too (always so where every move does: a false condition, a
+        goal read on the current state), goal ``j`` takes that move.
 
         A goal read on the current state is met by the step *from* that state
         whatever the robot does, so the lazy choice of goal ``j``'s layer would
@@ -349,6 +350,14 @@ class SymbolicStrategy:
         """Number the states from 0 again, as a fresh strategy does (a new run; the table does not grow across runs)."""
         self._ids.clear()
 
+    def _step_bits(self, state: ControllerState, following: Mapping[str, Value]) -> dict[str, bool]:
+        """The bits of a step: ``state``'s current bits and ``following``'s values (all, or the inputs) as next bits."""
+        return {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following).items()}}
+
+    def _inputs_of(self, values: Mapping[str, Value]) -> dict[str, Value]:
+        names = {v.name for v in self.spec.inputs}
+        return {k: v for k, v in values.items() if k in names}
+
     def _encode(self, values: Mapping[str, Value]) -> dict[str, bool]:
         known = {v.name for v in self.spec.variables}
         try:
@@ -382,13 +391,12 @@ class SymbolicStrategy:
 
     def goals_met(self, state: ControllerState, following: ControllerState) -> frozenset[int]:
         """The goals the step from ``state`` to ``following`` meets (goals are sets of transitions)."""
-        here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
+        here = self._step_bits(state, following.values)
         return frozenset(k for k, goal in enumerate(self.goals) if self.bdd.let(here, goal) == self.bdd.true)
 
     def goals_free_after(self, inputs: Mapping[str, Value]) -> frozenset[int]:
         """The goals a state with these inputs meets whatever the robot and the next inputs do (``when C, X`` while C is false)."""
-        input_names = {v.name for v in self.spec.inputs}
-        bits = self._encode({k: v for k, v in inputs.items() if k in input_names})
+        bits = self._encode(self._inputs_of(inputs))
         return frozenset(k for k, free in enumerate(self._free_sets()) if self.bdd.let(bits, free) == self.bdd.true)
 
     def goals_met_anyway(self, state: ControllerState) -> frozenset[int]:
@@ -420,15 +428,13 @@ class SymbolicStrategy:
         later, taken now when it is a safe move into the winning region from
         the state as it is (a choice among winning moves).
         """
-        input_names = {v.name for v in self.spec.inputs}
-        ahead = self.make_state(self._encode({**state.values, **{k: v for k, v in inputs.items() if k in input_names}}), goal)
+        ahead = self.make_state(self._encode({**state.values, **self._inputs_of(inputs)}), goal)
         following = self.successor(ahead, inputs)
         return following if following is not None and self.safe_move(state, following) else None
 
     def safe_move(self, state: ControllerState, following: ControllerState) -> bool:
         """Whether the step from ``state`` to ``following`` keeps the system's safety and stays in the winning region."""
-        here = {**self._encode(state.values), **{primed(k): v for k, v in self._encode(following.values).items()}}
-        return self.bdd.let(here, self.safe) == self.bdd.true
+        return self.bdd.let(self._step_bits(state, following.values), self.safe) == self.bdd.true
 
     def expected_inputs(self, state: ControllerState, previous: Mapping[str, Value]) -> dict[str, Value] | None:
         """The next inputs of a cooperative world, for looking ahead: what it allows, with the strategy not waiting where it can.
@@ -465,9 +471,7 @@ class SymbolicStrategy:
         None means the move it takes makes progress toward the goal it pursues
         (the goal itself, its attractor or a lower rank).
         """
-        input_names = {v.name for v in self.spec.inputs}
-        here = {**self._encode(state.values),
-                **{primed(k): v for k, v in self._encode({k: v for k, v in inputs.items() if k in input_names}).items()}}
+        here = self._step_bits(state, self._inputs_of(inputs))
         for i, waits in enumerate(self.waits[state.goal]):
             if self.bdd.let(here, waits) == self.bdd.true:
                 return i
@@ -479,7 +483,7 @@ class SymbolicStrategy:
         if missing:
             raise SemplanError(f"successor needs every input; missing: {', '.join(missing)}")
         state_bits = self._encode(state.values)
-        input_bits = self._encode({k: v for k, v in inputs.items() if k in input_names})
+        input_bits = self._encode(self._inputs_of(inputs))
         allowed = self.bdd.let({primed(k): v for k, v in input_bits.items()}, self.allowed_inputs(state_bits))
         if allowed == self.bdd.false:
             return None

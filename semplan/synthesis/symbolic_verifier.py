@@ -68,6 +68,8 @@ class ControllerSystem:
     notes: tuple[str, ...] = ()
     #: a ``.ctrl``'s winning region, pursuing any goal: where a run may re-enter the controller after a failed move
     reentry: object | None = None
+    #: a ``.ctrl``'s safe moves, which a run's goal scheduler may take besides the strategy's (docs/synthesis.md)
+    safe: object | None = None
 
     def memory_value(self, bits: Mapping[str, bool]) -> int:
         return sum(1 << i for i, b in enumerate(self.memory) if bits.get(b))
@@ -167,7 +169,8 @@ def symbolic_system(loaded: dict, spec: GR1Spec, bdd) -> ControllerSystem:
         pieces.append(here & rest & memory_cube(bdd, memory, j, True))
     goals = _disjoin(bdd, [memory_cube(bdd, memory, j) for j in range(count)])
     return ControllerSystem(bdd, memory, memory_cube(bdd, memory, 0) & roots["initial"], _disjoin(bdd, pieces),
-                            "symbolic", notes=loaded["notes"], reentry=goals & roots["winning"])
+                            "symbolic", notes=loaded["notes"], reentry=goals & roots["winning"],
+                            safe=roots["winning"] & roots["safe"])
 
 
 # -- the checks ---------------------------------------------------------------------------------
@@ -350,10 +353,21 @@ class _Checker:
         with a safe move that stays in the region. That the goals are met
         again from every state of the region is not checked: the fair-cycle
         fixpoint over the whole region made the check five times as slow
-        (the 10x10 house: 1.6 against 7.6 CPU seconds).
+        (the 10x10 house: 1.6 against 7.6 CPU seconds). The file's safe moves
+        (what a goal scheduler may take besides the strategy's moves) keep the
+        safety guarantees and stay in the region too.
         """
         bdd, region = self.bdd, self.system.reentry
         failures = []
+        if self.system.safe is not None:
+            extra = self.system.safe & self.env_trans
+            winning = bdd.exist(set(self.system.memory), region)
+            outside = extra & ~bdd.let({b: primed(b) for b in self.state_bits}, winning)
+            if outside != bdd.false:
+                one = self.pick(outside)
+                failures.append(f"a safe move of the file, from {self.words(outside, picked=one)} to "
+                                f"{self.words(outside, True, one)}, leaves the winning region")
+            failures += [f"of the file's safe moves, {failure}" for failure in self.unsafe(extra)]
         outside = starts & ~region
         if outside != bdd.false:
             failures.append(f"the start {self.words(outside)} lies outside the winning region")
