@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import copy
+import fcntl
 import io
 import json
 import os
@@ -16,6 +17,7 @@ import select
 import shutil
 import subprocess
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +29,7 @@ from semplan.render.animate import render_animation_html
 from semplan.render.svg import CLOSED_COLOUR, OPEN_COLOUR, Canvas
 from semplan.render.table import sensor_changes
 from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
+from test_execution_sync import ThroughThePorch, compiled
 
 CHROMIUM = Path("/usr/bin/chromium")
 #: no answer from the browser in this long means it is stuck: the test fails instead of hanging
@@ -51,6 +54,8 @@ class Browser:
     def __init__(self, profile: Path):
         to_browser, self._to_browser = os.pipe()
         self._from_browser, from_browser = os.pipe()
+        # the browser's ends move to 10 and up, so that putting them on 3 and 4 overwrites none of them
+        to_browser, from_browser = (self._above_nine(fd) for fd in (to_browser, from_browser))
         flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
                  "--remote-debugging-pipe", f"--user-data-dir={profile}", "--window-size=1500,1100", "about:blank"]
@@ -63,6 +68,12 @@ class Browser:
         os.close(to_browser)
         os.close(from_browser)
         self._buffer, self._next_id, self.events, self.session, self.url = b"", 0, [], None, None
+
+    @staticmethod
+    def _above_nine(fd: int) -> int:
+        moved = fcntl.fcntl(fd, fcntl.F_DUPFD, 10)
+        os.close(fd)
+        return moved
 
     def _message(self) -> dict:
         deadline = time.monotonic() + ANSWER_SECONDS
@@ -147,13 +158,13 @@ def trace(house, roadmap):
     return simulate(RuleStrategy(beer_spec(house.region_names), beer_start(), beer_rule), house, roadmap, scenario)
 
 
-@pytest.fixture(scope="module")
-def page(house, trace, tmp_path_factory):
+@contextmanager
+def opened(page_text: str, folder: Path):
+    """A fresh browser showing ``page_text`` from a file in ``folder``; skips when there is no Chromium."""
     if not CHROMIUM.exists():
         pytest.skip("the browser test needs Debian's chromium at /usr/bin/chromium (apt-get install chromium)")
-    folder = tmp_path_factory.mktemp("animation")
     html = folder / "run.html"
-    html.write_text(render_animation_html(house, trace), encoding="utf-8")
+    html.write_text(page_text, encoding="utf-8")
     browser = Browser(folder / "profile")
     try:
         browser.open(html.as_uri())
@@ -161,6 +172,12 @@ def page(house, trace, tmp_path_factory):
     finally:
         browser.close()
         shutil.rmtree(folder / "profile", ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def page(house, trace, tmp_path_factory):
+    with opened(render_animation_html(house, trace), tmp_path_factory.mktemp("animation")) as browser:
+        yield browser
 
 
 def pose_at(trace, t: float) -> tuple[float, float]:
@@ -351,3 +368,15 @@ def test_words_cannot_end_the_pages_data_or_script(house, trace):
     run = json.loads(data[: data.index("</script>")])
     assert run["steps"][0]["words"] == hostile.steps[0].words
     assert page.count("<script") == 2 and "<script>alert" not in page
+
+
+def test_the_rule_broken_stands_beside_the_map_at_its_step(tmp_path):
+    strategy, floorplan, _ = compiled(tmp_path)
+    trace = simulate(strategy, floorplan, ThroughThePorch(floorplan), None, max_steps=8)
+    broken = trace.outcome.violation
+    with opened(render_animation_html(floorplan, trace), tmp_path) as page:
+        for position, step in enumerate(trace.steps):
+            page.js(f"document.querySelector('#steps tr[data-step=\"{position}\"]').click()")
+            said = page.js("document.getElementById('step-broke').textContent")
+            assert said == (broken.describe() if step.index == broken.step else ""), f"step {step.index}"
+        assert "always avoid porch" in broken.describe()

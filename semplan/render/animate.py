@@ -134,14 +134,13 @@ def render_animation_html(floorplan: Floorplan, trace, roadmap=None, speedup: fl
     )
     parts += violation_marker(canvas, trace)
     svg = "\n".join(parts + ["</svg>"])
-    violation = trace.outcome.violation if trace.outcome is not None else None
+    steps = _steps(trace)
     rows = "\n".join(
         f'<tr data-step="{i}"><td>{s.index}</td><td>{s.start_time:.1f}</td><td>{escape(str(s.location))}</td><td>{escape(str(s.actual_region))}</td>'
-        f"<td>{escape(s.words)}</td><td>{escape('; '.join(s.events))}"
-        + (f'<br><b style="color:#d62728">{escape(violation.describe())}</b>'
-           if violation is not None and violation.step == s.index else "")
+        f"<td>{escape(s.words)}</td><td>{escape('; '.join(said['events']))}"
+        + (f'{"<br>" if said["events"] else ""}<b style="color:#d62728">{escape(said["broke"])}</b>' if said["broke"] else "")
         + "</td></tr>"
-        for i, s in enumerate(trace.steps)
+        for i, (s, said) in enumerate(zip(trace.steps, steps))
     )
     stop = f"{trace.stop}: {trace.stop_message}" + (f" (task {trace.outcome.task}: {trace.outcome.message})"
                                                      if trace.outcome is not None else "")
@@ -149,7 +148,7 @@ def render_animation_html(floorplan: Floorplan, trace, roadmap=None, speedup: fl
     total = max(trace.steps[-1].end_time, track[-1][0]) if trace.steps else 0.0
     run = {
         "speedup": speedup, "total": round(total, 3), "open": OPEN_COLOUR, "closed": CLOSED_COLOUR,
-        "track": track, "openings": _openings(trace), "steps": _steps(trace),
+        "track": track, "openings": _openings(trace), "steps": steps,
     }
     ticks = "".join(f'<option value="{s.start_time:.3f}"></option>' for s in trace.steps)
     return _PAGE.format(
