@@ -67,6 +67,60 @@ def _success_words(summary: CampaignSummary) -> str:
     return f"'{summary.success_when}' held" if summary.success_when else "every goal was done"
 
 
+#: how a run stopped, in words (the ``stop`` of its record)
+STOP_WORDS = {
+    "max-steps": "used all its steps",
+    "settled": "settled into idling",
+    "blocked": "stopped at a move that failed",
+    "guarantee-violated": "the robot broke a safety rule",
+    "assumption-violated": "the world broke an assumption",
+    "robot-fault": "the robot failed",
+    "interrupted": "interrupted",
+}
+#: what a run counts as (``semplan.campaign.summary.verdict``), in words
+VERDICT_WORDS = {
+    "success": "success: the good ending",
+    "failure": "failure",
+    "excused": "excused: the world's doing, not counted",
+}
+#: the colour of each verdict, in the terminal and on the page
+VERDICT_COLOURS = {"success": "#2e8b57", "failure": "#c0392b", "excused": "#999999"}
+#: why the most common ending is "used all its steps", said under the table and the plot
+GOOD_ENDING = ("a run goes on to its last step unless something stops it sooner, so \"used all its steps\" with"
+               " a success is the good ending: the robot kept at its goals to the end")
+#: the figures of the time to the task goal, in words
+TIME_WORDS = {"min": "fastest", "median": "median", "p90": "90 % done by", "max": "slowest", "mean": "mean"}
+#: the counts of ``CampaignSummary.disturbances``, in words
+DISTURBANCE_WORDS = {
+    "delayed_runs": "runs held up", "delayed_attempts": "attempts held up", "delay_seconds": "seconds lost",
+    "late_runs": "runs with a late report", "late_steps": "steps on a late report",
+}
+#: the campaign's settings (``--json``'s ``campaign``), in words
+SETTING_WORDS = {
+    "spec": "spec", "faults": "fault model", "runs": "runs", "seed": "seed", "chunk": "runs per chunk",
+    "steps": "steps per run", "sync": "sensor sampling (--sync)", "samples": "roadmap samples",
+    "key": "campaign key (checked by --resume)", "success_when": "success when",
+}
+
+
+def ending(summary: CampaignSummary, stop: str, judged: str) -> str:
+    """A run's ending in words: how it stopped, and whether it did what counts as success."""
+    done = _success_words(summary) if judged == "success" else (
+        f"'{summary.success_when}' never held" if summary.success_when else "not every goal was done")
+    return f"{STOP_WORDS.get(stop, stop)}, and {done}"
+
+
+def time_figures(summary: CampaignSummary) -> dict[str, str]:
+    """The time to the task goal by figure in words, one decimal; empty when no run got there."""
+    return {TIME_WORDS.get(name, name): f"{value:.1f}" for name, value in (summary.time_stats() or {}).items()}
+
+
+def disturbance_figures(summary: CampaignSummary) -> dict[str, str]:
+    """What the delays and late reports did, by count in words."""
+    return {DISTURBANCE_WORDS.get(name, name): f"{value:.1f}" if name == "delay_seconds" else str(value)
+            for name, value in summary.disturbances.items()}
+
+
 def warnings(summary: CampaignSummary) -> list[str]:
     """What makes the success rate mean less than it seems."""
     if not summary.measures_nothing:
@@ -82,18 +136,21 @@ def warnings(summary: CampaignSummary) -> list[str]:
 def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dict[int, str]) -> Group:
     """The terminal report: outcomes, time to the task goal, goals, rules broken, worst runs."""
     parts: list = []
-    stops = Table(title="how the runs ended", title_justify="left")
-    stops.add_column("stop")
-    stops.add_column("runs", justify="right")
-    for stop, n in summary.stops.items():
-        stops.add_row(stop, str(n))
-    parts.append(stops)
-    stats = summary.time_stats()
-    if stats:
+    endings = Table(title="how the runs ended", title_justify="left", caption=GOOD_ENDING, caption_justify="left")
+    endings.add_column("ending")
+    endings.add_column("runs", justify="right")
+    endings.add_column("counts as")
+    for row in summary.endings:
+        colour = VERDICT_COLOURS[row["verdict"]]
+        endings.add_row(escape(ending(summary, row["stop"], row["verdict"])), str(row["runs"]),
+                        f"[{colour}]{VERDICT_WORDS[row['verdict']]}[/{colour}]")
+    parts.append(endings)
+    figures = time_figures(summary)
+    if figures:
         times = Table(title="time to the task goal (simulated seconds)", title_justify="left")
-        for name in stats:
+        for name in figures:
             times.add_column(name, justify="right")
-        times.add_row(*(f"{v:.1f}" for v in stats.values()))
+        times.add_row(*figures.values())
         parts.append(times)
     reached = Table(title="goals", title_justify="left")
     reached.add_column("goal")
@@ -122,19 +179,20 @@ def summary_tables(summary: CampaignSummary, goals: list[dict], worst_files: dic
     moved = summary.disturbances
     if moved["delayed_runs"] or moved["late_runs"]:
         table = Table(title="delays and late reports", title_justify="left")
-        for column in ("runs held up", "attempts held up", "seconds lost", "runs with a late report", "steps on a late report"):
+        figures = disturbance_figures(summary)
+        for column in figures:
             table.add_column(column, justify="right")
-        table.add_row(str(moved["delayed_runs"]), str(moved["delayed_attempts"]), f"{moved['delay_seconds']:.1f}",
-                      str(moved["late_runs"]), str(moved["late_steps"]))
+        table.add_row(*figures.values())
         parts.append(table)
     if summary.worst:
         worst = Table(title="worst runs (each file's header has the command that replays it)", title_justify="left")
-        for column in ("run", "seed", "stop", "time to goal", "rules broken", "scenario"):
+        for column in ("run", "seed", "how it stopped", "time to goal", "rules broken"):
             worst.add_column(column)
+        worst.add_column("scenario", no_wrap=True, overflow="fold")  # the file to replay: whole, or else folded
         for r in summary.worst:
             task = "never" if r["task_time"] is None else f"{r['task_time']:.1f} s"
-            worst.add_row(str(r["run"]), str(r["seed"]), r["stop"], task, str(len(r["violations"])),
-                          worst_files.get(r["run"], ""))
+            worst.add_row(str(r["run"]), str(r["seed"]), STOP_WORDS.get(r["stop"], escape(r["stop"])), task,
+                          str(len(r["violations"])), escape(worst_files.get(r["run"], "")))
         parts.append(worst)
     return Group(*parts)
 
@@ -173,19 +231,26 @@ def plots(summary: CampaignSummary) -> dict[str, str]:
         axes.set_ylim(0, 1)
         axes.grid(alpha=0.3)
         pictures["cumulative: runs done by time t"] = _svg(figure)
+    endings = [{"rule": ending(summary, r["stop"], r["verdict"]), "origin": None, "runs": r["runs"],
+                "colour": VERDICT_COLOURS[r["verdict"]]} for r in summary.endings]
     for title, rows, colour in (("safety rules broken (runs)", summary.violations, "#c0392b"),
                                 ("assumptions broken by the world (runs)", summary.assumptions, "#999999"),
                                 ("rules broken only on a late report (runs)", summary.late_violations, "#e67e22"),
-                                ("how the runs ended", [{"rule": k, "origin": None, "runs": v}
-                                                        for k, v in summary.stops.items()], "#4878a8")):
+                                ("how the runs ended", endings, None)):
         if not rows:
             continue
         labels = ["\n".join(textwrap.wrap(r["rule"] + (f" ({where(r['origin'])})" if r["origin"] else ""), 40))
                   for r in rows]
         figure = Figure(figsize=(6, 0.5 + 0.3 * sum(label.count("\n") + 1 for label in labels)))
         axes = figure.subplots()
-        axes.barh(labels[::-1], [r["runs"] for r in rows][::-1], color=colour)
+        axes.barh(labels[::-1], [r["runs"] for r in rows][::-1], color=[colour or r["colour"] for r in rows][::-1])
         axes.set_xlabel("runs")
+        if colour is None:  # the endings: a legend of what each colour counts as
+            from matplotlib.patches import Patch
+
+            shown = dict.fromkeys(r["verdict"] for r in summary.endings)
+            axes.legend(handles=[Patch(color=VERDICT_COLOURS[v], label=VERDICT_WORDS[v]) for v in shown],
+                        loc="upper center", bbox_to_anchor=(0.5, -0.35), fontsize="small", frameon=False)
         pictures[title] = _svg(figure)
     return pictures
 
@@ -201,11 +266,17 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
         return f"<table><tr>{cells}</tr>{body}</table>"
 
     campaign = data["campaign"]
-    stats = summary.time_stats() or {}
+    figures = time_figures(summary)
+    moved = disturbance_figures(summary)
     tables = [
-        "<h2>Campaign</h2>" + table(["", ""], [[k, v] for k, v in campaign.items()]
-                                    + ([["steps per run", data["steps"]["why"]]] if "steps" in data else [])),
-        "<h2>Time to the task goal (s)</h2>" + table(list(stats), [[f"{v:.1f}" for v in stats.values()]]) if stats else "",
+        "<h2>Campaign</h2>" + table(["setting", "value"],
+                                    [[SETTING_WORDS.get(k, k.replace("_", " ")), v] for k, v in campaign.items()]
+                                    + ([["why that many steps", data["steps"]["why"]]] if "steps" in data else [])),
+        "<h2>How the runs ended</h2>"
+        + table(["ending", "runs", "counts as"], [[ending(summary, r["stop"], r["verdict"]), r["runs"],
+                                                   VERDICT_WORDS[r["verdict"]]] for r in summary.endings])
+        + f"<p>{esc(GOOD_ENDING[0].upper() + GOOD_ENDING[1:])}.</p>",
+        "<h2>Time to the task goal (s)</h2>" + table(list(figures), [list(figures.values())]) if figures else "",
         "<h2>Goals</h2>" + table(["goal", "where", "runs that reached it", "times per run", "runs it was not needed"],
                                  [[g["rule"], where(g["origin"]), g["runs_reached"], f"{g['mean_times']:.1f}",
                                    g.get("runs_not_needed", 0)] for g in data["summary"]["goals"]]),
@@ -215,10 +286,11 @@ def html_report(summary: CampaignSummary, data: dict, worst_files: dict[int, str
                               ("Assumptions broken by the world (runs excused)", summary.assumptions),
                               ("Assumptions broken only on a late sensor report (of those above)", summary.late_assumptions),
                               ("Rules broken only on a late sensor report (runs excused)", summary.late_violations))),
-        "<h2>Delays and late reports</h2>" + table(list(summary.disturbances), [list(summary.disturbances.values())]),
+        "<h2>Delays and late reports</h2>" + table(list(moved), [list(moved.values())]),
         "<h2>Worst runs</h2>"
-        + table(["run", "seed", "stop", "time to goal", "rules broken", "scenario file"],
-                [[r["run"], r["seed"], r["stop"], "never" if r["task_time"] is None else f"{r['task_time']:.1f}",
+        + table(["run", "seed", "how it stopped", "time to goal (s)", "rules broken", "scenario file"],
+                [[r["run"], r["seed"], STOP_WORDS.get(r["stop"], r["stop"]),
+                  "never" if r["task_time"] is None else f"{r['task_time']:.1f}",
                   len(r["violations"]), worst_files.get(r["run"], "")] for r in summary.worst]),
     ]
     return f"""<!DOCTYPE html>

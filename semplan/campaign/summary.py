@@ -74,6 +74,10 @@ class CampaignSummary:
     success_when: str | None = None
     #: per goal: counted runs in which its condition never arose (it was never needed)
     goals_not_needed: list[int] = field(default_factory=list)
+    #: how the runs ended and what each ending counts as: ``{"stop", "verdict", "runs"}``, most runs first; the
+    #: verdict is "success", "failure" or "excused" (``stops`` alone cannot tell a max-steps run that did its task
+    #: from one that ran out of steps before it)
+    endings: list[dict] = field(default_factory=list)
 
     @property
     def measures_nothing(self) -> bool:
@@ -102,6 +106,7 @@ class CampaignSummary:
             "success_rate": self.rate,
             "confidence_95": list(self.interval),
             "stops": self.stops,
+            "endings": self.endings,
             "runs_reentered": self.runs_reentered,
             "reentries": self.reentries,
             "task_time": self.time_stats(),
@@ -137,6 +142,11 @@ def disturbances(records: list[dict]) -> dict:
     }
 
 
+def verdict(record: dict) -> str:
+    """What a run counts as: a success, a failure of the controller, or excused (the world is to blame)."""
+    return "success" if record["success"] else "excused" if record["excused"] else "failure"
+
+
 def summarize(records: list[dict], worst: int = 5, success_when: str | None = None) -> CampaignSummary:
     # a run that succeeded is never excused (RunVerdict.excused); a record that says both counts as a success
     counted = [r for r in records if r["success"] or not r["excused"]]
@@ -166,4 +176,6 @@ def summarize(records: list[dict], worst: int = 5, success_when: str | None = No
         success_when=success_when,
         # records written before this was kept have none: they count as needed
         goals_not_needed=[sum(1 for r in counted if r.get("goals_not_needed", [False] * goals)[i]) for i in range(goals)],
+        endings=[{"stop": stop, "verdict": judged, "runs": n}
+                 for (stop, judged), n in Counter((r["stop"], verdict(r)) for r in records).most_common()],
     )
