@@ -36,13 +36,18 @@ def recordings(tmp_path_factory):
     for name, (spec, scenario) in RUNS.items():
         recorded[name] = folder / f"{name}.mcap"
         done = runner.invoke(main, ["simulate", str(ROOT / spec), "--scenario", str(ROOT / scenario),
-                                    "--record", str(recorded[name])], env={"COLUMNS": "80"})
+                                    "--record", str(recorded[name])])
         assert done.exit_code == 0, done.output
     return recorded
 
 
 def printed(command: list[str], width: int) -> list[str]:
-    done = CliRunner().invoke(main, command, env={"COLUMNS": str(width)})
+    """What ``command`` prints on a terminal ``width`` columns wide (the CLI's console fixes its width when it is
+    made, from COLUMNS as it was then: the commands get a console of this width instead)."""
+    with pytest.MonkeyPatch.context() as patch:
+        for module in ("simulate", "robot"):
+            patch.setattr(f"semplan.cli.commands.{module}.console", Console(width=width, highlight=False, emoji=False))
+        done = CliRunner().invoke(main, command)
     assert done.exit_code == 0, done.output
     return done.output.splitlines()
 
