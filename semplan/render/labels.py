@@ -97,7 +97,7 @@ class Label:
     preferred: tuple[float, float] | None = None
     #: furniture names sit on their furniture; every other label pays for covering some
     avoid_furniture: bool = True
-    #: a white box behind the words keeps them readable over paths and lines
+    #: a white box behind the words keeps them readable over lines (words on the path always get one)
     backed: bool = False
 
 
@@ -107,6 +107,8 @@ class Placed:
     box: Box
     #: the leader line's end on the box, when the box is away from its anchor
     leader: tuple[float, float] | None = None
+    #: the words lie on the robot's path (they get a white box behind them)
+    on_path: bool = False
 
     @property
     def centre(self) -> tuple[float, float]:
@@ -115,7 +117,7 @@ class Placed:
 
 @dataclass
 class Scene:
-    """What labels must keep clear of: ``walls`` and ``bounds`` strictly; symbols, furniture, the path and other rooms at a cost."""
+    """What labels must keep clear of: ``walls`` and ``bounds`` strictly; symbols, furniture, the path, other rooms and the margin at a cost."""
 
     bounds: Box
     walls: Sequence[Polygon]
@@ -123,6 +125,8 @@ class Scene:
     furniture: list[Box] = field(default_factory=list)
     #: the robot's path (a shape in pixels): words on it are hard to read
     path: object = None
+    #: the map's regions (a shape in pixels): words outside them, in the margin, are far from everything
+    inside: object = None
 
 
 class _Grid:
@@ -194,6 +198,7 @@ def place_labels(labels: Sequence[Label], scene: Scene) -> list[Placed]:
     walls = prep(unary_union(list(scene.walls))) if scene.walls else None
     symbols, furniture, taken = _index(scene.symbols), _index(scene.furniture), _Grid()
     path = prep(scene.path) if scene.path is not None and not scene.path.is_empty else None
+    inside = prep(scene.inside) if scene.inside is not None else None
     placed: list[Placed] = []
     x0, y0, x1, y1 = scene.bounds
     whole_map = max(x1 - x0, y1 - y0)
@@ -214,6 +219,8 @@ def place_labels(labels: Sequence[Label], scene: Scene) -> list[Placed]:
                 total += sum(40.0 + a / 4 for a in furniture.overlaps(b))
             if path is not None and path.intersects(box(*b)):
                 total += 60.0
+            if inside is not None and not inside.contains(box(*b)):
+                total += 100.0
             if home is not None and not home.contains(box(*b)):
                 total += 400.0
             return total
@@ -241,5 +248,5 @@ def place_labels(labels: Sequence[Label], scene: Scene) -> list[Placed]:
             continue
         b = (best[0] - w / 2 + PAD, best[1] - h / 2 + PAD, best[0] + w / 2 - PAD, best[1] + h / 2 - PAD)
         taken.add((b[0] - PAD, b[1] - PAD, b[2] + PAD, b[3] + PAD))
-        placed.append(Placed(label, b, _leader_end(label, b)))
+        placed.append(Placed(label, b, _leader_end(label, b), path is not None and path.intersects(box(*b))))
     return placed

@@ -523,7 +523,8 @@ def map_labels(canvas: Canvas, floorplan: Floorplan, drawn: Drawn, open_state: M
     driven = [drawn_path(trace, s) for s in trace.steps] if trace is not None else []
     lines = [LineString([canvas.xy(*p) for p in points]) for points in driven if len(set(points)) > 1]
     path = unary_union(lines).buffer(3.0) if lines else None
-    scene = Scene((0.0, 0.0, canvas.legend_x, canvas.map_height), walls, symbols, furniture, path)
+    inside = canvas.to_pixels(unary_union([r.polygon for r in floorplan.regions]))
+    scene = Scene((0.0, 0.0, canvas.legend_x, canvas.map_height), walls, symbols, furniture, path, inside)
     return labels, scene
 
 
@@ -535,7 +536,7 @@ def label_layer(placed: list[Placed]) -> list[str]:
             (ax, ay), (lx, ly) = p.label.anchor, p.leader
             out.append(f'<line x1="{ax:.1f}" y1="{ay:.1f}" x2="{lx:.1f}" y2="{ly:.1f}" stroke="#888" stroke-width="0.8"/>')
     for p in placed:
-        if p.label.backed:
+        if p.label.backed or p.on_path:
             x0, y0, x1, y1 = p.box
             out.append(f'<rect x="{x0:.1f}" y="{y0:.1f}" width="{x1 - x0:.1f}" height="{y1 - y0:.1f}" fill="white" fill-opacity="0.75"/>')
     for p in placed:
@@ -610,7 +611,7 @@ def key_rows(drawn: Drawn, open_state: Mapping[str, bool], floorplan: Floorplan,
     """(symbol, words) for each kind of thing the picture shows, and only those."""
     rows = []
     if drawn.start is not None:
-        rows.append((_key_symbol(start_symbol(11, -4)), "where the robot started" + (
+        rows.append((_key_symbol(start_symbol(11, -4)), ("where the robot started" if trace is not None else "where the robot starts") + (
             " (placed there: the controller starts in another region than the map's start)" if drawn.placed_start else "")))
     if drawn.end is not None:
         rows.append((_key_symbol(end_symbol(11, -4)), "where the robot ended"))
