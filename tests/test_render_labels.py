@@ -199,3 +199,18 @@ def test_a_map_of_a_thousand_small_rooms_is_labelled_within_the_spot_budget(tmp_
     words = check_labels(ET.fromstring(render_floorplan_svg(floorplan)), floorplan)
     assert 100 < len(words) < expected_labels(floorplan)
     assert len(tried) <= 2 * labels.SPOT_BUDGET + 2 * 60 * expected_labels(floorplan)
+
+
+def test_a_broken_rule_is_named_on_the_map_and_in_full_under_the_steps(tmp_path, monkeypatch):
+    from semplan.execution import simulate
+    from semplan.render import svg
+    from test_execution_sync import ThroughThePorch, compiled
+
+    strategy, floorplan, _ = compiled(tmp_path)
+    trace = simulate(strategy, floorplan, ThroughThePorch(floorplan), None, max_steps=8)
+    root = ET.fromstring(svg.render_trace_svg(floorplan, trace))
+    assert "broke: always avoid porch" in check_labels(root, floorplan)
+    assert any(line.startswith("step 1: the robot broke 'always avoid porch'") for line in legend_lines(root))
+    monkeypatch.setattr(svg, "BROKEN_RULE_CHARS", 5)  # a rule too long for a label on the map
+    root = ET.fromstring(svg.render_trace_svg(floorplan, trace))
+    assert "broke a rule (named below the steps)" in check_labels(root, floorplan)

@@ -33,6 +33,8 @@ MARGIN = 0.4
 LEGEND_WIDTH = 5.2
 #: pixels below the map for the scale bar
 FOOTER = 34.0
+#: a broken rule longer than this is not written out on the map
+BROKEN_RULE_CHARS = 48
 #: the legend's lines are this many pixels apart; its text is this big
 LEGEND_LINE, LEGEND_SIZE = 15, 11
 
@@ -300,7 +302,7 @@ def path_layer(canvas: Canvas, trace) -> list[str]:
     count = len(trace.steps)
     for step in trace.steps:
         points = drawn_path(trace, step)
-        if any(p != points[0] for p in points):
+        if len(set(points)) > 1:
             # earlier steps are drawn wider and underneath, so a way back over the same ground leaves them visible
             width = 2.5 + 5.0 * (1.0 - step.index / max(count - 1, 1))
             out.append(
@@ -479,7 +481,10 @@ def map_labels(canvas: Canvas, floorplan: Floorplan, drawn: Drawn, open_state: M
     if violation is not None:
         x, y = canvas.xy(*violation.point)
         symbols.append(_circle_box(x, y, 11))
-        labels.append(Label(f"broke: {violation.clause.text}", 11, CLOSED_COLOUR, (x, y), 11, bold=True, backed=True))
+        rule = violation.clause.text
+        # a rule too long for one label is named in full in the cross's tooltip and the legend's last lines
+        words = f"broke: {rule}" if len(rule) <= BROKEN_RULE_CHARS else "broke a rule (named below the steps)"
+        labels.append(Label(words, 11, CLOSED_COLOUR, (x, y), 11, bold=True, backed=True))
     if drawn.person is not None:
         x, y = canvas.xy(*drawn.person)
         symbols.append((x - 6, y - 14, x + 6, y + 9))
@@ -607,6 +612,11 @@ def _key_symbol(svg: str) -> str:
     return '<g transform="translate({x:.1f},{y:.1f})">' + svg.replace("{", "{{").replace("}", "}}") + "</g>"
 
 
+#: the red cross of a broken rule, small, for the legend
+BROKEN_CROSS = (f'<g stroke="{CLOSED_COLOUR}" stroke-width="3"><line x1="5" y1="-10" x2="17" y2="2"/>'
+                '<line x1="5" y1="2" x2="17" y2="-10"/></g>')
+
+
 def key_rows(drawn: Drawn, open_state: Mapping[str, bool], floorplan: Floorplan, trace=None) -> list[tuple[str, str]]:
     """(symbol, words) for each kind of thing the picture shows, and only those."""
     rows = []
@@ -636,8 +646,7 @@ def key_rows(drawn: Drawn, open_state: Mapping[str, bool], floorplan: Floorplan,
     if drawn.events:
         rows.append((_key_symbol(event_mark(11, -4, 3)[0]), "something happened here in the step of that number"))
     if trace is not None and _violation(trace) is not None:
-        rows.append((_key_symbol(f'<g stroke="{CLOSED_COLOUR}" stroke-width="3"><line x1="5" y1="-10" x2="17" y2="2"/>'
-                                 f'<line x1="5" y1="2" x2="17" y2="-10"/></g>'), "where the robot broke a rule"))
+        rows.append((_key_symbol(BROKEN_CROSS), "where the robot broke a rule"))
     return rows
 
 
@@ -684,6 +693,8 @@ def legend(writer: LegendWriter, key: list[tuple[str, str]], trace=None, marked:
         writer.row(f"stop: {trace.stop}" + (f", task {outcome.task}" if outcome is not None else ""), colour="#555")
         if outcome is not None:
             writer.row(outcome.message, colour="#555")
+        if _violation(trace) is not None:
+            writer.row(_violation(trace).describe(), _key_symbol(BROKEN_CROSS), colour=CLOSED_COLOUR, tall=True)
     return ['<g id="legend">'] + writer.out + ["</g>"]
 
 
