@@ -214,3 +214,19 @@ def test_a_broken_rule_is_named_on_the_map_and_in_full_under_the_steps(tmp_path,
     monkeypatch.setattr(svg, "BROKEN_RULE_CHARS", 5)  # a rule too long for a label on the map
     root = ET.fromstring(svg.render_trace_svg(floorplan, trace))
     assert "broke a rule (named below the steps)" in check_labels(root, floorplan)
+
+
+def test_the_person_walking_off_is_marked_where_they_went(house, roadmap):
+    from semplan.execution import parse_scenario, simulate
+    from semplan.render.svg import person_point, render_trace_svg
+    from test_execution_support import RuleStrategy, beer_rule, beer_spec, beer_start
+
+    scenario = parse_scenario("person: bedroom\nevents:\n  - when: {robot_enters: fridge}\n    move_person: living_room\n", "p.yaml")
+    trace = simulate(RuleStrategy(beer_spec(house.region_names), beer_start(), beer_rule), house, roadmap, scenario)
+    root = ET.fromstring(render_trace_svg(house, trace))
+    step = next(s for s in trace.steps if any("living_room" in e for e in s.events))
+    mark = next(g for g in root.iter(SVG + "g") if g.get("class") == "event")
+    assert mark.find(SVG + "text").text == str(step.index)
+    centre = (float(mark.find(SVG + "circle").get("cx")), float(mark.find(SVG + "circle").get("cy")))
+    assert math.dist(centre, Canvas(house).xy(*person_point(house, "living_room"))) < 0.35 * Canvas(house).scale
+    assert check_labels(root, house)

@@ -392,7 +392,8 @@ def run_events(floorplan: Floorplan, trace) -> list[RunEvent]:
     for t, region in trace.person_moves:
         step = _step_at(trace, t, region)
         if step is not None:
-            events.append(RunEvent(step.index, person_point(floorplan, region), _event_words(step, region, f"the person goes to {region}")))
+            x, y = person_point(floorplan, region)  # the mark beside the figure, not on it
+            events.append(RunEvent(step.index, (x - 0.3, y), _event_words(step, region, f"the person goes to {region}")))
     for step in trace.steps:
         if step.path and (step.reentry is not None or any(not o.success for o in step.outcomes)):
             failed = "; ".join(o.describe() for o in step.outcomes if not o.success)
