@@ -230,3 +230,13 @@ def test_the_person_walking_off_is_marked_where_they_went(house, roadmap):
     centre = (float(mark.find(SVG + "circle").get("cx")), float(mark.find(SVG + "circle").get("cy")))
     assert math.dist(centre, Canvas(house).xy(*person_point(house, "living_room"))) < 0.35 * Canvas(house).scale
     assert check_labels(root, house)
+
+
+def test_a_door_the_person_opened_is_marked_on_the_door_with_its_step(runs):
+    root, trace = runs[("guard.spec", "guard-door-opened.yaml")]
+    floorplan = load_floorplan(trace["map"])
+    door = Canvas(floorplan).xy(*floorplan.door("bathroom_door").opening.centroid.coords[0])
+    marks = {g.find(SVG + "text").text: (float(g.find(SVG + "circle").get("cx")), float(g.find(SVG + "circle").get("cy")))
+             for g in root.iter(SVG + "g") if g.get("class") == "event"}
+    # at step 1 the door was open already (nothing changed, so nothing is marked); at step 12 the robot had closed it
+    assert list(marks) == ["12"] and math.dist(marks["12"], door) < 1

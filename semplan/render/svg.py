@@ -20,7 +20,7 @@ from shapely.affinity import affine_transform
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.ops import polylabel, unary_union
 
-from semplan.render.labels import LINE_HEIGHT, Label, Placed, Scene, place_labels, text_width, wrap
+from semplan.render.labels import Label, Placed, Scene, place_labels, text_width, wrap
 from semplan.world.model import Floorplan
 
 OPEN_COLOUR = "#2ca02c"
