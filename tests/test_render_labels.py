@@ -240,3 +240,15 @@ def test_a_door_the_person_opened_is_marked_on_the_door_with_its_step(runs):
              for g in root.iter(SVG + "g") if g.get("class") == "event"}
     # at step 1 the door was open already (nothing changed, so nothing is marked); at step 12 the robot had closed it
     assert list(marks) == ["12"] and math.dist(marks["12"], door) < 1
+
+
+def test_each_mark_takes_the_words_of_its_own_event(house):
+    """'fridge' is in 'fridge_door': the person's walk to the fridge area takes its own words, not the door's."""
+    from types import SimpleNamespace
+
+    from semplan.render.svg import run_events
+
+    events = ["the person closes fridge_door (at t=1.0s)", "the person goes to fridge (at t=2.0s)"]
+    step = SimpleNamespace(index=0, start_time=0.0, end_time=5.0, events=events, outcomes=[], path=[(2.5, 5.0)], reentry=None)
+    trace = SimpleNamespace(steps=[step], openings=[(1.0, "fridge_door", False)], person_moves=[(2.0, "fridge")])
+    assert [e.words for e in run_events(house, trace)] == events

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import colorsys
 import math
+import re
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from html import escape
@@ -361,12 +362,17 @@ class RunEvent:
     words: str
 
 
+def _names(words: str, name: str) -> bool:
+    """Whether the words name ``name`` as a whole word ("kitchen" is not in "kitchen_door")."""
+    return re.search(rf"(?<!\w){re.escape(name)}(?!\w)", words) is not None
+
+
 def _step_at(trace, t: float, mentioning: str):
     """The step an event at time ``t`` belongs to: the one whose events name it, else the last begun by then."""
     begun = [s for s in trace.steps if s.start_time <= t + 1e-9] or trace.steps[:1]
     near = [s for s in begun if s.end_time >= t - 1e-9]
     for step in near:
-        if any(mentioning in e for e in step.events):
+        if any(_names(e, mentioning) for e in step.events):
             return step
     return begun[-1] if begun else None
 
@@ -376,7 +382,7 @@ def _robot_did(step, name: str, is_open: bool) -> bool:
 
 
 def _event_words(step, name: str, fallback: str) -> str:
-    return next((e for e in step.events if name in e), fallback)
+    return next((e for e in step.events if _names(e, name)), fallback)
 
 
 def run_events(floorplan: Floorplan, trace) -> list[RunEvent]:
