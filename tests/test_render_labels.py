@@ -179,6 +179,12 @@ def test_a_scale_bar_and_a_key_of_only_what_is_drawn(runs):
     assert "a door, open at the end of the run" in basic_key and "a door, closed at the end of the run" not in basic_key
     assert not any("happened here" in line for line in basic_key)
     assert not any("placed there" in line for line in basic_key)
+    assert not any("roadmap" in line for line in basic_key)
+
+
+def test_the_key_names_the_roadmap_when_it_is_drawn(house, roadmap):
+    assert "the roadmap: its samples and edges" in legend_lines(ET.fromstring(render_floorplan_svg(house, roadmap)))
+    assert "the roadmap: its samples and edges" not in legend_lines(ET.fromstring(render_floorplan_svg(house)))
 
 
 def test_a_map_of_a_thousand_small_rooms_is_labelled_within_the_spot_budget(tmp_path, monkeypatch):

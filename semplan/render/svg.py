@@ -462,6 +462,7 @@ class Drawn:
     person: tuple[float, float] | None = None
     objects: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     events: list[RunEvent] = field(default_factory=list)
+    roadmap: bool = False
 
 
 def _middle(shape) -> Point:
@@ -654,6 +655,10 @@ def key_rows(drawn: Drawn, open_state: Mapping[str, bool], floorplan: Floorplan,
         rows.append((_key_symbol(event_mark(11, -4, 3)[0]), "something happened here in the step of that number"))
     if trace is not None and _violation(trace) is not None:
         rows.append((_key_symbol(BROKEN_CROSS), "where the robot broke a rule"))
+    if drawn.roadmap:
+        rows.append((_key_symbol('<g opacity="0.7"><line x1="3" y1="-1" x2="19" y2="-8" stroke="#9aa7b8"/>'
+                                 '<circle cx="3" cy="-1" r="1.6" fill="#6b7a90"/><circle cx="19" cy="-8" r="1.6" fill="#6b7a90"/></g>'),
+                     "the roadmap: its samples and edges"))
     return rows
 
 
@@ -726,7 +731,8 @@ def floorplan_picture(floorplan: Floorplan, roadmap=None) -> tuple[str, list[Pla
     """The map alone in its initial state, and where its labels went."""
     initial = {d.name: d.initially_open for d in floorplan.doors} | {c.name: c.initially_open for c in floorplan.containers}
     places = {o.name: o.location for o in floorplan.objects}
-    drawn = Drawn(start=tuple(floorplan.robot.start), objects={n: object_point(floorplan, n, p) for n, p in places.items()})
+    drawn = Drawn(start=tuple(floorplan.robot.start), objects={n: object_point(floorplan, n, p) for n, p in places.items()},
+                  roadmap=roadmap is not None)
 
     def body(canvas: Canvas) -> list[str]:
         parts = floorplan_layers(canvas, floorplan, roadmap, labelled=False)
@@ -745,7 +751,8 @@ def trace_picture(floorplan: Floorplan, trace, roadmap=None) -> tuple[str, list[
     put_down = put_down_points(floorplan, trace)
     objects = {n: put_down.get(n) or object_point(floorplan, n, p, pose) for n, p in final["objects"].items()}
     person = person_point(floorplan, final["person"]) if final.get("person") else None
-    drawn = Drawn(start, pose, start != tuple(floorplan.robot.start), person, objects, run_events(floorplan, trace))
+    drawn = Drawn(start, pose, start != tuple(floorplan.robot.start), person, objects, run_events(floorplan, trace),
+                  roadmap is not None)
 
     def body(canvas: Canvas) -> list[str]:
         parts = floorplan_layers(canvas, floorplan, roadmap, labelled=False)
