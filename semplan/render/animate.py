@@ -21,10 +21,12 @@ from semplan.render.svg import (
     container_layer,
     door_element,
     door_labels,
+    drawn_path,
     floorplan_layers,
     object_point,
     path_layer,
     person_marker,
+    put_down_point,
     region_labels,
     text,
     violation_marker,
@@ -38,8 +40,12 @@ DEFAULT_SPEEDUP = 4.0
 
 def _track(canvas: Canvas, trace) -> list[list[float]]:
     """``[t, x, y]`` (pixels) at every point of the run in time order; the page puts the robot between two by the clock."""
-    track = [[round(t, 3), round(px, 1), round(py, 1)]
-             for step in trace.steps for (x, y), t in zip(step.path, step.times) for px, py in [canvas.xy(x, y)]]
+    track = []
+    for step in trace.steps:
+        driven = drawn_path(trace, step)  # a placement at the start is not driven
+        times = step.times[len(step.path) - len(driven):]
+        track += [[round(t, 3), round(px, 1), round(py, 1)] for (x, y), t in zip(driven, times)
+                  for px, py in [canvas.xy(x, y)]]
     return track or [[0.0, *(round(c, 1) for c in canvas.xy(*trace.initial_world["pose"]))]]
 
 
@@ -83,7 +89,8 @@ def _objects(canvas: Canvas, floorplan: Floorplan, trace) -> tuple[list[str], li
                     f'<text x="14" y="-10" font-size="10" fill="#7a5600">{escape(name)}</text></g>'
                 )
                 continue
-            x, y = object_point(floorplan, name, place)
+            put_down = put_down_point(floorplan, trace, place, start) if start > 0 else None
+            x, y = put_down or object_point(floorplan, name, place)
             px, py = canvas.xy(x, y)
             placed.append(
                 f'<g class="object" visibility="hidden">{_shown(start, end)}<circle cx="{px:.1f}" cy="{py:.1f}" r="5" fill="#f2b01e" stroke="#7a5600"/>'

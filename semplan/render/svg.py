@@ -22,6 +22,7 @@ from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.ops import polylabel, unary_union
 
 from semplan.render.labels import Label, Placed, Scene, place_labels, text_width, wrap
+from semplan.render.table import scenario_words
 from semplan.world.model import Floorplan
 
 OPEN_COLOUR = "#2ca02c"
@@ -217,14 +218,21 @@ def pose_at(trace, t: float) -> tuple[float, float]:
 
 def put_down_points(floorplan: Floorplan, trace) -> dict[str, tuple[float, float]]:
     """Where the robot stood when it last put each object down in a region (not in a container): the object lies there."""
-    containers = {c.name for c in floorplan.containers}
     points: dict[str, tuple[float, float]] = {}
     for t, name, place in trace.object_moves:
         points.pop(name, None)
-        if place != "robot" and place not in containers:
-            x, y = pose_at(trace, t)
-            points[name] = (x + 0.18, y - 0.18)
+        spot = put_down_point(floorplan, trace, place, t)
+        if spot is not None:
+            points[name] = spot
     return points
+
+
+def put_down_point(floorplan: Floorplan, trace, place: str, t: float) -> tuple[float, float] | None:
+    """Where an object put down in region ``place`` at time ``t`` lies: beside the robot; None in a container or hand."""
+    if place == "robot" or place in {c.name for c in floorplan.containers}:
+        return None
+    x, y = pose_at(trace, t)
+    return (x + 0.18, y - 0.18)
 
 
 def object_layer(canvas: Canvas, places: Mapping[str, str], points: Mapping[str, tuple[float, float]]) -> list[str]:
@@ -686,7 +694,7 @@ def legend(writer: LegendWriter, key: list[tuple[str, str]], trace=None, marked:
         writer.gap()
     if trace is not None:
         writer.heading("steps")
-        writer.row(trace.scenario, colour="#555")
+        writer.row(scenario_words(trace), colour="#555")
         count = len(trace.steps)
         for first, last, words in legend_rows(trace):
             swatch = f'<rect x="{{x:.0f}}" y="{{y:.0f}}" width="12" height="10" fill="{step_colour(first, count)}" transform="translate(0,-8)"/>'

@@ -47,9 +47,13 @@ def where(step) -> str:
 
 
 def run_title(trace) -> str:
-    """The spec and the scenario of a run; a run without a scenario says so rather than naming one "none"."""
-    scenario = "no scenario" if trace.scenario in ("", "none") else trace.scenario
-    return f"{trace.spec_name} \u2014 {scenario}"
+    """The spec and the scenario of a run."""
+    return f"{trace.spec_name} \u2014 {scenario_words(trace)}"
+
+
+def scenario_words(trace) -> str:
+    """The scenario of a run by name; a run without one says so rather than naming one "none"."""
+    return "no scenario" if trace.scenario in ("", "none") else trace.scenario
 
 
 def not_tried(step) -> list[str]:
