@@ -57,7 +57,7 @@ def test_replay_prints_the_trace_and_draws_it(recorded, tmp_path):
     html = tmp_path / "replay.html"
     table = CliRunner().invoke(main, ["replay", str(record), "--animate", str(html)])
     assert "grasp slipped" in table.output and "task done" in table.output
-    assert "animateMotion" in html.read_text()
+    assert 'id="scrubber"' in html.read_text()  # the animation page, with its timeline
 
 
 def test_a_recording_never_replaces_an_input(tmp_path):
