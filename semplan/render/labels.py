@@ -212,16 +212,17 @@ def place_labels(labels: Sequence[Label], scene: Scene) -> list[Placed]:
             b = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
             if b[0] < x0 or b[1] < y0 or b[2] > x1 or b[3] > y1 or taken.hits(b):
                 return None
-            if walls is not None and walls.intersects(box(*b)):
+            shape = box(*b)
+            if walls is not None and walls.intersects(shape):
                 return None
             total = distance + sum(1000.0 + a for a in symbols.overlaps(b))
             if label.avoid_furniture:
                 total += sum(40.0 + a / 4 for a in furniture.overlaps(b))
-            if path is not None and path.intersects(box(*b)):
+            if path is not None and path.intersects(shape):
                 total += 60.0
-            if inside is not None and not inside.contains(box(*b)):
+            if inside is not None and not inside.contains(shape):
                 total += 100.0
-            if home is not None and not home.contains(box(*b)):
+            if home is not None and not home.contains(shape):
                 total += 400.0
             return total
 
@@ -246,7 +247,7 @@ def place_labels(labels: Sequence[Label], scene: Scene) -> list[Placed]:
             candidates = []
         if best is None:
             continue
-        b = (best[0] - w / 2 + PAD, best[1] - h / 2 + PAD, best[0] + w / 2 - PAD, best[1] + h / 2 - PAD)
+        b = text_box(label.words, label.size, best[0], best[1], label.bold)
         taken.add((b[0] - PAD, b[1] - PAD, b[2] + PAD, b[3] + PAD))
         placed.append(Placed(label, b, _leader_end(label, b), path is not None and path.intersects(box(*b))))
     return placed
