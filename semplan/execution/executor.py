@@ -19,6 +19,7 @@ from semplan.execution.trace import Trace
 from semplan.execution.travel import TravelCost
 from semplan.logic.expr import Compare, Value, evaluate, leaves
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
+from semplan.motion.regions import MoveGeometry
 from semplan.synthesis.controller import Strategy
 from semplan.synthesis.scheduler import GoalScheduler
 from semplan.world.model import Floorplan
@@ -92,8 +93,9 @@ def describe_clause(clause: Clause) -> dict:
     return {"text": clause.text, "origin": str(clause.origin) if clause.origin else None}
 
 
-def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, planner: Planner | None) -> Strategy:
-    """``strategy`` with its goals served as ``goal_order`` says, for one run.
+def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, planner: Planner | None,
+              geometry: MoveGeometry | None = None) -> Strategy:
+    """``strategy`` with its goals served as ``goal_order`` says, for one run (``geometry``: the house's, to share).
 
     ``shortest``: pending goals in the order of least travel on the roadmap,
     urgent ones first, never idling while another goal can progress;
@@ -107,7 +109,7 @@ def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, 
         return strategy
     location = location_variable(strategy.spec)
     metric = goal_order == "shortest" and location is not None and floorplan is not None and planner is not None
-    return GoalScheduler(strategy, TravelCost(floorplan, planner, location.name) if metric else None)
+    return GoalScheduler(strategy, TravelCost(floorplan, planner, location.name, geometry) if metric else None)
 
 
 def simulate(
@@ -143,6 +145,6 @@ def simulate(
     house = SimRobot(floorplan, planner, scenario, seed=seed,
                      interrupt_on_region_change=policy.interrupt_on_region_change, period=policy.period)
     labels = {"map": floorplan.path, "scenario": scenario.name, "seed": seed}
-    run_strategy = scheduled(strategy, goal_order, floorplan, planner)
+    run_strategy = scheduled(strategy, goal_order, floorplan, planner, house.geometry)
     return Runtime(run_strategy, house, max_steps=max_steps, sync=sync, recorder=recorder, labels=labels,
                    reenter=reenter).run()

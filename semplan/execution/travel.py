@@ -30,12 +30,13 @@ NO_PATH_METRES = 1e6
 class TravelCost:
     """The scheduler's travel model: where the robot is now, and what a step from one state to the next costs."""
 
-    def __init__(self, floorplan: Floorplan, planner: Planner, location: str):
+    def __init__(self, floorplan: Floorplan, planner: Planner, location: str, geometry: MoveGeometry | None = None):
         self.planner = planner
         self.location = location
         #: the robot's pose now: the runtime's robot, told when a run begins (``GoalScheduler.attach``)
         self.pose: Callable[[], Pose] | None = None
-        self.geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
+        #: the simulated house's, when there is one: its arrival spaces are then derived once for both
+        self.geometry = geometry or MoveGeometry(floorplan, PASS_CLEARANCE)
         self._moves: dict[tuple, tuple[float, Pose]] = {}
 
     def start(self) -> Pose:
