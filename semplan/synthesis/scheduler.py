@@ -150,7 +150,8 @@ class GoalScheduler:
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
         strategy, asked = self.strategy, state
-        if strategy.successor(state, inputs) is None:  # the inputs break the environment's safety (or no move)
+        own_move = strategy.successor(state, inputs)
+        if own_move is None:  # the inputs break the environment's safety (or no move)
             return None
         free_here, free_next = strategy.goals_free_after(state.values), strategy.goals_free_after(inputs)
         self.active = self.conditional - free_next
@@ -166,7 +167,7 @@ class GoalScheduler:
         if following is None:
             if state.goal not in open_goals:
                 state = self.strategy.retarget(state, self._cheapest(state, inputs, among=open_goals))
-            following = strategy.successor(state, inputs)
+            following = own_move if state is asked else strategy.successor(state, inputs)
             if following is None:
                 return None
             waits = strategy.waiting_on(state, inputs)
