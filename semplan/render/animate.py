@@ -31,7 +31,7 @@ from semplan.render.svg import (
     text,
     violation_marker,
 )
-from semplan.render.table import run_title, sensor_changes, where
+from semplan.render.table import late_reports, run_title, sensor_changes, where
 from semplan.world.model import Floorplan
 
 #: simulated seconds per second of playback
@@ -110,8 +110,7 @@ def _steps(trace) -> list[dict]:
     violation = trace.outcome.violation if trace.outcome is not None else None
     out, previous = [], None
     for step in trace.steps:
-        events = list(step.events) + [f"late report: {name} ({str(value).lower()} in the world)"
-                                      for name, value in step.late.items()]
+        events = list(step.events) + late_reports(step)
         out.append({
             "index": step.index, "start": round(step.start_time, 3), "end": round(step.end_time, 3),
             "words": step.words, "where": where(step), "actions": ", ".join(step.actions) or "-",

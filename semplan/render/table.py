@@ -62,6 +62,11 @@ def not_tried(step) -> list[str]:
     return [action for action in step.actions if action not in begun]
 
 
+def late_reports(step) -> list[str]:
+    """The inputs the step's sensors reported late, in words, with the world's value."""
+    return [f"late report: {name} ({str(value).lower()} in the world)" for name, value in getattr(step, "late", {}).items()]
+
+
 #: a paragraph of a cell, and its rich style
 Paragraph = tuple[str, str | None]
 #: the spaces between two columns
@@ -106,8 +111,7 @@ class TraceTable:
         for step in trace.steps:
             words = step.words + "".join(f"; not tried: {a}" for a in not_tried(step))
             said = [(words, "green")] + [(f"! {e}", "yellow") for e in step.events]
-            said += [(f"~ late report: {name} ({str(value).lower()} in the world)", "yellow")
-                     for name, value in getattr(step, "late", {}).items()]
+            said += [(f"~ {report}", "yellow") for report in late_reports(step)]
             if violation is not None and violation.step == step.index:
                 said.append((f"!! {violation.describe()}", "bold red"))
             happened.append([(printable(text), style) for text, style in said])
