@@ -9,6 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 DEFAULT_MAX_STEPS = 60
+#: controller steps of one simulated run at most: the trace keeps every step, and a campaign draws each run's
+#: scenario step by step before it starts (10^7 steps took 90 s and 3 GB)
+MAX_SIMULATED_STEPS = 10_000
 #: how the goal pursued next is chosen (docs/simulation.md, "Which goal next"), the default first:
 #: the cheapest order by roadmap travel, the listing order, or the GR(1) goal counter alone
 GOAL_ORDERS = ("shortest", "listed", "counter")

@@ -24,7 +24,7 @@ from semplan.cli.common import (
 )
 from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.commands.simulate import goal_order_option, reenter_option
-from semplan.execution.policies import GOAL_ORDERS
+from semplan.execution.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
 
@@ -32,8 +32,6 @@ from semplan.errors import SemplanError
 MAX_RUNS = 200_000
 #: chunks of one campaign: each is a Dask task, and a scheduler with 200,000 of them takes minutes and GBs
 MAX_CHUNKS = 10_000
-#: controller steps of one run: its scenario is drawn step by step before it starts (10^7 took 90 s and 3 GB)
-MAX_STEPS = 10_000
 
 
 def register(main: click.Group, check: click.Group) -> None:
@@ -57,7 +55,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--chunk", "chunk_size", type=click.IntRange(1, None),
                   help=f"Runs per chunk, at most {MAX_CHUNKS:,} chunks [default: runs/16, at most 50].")
     @click.option("--steps", type=click.IntRange(1, None),
-                  help=f"Controller steps per run, at most {MAX_STEPS:,} [default: 3 times what a run without faults needs to reach every goal, at least {DEFAULT_MAX_STEPS}].")
+                  help=f"Controller steps per run, at most {MAX_SIMULATED_STEPS:,} [default: 3 times what a run without faults needs to reach every goal, at least {DEFAULT_MAX_STEPS}].")
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
                   help="When the sensors are sampled (docs/simulation.md).")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
@@ -91,9 +89,9 @@ def register(main: click.Group, check: click.Group) -> None:
         if runs > MAX_RUNS:
             raise SemplanError(f"--runs {runs} is more than the {MAX_RUNS:,} runs of one campaign (each run's record is "
                                f"kept for the statistics): for more, run campaigns of other --seed values")
-        if steps and steps > MAX_STEPS:
-            raise SemplanError(f"--steps {steps} is more than the {MAX_STEPS:,} controller steps a campaign's run may take "
-                               f"(each run's scenario is drawn step by step before it starts): give at most {MAX_STEPS:,}")
+        if steps and steps > MAX_SIMULATED_STEPS:
+            raise SemplanError(f"--steps {steps} is more than the {MAX_SIMULATED_STEPS:,} controller steps a campaign's run may take "
+                               f"(each run's scenario is drawn step by step before it starts): give at most {MAX_SIMULATED_STEPS:,}")
         if chunk_size and -(-runs // chunk_size) > MAX_CHUNKS:
             raise SemplanError(f"--runs {runs} in chunks of {chunk_size} is {-(-runs // chunk_size):,} chunks; at most "
                                f"{MAX_CHUNKS:,}: give --chunk {-(-runs // MAX_CHUNKS)} or more (or leave it out)")

@@ -21,7 +21,7 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.policies import GOAL_ORDERS
+from semplan.execution.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
 
 reenter_option = click.option(
     "--reenter/--no-reenter", default=True, show_default=True,
@@ -46,7 +46,8 @@ def register(main: click.Group, check: click.Group) -> None:
     @map_option
     @click.option("--scenario", "scenario_path", type=click.Path(dir_okay=False), help="Scenario YAML: what the environment does.")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed for the roadmap and for random faults.")
-    @click.option("--steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Stop after this many controller steps.")
+    @click.option("--steps", type=click.IntRange(1, MAX_SIMULATED_STEPS), default=DEFAULT_MAX_STEPS, show_default=True,
+                  help=f"Stop after this many controller steps (at most {MAX_SIMULATED_STEPS:,}: the trace keeps every step).")
     @click.option(
         "--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True,
         help="When the sensors are sampled and the controller consulted (docs/simulation.md).",
