@@ -190,6 +190,25 @@ def _file_kind(mode: int) -> str:
     return "not a regular file"
 
 
+def _over_cap(limit: int) -> str:
+    return (f"it is larger than the limit of {limit / 2 ** 20:g} MB "
+            "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
+
+
+def input_file_problem(info: os.stat_result) -> str | None:
+    """Why a file of this status is not read as input (a directory, device, FIFO or socket, or over the size cap), or None.
+
+    The one rule for every file semplan reads back, whether by :func:`read_user_bytes` or through a
+    descriptor it holds for other reasons (a campaign's locked ``--out``).
+    """
+    if stat.S_ISDIR(info.st_mode):
+        return "it is a directory, not a file"
+    if not stat.S_ISREG(info.st_mode):
+        return f"it is {_file_kind(info.st_mode)}, not a regular file"
+    limit = max_input_bytes()
+    return _over_cap(limit) if info.st_size > limit else None
+
+
 def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str = "") -> bytes:
     """The bytes of a file the user named: a regular file (symlinks followed) of at most :func:`max_input_bytes`.
 
@@ -207,16 +226,10 @@ def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str 
         raise SemplanError(f"cannot read {named}: it is a directory, not a file", span) from None
     except OSError as exc:
         raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
-    too_big = (f"cannot read {named}: it is larger than the limit of {limit / 2 ** 20:g} MB "
-               "(raise it with semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)")
     try:
-        info = os.fstat(fd)
-        if stat.S_ISDIR(info.st_mode):
-            raise SemplanError(f"cannot read {named}: it is a directory, not a file", span)
-        if not stat.S_ISREG(info.st_mode):
-            raise SemplanError(f"cannot read {named}: it is {_file_kind(info.st_mode)}, not a regular file", span)
-        if info.st_size > limit:
-            raise SemplanError(too_big, span)
+        problem = input_file_problem(os.fstat(fd))
+        if problem is not None:
+            raise SemplanError(f"cannot read {named}: {problem}", span)
         os.set_blocking(fd, True)
         with os.fdopen(os.dup(fd), "rb") as fh:
             data = fh.read(limit + 1)
@@ -224,8 +237,8 @@ def read_user_bytes(path: str | Path, span: SourceSpan | None = None, kind: str 
         raise SemplanError(f"cannot read {named}: {exc.strerror}", span) from None
     finally:
         os.close(fd)
-    if len(data) > limit:
-        raise SemplanError(too_big, span)
+    if len(data) > limit:  # it grew after fstat
+        raise SemplanError(f"cannot read {named}: {_over_cap(limit)}", span)
     return data
 
 

@@ -16,10 +16,9 @@ import errno
 import fcntl
 import json
 import os
-import stat
 
 from semplan.campaign.runner import Chunk
-from semplan.errors import Diagnostic, SemplanError, max_input_bytes
+from semplan.errors import Diagnostic, SemplanError, input_file_problem
 
 FORMAT = "semplan-campaign-results"
 VERSION = 1
@@ -141,13 +140,10 @@ def _locked(path: str, resume: bool):
             fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CLOEXEC)
     except OSError as exc:
         raise SemplanError(f"cannot write {path}: {exc.strerror}") from None
-    info = os.fstat(fd)
-    problem = ("it is not a regular file (--resume reads it back)" if not stat.S_ISREG(info.st_mode) else
-               f"it is larger than the limit of {max_input_bytes() / 2 ** 20:g} MB that --resume reads back (raise it with"
-               " semplan --max-input-mb or SEMPLAN_MAX_INPUT_MB)" if info.st_size > max_input_bytes() else None)
+    problem = input_file_problem(os.fstat(fd))
     if problem is not None:
         os.close(fd)
-        raise SemplanError(f"cannot use {path} for --out: {problem}")
+        raise SemplanError(f"cannot use {path} for --out, which --resume reads back: {problem}")
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError as exc:
