@@ -156,3 +156,25 @@ def test_a_name_no_file_can_have_is_the_compilers_error_not_a_crash(tmp_path: Pa
     [error] = [analysis.place_in_buffer(d, str(buffer), table) for d in found]
     assert error.severity == "error" and error.span.line == 1
     assert analysis.hover_text(None, table, str(buffer), text.splitlines()[0], 1, 3).startswith("`")
+
+
+OWN_RULES = """regions kitchen, hall, bathroom
+kitchen connects to hall
+hall connects to bathroom
+the robot starts in hall
+visit kitchen
+always avoid bathroom
+visit bathroom
+always avoid kitchen
+"""
+
+
+def test_the_unrealizable_diagnostic_names_a_goal_of_the_core(tmp_path):
+    """The core is lines 6-7 (avoid the bathroom, visit it); the goal named is line 7's, as `explain` names it."""
+    from semplan.spec import compile_file
+
+    path = tmp_path / "own.spec"
+    path.write_text(OWN_RULES)
+    found = analysis.realizability_diagnostics(compile_file(str(path)), str(path))
+    assert sorted(d.span.line for d in found) == [6, 7]
+    assert all("goal 'visit bathroom'" in d.message and "'visit kitchen'" not in d.message for d in found)

@@ -116,6 +116,13 @@ def classify(
     return Failure(GOAL, message, named)
 
 
+def core_and_failure(spec: GR1Spec, semantics: str, game: RuleGame) -> tuple[Core, Failure]:
+    """A minimal unrealizable core, and the failure classified among the core's goals (the goal named is one it shows)."""
+    core = unrealizable_core(spec, semantics, game)
+    goals = [ref for rule in core.rules for ref in rule.clauses if ref[0] == "sys_liveness"]
+    return core, classify(spec, semantics, game, among=goals)
+
+
 def unrealizable_core(spec: GR1Spec, semantics: str = "default", game: RuleGame | None = None) -> Core:
     """A 1-minimal set of the user's robot rules (initial, safety, goals) that is still unrealizable.
 

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 
 from semplan.errors import Diagnostic
 from semplan.logic.gr1 import GR1Spec
-from semplan.diagnosis.core import Core, Failure, Goal, classify, unrealizable_core
+from semplan.diagnosis.core import Core, Failure, Goal, core_and_failure
 from semplan.diagnosis.hint import MAX_LINES, Hint, hint_for
 from semplan.diagnosis.playout import play
 from semplan.diagnosis.rules import ROBOT_PARTS, RuleGame, core_spec, drop_all_but
@@ -106,9 +106,7 @@ def explain(
         if spec.unpruned is not None:
             spec = core_spec(spec)
             game = RuleGame(spec, semantics, None, sources)
-        result.core = unrealizable_core(spec, semantics, game)
-        core_goals = [ref for rule in result.core.rules for ref in rule.clauses if ref[0] == "sys_liveness"]
-        result.failure = classify(spec, semantics, game, among=core_goals)
+        result.core, result.failure = core_and_failure(spec, semantics, game)
         # the play starts where the spec starts: initial conditions stay even when the core does not need them
         robot = game.rules(ROBOT_PARTS)
         starts = [r for r in robot if r.parts == ("sys_init",)]

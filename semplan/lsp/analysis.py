@@ -260,7 +260,7 @@ def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "de
     shows those on the include line (:func:`place_in_buffer`).
     """
     try:
-        from semplan.diagnosis.core import classify, unrealizable_core
+        from semplan.diagnosis.core import core_and_failure
         from semplan.diagnosis.rules import RuleGame
     except ImportError:
         from semplan.synthesis.solver import check_realizable
@@ -277,8 +277,7 @@ def realizability_diagnostics(spec: GR1Spec, filename: str, semantics: str = "de
     if spec.unpruned is not None:  # cores are searched with the world's clauses the user's rules pruned
         spec = spec.unpruned
         game = RuleGame(spec, semantics)
-    failure = classify(spec, semantics, game)
-    core = unrealizable_core(spec, semantics, game)
+    core, failure = core_and_failure(spec, semantics, game)
     # one rule may stand for several clauses with one origin (patrol: a goal per region)
     spans = list({(r.origin.file, r.origin.line, r.origin.col): r.origin for r in core.rules}.values())
     verdict = f"unrealizable ({semantics} semantics): {failure.message}"
