@@ -158,20 +158,10 @@ def test_a_name_no_file_can_have_is_the_compilers_error_not_a_crash(tmp_path: Pa
     assert analysis.hover_text(None, table, str(buffer), text.splitlines()[0], 1, 3).startswith("`")
 
 
-OWN_RULES = """regions kitchen, hall, bathroom
-kitchen connects to hall
-hall connects to bathroom
-the robot starts in hall
-visit kitchen
-always avoid bathroom
-visit bathroom
-always avoid kitchen
-"""
-
-
 def test_the_unrealizable_diagnostic_names_a_goal_of_the_core(tmp_path):
     """The core is lines 6-7 (avoid the bathroom, visit it); the goal named is line 7's, as `explain` names it."""
     from semplan.spec import compile_file
+    from test_diagnosis_hint import OWN_RULES  # the spec whose explanation names the same goal
 
     path = tmp_path / "own.spec"
     path.write_text(OWN_RULES)
