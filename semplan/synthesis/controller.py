@@ -60,6 +60,8 @@ class ExplicitController:
     semantics: str = "default"
     #: timings and sizes, for reports
     stats: dict = field(default_factory=dict)
+    #: per state, the successors its strategy chose waiting, each with the liveness assumption (index) it waits for
+    waits: dict[int, dict[int, int]] = field(default_factory=dict)
 
     def state(self, state_id: int) -> ControllerState:
         return self.states[self._index[state_id]]
@@ -85,6 +87,11 @@ class ExplicitController:
                 return self.state(sid)
         return None
 
+    def waiting_on(self, state: ControllerState, inputs: Mapping[str, Value]) -> int | None:
+        """The liveness assumption the move on ``inputs`` from ``state`` waits for, or None (the move makes progress)."""
+        following = self.successor(state, inputs)
+        return None if following is None else self.waits.get(state.id, {}).get(following.id)
+
     def reenter(self, values: Mapping[str, Value], mode: int) -> ControllerState | None:
         """The first of the machine's states that agrees with ``values`` and pursues goal ``mode``, or None.
 
@@ -101,7 +108,8 @@ class ExplicitController:
             **machine_header(FORMAT, VERSION, self.spec, self.semantics),
             "initial": list(self.initial_ids),
             "states": [
-                {"id": s.id, "goal": s.goal, "values": dict(s.values), "successors": self.successors.get(s.id, [])}
+                {"id": s.id, "goal": s.goal, "values": dict(s.values), "successors": self.successors.get(s.id, []),
+                 **({"waits": {str(t): i for t, i in self.waits[s.id].items()}} if self.waits.get(s.id) else {})}
                 for s in self.states
             ],
             "stats": self.stats,
@@ -123,6 +131,7 @@ class ExplicitController:
             states = [ControllerState(_whole(s["id"]), dict(s["values"]), _whole(s.get("goal", 0))) for s in data["states"]]
             successors = {_whole(s["id"]): [_whole(t) for t in s["successors"]] for s in data["states"]}
             initial = [_whole(i) for i in data["initial"]]
+            waits = {_whole(s["id"]): _wait_labels(s["waits"]) for s in data["states"] if s.get("waits")}
         except (KeyError, TypeError, ValueError) as exc:
             raise SemplanError(f"{source}: malformed controller file ({exc.__class__.__name__}: {exc})") from None
         known = {s.id for s in states}
@@ -133,7 +142,14 @@ class ExplicitController:
         dangling = [t for ts in successors.values() for t in ts if t not in known] + [i for i in initial if i not in known]
         if dangling:
             raise SemplanError(f"{source}: controller refers to unknown state {dangling[0]}")
-        return cls(spec, states, initial, successors, data.get("semantics", "default"), data.get("stats", {}))
+        assumptions = max(1, len(spec.env_liveness)) if spec.env_liveness or spec.sys_liveness else None
+        for sid, labels in waits.items():
+            odd = next(((t, i) for t, i in labels.items() if t not in successors.get(sid, ())
+                        or i < 0 or (assumptions is not None and i >= assumptions)), None)
+            if odd is not None:
+                raise SemplanError(f"{source}: state {sid} says its move to {odd[0]} waits for assumption {odd[1]}, "
+                                   "which is not one of its successors and the spec's assumptions")
+        return cls(spec, states, initial, successors, data.get("semantics", "default"), data.get("stats", {}), waits)
 
     @classmethod
     def load(cls, path: str, spec: GR1Spec | None = None) -> "ExplicitController":
@@ -160,6 +176,13 @@ def _too_long_number(path: str, text: str) -> Diagnostic:
     start = found.start() if found else 0
     line, col = text.count("\n", 0, start) + 1, start - text.rfind("\n", 0, start)
     return Diagnostic(f"invalid JSON: a number of more than {limit:,} digits", SourceSpan(path, line, col))
+
+
+def _wait_labels(value) -> dict[int, int]:
+    """A state's ``waits`` as written: successor id (a JSON key) -> the index of the assumption its move waits for."""
+    if not isinstance(value, dict):
+        raise TypeError(f"waits is {json.dumps(value)[:40]}, not an object")
+    return {_whole(int(t)): _whole(i) for t, i in value.items()}
 
 
 def _whole(value) -> int:

@@ -261,9 +261,10 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
                                     f"more than the {max_memory_mb:.0f} MB allowed", sum(int(r.count(width // 2)) for r in reach))
         moves_of: dict[tuple, list[tuple]] = {}
         for transitions, next_goal, goal in moves:
-            for m in minterm_masks(bdd, transitions, width):
-                src, dst = split(m)
-                moves_of.setdefault((src, goal), []).append((dst, next_goal))
+            for piece, waits_on in _by_wait(strategy, transitions, goal):
+                for m in minterm_masks(bdd, piece, width):
+                    src, dst = split(m)
+                    moves_of.setdefault((src, goal), []).append((dst, next_goal, waits_on))
         no_next = bdd.cube({primed(name): False for name in order})
         starts = sorted(split(m)[0] for m in minterm_masks(bdd, start & no_next, width))
     finally:
@@ -283,14 +284,21 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
 
     initial_ids = [state_id((m, 0)) for m in starts]
     successors: dict[int, list[int]] = {}
+    waits: dict[int, dict[int, int]] = {}
     while queue:
         key = queue.popleft()
-        successors[ids[key]] = [state_id(t) for t in moves_of.get(key, ())]
+        here = ids[key]
+        successors[here] = []
+        for dst, next_goal, waits_on in moves_of.get(key, ()):
+            there = state_id((dst, next_goal))
+            successors[here].append(there)
+            if waits_on is not None:
+                waits.setdefault(here, {})[there] = waits_on
 
     decode = strategy.encoding.decode
     states = [ControllerState(i, decode({name: bool(mask >> k & 1) for k, name in enumerate(order)}), goal)
               for i, (mask, goal) in enumerate(keys)]
-    controller = ExplicitController(strategy.spec, states, initial_ids, successors, strategy.semantics)
+    controller = ExplicitController(strategy.spec, states, initial_ids, successors, strategy.semantics, waits=waits)
     controller.stats["extraction_seconds"] = time.perf_counter() - started
     controller.stats["states"] = len(states)
     if minimize:
@@ -298,8 +306,21 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     return controller
 
 
+def _by_wait(strategy: SymbolicStrategy, transitions, goal: int) -> list[tuple[object, int | None]]:
+    """``transitions`` split by the liveness assumption the strategy's move waits for (None: progress)."""
+    bdd = strategy.bdd
+    pieces, rest = [], transitions
+    for i, waits in enumerate(strategy.waits[goal]):
+        waiting = rest & waits
+        if waiting != bdd.false:
+            pieces.append((waiting, i))
+            rest &= ~waits
+    return pieces + [(rest, None)]
+
+
 def minimize_controller(controller: ExplicitController) -> ExplicitController:
-    """Merge bisimilar states: equal values and equivalent successors (goal labels ignored).
+    """Merge bisimilar states: equal values and equivalent successors, each with what its move waits for (goal labels
+    ignored).
 
     Partition refinement: start from blocks of equal values, split a block
     whenever its states reach different sets of blocks, until stable. Each
@@ -317,7 +338,8 @@ def minimize_controller(controller: ExplicitController) -> ExplicitController:
         signatures: dict[tuple, int] = {}
         refined = {}
         for s in states:
-            signature = (block_of[s.id], frozenset(block_of[t] for t in controller.successors.get(s.id, ())))
+            labels = controller.waits.get(s.id, {})
+            signature = (block_of[s.id], frozenset((block_of[t], labels.get(t)) for t in controller.successors.get(s.id, ())))
             refined[s.id] = signatures.setdefault(signature, len(signatures))
         block_of = refined
         if len(signatures) == count:
@@ -333,8 +355,11 @@ def minimize_controller(controller: ExplicitController) -> ExplicitController:
         b: list(dict.fromkeys(block_of[t] for t in controller.successors.get(rep.id, ())))
         for b, rep in representative.items()
     }
+    new_waits = {b: {block_of[t]: i for t, i in controller.waits[rep.id].items()}
+                 for b, rep in representative.items() if controller.waits.get(rep.id)}
     initial = list(dict.fromkeys(block_of[i] for i in controller.initial_ids))
-    merged = ExplicitController(controller.spec, new_states, initial, new_successors, controller.semantics, dict(controller.stats))
+    merged = ExplicitController(controller.spec, new_states, initial, new_successors, controller.semantics,
+                                dict(controller.stats), new_waits)
     merged.stats["states_before_minimization"] = len(states)
     merged.stats["states"] = len(new_states)
     merged.stats["minimization_seconds"] = time.perf_counter() - started
