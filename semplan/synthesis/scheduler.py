@@ -160,13 +160,13 @@ class GoalScheduler:
         if due:  # conditions the next inputs raise: served before the rest of the round, from the next state on
             self.reopened |= due
             self.pending |= due
-            state = self.strategy.retarget(state, self._cheapest(state, inputs, among=self.active | due))
+            state = strategy.retarget(state, self._cheapest(state, inputs, among=self.active | due))
             if state.goal in due:
                 following = strategy.anticipate(state, inputs, state.goal)
         open_goals = self._open(strategy.goals_met_anyway(state) - due)
         if following is None:
             if state.goal not in open_goals:
-                state = self.strategy.retarget(state, self._cheapest(state, inputs, among=open_goals))
+                state = strategy.retarget(state, self._cheapest(state, inputs, among=open_goals))
             following = own_move if state is asked else strategy.successor(state, inputs)
             if following is None:
                 return None
