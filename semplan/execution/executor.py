@@ -18,19 +18,11 @@ from semplan.execution.scenario import Scenario, check_scenario
 from semplan.execution.trace import Trace
 from semplan.execution.travel import TravelCost
 from semplan.logic.expr import Compare, Value, evaluate, leaves
-from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
+from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, action_variables, location_variable
 from semplan.motion.regions import MoveGeometry
 from semplan.synthesis.controller import Strategy
 from semplan.synthesis.scheduler import GoalScheduler
 from semplan.world.model import Floorplan
-
-
-def location_variable(spec: GR1Spec) -> Variable | None:
-    return next((v for v in spec.variables if v.role == "location"), None)
-
-
-def action_variables(spec: GR1Spec) -> list[Variable]:
-    return [v for v in spec.variables if v.role == "action"]
 
 
 def check_runnable(spec: GR1Spec, floorplan: Floorplan, planner: Planner) -> None:

@@ -26,9 +26,10 @@ from semplan.execution.coverage import coverage_lanes, free_part
 from semplan.execution.world import HELD
 from semplan.motion.path import Path
 from semplan.motion.regions import regions_along
+from semplan.runtime.robot import STAY_SECONDS
 
 #: seconds an action takes once the robot is where it must be
-DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "put": 1.5, "find": 1.0, "stay": 1.0}
+DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "put": 1.5, "find": 1.0, "stay": STAY_SECONDS}
 #: how far (m) beyond its edge the robot reaches a door opening or an object
 REACH = 0.5
 

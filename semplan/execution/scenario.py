@@ -16,9 +16,9 @@ from pathlib import Path
 from yaml.nodes import Node, ScalarNode
 
 from semplan.errors import QuotesItsText, SourceSpan, read_user_file
-from semplan.execution.world import SimWorld, in_domain
+from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.gr1 import GR1Spec, in_domain
 from semplan.world.model import Floorplan
 from semplan.world.yamlnodes import YamlSource, suggest
 

@@ -163,10 +163,3 @@ def default_value(variable: Variable) -> Value:
     assert isinstance(variable.domain, BoolDomain)
     return False
 
-
-def in_domain(variable: Variable, value: object) -> bool:
-    if isinstance(variable.domain, EnumDomain):
-        return value in variable.domain.values
-    if isinstance(variable.domain, IntDomain):
-        return isinstance(value, int) and not isinstance(value, bool) and variable.domain.low <= value <= variable.domain.high
-    return isinstance(value, bool)

@@ -79,6 +79,16 @@ class Variable:
         return isinstance(self.domain, BoolDomain)
 
 
+def in_domain(variable: Variable, value: object) -> bool:
+    """Whether ``value`` is one of the variable's values: a region name of its enumeration, an integer in its
+    range (a bool is none), or a bool."""
+    if isinstance(variable.domain, EnumDomain):
+        return isinstance(value, str) and value in variable.domain.values
+    if isinstance(variable.domain, IntDomain):
+        return isinstance(value, int) and not isinstance(value, bool) and variable.domain.low <= value <= variable.domain.high
+    return isinstance(value, bool)
+
+
 @dataclass(frozen=True)
 class Clause:
     """One conjunct of one GR(1) part, with the rule it came from."""
@@ -129,3 +139,13 @@ class GR1Spec:
     def with_parts(self, **parts: tuple[Clause, ...]) -> "GR1Spec":
         """A copy with some parts replaced (used by diagnosis to drop rules); its rules are no longer the unpruned ones."""
         return replace(self, unpruned=None, **parts)
+
+
+def location_variable(spec: GR1Spec) -> Variable | None:
+    """The robot's region, when the spec has one (role ``location``)."""
+    return next((v for v in spec.variables if v.role == "location"), None)
+
+
+def action_variables(spec: GR1Spec) -> list[Variable]:
+    """The robot's action primitives, in the spec's order (role ``action``)."""
+    return [v for v in spec.variables if v.role == "action"]

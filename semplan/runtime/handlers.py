@@ -13,16 +13,15 @@ import reprlib
 import threading
 from collections.abc import Sequence
 
-from semplan.execution.primitives import DURATIONS
-from semplan.execution.world import in_domain
 from semplan.logic.expr import Value
-from semplan.logic.gr1 import Variable
+from semplan.logic.gr1 import Variable, in_domain
 from semplan.runtime.config import Handler, RobotConfig
 from semplan.runtime.robot import (
     ACTION_STATES,
     CANCELLED,
     FAILED,
     RUNNING,
+    STAY_SECONDS,
     SUCCEEDED,
     ActionHandle,
     ActionStatus,
@@ -91,7 +90,7 @@ class HandlerRobot:
         handler = self.config.action_handler(verb, target)
         if handler is None:
             if verb == "stay":
-                return TimerHandle(self.clock, DURATIONS["stay"], f"stay in {self.region()}")
+                return TimerHandle(self.clock, STAY_SECONDS, f"stay in {self.region()}")
             action = f"{verb} {target}" if target else verb
             raise RobotFault(f"the robot file {self.config.path} has no handler for '{action}'")
         if handler.kind == "zenoh":

@@ -144,6 +144,10 @@ class WallClock:
         time.sleep(max(0.0, seconds) / self.speedup)
 
 
+#: seconds a ``stay`` lasts on a robot that has no action for it (the simulated house's stay lasts as long)
+STAY_SECONDS = 1.0
+
+
 class TimerHandle:
     """Standing still for a while on a clock: the runtime's own ``stay`` when the robot has none."""
 

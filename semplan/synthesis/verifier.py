@@ -40,7 +40,7 @@ import networkx as nx
 from semplan.errors import Diagnostic, SemplanError
 from semplan.logic.bitblast import bitblast, ordered_code
 from semplan.logic.expr import And, Const, Expr, Iff, Implies, Not, Or, Value, Var, Xor, children, evaluate, variables_of
-from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, IntDomain, Variable
+from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, IntDomain, Variable, in_domain
 from semplan.synthesis.controller import ControllerState, ExplicitController, describe_state
 
 #: list assignments by brute force when there are at most this many candidates, else from BDDs
@@ -91,14 +91,6 @@ def domain_values(v: Variable) -> list[Value]:
     if isinstance(v.domain, IntDomain):
         return list(range(v.domain.low, v.domain.high + 1))
     return [False, True]
-
-
-def in_domain(v: Variable, value: object) -> bool:
-    if isinstance(v.domain, EnumDomain):
-        return isinstance(value, str) and value in v.domain.values
-    if isinstance(v.domain, IntDomain):
-        return isinstance(value, int) and not isinstance(value, bool) and v.domain.low <= value <= v.domain.high
-    return isinstance(value, bool)
 
 
 def clause_words(part: str, index: int, clause: Clause) -> str:
