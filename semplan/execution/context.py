@@ -9,32 +9,16 @@ while it drives on.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from collections.abc import Iterable
-from typing import Protocol
 
 from shapely.geometry import LineString, Point
 
 from semplan.execution.scenario import ScenarioRuntime
 from semplan.execution.world import SimWorld
-from semplan.motion.path import Path
-from semplan.motion.regions import MoveGeometry
+from semplan.motion.path import Path, Planner
+from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
 
 #: the robot advances this far (metres) between two checks of doors, regions and events
 FOLLOW_STEP = 0.05
-#: how far past a door opening (beyond its radius) the robot must be to have "passed" the door
-PASS_CLEARANCE = 0.3
-
-
-class Planner(Protocol):
-    """The motion planner the executor needs (semplan.motion.Roadmap implements it)."""
-
-    def plan(self, start, goal, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
-
-    def plan_to_region(self, start, region: str, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
-
-    def within(self, regions: Iterable[str]) -> Planner:
-        """The same planner, restricted to the points the abstraction maps into ``regions``."""
-        ...
 
 
 @dataclass

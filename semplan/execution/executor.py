@@ -11,15 +11,15 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.context import Planner
 from semplan.execution.policies import DEFAULT_MAX_STEPS, GOAL_ORDERS, SYNC_POLICIES
 from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, check_scenario
 from semplan.execution.trace import Trace
-from semplan.execution.travel import TravelCost
 from semplan.logic.expr import Compare, Value, evaluate, leaves
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, action_variables, location_variable
+from semplan.motion.path import Planner
 from semplan.motion.regions import MoveGeometry
+from semplan.motion.travel import TravelCost
 from semplan.synthesis.controller import Strategy
 from semplan.synthesis.scheduler import GoalScheduler
 from semplan.world.model import Floorplan

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -55,3 +57,16 @@ class Path:
 
     def to_json(self) -> dict:
         return {"points": self.points.tolist(), "length": self.length}
+
+
+class Planner(Protocol):
+    """What plans the robot's paths, for the simulated house's moves and the travel costs (semplan.motion.Roadmap
+    implements it)."""
+
+    def plan(self, start, goal, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
+
+    def plan_to_region(self, start, region: str, closed_doors: frozenset[str] = frozenset()) -> Path | None: ...
+
+    def within(self, regions: Iterable[str]) -> Planner:
+        """The same planner, restricted to the points the abstraction maps into ``regions``."""
+        ...

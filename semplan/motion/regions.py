@@ -33,6 +33,9 @@ GOAL_MARGIN = 0.02
 INSET = 1e-3
 #: areas (m^2) below this count as empty
 TINY = 1e-6
+#: how far past a door opening (beyond its radius) the robot must be to have "passed" the door: where moves
+#: into a region arrive (``MoveGeometry.clear_of_doors``), in the simulated house and in the travel costs alike
+PASS_CLEARANCE = 0.3
 
 
 class RegionCorridor:

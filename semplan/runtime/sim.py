@@ -11,13 +11,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from semplan.execution.context import PASS_CLEARANCE, ActionContext, Planner
+from semplan.execution.context import ActionContext
 from semplan.execution.primitives import Outcome, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
 from semplan.logic.gr1 import BoolDomain, Variable
-from semplan.motion.regions import MoveGeometry
+from semplan.motion.path import Planner
+from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
 from semplan.runtime.loop import action_words
 from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose
 from semplan.world.model import Floorplan

@@ -49,7 +49,7 @@ EXACT_ORDER_GOALS = 8
 PLAYOUT_STEPS = 200
 
 class Travel(Protocol):
-    """The runtime's travel model (semplan.execution.travel.TravelCost): the robot's pose now, and what a step costs."""
+    """The runtime's travel model (semplan.motion.travel.TravelCost): the robot's pose now, and what a step costs."""
 
     pose: object
 

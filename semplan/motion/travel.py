@@ -14,9 +14,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
-from semplan.execution.context import PASS_CLEARANCE, Planner
 from semplan.logic.expr import Value
-from semplan.motion.regions import MoveGeometry
+from semplan.motion.path import Planner
+from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
 from semplan.world.model import Floorplan
 
 Pose = tuple[float, float]
