@@ -7,12 +7,14 @@ import os
 import stat
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from semplan.motion.halton import ScrambledHalton
 
+HOUSE = Path(__file__).resolve().parent.parent / "maps" / "house.yaml"
 HEAVY = ("scipy", "shapely", "numpy", "dd", "networkx", "lark", "yaml")
 
 
@@ -65,11 +67,13 @@ def test_keeping_networkx_out_does_not_cost_the_cudd_backend():
     assert done.stdout.strip() == "cudd"
 
 
-def test_simulating_does_not_import_scipy_stats():
-    code = "import semplan.execution.executor, semplan.motion.roadmap"
-    probe = code + "\nimport sys\nprint('scipy.stats' in sys.modules)"
-    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
-    assert done.stdout.strip() == "False"
+def test_building_and_querying_a_roadmap_imports_no_scipy():
+    """The core installs without scipy (issue 24): the roadmap's neighbours and routes need none of it."""
+    code = ("from semplan.world.loader import load_floorplan\nfrom semplan.motion.roadmap import Roadmap\n"
+            f"plan = load_floorplan({str(HOUSE)!r})\nroadmap = Roadmap.build(plan, samples=300)\n"
+            "assert roadmap.plan_to_region(plan.robot.start, 'kitchen', {'bedroom_door'}) is None\n"
+            "assert roadmap.plan_to_region(plan.robot.start, 'kitchen') is not None")
+    assert "scipy" not in imported_after(code)
 
 
 def test_halton_points_are_seeded_and_continue_the_sequence():

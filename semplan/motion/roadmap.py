@@ -15,23 +15,17 @@ waypoints, never add the corner a zig-zag went past.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
 import numpy as np
 
+from semplan.motion.graph import RouteGraph, by_distance, k_nearest
 from semplan.motion.halton import ScrambledHalton
 from semplan.motion.path import Path
 from semplan.motion.regions import CorridorChecker, RegionCorridor
 from semplan.motion.reasons import NoPath, explain
 from semplan.motion.space import Corners, Segments, ValidityChecker, convex_corners
 from semplan.world.model import Floorplan
-
-if TYPE_CHECKING:
-    from scipy.sparse import csr_array
-    from scipy.spatial import cKDTree
 
 Point = tuple[float, float]
 
@@ -61,7 +55,7 @@ class Roadmap:
         self,
         floorplan: Floorplan,
         checker: ValidityChecker,
-        tree: cKDTree,
+        nodes: np.ndarray,
         corners: Corners,
         edges: np.ndarray,
         edge_doors: np.ndarray,
@@ -70,7 +64,7 @@ class Roadmap:
         self.floorplan = floorplan
         self.checker = checker
         #: ``(N, 2)`` node positions: the obstacle corners first, then the samples
-        self.nodes: np.ndarray = tree.data
+        self.nodes = nodes
         #: the exact corners behind the first ``len(corners.vertices)`` nodes
         self.corners = corners
         #: ``(E, 2)`` node index pairs ``i < j`` of the free edges
@@ -79,10 +73,9 @@ class Roadmap:
         self.edge_doors = edge_doors
         self.edge_lengths = np.linalg.norm(self.nodes[edges[:, 1]] - self.nodes[edges[:, 0]], axis=1)
         self.k = k
-        self._tree = tree
         self._door_index = {name: d for d, name in enumerate(checker.door_names)}
         self._containers = frozenset(c.name for c in floorplan.containers)
-        self._graphs: dict[tuple[int, ...], csr_array] = {}
+        self._graphs: dict[tuple[int, ...], RouteGraph] = {}
         self._region_goals: dict[str, Point] = {}
         self._restricted: dict[frozenset[str], Roadmap] = {}
 
@@ -96,15 +89,12 @@ class Roadmap:
         corner_nodes = corners.nudged(CORNER_NUDGE)
         free = checker.points_valid(corner_nodes)
         corners, corner_nodes = corners.subset(free), corner_nodes[free]
-        from scipy.spatial import cKDTree  # here, not at import: every command loads this module, few build a roadmap
-
         nodes = np.concatenate([corner_nodes, _free_halton_points(checker, samples, seed)])
-        tree = cKDTree(nodes)
-        edges = _unique_pairs(*_nearest_pairs(tree, k), *corners.tangent_pairs(), n=len(nodes))
+        edges = _unique_pairs(*_nearest_pairs(nodes, k), *corners.tangent_pairs(), n=len(nodes))
         segments = Segments(nodes[edges[:, 0]], nodes[edges[:, 1]])
         free = checker.segments_valid(segments)
         edges, edge_doors = edges[free], checker.door_crossings(segments[free])
-        return cls(floorplan, checker, tree, corners, edges, edge_doors, k)
+        return cls(floorplan, checker, nodes, corners, edges, edge_doors, k)
 
     def within(self, regions: Iterable[str]) -> Roadmap:
         """This roadmap cut down to the points the abstraction maps into ``regions`` (cached per set).
@@ -117,7 +107,7 @@ class Roadmap:
             corridor = RegionCorridor(self.floorplan, key)
             inside = corridor.segments_inside(Segments(self.nodes[self.edges[:, 0]], self.nodes[self.edges[:, 1]]))
             self._restricted[key] = Roadmap(
-                self.floorplan, CorridorChecker(self.checker, corridor), self._tree, self.corners,
+                self.floorplan, CorridorChecker(self.checker, corridor), self.nodes, self.corners,
                 self.edges[inside], self.edge_doors[inside], self.k,
             )
         return self._restricted[key]
@@ -199,8 +189,8 @@ class Roadmap:
             free[free] = ~self.checker.door_crossings(segments[free], blocked).any(axis=1)
         return free
 
-    def _links(self, point: np.ndarray, blocked: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-        """The nodes ``point`` is joined to for a query, and their distances.
+    def _links(self, point: np.ndarray, blocked: tuple[int, ...]) -> np.ndarray:
+        """The nodes ``point`` is joined to for a query.
 
         These are the ``k`` nearest nodes it sees (widening the search until
         ``k`` are seen or every node was tried) and every corner it sees along
@@ -208,68 +198,33 @@ class Roadmap:
         """
         n = len(self.nodes)
         if n == 0:
-            return np.empty(0, dtype=int), np.empty(0)
-        wanted = min(self.k, n)
+            return np.empty(0, dtype=int)
+        wanted, order = min(self.k, n), by_distance(self.nodes, point)
         while True:
-            _, nearest = self._tree.query(point, k=wanted)
-            nearest = np.atleast_1d(nearest)
+            nearest = order[:wanted]
             seen = self._visible(point, self.nodes[nearest], blocked)
             if seen.sum() >= min(self.k, n) or wanted == n:
                 break
             wanted = min(4 * wanted, n)
         tangent = np.flatnonzero(self.corners.tangent_towards(point))
         tangent = tangent[self._visible(point, self.nodes[tangent], blocked)]
-        linked = np.union1d(nearest[seen][: self.k], tangent).astype(int)
-        return linked, np.linalg.norm(self.nodes[linked] - point, axis=1)
+        return np.union1d(nearest[seen][: self.k], tangent).astype(int)
 
-    def _open_graph(self, blocked: tuple[int, ...]) -> csr_array:
-        """The roadmap edges crossing no door in ``blocked``, both ways, as an ``N x N`` sparse matrix."""
-        from scipy.sparse import csr_array
-
+    def _open_graph(self, blocked: tuple[int, ...]) -> RouteGraph:
+        """The roadmap edges crossing no door in ``blocked`` (cached per set of doors)."""
         if blocked not in self._graphs:
             usable = ~self.edge_doors[:, list(blocked)].any(axis=1) if blocked else np.ones(len(self.edges), bool)
-            a, b = self.edges[usable, 0], self.edges[usable, 1]
-            weights = self.edge_lengths[usable]
-            n = len(self.nodes)
-            self._graphs[blocked] = csr_array(
-                (np.concatenate([weights, weights]), (np.concatenate([a, b]), np.concatenate([b, a]))), shape=(n, n)
+            self._graphs[blocked] = RouteGraph(
+                self.nodes, self.edges[usable, 0], self.edges[usable, 1], self.edge_lengths[usable]
             )
         return self._graphs[blocked]
 
     def _shortest_route(self, start: np.ndarray, goal: np.ndarray, blocked: tuple[int, ...]) -> np.ndarray | None:
-        """Dijkstra from the start, linked in as an extra last row, then the best link into the goal.
-
-        Appending one row to the cached matrix is cheap, while linking the goal
-        in as well would touch many rows; adding each goal link to the distance
-        of its node afterwards gives the same optimum.
-        """
-        n = len(self.nodes)
-        start_nodes, start_dist = self._links(start, blocked)
-        goal_nodes, goal_dist = self._links(goal, blocked)
-        if not len(start_nodes) or not len(goal_nodes):
+        """The shortest route on the open edges from the nodes the start links to to those the goal links to."""
+        order = self._open_graph(blocked).route(start, self._links(start, blocked), goal, self._links(goal, blocked))
+        if order is None:
             return None
-        from scipy.sparse import csr_array
-        from scipy.sparse.csgraph import dijkstra
-
-        open_graph = self._open_graph(blocked)
-        graph = csr_array(
-            (
-                np.concatenate([open_graph.data, start_dist]),
-                np.concatenate([open_graph.indices, start_nodes]),
-                np.concatenate([open_graph.indptr, [open_graph.indptr[-1] + len(start_nodes)]]),
-            ),
-            shape=(n + 1, n + 1),
-        )
-        distances, predecessors = dijkstra(graph, indices=n, return_predecessors=True)
-        through = distances[goal_nodes] + goal_dist
-        last = int(np.argmin(through))
-        if not math.isfinite(through[last]):
-            return None
-        order = [int(goal_nodes[last])]
-        while order[-1] != n:
-            order.append(int(predecessors[order[-1]]))
-        inner = self.nodes[np.array(order[-2::-1], dtype=int)]
-        return np.concatenate([start[None, :], inner, goal[None, :]])
+        return np.concatenate([start[None, :], self.nodes[np.array(order, dtype=int)], goal[None, :]])
 
 
 def _names(closed_doors: Iterable[str]) -> frozenset[str]:
@@ -305,13 +260,10 @@ def _free_halton_points(checker: ValidityChecker, count: int, seed: int) -> np.n
     return np.concatenate(found)[:count]
 
 
-def _nearest_pairs(tree: cKDTree, k: int) -> tuple[np.ndarray, np.ndarray]:
+def _nearest_pairs(nodes: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Pairs ``(i, j)`` where ``j`` is among the ``k`` nearest neighbours of node ``i`` (self included)."""
-    if tree.n == 0:
-        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
-    _, neighbours = tree.query(tree.data, k=min(k + 1, tree.n))
-    neighbours = neighbours.reshape(tree.n, -1)
-    return np.repeat(np.arange(tree.n), neighbours.shape[1]), neighbours.ravel()
+    neighbours = k_nearest(nodes, k + 1)
+    return np.repeat(np.arange(len(nodes)), neighbours.shape[1]), neighbours.ravel()
 
 
 def _unique_pairs(*ends: np.ndarray, n: int) -> np.ndarray:

@@ -16,9 +16,8 @@ from collections.abc import Iterable
 
 import numpy as np
 import shapely
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra
 
+from semplan.motion.graph import RouteGraph
 from semplan.motion.path import Path
 from semplan.motion.space import StateSpace, convex_corners, inflate
 from semplan.world.model import Floorplan
@@ -41,7 +40,7 @@ class VisibilityGraph:
         corners = convex_corners(self.obstacles)
         self._corners = corners.subset(self.space.contains(corners.vertices))
         self.vertices = self._corners.vertices
-        self._graphs: dict[frozenset[str], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._graphs: dict[frozenset[str], RouteGraph] = {}
 
     def shortest_path(self, start, goal, closed_doors: Iterable[str] = frozenset()) -> Path | None:
         """The shortest path from ``start`` to ``goal`` avoiding ``closed_doors``, or None."""
@@ -52,27 +51,16 @@ class VisibilityGraph:
             return None
         if self._segments_free(start[None], goal[None], closed)[0]:
             return Path(ends)
-        n = len(self.vertices)
-        rows, cols, weights = self._vertex_graph(closed)
-        extra_rows, extra_cols, extra_weights = [rows], [cols], [weights]
-        for end, index, outgoing in ((start, n, True), (goal, n + 1, False)):
-            seen = np.flatnonzero(self._segments_free(np.broadcast_to(end, (n, 2)), self.vertices, closed))
-            lengths = np.linalg.norm(self.vertices[seen] - end, axis=1)
-            extra_rows.append(np.full(len(seen), index) if outgoing else seen)
-            extra_cols.append(seen if outgoing else np.full(len(seen), index))
-            extra_weights.append(lengths)
-        graph = csr_array(
-            (np.concatenate(extra_weights), (np.concatenate(extra_rows), np.concatenate(extra_cols))),
-            shape=(n + 2, n + 2),
-        )
-        distances, predecessors = dijkstra(graph, indices=n, return_predecessors=True)
-        if not np.isfinite(distances[n + 1]):
+        entries, exits = (self._seen_from(end, closed) for end in (start, goal))
+        order = self._vertex_graph(closed).route(start, entries, goal, exits)
+        if order is None:
             return None
-        order = [n + 1]
-        while order[-1] != n:
-            order.append(int(predecessors[order[-1]]))
-        # the start and goal sit at indices n and n + 1, right after the corners
-        return Path(np.concatenate([self.vertices, ends])[order[::-1]])
+        return Path(np.concatenate([start[None], self.vertices[order], goal[None]]))
+
+    def _seen_from(self, point: np.ndarray, closed: frozenset[str]) -> np.ndarray:
+        """The corners the straight segment from ``point`` reaches."""
+        n = len(self.vertices)
+        return np.flatnonzero(self._segments_free(np.broadcast_to(point, (n, 2)), self.vertices, closed))
 
     def _points_free(self, points: np.ndarray) -> np.ndarray:
         inside = self.space.contains(points)
@@ -87,12 +75,12 @@ class VisibilityGraph:
             free &= ~shapely.intersects(self.doors[name], lines)
         return free
 
-    def _vertex_graph(self, closed: frozenset[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Directed edges (both ways) between corners that see each other along a common tangent."""
+    def _vertex_graph(self, closed: frozenset[str]) -> RouteGraph:
+        """The edges between corners that see each other along a common tangent."""
         if closed not in self._graphs:
             a, b = self._corners.tangent_pairs()
             free = self._segments_free(self.vertices[a], self.vertices[b], closed)
             a, b = a[free], b[free]
             lengths = np.linalg.norm(self.vertices[a] - self.vertices[b], axis=1)
-            self._graphs[closed] = (np.concatenate([a, b]), np.concatenate([b, a]), np.concatenate([lengths, lengths]))
+            self._graphs[closed] = RouteGraph(self.vertices, a, b, lengths)
         return self._graphs[closed]
