@@ -43,7 +43,7 @@ from semplan.campaign.faults import load_faults
 from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, WorkerContext, plan_chunks
 from semplan.execution.context import ActionContext
-from semplan.execution.monitor import check_trace
+from semplan.runtime.monitor import check_trace
 from semplan.spec import compile_file
 from semplan.synthesis.explicit import TooManyStates, extract_explicit
 from semplan.synthesis.solver import synthesize

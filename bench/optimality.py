@@ -40,8 +40,8 @@ sys.path.insert(0, str(REPO / "bench"))
 from house_family import door_names, floorplan_yaml, grid  # noqa: E402
 
 from semplan.execution import simulate  # noqa: E402
-from semplan.execution.executor import scheduled  # noqa: E402
 from semplan.motion.roadmap import Roadmap  # noqa: E402
+from semplan.runtime.loop import scheduled  # noqa: E402
 from semplan.spec import compile_file  # noqa: E402
 from semplan.synthesis.scheduler import GoalScheduler  # noqa: E402
 from semplan.synthesis.solver import synthesize  # noqa: E402

@@ -7,8 +7,8 @@ import os
 import sys
 from pathlib import Path
 
+from semplan.execution.sim import SimRobot
 from semplan.motion.roadmap import Roadmap
-from semplan.runtime.sim import SimRobot
 from semplan.runtime.zenoh_link import RobotServer, ZenohSettings
 from semplan.world.loader import load_floorplan
 

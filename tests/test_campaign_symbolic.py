@@ -20,8 +20,8 @@ from semplan.campaign.faults import load_faults
 from semplan.campaign.runner import CampaignJob, WorkerContext
 from semplan.cli import main
 from semplan.execution import load_scenario, simulate
-from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.policies import DEFAULT_MAX_STEPS
 from semplan.spec import compile_file
 from semplan.synthesis.ctrl_file import canonical, controller_text, load_controller
 from semplan.synthesis.explicit import extract_explicit

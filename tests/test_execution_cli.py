@@ -182,7 +182,7 @@ def test_simulate_checks_vacuity_on_the_solver_it_synthesized_with(monkeypatch):
 
 def test_simulate_steps_are_bounded():
     """The trace keeps every step: more than MAX_SIMULATED_STEPS is a usage error before anything runs."""
-    from semplan.execution.policies import MAX_SIMULATED_STEPS
+    from semplan.runtime.policies import MAX_SIMULATED_STEPS
 
     result = simulate(BEER, "--steps", str(MAX_SIMULATED_STEPS + 1))
     assert result.exit_code == 2 and f"1<=x<={MAX_SIMULATED_STEPS}" in result.output

@@ -11,11 +11,11 @@ import pytest
 from semplan.campaign.evaluate import evaluate_run
 from semplan.errors import SemplanError
 from semplan.execution import check_scenario, load_scenario, parse_scenario, simulate
-from semplan.execution.monitor import check_trace
 from semplan.execution.scenario import (
     Delay, Effect, Event, Fault, LateReport, LateReports, Scenario, ScenarioRuntime, Trigger,
 )
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.monitor import check_trace
 from semplan.spec import compile_file
 from semplan.synthesis.solver import synthesize
 

@@ -13,11 +13,10 @@ import pytest
 
 from semplan.campaign.evaluate import evaluate_run
 from semplan.errors import SourceSpan
-from semplan.execution.monitor import check_trace
-from semplan.execution.primitives import Outcome
-from semplan.execution.trace import StepRecord, Trace
 from semplan.logic.expr import And, Compare, Implies, Not, Var
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, Variable
+from semplan.runtime.monitor import check_trace
+from semplan.runtime.trace import Outcome, StepRecord, Trace
 
 ROOT = Path(__file__).resolve().parents[1]
 

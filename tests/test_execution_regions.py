@@ -13,10 +13,10 @@ import pytest
 from shapely.geometry import Point
 
 from semplan.execution import parse_scenario, simulate
-from semplan.execution.monitor import check_trace
 from semplan.execution.primitives import REACH
 from semplan.motion.regions import regions_along
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.monitor import check_trace
 from semplan.spec import compile_file, compile_text
 from semplan.synthesis.solver import synthesize
 from semplan.world.loader import load_floorplan

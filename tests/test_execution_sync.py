@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 from shapely.geometry import Point
 
-from semplan.execution import SYNC_POLICIES, parse_scenario, simulate
-from semplan.execution.policies import SAMPLING_PERIOD
+from semplan.execution import parse_scenario, simulate
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.motion.path import Path
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.policies import SAMPLING_PERIOD, SYNC_POLICIES
 from semplan.world.loader import load_floorplan
 from test_execution_support import RuleStrategy
 

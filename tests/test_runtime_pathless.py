@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
+from semplan.execution.sim import SimRobot
 from semplan.motion.roadmap import Roadmap
 from semplan.runtime.loop import Runtime
 from semplan.runtime.robot import Observation
-from semplan.runtime.sim import SimRobot
 from semplan.world.loader import load_floorplan
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import pytest
 
-from semplan.execution import SYNC_POLICIES
-from semplan.execution.policies import SAMPLING_PERIOD
 from semplan.logic.gr1 import EnumDomain, GR1Spec, Variable
 from semplan.runtime.loop import Runtime
+from semplan.runtime.policies import SAMPLING_PERIOD, SYNC_POLICIES
 from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED, ActionStatus, Observation, WallClock
 from semplan.world.loader import parse_floorplan
 from test_execution_support import RuleStrategy

@@ -23,10 +23,10 @@ from test_runtime_zenoh import beer  # noqa: F401 (a fixture)
 from semplan.cli import main
 from semplan.errors import SemplanError
 from semplan.execution import load_scenario
+from semplan.execution.sim import SimRobot
 from semplan.runtime.config import load_robot
 from semplan.runtime.robot import RobotBusy, RobotFault, WallClock
 from semplan.runtime.schema import MAX_DEPTH, MAX_MESSAGE_BYTES, MAX_PATH_POINTS, check_message, encode
-from semplan.runtime.sim import SimRobot
 from semplan.runtime.zenoh_link import RobotServer, ZenohLink, ZenohSettings, beyond_loopback, session_config
 
 SECURE = ROOT / "robots" / "secure"

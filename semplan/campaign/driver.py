@@ -22,8 +22,8 @@ from semplan.campaign.results import ResultStore
 from semplan.campaign.runner import COST_PARTS, ROADMAP_K, CampaignJob, ChunkResult, plan_chunks, run_chunks
 from semplan.errors import Diagnostic, SemplanError
 from semplan.execution import check_runnable, check_scenario, simulate
-from semplan.execution.policies import DEFAULT_MAX_STEPS
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.policies import DEFAULT_MAX_STEPS
 from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
 

@@ -1,6 +1,6 @@
 """What one run says about the controller, in the few numbers a campaign keeps per run.
 
-The judging itself is the run monitor's (semplan.execution.monitor): it checks
+The judging itself is the run monitor's (semplan.runtime.monitor): it checks
 the robot's guarantees on what the robot actually crossed and did, counts the
 goals, and names the liveness assumptions the world never fulfilled. This
 module only turns its :class:`RunOutcome` and the trace into a
@@ -13,10 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan
-from semplan.execution.monitor import check_trace, first_moment
-from semplan.execution.trace import Trace
 from semplan.logic.expr import conj, variables_of
 from semplan.logic.gr1 import PARTS, Clause, GR1Spec
+from semplan.runtime.monitor import check_trace, first_moment
+from semplan.runtime.trace import Trace
 
 #: run outcomes the world, not the controller, is to blame for: an assumption broken, or a
 #: liveness assumption never fulfilled within the run (and a rule broken only because a sensor

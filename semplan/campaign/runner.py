@@ -23,9 +23,10 @@ from semplan.campaign.evaluate import evaluate_run
 from semplan.campaign.faults import FaultModel
 from semplan.campaign.generate import draw_scenario, run_seed
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution import Trace, simulate
+from semplan.execution import simulate
 from semplan.logic.gr1 import Clause, GR1Spec
 from semplan.motion.roadmap import Roadmap
+from semplan.runtime.trace import Trace
 from semplan.synthesis.controller import Strategy
 from semplan.world.model import Floorplan
 

@@ -1,20 +1,19 @@
-"""Execution: run a controller in a simulated house (see docs/simulation.md).
+"""Execution: the simulated house, one robot of the runtime (see docs/simulation.md).
 
 ``simulate(strategy, floorplan, planner, scenario, seed=, max_steps=, sync=)``
-returns a :class:`Trace`; action primitives are looked up by verb in a registry
-that :func:`register_primitive` extends.
+runs the runtime (semplan.runtime) on the house's ``SimRobot`` and returns its
+trace; action primitives are looked up by verb in a registry that
+:func:`register_primitive` extends (an :class:`Outcome` is the runtime's).
 
-The names below are imported on first use, so that ``semplan.execution.policies``
-(all the command line needs to list its options) does not pull in the planner.
+The names below are imported on first use, so that ``semplan.execution.verbs``
+(all ``check syntax`` needs to know the built-in verbs) does not pull in the planner.
 """
 
 from semplan.lazy import lazy_exports
 
 _HOME = {
-    "SYNC_POLICIES": "policies",
     "check_runnable": "executor",
     "simulate": "executor",
-    "violated_assumptions": "executor",
     "Outcome": "primitives",
     "known_verbs": "primitives",
     "primitive": "primitives",
@@ -23,8 +22,6 @@ _HOME = {
     "check_scenario": "scenario",
     "load_scenario": "scenario",
     "parse_scenario": "scenario",
-    "StepRecord": "trace",
-    "Trace": "trace",
     "SimWorld": "world",
 }
 

@@ -1,27 +1,24 @@
-"""Simulation: the runtime on the simulated house, and what it shares with every robot.
+"""Simulation: the runtime on the simulated house.
 
-``simulate`` checks the spec and scenario against the map, then runs the
-runtime (semplan.runtime.loop) on a ``SimRobot``. The synchronisation
-policies, the runnability check and the evaluation of broken assumptions live
-here because every run uses them (docs/simulation.md, docs/robots.md).
+``simulate`` checks the spec and scenario against the map (what the house can
+carry out, what its robot can reach), then runs the generic runtime
+(semplan.runtime.loop) on a ``SimRobot``, as ``run`` runs it on a real robot
+(docs/simulation.md, docs/robots.md).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.policies import DEFAULT_MAX_STEPS, GOAL_ORDERS, SYNC_POLICIES
 from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, check_scenario
-from semplan.execution.trace import Trace
-from semplan.logic.expr import Compare, Value, evaluate, leaves
-from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, action_variables, location_variable
+from semplan.execution.sim import SimRobot
+from semplan.logic.expr import Compare, leaves
+from semplan.logic.gr1 import GR1Spec, action_variables, location_variable
 from semplan.motion.path import Planner
-from semplan.motion.regions import MoveGeometry
-from semplan.motion.travel import TravelCost
+from semplan.runtime.loop import Runtime, scheduled
+from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
+from semplan.runtime.trace import Trace
 from semplan.synthesis.controller import Strategy
-from semplan.synthesis.scheduler import GoalScheduler
 from semplan.world.model import Floorplan
 
 
@@ -61,49 +58,6 @@ def check_runnable(spec: GR1Spec, floorplan: Floorplan, planner: Planner) -> Non
                     )
 
 
-def value_order(spec: GR1Spec) -> dict[str, dict[str, int]]:
-    return {v.name: {x: i for i, x in enumerate(v.domain.values)} for v in spec.variables if isinstance(v.domain, EnumDomain)}
-
-
-def violated_assumptions(
-    spec: GR1Spec, clauses: tuple[Clause, ...], current: Mapping[str, Value], nxt: Mapping[str, Value] | None
-) -> list[Clause]:
-    """The clauses false for this (state, next inputs); clauses about unknown values are skipped."""
-    order = value_order(spec)
-    broken = []
-    for clause in clauses:
-        try:
-            holds = evaluate(clause.formula, current, nxt, order)
-        except (KeyError, ValueError):
-            continue
-        if not holds:
-            broken.append(clause)
-    return broken
-
-
-def describe_clause(clause: Clause) -> dict:
-    return {"text": clause.text, "origin": str(clause.origin) if clause.origin else None}
-
-
-def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, planner: Planner | None,
-              geometry: MoveGeometry | None = None) -> Strategy:
-    """``strategy`` with its goals served as ``goal_order`` says, for one run (``geometry``: the house's, to share).
-
-    ``shortest``: pending goals in the order of least travel on the roadmap,
-    urgent ones first, never idling while another goal can progress;
-    ``listed``: the same, but pending goals in listing order; ``counter``: the
-    GR(1) goal counter alone. A strategy that cannot be re-targeted (an
-    explicit machine holds only the goals it reaches) keeps its counter.
-    """
-    if goal_order not in GOAL_ORDERS:
-        raise SemplanError(f"unknown goal order '{goal_order}' (known: {', '.join(GOAL_ORDERS)})")
-    if goal_order == "counter" or not hasattr(strategy, "retarget"):
-        return strategy
-    location = location_variable(strategy.spec)
-    metric = goal_order == "shortest" and location is not None and floorplan is not None and planner is not None
-    return GoalScheduler(strategy, TravelCost(floorplan, planner, location.name, geometry) if metric else None)
-
-
 def simulate(
     strategy: Strategy,
     floorplan: Floorplan,
@@ -122,12 +76,8 @@ def simulate(
     This is the runtime (semplan.runtime) on the simulated house, a robot on a
     virtual clock; ``recorder`` keeps the run as it happens (an MCAP recorder);
     ``reenter`` carries a run on from where the robot is after a failed move;
-    ``goal_order`` chooses the goal pursued next (:func:`scheduled`).
+    ``goal_order`` chooses the goal pursued next (:func:`semplan.runtime.loop.scheduled`).
     """
-    # the runtime builds on this package, so it can only be imported once this module is
-    from semplan.runtime.loop import Runtime
-    from semplan.runtime.sim import SimRobot
-
     if sync not in SYNC_POLICIES:
         raise SemplanError(f"unknown synchronisation policy '{sync}' (known: {', '.join(SYNC_POLICIES)})")
     scenario = scenario or Scenario(name="none")

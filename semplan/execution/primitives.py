@@ -16,7 +16,6 @@ verb, so a user can add one from Python::
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from shapely.geometry import LineString, Point
@@ -27,43 +26,12 @@ from semplan.execution.world import HELD
 from semplan.motion.path import Path
 from semplan.motion.regions import regions_along
 from semplan.runtime.robot import STAY_SECONDS
+from semplan.runtime.trace import Outcome
 
 #: seconds an action takes once the robot is where it must be
 DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "put": 1.5, "find": 1.0, "stay": STAY_SECONDS}
 #: how far (m) beyond its edge the robot reaches a door opening or an object
 REACH = 0.5
-
-
-@dataclass
-class Outcome:
-    success: bool
-    #: the step in words, "open bedroom_door"
-    words: str
-    #: why it failed, or what it found
-    note: str = ""
-    #: a move cut short by a closed door or by the synchronisation policy
-    blocked_by: str | None = None
-    interrupted_in: str | None = None
-    #: succeeded without changing anything (the door was already open)
-    no_effect: bool = False
-    #: the primitive's verb and target; the executor fills them in
-    verb: str = ""
-    target: str | None = None
-    #: seconds the action was held up before it began (a scenario's delay)
-    delay: float = 0.0
-
-    def describe(self) -> str:
-        """The words, with why it failed or why it changed nothing."""
-        if not self.success:
-            return f"{self.words} (failed: {self.note})"
-        return f"{self.words} ({self.note})" if self.no_effect else self.words
-
-    def to_json(self) -> dict:
-        data = {"verb": self.verb, "target": self.target, "success": self.success, "words": self.words}
-        for key in ("note", "blocked_by", "interrupted_in", "no_effect", "delay"):
-            if getattr(self, key):
-                data[key] = getattr(self, key)
-        return data
 
 
 Primitive = Callable[[ActionContext, str | None], Outcome]

@@ -20,19 +20,18 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.executor import (
-    action_variables,
-    describe_clause,
-    location_variable,
-    violated_assumptions,
-)
-from semplan.execution.monitor import RunMonitor
-from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
-from semplan.execution.primitives import Outcome
-from semplan.execution.trace import Reentry, StepRecord, Trace
 from semplan.logic.expr import Value
+from semplan.logic.gr1 import action_variables, location_variable
+from semplan.motion.path import Planner
+from semplan.motion.regions import MoveGeometry
+from semplan.motion.travel import TravelCost
+from semplan.runtime.monitor import RunMonitor, describe_clause, violated_assumptions
+from semplan.runtime.policies import DEFAULT_MAX_STEPS, GOAL_ORDERS, SYNC_POLICIES
 from semplan.runtime.robot import CANCELLED, FAILED, SUCCEEDED, ActionHandle, ActionStatus, Observation, Robot, RobotFault
+from semplan.runtime.trace import Outcome, Reentry, StepRecord, Trace
 from semplan.synthesis.controller import ControllerState, Strategy
+from semplan.synthesis.scheduler import GoalScheduler
+from semplan.world.model import Floorplan
 
 #: seconds of the run's clock an action may take before it is cancelled, unless the robot says otherwise
 DEFAULT_ACTION_TIMEOUT = 120.0
@@ -40,6 +39,25 @@ DEFAULT_ACTION_TIMEOUT = 120.0
 POLL_INTERVAL = 0.02
 #: wall-clock seconds a cancelled action has to confirm that it stopped
 CANCEL_WAIT = 2.0
+
+
+def scheduled(strategy: Strategy, goal_order: str, floorplan: Floorplan | None, planner: Planner | None,
+              geometry: MoveGeometry | None = None) -> Strategy:
+    """``strategy`` with its goals served as ``goal_order`` says, for one run (``geometry``: the robot's, to share).
+
+    ``shortest``: pending goals in the order of least travel on the roadmap,
+    urgent ones first, never idling while another goal can progress;
+    ``listed``: the same, but pending goals in listing order; ``counter``: the
+    GR(1) goal counter alone. A strategy that cannot be re-targeted (an
+    explicit machine holds only the goals it reaches) keeps its counter.
+    """
+    if goal_order not in GOAL_ORDERS:
+        raise SemplanError(f"unknown goal order '{goal_order}' (known: {', '.join(GOAL_ORDERS)})")
+    if goal_order == "counter" or not hasattr(strategy, "retarget"):
+        return strategy
+    location = location_variable(strategy.spec)
+    metric = goal_order == "shortest" and location is not None and floorplan is not None and planner is not None
+    return GoalScheduler(strategy, TravelCost(floorplan, planner, location.name, geometry) if metric else None)
 
 
 class RunRecorder(Protocol):

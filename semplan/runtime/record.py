@@ -33,11 +33,10 @@ from pathlib import Path
 from typing import BinaryIO, NamedTuple
 
 from semplan.errors import SemplanError, SourceSpan, max_input_bytes, read_user_bytes, read_user_file
-from semplan.execution.monitor import RunOutcome, Tally, Violation
-from semplan.execution.primitives import Outcome
-from semplan.execution.trace import Reentry, StepRecord, Trace
 from semplan.logic.expr import TRUE
 from semplan.logic.gr1 import Clause
+from semplan.runtime.monitor import RunOutcome, Tally, Violation
+from semplan.runtime.trace import Outcome, Reentry, StepRecord, Trace
 from semplan.synthesis.controller import ControllerState
 
 PROFILE = "semplan"

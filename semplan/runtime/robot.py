@@ -2,7 +2,7 @@
 
 A robot is anything that can report its sensors, its pose and its region, and
 carry out an action (verb, target) that the runtime can poll and cancel. The
-simulated house is one (``semplan.runtime.sim.SimRobot``, virtual clock); a
+simulated house is one (``semplan.execution.sim.SimRobot``, virtual clock); a
 robot described by a YAML file of handlers is another
 (``semplan.runtime.handlers.HandlerRobot``, wall clock); see docs/robots.md.
 """

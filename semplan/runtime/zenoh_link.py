@@ -646,12 +646,7 @@ class RobotServer:
             query.reply(key, json.dumps(self._status(served)))
 
     def _start(self, request: dict, verb: str, target: str | None) -> _Served:
-        from semplan.execution.primitives import known_verbs, primitive
-
-        if primitive(verb) is None:
-            raise RobotFault(f"the simulated house has no action '{verb}' (it has {', '.join(known_verbs())})")
-        if verb == "move" and target not in self.robot.floorplan.region_names:
-            raise RobotFault(f"the simulated house has no region '{target}' to move to")
+        self.robot.check_action(verb, target)
         if request["id"] in self.actions:
             raise RobotFault(f"action {request['id']} was started already")
         step = int(request.get("step", self.step))

@@ -24,9 +24,9 @@ from semplan.cli.common import (
 )
 from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.commands.simulate import goal_order_option, reenter_option
-from semplan.execution.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
 from semplan.cli.commands.synth import _status
 from semplan.errors import SemplanError
+from semplan.runtime.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
 
 #: runs of one campaign: every run's record (about 2 KB) is kept for the statistics and the worst runs
 MAX_RUNS = 200_000
@@ -35,7 +35,7 @@ MAX_CHUNKS = 10_000
 
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
     @main.command()
     @spec_argument

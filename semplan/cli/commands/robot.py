@@ -35,7 +35,7 @@ def zenoh_config_option(what: str):
 
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
     from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_LEASE, DEFAULT_PREFIX
 
     @main.command()
@@ -116,8 +116,8 @@ def register(main: click.Group, check: click.Group) -> None:
 
     def scheduled_on(strategy, goal_order: str, floorplan):
         """The strategy with its goals served as ``goal_order`` says; travel is priced on a roadmap of the robot's map."""
-        from semplan.execution.executor import scheduled
         from semplan.motion.roadmap import Roadmap
+        from semplan.runtime.loop import scheduled
 
         roadmap = Roadmap.build(floorplan, samples=2000, k=12, seed=0) if floorplan and goal_order == "shortest" else None
         return scheduled(strategy, goal_order, floorplan, roadmap)
@@ -156,10 +156,10 @@ def register(main: click.Group, check: click.Group) -> None:
 
         from semplan.cli.common import emit_json
         from semplan.execution import check_scenario, load_scenario
+        from semplan.execution.sim import SimRobot
         from semplan.logic.gr1 import GR1Spec
         from semplan.motion.roadmap import Roadmap
         from semplan.runtime.robot import RobotFault
-        from semplan.runtime.sim import SimRobot
         from semplan.runtime.zenoh_link import RobotServer, ZenohSettings, beyond_loopback, prefix_problem, session_config
         from semplan.world.loader import load_floorplan
 

@@ -21,7 +21,7 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
+from semplan.runtime.policies import GOAL_ORDERS, MAX_SIMULATED_STEPS
 
 reenter_option = click.option(
     "--reenter/--no-reenter", default=True, show_default=True,
@@ -39,7 +39,7 @@ goal_order_option = click.option(
 
 
 def register(main: click.Group, check: click.Group) -> None:
-    from semplan.execution.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
+    from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
 
     @main.command()
     @spec_argument

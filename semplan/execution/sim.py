@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from semplan.execution.context import ActionContext
-from semplan.execution.primitives import Outcome, primitive
+from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
@@ -20,7 +20,8 @@ from semplan.logic.gr1 import BoolDomain, Variable
 from semplan.motion.path import Planner
 from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
 from semplan.runtime.loop import action_words
-from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose
+from semplan.runtime.robot import FAILED, SUCCEEDED, ActionStatus, DoneHandle, Observation, Pose, RobotFault
+from semplan.runtime.trace import Outcome
 from semplan.world.model import Floorplan
 
 
@@ -143,6 +144,14 @@ class SimRobot:
         """Nothing to release."""
 
     # -- what the house can report over a transport, without a spec --------
+
+    def check_action(self, verb: str, target: str | None) -> None:
+        """Refuse an action the house cannot start, a verb without a primitive or a move to no region (a served
+        house answers a run's request so, while ``start`` trusts the runtime's checks of the spec)."""
+        if primitive(verb) is None:
+            raise RobotFault(f"the simulated house has no action '{verb}' (it has {', '.join(known_verbs())})")
+        if verb == "move" and target not in self.floorplan.region_names:
+            raise RobotFault(f"the simulated house has no region '{target}' to move to")
 
     def published_inputs(self) -> list[Variable]:
         """The inputs a spec compiled against this map can read, as the compiler names them (docs/architecture.md).

@@ -4,11 +4,42 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from semplan.execution.monitor import RunOutcome
-from semplan.execution.primitives import Outcome
 from semplan.logic.expr import Value
+from semplan.runtime.monitor import RunOutcome
 
 TRACE_FORMAT = "semplan-trace"
+
+
+@dataclass
+class Outcome:
+    success: bool
+    #: the step in words, "open bedroom_door"
+    words: str
+    #: why it failed, or what it found
+    note: str = ""
+    #: a move cut short by a closed door or by the synchronisation policy
+    blocked_by: str | None = None
+    interrupted_in: str | None = None
+    #: succeeded without changing anything (the door was already open)
+    no_effect: bool = False
+    #: the action's verb and target; the runtime fills them in
+    verb: str = ""
+    target: str | None = None
+    #: seconds the action was held up before it began (a scenario's delay)
+    delay: float = 0.0
+
+    def describe(self) -> str:
+        """The words, with why it failed or why it changed nothing."""
+        if not self.success:
+            return f"{self.words} (failed: {self.note})"
+        return f"{self.words} ({self.note})" if self.no_effect else self.words
+
+    def to_json(self) -> dict:
+        data = {"verb": self.verb, "target": self.target, "success": self.success, "words": self.words}
+        for key in ("note", "blocked_by", "interrupted_in", "no_effect", "delay"):
+            if getattr(self, key):
+                data[key] = getattr(self, key)
+        return data
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ A run is ``done`` only when every goal was carried out or its condition never
 arose, and, when it settled into a loop of idling, every goal holds somewhere
 in that loop (else the infinite run the loop stands for misses the goal).
 
-It works on :class:`semplan.execution.trace.StepRecord` s only, so the executor
+It works on :class:`semplan.runtime.trace.StepRecord` s only, so the executor
 feeds it step by step (and stops at the first violation), and any finished
 trace can be checked again the same way (:func:`check_trace`).
 """
@@ -259,7 +259,7 @@ class RunMonitor:
 
     def __init__(self, spec: GR1Spec):
         self.spec = spec
-        self.order = _value_order(spec)
+        self.order = value_order(spec)
         self.location = next((v.name for v in spec.variables if v.role == "location"), None)
         self.goals = [Tally(c, met=0 if isinstance(c.formula, Implies) else None) for c in spec.sys_liveness]
         #: per conditional goal, "not C" as a clause of its own (kept, so its remembered judgements stay its own)
@@ -409,14 +409,35 @@ def _done_message(goals: list[Tally], early: str | None) -> str:
     return text + (f", before the run stopped ({early})" if early else "")
 
 
-def _value_order(spec: GR1Spec) -> dict[str, dict[Value, int]]:
+def value_order(spec: GR1Spec) -> dict[str, dict[Value, int]]:
+    """Each enumeration's values in their order, which comparisons of enumeration values follow."""
     return {v.name: {x: i for i, x in enumerate(v.domain.values)} for v in spec.variables if isinstance(v.domain, EnumDomain)}
+
+
+def violated_assumptions(
+    spec: GR1Spec, clauses: tuple[Clause, ...], current: Mapping[str, Value], nxt: Mapping[str, Value] | None
+) -> list[Clause]:
+    """The clauses false for this (state, next inputs); clauses about unknown values are skipped."""
+    order = value_order(spec)
+    broken = []
+    for clause in clauses:
+        try:
+            holds = evaluate(clause.formula, current, nxt, order)
+        except (KeyError, ValueError):
+            continue
+        if not holds:
+            broken.append(clause)
+    return broken
+
+
+def describe_clause(clause: Clause) -> dict:
+    return {"text": clause.text, "origin": str(clause.origin) if clause.origin else None}
 
 
 def first_moment(spec: GR1Spec, trace, event: Clause) -> Moment | None:
     """The first moment of ``trace`` at which ``event`` held for sure, on the world's values (a campaign's
     ``--success-when``); a formula about the next state is judged on each pair of moments."""
-    order = _value_order(spec)
+    order = value_order(spec)
     primed = has_primed(event.formula)
     previous = None
     for record in trace.steps:
