@@ -94,7 +94,7 @@ class RunVerdict:
 
 
 def evaluate_run(spec: GR1Spec, trace: Trace, success_when: Clause | None = None) -> RunVerdict:
-    """The verdict of one finished run (the executor's monitor outcome, or a fresh check of the trace).
+    """The verdict of one finished run (the runtime's monitor outcome, or a fresh check of the trace).
 
     With ``success_when`` the run succeeded when that event held at some moment, unless it broke a rule;
     without it, when the task was done (a run blocked after that included).

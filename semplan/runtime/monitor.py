@@ -18,7 +18,7 @@ A run is ``done`` only when every goal was carried out or its condition never
 arose, and, when it settled into a loop of idling, every goal holds somewhere
 in that loop (else the infinite run the loop stands for misses the goal).
 
-It works on :class:`semplan.runtime.trace.StepRecord` s only, so the executor
+It works on :class:`semplan.runtime.trace.StepRecord` s only, so the runtime
 feeds it step by step (and stops at the first violation), and any finished
 trace can be checked again the same way (:func:`check_trace`).
 """
@@ -454,7 +454,7 @@ def first_moment(spec: GR1Spec, trace, event: Clause) -> Moment | None:
 
 
 def check_trace(spec: GR1Spec, trace) -> RunOutcome:
-    """Check a finished trace again, as the executor's monitor did while it ran."""
+    """Check a finished trace again, as the runtime's monitor did while it ran."""
     monitor = RunMonitor(spec)
     for record in trace.steps:
         if monitor.observe_step(record):
