@@ -5,10 +5,11 @@
 format: 1
 name: house over zenoh
 map: ../maps/house.yaml
-zenoh:
+zenoh:                                  # a Zenoh session, as docs/robots.md ("Zenoh") says
   prefix: semplan/robot
-  endpoints: [tcp/127.0.0.1:7447]
-  scouting: false
+  mode: peer
+  connect: [tcp/127.0.0.1:7448]           # semplan's own port, not the ROS 2 router's 7447
+  scouting: {multicast: false, gossip: true}   # rmw_zenoh's: nothing announced on the network
 pose: zenoh
 stop: zenoh
 sensors:

@@ -30,6 +30,6 @@ class FragileServer(RobotServer):
 if __name__ == "__main__":
     floorplan = load_floorplan(str(ROOT / "maps" / "house.yaml"))
     house = SimRobot(floorplan, Roadmap.build(floorplan, samples=800, k=12, seed=0))
-    server = FragileServer(house, ZenohSettings(endpoints=(sys.argv[1],)), dies_at=int(sys.argv[2]))
+    server = FragileServer(house, ZenohSettings(listen=(sys.argv[1],)), dies_at=int(sys.argv[2]))
     print("serving", flush=True)
     sys.stdin.read()  # until the test closes our stdin

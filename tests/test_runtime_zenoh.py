@@ -24,7 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 BEER = str(ROOT / "specs" / "beer.spec")
 HOUSE = str(ROOT / "maps" / "house.yaml")
 DOOR_CLOSED = str(ROOT / "scenarios" / "beer-door-closed.yaml")
-ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")])}
+#: the children's environment: no session configuration of the developer's shell (ZENOH_SESSION_CONFIG_URI) leaks in
+ENV = {**{k: v for k, v in os.environ.items() if k != "ZENOH_SESSION_CONFIG_URI"},
+       "PYTHONPATH": os.pathsep.join([str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")])}
 #: what a run and a simulation must agree on, step by step (times differ: wall clock against virtual clock)
 SAME = ("step", "controller_state", "goal", "location", "actual_region", "actions", "sensors", "words", "outcomes",
         "regions_crossed", "events")
@@ -39,9 +41,9 @@ def free_endpoint() -> str:
 class Process:
     """A child process whose first line of output says it is ready; killed when the test ends."""
 
-    def __init__(self, args: list[str], ready_within: float = 30.0):
-        self.proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=ENV,
-                                     cwd=ROOT, text=True)
+    def __init__(self, args: list[str], ready_within: float = 30.0, env: dict | None = None):
+        self.proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     env=env or ENV, cwd=ROOT, text=True)
         line: list[str] = []
         reader = threading.Thread(target=lambda: line.append(self.proc.stdout.readline()), daemon=True)
         reader.start()
@@ -72,7 +74,7 @@ def serve(processes, endpoint: str, *extra: str) -> Process:
 
 def robot_file(tmp_path: Path, endpoint: str, timeouts: str = "call: 3", map_path: str = HOUSE) -> str:
     text = (ROOT / "robots" / "house-zenoh.yaml").read_text()
-    text = text.replace("tcp/127.0.0.1:7447", endpoint).replace("../maps/house.yaml", map_path)
+    text = text.replace("tcp/127.0.0.1:7448", endpoint).replace("../maps/house.yaml", map_path)
     text = text.replace("  call: 5\n  action: 120\n", "".join(f"  {line.strip()}\n" for line in timeouts.split(";")))
     path = tmp_path / "robot.yaml"
     path.write_text(text)

@@ -40,7 +40,7 @@ def served(house, roadmap, *, scenario: str | None = None, lease: float = 10.0, 
     """The simulated house served in this process; yields its endpoint."""
     endpoint = free_endpoint().replace("tcp/", "tls/") if tls else free_endpoint()
     robot = SimRobot(house, roadmap, load_scenario(scenario) if scenario else None)
-    server = RobotServer(robot, ZenohSettings(endpoints=(endpoint,), config_file=config_file), lease=lease)
+    server = RobotServer(robot, ZenohSettings(listen=(endpoint,), config_file=config_file), lease=lease)
     try:
         yield endpoint
     finally:
@@ -50,7 +50,7 @@ def served(house, roadmap, *, scenario: str | None = None, lease: float = 10.0, 
 @contextmanager
 def peer(endpoint: str, config_file: str | None = None):
     """A bare Zenoh peer connected to ``endpoint``: a hostile or careless client."""
-    session = zenoh.open(session_config(ZenohSettings(endpoints=(endpoint,), config_file=config_file), listen=False))
+    session = zenoh.open(session_config(ZenohSettings(connect=(endpoint,), config_file=config_file)))
     try:
         for _ in range(300):
             if list(session.info.peers_zid()):
@@ -79,7 +79,7 @@ def take_lease(session, run: str = "hostile") -> dict:
 
 
 def link_to(endpoint: str, config_file: str | None = None, call_timeout: float = 3.0) -> ZenohLink:
-    return ZenohLink(ZenohSettings(endpoints=(endpoint,), config_file=config_file), WallClock(), call_timeout)
+    return ZenohLink(ZenohSettings(connect=(endpoint,), config_file=config_file), WallClock(), call_timeout)
 
 
 def request(op: str = "start", run: str = "hostile", **fields) -> str:
@@ -218,28 +218,34 @@ def test_a_zenoh_configuration_that_is_wrong_is_an_input_error_with_its_place(tm
     broken = tmp_path / "broken.json5"
     broken.write_text('{\n  transport: {auth: {usrpwd: {usr: "a"}}},\n}\n')
     with pytest.raises(SemplanError) as caught:
-        session_config(ZenohSettings(config_file=str(broken)), listen=False)
+        session_config(ZenohSettings(config_file=str(broken)))
     assert f"{broken}:2:" in str(caught.value) and "unknown field `usr`" in str(caught.value)
 
     missing = tmp_path / "missing.json5"
     missing.write_text('{\n  transport: {link: {tls: {\n    root_ca_certificate: "certs/ca.pem"}}},\n}\n')
     with pytest.raises(SemplanError) as caught:
-        session_config(ZenohSettings(config_file=str(missing)), listen=False)
+        session_config(ZenohSettings(config_file=str(missing)))
     assert f"{missing}:3:27: error: transport/link/tls/root_ca_certificate names {tmp_path / 'certs/ca.pem'}, which is not" \
         in str(caught.value)
 
-    sets_endpoints = tmp_path / "listen.json5"
-    sets_endpoints.write_text('{\n  listen: {endpoints: ["tcp/0.0.0.0:7447"]},\n}\n')
-    result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--zenoh-config", str(sets_endpoints)])
-    assert result.exit_code == 2 and f"{sets_endpoints}:2:" in result.output, result.output
-    assert "sets 'listen/endpoints', which semplan sets itself" in result.output
+    raises_the_cap = tmp_path / "cap.json5"
+    raises_the_cap.write_text('{\n  transport: {link: {rx: {max_message_size: 999999999}}},\n}\n')
+    result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--zenoh-config", str(raises_the_cap)])
+    assert result.exit_code == 2 and f"{raises_the_cap}:2:" in result.output, result.output
+    assert "sets 'transport/link/rx/max_message_size', which semplan sets itself" in result.output
+
+    a_router = tmp_path / "router.json5"
+    a_router.write_text('{\n  // the session\n  mode: "router",\n}\n')
+    result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--zenoh-config", str(a_router)])
+    assert result.exit_code == 2 and f"{a_router}:3:3: error: mode 'router' is not one" in result.output, result.output
+    assert '3 |   mode: "router",\n         ^' in result.output and "zenohd" in result.output
 
 
 def test_listening_beyond_loopback_is_warned_of():
     assert not any(map(beyond_loopback, ["tcp/127.0.0.1:7447", "tcp/[::1]:7447", "tcp/localhost:7447", "unixsock-stream//tmp/s"]))
     assert all(map(beyond_loopback, ["tcp/0.0.0.0:7447", "tcp/[::]:7447", "tls/robot.example:7447", "udp/10.0.0.5:7447"]))
-    result = CliRunner().invoke(main, ["robot", "serve", "no-such-map.yaml", "--endpoint", "tcp/0.0.0.0:7447"])
-    assert "--endpoint tcp/0.0.0.0:7447 listens beyond loopback" in result.output, result.output
+    result = CliRunner().invoke(main, ["robot", "serve", "no-such-map.yaml", "--endpoint", "tcp/0.0.0.0:7448"])
+    assert "tcp/0.0.0.0:7448 listens beyond loopback" in result.output, result.output
     assert "restrict it with --zenoh-config" in result.output and result.exit_code == 2
 
 
@@ -317,7 +323,7 @@ def test_a_served_house_flooded_with_requests_stops_on_sigterm_without_traceback
 def fake_robot(endpoint: str, status: dict | None = None, lease_status: dict | None = None):
     """A robot that grants the lease (``lease_status`` overrides its fields) and answers every action with ``status``;
     yields its session to publish with."""
-    session = zenoh.open(session_config(ZenohSettings(endpoints=(endpoint,)), listen=True))
+    session = zenoh.open(session_config(ZenohSettings(listen=(endpoint,))))
 
     def lease(query):
         granted = {"run": json.loads(query.payload.to_bytes())["run"], "expires_in": 10.0, **(lease_status or {})}
@@ -375,8 +381,8 @@ def test_messages_are_capped_in_size_here_and_in_zenoh():
     with pytest.raises(RobotFault) as fault:
         check_message("status", b" " * (MAX_MESSAGE_BYTES + 1), "k")
     assert "semplan takes at most" in str(fault.value)
-    for listen in (True, False):
-        config = session_config(ZenohSettings(), listen=listen)
+    for serves in (True, False):
+        config = session_config(ZenohSettings(serves=serves))
         assert json.loads(config.get_json("transport/link/rx/max_message_size")) == MAX_MESSAGE_BYTES
 
 

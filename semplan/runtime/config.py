@@ -23,11 +23,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from yaml.nodes import Node
+from yaml.nodes import MappingNode, Node
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
 from semplan.logic.gr1 import EnumDomain, GR1Spec
-from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_PREFIX, ZenohSettings, endpoint_host, prefix_problem
+from semplan.runtime.zenoh_link import DEFAULT_PREFIX, MODES, ZenohSettings, endpoint_host, prefix_problem
 from semplan.world.yamlnodes import YamlSource, suggest
 
 ENTRY_POINT_GROUP = "semplan.robots"
@@ -35,6 +35,8 @@ FORMAT = 1
 #: verbs the runtime issues without the spec declaring them: moves come from `location`, stay when nothing is on
 RUNTIME_VERBS = ("move", "stay")
 TOP_KEYS = ("format", "name", "map", "zenoh", "plugin", "options", "pose", "stop", "sensors", "actions", "timeouts")
+#: the keys of ``zenoh:`` (docs/robots.md, "Zenoh"); ``endpoints`` is the shorthand of ``connect``
+ZENOH_KEYS = ("prefix", "mode", "connect", "listen", "endpoints", "scouting", "config")
 #: default seconds a handler call may take before it counts as hung
 DEFAULT_CALL_TIMEOUT = 5.0
 
@@ -133,7 +135,7 @@ def _parse_robot(text: str, path: str) -> RobotConfig:
     if "map" in entries:
         config.map_path, config.map_line = _map_file(src, entries["map"], path)
     if "zenoh" in entries:
-        config.zenoh = _zenoh(src, entries["zenoh"])
+        config.zenoh = _zenoh(src, entries["zenoh"], path)
     if "plugin" in entries:
         config.plugin_name = src.string(entries["plugin"], "plugin")
         config.plugin = _plugin(src, entries["plugin"], config.plugin_name)
@@ -173,21 +175,53 @@ def _map_file(src: YamlSource, node: Node, robot_path: str) -> tuple[str, tuple[
     return str(target), (written, src.span(node))
 
 
-def _zenoh(src: YamlSource, node: Node) -> ZenohSettings:
-    entries = src.mapping(node, "zenoh", ("prefix", "endpoints", "scouting"))
+def _zenoh(src: YamlSource, node: Node, robot_path: str) -> ZenohSettings:
+    """The ``zenoh:`` settings, each checked at its place; what the file leaves out is its config file's or semplan's."""
+    entries = src.mapping(node, "zenoh", ZENOH_KEYS)
     prefix = src.string(entries["prefix"], "zenoh prefix").strip("/") if "prefix" in entries else DEFAULT_PREFIX
     if prefix_problem(prefix):
         raise src.error(entries.get("prefix", node), prefix_problem(prefix), hint=f"e.g. {DEFAULT_PREFIX}")
-    endpoints = (DEFAULT_ENDPOINT,)
-    if "endpoints" in entries:
-        endpoints = tuple(src.string(e, "a zenoh endpoint") for e in src.sequence(entries["endpoints"], "zenoh endpoints"))
-        for item, endpoint in zip(src.sequence(entries["endpoints"], "zenoh endpoints"), endpoints):
-            try:
-                endpoint_host(endpoint)
-            except SemplanError as wrong:
-                raise src.error(item, wrong.diagnostics[0].message) from None
-    scouting = src.boolean(entries["scouting"], "scouting") if "scouting" in entries else False
-    return ZenohSettings(prefix, endpoints, scouting)
+    mode = None
+    if "mode" in entries:
+        mode = src.string(entries["mode"], "zenoh mode")
+        if mode not in MODES:
+            raise src.error(entries["mode"], f"'{mode}' is not a Zenoh mode a run's session takes",
+                            hint=f"write {' or '.join(MODES)}; a router is zenohd's (or rmw_zenohd's) job")
+    if "connect" in entries and "endpoints" in entries:
+        raise src.error(entries["endpoints"], "'endpoints' is the shorthand of 'connect': give one of them")
+    connect_node = entries.get("connect", entries.get("endpoints"))
+    connect = _endpoints(src, connect_node) if connect_node is not None else None
+    listen = _endpoints(src, entries["listen"]) if "listen" in entries else None
+    multicast = gossip = None
+    if "scouting" in entries:
+        scouting = entries["scouting"]
+        if isinstance(scouting, MappingNode):
+            kinds = src.mapping(scouting, "zenoh scouting", ("multicast", "gossip"))
+            multicast = src.boolean(kinds["multicast"], "multicast scouting") if "multicast" in kinds else None
+            gossip = src.boolean(kinds["gossip"], "gossip scouting") if "gossip" in kinds else None
+        else:  # the one flag of format 1's first robot files: both kinds at once
+            multicast = gossip = src.boolean(scouting, "scouting (true, false, or {multicast: ..., gossip: ...})")
+    config_file = None
+    if "config" in entries:
+        written = src.string(entries["config"], "zenoh config")
+        target = Path(robot_path).parent / written
+        if not target.is_file():
+            raise src.error(entries["config"], f"the Zenoh configuration file '{written}' is not a file ({target})",
+                            hint="a JSON5 file, relative to the robot file")
+        config_file = str(target)
+    return ZenohSettings(prefix, mode, connect, listen, multicast, gossip, config_file)
+
+
+def _endpoints(src: YamlSource, node: Node) -> tuple[str, ...]:
+    """A list of Zenoh endpoints, each held to endpoint_host at its place."""
+    items = src.sequence(node, "zenoh endpoints")
+    endpoints = tuple(src.string(item, "a zenoh endpoint") for item in items)
+    for item, endpoint in zip(items, endpoints):
+        try:
+            endpoint_host(endpoint)
+        except SemplanError as wrong:
+            raise src.error(item, wrong.diagnostics[0].message) from None
+    return endpoints
 
 
 def _plugin(src: YamlSource, node: Node, name: str) -> type:

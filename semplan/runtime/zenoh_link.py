@@ -6,17 +6,22 @@ Key expressions under a prefix (docs/robots.md): the robot publishes
 status; ``<prefix>/stop`` stops the robot; ``<prefix>/world`` answers the
 world's state for the trace; ``<prefix>/lease`` gives the robot to one run at
 a time. Payloads are the JSON messages of ``semplan.runtime.schema``, held to
-its caps. Sessions are peers with multicast and gossip scouting off unless
-asked for, so nothing leaves the endpoints named; who may connect is for a
-Zenoh configuration file to say (docs/robots.md, Security).
+its caps. A session is configured as Zenoh's own ``Config`` is (mode, connect
+and listen endpoints, multicast and gossip scouting, a configuration file or
+ZENOH_SESSION_CONFIG_URI as rmw_zenoh reads it: :func:`session_config`); by
+default a peer with rmw_zenoh's scouting (gossip on, multicast off), so
+nothing is announced on the local network and nothing listens beyond loopback. Who may connect is for a Zenoh configuration
+file to say (docs/robots.md, Security).
 """
 
 from __future__ import annotations
 
 import collections
+import dataclasses
 import ipaddress
 import itertools
 import json
+import os
 import re
 import threading
 import time
@@ -30,8 +35,14 @@ from semplan.logic.expr import Value
 from semplan.runtime.robot import RUNNING, ActionStatus, Observation, Pose, RobotBusy, RobotFault, WallClock
 from semplan.runtime.schema import MAX_MESSAGE_BYTES, MAX_PATH_POINTS, check_message, encode, parse_payload
 
-DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+#: semplan's own port: not 7447, which the ROS 2 Zenoh router (rmw_zenohd) and zenohd listen on
+DEFAULT_PORT = 7448
+DEFAULT_ENDPOINT = f"tcp/127.0.0.1:{DEFAULT_PORT}"
 DEFAULT_PREFIX = "semplan/robot"
+#: the session modes a robot's or a run's session may take (a router is zenohd's or rmw_zenohd's job)
+MODES = ("peer", "client")
+#: the environment variable that names a session configuration file, as rmw_zenoh reads it
+CONFIG_ENV = "ZENOH_SESSION_CONFIG_URI"
 #: seconds to wait for the optional world record of a robot
 WORLD_TIMEOUT = 1.0
 #: seconds of silence from the run holding a served robot after which the robot ends its lease
@@ -40,9 +51,11 @@ DEFAULT_LEASE = 10.0
 MIN_RENEWAL, MAX_RENEWAL = 0.05, 60.0
 #: the most sensors a link keeps readings of (a robot publishing under ever new names cannot grow the run)
 MAX_SENSORS = 10_000
-#: what semplan sets in every session itself; a --zenoh-config file that sets them is refused
-OWN_KEYS = ("mode", "listen/endpoints", "connect/endpoints", "scouting/multicast/enabled", "scouting/gossip/enabled",
-            "transport/link/rx/max_message_size")
+#: the settings of :class:`ZenohSettings` as Zenoh's configuration keys
+SESSION_KEYS = {"mode": "mode", "connect": "connect/endpoints", "listen": "listen/endpoints",
+                "multicast": "scouting/multicast/enabled", "gossip": "scouting/gossip/enabled"}
+#: what semplan sets in every session itself; a configuration file that sets it is refused
+OWN_KEYS = ("transport/link/rx/max_message_size",)
 #: paths inside a Zenoh configuration, read relative to the configuration file's folder
 PATH_KEYS = tuple(f"transport/link/tls/{key}" for key in (
     "root_ca_certificate", "listen_private_key", "listen_certificate", "connect_private_key", "connect_certificate",
@@ -51,12 +64,39 @@ PATH_KEYS = tuple(f"transport/link/tls/{key}" for key in (
 
 @dataclass(frozen=True)
 class ZenohSettings:
+    """One Zenoh session as the robot file's ``zenoh:`` (or ``robot serve``'s options) says it (docs/robots.md, "Zenoh").
+
+    A setting left None is not said here: the configuration file's value
+    counts, else semplan's default (:func:`session_config`).
+    """
+
     prefix: str = DEFAULT_PREFIX
-    #: endpoints to connect to (the runtime) or listen on (a served robot)
-    endpoints: tuple[str, ...] = (DEFAULT_ENDPOINT,)
-    scouting: bool = False
-    #: a Zenoh configuration file (JSON5) for authentication, access control and TLS (docs/robots.md, Security)
+    #: "peer" or "client"; peer by default
+    mode: str | None = None
+    #: endpoints to connect to; by default semplan's own endpoint for a run, none for a served robot
+    connect: tuple[str, ...] | None = None
+    #: endpoints to listen on; by default none for a run, semplan's own endpoint for a served robot
+    listen: tuple[str, ...] | None = None
+    #: multicast scouting (announces the session on the local network; off by default) and gossip scouting
+    #: (learns the peers of the peers and routers it is connected to, as rmw_zenoh's sessions do; on by default)
+    multicast: bool | None = None
+    gossip: bool | None = None
+    #: a Zenoh configuration file (JSON5): authentication, access control, TLS and any other Zenoh setting;
+    #: without one, the file ZENOH_SESSION_CONFIG_URI names
     config_file: str | None = None
+    #: a served robot's session: semplan's own endpoint is listened on rather than connected to
+    serves: bool = False
+
+    def defaults(self) -> dict[str, object]:
+        """semplan's value of each setting nobody gave: rmw_zenoh's scouting (nothing announced on the local network,
+        peers met through the sessions connected to), on semplan's own endpoint on loopback."""
+        own = [DEFAULT_ENDPOINT]
+        return {"mode": "peer", "connect": [] if self.serves else own, "listen": own if self.serves else [],
+                "multicast": False, "gossip": True}
+
+    def file(self) -> str | None:
+        """The configuration file this session reads: the one given, else the one ZENOH_SESSION_CONFIG_URI names."""
+        return self.config_file or os.environ.get(CONFIG_ENV) or None
 
 
 def endpoint_host(endpoint: str) -> str | None:
@@ -93,33 +133,66 @@ def beyond_loopback(endpoint: str) -> bool:
         return True
 
 
-def session_config(settings: ZenohSettings, *, listen: bool):
-    """The Zenoh configuration of a peer that listens on (a robot) or connects to (the runtime) the endpoints.
+def session_config(settings: ZenohSettings):
+    """The Zenoh configuration of one session: each setting as ``settings`` gives it, else as its file does, else semplan's.
 
-    The file of ``settings.config_file`` gives everything but what semplan
-    sets itself (:data:`OWN_KEYS`); a mistake in it, or an endpoint that is
-    not one, is a SemplanError naming it.
+    The file is ``settings.config_file``, else the one ZENOH_SESSION_CONFIG_URI
+    names (as rmw_zenoh reads it). A mistake in it is a SemplanError naming
+    its place.
     """
     import zenoh
 
-    for endpoint in settings.endpoints:
+    for endpoint in (*(settings.connect or ()), *(settings.listen or ())):
         endpoint_host(endpoint)
-    config = _user_config(settings.config_file) if settings.config_file else zenoh.Config()
-    scouting = json.dumps(settings.scouting)
-    own = {
-        "mode": json.dumps("peer"),
-        "scouting/multicast/enabled": scouting,
-        "scouting/gossip/enabled": scouting,
-        "listen/endpoints": json.dumps(list(settings.endpoints) if listen else []),
-        "connect/endpoints": json.dumps([] if listen else list(settings.endpoints)),
-        "transport/link/rx/max_message_size": str(MAX_MESSAGE_BYTES),
-    }
+    if settings.mode is not None and settings.mode not in MODES:
+        raise SemplanError(f"'{settings.mode}' is not a Zenoh mode semplan's sessions take: write {' or '.join(MODES)}")
+    path = settings.file()
+    config = _user_config(path) if path else zenoh.Config()
+    default, fallback = zenoh.Config(), settings.defaults()
+    own = {key: str(MAX_MESSAGE_BYTES) for key in OWN_KEYS}
+    for name, key in SESSION_KEYS.items():
+        given = getattr(settings, name)
+        if given is None and config.get_json(key) != default.get_json(key):
+            continue  # the file says it
+        value = fallback[name] if given is None else given
+        own[key] = json.dumps(list(value) if isinstance(value, tuple) else value)
     for key, value in own.items():
         try:
             config.insert_json5(key, value)
-        except zenoh.ZError as exc:
-            raise SemplanError(f"{', '.join(settings.endpoints)}: Zenoh refuses {key} = {value}: {_zenoh_message(exc)}") from None
+        except zenoh.ZError as exc:  # an endpoint of a protocol this Zenoh does not have
+            raise SemplanError(f"Zenoh refuses {key} = {value}: {_zenoh_message(exc)}") from None
     return config
+
+
+def listened_on(config) -> list[str]:
+    """The endpoints a session of ``config`` listens on."""
+    return _of_its_mode(config, "listen/endpoints")
+
+
+def connected_to(config) -> list[str]:
+    """The endpoints a session of ``config`` connects to."""
+    return _of_its_mode(config, "connect/endpoints")
+
+
+def _of_its_mode(config, key: str) -> list:
+    """A setting that Zenoh lets a file give as one value, or as one per mode: the session's mode's."""
+    value = json.loads(config.get_json(key))
+    if isinstance(value, dict):
+        value = value.get(json.loads(config.get_json("mode")) or "peer") or []
+    return list(value)
+
+
+def exposure(settings: ZenohSettings, config) -> list[str]:
+    """Warnings for what a session of ``config`` lets reach it beyond loopback, each saying what restricts it."""
+    path = settings.file()
+    who = (f"who may connect is what {path} allows" if path else
+           "anyone who reaches it may connect and command the robot; restrict it with --zenoh-config")
+    warnings = [f"{endpoint} listens beyond loopback: {who} (docs/robots.md, Security)"
+                for endpoint in listened_on(config) if beyond_loopback(endpoint)]
+    if json.loads(config.get_json("scouting/multicast/enabled")) is not False:
+        warnings.append("multicast scouting is on: the session announces itself to the local network and answers"
+                        f" its scouts; {who} (docs/robots.md, Security)")
+    return warnings
 
 
 def _user_config(path: str):
@@ -144,9 +217,13 @@ def _user_config(path: str):
         raise error(f"not a Zenoh configuration: {reason}", where) from None
     default = zenoh.Config()
     for key in OWN_KEYS:
-        if config.get_json(key) != default.get_json(key):
+        if config.get_json(key) not in (default.get_json(key), json.dumps(MAX_MESSAGE_BYTES)):
             raise error(f"the file sets '{key}', which semplan sets itself", _position(text, key.split("/")[-1]),
-                        hint="endpoints come from --endpoint (robot serve) or the robot file's 'zenoh:' settings")
+                        hint=f"semplan holds every message to {MAX_MESSAGE_BYTES} bytes")
+    mode = json.loads(config.get_json("mode"))
+    if mode is not None and mode not in MODES:
+        raise error(f"mode '{mode}' is not one semplan's sessions take", _position(text, "mode"),
+                    hint=f"write {' or '.join(MODES)}; a router is zenohd's (or rmw_zenohd's) job")
     folder = Path(path).parent
     for key in PATH_KEYS:
         named = json.loads(config.get_json(key))
@@ -171,16 +248,35 @@ def _zenoh_message(exc: Exception) -> str:
     return str(exc).split(" at /")[0]
 
 
-def open_session(settings: ZenohSettings, *, listen: bool):
-    """A peer session on the settings' endpoints (:func:`session_config`)."""
+def open_session(settings: ZenohSettings):
+    """A session as :func:`session_config` makes it; a port already taken names the option that moves it."""
+    return _opened(session_config(settings))
+
+
+def _opened(config):
     import zenoh
 
-    config = session_config(settings, listen=listen)
     try:
         return zenoh.open(config)
     except zenoh.ZError as exc:
-        where = ", ".join(settings.endpoints)
-        raise RobotFault(f"cannot open a Zenoh session on {where}: {_zenoh_message(exc)}") from None
+        message = _zenoh_message(exc)
+        if "Address already in use" in message:
+            taken = re.search(r"bound to (\S+): \[", message)
+            endpoint = taken[1] if taken else ", ".join(listened_on(config))
+            raise RobotFault(f"cannot listen on {endpoint}: Address already in use (another robot serve, or a Zenoh router:"
+                             f" ROS 2's rmw_zenohd takes 7447); listen on another port with --endpoint (robot serve) or"
+                             f" the robot file's zenoh 'listen:'") from None
+        raise RobotFault(f"cannot open a Zenoh session ({described(config)}): {message}") from None
+
+
+def described(config) -> str:
+    """Where a session of ``config`` connects and listens, for messages."""
+    parts = [f"{json.loads(config.get_json('mode')) or 'peer'}"]
+    if connected_to(config):
+        parts.append(f"connecting to {', '.join(connected_to(config))}")
+    if listened_on(config):
+        parts.append(f"listening on {', '.join(listened_on(config))}")
+    return ", ".join(parts)
 
 
 def action_key(prefix: str, verb: str, target: str | None) -> str:
@@ -200,7 +296,10 @@ class ZenohLink:
 
     def __init__(self, settings: ZenohSettings, clock: WallClock, call_timeout: float):
         self.settings, self.clock, self.call_timeout = settings, clock, call_timeout
-        self.where = f"the robot at {', '.join(settings.endpoints)} (prefix {settings.prefix})"
+        config = session_config(settings)
+        #: where the robot is looked for, for messages
+        self.reached_at = ", ".join(connected_to(config)) or described(config)
+        self.where = f"the robot at {self.reached_at} (prefix {settings.prefix})"
         self._lock = threading.Lock()
         self.readings: dict[str, dict] = {}
         self.last_pose: dict | None = None
@@ -219,7 +318,7 @@ class ZenohLink:
         #: this run, as the robot's lease names it
         self.run_id = uuid.uuid4().hex
         self._closing = threading.Event()
-        self.session = open_session(settings, listen=False)
+        self.session = _opened(config)
         self._wait_for_peer()
         prefix = settings.prefix
         self._subscribers = [
@@ -238,12 +337,12 @@ class ZenohLink:
         self._renewer.start()
 
     def _wait_for_peer(self) -> None:
-        """Fail at once, clearly, when nothing answers at the endpoints (rather than at the first reading)."""
+        """Fail at once, clearly, when no peer or router answers (rather than at the first reading)."""
         deadline = time.monotonic() + self.call_timeout
-        while not list(self.session.info.peers_zid()):
+        while not list(self.session.info.peers_zid()) and not list(self.session.info.routers_zid()):
             if time.monotonic() > deadline:
                 self.session.close()
-                raise RobotFault(f"nothing answers at {', '.join(self.settings.endpoints)} within {self.call_timeout:g} s:"
+                raise RobotFault(f"nothing answers at {self.reached_at} within {self.call_timeout:g} s:"
                                  " is the robot process running, and does it accept this session"
                                  " (docs/robots.md, Security)?")
             time.sleep(0.01)
@@ -505,7 +604,7 @@ class RobotServer:
         self.runs = 0
         self._lock = threading.RLock()
         self._closing = threading.Event()
-        self.session = open_session(settings, listen=True)
+        self.session = open_session(dataclasses.replace(settings, serves=True))
         prefix = settings.prefix
         self.publishers = {v.name: self.session.declare_publisher(f"{prefix}/sensors/{v.name}") for v in self.inputs}
         self.pose_publisher = self.session.declare_publisher(f"{prefix}/pose")

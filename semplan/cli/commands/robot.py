@@ -36,7 +36,7 @@ def zenoh_config_option(what: str):
 
 def register(main: click.Group, check: click.Group) -> None:
     from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
-    from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_LEASE, DEFAULT_PREFIX
+    from semplan.runtime.zenoh_link import DEFAULT_ENDPOINT, DEFAULT_LEASE, DEFAULT_PREFIX, MODES
 
     @main.command()
     @spec_argument
@@ -75,7 +75,7 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.runtime.handlers import HandlerRobot
         from semplan.runtime.loop import Runtime
         from semplan.runtime.robot import RobotBusy, RobotFault
-        from semplan.runtime.zenoh_link import session_config
+        from semplan.runtime.zenoh_link import exposure, session_config
         from semplan.world.loader import load_floorplan
 
         gr1 = load_gr1(spec)
@@ -85,8 +85,8 @@ def register(main: click.Group, check: click.Group) -> None:
             if config.zenoh is None:
                 raise SemplanError(f"--zenoh-config {zenoh_config}: the robot file {robot_path} has no 'zenoh:' settings")
             config.zenoh = dataclasses.replace(config.zenoh, config_file=zenoh_config)
-        if config.zenoh is not None:
-            session_config(config.zenoh, listen=False)  # a mistake in it is an input error before anything runs
+        if config.zenoh is not None:  # a mistake in its configuration is an input error before anything runs
+            _warn(exposure(config.zenoh, session_config(config.zenoh)))
         map_path = config.map_path or gr1.metadata.get("map")
         floorplan = config.floorplan() or (load_floorplan(str(map_path)) if map_path else None)
         strategy = _strategy(gr1, controller_path, as_json)
@@ -131,9 +131,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--scenario", "scenario_path", type=click.Path(dir_okay=False), help="Scenario YAML: what the environment does.")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed for the roadmap and for random faults.")
     @click.option("--samples", type=click.IntRange(50, None), default=2000, show_default=True, help="Roadmap samples.")
-    @click.option("--endpoint", "endpoints", multiple=True, default=[DEFAULT_ENDPOINT], show_default=True, help="Zenoh endpoint to listen on (repeatable).")
+    @click.option("--endpoint", "endpoints", multiple=True,
+                  help=f"Zenoh endpoint to listen on (repeatable) [default: the configuration file's, else {DEFAULT_ENDPOINT}].")
+    @click.option("--connect", "connect", multiple=True,
+                  help="Zenoh endpoint to connect to (repeatable), e.g. a router's [default: the configuration file's, else none].")
+    @click.option("--mode", type=click.Choice(list(MODES)), default=None,
+                  help="Zenoh session mode [default: the configuration file's, else peer].")
     @click.option("--prefix", default=DEFAULT_PREFIX, show_default=True, help="Key expression prefix of the robot's topics.")
-    @click.option("--scouting/--no-scouting", default=False, show_default=True, help="Zenoh multicast and gossip scouting.")
+    @click.option("--scouting/--no-scouting", default=None,
+                  help="Zenoh multicast and gossip scouting, both [default: the configuration file's, else off].")
     @click.option("--speedup", type=click.FloatRange(0, None, min_open=True), default=None,
                   help="Play each action out in wall time, this many times faster than it takes; without it, answer at once.")
     @click.option("--lease", type=click.FloatRange(0.1, 3600), default=DEFAULT_LEASE, show_default=True,
@@ -141,7 +147,8 @@ def register(main: click.Group, check: click.Group) -> None:
     @zenoh_config_option("who may connect (users and passwords), what each may do (access control), TLS")
     @json_option
     @user_errors
-    def serve(map_path, scenario_path, seed, samples, endpoints, prefix, scouting, speedup, lease, zenoh_config, as_json):
+    def serve(map_path, scenario_path, seed, samples, endpoints, connect, mode, prefix, scouting, speedup, lease, zenoh_config,
+              as_json):
         """Serve the simulated house of MAP as a robot over Zenoh to one run at a time, until Ctrl-C or SIGTERM.
 
         The house answers actions on PREFIX/actions/VERB/TARGET and publishes
@@ -150,8 +157,11 @@ def register(main: click.Group, check: click.Group) -> None:
         second run is refused until the first ends or is silent for --lease
         seconds, and each run after the first finds the house reset. Anyone who
         reaches the endpoint may connect unless --zenoh-config restricts it
-        (docs/robots.md, Security).
+        (docs/robots.md, Security). Without --zenoh-config, the file that
+        ZENOH_SESSION_CONFIG_URI names is read, as rmw_zenoh does; the options
+        given here override it.
         """
+        import json
         import signal
 
         from semplan.cli.common import emit_json
@@ -160,20 +170,26 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.logic.gr1 import GR1Spec
         from semplan.motion.roadmap import Roadmap
         from semplan.runtime.robot import RobotFault
-        from semplan.runtime.zenoh_link import RobotServer, ZenohSettings, beyond_loopback, prefix_problem, session_config
+        from semplan.runtime.zenoh_link import (
+            RobotServer,
+            ZenohSettings,
+            connected_to,
+            described,
+            exposure,
+            listened_on,
+            prefix_problem,
+            session_config,
+        )
         from semplan.world.loader import load_floorplan
 
         prefix = prefix.strip("/")
         if prefix_problem(prefix):
             raise SemplanError(f"--prefix: {prefix_problem(prefix)}")
-        settings = ZenohSettings(prefix, tuple(endpoints), scouting, zenoh_config)
-        session_config(settings, listen=True)  # a bad endpoint or configuration file before the roadmap is built
-        warnings = [f"--endpoint {endpoint} listens beyond loopback: "
-                    + (f"who may connect is what {zenoh_config} allows" if zenoh_config else
-                       "anyone who reaches it can command the robot; restrict it with --zenoh-config")
-                    + " (docs/robots.md, Security)" for endpoint in endpoints if beyond_loopback(endpoint)]
-        for warning in warnings:
-            err_console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
+        settings = ZenohSettings(prefix, mode, tuple(connect) or None, tuple(endpoints) or None, scouting, scouting,
+                                 zenoh_config, serves=True)
+        session = session_config(settings)  # a bad endpoint or configuration file before the roadmap is built
+        warnings = exposure(settings, session)
+        _warn(warnings)
         floorplan = load_floorplan(map_path)
         scenario = load_scenario(scenario_path) if scenario_path else None
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
@@ -186,12 +202,13 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(str(fault)) from None
         stopped = threading.Event()
         signal.signal(signal.SIGTERM, lambda *_: stopped.set())
-        ready = {"ok": True, "serving": map_path, "endpoints": list(endpoints), "prefix": settings.prefix,
+        ready = {"ok": True, "serving": map_path, "endpoints": listened_on(session), "connect": connected_to(session),
+                 "mode": json.loads(session.get_json("mode")), "prefix": settings.prefix,
                  "sensors": [v.name for v in server.inputs], "lease": lease, "warnings": warnings}
         if as_json:
             emit_json(ready)
         else:
-            console.print(f"serving {map_path} on {', '.join(endpoints)} under {settings.prefix}/ (Ctrl-C to stop)", markup=False)
+            console.print(f"serving {map_path} ({described(session)}) under {settings.prefix}/ (Ctrl-C to stop)", markup=False)
         sys.stdout.flush()
         try:
             while not stopped.wait(0.2):
@@ -235,6 +252,11 @@ def register(main: click.Group, check: click.Group) -> None:
                 pictures[animate_path] = render_animation_html(floorplan, trace)
             outputs.write(pictures)
         report_trace(trace, as_json, (render_path, animate_path))
+
+
+def _warn(warnings: list[str]) -> None:
+    for warning in warnings:
+        err_console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
 
 
 def _report_cut_off(recording: str, trace, cut_off: str, as_json: bool, pictures: bool) -> None:
