@@ -9,6 +9,7 @@ house was made of exactly such an import.
 from __future__ import annotations
 
 import ast
+import os
 from pathlib import Path
 
 import networkx as nx
@@ -32,7 +33,8 @@ STAGES = (
     ("semplan.runtime",),  # the generic runtime with the handler and Zenoh robots
     ("semplan.execution",),  # the simulated house: one robot among the others
     ("semplan.campaign",),
-    ("semplan.lsp", "semplan.render"),
+    ("semplan.lsp", "semplan.render", "semplan.examples"),  # semplan.examples: the shipped example files
+    ("semplan.api",),  # the library's functions, which ``import semplan`` exports and the commands use
     ("semplan.cli",),
     ("semplan.__main__",),
 )
@@ -75,12 +77,18 @@ def stage_of(module: str) -> int | None:
 
 
 def package_of(module: str) -> str:
-    return next(p for row in STAGES for p in row if module == p or module.startswith(p + "."))
+    """The package of STAGES that holds ``module`` (a module of none stands for itself)."""
+    return next((p for row in STAGES for p in row if module == p or module.startswith(p + ".")), module)
+
+
+def package_files() -> list[Path]:
+    """The modules of the package; a symlinked folder (semplan/examples links to the example files) is not one."""
+    return sorted(Path(folder, name) for folder, _, names in os.walk(ROOT) for name in names if name.endswith(".py"))
 
 
 @pytest.fixture(scope="module")
 def graph() -> dict[str, set[str]]:
-    return {module_name(path): imports_of(path) for path in sorted(ROOT.rglob("*.py"))}
+    return {module_name(path): imports_of(path) for path in package_files()}
 
 
 def test_every_module_belongs_to_a_stage(graph):
