@@ -6,7 +6,9 @@ at its file, line and column. Each handler is one of
 - ``module:function``: a Python callable, imported when the file is read;
 - ``plugin``: the robot class named by ``plugin:``, registered under the
   ``semplan.robots`` entry point group (a package such as ``semplan-turtlebot``);
-- ``zenoh``: the robot process on the other end of the ``zenoh:`` settings.
+- ``zenoh``: the robot process on the other end of the ``zenoh:`` settings;
+- ``ros2 <how> <name>``: a topic, service or Nav2 action of the ROS 2 system of
+  the ``ros2:`` settings (``semplan.runtime.ros2``).
 
 :func:`check_against_spec` then holds the file to the spec: every input and
 every action the spec has needs a handler, and a handler for something the
@@ -34,7 +36,7 @@ ENTRY_POINT_GROUP = "semplan.robots"
 FORMAT = 1
 #: verbs the runtime issues without the spec declaring them: moves come from `location`, stay when nothing is on
 RUNTIME_VERBS = ("move", "stay")
-TOP_KEYS = ("format", "name", "map", "zenoh", "plugin", "options", "pose", "stop", "sensors", "actions", "timeouts")
+TOP_KEYS = ("format", "name", "map", "zenoh", "ros2", "plugin", "options", "pose", "stop", "sensors", "actions", "timeouts")
 #: the keys of ``zenoh:`` (docs/robots.md, "Zenoh"); ``endpoints`` is the shorthand of ``connect``
 ZENOH_KEYS = ("prefix", "mode", "connect", "listen", "endpoints", "scouting", "config")
 #: default seconds a handler call may take before it counts as hung
@@ -43,12 +45,14 @@ DEFAULT_CALL_TIMEOUT = 5.0
 
 @dataclass(frozen=True)
 class Handler:
-    """Where one mapping goes: ``kind`` is "python", "plugin" or "zenoh"."""
+    """Where one mapping goes: ``kind`` is "python", "plugin", "zenoh" or "ros2"."""
 
     kind: str
     text: str
     span: SourceSpan
     function: Callable | None = None
+    #: a ros2 handler's topic, service or action (semplan.runtime.ros2.Ros2Binding)
+    ros2: object | None = None
 
     @property
     def label(self) -> str:
@@ -64,6 +68,8 @@ class RobotConfig:
     #: the map as written in the file, and where
     map_line: tuple[str, SourceSpan] | None = None
     zenoh: ZenohSettings | None = None
+    #: the ``ros2:`` settings (semplan.runtime.ros2.Ros2Settings)
+    ros2: object | None = None
     plugin: type | None = None
     plugin_name: str | None = None
     options: dict = field(default_factory=dict)
@@ -136,6 +142,10 @@ def _parse_robot(text: str, path: str) -> RobotConfig:
         config.map_path, config.map_line = _map_file(src, entries["map"], path)
     if "zenoh" in entries:
         config.zenoh = _zenoh(src, entries["zenoh"], path)
+    if "ros2" in entries:
+        from semplan.runtime.ros2 import parse_ros2_section
+
+        config.ros2 = parse_ros2_section(src, entries["ros2"])
     if "plugin" in entries:
         config.plugin_name = src.string(entries["plugin"], "plugin")
         config.plugin = _plugin(src, entries["plugin"], config.plugin_name)
@@ -252,13 +262,15 @@ def _handler(src: YamlSource, node: Node, config: RobotConfig, what: str) -> Han
         if config.zenoh is None:
             raise src.error(node, f"{what} is mapped to zenoh, but the file has no 'zenoh:' settings (give them before the mappings)")
         return Handler("zenoh", text, span)
+    if text.split()[:1] == ["ros2"]:
+        return _ros2_handler(src, node, config, what, text, span)
     if text == "plugin":
         if config.plugin is None:
             raise src.error(node, f"{what} is mapped to the plugin, but the file names no 'plugin:' (give it before the mappings)")
         return Handler("plugin", text, span)
     module_name, colon, function_name = text.partition(":")
     if not colon or not module_name or not function_name:
-        raise src.error(node, f"'{text}' is not a handler", hint="write module:function, plugin, or zenoh")
+        raise src.error(node, f"'{text}' is not a handler", hint="write module:function, plugin, zenoh, or ros2 ...")
     try:
         module = importlib.import_module(module_name)
     except Exception as exc:  # whatever importing the user's module raised
@@ -269,6 +281,18 @@ def _handler(src: YamlSource, node: Node, config: RobotConfig, what: str) -> Han
     if not callable(function):
         raise src.error(node, f"module '{module_name}' has no function '{function_name}'")
     return Handler("python", text, span, function)
+
+
+def _ros2_handler(src: YamlSource, node: Node, config: RobotConfig, what: str, text: str, span: SourceSpan) -> Handler:
+    from semplan.runtime.ros2 import parse_binding
+
+    if config.ros2 is None:
+        raise src.error(node, f"{what} is mapped to ROS 2, but the file has no 'ros2:' settings (give them before the mappings)")
+    if what in ("pose", "stop") or what.startswith("sensor "):
+        place = what.split()[0]
+    else:
+        place = "move" if what.split()[1] == "move" else "action"
+    return Handler("ros2", text, span, ros2=parse_binding(src, node, text, place))
 
 
 def check_against_spec(config: RobotConfig, spec: GR1Spec) -> None:

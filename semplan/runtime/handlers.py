@@ -55,6 +55,14 @@ class HandlerRobot:
         handlers = [config.pose, config.stop, *config.sensors.values(), *config.actions.values()]
         kinds = {h.kind for h in handlers if h is not None}
         self.link = ZenohLink(config.zenoh, self.clock, self.limit) if "zenoh" in kinds else None
+        self.ros2 = None
+        if "ros2" in kinds:
+            from semplan.runtime.ros2 import Ros2Link
+
+            self.ros2 = Ros2Link(config.ros2, [h.ros2 for h in handlers if h is not None and h.kind == "ros2"],
+                                 floorplan, self.limit)
+            if config.ros2.use_sim_time:
+                self.clock = self.ros2
         self.plugin = None
         if "plugin" in kinds:
             self.plugin = guarded(lambda: config.plugin(**config.options), f"robot plugin {config.plugin_name}", self.limit)
@@ -80,7 +88,10 @@ class HandlerRobot:
         values = {}
         for variable in inputs:
             handler = self.config.sensors[variable.name]
-            value = self.link.read(variable.name) if handler.kind == "zenoh" else self._call(handler, "read", variable.name)
+            if handler.kind == "ros2":
+                value = self.ros2.read(handler.ros2)
+            else:
+                value = self.link.read(variable.name) if handler.kind == "zenoh" else self._call(handler, "read", variable.name)
             if not _in_domain(variable, value):
                 raise RobotFault(f"{handler.label} read {reprlib.repr(value)} for the input '{variable.name}', which is not one of its values")
             values[variable.name] = value
@@ -95,6 +106,8 @@ class HandlerRobot:
             raise RobotFault(f"the robot file {self.config.path} has no handler for '{action}'")
         if handler.kind == "zenoh":
             return self.link.start(verb, target)
+        if handler.kind == "ros2":
+            return self.ros2.start(handler.ros2, verb, target, self._pose())
         function = handler.function if handler.kind == "python" else self.plugin.start
         return CallHandle(lambda: function(verb, target), handler.label, self.limit)
 
@@ -108,6 +121,8 @@ class HandlerRobot:
         handler = self.config.pose
         if handler.kind == "zenoh":
             pose, region, reported = self.link.pose()
+        elif handler.kind == "ros2":
+            pose, region, reported = self.ros2.pose(handler.ros2)[:2], None, False
         else:
             pose, region, reported = self._checked_pose(self._call(handler, "pose"), handler)
         return pose, region if reported else self._abstraction(pose, handler)
@@ -166,12 +181,16 @@ class HandlerRobot:
             return
         if handler.kind == "zenoh":
             self.link.stop()
+        elif handler.kind == "ros2":
+            self.ros2.stop()
         else:
             self._call(handler, "stop")
 
     def close(self) -> None:
         if self.link is not None:
             self.link.close()
+        if self.ros2 is not None:
+            self.ros2.close()
         if self.plugin is not None and callable(getattr(self.plugin, "close", None)):
             guarded(self.plugin.close, f"robot plugin {self.config.plugin_name} close()", self.limit)
 

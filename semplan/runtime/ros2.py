@@ -1,0 +1,419 @@
+"""A robot file's ROS 2 handlers: Nav2 moves, sensor topics, Trigger services, the pose, over rmw_zenoh.
+
+A robot file with a ``ros2:`` section maps handlers to ROS 2 (docs/robots.md, "ROS 2 and Nav2"):
+
+- ``move: ros2 navigate /navigate_to_pose``: a move to R is a NavigateToPose goal
+  at a pose in R (the robot file's ``goals:`` pose for R, else the point of R
+  the simulated house's moves aim at, from the floorplan), cancelled with the
+  action's cancel service;
+- ``open: ros2 service /doors/{target}/open``: a std_srvs/Trigger call,
+  ``{target}`` replaced by the action's target; success or failure as it answers;
+- ``has_beer: ros2 topic /has_beer``: the last std_msgs message (Bool by default) on the topic;
+- ``pose: ros2 topic /amcl_pose``: the last PoseWithCovarianceStamped (or a
+  PoseStamped, an Odometry) in the robot file's frame;
+- ``stop: ros2 cancel /navigate_to_pose``: cancel the goals this run sent.
+
+The session connects to the endpoints (an rmw_zenoh router, or a peer) and
+listens on none; with ``use_sim_time: true`` the run's clock is ``/clock``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+
+from yaml.nodes import Node as YamlNode
+
+from semplan.runtime.robot import CANCELLED, FAILED, RUNNING, SUCCEEDED, ActionStatus, Pose, RobotFault, WallClock
+from semplan.world.yamlnodes import YamlSource
+
+#: the default endpoint: an rmw_zenoh router on this machine
+DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
+NAVIGATE_ACTION = "nav2_msgs/action/NavigateToPose"
+TRIGGER = "std_srvs/srv/Trigger"
+CANCEL_GOAL = "action_msgs/srv/CancelGoal"
+CLOCK = "rosgraph_msgs/msg/Clock"
+POSE_TYPES = ("geometry_msgs/msg/PoseWithCovarianceStamped", "geometry_msgs/msg/PoseStamped", "nav_msgs/msg/Odometry")
+SENSOR_TYPES = tuple(f"std_msgs/msg/{name}" for name in (
+    "Bool", "Int8", "Int16", "Int32", "Int64", "UInt8", "UInt16", "UInt32", "UInt64", "String"))
+#: what each place of a robot file may map to ROS 2, and the default type of its topic
+BINDINGS = {
+    "pose": (("topic",), POSE_TYPES),
+    "stop": (("cancel",), ()),
+    "sensor": (("topic",), SENSOR_TYPES),
+    "move": (("navigate", "service"), ()),
+    "action": (("service",), ()),
+}
+ROS2_KEYS = ("domain_id", "namespace", "node", "endpoints", "use_sim_time", "frame", "goals")
+#: seconds one get_result query waits before it is asked again (Nav2 answers it when the goal ends)
+RESULT_WAIT = 5.0
+
+
+@dataclass(frozen=True)
+class Ros2Settings:
+    domain_id: int = 0
+    namespace: str = "/"
+    node: str = "semplan"
+    #: where the session connects: the rmw_zenoh router (or a peer); it listens on none
+    endpoints: tuple[str, ...] = (DEFAULT_ROUTER,)
+    use_sim_time: bool = False
+    #: the frame of goals and of the pose: the map's
+    frame: str = "map"
+    #: region -> (x, y, yaw) goal of a move into it, instead of the floorplan's point
+    goals: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Ros2Binding:
+    """One handler mapped to ROS 2: ``how`` is topic, navigate, service or cancel; ``name`` may hold ``{target}``."""
+
+    how: str
+    name: str
+    type_name: str | None = None
+
+    def resolved(self, target: str | None) -> str:
+        return self.name.replace("{target}", target or "")
+
+
+def parse_ros2_section(src: YamlSource, node: YamlNode) -> Ros2Settings:
+    """The ``ros2:`` section of a robot file, every mistake at its line."""
+    from semplan.runtime.ros2_wire import NAME_TOKEN, name_problem
+    from semplan.runtime.zenoh_link import endpoint_host
+
+    entries = src.mapping(node, "ros2", ROS2_KEYS)
+    values: dict = {}
+    if "domain_id" in entries:
+        domain = src.number(entries["domain_id"], "domain_id")
+        if domain != int(domain) or not 0 <= domain <= 232:
+            raise src.error(entries["domain_id"], "domain_id is a whole number from 0 to 232, as ROS_DOMAIN_ID")
+        values["domain_id"] = int(domain)
+    if "namespace" in entries:
+        namespace = src.string(entries["namespace"], "namespace")
+        if namespace != "/" and (not namespace.startswith("/") or name_problem(namespace)):
+            raise src.error(entries["namespace"], f"'{namespace}' is not a ROS 2 namespace", hint="e.g. / or /robot1")
+        values["namespace"] = namespace
+    if "node" in entries:
+        values["node"] = src.string(entries["node"], "node")
+        if not NAME_TOKEN.fullmatch(values["node"]):
+            raise src.error(entries["node"], f"'{values['node']}' is not a ROS 2 node name", hint="e.g. semplan")
+    if "endpoints" in entries:
+        items = src.sequence(entries["endpoints"], "ros2 endpoints")
+        values["endpoints"] = tuple(src.string(item, "a zenoh endpoint") for item in items)
+        for item, endpoint in zip(items, values["endpoints"]):
+            try:
+                endpoint_host(endpoint)
+            except Exception as wrong:  # a SemplanError saying what an endpoint is
+                raise src.error(item, str(wrong)) from None
+    if "use_sim_time" in entries:
+        values["use_sim_time"] = src.boolean(entries["use_sim_time"], "use_sim_time")
+    if "frame" in entries:
+        values["frame"] = src.string(entries["frame"], "frame")
+    if "goals" in entries:
+        values["goals"] = {region: _goal_pose(src, item, region)
+                           for region, _, item in src.entries(entries["goals"], "goals")}
+    return Ros2Settings(**values)
+
+
+def _goal_pose(src: YamlSource, node: YamlNode, region: str) -> tuple[float, float, float]:
+    items = src.sequence(node, f"the goal of {region}")
+    if len(items) != 3:
+        raise src.error(node, f"the goal of {region} is [x, y, yaw] in the map frame (metres, radians)")
+    x, y, yaw = (float(src.number(item, f"the goal of {region}")) for item in items)
+    return (x, y, yaw)
+
+
+def parse_binding(src: YamlSource, node: YamlNode, text: str, place: str) -> Ros2Binding:
+    """``ros2 <how> <name> [<type>]`` of a handler at ``place`` (pose, stop, sensor, move or action)."""
+    from semplan.runtime.ros2_wire import name_problem
+
+    words = text.split()
+    allowed, types = BINDINGS[place]
+    example = {"pose": "ros2 topic /amcl_pose", "stop": "ros2 cancel /navigate_to_pose",
+               "sensor": "ros2 topic /has_beer", "move": "ros2 navigate /navigate_to_pose",
+               "action": "ros2 service /doors/{target}/open"}[place]
+    if len(words) not in (3, 4) or words[1] not in allowed or (len(words) == 4 and words[1] != "topic"):
+        raise src.error(node, f"'{text}' is not a ROS 2 handler for a {place}",
+                        hint=f"write {example} ({' or '.join(allowed)})")
+    how, name = words[1], words[2]
+    problem = name_problem(name.replace("{target}", "target"))
+    if problem:
+        raise src.error(node, problem)
+    type_name = words[3] if len(words) == 4 else (types[0] if types else None)
+    if types and type_name not in types:
+        raise src.error(node, f"a {place} topic of type '{type_name}' cannot be read", hint=f"one of {', '.join(types)}")
+    return Ros2Binding(how, name, type_name)
+
+
+def session_config(settings: Ros2Settings, *, listen: bool = False):
+    """A peer session as rmw_zenoh makes them (gossip scouting on, multicast off) on the robot file's endpoints."""
+    import zenoh
+
+    config = zenoh.Config()
+    for key, value in {
+        "mode": "peer",
+        "connect/endpoints": [] if listen else list(settings.endpoints),
+        "listen/endpoints": list(settings.endpoints) if listen else [],
+        "scouting/multicast/enabled": False,
+        "scouting/gossip/enabled": True,
+    }.items():
+        config.insert_json5(key, json.dumps(value))
+    return config
+
+
+def _quaternion_yaw(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def pose_of(msg) -> tuple[float, float, float, str]:
+    """(x, y, yaw, frame) of a PoseWithCovarianceStamped, PoseStamped or Odometry."""
+    pose = msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose
+    return float(pose.position.x), float(pose.position.y), _quaternion_yaw(pose.orientation), msg.header.frame_id
+
+
+def pose_stamped(x: float, y: float, yaw: float, frame: str, seconds: float):
+    from semplan.runtime.ros2_wire import message, stamp
+
+    return message("geometry_msgs/msg/PoseStamped",
+                   header=message("std_msgs/msg/Header", stamp=stamp(seconds), frame_id=frame),
+                   pose=message("geometry_msgs/msg/Pose",
+                                position=message("geometry_msgs/msg/Point", x=x, y=y, z=0.0),
+                                orientation=message("geometry_msgs/msg/Quaternion", x=0.0, y=0.0,
+                                                    z=math.sin(yaw / 2), w=math.cos(yaw / 2))))
+
+
+def goal_uuid(goal_id: bytes):
+    import numpy as np
+
+    from semplan.runtime.ros2_wire import message
+
+    return message("unique_identifier_msgs/msg/UUID", uuid=np.frombuffer(goal_id, dtype=np.uint8).copy())
+
+
+class Ros2Link:
+    """The runtime's side of a ROS 2 robot: one node on one Zenoh session, the last message of every topic it reads."""
+
+    def __init__(self, settings: Ros2Settings, bindings: list[Ros2Binding], floorplan, call_timeout: float):
+        import zenoh
+
+        from semplan.runtime.ros2_wire import Node, typestore
+
+        typestore()  # the type definitions, before any message arrives
+        self.settings, self.floorplan, self.call_timeout = settings, floorplan, call_timeout
+        self.wall = WallClock()
+        self._latest: dict[str, object] = {}
+        self._arrived = threading.Condition()
+        self._wire_errors: list[str] = []
+        self._clock_origin: float | None = None
+        self._goals: list[NavigateHandle] = []
+        self._clients: dict[tuple[str, str], object] = {}
+        self.geometry = None
+        try:
+            self.session = zenoh.open(session_config(settings))
+        except zenoh.ZError as exc:
+            raise RobotFault(f"cannot open a Zenoh session to {', '.join(settings.endpoints)}: {exc}") from None
+        self.node = Node(self.session, settings.domain_id, settings.namespace, settings.node)
+        topics = {(b.name, b.type_name) for b in bindings if b.how == "topic"}
+        if settings.use_sim_time:
+            topics.add(("/clock", CLOCK))
+        for name, type_name in sorted(topics):
+            self.node.subscribe(name, type_name, lambda msg, key=name: self._keep(key, msg), self._wire_error)
+
+    # -- topics ------------------------------------------------------------------
+
+    def _keep(self, name: str, msg) -> None:
+        with self._arrived:
+            self._latest[name] = msg
+            self._arrived.notify_all()
+
+    def _wire_error(self, what: str) -> None:
+        with self._arrived:
+            self._wire_errors.append(what)
+            self._arrived.notify_all()
+
+    def latest(self, name: str):
+        """The last message on ``name``; waits for the first up to the call time limit."""
+        with self._arrived:
+            self._arrived.wait_for(lambda: name in self._latest or self._wire_errors, self.call_timeout)
+            if self._wire_errors:
+                raise RobotFault(f"a message that is not what the robot file says: {self._wire_errors[0]}")
+            if name not in self._latest:
+                raise RobotFault(f"no message on {name} within {self.call_timeout:g} s: is the robot running, and are "
+                                 f"the domain id ({self.settings.domain_id}), the namespace and the name right?")
+            return self._latest[name]
+
+    def now(self) -> float:
+        """Seconds since the run began: on ``/clock`` under use_sim_time, else on the wall clock."""
+        if not self.settings.use_sim_time:
+            return self.wall.now()
+        clock = self.latest("/clock").clock
+        seconds = clock.sec + clock.nanosec * 1e-9
+        if self._clock_origin is None:
+            self._clock_origin = seconds
+        return seconds - self._clock_origin
+
+    def read(self, binding: Ros2Binding):
+        data = self.latest(binding.name).data
+        return bool(data) if binding.type_name == "std_msgs/msg/Bool" else data
+
+    def pose(self, binding: Ros2Binding) -> tuple[float, float, float]:
+        x, y, yaw, frame = pose_of(self.latest(binding.name))
+        if frame.lstrip("/") != self.settings.frame.lstrip("/"):
+            raise RobotFault(f"the pose on {binding.name} is in the frame '{frame}'; the robot file's frame is "
+                             f"'{self.settings.frame}' (give 'frame:' under ros2:, or a pose topic in that frame)")
+        return x, y, yaw
+
+    # -- actions -------------------------------------------------------------------
+
+    def client(self, name: str, service_type: str):
+        from semplan.runtime.ros2_wire import qualified
+
+        key = (qualified(name, self.settings.namespace), service_type)
+        if key not in self._clients:
+            self._clients[key] = self.node.client(*key)
+        return self._clients[key]
+
+    def start(self, binding: Ros2Binding, verb: str, target: str | None, where: tuple[Pose, str | None]):
+        if binding.how == "navigate":
+            handle = NavigateHandle(self, binding.name, self.goal_pose(str(target), *where), f"go to {target}")
+            self._goals.append(handle)
+            return handle
+        return TriggerHandle(self.client(binding.resolved(target), TRIGGER), binding.resolved(target), self.call_timeout)
+
+    def goal_pose(self, target: str, pose: Pose, region: str | None) -> tuple[float, float, float]:
+        """The robot file's goal for ``target``, else the point of it the simulated house's moves aim at."""
+        if target in self.settings.goals:
+            return self.settings.goals[target]
+        if self.floorplan is None:
+            raise RobotFault(f"no goal for a move to {target}: the robot file names no map and no 'goals:' pose for it")
+        if self.geometry is None:
+            from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
+
+            self.geometry = MoveGeometry(self.floorplan, PASS_CLEARANCE)
+        points = self.geometry.arrival_points(region, target, pose)
+        if points:
+            x, y = points[0]
+        else:
+            spot = self.geometry.arrival_space(target).representative_point()
+            x, y = float(spot.x), float(spot.y)
+        return x, y, math.atan2(y - pose[1], x - pose[0])
+
+    def stop(self) -> None:
+        for handle in self._goals:
+            if not handle.poll().done:
+                handle.cancel()
+
+    def close(self) -> None:
+        self.node.close()
+        self.session.close()
+
+
+class TriggerHandle:
+    """A std_srvs/Trigger call under way; it succeeds or fails as the service answers."""
+
+    def __init__(self, call, name: str, limit: float):
+        from semplan.runtime.ros2_wire import message
+
+        self.status = ActionStatus(RUNNING)
+        self.cancelled = False
+
+        def run() -> None:
+            try:
+                response = call(message(f"{TRIGGER}_Request"), limit)
+            except (TimeoutError, ValueError) as failed:  # ValueError: a WireError
+                self.status = ActionStatus(FAILED, f"{name}: {failed}")
+                return
+            note = str(response.message)
+            self.status = ActionStatus(SUCCEEDED, note) if response.success else ActionStatus(FAILED, note or f"{name} failed")
+
+        threading.Thread(target=run, name=f"semplan ros2 {name}", daemon=True).start()
+
+    def poll(self) -> ActionStatus:
+        return ActionStatus(CANCELLED, "cancelled") if self.cancelled else self.status
+
+    def cancel(self) -> None:
+        """A Trigger cannot be taken back: the run stops waiting for it."""
+        self.cancelled = True
+
+
+class NavigateHandle:
+    """A NavigateToPose goal: sent, then its result asked for until Nav2 gives it; cancelled through cancel_goal."""
+
+    def __init__(self, link: Ros2Link, action: str, goal: tuple[float, float, float], words: str):
+        self.link, self.action, self.goal, self.words = link, action, goal, words
+        self.goal_id = uuid.uuid4().bytes
+        self.status = ActionStatus(RUNNING, words=words)
+        self._cancel_asked = threading.Event()
+        threading.Thread(target=self._run, name=f"semplan ros2 {action}", daemon=True).start()
+
+    def _service(self, part: str, service_type: str):
+        return self.link.client(f"{self.action}/_action/{part}", service_type)
+
+    def _run(self) -> None:
+        from semplan.runtime.ros2_wire import (
+            STATUS_ABORTED,
+            STATUS_CANCELED,
+            STATUS_SUCCEEDED,
+            TERMINAL_STATUSES,
+            WireError,
+            message,
+        )
+
+        link = self.link
+        x, y, yaw = self.goal
+        goal = message(f"{NAVIGATE_ACTION}_Goal", pose=pose_stamped(x, y, yaw, link.settings.frame, time.time()),
+                       behavior_tree="")
+        request = message(f"{NAVIGATE_ACTION}_SendGoal_Request", goal_id=goal_uuid(self.goal_id), goal=goal)
+        try:
+            accepted = self._service("send_goal", f"{NAVIGATE_ACTION}_SendGoal")(request, link.call_timeout).accepted
+            if not accepted:
+                self._end(FAILED, f"{self.action} rejected the goal ({x:.2f}, {y:.2f})")
+                return
+            asking = message(f"{NAVIGATE_ACTION}_GetResult_Request", goal_id=goal_uuid(self.goal_id))
+            get_result = self._service("get_result", f"{NAVIGATE_ACTION}_GetResult")
+            response = None
+            while response is None or response.status not in TERMINAL_STATUSES:
+                if self.status.done:  # a cancel that Nav2 did not take ended it
+                    return
+                try:
+                    response = get_result(asking, RESULT_WAIT)
+                except TimeoutError:
+                    continue  # still navigating: Nav2 answers when the goal ends
+        except (TimeoutError, WireError) as failed:
+            self._end(FAILED, f"{self.action}: {failed}")
+            return
+        if response.status == STATUS_SUCCEEDED:
+            self._end(SUCCEEDED, "")
+        elif response.status == STATUS_CANCELED:
+            self._end(CANCELLED, "cancelled")
+        else:
+            assert response.status == STATUS_ABORTED
+            result = response.result
+            self._end(FAILED, f"Nav2 aborted the goal (error {result.error_code}{': ' + result.error_msg if result.error_msg else ''})")
+
+    def _end(self, state: str, note: str) -> None:
+        self.status = ActionStatus(state, note, words=self.words)
+
+    def poll(self) -> ActionStatus:
+        return self.status
+
+    def cancel(self) -> None:
+        """Ask Nav2 to cancel the goal; the result then says CANCELED (or that it had ended anyway)."""
+        if self._cancel_asked.is_set():
+            return
+        self._cancel_asked.set()
+        from semplan.runtime.ros2_wire import message, stamp
+
+        info = message("action_msgs/msg/GoalInfo", goal_id=goal_uuid(self.goal_id), stamp=stamp(0.0))
+        cancel = self._service("cancel_goal", CANCEL_GOAL)
+
+        def run() -> None:
+            try:
+                cancel(message(f"{CANCEL_GOAL}_Request", goal_info=info), self.link.call_timeout)
+            except (TimeoutError, ValueError) as failed:
+                self._end(FAILED, f"{self.action} did not take the cancel: {failed}")
+
+        threading.Thread(target=run, name=f"semplan ros2 cancel {self.action}", daemon=True).start()

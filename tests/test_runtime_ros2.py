@@ -1,0 +1,196 @@
+"""The ROS 2 / Nav2 route: `semplan run` against a process that plays Nav2 over rmw_zenoh's wire, on loopback.
+
+The peer (tests/ros2_peer.py) listens on a free loopback port; every process
+has a timeout and is killed when its test ends.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rosbags")
+
+from click.testing import CliRunner  # noqa: E402
+from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint  # noqa: E402
+
+from semplan.cli import main  # noqa: E402
+from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED  # noqa: E402
+
+NAV2_ROBOT = ROOT / "robots" / "house-nav2.yaml"
+
+
+@pytest.fixture
+def peer():
+    """Start the Nav2 stand-in on a free loopback port: ``peer(*options)`` returns its endpoint."""
+    started: list[Process] = []
+
+    def start(*options: str) -> str:
+        endpoint = free_endpoint()
+        started.append(Process([sys.executable, str(ROOT / "tests" / "ros2_peer.py"), HOUSE, "--endpoint", endpoint,
+                                *options]))
+        return endpoint
+
+    yield start
+    for process in started:
+        process.kill()
+
+
+def nav2_robot_file(tmp_path: Path, endpoint: str, *replacements: tuple[str, str]) -> str:
+    text = NAV2_ROBOT.read_text().replace("tcp/127.0.0.1:7448", endpoint).replace("../maps/house.yaml", HOUSE)
+    for old, new in replacements:
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "nav2.yaml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_the_beer_task_runs_end_to_end_against_the_nav2_peer(peer, tmp_path):
+    endpoint = peer("--sim-time", "--speedup", "4")
+    result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", nav2_robot_file(tmp_path, endpoint),
+                             "--max-steps", "12", "--json"], capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
+    assert result.returncode == 0, result.stdout + result.stderr
+    trace = json.loads(result.stdout)["trace"]
+    words = [o["words"] for s in trace["steps"] for o in s["outcomes"] if o["success"]]
+    for done in ("open bedroom_door", "go to kitchen", "go to fridge", "open fridge_door", "grab beer", "go to bedroom"):
+        assert done in words, words
+    assert trace["steps"][-1]["actual_region"] == "bedroom" and trace["steps"][-1]["sensors"]["has_beer"] is True
+    # the path is what the peer drove: every point of the move to the fridge lies in the kitchen or the fridge
+    from semplan.world.loader import load_floorplan
+
+    house = load_floorplan(HOUSE)
+    to_fridge = next(s for s in trace["steps"] if any(o["words"] == "go to fridge" for o in s["outcomes"]))
+    assert len(to_fridge["path"]) > 3 and {house.abstraction(x, y) for x, y in to_fridge["path"]} <= {"kitchen", "fridge"}
+
+    fresh = peer("--sim-time", "--speedup", "4")  # the first run left the beer in the bedroom
+    table = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", nav2_robot_file(tmp_path, fresh),
+                            "--max-steps", "12"], capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
+    assert table.returncode == 0 and "task done" in table.stdout, table.stdout + table.stderr
+
+
+def link_to(endpoint: str, **settings):
+    from semplan.runtime.ros2 import Ros2Binding, Ros2Link, Ros2Settings
+    from semplan.world.loader import load_floorplan
+
+    pose = Ros2Binding("topic", "/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")
+    return Ros2Link(Ros2Settings(endpoints=(endpoint,), **settings), [pose], load_floorplan(HOUSE), 10.0), pose
+
+
+def wait_until_done(handle, limit: float = 60.0):
+    deadline = time.monotonic() + limit
+    while (status := handle.poll()).state == RUNNING and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return status
+
+
+def test_a_navigation_goal_is_cancelled_through_cancel_goal(peer):
+    from semplan.runtime.ros2 import Ros2Binding
+
+    far_corner = (0.4, 4.4, 0.0)  # 2.2 m from the start, 4.4 s at the map's speed
+    link, pose = link_to(peer(), goals={"bedroom": far_corner})
+    try:
+        start = link.pose(pose)[:2]
+        handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "bedroom", (start, "bedroom"))
+        # the goal is accepted and under way once the pose has moved
+        deadline = time.monotonic() + 30
+        while link.pose(pose)[:2] == start and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert handle.poll().state == RUNNING
+        handle.cancel()
+        status = wait_until_done(handle)
+        assert status.state == CANCELLED, status
+        stopped = link.pose(pose)[:2]
+        assert stopped != start and stopped != far_corner[:2]
+    finally:
+        link.close()
+
+
+def test_a_goal_nav2_aborts_is_a_failed_move_that_says_why(peer):
+    from semplan.runtime.ros2 import Ros2Binding
+
+    link, pose = link_to(peer())  # the bedroom door is closed: no path to the kitchen
+    try:
+        handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "kitchen", (link.pose(pose)[:2], "bedroom"))
+        status = wait_until_done(handle)
+        assert status.state == "failed" and "Nav2 aborted the goal (error 999: no path)" in status.note
+    finally:
+        link.close()
+
+
+def test_use_sim_time_reads_the_clock_topic(peer):
+    """The run's clock is /clock: the peer's starts at 1000 s, the run's at 0, and the two advance together."""
+    from semplan.runtime.ros2 import CLOCK
+
+    link, _ = link_to(peer("--sim-time"), use_sim_time=True)
+    try:
+        first = link.now()
+        peer_first = link.latest("/clock").clock
+        assert first == 0.0 and peer_first.sec >= 1000
+        deadline = time.monotonic() + 30
+        while link.latest("/clock").clock == peer_first and time.monotonic() < deadline:
+            time.sleep(0.02)
+        later = link.latest("/clock").clock
+        assert link.now() == pytest.approx((later.sec + later.nanosec * 1e-9) - (peer_first.sec + peer_first.nanosec * 1e-9))
+        assert CLOCK == "rosgraph_msgs/msg/Clock"
+    finally:
+        link.close()
+
+
+def test_a_trigger_service_succeeds_or_fails_as_it_answers(peer):
+    from semplan.runtime.ros2 import Ros2Binding
+
+    link, pose = link_to(peer())
+    try:
+        here = (link.pose(pose)[:2], "bedroom")
+        service = Ros2Binding("service", "/house/open_{target}")
+        assert wait_until_done(link.start(service, "open", "bedroom_door", here)).state == SUCCEEDED
+        failed = wait_until_done(link.start(service, "open", "fridge_door", here))
+        assert failed.state == "failed" and failed.note == "fridge_door is out of reach"
+        missing = wait_until_done(link.start(Ros2Binding("service", "/house/no_such"), "open", "x", here), 30)
+        assert missing.state == "failed" and "did not answer" in missing.note
+    finally:
+        link.close()
+
+
+def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
+    """Nothing answers on this port: the run ends at once, naming the topic, the domain id and what to check."""
+    robot = nav2_robot_file(tmp_path, free_endpoint(), ("call: 5", "call: 1"))
+    result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", robot, "--max-steps", "3"],
+                            capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=120)
+    assert result.returncode != 0
+    assert "no message on" in result.stdout + result.stderr and "domain id (0)" in result.stdout + result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("pose: ros2 topic /amcl_pose", "pose: ros2 topic /amcl_pose std_msgs/msg/Bool", "cannot be read"),
+    ("  move: ros2 navigate /navigate_to_pose", "  move: ros2 navigat /navigate_to_pose", "is not a ROS 2 handler for a move"),
+    ("  open: ros2 service /house/open_{target}", "  open: ros2 navigate /house/open", "is not a ROS 2 handler for a action"),
+    ("  has_beer: ros2 topic /house/has_beer", "  has_beer: ros2 topic /house//has_beer", "is not a ROS 2 name"),
+    ("  domain_id: 0", "  domain_id: 300", "domain_id is a whole number from 0 to 232"),
+    ("  namespace: /", "  namespace: robot1", "is not a ROS 2 namespace"),
+    ("  endpoints: [tcp/127.0.0.1:7448]", "  endpoints: [tcp/nowhere]", "is not a Zenoh endpoint"),
+    ("    fridge: [8.3, 6.9, 1.5708]", "    fridge: [8.3, 6.9]", "is [x, y, yaw]"),
+    ("  frame: map", "  fram: map", "fram"),
+])
+def test_a_mistake_in_the_ros2_parts_is_an_input_error_at_its_line(tmp_path, old, new, message):
+    robot = nav2_robot_file(tmp_path, "tcp/127.0.0.1:7448", (old, new))
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", robot])
+    assert result.exit_code == 2, result.output
+    line = next(n for n, text in enumerate(Path(robot).read_text().splitlines(), 1) if text.startswith(new))
+    assert message in result.output and f"nav2.yaml:{line}:" in result.output
+
+
+def test_a_ros2_handler_needs_the_ros2_section(tmp_path):
+    text = NAV2_ROBOT.read_text()
+    start, end = text.index("ros2:\n"), text.index("pose: ros2")
+    path = tmp_path / "nav2.yaml"
+    path.write_text(text[:start] + text[end:])
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", str(path)])
+    assert result.exit_code == 2 and "the file has no 'ros2:' settings" in result.output
