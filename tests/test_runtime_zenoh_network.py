@@ -243,3 +243,12 @@ def test_a_port_already_taken_says_so_and_names_the_option_that_moves_it():
         result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--samples", "100", "--endpoint", endpoint])
     assert result.exit_code == 2 and "Address already in use" in result.output and "--endpoint" in result.output, result.output
     assert "Traceback" not in result.output
+
+
+def test_a_client_with_no_router_to_reach_is_an_input_error_saying_where_it_looked(tmp_path):
+    nowhere = free_endpoint()
+    robot = robot_file(tmp_path, f"  mode: client\n  connect: [{nowhere}]\n")
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", robot])
+    assert result.exit_code == 2 and f"cannot open a Zenoh session (client, connecting to {nowhere})" in result.output, \
+        result.output
+    assert "Traceback" not in result.output
