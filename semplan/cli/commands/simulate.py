@@ -123,17 +123,27 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
 def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None, failure: int = EXIT_NEGATIVE) -> None:
     """The trace as a table (or JSON), the run's outcome, the files written; exit ``failure`` unless the task was kept."""
     if as_json:
-        emit_json({"ok": trace.outcome.exit_code == 0, **(extra or {}), "trace": trace.to_json()})
+        emit_json(trace_document(trace, extra))
     else:
-        from semplan.render.table import print_outcome, trace_table
-
-        console.print(trace_table(trace))
-        print_outcome(console, trace)
-        for path in written:
-            if path:
-                console.print(f"wrote {path}", markup=False)
+        print_trace(trace, written)
     if trace.outcome.exit_code:
         sys.exit(failure)
+
+
+def trace_document(trace, extra: dict | None = None) -> dict:
+    """What `simulate --json` prints about a run: ok, ``extra`` (the vacuity warnings), the trace."""
+    return {"ok": trace.outcome.exit_code == 0, **(extra or {}), "trace": trace.to_json()}
+
+
+def print_trace(trace, written: tuple = ()) -> None:
+    """The trace table, how the run ended with each goal, the "task done" verdict, and the files written."""
+    from semplan.render.table import print_outcome, trace_table
+
+    console.print(trace_table(trace))
+    print_outcome(console, trace)
+    for path in written:
+        if path:
+            console.print(f"wrote {path}", markup=False)
 
 
 def _strategy(gr1, controller_path: str | None, as_json: bool, skip_verify: bool = False):

@@ -69,6 +69,31 @@ def _verdict_line(result) -> str:
     return f"{'realizable' if result.realizable else 'unrealizable'} ({result.semantics} semantics)"
 
 
+def check_realizability_of(gr1, semantics: str = "default", reorder: bool = True, with_explanation: bool = True,
+                           strict: bool = False, quiet: bool = True, strategy: bool = False, sources=None):
+    """What `check realizability` finds: (result, explanation or None, exit code, its --json document).
+
+    ``strategy`` keeps the controller in the result, for a command that goes on
+    to run it (`semplan task --simulate`); ``sources`` are spec texts not on disk.
+    """
+    from semplan.synthesis.solver import Solver
+
+    with _status("solving the GR(1) game", quiet):
+        solver = Solver(gr1, semantics, reorder=reorder)
+        result = solver.solve(strategy=strategy)
+    explanation = None
+    if with_explanation:
+        from semplan.diagnosis.explain import explain
+
+        with _status("explaining the verdict", quiet):
+            explanation = explain(gr1, semantics, solver=solver, sources=sources)
+    code = explanation.exit_code(strict) if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
+    document = {"ok": code == EXIT_OK, **result.to_json()}
+    if explanation is not None:
+        document["explanation"] = explanation.to_json()
+    return result, explanation, code, document
+
+
 def register(main: click.Group, check: click.Group) -> None:
     @check.command("realizability")
     @spec_argument
@@ -86,23 +111,10 @@ def register(main: click.Group, check: click.Group) -> None:
         realizable only because the robot can stop the environment from keeping
         its assumptions gets a warning and exit 0, or exit 3 with --strict.
         """
-        from semplan.synthesis.solver import Solver
-
         gr1 = load_gr1(spec, map_path)
-        with _status("solving the GR(1) game", as_json):
-            solver = Solver(gr1, semantics, reorder=not no_reorder)
-            result = solver.solve(strategy=False)
-        explanation = None
-        if not no_explain:
-            from semplan.diagnosis.explain import explain
-
-            with _status("explaining the verdict", as_json):
-                explanation = explain(gr1, semantics, solver=solver)
-        code = explanation.exit_code(strict) if explanation is not None else (EXIT_OK if result.realizable else EXIT_NEGATIVE)
+        result, explanation, code, document = check_realizability_of(gr1, semantics, not no_reorder, not no_explain, strict,
+                                                                     quiet=as_json)
         if as_json:
-            document = {"ok": code == EXIT_OK, **result.to_json()}
-            if explanation is not None:
-                document["explanation"] = explanation.to_json()
             emit_json(document)
         else:
             console.print(_verdict_line(result), markup=False, highlight=False)

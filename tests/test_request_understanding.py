@@ -1,0 +1,158 @@
+"""semplan.request without the command line: the grammar's forms, the map's words, the knowledge base, questions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from semplan.errors import SemplanError
+from semplan.request.grammar import FORMS, parse_request
+from semplan.request.knowledge import load_knowledge, parse_knowledge
+from semplan.request.plan import NeedsAnswer
+from semplan.request.translate import TaskRequest, translate
+from semplan.request.vocabulary import Vocabulary, singular
+from semplan.world.loader import load_floorplan
+
+REPO = Path(__file__).resolve().parents[1]
+MAPS = {name: str(REPO / "maps" / f"{name}.yaml") for name in ("house", "flat", "office")}
+RULES = str(REPO / "specs" / "house-rules.spec")
+
+
+@pytest.fixture(scope="module")
+def plans():
+    return {name: load_floorplan(path) for name, path in MAPS.items()}
+
+
+def task(plans, request: str, map_name: str = "house", rules: str | None = RULES, **options):
+    return translate(TaskRequest(request, MAPS[map_name], rules if map_name == "house" else None, base=REPO, **options),
+                     plans[map_name])
+
+
+def question(plans, request: str, map_name: str = "house", **options):
+    with pytest.raises(NeedsAnswer) as asked:
+        task(plans, request, map_name, **options)
+    return asked.value.question
+
+
+@pytest.mark.parametrize("form", FORMS, ids=lambda f: f.example)
+def test_every_form_parses_its_example(form):
+    parsed = parse_request(form.example)
+    assert not parsed.not_understood
+    assert [step.kind for step in parsed.steps] == [form.kind]
+
+
+@pytest.mark.parametrize("said, kinds", [
+    ("Could you please bring me a beer from the fridge?", ["fetch_me"]),
+    ("I'd like you to vacuum the living room, then close the bedroom door please", ["clean", "close"]),
+    ("go to the kitchen and then come back", ["go", "go"]),
+    ("take the cup to the living room. After that, go to the bedroom", ["take", "go"]),
+    ("bring me the milk and stay out of the living room", ["fetch_me", "avoid"]),
+    ("patrol the kitchen, the hallway and the bedroom", ["patrol"]),
+    ("put away the cup", ["put_away"]),
+    ("tidy up the living room", ["tidy"]),
+    ("check the fridge", ["check"]),
+    ("keep an eye on the lounge", ["patrol"]),
+    ("never go into the bathroom", ["avoid"]),
+    ("open the bedroom door", ["open"]),
+])
+def test_requests_split_into_steps(said, kinds):
+    parsed = parse_request(said)
+    assert [step.kind for step in parsed.steps] == kinds and not parsed.not_understood
+
+
+def test_conditions_before_after_and_bare_are_found():
+    assert parse_request("when the door bell rings, go to the hallway").steps[0].condition == "the door bell rings"
+    assert parse_request("at night, close the bedroom door").steps[0].condition == "at night"
+    steps = parse_request("stay out of the bathroom if it is busy and patrol the kitchen").steps
+    assert [(s.kind, s.condition) for s in steps] == [("avoid", "it is busy"), ("patrol", None)]
+
+
+def test_object_lists_and_the_person():
+    step = parse_request("bring me the beer and the cup").steps[0]
+    assert step.objects == ["the beer", "the cup"] and step.to_me
+    assert parse_request("bring the cup to the lounge").steps[0].dest == "the lounge"
+
+
+def test_plurals_and_synonyms_meet_the_map_words(plans):
+    vocab = Vocabulary(plans["house"], load_knowledge(use_user_file=False))
+    assert singular("shelves") == "shelf" and singular("boxes") == "box" and singular("glass") == "glass"
+    assert {t.region for t in vocab.resolve("the refrigerator")} == {"fridge"}
+    assert [t.name for t in vocab.resolve("the lounge")] == ["living_room"]
+    assert [t.name for t in vocab.resolve("beers", ("object",))] == ["beer"]
+    assert [t.name for t in vocab.resolve("a cold beer", ("object",))] == ["beer"]
+    # a word of the map is never dropped: a kitchen cupboard is not the shoe cabinet in the hallway
+    assert vocab.resolve("kitchen cupboard") == []
+
+
+def test_the_knowledge_base_knows_enough_objects():
+    knowledge = load_knowledge(use_user_file=False)
+    assert len(knowledge.objects) >= 40
+    assert knowledge.objects["beer"][0] == "fridge" and "bathroom" in knowledge.objects["towel"]
+
+
+def test_a_bad_knowledge_file_is_an_error_at_its_line(tmp_path):
+    with pytest.raises(SemplanError) as error:
+        parse_knowledge("objects:\n  beer: fridge\n", "k.yaml")
+    assert "k.yaml:2" in error.value.diagnostics[0].render()
+    with pytest.raises(SemplanError):
+        parse_knowledge("conditions:\n  - when: [it snows]\n", "k.yaml")
+
+
+def test_a_users_knowledge_places_an_object(plans, tmp_path):
+    extra = tmp_path / "mine.yaml"
+    extra.write_text("objects:\n  gizmo: [bathroom]\nsynonyms:\n  den: living room\n")
+    assert question(plans, "bring me the gizmo").about == "object"
+    built = task(plans, "bring me the gizmo", knowledge_files=(str(extra),))
+    assert "in bathroom" in built.text and "gizmo_found" in built.text
+    assert "in living_room" in task(plans, "go to the den", knowledge_files=(str(extra),)).text
+
+
+def test_the_beer_request_becomes_a_fetch_to_the_start_room(plans):
+    built = task(plans, "bring me a beer from the fridge")
+    assert 'include "specs/house-rules.spec"' in built.text and 'map "maps/house.yaml"' in built.text
+    assert "never grab beer unless next to beer and fridge_door is open" in built.rules
+    assert any("has_beer and in bedroom" in rule for rule in built.rules)
+    assert built.me == "bedroom"
+
+
+def test_me_is_where_the_person_says(plans):
+    assert "has_beer and in living_room" in task(plans, "bring me a beer", me="the lounge").text
+
+
+def test_an_object_only_the_knowledge_base_places_is_looked_for(plans):
+    built = task(plans, "bring me the milk")
+    assert "sensor milk_found" in built.text and "next to fridge_door and fridge_door is open" in built.text
+    assert built.notes and "look in the fridge" in built.notes[0]
+
+
+@pytest.mark.parametrize("said, about, choice", [
+    ("open the door", "door", "bathroom_door"),
+    ("bring me the thingamajig", "object", "cup"),
+    ("go to the garage", "place", "kitchen"),
+    ("bring me the book from the kitchen", "place", "living_room"),
+    ("when the moon is full, go to the kitchen", "condition", "the door bell rings"),
+    ("sing a song", "request", None),
+])
+def test_what_cannot_be_resolved_is_a_question(plans, said, about, choice):
+    asked = question(plans, said)
+    assert asked.about == about
+    assert choice is None or choice in asked.choices
+
+
+def test_without_rules_the_task_carries_the_door_rules(plans):
+    built = task(plans, "go to the kitchen", rules=None)
+    assert "after the robot opens each door, it is open" in built.text and "include" not in built.text
+
+
+@pytest.mark.parametrize("map_name, said, expected", [
+    ("flat", "go to the kitchen", "in kitchen"),
+    ("flat", "stay out of the kitchen and patrol the living room and the hallway", "always avoid kitchen"),
+    ("flat", "bring me the milk", "in fridge_area"),
+    ("office", "bring the parcel to the reception", "parcel is in reception"),
+    ("office", "get me the milk from the fridge", "fridge is open"),
+    ("office", "check office three", "in office_3"),
+    ("office", "close the kitchen door", "kitchen_door is closed"),
+])
+def test_other_maps(plans, map_name, said, expected):
+    assert expected in task(plans, said, map_name).text
