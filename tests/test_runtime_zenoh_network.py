@@ -178,6 +178,13 @@ def test_the_robot_file_overrides_its_configuration_file_which_overrides_the_env
     assert ZenohSettings().file() is None
 
 
+def test_a_file_that_writes_zenohs_own_default_listen_endpoints_leaves_them_to_semplan(tmp_path):
+    zenohs_default = tmp_path / "default.json5"
+    zenohs_default.write_text('{ listen: { endpoints: { router: ["tcp/[::]:7447"], peer: ["tcp/[::]:0"] } } }')
+    assert listened_on(session_config(ZenohSettings(config_file=str(zenohs_default)))) == []
+    assert listened_on(session_config(ZenohSettings(config_file=str(zenohs_default), serves=True))) == [DEFAULT_ENDPOINT]
+
+
 def test_the_old_scouting_flag_still_switches_both_kinds(tmp_path):
     robot = Path(robot_file(tmp_path, "  endpoints: [tcp/127.0.0.1:7448]\n  scouting: false\n"))
     assert settings_of(session_config(load_robot(str(robot)).zenoh)) == {

@@ -232,7 +232,10 @@ def test_a_zenoh_configuration_that_is_wrong_is_an_input_error_with_its_place(tm
     raises_the_cap.write_text('{\n  transport: {link: {rx: {max_message_size: 999999999}}},\n}\n')
     result = CliRunner().invoke(main, ["robot", "serve", HOUSE, "--zenoh-config", str(raises_the_cap)])
     assert result.exit_code == 2 and f"{raises_the_cap}:2:" in result.output, result.output
-    assert "sets 'transport/link/rx/max_message_size', which semplan sets itself" in result.output
+    assert "sets 'transport/link/rx/max_message_size' to 999999999, above semplan's cap" in result.output
+    lowers_it = tmp_path / "lower.json5"
+    lowers_it.write_text('{ transport: {link: {rx: {max_message_size: 65536}}} }')
+    assert session_config(ZenohSettings(config_file=str(lowers_it))).get_json("transport/link/rx/max_message_size") == "65536"
 
     a_router = tmp_path / "router.json5"
     a_router.write_text('{\n  // the session\n  mode: "router",\n}\n')

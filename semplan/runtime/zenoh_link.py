@@ -54,8 +54,8 @@ MAX_SENSORS = 10_000
 #: the settings of :class:`ZenohSettings` as Zenoh's configuration keys
 SESSION_KEYS = {"mode": "mode", "connect": "connect/endpoints", "listen": "listen/endpoints",
                 "multicast": "scouting/multicast/enabled", "gossip": "scouting/gossip/enabled"}
-#: what semplan sets in every session itself; a configuration file that sets it is refused
-OWN_KEYS = ("transport/link/rx/max_message_size",)
+#: the size of the largest message Zenoh reassembles: semplan's cap, or less if a configuration file says less
+MESSAGE_SIZE_KEY = "transport/link/rx/max_message_size"
 #: paths inside a Zenoh configuration, read relative to the configuration file's folder
 PATH_KEYS = tuple(f"transport/link/tls/{key}" for key in (
     "root_ca_certificate", "listen_private_key", "listen_certificate", "connect_private_key", "connect_certificate",
@@ -149,7 +149,7 @@ def session_config(settings: ZenohSettings):
     path = settings.file()
     config = _user_config(path) if path else zenoh.Config()
     default, fallback = zenoh.Config(), settings.defaults()
-    own = {key: str(MAX_MESSAGE_BYTES) for key in OWN_KEYS}
+    own = {MESSAGE_SIZE_KEY: str(min(json.loads(config.get_json(MESSAGE_SIZE_KEY)), MAX_MESSAGE_BYTES))}
     for name, key in SESSION_KEYS.items():
         given = getattr(settings, name)
         if given is None and config.get_json(key) != default.get_json(key):
@@ -196,7 +196,7 @@ def exposure(settings: ZenohSettings, config) -> list[str]:
 
 
 def _user_config(path: str):
-    """A --zenoh-config file as a Zenoh configuration, its paths resolved against its folder."""
+    """A Zenoh configuration file as a Zenoh configuration, its paths resolved against its folder."""
     import zenoh
 
     text = read_user_file(path, kind="Zenoh configuration")
@@ -215,11 +215,10 @@ def _user_config(path: str):
         where = (int(at[1]), int(at[2])) if at else _position(text, field_named[1]) if field_named else None
         reason = message.strip().splitlines()[-1].lstrip("= ").strip()
         raise error(f"not a Zenoh configuration: {reason}", where) from None
-    default = zenoh.Config()
-    for key in OWN_KEYS:
-        if config.get_json(key) not in (default.get_json(key), json.dumps(MAX_MESSAGE_BYTES)):
-            raise error(f"the file sets '{key}', which semplan sets itself", _position(text, key.split("/")[-1]),
-                        hint=f"semplan holds every message to {MAX_MESSAGE_BYTES} bytes")
+    size = json.loads(config.get_json(MESSAGE_SIZE_KEY))
+    if size > MAX_MESSAGE_BYTES and config.get_json(MESSAGE_SIZE_KEY) != zenoh.Config().get_json(MESSAGE_SIZE_KEY):
+        raise error(f"the file sets '{MESSAGE_SIZE_KEY}' to {size}, above semplan's cap", _position(text, "max_message_size"),
+                    hint=f"semplan holds every message to {MAX_MESSAGE_BYTES} bytes; a file may only lower it")
     mode = json.loads(config.get_json("mode"))
     if mode is not None and mode not in MODES:
         raise error(f"mode '{mode}' is not one semplan's sessions take", _position(text, "mode"),
@@ -264,8 +263,8 @@ def _opened(config):
             taken = re.search(r"bound to (\S+): \[", message)
             endpoint = taken[1] if taken else ", ".join(listened_on(config))
             raise RobotFault(f"cannot listen on {endpoint}: Address already in use (another robot serve, or a Zenoh router:"
-                             f" ROS 2's rmw_zenohd takes 7447); listen on another port with --endpoint (robot serve) or"
-                             f" the robot file's zenoh 'listen:'") from None
+                             f" ROS 2's rmw_zenohd takes 7447); listen on another port with --endpoint (robot serve),"
+                             f" the robot file's zenoh 'listen:' or the configuration file's listen endpoints") from None
         raise RobotFault(f"cannot open a Zenoh session ({described(config)}): {message}") from None
 
 
