@@ -185,6 +185,18 @@ def test_a_file_that_writes_zenohs_own_default_listen_endpoints_leaves_them_to_s
     assert listened_on(session_config(ZenohSettings(config_file=str(zenohs_default), serves=True))) == [DEFAULT_ENDPOINT]
 
 
+def test_a_bad_file_named_by_the_environment_says_the_environment_named_it(tmp_path, monkeypatch):
+    broken = tmp_path / "session.json5"
+    broken.write_text('{\n  mode: "peer",\n  scouting: { gossip: { autoconnect: { peer: "router|peer" } } },\n}\n')
+    monkeypatch.setenv(CONFIG_ENV, str(broken))
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", robot_file(tmp_path)])
+    assert result.exit_code == 2 and f"{broken}: not a Zenoh configuration" in result.output, result.output
+    assert f"note: {broken} is the file {CONFIG_ENV} names" in result.output and "Traceback" not in result.output
+    monkeypatch.setenv(CONFIG_ENV, str(tmp_path / "missing.json5"))
+    result = CliRunner().invoke(main, ["robot", "serve", HOUSE])
+    assert result.exit_code == 2 and f"{CONFIG_ENV} names" in result.output, result.output
+
+
 def test_the_old_scouting_flag_still_switches_both_kinds(tmp_path):
     robot = Path(robot_file(tmp_path, "  endpoints: [tcp/127.0.0.1:7448]\n  scouting: false\n"))
     assert settings_of(session_config(load_robot(str(robot)).zenoh)) == {

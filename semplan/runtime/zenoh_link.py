@@ -147,7 +147,14 @@ def session_config(settings: ZenohSettings):
     if settings.mode is not None and settings.mode not in MODES:
         raise SemplanError(f"'{settings.mode}' is not a Zenoh mode semplan's sessions take: write {' or '.join(MODES)}")
     path = settings.file()
-    config = _user_config(path) if path else zenoh.Config()
+    try:
+        config = _user_config(path) if path else zenoh.Config()
+    except SemplanError as wrong:
+        if settings.config_file:
+            raise
+        raise SemplanError([*wrong.diagnostics, Diagnostic(f"{path} is the file {CONFIG_ENV} names (as for rmw_zenoh);"
+                                                           " unset it, or give another with --zenoh-config or the robot file's zenoh 'config:'",
+                                                           severity="note")]) from None
     default, fallback = zenoh.Config(), settings.defaults()
     own = {MESSAGE_SIZE_KEY: str(min(json.loads(config.get_json(MESSAGE_SIZE_KEY)), MAX_MESSAGE_BYTES))}
     for name, key in SESSION_KEYS.items():
