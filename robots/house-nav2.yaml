@@ -1,17 +1,18 @@
 # specs/beer.spec on a Nav2 robot over ROS 2 (rmw_zenoh), the house's map in the map frame.
-# Against the test peer that plays Nav2 (tests/ros2_peer.py), on loopback:
-#   python tests/ros2_peer.py maps/house.yaml --endpoint tcp/127.0.0.1:7448 --sim-time --speedup 4 &
+# On a robot: its rmw_zenoh router runs on this machine (ros2 run rmw_zenoh_cpp rmw_zenohd),
+# and the names below are the robot's own (docs/robots.md, "ROS 2 and Nav2").
+# Against the test peer that plays Nav2 (tests/ros2_peer.py) in the router's place, on loopback:
+#   python tests/ros2_peer.py maps/house.yaml --endpoint tcp/127.0.0.1:7447 --sim-time --speedup 4 &
 #   semplan run specs/beer.spec --robot robots/house-nav2.yaml
-# On a real robot: endpoints name its rmw_zenoh router (tcp/127.0.0.1:7447 when
-# semplan runs beside it), and the names below the robot's own (docs/robots.md, "ROS 2 and Nav2").
 format: 1
 name: house over ROS 2 (Nav2)
 map: ../maps/house.yaml
+zenoh:                           # the session: peer, gossip scouting, no multicast, as rmw_zenoh's
+  connect: [tcp/127.0.0.1:7447]  # the rmw_zenoh router
 ros2:
   domain_id: 0
   namespace: /
   node: semplan
-  endpoints: [tcp/127.0.0.1:7448]
   use_sim_time: true
   frame: map
   goals:

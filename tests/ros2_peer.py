@@ -13,11 +13,11 @@ It plays, on one Zenoh session in rmw_zenoh's wire conventions and CDR
 - /house/open_<door> and /house/grab_<object> (std_srvs/Trigger), which work
   only where the robot can reach the door or the object.
 
-    python tests/ros2_peer.py MAP --endpoint tcp/127.0.0.1:PORT [--sim-time] [--speedup K] [--no-cancel]
+    python tests/ros2_peer.py MAP (--endpoint tcp/127.0.0.1:PORT | --router tcp/127.0.0.1:PORT) [--sim-time] [--speedup K]
 
-It listens on the endpoint (loopback in every test) and prints "ready" once
-everything is declared. --no-cancel makes it refuse cancel requests, as a
-server whose goals cannot be cancelled does.
+It listens on --endpoint, or, as rmw_zenoh's sessions do, connects to the
+router at --router and listens on a loopback port the system picks; it
+prints "ready" once everything is declared.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from semplan.motion.roadmap import Roadmap
-from semplan.runtime.ros2 import NAVIGATE_ACTION, TRIGGER, Ros2Settings, goal_uuid, pose_of, pose_stamped, session_config
+from semplan.runtime.ros2 import NAVIGATE_ACTION, TRIGGER, goal_uuid, pose_of, pose_stamped
 from semplan.runtime.ros2_wire import (
     STATUS_ABORTED,
     STATUS_CANCELED,
@@ -41,6 +41,7 @@ from semplan.runtime.ros2_wire import (
     message,
     stamp,
 )
+from semplan.runtime.zenoh_link import ZenohSettings, open_session
 from semplan.world.loader import load_floorplan
 
 TICK = 0.05  # simulated seconds per step of the simulation
@@ -49,9 +50,8 @@ TICK = 0.05  # simulated seconds per step of the simulation
 class House:
     """The simulated robot and its world, one lock for all of it."""
 
-    def __init__(self, floorplan, node: Node, speedup: float, sim_time: bool, cancellable: bool):
+    def __init__(self, floorplan, node: Node, speedup: float, sim_time: bool):
         self.floorplan, self.node, self.speedup, self.sim_time = floorplan, node, speedup, sim_time
-        self.cancellable = cancellable
         self.roadmap = Roadmap.build(floorplan, samples=800, k=12, seed=0)
         self.lock = threading.Lock()
         self.clock = 1000.0  # simulated seconds: a /clock that does not start at 0
@@ -109,7 +109,7 @@ class House:
         goal_id = bytes(request.goal_info.goal_id.uuid)
         with self.lock:
             running = self.goal is not None and (goal_id == self.goal[0] or not any(goal_id))
-            code = 0 if running and self.cancellable else (1 if running else 3)
+            code = 0 if running else 3  # ERROR_NONE, or ERROR_GOAL_TERMINATED
             info = [message("action_msgs/msg/GoalInfo", goal_id=goal_uuid(self.goal[0]), stamp=stamp(self.clock))] if code == 0 else []
             respond(message("action_msgs/srv/CancelGoal_Response", return_code=code, goals_canceling=info))
             if code == 0:
@@ -213,17 +213,19 @@ class House:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("map")
-    parser.add_argument("--endpoint", required=True)
+    where = parser.add_mutually_exclusive_group(required=True)
+    where.add_argument("--endpoint", help="listen here, for a run that connects to it")
+    where.add_argument("--router", help="connect to this router, as rmw_zenoh's sessions do")
     parser.add_argument("--domain-id", type=int, default=0)
     parser.add_argument("--sim-time", action="store_true")
     parser.add_argument("--speedup", type=float, default=1.0)
-    parser.add_argument("--no-cancel", action="store_true")
     args = parser.parse_args()
-    import zenoh
-
-    session = zenoh.open(session_config(Ros2Settings(endpoints=(args.endpoint,)), listen=True))
+    if args.router:
+        session = open_session(ZenohSettings(connect=(args.router,), listen=("tcp/127.0.0.1:0",)))
+    else:
+        session = open_session(ZenohSettings(connect=(), listen=(args.endpoint,), serves=True))
     node = Node(session, args.domain_id, "/", "bt_navigator")
-    house = House(load_floorplan(args.map), node, args.speedup, args.sim_time, not args.no_cancel)
+    house = House(load_floorplan(args.map), node, args.speedup, args.sim_time)
     house.tick(0)
     print("ready", flush=True)
     count = 0

@@ -17,7 +17,8 @@ import pytest
 pytest.importorskip("rosbags")
 
 from click.testing import CliRunner  # noqa: E402
-from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint  # noqa: E402
+from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint, processes  # noqa: E402,F401
+from test_runtime_zenoh_network import router  # noqa: E402
 
 from semplan.cli import main  # noqa: E402
 from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED  # noqa: E402
@@ -26,23 +27,21 @@ NAV2_ROBOT = ROOT / "robots" / "house-nav2.yaml"
 
 
 @pytest.fixture
-def peer():
-    """Start the Nav2 stand-in on a free loopback port: ``peer(*options)`` returns its endpoint."""
-    started: list[Process] = []
+def peer(processes):  # noqa: F811 (a fixture)
+    """Start the Nav2 stand-in: ``peer(*options)`` on a free loopback port, ``peer(*options, through=router)``
+    connected to a router as rmw_zenoh's sessions are; either way the endpoint a run connects to."""
 
-    def start(*options: str) -> str:
-        endpoint = free_endpoint()
-        started.append(Process([sys.executable, str(ROOT / "tests" / "ros2_peer.py"), HOUSE, "--endpoint", endpoint,
-                                *options]))
+    def start(*options: str, through: str | None = None) -> str:
+        endpoint = through or free_endpoint()
+        where = ("--router", through) if through else ("--endpoint", endpoint)
+        processes.append(Process([sys.executable, str(ROOT / "tests" / "ros2_peer.py"), HOUSE, *where, *options]))
         return endpoint
 
-    yield start
-    for process in started:
-        process.kill()
+    return start
 
 
 def nav2_robot_file(tmp_path: Path, endpoint: str, *replacements: tuple[str, str]) -> str:
-    text = NAV2_ROBOT.read_text().replace("tcp/127.0.0.1:7448", endpoint).replace("../maps/house.yaml", HOUSE)
+    text = NAV2_ROBOT.read_text().replace("tcp/127.0.0.1:7447", endpoint).replace("../maps/house.yaml", HOUSE)
     for old, new in replacements:
         assert old in text
         text = text.replace(old, new)
@@ -51,8 +50,8 @@ def nav2_robot_file(tmp_path: Path, endpoint: str, *replacements: tuple[str, str
     return str(path)
 
 
-def test_the_beer_task_runs_end_to_end_against_the_nav2_peer(peer, tmp_path):
-    endpoint = peer("--sim-time", "--speedup", "4")
+def test_the_beer_task_runs_end_to_end_against_the_nav2_peer_through_a_router(peer, processes, tmp_path):  # noqa: F811
+    endpoint = peer("--sim-time", "--speedup", "4", through=router(processes))
     result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", nav2_robot_file(tmp_path, endpoint),
                              "--max-steps", "12", "--json"], capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
@@ -76,10 +75,12 @@ def test_the_beer_task_runs_end_to_end_against_the_nav2_peer(peer, tmp_path):
 
 def link_to(endpoint: str, **settings):
     from semplan.runtime.ros2 import Ros2Binding, Ros2Link, Ros2Settings
+    from semplan.runtime.zenoh_link import ZenohSettings
     from semplan.world.loader import load_floorplan
 
     pose = Ros2Binding("topic", "/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")
-    return Ros2Link(Ros2Settings(endpoints=(endpoint,), **settings), [pose], load_floorplan(HOUSE), 10.0), pose
+    link = Ros2Link(Ros2Settings(**settings), [pose], load_floorplan(HOUSE), 10.0, ZenohSettings(connect=(endpoint,)))
+    return link, pose
 
 
 def wait_until_done(handle, limit: float = 60.0):
@@ -175,12 +176,11 @@ def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
     ("  has_beer: ros2 topic /house/has_beer", "  has_beer: ros2 topic /house//has_beer", "is not a ROS 2 name"),
     ("  domain_id: 0", "  domain_id: 300", "domain_id is a whole number from 0 to 232"),
     ("  namespace: /", "  namespace: robot1", "is not a ROS 2 namespace"),
-    ("  endpoints: [tcp/127.0.0.1:7448]", "  endpoints: [tcp/nowhere]", "is not a Zenoh endpoint"),
     ("    fridge: [8.3, 6.9, 1.5708]", "    fridge: [8.3, 6.9]", "is [x, y, yaw]"),
     ("  frame: map", "  fram: map", "fram"),
 ])
 def test_a_mistake_in_the_ros2_parts_is_an_input_error_at_its_line(tmp_path, old, new, message):
-    robot = nav2_robot_file(tmp_path, "tcp/127.0.0.1:7448", (old, new))
+    robot = nav2_robot_file(tmp_path, "tcp/127.0.0.1:7447", (old, new))
     result = CliRunner().invoke(main, ["run", BEER, "--robot", robot])
     assert result.exit_code == 2, result.output
     line = next(n for n, text in enumerate(Path(robot).read_text().splitlines(), 1) if text.startswith(new))
@@ -194,3 +194,24 @@ def test_a_ros2_handler_needs_the_ros2_section(tmp_path):
     path.write_text(text[:start] + text[end:])
     result = CliRunner().invoke(main, ["run", BEER, "--robot", str(path)])
     assert result.exit_code == 2 and "the file has no 'ros2:' settings" in result.output
+
+
+def test_the_run_announces_its_node_as_rmw_zenoh_does_and_listens_on_nothing(peer):
+    """`ros2 node list` would show it: its node and subscription tokens are where rmw_zenoh's are, beside the peer's."""
+    from semplan.runtime.ros2 import DEFAULT_ROUTER
+    from semplan.runtime.zenoh_link import ZenohSettings, connected_to, listened_on, session_config
+
+    link, _ = link_to(peer())
+    try:
+        tokens: set[str] = set()
+        deadline = time.monotonic() + 30
+        while not any("/SS/" in t for t in tokens) and time.monotonic() < deadline:
+            tokens = {str(reply.ok.key_expr) for reply in link.session.liveliness().get("@ros2_lv/0/**", timeout=2)}
+        ours = {t for t in tokens if t.split("/")[2] == link.node.zid}
+        assert f"@ros2_lv/0/{link.node.zid}/0/0/NN/%/%/semplan" in ours
+        assert any(t.split("/")[5:10] == ["MS", "%", "%", "semplan", "%amcl_pose"] for t in ours)
+        assert any(t.split("/")[5] == "SS" and t.split("/")[9] == "%navigate_to_pose%_action%send_goal" for t in tokens - ours)
+    finally:
+        link.close()
+    default = session_config(ZenohSettings(connect=(DEFAULT_ROUTER,)))
+    assert listened_on(default) == [] and connected_to(default) == [DEFAULT_ROUTER]

@@ -60,7 +60,7 @@ class HandlerRobot:
             from semplan.runtime.ros2 import Ros2Link
 
             self.ros2 = Ros2Link(config.ros2, [h.ros2 for h in handlers if h is not None and h.kind == "ros2"],
-                                 floorplan, self.limit)
+                                 floorplan, self.limit, config.zenoh)
             if config.ros2.use_sim_time:
                 self.clock = self.ros2
         self.plugin = None

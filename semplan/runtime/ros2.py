@@ -13,13 +13,14 @@ A robot file with a ``ros2:`` section maps handlers to ROS 2 (docs/robots.md, "R
   PoseStamped, an Odometry) in the robot file's frame;
 - ``stop: ros2 cancel /navigate_to_pose``: cancel the goals this run sent.
 
-The session connects to the endpoints (an rmw_zenoh router, or a peer) and
-listens on none; with ``use_sim_time: true`` the run's clock is ``/clock``.
+The session is the robot file's ``zenoh:`` one (semplan.runtime.zenoh_link):
+without it, a peer that connects to the rmw_zenoh router on this machine and
+listens on nothing, with rmw_zenoh's scouting. With ``use_sim_time: true`` the
+run's clock is ``/clock``.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import threading
 import time
@@ -29,9 +30,10 @@ from dataclasses import dataclass, field
 from yaml.nodes import Node as YamlNode
 
 from semplan.runtime.robot import CANCELLED, FAILED, RUNNING, SUCCEEDED, ActionStatus, Pose, RobotFault, WallClock
+from semplan.runtime.zenoh_link import ZenohSettings, open_session
 from semplan.world.yamlnodes import YamlSource
 
-#: the default endpoint: an rmw_zenoh router on this machine
+#: where a session connects when the robot file has no zenoh: settings: rmw_zenoh's router on this machine
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 NAVIGATE_ACTION = "nav2_msgs/action/NavigateToPose"
 TRIGGER = "std_srvs/srv/Trigger"
@@ -48,7 +50,7 @@ BINDINGS = {
     "move": (("navigate", "service"), ()),
     "action": (("service",), ()),
 }
-ROS2_KEYS = ("domain_id", "namespace", "node", "endpoints", "use_sim_time", "frame", "goals")
+ROS2_KEYS = ("domain_id", "namespace", "node", "use_sim_time", "frame", "goals")
 #: seconds one get_result query waits before it is asked again (Nav2 answers it when the goal ends)
 RESULT_WAIT = 5.0
 
@@ -58,8 +60,6 @@ class Ros2Settings:
     domain_id: int = 0
     namespace: str = "/"
     node: str = "semplan"
-    #: where the session connects: the rmw_zenoh router (or a peer); it listens on none
-    endpoints: tuple[str, ...] = (DEFAULT_ROUTER,)
     use_sim_time: bool = False
     #: the frame of goals and of the pose: the map's
     frame: str = "map"
@@ -82,7 +82,6 @@ class Ros2Binding:
 def parse_ros2_section(src: YamlSource, node: YamlNode) -> Ros2Settings:
     """The ``ros2:`` section of a robot file, every mistake at its line."""
     from semplan.runtime.ros2_wire import NAME_TOKEN, name_problem
-    from semplan.runtime.zenoh_link import endpoint_host
 
     entries = src.mapping(node, "ros2", ROS2_KEYS)
     values: dict = {}
@@ -100,14 +99,6 @@ def parse_ros2_section(src: YamlSource, node: YamlNode) -> Ros2Settings:
         values["node"] = src.string(entries["node"], "node")
         if not NAME_TOKEN.fullmatch(values["node"]):
             raise src.error(entries["node"], f"'{values['node']}' is not a ROS 2 node name", hint="e.g. semplan")
-    if "endpoints" in entries:
-        items = src.sequence(entries["endpoints"], "ros2 endpoints")
-        values["endpoints"] = tuple(src.string(item, "a zenoh endpoint") for item in items)
-        for item, endpoint in zip(items, values["endpoints"]):
-            try:
-                endpoint_host(endpoint)
-            except Exception as wrong:  # a SemplanError saying what an endpoint is
-                raise src.error(item, str(wrong)) from None
     if "use_sim_time" in entries:
         values["use_sim_time"] = src.boolean(entries["use_sim_time"], "use_sim_time")
     if "frame" in entries:
@@ -148,22 +139,6 @@ def parse_binding(src: YamlSource, node: YamlNode, text: str, place: str) -> Ros
     return Ros2Binding(how, name, type_name)
 
 
-def session_config(settings: Ros2Settings, *, listen: bool = False):
-    """A peer session as rmw_zenoh makes them (gossip scouting on, multicast off) on the robot file's endpoints."""
-    import zenoh
-
-    config = zenoh.Config()
-    for key, value in {
-        "mode": "peer",
-        "connect/endpoints": [] if listen else list(settings.endpoints),
-        "listen/endpoints": list(settings.endpoints) if listen else [],
-        "scouting/multicast/enabled": False,
-        "scouting/gossip/enabled": True,
-    }.items():
-        config.insert_json5(key, json.dumps(value))
-    return config
-
-
 def _quaternion_yaw(q) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
@@ -196,9 +171,8 @@ def goal_uuid(goal_id: bytes):
 class Ros2Link:
     """The runtime's side of a ROS 2 robot: one node on one Zenoh session, the last message of every topic it reads."""
 
-    def __init__(self, settings: Ros2Settings, bindings: list[Ros2Binding], floorplan, call_timeout: float):
-        import zenoh
-
+    def __init__(self, settings: Ros2Settings, bindings: list[Ros2Binding], floorplan, call_timeout: float,
+                 session: ZenohSettings | None = None):
         from semplan.runtime.ros2_wire import Node, typestore
 
         typestore()  # the type definitions, before any message arrives
@@ -211,10 +185,7 @@ class Ros2Link:
         self._goals: list[NavigateHandle] = []
         self._clients: dict[tuple[str, str], object] = {}
         self.geometry = None
-        try:
-            self.session = zenoh.open(session_config(settings))
-        except zenoh.ZError as exc:
-            raise RobotFault(f"cannot open a Zenoh session to {', '.join(settings.endpoints)}: {exc}") from None
+        self.session = open_session(session or ZenohSettings(connect=(DEFAULT_ROUTER,)))
         self.node = Node(self.session, settings.domain_id, settings.namespace, settings.node)
         topics = {(b.name, b.type_name) for b in bindings if b.how == "topic"}
         if settings.use_sim_time:
