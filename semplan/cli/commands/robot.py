@@ -139,7 +139,7 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="Zenoh session mode [default: the configuration file's, else peer].")
     @click.option("--prefix", default=DEFAULT_PREFIX, show_default=True, help="Key expression prefix of the robot's topics.")
     @click.option("--scouting/--no-scouting", default=None,
-                  help="Zenoh multicast and gossip scouting, both [default: the configuration file's, else off].")
+                  help="Zenoh multicast and gossip scouting, both [default: the configuration file's, else multicast off and gossip on].")
     @click.option("--speedup", type=click.FloatRange(0, None, min_open=True), default=None,
                   help="Play each action out in wall time, this many times faster than it takes; without it, answer at once.")
     @click.option("--lease", type=click.FloatRange(0.1, 3600), default=DEFAULT_LEASE, show_default=True,
