@@ -169,7 +169,8 @@ class Moves:
 
 @dataclass(frozen=True)
 class Unary:
-    """``op`` is not, next, always, eventually or persistence (eventually always)."""
+    """``op`` is not, next, was (the previous step: ``was``, ``did``, ``previously``), always, eventually or
+    persistence (eventually always)."""
 
     op: str
     arg: "Formula"
@@ -213,6 +214,14 @@ class MapDecl:
 @dataclass(frozen=True)
 class IncludeDecl:
     path: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class TimingDecl:
+    """``timing: ltlmop``: how the present tense of the rules in this file reads (docs/language.md, "Timing")."""
+
+    timing: Name
     span: SourceSpan
 
 
@@ -317,7 +326,7 @@ class Rule:
 
 
 Statement = (
-    MapDecl | IncludeDecl | NamesDecl | ActionDecl | VariableDecl | DoorDecl | ContainerDecl | ObjectDecl
+    MapDecl | IncludeDecl | TimingDecl | NamesDecl | ActionDecl | VariableDecl | DoorDecl | ContainerDecl | ObjectDecl
     | ConnectsDecl | StartRule | Rule
 )
 

@@ -48,6 +48,13 @@ MAX_NESTING = 200
 #: a run stops collecting after this many errors
 MAX_ERRORS = 50
 
+#: how the present tense reads (docs/language.md, "Timing"): semplan's own, and LTLMoP's (present = next state)
+TIMINGS = ("semplan", "ltlmop")
+#: the rules that are safety clauses; under LTLMoP's timing they bind the next state only
+SAFETY_FORMS = ("always", "never", "do", "avoid", "if")
+#: the words of the previous-step form
+PAST_WORDS = ("was", "did", "previously")
+
 WORLD_DECLS = (ast.DoorDecl, ast.ContainerDecl, ast.ObjectDecl, ast.ConnectsDecl)
 
 
@@ -210,6 +217,13 @@ class _Compiler:
         self._binding: dict[int, str] = {}
         #: the member the placeholder 'it' names while a rule is compiled for one member of its each-group
         self._member: str | None = None
+        #: why the rule being compiled is a transition clause whose present tense reads the next state ("it says
+        #: 'was'", or a safety rule under LTLMoP's timing); 'was' then reads the current state. Empty: it is not
+        self._transition = ""
+        #: a goal under LTLMoP's timing: every tense reads the current state, as LTLMoP's liveness does
+        self._tenseless = False
+        #: file -> its timing line, for the files that have one
+        self._timings: dict[str, ast.TimingDecl] = {}
         self._start_rule: ast.StartRule | None = None
         #: set by _world_clauses: a user rule kept the robot out of a region the map lets it reach
         self._pruned_by_rules = False
@@ -415,7 +429,9 @@ class _Compiler:
             )
 
     def _declaration(self, statement) -> None:
-        if isinstance(statement, ast.NamesDecl) and statement.kind != "region":
+        if isinstance(statement, ast.TimingDecl):
+            self._timing_decl(statement)
+        elif isinstance(statement, ast.NamesDecl) and statement.kind != "region":
             role, owner = ("sensor", "env") if statement.kind == "sensor" else ("memory", "sys")
             for name in statement.names:
                 self._guard_reserved(name)
@@ -430,6 +446,19 @@ class _Compiler:
                 Variable(statement.name.text, statement.owner, domain, "variable", origin=statement.name.span),
                 "a robot variable" if statement.owner == "sys" else "an environment variable",
             )
+
+    def _timing_decl(self, decl: ast.TimingDecl) -> None:
+        if decl.timing.text not in TIMINGS:
+            raise self.error(f"unknown timing '{decl.timing.text}'; the timings are {', '.join(TIMINGS)}",
+                             decl.timing.span, _did_you_mean(decl.timing.text, TIMINGS))
+        first = self._timings.setdefault(decl.span.file, decl)
+        if first is not decl:
+            raise self.error(f"the timing of this file is already given at {first.span}", decl.span,
+                             "a file has one timing line")
+
+    def _timing_of(self, rule: ast.Rule) -> str:
+        decl = self._timings.get(rule.span.file)
+        return decl.timing.text if decl else "semplan"
 
     def _guard_reserved(self, name: ast.Name) -> None:
         if name.text == LOCATION:
@@ -570,7 +599,16 @@ class _Compiler:
     def _unary(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
         if node.op == "not":
             return Not(self.formula(node.arg, primed, depth))
+        if node.op == "was":
+            return self._was(node, primed, depth)
         if node.op == "next":
+            if self._transition:
+                raise self.error(
+                    f"in this rule the present tense already reads the next state ({self._transition}), "
+                    "so 'next' would look two steps ahead",
+                    node.span,
+                    "drop the 'next'; write 'was' (or 'did') for what holds in the step before",
+                )
             if primed:
                 raise self.error(
                     "'next' inside 'next' looks two steps ahead; GR(1) rules look one step ahead only",
@@ -595,6 +633,31 @@ class _Compiler:
             node.span,
             "for a goal write 'infinitely often P', 'visit R' or 'when C, P' as its own rule",
         )
+
+    def _was(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
+        """The previous step: the current state of a transition clause whose present is the next state."""
+        if self._tenseless:
+            return self.formula(node.arg, primed, depth)
+        if not self._transition:
+            raise self.error("'was' has no step before it here", node.span,
+                             "an initial condition describes the first state; 'after A, P' reads A in the step before")
+        if not primed:
+            raise self.error("'was' inside 'was' looks two steps back; GR(1) rules see one step", node.span,
+                             "keep a memory proposition for the earlier step")
+        return self.formula(node.arg, False, depth)
+
+    def _check_move(self, node, primed: bool) -> None:
+        """A move (or a stay, an edge) spans this step and the next: it is read where the present tense is."""
+        if primed == bool(self._transition):
+            return
+        if primed:
+            raise self.error(
+                "'next' before a move looks two steps ahead; a move already spans this step and the next",
+                node.span,
+                "drop the 'next'",
+            )
+        raise self.error("'was' before a move looks two steps back; a move already spans the step before and this one",
+                         node.span, "drop the 'was'")
 
     def _kind_hint(self, name: str) -> str | None:
         kind = self.world.kind_of(name)
@@ -776,12 +839,7 @@ class _Compiler:
         return disj(Compare(LOCATION, "==", r, primed) for r in dict.fromkeys(regions))
 
     def _moves_through(self, node: ast.MovesThrough, primed: bool) -> Expr:
-        if primed:
-            raise self.error(
-                "'next' before a move looks two steps ahead; a move already spans this step and the next",
-                node.span,
-                "drop the 'next'",
-            )
+        self._check_move(node, primed)
         passages = []
         for door in self._thing_names(node.door):
             kind = self.world.kind_of(door.text)
@@ -939,12 +997,7 @@ class _Compiler:
         return disj(Compare(LOCATION, "==", r, primed) for r in regions)
 
     def _moves(self, node: ast.Moves, primed: bool) -> Expr:
-        if primed:
-            raise self.error(
-                "'next' before a move looks two steps ahead; a move already spans this step and the next",
-                node.span,
-                "drop the 'next'",
-            )
+        self._check_move(node, primed)
         if node.origin is None:
             here, there = Not(self._in(node.destination, False, node.span)), self._in(node.destination, True, node.span)
         elif node.destination is None:
@@ -1032,7 +1085,7 @@ class _Compiler:
     def _compiled(self, node: ast.Formula, primed: bool = False) -> tuple[Expr, set[tuple[str, bool]]]:
         """The formula of ``node`` and the ``(variable, primed)`` leaves it was built from."""
         outer, self._leaves = self._leaves, set()
-        formula = self.formula(node, primed)
+        formula = self.formula(node, primed or bool(self._transition))
         leaves = self._leaves
         self._leaves = outer | leaves
         return formula, leaves
@@ -1040,6 +1093,7 @@ class _Compiler:
     def _compile_rule(self, rule: ast.Rule, text: str) -> None:
         self._leaf_spans, self._leaves = {}, set()
         form, parts = rule.form, rule.parts
+        self._tense(rule)
         owner = "env" if rule.assumed else "sys"
         if form in ("eventually", "persistence"):
             self._reject_top_level(rule)
@@ -1070,6 +1124,24 @@ class _Compiler:
             goal, leaves = self._compiled(parts[0])
             owner = self._binds(rule, parts[0], leaves) if form == "often" else "sys"
             self._liveness(goal, leaves, owner, rule, text)
+
+    def _tense(self, rule: ast.Rule) -> None:
+        """Which state the rule's present tense reads (docs/language.md, "Timing").
+
+        A safety rule under LTLMoP's timing, and any rule that says 'was' under semplan's, is a transition
+        clause: the present tense reads the next state and 'was' the current one. A goal under LTLMoP's timing
+        reads every tense in the current state, as LTLMoP's liveness does. Initial rules and 'after' keep
+        their own meaning under both.
+        """
+        ltlmop = self._timing_of(rule) == "ltlmop"
+        own_tense = rule.form in ("initially", "after")
+        self._tenseless = ltlmop and not own_tense and rule.form not in SAFETY_FORMS
+        self._transition = ""
+        if ltlmop and rule.form in SAFETY_FORMS:
+            self._transition = "the file's timing is ltlmop"
+        elif not own_tense and not self._tenseless and (was := _first_was(rule)) is not None:
+            word = next((w for w in self._written(was.span).lower().split() if w in PAST_WORDS), "was")
+            self._transition = f"the rule says '{word}'"
 
     def _reject_top_level(self, rule: ast.Rule) -> None:
         if rule.form == "persistence":
@@ -1145,7 +1217,7 @@ class _Compiler:
         return name, span
 
     def _safety(self, body: Expr, leaves: set, owner: str, rule: ast.Rule, text: str) -> None:
-        invariant = not any(p for _, p in leaves)
+        invariant = not self._transition and not any(p for _, p in leaves)
         if owner == "env":
             robot = self._leaf_of(leaves, "sys", None if invariant else True)
             if robot and invariant:
@@ -1363,20 +1435,19 @@ def _over_members(thing: ast.Thing, formulas: list[Expr]) -> Expr:
     return conj(formulas) if _is_all(thing) else disj(formulas)
 
 
-def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
-    """The each-groups (of regions, doors, containers or objects) a formula mentions, in writing order."""
+def _subnodes(node: ast.Formula) -> Iterable[ast.Formula | ast.Group | ast.Member]:
+    """The node and every formula, region group and member group inside it, in writing order."""
     stack = [node]
     while stack:
         n = stack.pop()
-        if isinstance(n, (ast.Group, ast.Member)):
-            if n.is_each:
-                yield n
-        elif isinstance(n, ast.InRegion):
+        yield n
+        if isinstance(n, ast.InRegion):
             stack.append(n.group)
         elif isinstance(n, ast.Moves):
             stack.extend(g for g in (n.destination, n.origin) if g is not None)
         elif isinstance(n, ast.ActionRef):
-            stack.append(n.target)
+            if n.target is not None:
+                stack.append(n.target)
         elif isinstance(n, (ast.OpenState, ast.IsIn, ast.NextTo)):
             stack.append(n.thing)
         elif isinstance(n, ast.MovesThrough):
@@ -1387,6 +1458,16 @@ def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
             stack.extend(reversed(n.args))
         elif isinstance(n, ast.Binary):
             stack.extend((n.right, n.left))
+
+
+def _each_groups(node: ast.Formula) -> Iterable[ast.Group | ast.Member]:
+    """The each-groups (of regions, doors, containers or objects) a formula mentions, in writing order."""
+    return (n for n in _subnodes(node) if isinstance(n, (ast.Group, ast.Member)) and n.is_each)
+
+
+def _first_was(rule: ast.Rule) -> ast.Unary | None:
+    """The first previous-step form (was, did, previously) a rule mentions."""
+    return next((n for part in rule.parts for n in _subnodes(part) if isinstance(n, ast.Unary) and n.op == "was"), None)
 
 
 def binding_notes(spec: GR1Spec) -> list[Diagnostic]:

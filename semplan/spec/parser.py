@@ -121,6 +121,9 @@ class _Builder(Transformer):
     def include_decl(self, children):
         return ast.IncludeDecl(str(children[1])[1:-1], self._span(children))
 
+    def timing_decl(self, children):
+        return ast.TimingDecl(self._name(children[-1]), self._span(children))
+
     def name_list(self, children):
         return tuple(self._name(t) for t in children if t.type == "NAME")
 
@@ -283,7 +286,7 @@ class _Builder(Transformer):
 
         return build
 
-    not_op, next_op = _unary("not"), _unary("next")
+    not_op, next_op, was_op = _unary("not"), _unary("next"), _unary("was")
     eventually_op, persistence_op = _unary("eventually"), _unary("persistence")
     del _binary, _nary, _unary
 
@@ -373,6 +376,21 @@ class _Builder(Transformer):
     def not_in_region(self, children):
         span = self._span(children)
         return ast.Unary("not", ast.InRegion(children[-1], span), span)
+
+    def was_in_region(self, children):
+        span = self._span(children)
+        return ast.Unary("was", ast.InRegion(children[-1], span), span)
+
+    def was_not_in_region(self, children):
+        span = self._span(children)
+        return ast.Unary("was", ast.Unary("not", ast.InRegion(children[-1], span), span), span)
+
+    def did_action(self, children):
+        """``the robot did grab beer``: the action in the previous step."""
+        span = self._span(children)
+        words = [self._thing(c) for c in children[3:] if not isinstance(c, Token) or c.type == "NAME"]
+        target = words[1] if len(words) > 1 else None
+        return ast.Unary("was", ast.ActionRef(self._verb(words[0]), target, span), span)
 
     def moves_between(self, children):
         origin, destination = _content(children)
@@ -566,7 +584,7 @@ def _describe_terminal(name: str, lark: Lark) -> str:
 
 #: the words a statement can start with, for "did you mean" on a misspelt one
 STATEMENT_KEYWORDS = (
-    "map include sensor sensors memory action actions robot environment regions region door container object "
+    "map include timing sensor sensors memory action actions robot environment regions region door container object "
     "the initially always never avoid do if after assume infinitely visit go patrol when eventually"
 ).split()
 

@@ -1,0 +1,131 @@
+"""The idioms LTLMoP specs are written in, in semplan's own language (issue 22): each construct's GR(1)
+clauses, a realizability verdict on a small spec, an error, and the formatter's round trip."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+from semplan.errors import SemplanError
+from semplan.logic.gr1 import PARTS
+from semplan.logic.expr import Compare, Implies, Not, Var, conj, disj
+from semplan.spec import compile_text
+from semplan.spec.format import format_text
+from semplan.synthesis.solver import check_realizable
+from test_spec_compile import WORLD, at
+
+#: the first line of the rules, after WORLD
+FIRST = WORLD.count("\n") + 1
+
+
+def spec_of(rules: str, world: str = WORLD):
+    return compile_text(world + textwrap.dedent(rules))
+
+
+def rule_clauses(spec, part: str) -> list:
+    """The formulas of ``part`` that came from the rules (not from the world or declarations)."""
+    return [c.formula for c in spec.part(part) if c.origin is not None and c.origin.line >= FIRST
+            and not c.text.startswith(("movement", "door ", "initially d", "initially x"))]
+
+
+def error_of(rules: str, world: str = WORLD) -> SemplanError:
+    with pytest.raises(SemplanError) as caught:
+        spec_of(rules, world)
+    return caught.value
+
+
+def round_trips(text: str) -> str:
+    """The canonical form of ``text``, checked to compile to the same clauses as ``text``."""
+    formatted = format_text(WORLD + text)
+    assert format_text(formatted) == formatted
+    before, after = compile_text(WORLD + text), compile_text(formatted)
+    assert all([c.formula for c in before.part(p)] == [c.formula for c in after.part(p)] for p in PARTS)
+    return formatted[len(WORLD):]
+
+
+# ---- the previous step and LTLMoP's timing ------------------------------------------------------
+
+
+def test_was_makes_a_transition_clause_present_tense_reads_the_next_state():
+    spec = spec_of("if the robot was in a and did grab x then open d\n")
+    assert rule_clauses(spec, "sys_init") == []
+    assert rule_clauses(spec, "sys_safety") == [Implies(conj([at("a"), Var("grab_x")]), Var("open_d", True))]
+    spec = spec_of("if previously s and the robot was not in b then grab x\n")
+    assert rule_clauses(spec, "sys_safety") == [Implies(conj([Var("s"), Not(at("b"))]), Var("grab_x", True))]
+
+
+def test_without_was_a_rule_binds_the_first_state_too():
+    spec = spec_of("if s then grab x\n")
+    assert rule_clauses(spec, "sys_init") == [Implies(Var("s"), Var("grab_x"))]
+    assert rule_clauses(spec, "sys_safety") == [Implies(Var("s", True), Var("grab_x", True))]
+
+
+LTLMOP_TIMING = """\
+timing: ltlmop
+if s then grab x
+never open d unless was in a
+assume if the robot was in b then not s
+visit a
+when was in c, visit b
+after the robot grabs x, m
+initially not m
+"""
+
+
+def test_ltlmop_timing_binds_next_states_only_and_goals_read_the_current_one():
+    spec = spec_of(LTLMOP_TIMING)
+    assert rule_clauses(spec, "sys_init") == [Not(Var("m"))]
+    assert rule_clauses(spec, "sys_safety") == [
+        Implies(Var("s", True), Var("grab_x", True)),
+        Implies(Var("open_d", True), at("a")),
+        Implies(Var("grab_x"), Var("m", True)),  # 'after' reads its trigger in the step before, as always
+    ]
+    assert rule_clauses(spec, "env_safety") == [Implies(at("b"), Not(Var("s", True)))]
+    assert rule_clauses(spec, "env_init") == []
+    assert rule_clauses(spec, "sys_liveness") == [at("a"), Implies(at("c"), at("b"))]
+
+
+def test_a_goal_that_says_was_reads_the_present_in_the_next_state():
+    assert rule_clauses(spec_of("when was in c, visit b\n"), "sys_liveness") == [Implies(at("c"), at("b", True))]
+
+
+def test_a_move_reads_from_the_current_to_the_next_state_under_both_timings():
+    for timing in ("", "timing: ltlmop\n"):
+        spec = spec_of(timing + "if was s then never moves to c\n")
+        assert rule_clauses(spec, "sys_safety") == [Implies(Var("s"), Not(conj([Not(at("c")), at("c", True)])))]
+
+
+def test_the_timing_decides_the_verdict_of_a_rule_on_the_first_state():
+    rules = "initially not grab x\nif s then grab x\nvisit c\n"
+    assert not check_realizable(spec_of(rules)).realizable  # s may hold at step 0, where grab x may not
+    assert check_realizable(spec_of("timing: ltlmop\n" + rules)).realizable
+
+
+def test_the_timing_line_holds_for_its_own_file_only(tmp_path):
+    (tmp_path / "rules.spec").write_text("if s then grab x\n")
+    main = tmp_path / "main.spec"
+    main.write_text(WORLD + 'timing: ltlmop\ninclude "rules.spec"\nif t then open d\n')
+    spec = compile_text(main.read_text(), str(main))
+    init = [c.text for c in spec.part("sys_init")]
+    assert "if s then grab x" in init and "if t then open d" not in init
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), [
+    ("if was s then next grab x\n", (FIRST, 15), "already reads the next state (the rule says 'was')"),
+    ("timing: ltlmop\nif s then next grab x\n", (FIRST + 1, 11), "the file's timing is ltlmop"),
+    ("initially did grab x\n", (FIRST, 11), "'was' has no step before it"),
+    ("if was was s then grab x\n", (FIRST, 8), "'was' inside 'was'"),
+    ("if was moves to c then grab x\n", (FIRST, 8), "'was' before a move"),
+    ("timing: ltl\nvisit a\n", (FIRST, 9), "unknown timing 'ltl'"),
+    ("timing: ltlmop\ntiming: semplan\nvisit a\n", (FIRST + 1, 1), "already given"),
+])
+def test_tense_errors_are_positioned(rules, where, message):
+    [diagnostic] = error_of(rules).diagnostics
+    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+
+
+def test_tense_forms_round_trip():
+    text = "Timing : ltlmop\nIf The Robot Was In a And Did grab x Then open d\nnever grab x unless previously s\n"
+    assert round_trips(text) == ("timing: ltlmop\nif the robot was in a and did grab x then open d\n"
+                                 "never grab x unless previously s\n")
