@@ -215,3 +215,35 @@ def test_the_run_announces_its_node_as_rmw_zenoh_does_and_listens_on_nothing(pee
         link.close()
     default = session_config(ZenohSettings(connect=(DEFAULT_ROUTER,)))
     assert listened_on(default) == [] and connected_to(default) == [DEFAULT_ROUTER]
+
+
+def test_sensor_topics_of_other_std_msgs_types_and_a_pose_in_another_frame():
+    """An Int32 and a String sensor read as their data; a pose outside the robot file's frame is a robot fault."""
+    from semplan.runtime.robot import RobotFault
+    from semplan.runtime.ros2 import Ros2Binding, Ros2Link, Ros2Settings, pose_stamped
+    from semplan.runtime.ros2_wire import Node, message
+    from semplan.runtime.zenoh_link import ZenohSettings, open_session
+
+    endpoint = free_endpoint()
+    robot_side = open_session(ZenohSettings(connect=(), listen=(endpoint,), serves=True))
+    node = Node(robot_side, 0, "/robot1", "fake")
+    count, word = Ros2Binding("topic", "cups", "std_msgs/msg/Int32"), Ros2Binding("topic", "mood", "std_msgs/msg/String")
+    odom = Ros2Binding("topic", "odom", "geometry_msgs/msg/PoseStamped")
+    publish = {"cups": node.publisher("cups", "std_msgs/msg/Int32"), "mood": node.publisher("mood", "std_msgs/msg/String"),
+               "odom": node.publisher("odom", "geometry_msgs/msg/PoseStamped")}
+    link = Ros2Link(Ros2Settings(namespace="/robot1"), [count, word, odom], None, 10.0, ZenohSettings(connect=(endpoint,)))
+    try:
+        deadline = time.monotonic() + 30
+        while len(link._latest) < 3 and time.monotonic() < deadline:  # until the subscriptions reach the publishers
+            publish["cups"](message("std_msgs/msg/Int32", data=3))
+            publish["mood"](message("std_msgs/msg/String", data="busy"))
+            publish["odom"](pose_stamped(1.0, 2.0, 0.0, "odom", 0.0))
+            time.sleep(0.05)
+        assert link.read(count) == 3  # a relative name, in the namespace
+        assert link.read(Ros2Binding("topic", "/robot1/mood", "std_msgs/msg/String")) == "busy"  # the same, absolute
+        with pytest.raises(RobotFault, match="in the frame 'odom'; the robot file's frame is 'map'"):
+            link.pose(Ros2Binding("topic", "/robot1/odom", "geometry_msgs/msg/PoseStamped"))
+    finally:
+        link.close()
+        node.close()
+        robot_side.close()

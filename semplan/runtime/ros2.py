@@ -191,7 +191,8 @@ class Ros2Link:
         if settings.use_sim_time:
             topics.add(("/clock", CLOCK))
         for name, type_name in sorted(topics):
-            self.node.subscribe(name, type_name, lambda msg, key=name: self._keep(key, msg), self._wire_error)
+            self.node.subscribe(name, type_name, lambda msg, key=self.qualified(name): self._keep(key, msg),
+                                self._wire_error)
 
     # -- topics ------------------------------------------------------------------
 
@@ -205,8 +206,14 @@ class Ros2Link:
             self._wire_errors.append(what)
             self._arrived.notify_all()
 
+    def qualified(self, name: str) -> str:
+        from semplan.runtime.ros2_wire import qualified
+
+        return qualified(name, self.settings.namespace)
+
     def latest(self, name: str):
         """The last message on ``name``; waits for the first up to the call time limit."""
+        name = self.qualified(name)
         with self._arrived:
             self._arrived.wait_for(lambda: name in self._latest or self._wire_errors, self.call_timeout)
             if self._wire_errors:
@@ -240,9 +247,7 @@ class Ros2Link:
     # -- actions -------------------------------------------------------------------
 
     def client(self, name: str, service_type: str):
-        from semplan.runtime.ros2_wire import qualified
-
-        key = (qualified(name, self.settings.namespace), service_type)
+        key = (self.qualified(name), service_type)
         if key not in self._clients:
             self._clients[key] = self.node.client(*key)
         return self._clients[key]
