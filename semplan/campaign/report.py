@@ -207,11 +207,15 @@ def _svg(figure) -> str:
     return text[text.index("<svg"):]
 
 
+#: what needs matplotlib, in the message when it is missing (semplan.extras)
+REPORT_FEATURE = "campaign --report (its plots)"
+
+
 def plots(summary: CampaignSummary) -> dict[str, str]:
     """Inline SVG plots by title: histogram and CDF of time to the goal, outcomes, violations per rule."""
-    import matplotlib
+    from semplan.extras import require
 
-    matplotlib.use("Agg")
+    require("matplotlib", REPORT_FEATURE).use("Agg")
     from matplotlib.figure import Figure
 
     pictures: dict[str, str] = {}

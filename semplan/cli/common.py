@@ -160,15 +160,10 @@ map_option = click.option(
 
 def load_gr1(spec_path: str, map_path: str | None = None):
     """The GR(1) form of a ``.spec`` file (compiled) or a ``.slugsin`` file (read as it is)."""
-    if spec_path.endswith(".slugsin"):
-        from semplan.logic.slugsin import read_slugsin
+    from semplan.api import load
 
-        if map_path:
-            raise SemplanError("--map applies to .spec files, not to .slugsin files")
-        return read_slugsin(spec_path)
-    from semplan.spec import compile_file
-
-    return with_rules(compile_file(spec_path, map_path=map_path), spec_path)
+    spec = load(spec_path, map_path)
+    return spec if spec_path.endswith(".slugsin") else with_rules(spec, spec_path)
 
 
 def rules_in(clauses) -> int:

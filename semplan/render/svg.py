@@ -790,12 +790,12 @@ def render_trace_svg(floorplan: Floorplan, trace, roadmap=None) -> str:
     return trace_picture(floorplan, trace, roadmap)[0]
 
 
-def svg_to_png(svg: str) -> bytes:
-    """PNG bytes of an SVG document, through cairosvg (an optional dependency)."""
-    try:
-        import cairosvg
-    except ImportError:
-        from semplan.errors import SemplanError
+#: what needs cairosvg, in the message when it is missing (semplan.extras)
+PNG_FEATURE = "a .png picture (an .svg one needs nothing more)"
 
-        raise SemplanError("PNG output needs the cairosvg package (pip install cairosvg); SVG works without it") from None
-    return cairosvg.svg2png(bytestring=svg.encode("utf-8"))
+
+def svg_to_png(svg: str) -> bytes:
+    """PNG bytes of an SVG document, through cairosvg (the 'render' extra)."""
+    from semplan.extras import require
+
+    return require("cairosvg", PNG_FEATURE).svg2png(bytestring=svg.encode("utf-8"))

@@ -78,6 +78,12 @@ def register(main: click.Group, check: click.Group) -> None:
         rule broken, 1 unrealizable or a rule broken in some run, 2 bad input.
         """
         from semplan.campaign.controller import campaign_controller
+        from semplan.campaign.report import REPORT_FEATURE
+        from semplan.extras import require
+
+        require("distributed", "semplan campaign (runs on Dask)")
+        if report_path:
+            require("matplotlib", REPORT_FEATURE)
         from semplan.campaign.driver import CampaignRun, dask_client, default_chunk_size, prepare, run_campaign
         from semplan.campaign.faults import load_faults
         from semplan.campaign.results import ResultStore

@@ -83,6 +83,9 @@ def register(main: click.Group, check: click.Group) -> None:
         definition. Setup for VS Code, Neovim and Emacs: docs/editors.md.
         With --json, print the server's capabilities instead of serving.
         """
+        from semplan.extras import require
+
+        require("pygls", "semplan lsp")
         from semplan.lsp.server import build_server
 
         server = build_server()

@@ -24,6 +24,7 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import SemplanError
+from semplan.extras import require
 
 #: exit codes of a run stopped by Ctrl-C or SIGTERM, as a shell reports SIGINT and SIGTERM
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
@@ -86,6 +87,7 @@ def register(main: click.Group, check: click.Group) -> None:
                 raise SemplanError(f"--zenoh-config {zenoh_config}: the robot file {robot_path} has no 'zenoh:' settings")
             config.zenoh = dataclasses.replace(config.zenoh, config_file=zenoh_config)
         if config.zenoh is not None:  # a mistake in its configuration is an input error before anything runs
+            require("zenoh", f"{robot_path}: a robot over Zenoh")
             _warn(exposure(config.zenoh, session_config(config.zenoh)))
         map_path = config.map_path or gr1.metadata.get("map")
         floorplan = config.floorplan() or (load_floorplan(str(map_path)) if map_path else None)
@@ -187,6 +189,7 @@ def register(main: click.Group, check: click.Group) -> None:
             raise SemplanError(f"--prefix: {prefix_problem(prefix)}")
         settings = ZenohSettings(prefix, mode, tuple(connect) or None, tuple(endpoints) or None, scouting, scouting,
                                  zenoh_config, serves=True)
+        require("zenoh", "semplan robot serve")
         session = session_config(settings)  # a bad endpoint or configuration file before the roadmap is built
         warnings = exposure(settings, session)
         _warn(warnings)
@@ -232,6 +235,7 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.world.loader import parse_floorplan
 
         check_picture_names(render_path, animate_path)
+        require("mcap", "semplan replay (reading an MCAP recording)")
         outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, (recording,))
         trace, map_path, map_text, cut_off = read_recording(recording)
         if cut_off is not None:

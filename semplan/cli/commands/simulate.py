@@ -114,7 +114,10 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
     """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None."""
     if not path:
         return None
+    from semplan.extras import require
     from semplan.runtime.record import McapRecorder
+
+    require("mcap", "--record (an MCAP recording)")
 
     header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
     return McapRecorder(header, map_path, lambda: outputs.open_stream(path), path)
@@ -173,9 +176,9 @@ def _verify_before_running(gr1, controller_path: str, skip: bool) -> None:
             "the run shows what this controller does, not what the spec promises", highlight=False,
         )
         return
-    from semplan.cli.commands.verify import verify_file
+    from semplan.api import verify
 
-    report = verify_file(gr1, controller_path, None)
+    report = verify(gr1, controller_path)
     if not report.ok:
         shown = "; ".join(report.failures[:3]) + ("; ..." if len(report.failures) > 3 else "")
         raise SemplanError(Diagnostic(
@@ -189,9 +192,15 @@ PICTURE_SUFFIXES = (".svg", ".png")
 
 
 def check_picture_names(render_path: str | None, animate_path: str | None) -> None:
-    """--render must name a picture, --animate must not (it writes an HTML page): refused before the run."""
+    """--render must name a picture (a .png one drawn by cairosvg, if it imports), --animate must not (it
+    writes an HTML page): refused before the run."""
     if render_path and not render_path.lower().endswith(PICTURE_SUFFIXES):
         raise SemplanError(f"--render {render_path}: the picture must be a .svg or .png file")
+    if render_path and render_path.lower().endswith(".png"):
+        from semplan.extras import require
+        from semplan.render.svg import PNG_FEATURE
+
+        require("cairosvg", PNG_FEATURE)
     if animate_path and animate_path.lower().endswith(PICTURE_SUFFIXES):
         raise SemplanError(f"--animate {animate_path}: the animation is an HTML page, not a picture; name it .html"
                            " (--render writes a picture)")

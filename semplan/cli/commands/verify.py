@@ -42,8 +42,10 @@ def register(main: click.Group, check: click.Group) -> None:
 
         Exit 0: the controller satisfies the spec; 1: it violates it; 2: input error.
         """
+        from semplan.api import verify
+
         gr1 = load_gr1(spec, map_path)
-        report = verify_file(gr1, controller_path, semantics)
+        report = verify(gr1, controller_path, semantics)
         if as_json:
             emit_json({"spec": spec, "controller": controller_path, **report.to_json()})
         else:
@@ -60,17 +62,3 @@ def register(main: click.Group, check: click.Group) -> None:
         if not report.ok:
             sys.exit(EXIT_NEGATIVE)
 
-
-def verify_file(gr1, path: str, semantics: str | None):
-    """The symbolic verifier on whichever controller format the file holds."""
-    from semplan.synthesis.controller import ExplicitController, read_json_document
-    from semplan.synthesis.ctrl_file import looks_symbolic
-    from semplan.synthesis.slugs_json import from_slugs_json, looks_like_slugs
-    from semplan.synthesis.symbolic_verifier import verify_explicit, verify_symbolic
-
-    data = read_json_document(path)
-    if looks_symbolic(data):
-        return verify_symbolic(gr1, data, path, semantics)
-    if looks_like_slugs(data):
-        return verify_explicit(gr1, from_slugs_json(data, gr1, path), semantics or "default", kind="slugs")
-    return verify_explicit(gr1, ExplicitController.from_json(data, gr1, source=path), semantics)
