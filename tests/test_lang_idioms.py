@@ -4,6 +4,7 @@ clauses, a realizability verdict on a small spec, an error, and the formatter's 
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -129,3 +130,73 @@ def test_tense_forms_round_trip():
     text = "Timing : ltlmop\nIf The Robot Was In a And Did grab x Then open d\nnever grab x unless previously s\n"
     assert round_trips(text) == ("timing: ltlmop\nif the robot was in a and did grab x then open d\n"
                                  "never grab x unless previously s\n")
+
+
+# ---- starts: with false, anywhere, in any of a set ----------------------------------------------
+
+HOUSE = Path(__file__).parents[1] / "maps" / "house.yaml"
+
+
+def test_with_false_starts_turn_off_every_action_memory_and_sensor():
+    spec = spec_of("the robot starts in a with false\nthe environment starts with false\nwhen s or t, grab x\n")
+    assert rule_clauses(spec, "sys_init") == [Not(Var("m")), Not(Var("grab_x")), Not(Var("open_d")), at("a")]
+    assert rule_clauses(spec, "env_init") == [Not(Var("s")), Not(Var("t"))]
+    assert [c.text for c in spec.part("env_init") if c.formula == Not(Var("d_open"))] == []  # the door keeps its state
+
+
+def test_with_false_decides_verdicts():
+    assert check_realizable(spec_of("the robot starts in a\ninitially grab x\nvisit c\n")).realizable
+    assert not check_realizable(spec_of("the robot starts in a with false\ninitially grab x\nvisit c\n")).realizable
+    guarded = "the robot starts in a\ninitially s implies in c\nvisit c\n"
+    assert not check_realizable(spec_of(guarded)).realizable  # the environment may start with s
+    assert check_realizable(spec_of(guarded + "the environment starts with false\n")).realizable
+
+
+def test_a_start_in_any_of_a_set_lets_the_robot_choose():
+    rules = "initially s implies in c\nvisit c\n"
+    spec = spec_of("the robot starts in any of (a, c)\n" + rules)
+    assert rule_clauses(spec, "sys_init")[0] == disj([at("a"), at("c")])
+    assert check_realizable(spec).realizable
+    assert not check_realizable(spec_of("the robot starts in a\n" + rules)).realizable
+
+
+def map_spec(tmp_path, rules: str):
+    path = tmp_path / "task.spec"
+    path.write_text(f'map "{HOUSE}"\nsensor s\n' + rules)
+    return compile_text(path.read_text(), str(path))
+
+
+def test_the_specs_start_replaces_the_maps_and_anywhere_drops_it(tmp_path):
+    def starts(rules):
+        return [c.formula for c in map_spec(tmp_path, rules + "visit kitchen\n").part("sys_init")]
+
+    assert starts("") == [at("bedroom")]  # where the map puts the robot
+    assert starts("the robot starts in any of (kitchen, hallway)\n") == [disj([at("kitchen"), at("hallway")])]
+    assert starts("the robot starts anywhere\n") == []
+    assert starts("the robot starts in any room\n") == [disj([at(r) for r in ("bedroom", "kitchen", "living_room",
+                                                                               "bathroom", "hallway")])]
+
+
+def test_an_initial_location_the_maps_start_breaks_is_an_error_not_an_empty_start(tmp_path):
+    with pytest.raises(SemplanError) as caught:
+        map_spec(tmp_path, "initially in any of (kitchen, hallway) and not s\nvisit kitchen\n")
+    [diagnostic] = caught.value.diagnostics
+    assert "the map starts the robot in bedroom" in diagnostic.message and (diagnostic.span.line, diagnostic.span.col) == (3, 11)
+    assert map_spec(tmp_path, "initially in any of (kitchen, bedroom)\nvisit kitchen\n").part("sys_init")
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), [
+    ("the robot starts in each of (a, b)\nvisit a\n", (FIRST, 21), "'each' would make one start per member"),
+    ("the robot starts in a\nthe robot starts anywhere\nvisit a\n", (FIRST + 1, 1), "the start is already given"),
+    ("the robot starts with false\nthe robot starts in a with false\nvisit a\n", (FIRST + 1, 1), "already given"),
+    ("the robot starts in z\nvisit a\n", (FIRST, 21), "unknown region 'z'"),
+])
+def test_start_errors_are_positioned(rules, where, message):
+    [diagnostic] = error_of(rules).diagnostics
+    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+
+
+def test_start_forms_round_trip():
+    text = "The Robot Starts In Any Of (a,c) With False\nthe environment  starts with FALSE\nvisit c\n"
+    assert round_trips(text) == "the robot starts in any of (a, c) with false\nthe environment starts with false\nvisit c\n"
+    assert round_trips("the robot starts anywhere\nvisit c\n") == "the robot starts anywhere\nvisit c\n"

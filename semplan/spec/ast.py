@@ -301,9 +301,18 @@ class ConnectsDecl:
 
 @dataclass(frozen=True)
 class StartRule:
-    region: Name
+    """``the robot starts in R [with false]`` / ``starts anywhere`` / ``the environment starts with false``.
+
+    ``owner`` is sys or env; ``group`` the regions the robot may start in (None: none given, or ``anywhere``);
+    ``with_false``: every action and memory (env: every sensor) is off in the first state.
+    """
+
+    owner: str
+    group: Group | None
     span: SourceSpan
     text: str = ""
+    anywhere: bool = False
+    with_false: bool = False
 
 
 @dataclass(frozen=True)

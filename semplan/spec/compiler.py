@@ -27,6 +27,7 @@ from semplan.logic.expr import (
     Var,
     conj,
     disj,
+    evaluate,
     prime,
     variables_of,
 )
@@ -228,6 +229,10 @@ class _Compiler:
         #: set by _world_clauses: a user rule kept the robot out of a region the map lets it reach
         self._pruned_by_rules = False
         self._start_region: str | None = None
+        #: owner -> its 'starts with false' rule
+        self._false_starts: dict[str, ast.StartRule] = {}
+        #: the initial conditions about the robot's location alone, checked against the map's start
+        self._location_inits: list[tuple[Expr, SourceSpan]] = []
         #: the doors, containers and placements an `initially` rule sets: only those lose the map's initial state
         self._initially_set: set[str] = set()
         #: the inputs left out because no clause reads them: name, role and why
@@ -1073,14 +1078,48 @@ class _Compiler:
         return line[span.col - 1:(span.end_col - 1) if span.end_col else None]
 
     def _start(self, rule: ast.StartRule) -> None:
+        """Where the robot starts (the spec's start replaces the map's), and the 'with false' starts."""
+        if rule.with_false:
+            self._with_false(rule)
+        if rule.group is None and not rule.anywhere:
+            return
         if self._start_rule is not None:
             raise self.error(
                 f"the start is already given at {self._start_rule.span}", rule.span, "keep one 'the robot starts in'"
             )
         self._start_rule = rule
         self._leaf_spans = {}
-        region = self._start_region = self._region(rule.region)
-        self._add("sys_init", Compare(LOCATION, "==", region), rule.span, rule.text)
+        if rule.anywhere:
+            return
+        if rule.group.is_each:
+            raise self.error("the robot starts in one region: 'each' would make one start per member",
+                             rule.group.span, "write 'any of (...)' for a start in any of them")
+        regions = self._regions_of(rule.group)
+        self._start_region = regions[0] if len(regions) == 1 else None
+        self._add("sys_init", disj(Compare(LOCATION, "==", r) for r in regions), rule.span, rule.text)
+
+    def _with_false(self, rule: ast.StartRule) -> None:
+        """Every action, memory and boolean robot variable off (the environment: every sensor and boolean
+        environment variable), as LTLMoP's 'starts with false'; doors and containers keep the map's state."""
+        first = self._false_starts.setdefault(rule.owner, rule)
+        if first is not rule:
+            raise self.error(f"'with false' is already given at {first.span}", rule.span)
+        roles = ("action", "memory", "variable") if rule.owner == "sys" else ("sensor", "variable")
+        for variable in list(self.variables.values()):
+            if variable.owner == rule.owner and variable.is_bool and variable.role in roles:
+                self._add(f"{rule.owner}_init", Not(Var(variable.name)), rule.span, rule.text)
+
+    def _check_map_start(self) -> None:
+        """An initial condition on the location that the map's start breaks is an error, not an empty start set."""
+        start = self.world.start_region
+        if self._start_rule is not None or start is None:
+            return
+        for formula, span in self._location_inits:
+            if not evaluate(formula, {LOCATION: start}):
+                self.diagnostics.append(self.error(
+                    f"the map starts the robot in {start}, which this initial condition excludes",
+                    span, "to start elsewhere, say where: 'the robot starts in any of (...)' replaces the map's start",
+                ).diagnostics[0])
 
     def _compiled(self, node: ast.Formula, primed: bool = False) -> tuple[Expr, set[tuple[str, bool]]]:
         """The formula of ``node`` and the ``(variable, primed)`` leaves it was built from."""
@@ -1176,6 +1215,8 @@ class _Compiler:
                 self._initially_set |= {n for n, _ in leaves if self.variables[n].role in ("openable", "placement")}
                 self._add("env_init", formula, rule.span, text)
             else:
+                if {n for n, _ in leaves} == {LOCATION}:
+                    self._location_inits.append((formula, conjunct.span))
                 self._add("sys_init", formula, rule.span, text)
 
     def _only_env(self, leaves: set[tuple[str, bool]]) -> bool:
@@ -1384,6 +1425,7 @@ class _Compiler:
         self._collect(statements, self._declaration)
         rules = [s for s in statements if isinstance(s, (ast.Rule, ast.StartRule))]
         self._collect(rules, self._rule)
+        self._check_map_start()
         if self.diagnostics:
             raise SemplanError(self.diagnostics)
         self._note_assumptions()
@@ -1391,7 +1433,7 @@ class _Compiler:
         rules = (dict(self.variables), {p: list(c) for p, c in self.parts.items()})
         generated = self._world_clauses()
         metadata = {**metadata, "left_out": self.left_out, "notes": self.notes,
-                    "start_region": self._start_rule.region.text if self._start_rule else self.world.start_region}
+                    "start_region": self._start_region if self._start_rule else self.world.start_region}
         spec = self._spec(name, metadata, generated)
         if not self._pruned_by_rules:  # the world's clauses depend on the rules only through the regions reached
             return spec

@@ -207,8 +207,16 @@ class _Builder(Transformer):
     # ---- rules
 
     def start_rule(self, children):
+        return self._start(children, "sys")
+
+    def env_start_rule(self, children):
+        return self._start(children, "env")
+
+    def _start(self, children, owner: str) -> ast.StartRule:
         span, text = self._rule_span(children)
-        return ast.StartRule(self._name(children[-1]), span, text)
+        words = {str(c).lower() for c in children if isinstance(c, Token)}
+        group = next((c for c in children if isinstance(c, ast.Group)), None)
+        return ast.StartRule(owner, group, span, text, anywhere="anywhere" in words, with_false="false" in words)
 
     def _rule_of(form):
         def build(self, children):
