@@ -30,6 +30,7 @@ class OptionalModule:
 OPTIONAL = {
     "zenoh": OptionalModule("robot", "eclipse-zenoh"),
     "mcap": OptionalModule("robot", "mcap"),
+    "foxglove_schemas_protobuf": OptionalModule("robot", "foxglove-schemas-protobuf"),
     "rosbags": OptionalModule("robot", "rosbags"),
     "distributed": OptionalModule("campaign", "dask[distributed]"),
     "pygls": OptionalModule("lsp", "pygls"),
