@@ -83,6 +83,13 @@ def test_every_package_of_an_extra_is_one_semplan_names_in_its_message():
             assert (extra, requirement_name(requirement)) in named, requirement
 
 
+def test_every_module_semplan_requires_is_in_the_table():
+    """A require() of a module the table lacks would fail with a KeyError where it should name the extra."""
+    for path in (REPO / "semplan").rglob("*.py"):
+        for module in re.findall(r"\brequire\(\s*\"([\w.]+)\"", path.read_text(encoding="utf-8")):
+            assert module in OPTIONAL, f"{path.relative_to(REPO)}: require({module!r}) is not in semplan.extras.OPTIONAL"
+
+
 def test_all_is_every_extra_and_test_pulls_in_all():
     assert EXTRAS["all"] == ["semplan[robot,campaign,lsp,render]"]
     assert set(EXTRAS) == {"robot", "campaign", "lsp", "render", "all", "test"}
