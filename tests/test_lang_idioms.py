@@ -200,3 +200,53 @@ def test_start_forms_round_trip():
     text = "The Robot Starts In Any Of (a,c) With False\nthe environment  starts with FALSE\nvisit c\n"
     assert round_trips(text) == "the robot starts in any of (a, c) with false\nthe environment starts with false\nvisit c\n"
     assert round_trips("the robot starts anywhere\nvisit c\n") == "the robot starts anywhere\nvisit c\n"
+
+
+# ---- stay there, start of, end of ----------------------------------------------------------------
+
+STAY = conj([Implies(at(r), at(r, True)) for r in ("a", "b", "c")])
+
+
+def test_stay_there_keeps_the_robot_where_it_is():
+    assert rule_clauses(spec_of("if s then stay there\n"), "sys_safety") == [Implies(Var("s"), STAY)]
+    spec = spec_of("visit c and stay there\n")
+    assert rule_clauses(spec, "sys_liveness") == [at("c")]
+    assert rule_clauses(spec, "sys_safety") == [Implies(at("c"), STAY)]
+    ltlmop = spec_of("timing: ltlmop\nif s then the robot stays there\n")
+    assert rule_clauses(ltlmop, "sys_safety") == [Implies(Var("s", True), STAY)]
+
+
+def test_stay_there_decides_a_verdict():
+    assert check_realizable(spec_of("the robot starts in b\nvisit c\nvisit b\n")).realizable
+    assert not check_realizable(spec_of("the robot starts in b\nvisit c and stay there\nvisit b\n")).realizable
+
+
+def test_start_of_and_end_of_are_edges():
+    spec = spec_of("if start of s or end of grab x then next open d\nwhen beginning of t, grab x\n")
+    assert rule_clauses(spec, "sys_safety") == [
+        Implies(disj([conj([Not(Var("s")), Var("s", True)]), conj([Var("grab_x"), Not(Var("grab_x", True))])]),
+                Var("open_d", True))]
+    assert rule_clauses(spec, "sys_liveness") == [Implies(conj([Not(Var("t")), Var("t", True)]), Var("grab_x"))]
+
+
+def test_an_edge_decides_a_verdict():
+    # the robot must open d the step after s rises; it cannot when it stands in c, far from the door
+    rules = "the robot starts in c\nassume always t\nif start of s then next in a\nvisit c\n"
+    assert not check_realizable(spec_of(rules)).realizable
+    assert check_realizable(spec_of(rules.replace("start of s", "start of t"))).realizable
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), [
+    ("if s then next stay there\n", (FIRST, 16), "'next' before 'stay there'"),
+    ("if was start of s then grab x\n", (FIRST, 8), "'was' before 'start of'"),
+    ("if next end of s then grab x\n", (FIRST, 9), "'next' before 'end of'"),
+    ("if start of next s then grab x\n", (FIRST, 13), "'next' inside 'next'"),
+])
+def test_stay_and_edge_errors_are_positioned(rules, where, message):
+    [diagnostic] = error_of(rules).diagnostics
+    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+
+
+def test_stay_and_edge_forms_round_trip():
+    assert round_trips("If START OF s Then Stay There\nvisit c  and stay there\n") == (
+        "if start of s then stay there\nvisit c and stay there\n")

@@ -169,11 +169,18 @@ class Moves:
 
 @dataclass(frozen=True)
 class Unary:
-    """``op`` is not, next, was (the previous step: ``was``, ``did``, ``previously``), always, eventually or
-    persistence (eventually always)."""
+    """``op`` is not, next, was (the previous step: ``was``, ``did``, ``previously``), rising (``start of``),
+    falling (``end of``), always, eventually or persistence (eventually always)."""
 
     op: str
     arg: "Formula"
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
+class Stay:
+    """``stay there``: the robot is in the next step where it is now."""
+
     span: SourceSpan
 
 
@@ -197,8 +204,8 @@ class Binary:
 
 
 Formula = (
-    BoolLit | Ref | ActionRef | OpenState | IsIn | NextTo | Comparison | InRegion | Moves | MovesThrough | Unary | Nary
-    | Binary
+    BoolLit | Ref | ActionRef | OpenState | IsIn | NextTo | Comparison | InRegion | Moves | MovesThrough | Stay | Unary
+    | Nary | Binary
 )
 
 
@@ -322,7 +329,7 @@ class Rule:
     ``form`` says which sentence was used and fixes the meaning of ``parts``
     (docs/language.md): always (P), never (X[, C unless]), avoid (group in an
     InRegion), do (P), if (C, P), after (A, P), often (P), response (C, P),
-    visit (InRegion), patrol (InRegion with an each-group), when (C, P),
+    visit (InRegion[, Stay]: ``visit R and stay there``), patrol (InRegion with an each-group), when (C, P),
     initially (P), eventually (P), persistence (P).
     ``assumed`` is set by a leading ``assume``.
     """

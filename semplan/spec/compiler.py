@@ -599,6 +599,8 @@ class _Compiler:
             return self._next_to(node, primed)
         if isinstance(node, ast.MovesThrough):
             return self._moves_through(node, primed)
+        if isinstance(node, ast.Stay):
+            return self._stay(node, primed)
         return TRUE if node.value else FALSE
 
     def _unary(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
@@ -606,6 +608,8 @@ class _Compiler:
             return Not(self.formula(node.arg, primed, depth))
         if node.op == "was":
             return self._was(node, primed, depth)
+        if node.op in ("rising", "falling"):
+            return self._edge(node, primed, depth)
         if node.op == "next":
             if self._transition:
                 raise self.error(
@@ -651,18 +655,33 @@ class _Compiler:
                              "keep a memory proposition for the earlier step")
         return self.formula(node.arg, False, depth)
 
-    def _check_move(self, node, primed: bool) -> None:
-        """A move (or a stay, an edge) spans this step and the next: it is read where the present tense is."""
+    def _check_move(self, node, primed: bool, what: str = "a move") -> None:
+        """A move (a stay, an edge) spans this step and the next: it is read where the present tense is."""
         if primed == bool(self._transition):
             return
         if primed:
             raise self.error(
-                "'next' before a move looks two steps ahead; a move already spans this step and the next",
+                f"'next' before {what} looks two steps ahead; {what} already spans this step and the next",
                 node.span,
                 "drop the 'next'",
             )
-        raise self.error("'was' before a move looks two steps back; a move already spans the step before and this one",
+        raise self.error(f"'was' before {what} looks two steps back; {what} already spans the step before and this one",
                          node.span, "drop the 'was'")
+
+    def _edge(self, node: ast.Unary, primed: bool, depth: int) -> Expr:
+        """``start of X``: ``¬X ∧ X'``; ``end of X``: ``X ∧ ¬X'``."""
+        self._check_move(node, primed, f"'{'start' if node.op == 'rising' else 'end'} of'")
+        now, then = self.formula(node.arg, False, depth), self.formula(node.arg, True, depth)
+        return conj([Not(now), then]) if node.op == "rising" else conj([now, Not(then)])
+
+    def _stay(self, node: ast.Stay, primed: bool) -> Expr:
+        """``stay there``: for every region r, ``loc = r → loc' = r``."""
+        self._check_move(node, primed, "'stay there'")
+        if LOCATION not in self.variables:
+            raise self.error("'stay there' needs regions", node.span, "add a map line or declare the regions")
+        self._record(LOCATION, False, node.span)
+        self._record(LOCATION, True, node.span)
+        return conj(Implies(Compare(LOCATION, "==", r), Compare(LOCATION, "==", r, True)) for r in self.world.regions)
 
     def _kind_hint(self, name: str) -> str | None:
         kind = self.world.kind_of(name)
@@ -1163,6 +1182,9 @@ class _Compiler:
             goal, leaves = self._compiled(parts[0])
             owner = self._binds(rule, parts[0], leaves) if form == "often" else "sys"
             self._liveness(goal, leaves, owner, rule, text)
+            if len(parts) > 1:  # visit R and stay there: once in R, the robot stays where it is
+                stay, more = self._compiled(parts[1])
+                self._safety(Implies(goal, stay), leaves | more, "sys", rule, text)
 
     def _tense(self, rule: ast.Rule) -> None:
         """Which state the rule's present tense reads (docs/language.md, "Timing").

@@ -235,8 +235,12 @@ class _Builder(Transformer):
         return self._rule(children, "avoid", ast.InRegion(group, group.span))
 
     def visit_rule(self, children):
-        group = children[-1]
-        return self._rule(children, "visit", ast.InRegion(group, group.span))
+        group = next(c for c in children if isinstance(c, ast.Group))
+        stay = (ast.Stay(self._span(children[-2:])),) if children[-1] is not group else ()
+        return self._rule(children, "visit", ast.InRegion(group, group.span), *stay)
+
+    def stay_there(self, children):
+        return ast.Stay(self._span(children))
 
     def patrol_rule(self, children):
         span = self._span(children)
@@ -295,6 +299,7 @@ class _Builder(Transformer):
         return build
 
     not_op, next_op, was_op = _unary("not"), _unary("next"), _unary("was")
+    rising_edge, falling_edge = _unary("rising"), _unary("falling")
     eventually_op, persistence_op = _unary("eventually"), _unary("persistence")
     del _binary, _nary, _unary
 
