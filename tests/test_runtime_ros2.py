@@ -247,3 +247,14 @@ def test_sensor_topics_of_other_std_msgs_types_and_a_pose_in_another_frame():
         link.close()
         node.close()
         robot_side.close()
+
+
+def test_a_move_that_outlasts_its_timeout_is_cancelled_on_nav2(peer, tmp_path):
+    """The runtime's timeout (on /clock) cancels the goal through cancel_goal; the move fails saying so."""
+    endpoint = peer("--sim-time")
+    robot = nav2_robot_file(tmp_path, endpoint, ("  action: 120", "  action: 120\n  move: 0.5"))
+    result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", robot, "--max-steps", "5", "--json"],
+                            capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
+    trace = json.loads(result.stdout)["trace"]
+    moves = [o for s in trace["steps"] for o in s["outcomes"] if o["verb"] == "move"]
+    assert moves and not moves[0]["success"] and moves[0]["note"] == "timed out after 0.5 s and was cancelled", moves
