@@ -130,3 +130,16 @@ def test_names_are_qualified_in_the_namespace():
     assert wire.qualified("/clock", "/robot1") == "/clock"
     assert wire.qualified("amcl_pose", "/") == "/amcl_pose"
     assert np.frombuffer(bytes(goal_uuid(b"\x01" * 16).uuid), dtype=np.uint8).sum() == 16
+
+
+def test_without_rosbags_the_route_names_the_extra_to_install(monkeypatch):
+    from semplan.extras import MissingExtra
+
+    monkeypatch.setitem(__import__("sys").modules, "rosbags", None)
+    wire.typestore.cache_clear()
+    try:
+        with pytest.raises(MissingExtra, match=r"a robot file's ros2 handlers needs rosbags.*pip install 'semplan\[robot\]'"):
+            wire.typestore()
+    finally:
+        monkeypatch.undo()
+        wire.typestore.cache_clear()

@@ -19,8 +19,8 @@ design notes and key-expression code, re-stated here:
 The CDR comes from ``rosbags``, whose type store holds the ROS 2 Jazzy
 messages; the few types it lacks (Nav2's NavigateToPose action, std_srvs'
 Trigger, action_msgs' CancelGoal) are registered from their definition texts
-below, with the library's own parser. rosbags is imported on first use (the
-``[robot]`` extra).
+below, with the library's own parser. rosbags is imported on first use, and
+its absence named with the ``[robot]`` extra (semplan.extras).
 """
 
 from __future__ import annotations
@@ -91,6 +91,9 @@ class WireError(ValueError):
 @cache
 def typestore():
     """The ROS 2 Jazzy type store, with NavigateToPose, Trigger and CancelGoal registered."""
+    from semplan.extras import require
+
+    require("rosbags", "a robot file's ros2 handlers")
     from rosbags.typesys import Stores, get_typestore
 
     store = get_typestore(Stores(DISTRO))
