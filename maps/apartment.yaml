@@ -110,4 +110,4 @@ objects:
   keys:   {in: hall, at: [13.0, 5.0]}
   remote: {in: living_room, at: [10.5, 1.5]}
   book:   {in: study, at: [10.5, 8.0]}
-  plate:  {in: kitchen, at: [2.2, 1.5]}
+  plate:  {in: kitchen, at: [2.2, 1.1]}    # at the edge of the dining table, within reach

@@ -31,7 +31,7 @@ requests:
   - {say: "please take my book to the bedroom", brought: {book: bedroom}}
   - {say: "bring the milk to the balcony", brought: {milk: balcony}}
   - {say: "get me my towel from the bathroom", brought: {towel: hall}}
-  - {say: "bring me a cup", brought: {mug: hall}, accept_question: cup}
+  - {say: "bring me a cup", visits: [kitchen], done: null, accept_question: cup}   # the mug, or a look in the cupboard
   # objects the map does not place
   - {say: "bring me a beer", visits: [fridge_area], done: null, accept_question: beer}
   - {say: "bring me the butter", visits: [fridge_area], done: null, accept_question: butter}

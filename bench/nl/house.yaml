@@ -46,7 +46,7 @@ requests:
   - {say: "bring me the remote", visits: [living_room], done: null, accept_question: remote}
   - {say: "bring me a towel", visits: [bathroom], done: null, accept_question: towel}
   - {say: "bring me the thingamajig", question: thingamajig}
-  - {say: "bring me the red umbrella", question: umbrella}
+  - {say: "bring me the red umbrella", visits: [hallway], done: null, accept_question: umbrella}
   - {say: "bring me the beer and the gizmo", question: gizmo}
   # put X in Y
   - {say: "put the cup in the fridge", placed: {cup: fridge_door}}

@@ -1,7 +1,9 @@
 # Requests on the office floor of maps/office.yaml (eleven offices, four
 # corridor segments, reception, a kitchen with a fridge area, a mail room, a
 # meeting room and a server room), as the people working there would say them.
-# The map has no rules file: the task must declare what it needs. The robot
+# The map has no rules file: the task must declare what it needs. The laptop
+# lies in the middle of the meeting table, out of the robot's reach, so no
+# request moves it. The robot
 # starts at reception, where the request is given, so "me" is reception.
 # Keys: bench/nl.py.
 map: maps/office.yaml
@@ -15,17 +17,17 @@ requests:
   - {say: "fetch the parcel from the supply cabinet", brought: {parcel: reception}}
   - {say: "take the parcel to office 3", brought: {parcel: office_3}}
   - {say: "take the parcel to the meeting room", brought: {parcel: meeting_room}}
-  - {say: "bring the laptop to office 1", brought: {laptop: office_1}}
-  - {say: "bring me the laptop from the meeting room", brought: {laptop: reception}}
+  - {say: "bring the mug to office 1", brought: {mug: office_1}}
+  - {say: "bring me the mug from the kitchen", brought: {mug: reception}}
   - {say: "take the mug to office 9", brought: {mug: office_9}}
   - {say: "bring me a mug", brought: {mug: reception}}
   - {say: "take the milk to the meeting room", brought: {milk: meeting_room}}
   - {say: "bring me the milk and the mug", brought: {milk: reception, mug: reception}}
-  - {say: "bring the parcel and the laptop to office 8", brought: {parcel: office_8, laptop: office_8}}
-  - {say: "take the laptop to office 5 and the mug to office 6", brought: {laptop: office_5, mug: office_6}}
+  - {say: "bring the parcel and the mug to office 8", brought: {parcel: office_8, mug: office_8}}
+  - {say: "take the parcel to office 5 and the mug to office 6", brought: {parcel: office_5, mug: office_6}}
   - {say: "please take the parcel to office two", brought: {parcel: office_2}}
   - {say: "bring the mug to the mail room", brought: {mug: mail_room}}
-  - {say: "Take the laptop to the kitchen.", brought: {laptop: kitchen}}
+  - {say: "Take the parcel to the kitchen.", brought: {parcel: kitchen}}
   - {say: "bring the milk to office 10", brought: {milk: office_10}}
   - {say: "get the parcel and bring it to office 11", brought: {parcel: office_11}}
   - {say: "bring a coffee to office 2", visits: [kitchen], done: null, accept_question: coffee}
@@ -38,7 +40,7 @@ requests:
   - {say: "get the parcel from the supply cabinet and put it in the out tray", placed: {parcel: out_tray}}
   - {say: "put the mug in the fridge", placed: {mug: fridge}}
   - {say: "put the milk in the out tray", placed: {milk: out_tray}}
-  - {say: "put the laptop in the supply cabinet", placed: {laptop: supply_cabinet}}
+  - {say: "put the milk in the supply cabinet", placed: {milk: supply_cabinet}}
   - {say: "put the mug in the supply cabinet", placed: {mug: supply_cabinet}}
   - {say: "please put the parcel in the fridge", placed: {parcel: fridge}}
   - {say: "put the laptop in the safe", question: safe}
