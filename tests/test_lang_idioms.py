@@ -10,7 +10,7 @@ import pytest
 
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS
-from semplan.logic.expr import Compare, Implies, Not, Var, conj, disj
+from semplan.logic.expr import Iff, Implies, Not, Var, conj, disj
 from semplan.spec import compile_text
 from semplan.spec.format import format_text
 from semplan.synthesis.solver import check_realizable
@@ -112,7 +112,8 @@ def test_the_timing_line_holds_for_its_own_file_only(tmp_path):
     assert "if s then grab x" in init and "if t then open d" not in init
 
 
-@pytest.mark.parametrize(("rules", "where", "message"), [
+#: (rules, (line, column) of the error, words of its message)
+TENSE_ERRORS = [
     ("if was s then next grab x\n", (FIRST, 15), "already reads the next state (the rule says 'was')"),
     ("timing: ltlmop\nif s then next grab x\n", (FIRST + 1, 11), "the file's timing is ltlmop"),
     ("initially did grab x\n", (FIRST, 11), "'was' has no step before it"),
@@ -120,10 +121,7 @@ def test_the_timing_line_holds_for_its_own_file_only(tmp_path):
     ("if was moves to c then grab x\n", (FIRST, 8), "'was' before a move"),
     ("timing: ltl\nvisit a\n", (FIRST, 9), "unknown timing 'ltl'"),
     ("timing: ltlmop\ntiming: semplan\nvisit a\n", (FIRST + 1, 1), "already given"),
-])
-def test_tense_errors_are_positioned(rules, where, message):
-    [diagnostic] = error_of(rules).diagnostics
-    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+]
 
 
 def test_tense_forms_round_trip():
@@ -185,15 +183,13 @@ def test_an_initial_location_the_maps_start_breaks_is_an_error_not_an_empty_star
     assert map_spec(tmp_path, "initially in any of (kitchen, bedroom)\nvisit kitchen\n").part("sys_init")
 
 
-@pytest.mark.parametrize(("rules", "where", "message"), [
+#: (rules, (line, column) of the error, words of its message)
+START_ERRORS = [
     ("the robot starts in each of (a, b)\nvisit a\n", (FIRST, 21), "'each' would make one start per member"),
     ("the robot starts in a\nthe robot starts anywhere\nvisit a\n", (FIRST + 1, 1), "the start is already given"),
     ("the robot starts with false\nthe robot starts in a with false\nvisit a\n", (FIRST + 1, 1), "already given"),
     ("the robot starts in z\nvisit a\n", (FIRST, 21), "unknown region 'z'"),
-])
-def test_start_errors_are_positioned(rules, where, message):
-    [diagnostic] = error_of(rules).diagnostics
-    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+]
 
 
 def test_start_forms_round_trip():
@@ -236,17 +232,60 @@ def test_an_edge_decides_a_verdict():
     assert check_realizable(spec_of(rules.replace("start of s", "start of t"))).realizable
 
 
-@pytest.mark.parametrize(("rules", "where", "message"), [
+#: (rules, (line, column) of the error, words of its message)
+STAY_AND_EDGE_ERRORS = [
     ("if s then next stay there\n", (FIRST, 16), "'next' before 'stay there'"),
     ("if was start of s then grab x\n", (FIRST, 8), "'was' before 'start of'"),
     ("if next end of s then grab x\n", (FIRST, 9), "'next' before 'end of'"),
     ("if start of next s then grab x\n", (FIRST, 13), "'next' inside 'next'"),
-])
-def test_stay_and_edge_errors_are_positioned(rules, where, message):
-    [diagnostic] = error_of(rules).diagnostics
-    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+]
 
 
 def test_stay_and_edge_forms_round_trip():
     assert round_trips("If START OF s Then Stay There\nvisit c  and stay there\n") == (
         "if start of s then stay there\nvisit c and stay there\n")
+
+
+# ---- memories: set, reset, toggled -----------------------------------------------------------
+
+
+def test_set_and_reset_give_the_memorys_next_value_reset_winning():
+    spec = spec_of("m is set on s and in a, reset on grab x\nvisit a\n")
+    # the step's events: the sensor as the robot moves (next), the robot's own variables as they were
+    assert rule_clauses(spec, "sys_safety") == [
+        Iff(Var("m", True), conj([Not(Var("grab_x")), disj([conj([Var("s", True), at("a")]), Var("m")])]))]
+    assert rule_clauses(spec_of("m is set on s\nvisit a\n"), "sys_safety") == [
+        Iff(Var("m", True), disj([Var("s", True), Var("m")]))]
+    for timing in ("", "timing: ltlmop\n"):  # the same under both timings
+        assert rule_clauses(spec_of(timing + "m is toggled on t\nvisit a\n"), "sys_safety") == [
+            Iff(Var("m", True), Not(Iff(Var("m"), Var("t", True))))]
+
+
+def test_a_memory_decides_a_verdict():
+    # once s was seen the robot must keep out of a, which it must visit: unless something resets the memory
+    rules = "assume always d is open\ninitially not m\nif m then not in a\nvisit a\nvisit c\n"
+    assert check_realizable(spec_of(rules)).realizable
+    assert not check_realizable(spec_of("m is set on s\n" + rules)).realizable
+    fair_reset = "m is set on s, reset on t\nassume infinitely often t\n"
+    assert check_realizable(spec_of(fair_reset + rules)).realizable
+    assert not check_realizable(spec_of(fair_reset.replace("reset on t", "reset on t and s") + rules)).realizable
+
+
+#: (rules, (line, column) of the error, words of its message)
+MEMORY_ERRORS = [
+    ("s is set on t\nvisit a\n", (FIRST, 1), "'s' is a sensor"),
+    ("grab_x is toggled on t\nvisit a\n", (FIRST, 1), "'grab_x' is an action"),
+    ("q is set on t\nvisit a\n", (FIRST, 1), "'q' is not declared"),
+    ("m is set on was s\nvisit a\n", (FIRST, 13), "'was' has no step before it"),
+]
+
+
+def test_memory_forms_round_trip():
+    assert round_trips("m IS SET ON s ,Reset On grab x\nm is toggled when t\nvisit a\n") == (
+        "m is set on s, reset on grab x\nm is toggled when t\nvisit a\n")
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS)
+def test_errors_are_positioned(rules, where, message):
+    [diagnostic] = error_of(rules).diagnostics
+    assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message

@@ -330,7 +330,8 @@ class Rule:
     (docs/language.md): always (P), never (X[, C unless]), avoid (group in an
     InRegion), do (P), if (C, P), after (A, P), often (P), response (C, P),
     visit (InRegion[, Stay]: ``visit R and stay there``), patrol (InRegion with an each-group), when (C, P),
-    initially (P), eventually (P), persistence (P).
+    initially (P), eventually (P), persistence (P), set (memory Ref, set event[, reset event]),
+    toggle (memory Ref, event).
     ``assumed`` is set by a leading ``assume``.
     """
 

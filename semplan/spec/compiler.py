@@ -29,6 +29,7 @@ from semplan.logic.expr import (
     disj,
     evaluate,
     prime,
+    transform,
     variables_of,
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
@@ -1157,6 +1158,8 @@ class _Compiler:
             self._reject_top_level(rule)
         if form == "initially":
             self._initially(rule, text)
+        elif form in ("set", "toggle"):
+            self._memory_events(rule, text)
         elif form in ("always", "do", "avoid"):
             body, leaves = self._compiled(parts[0])
             self._safety(Not(body) if form == "avoid" else body, leaves, owner, rule, text)
@@ -1191,11 +1194,11 @@ class _Compiler:
 
         A safety rule under LTLMoP's timing, and any rule that says 'was' under semplan's, is a transition
         clause: the present tense reads the next state and 'was' the current one. A goal under LTLMoP's timing
-        reads every tense in the current state, as LTLMoP's liveness does. Initial rules and 'after' keep
-        their own meaning under both.
+        reads every tense in the current state, as LTLMoP's liveness does. Initial rules, 'after' and the
+        memory events keep their own meaning under both.
         """
         ltlmop = self._timing_of(rule) == "ltlmop"
-        own_tense = rule.form in ("initially", "after")
+        own_tense = rule.form in ("initially", "after", "set", "toggle")
         self._tenseless = ltlmop and not own_tense and rule.form not in SAFETY_FORMS
         self._transition = ""
         if ltlmop and rule.form in SAFETY_FORMS:
@@ -1203,6 +1206,36 @@ class _Compiler:
         elif not own_tense and not self._tenseless and (was := _first_was(rule)) is not None:
             word = next((w for w in self._written(was.span).lower().split() if w in PAST_WORDS), "was")
             self._transition = f"the rule says '{word}'"
+
+    def _memory_events(self, rule: ast.Rule, text: str) -> None:
+        """``m is set on A, reset on B``: ``m' ↔ ¬B ∧ (A ∨ m)`` (reset wins); ``m is toggled on T``:
+        ``m' ↔ (m ⊕ T)``. The events are the step's, as in LTLMoP: inputs in the next state (what the robot
+        senses as it moves), the robot's own variables in the current one (what it did)."""
+        memory = rule.parts[0].name
+        variable = self.variables.get(memory.text)
+        if variable is None or variable.owner != "sys" or not variable.is_bool or variable.role == "action":
+            what = f"is {self.declared[memory.text][0]}" if memory.text in self.declared else "is not declared"
+            raise self.error(f"only a memory is set, reset or toggled, and '{memory.text}' {what}", memory.span,
+                             f"declare it: memory {memory.text}")
+        if rule.assumed:
+            raise self.error("a memory is the robot's; its events cannot be assumed", rule.span, "drop 'assume'")
+        events = [self._step_event(part) for part in rule.parts[1:]]
+        now, then = Var(memory.text), Var(memory.text, True)
+        if rule.form == "toggle":
+            value = Not(Iff(now, events[0]))
+        else:
+            value = conj([Not(events[1]) if len(events) > 1 else TRUE, disj([events[0], now])])
+        self._add("sys_safety", Iff(then, value), rule.span, text)
+
+    def _step_event(self, node: ast.Formula) -> Expr:
+        """An event of a memory rule: its inputs read in the next state, the robot's variables as written."""
+        formula, _leaves = self._compiled(node)
+
+        def step(leaf):
+            name = leaf.var if isinstance(leaf, Compare) else leaf.name
+            return prime(leaf) if self.variables[name].owner == "env" and not leaf.primed else leaf
+
+        return transform(formula, step)
 
     def _reject_top_level(self, rule: ast.Rule) -> None:
         if rule.form == "persistence":

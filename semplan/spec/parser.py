@@ -230,6 +230,14 @@ class _Builder(Transformer):
     eventually_rule, persistence_rule = _rule_of("eventually"), _rule_of("persistence")
     del _rule_of
 
+    def set_rule(self, children):
+        memory, *events = _content(children)
+        return self._rule(children, "set", ast.Ref(self._name(memory)), *events)
+
+    def toggle_rule(self, children):
+        memory, event = _content(children)
+        return self._rule(children, "toggle", ast.Ref(self._name(memory)), event)
+
     def avoid_rule(self, children):
         group = children[-1]
         return self._rule(children, "avoid", ast.InRegion(group, group.span))
@@ -604,7 +612,7 @@ STATEMENT_KEYWORDS = (
 
 def _unknown_first_word(exc: UnexpectedInput, expected: set[str]) -> Token | None:
     """The name a line starts with, when the parser choked right after it (so it is no keyword)."""
-    if expected != {"CONNECTS"} or not isinstance(exc, UnexpectedToken) or exc.state is None:
+    if expected != {"CONNECTS", "IS"} or not isinstance(exc, UnexpectedToken) or exc.state is None:
         return None
     previous = exc.state.value_stack[-1] if exc.state.value_stack else None
     return previous if isinstance(previous, Token) and previous.type == "NAME" else None
@@ -647,7 +655,8 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
     hint = None
     first_word = _unknown_first_word(exc, expected)
     if first_word is not None:
-        # a line that starts with a name can only be "a connects to b": most likely a misspelt keyword
+        # a line that starts with a name can only be "a connects to b" or "m is set on ...": most likely a misspelt
+    # keyword
         close = difflib.get_close_matches(first_word.value.lower(), STATEMENT_KEYWORDS, n=1)
         message = f"'{first_word}' does not start a rule or declaration"
         hint = f"did you mean '{close[0]}'?" if close else "rules start with a keyword such as always, never, if, visit"
