@@ -147,3 +147,31 @@ def test_a_question_writes_nothing(tmp_path):
     target = tmp_path / "t.spec"
     result = invoke("open the door", "--map", HOUSE, "-o", str(target))
     assert result.exit_code == 1 and not target.exists()
+
+
+def test_run_hands_the_written_task_to_a_robot(tmp_path):
+    import toyrobot
+
+    toyrobot.OPENED.clear()
+    toyrobot.OPENED.add("bathroom_door")
+    toyrobot.STOPS.clear()
+    toyrobot.POSE[0] = toyrobot.START
+    toyrobot.FAILING_DRIVES[0] = 0
+    robot = tmp_path / "toy.yaml"
+    robot.write_text(f"""format: 1
+name: toy
+map: {REPO / HOUSE}
+pose: toyrobot:pose
+stop: toyrobot:stop
+sensors:
+  bedroom_door_open: toyrobot:read
+  bathroom_door_open: toyrobot:read
+actions:
+  move: toyrobot:drive
+  open: toyrobot:open_door
+""")
+    spec = tmp_path / "door.spec"
+    result = invoke("open the bedroom door", "--map", HOUSE, "--rules", RULES, "-o", str(spec), "--run", str(robot))
+    assert spec.is_file()
+    assert "the request became these rules" in result.output and "task done" in result.output, result.output
+    assert result.exit_code == 0

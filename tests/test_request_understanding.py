@@ -156,3 +156,55 @@ def test_without_rules_the_task_carries_the_door_rules(plans):
 ])
 def test_other_maps(plans, map_name, said, expected):
     assert expected in task(plans, said, map_name).text
+
+
+@pytest.mark.parametrize("said, kinds", [
+    ("go to the bedroom, then the study, then the balcony", [("go", "go to the study"), ("go", "go to the balcony")]),
+    ("go to the kitchen and then back to the hall", [("go", "go back to the hall")]),
+    ("clean the hall, then the kitchen", [("clean", "clean the kitchen")]),
+    ("go to the living room, but never go onto the balcony", [("avoid", "never go onto the balcony")]),
+    ("take the cup to the bathroom without entering the living room", [("avoid", "never go into the living room")]),
+    ("could you go to the kitchen, please?", []),
+])
+def test_steps_said_without_their_verb_or_inside_another(said, kinds):
+    parsed = parse_request(said)
+    assert not parsed.not_understood
+    assert [(s.kind, s.words) for s in parsed.steps[1:]] == kinds
+
+
+def test_a_step_not_while_a_condition_holds(plans):
+    step = parse_request("vacuum the living room, but not while someone is in it").steps[0]
+    assert (step.kind, step.unless) == ("clean", "someone is in it")
+    built = task(plans, "vacuum the living room, but not while someone is in it")
+    assert "if living_room_occupied then never clean living_room" in built.text
+    assert "assume infinitely often not living_room_occupied" in built.text
+
+
+def test_it_names_the_last_thing(plans):
+    built = task(plans, "get the beer from the fridge and bring it to the living room")
+    assert "has_beer and in living_room" in built.text
+    built = task(plans, "if the bathroom is busy, stay out of it, and check the bathroom")
+    assert "if bathroom_occupied then the robot never moves to bathroom" in built.text
+    built = task(plans, "stay out of the bathroom if it is busy and patrol the kitchen and the bedroom")
+    assert "if bathroom_occupied then the robot never moves to bathroom" in built.text
+
+
+def test_places_that_are_containers_and_doors_of_rooms(plans):
+    assert "cup is in fridge_door" in task(plans, "put the cup in the fridge").text
+    assert "fridge_door is open" in task(plans, "look in the fridge").text
+    assert "bedroom_door is open" in task(plans, "open the door to the bedroom").text
+    assert "bathroom_door is open" in task(plans, "open the door of the living room").text
+    assert question(plans, "open the door of corridor 1", "office").about == "door"
+    # into a room: the put itself is the step, so an object in a container of that room is still taken out
+    assert "(put cup in living_room)" in task(plans, "take the cup to the living room").text
+
+
+def test_what_is_not_said_exactly_is_asked(plans):
+    assert question(plans, "bring me the red umbrella").choices == ("umbrella",)
+    assert question(plans, "put the cup in the cupboard").about == "place"
+    # words of the sentence are never dropped to reach a name
+    assert question(plans, "patrol the garden but never the bathroom").about in ("place", "request")
+
+
+def test_a_constraint_alone_is_a_task(plans):
+    assert "always avoid bathroom" in task(plans, "stay out of the bathroom").rules

@@ -25,10 +25,20 @@ CONTRACTIONS = (
     (r"\baren't\b", "are not"), (r"\bi've\b", "i have"), (r"\byou're\b", "you are"), (r"\bwhat's\b", "what is"),
     (r"\bdo not ever\b", "never"), (r"\bdon t\b", "do not"),
 )
+#: ways of saying a constraint inside another step, rewritten as a step of their own ("... and never go into X")
+REWRITES = (
+    (r",?\s+without\s+(?:ever\s+)?(?:going|entering|passing|driving|walking|moving|setting foot)"
+     r"(?:\s+(?:into|through|in|via|by|inside|onto))?\s+", " and never go into "),
+    (r",?\s+(?:and\s+)?(?:but\s+)?(?:do not|never)\s+(?:go|pass|drive)\s+through\s+", " and never go into "),
+    (r",?\s+avoiding\s+", " and never go into "),
+)
+#: a step the robot must not do while a condition holds: "vacuum the living room, but not while someone is in it"
+UNLESS_AFTER = re.compile(r"^(?P<body>.+?)\s*,?\s+(?:but\s+)?(?:(?:not|never|except)\s+(?:while|when|if|whenever)|unless)\s+"
+                          r"(?P<cond>.+)$")
 #: politeness at the start of a request or a step, tried again after each removal
 POLITE_START = re.compile(
     r"^(?:please|pls|kindly|hey|hi|hello|ok|okay|so|now|also|and|robot|hey robot|first|first of all|next|"
-    r"(?:could|can|would|will) you(?: please| kindly)?(?: go and| go)?(?: be so kind as to)?|"
+    r"(?:could|can|would|will) you(?: please| kindly)?(?: go and)?(?: be so kind as to)?|"
     r"(?:could|can|would|will) you be so kind as to|"
     r"i (?:would|should) like you to|i would love (?:it if you could|you to)|i want you to|i need you to|"
     r"i would appreciate it if you could|i would be grateful if you could|would you mind|"
@@ -77,8 +87,8 @@ _ABOUT = r"(?:\s+(?:for me|to me|here|over here|for us))?"
 #: every form a step may take, tried in this order (the first that matches wins)
 FORMS: tuple[Form, ...] = (
     _form("avoid", r"(?:always\s+)?(?:stay out of|keep out of|stay away from|keep away from|avoid(?: going into| entering)?|"
-                   r"never (?:ever )?(?:go|enter|drive|walk|move|set foot|come)(?: in| into| to| inside)?|"
-                   r"do not (?:ever )?(?:go|enter|drive|walk|move|set foot|come)(?: in| into| to| inside)?|"
+                   r"never (?:ever )?(?:go|enter|drive|walk|move|set foot|come|step)(?: in| into| to| inside| onto| on| out on)?|"
+                   r"do not (?:ever )?(?:go|enter|drive|walk|move|set foot|come|step)(?: in| into| to| inside| onto| on| out on)?|"
                    r"(?:you )?(?:must|may|should) not (?:go|enter)(?: in| into| to)?|no going into|keep clear of|"
                    r"stay outside(?: of)?|not (?:go|enter)(?: in| into| to)?)\s+(?P<places>.+)",
           "stay out of the living room"),
@@ -118,7 +128,7 @@ FORMS: tuple[Form, ...] = (
           "come back to me"),
     _form("go", r"(?:go|move|drive|head|come|return|walk|get|run|roll|navigate|proceed|travel|hurry|rush|make your way|"
                 r"go back|come back|head back|get back|go over|go straight|go directly|get yourself|take yourself)"
-                r"(?:\s+(?:over|back|straight|right|directly))?\s+(?:to|into|in|inside|towards|toward|over to|up to|down to|"
+                r"(?:\s+(?:over|back|straight|right|directly|out))?\s+(?:to|into|in|inside|onto|on|towards|toward|over to|up to|down to|"
                 r"into the middle of)\s+(?P<dest>.+)", "go to the kitchen"),
     _form("go", r"(?:visit|enter|reach|drive into|go into)\s+(?P<dest>.+)", "visit the bathroom"),
     _form("stay", r"(?:stay|wait|remain|park|stand|sit|rest|stop)\s+(?:in|at|inside|by|next to|beside)\s+(?P<dest>.+?)"
@@ -138,6 +148,8 @@ class Step:
     dest: str | None = None
     to_me: bool = False
     condition: str | None = None
+    #: a condition while which the step's action must not happen ("but not while someone is in it")
+    unless: str | None = None
 
 
 @dataclass
@@ -155,6 +167,8 @@ def normalize(request: str) -> str:
     text = re.sub(r"\s+", " ", text).strip()
     for pattern, long_form in CONTRACTIONS:
         text = re.sub(pattern, long_form, text)
+    for pattern, rewritten in REWRITES:
+        text = re.sub(pattern, rewritten, text)
     return text
 
 
@@ -188,15 +202,33 @@ def _read_chunk(chunk: str, steps: list[Step], missed: list[str]) -> None:
     """The steps of one chunk between sequence words; a condition said after a step ends at the next verb."""
     if not chunk:
         return
+    unless = UNLESS_AFTER.match(chunk)
+    if unless and match_any(unpolite(unless["body"])) and not match_any(unpolite(unless["cond"])):
+        chunk, unless = unpolite(unless["body"]), unless["cond"].strip(" ,")
+    else:
+        unless = None
     condition, body, rest = _condition(chunk)
     for piece in _pieces(body):
-        step = match_step(piece)
+        step = match_step(piece) or _elliptic(piece, steps)
         if step is None:
             missed.append(piece)
             continue
-        step.condition = condition
+        step.condition, step.unless = condition, unless
         steps.append(step)
     _read_chunk(rest, steps, missed)
+
+
+def _elliptic(piece: str, steps: list[Step]) -> Step | None:
+    """A step said without its verb, which is the last step's: "go to the kitchen, then (go to) the hallway"."""
+    if not steps:
+        return None
+    last = steps[-1]
+    verb = last.words.split()[0]
+    for said in (f"{verb} {piece}", f"{verb} to {piece}"):
+        step = match_step(said)
+        if step is not None and step.kind == last.kind:
+            return step
+    return None
 
 
 def _condition(chunk: str) -> tuple[str | None, str, str]:
@@ -222,7 +254,7 @@ def _condition_end(text: str) -> tuple[str, str]:
 
 def _pieces(body: str) -> list[str]:
     """``body`` split at an "and" or a comma that starts another step ("go to the kitchen and open the fridge")."""
-    parts = re.split(r"(\s*,\s*(?:and\s+)?|\s+and\s+(?:also\s+)?|\s+but\s+|\s+while\s+you\s+are\s+at\s+it\s*,?\s*)", body)
+    parts = re.split(r"(\s*,\s*(?:and\s+|but\s+)?|\s+and\s+(?:also\s+)?|\s+but\s+|\s+while\s+you\s+are\s+at\s+it\s*,?\s*)", body)
     pieces = [parts[0]]
     for separator, part in zip(parts[1::2], parts[2::2]):
         candidate = unpolite(part)

@@ -49,7 +49,6 @@ objects:
   newspaper: [living room, hallway]
   magazine: [living room]
   remote: [sofa, living room]
-  remote control: [sofa, living room]
   blanket: [sofa, living room, bedroom]
   cushion: [sofa, living room]
   glasses: [bedside table, bedroom, living room]
@@ -117,8 +116,10 @@ synonyms:
   couch: sofa
   settee: sofa
   television: tv
+  remote control: remote
+  tv remote: remote
+  cup: mug
   telly: tv
-  cabinet: cupboard
   mobile: phone
   cellphone: phone
   mobile phone: phone

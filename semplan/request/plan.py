@@ -117,6 +117,8 @@ class TaskBuilder:
         self._names: set[str] = set()
         #: the thing "it" stands for: the last one named
         self.last: Thing | None = None
+        #: the object "it" stands for where an object is meant: the map's, or the words of one only the knowledge base knows
+        self.last_object: Thing | str | None = None
 
     # ---- names and declarations
 
@@ -164,12 +166,18 @@ class TaskBuilder:
             return self.last
         return None
 
-    def thing(self, phrase: str, kinds: tuple[str, ...], about: str) -> Thing:
-        """The one thing of ``kinds`` the phrase names, or a question listing the candidates (or all of ``kinds``)."""
+    def thing(self, phrase: str, kinds: tuple[str, ...], about: str, prefer: str | None = None) -> Thing:
+        """The one thing of ``kinds`` the phrase names, or a question listing the candidates (or all of ``kinds``).
+
+        ``prefer``: a kind that wins when the phrase names one of it ("put it in the fridge": the container,
+        not the fridge area).
+        """
         said = self._pronoun(phrase)
         if said is not None and said.kind in kinds:
             return said
         found = self.vocab.resolve(phrase, kinds)
+        if prefer and len([t for t in found if t.kind == prefer]) == 1:
+            found = [t for t in found if t.kind == prefer]
         if len(found) > 1 and about == "place":
             regions = {t.region for t in found}
             if len(regions) == 1:  # the fridge area, the fridge and the refrigerator: one place to go
@@ -260,6 +268,10 @@ class TaskBuilder:
 
         The search is a step of the chain; what is returned then is the object's words.
         """
+        if self.vocab.content_words(phrase) in (["it"], ["them"]) and self.last_object is not None:
+            if isinstance(self.last_object, Thing):
+                return self.last_object
+            phrase = self.last_object
         thing = self._map_object(phrase)
         if thing is not None:
             if source is not None and not self._is_me(source):
@@ -268,6 +280,7 @@ class TaskBuilder:
                     raise self._ask(
                         f"The {thing.words} is in the {_room(thing.region)}, not in the {_room(place)}. Shall I get it "
                         f"from the {_room(thing.region)}?", "place", (thing.region, place))
+            self.last = self.last_object = thing
             return thing
         known = self.vocab.known_object(phrase)
         objects = [o.name for o in self.plan.objects]
@@ -275,7 +288,11 @@ class TaskBuilder:
         if known is None:
             raise self._ask(f"I do not know what '{words}' is: it is not on the map and not in my knowledge base."
                             + (f" Do you mean one of these?" if objects else ""), "object", objects)
-        name, usual = known
+        name, usual, exact = known
+        if not exact:
+            raise self._ask(f"I do not know the {words}: it is not on the map. The {name} is usually in "
+                            f"{_either(usual)}; is that the one?", "object", (name,))
+        self.last_object = phrase
         places = [source] if source is not None else list(usual)
         looked = self._places_to_look(places)
         if not looked:
@@ -380,6 +397,10 @@ class TaskBuilder:
     # ---- the steps
 
     def add(self, step: Step) -> None:
+        if _says_it(step.condition) or _says_it(step.unless):
+            self._name_first_thing(step)
+        if step.unless is not None:
+            self._unless(step)
         memory = None
         if step.condition is not None and step.kind != "avoid":
             formula = self._condition(step.condition, step.words)
@@ -391,13 +412,38 @@ class TaskBuilder:
         if memory is not None and len(self.chain.memories) == before and step.kind != "patrol":
             raise self._ask(f"What should I do when {step.condition}?", "request", ())
 
+    def _name_first_thing(self, step: Step) -> None:
+        """Let "it" in the step's condition name the first thing the step names ("... while someone is in it")."""
+        for phrase in [*step.places, *step.objects, *(p for p in (step.dest, step.source) if p)]:
+            try:
+                self.thing(phrase, ("region", "container", "door", "furniture", "object"), "place")
+                return
+            except NeedsAnswer:
+                continue
+
+    def _unless(self, step: Step) -> None:
+        """Not while a condition holds: no cleaning then, or (for any other step) no moving into its regions then."""
+        formula = _parenthesized(self._condition(step.unless, step.words))
+        phrase = f"{step.words} but not when {step.unless}"
+        if step.kind == "clean":
+            for region in self._regions(step.places):
+                self.constraints.append(Line(f"if {formula} then never clean {region}", phrase, True))
+        else:
+            places = step.places or [p for p in (step.dest,) if p]
+            for region in self._regions(places):
+                self.constraints.append(Line(f"if {formula} then the robot never moves to {region}", phrase, True))
+        self.constraints.append(Line(f"assume infinitely often not {formula}", phrase, True))
+
     def _step_avoid(self, step: Step) -> None:
+        formula = None
+        if step.condition is not None and not _says_it(step.condition):
+            formula = self._condition(step.condition, step.words)  # first: "if the bathroom is busy, stay out of it"
         regions = self._regions(step.places)
         group = regions[0] if len(regions) == 1 else "any of " + ", ".join(regions)
         if step.condition is None:
             self.constraints.append(Line(f"always avoid {group}", step.words, True, forbids=tuple(regions)))
             return
-        formula = self._condition(step.condition, step.words)
+        formula = formula or self._condition(step.condition, step.words)
         phrase = f"{step.words} when {step.condition}"
         cond = _parenthesized(formula)
         for region in regions:
@@ -427,7 +473,8 @@ class TaskBuilder:
             self._put(obj, dest, step.words, name, needs)
 
     def _put(self, obj: str, dest: str, phrase: str, name: str, needs) -> None:
-        place = self.thing(dest, ("container", "region", "furniture"), "place") if not self._is_me(dest) else None
+        place = self.thing(dest, ("container", "region", "furniture"), "place", prefer="container") \
+            if not self._is_me(dest) else None
         if place is None:
             self._achieve(f"has_{obj} and in {self.me}", phrase, name, needs)
             return
@@ -448,7 +495,8 @@ class TaskBuilder:
         if self.vocab.region_of_place(self.plan.world_object(obj).location) == where or \
                 self.plan.world_object(obj).location == where:
             self.notes.append(f"the {obj.replace('_', ' ')} is in {where} already")
-        self._achieve(f"{obj} is in {where}", phrase, name, needs + ((f"the {place.words}", place.region),))
+        done = f"{obj} is in {where}" if place.kind == "container" else action
+        self._achieve(done, phrase, name, needs + ((f"the {place.words}", place.region),))
 
     def _step_fetch_me(self, step: Step) -> None:
         for obj in step.objects:
@@ -516,7 +564,7 @@ class TaskBuilder:
 
     def _step_check(self, step: Step) -> None:
         for phrase in step.places:
-            thing = self.thing(phrase, ("container", "region", "furniture", "object", "door"), "place")
+            thing = self.thing(phrase, ("container", "region", "furniture", "object", "door"), "place", prefer="container")
             if thing.kind == "container":
                 self._action(f"open {thing.name}", step.words)
                 formula = f"next to {thing.name} and {thing.name} is open"
@@ -549,6 +597,15 @@ class TaskBuilder:
             if words and words[-1] in ("doors", "door") and words[0] in ("all", "every", "each") or words == ["doors"]:
                 things += [Thing(d.name, "door", d.joins[0]) for d in self.plan.doors]
                 continue
+            to_room = re.fullmatch(r"(?:the )?door (?:to|of|into|for|in) (?P<room>.+)", " ".join(words_of(phrase)))
+            if to_room:
+                region = self.region(to_room["room"])
+                doors = [d for d in self.plan.doors if region in d.joins]
+                if len(doors) != 1:
+                    raise self._ask(f"Which door of the {_room(region)} do you mean?", "door",
+                                    [d.name for d in doors] or [d.name for d in self.plan.doors])
+                things.append(Thing(doors[0].name, "door", doors[0].joins[0]))
+                continue
             things.append(self.thing(phrase, ("door", "container"), "door"))
         return things
 
@@ -574,8 +631,8 @@ class TaskBuilder:
             gate = " and ".join(self.chain.conditions)
             text = f"when {gate}, {last}" if gate else f"infinitely often {last}"
             goals.append(Line(text, self.steps[-1].phrase if self.steps else request, True))
-        elif not any(line.text.startswith(("visit", "when")) for line in self.steps):
-            raise self._ask("What should I do? The request says only what to avoid.", "request", ())
+        elif not self.steps and not self.constraints:
+            raise self._ask("What should I do?", "request", tuple(FORM_EXAMPLES))
         objects = self._object_lines()
         lines = [Line(text) for text in self.head]
         declarations = [("sensor", self.sensors), ("action", self.actions), ("memory", self.memories)]
@@ -636,6 +693,10 @@ def _said(thing: Thing) -> str:
         if thing.name.endswith("_" + suffix):
             return "the " + thing.name[: -len(suffix) - 1].replace("_", " ")
     return "the " + thing.words
+
+
+def _says_it(text: str | None) -> bool:
+    return text is not None and bool({"it", "them", "there"} & set(words_of(text)))
 
 
 def _parenthesized(formula: str) -> str:

@@ -23,6 +23,12 @@ DETERMINERS = frozenset(
     "a an the some my our your his her their this that these those any all both every each one of please also"
     .split()
 )
+#: words that belong to the sentence, not to a name: a phrase holding one was not split right, and no word after it
+#: is taken for what it names ("the living room, but never go into the bathroom" is not the bathroom)
+FUNCTION_WORDS = frozenset(
+    "to into in on onto from of and or but never not no go stay keep out without through at with for then while when if "
+    "unless except avoid enter leave away back".split()
+)
 #: "a can of beer": the measure is dropped, the object kept
 MEASURES = frozenset("bottle can glass cup mug jar pack packet box carton piece slice bowl bag tin plate".split())
 NUMBERS = {word: str(n) for n, word in enumerate(
@@ -146,7 +152,7 @@ class Vocabulary:
         while words:
             key = self.canonical(words)
             found = self._matching(key, kinds)
-            if found or self.canonical(words[:1])[0] in self.map_words:
+            if found or self.canonical(words[:1])[0] in self.map_words or words[0] in FUNCTION_WORDS:
                 return found  # "kitchen cupboard" is no cupboard elsewhere: a word of the map is never dropped
             words = words[1:]
         return []
@@ -164,14 +170,18 @@ class Vocabulary:
                 found.extend(t for t in wanted(things) if t not in found)
         return found
 
-    def known_object(self, text: str) -> tuple[str, tuple[str, ...]] | None:
-        """The knowledge base's object ``text`` names (its words and usual places), else None."""
+    def known_object(self, text: str) -> tuple[str, tuple[str, ...], bool] | None:
+        """The knowledge base's object ``text`` names: its words, usual places, and whether ``text`` said just
+        that ("the red umbrella" is an umbrella, but not said exactly: which one is unknown); else None."""
         words = self.content_words(text)
+        exact = True
         while words:
             key = self.canonical(words)
             if key in self.known_objects:
-                return self._object_words[key], self.known_objects[key]
-            words = words[1:]
+                return self._object_words[key], self.known_objects[key], exact
+            if words[0] in FUNCTION_WORDS:
+                return None
+            words, exact = words[1:], False
         return None
 
 
