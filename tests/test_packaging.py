@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -116,6 +117,18 @@ def test_the_core_checks_synthesizes_and_simulates_without_any_extra(copied, tmp
                           "--render", str(picture), cwd=copied)
     assert run.returncode == 0, run.stderr
     assert "task done" in run.stdout and picture.read_text().startswith("<svg")
+
+
+def test_a_robot_of_python_handlers_runs_on_the_core(copied, tmp_path):
+    """Only Zenoh (and ROS 2, recordings) need the robot extra: a robot file of Python handlers does not."""
+    sys.path.insert(0, str(REPO / "tests"))
+    from test_runtime_handlers import robot_file
+
+    shutil.copy(REPO / "tests" / "toyrobot.py", tmp_path)
+    path, _ = robot_file(tmp_path)
+    done = semplan_without(ABSENT, "run", "specs/beer.spec", "--robot", path, "--max-steps", "12", cwd=copied)
+    assert done.returncode in (0, 1), done.stderr
+    assert "task " in done.stdout and "semplan[" not in done.stdout + done.stderr and "Traceback" not in done.stderr
 
 
 NEEDS_AN_EXTRA = [
