@@ -2,8 +2,9 @@
 
 The brute force uses every vertex of the grown obstacles (not only convex
 ones), every pair of them (no tangent pruning), shapely's ``covered_by`` on
-the free space instead of an interior test, and networkx instead of scipy,
-so an error in the reference's shortcuts shows up as a length mismatch.
+the free space instead of an interior test, and networkx instead of the A*
+of semplan.motion.graph, so an error in the reference's shortcuts shows up
+as a length mismatch.
 """
 
 from __future__ import annotations
