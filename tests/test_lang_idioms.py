@@ -285,7 +285,39 @@ def test_memory_forms_round_trip():
         "m is set on s, reset on grab x\nm is toggled when t\nvisit a\n")
 
 
-@pytest.mark.parametrize(("rules", "where", "message"), TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS)
+# ---- named groups of regions ------------------------------------------------------------------------
+
+GROUP_ERRORS = [
+    ("group corners is a, z\nvisit a\n", (FIRST, 21), "unknown region 'z'"),
+    ("group corners is a, d\nvisit a\n", (FIRST, 21), "'d' is a door, not a region"),
+    ("group corners is a, c\ngroup g: corners, a\nvisit a\n", (FIRST + 1, 19), "'a' is listed twice"),
+    ("group s is a\nvisit a\n", (FIRST, 7), "'s' is already declared"),
+]
+
+
+def test_a_named_group_stands_for_its_regions_with_all_any_and_each():
+    spec = spec_of("group corners is a, c\nvisit all corners\nwhen s, go to any corners\n"
+                   "if in corners then next grab x\nthe robot starts in any corners\n")
+    assert rule_clauses(spec, "sys_liveness") == [at("a"), at("c"), Implies(Var("s"), disj([at("a"), at("c")]))]
+    assert rule_clauses(spec, "sys_safety") == [Implies(disj([at("a"), at("c")]), Var("grab_x", True))]
+    assert rule_clauses(spec, "sys_init") == [disj([at("a"), at("c")])]
+    each = spec_of("group corners is a, c\nvisit each of corners\npatrol corners\n")
+    assert rule_clauses(each, "sys_liveness") == [at("a"), at("c")] * 2
+
+
+def test_all_and_any_of_a_group_differ_in_realizability():
+    rules = "group corners is b, c\nthe robot starts in b\ninitially d is closed\nassume always d is closed\n"
+    assert check_realizable(spec_of(rules + "visit all corners\n")).realizable
+    assert not check_realizable(spec_of(rules.replace("b, c", "a, c") + "visit all corners\n")).realizable
+    assert check_realizable(spec_of(rules.replace("b, c", "a, c") + "visit any corners\n")).realizable
+
+
+def test_group_forms_round_trip():
+    assert round_trips("Group corners Is a,c\nVisit All corners\nvisit any corners\n") == (
+        "group corners is a, c\nvisit all corners\nvisit any corners\n")
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS)
 def test_errors_are_positioned(rules, where, message):
-    [diagnostic] = error_of(rules).diagnostics
+    diagnostic, *_notes = error_of(rules).diagnostics
     assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message

@@ -54,7 +54,7 @@ MALFORMED = [
     ("all with a singular kind", "sensor s\nwhen s, all door is closed\n", 2, 13, "unexpected 'door'",
      "'all' takes the plural"),
     ("all with is", "sensor s\nwhen s, all doors is closed\n", 2, 19, "unexpected 'is'", "write 'are'"),
-    ("all rooms", "regions a, b\nvisit all rooms\n", 2, 11, "unexpected 'rooms'", "regions have no 'all'"),
+    ("all rooms", "regions a, b\nvisit all rooms\n", 2, 11, "unknown region 'rooms'", "write 'each room'"),
     ("all in a declaration", "action open all doors\n", 1, 17, "unexpected 'doors'", "'each door'"),
 ]
 

@@ -50,7 +50,10 @@ Thing = Name | Member
 
 @dataclass(frozen=True)
 class Group:
-    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room, each_of or its."""
+    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room, each_of or its.
+
+    A name in ``names`` may be a named group (``group corners is a, b``), which stands for its regions.
+    """
 
     kind: str
     names: tuple[Name, ...]
@@ -307,6 +310,15 @@ class ConnectsDecl:
 
 
 @dataclass(frozen=True)
+class GroupDecl:
+    """``group corners is a, b, c``: a name for a set of regions, usable wherever a region group goes."""
+
+    name: Name
+    members: tuple[Name, ...]
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
 class StartRule:
     """``the robot starts in R [with false]`` / ``starts anywhere`` / ``the environment starts with false``.
 
@@ -344,7 +356,7 @@ class Rule:
 
 Statement = (
     MapDecl | IncludeDecl | TimingDecl | NamesDecl | ActionDecl | VariableDecl | DoorDecl | ContainerDecl | ObjectDecl
-    | ConnectsDecl | StartRule | Rule
+    | ConnectsDecl | GroupDecl | StartRule | Rule
 )
 
 

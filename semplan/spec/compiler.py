@@ -224,6 +224,8 @@ class _Compiler:
         self._transition = ""
         #: a goal under LTLMoP's timing: every tense reads the current state, as LTLMoP's liveness does
         self._tenseless = False
+        #: named groups of regions (``group corners is a, b``), in declaration order
+        self.groups: dict[str, list[str]] = {}
         #: file -> its timing line, for the files that have one
         self._timings: dict[str, ast.TimingDecl] = {}
         self._start_rule: ast.StartRule | None = None
@@ -437,6 +439,11 @@ class _Compiler:
     def _declaration(self, statement) -> None:
         if isinstance(statement, ast.TimingDecl):
             self._timing_decl(statement)
+        elif isinstance(statement, ast.GroupDecl):
+            self._guard_reserved(statement.name)
+            members = self._listed_regions(statement.members)
+            self._declare(statement.name.text, "a group of regions", statement.name.span)
+            self.groups[statement.name.text] = members
         elif isinstance(statement, ast.NamesDecl) and statement.kind != "region":
             role, owner = ("sensor", "env") if statement.kind == "sensor" else ("memory", "sys")
             for name in statement.names:
@@ -978,7 +985,7 @@ class _Compiler:
         if group.is_each:
             return [self._binding[id(group)]]
         if group.kind == "name":
-            return [self._region(group.names[0])]
+            return self._listed_regions(group.names)
         if group.kind == "its":
             return [self._region(ast.Name(self._its(group.names[0], group.span), group.span))]
         if group.kind in ("any_room", "any_region"):
@@ -992,10 +999,10 @@ class _Compiler:
         """The regions of a written list; a region listed twice is a slip (patrol a, b, a makes no third goal)."""
         regions: list[str] = []
         for name in names:
-            region = self._region(name)
-            if region in regions:
-                raise self.error(f"'{region}' is listed twice", name.span, "list each region once")
-            regions.append(region)
+            for region in self.groups.get(name.text) or [self._region(name)]:
+                if region in regions:
+                    raise self.error(f"'{region}' is listed twice", name.span, "list each region once")
+                regions.append(region)
         return regions
 
     def _region(self, name: ast.Name) -> str:
@@ -1011,7 +1018,12 @@ class _Compiler:
                 name.span,
                 "add a map line or declare the regions: regions kitchen, bedroom",
             )
-        raise self._unknown(name, "region", self.world.regions)
+        if name.text in ("rooms", "regions"):
+            one = name.text.removesuffix("s")
+            raise self.error(f"unknown region '{name.text}'", name.span,
+                             f"for every {one} write 'each {one}' (one per member) or 'any {one}'; 'all' and 'any' "
+                             f"also take a named group (group corners is a, b)")
+        raise self._unknown(name, "region", list(self.world.regions) + list(self.groups))
 
     def _in(self, group: ast.Group, primed: bool, span: SourceSpan, exact: bool = False) -> Expr:
         """``loc`` in the group's regions or, unless ``exact``, in an area nested in one of them."""

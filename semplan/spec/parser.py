@@ -201,6 +201,9 @@ class _Builder(Transformer):
         name, location = _content(children)
         return ast.ObjectDecl(self._name(name), self._name(location), self._span(children))
 
+    def group_decl(self, children):
+        return ast.GroupDecl(self._name(children[1]), children[-1], self._span(children))
+
     def connects_decl(self, children):
         return ast.ConnectsDecl(self._name(children[0]), children[-1], self._span(children))
 
@@ -431,7 +434,8 @@ class _Builder(Transformer):
     def _group_of(kind):
         def build(self, children):
             lists = [c for c in children if isinstance(c, tuple)]
-            return ast.Group(kind, lists[0] if lists else (), self._span(children))
+            names = lists[0] if lists else tuple(self._name(t) for t in children if t.type == "NAME")  # any corners
+            return ast.Group(kind, names, self._span(children))
 
         return build
 
@@ -605,7 +609,7 @@ def _describe_terminal(name: str, lark: Lark) -> str:
 
 #: the words a statement can start with, for "did you mean" on a misspelt one
 STATEMENT_KEYWORDS = (
-    "map include timing sensor sensors memory action actions robot environment regions region door container object "
+    "map include timing group sensor sensors memory action actions robot environment regions region door container object "
     "the initially always never avoid do if after assume infinitely visit go patrol when eventually"
 ).split()
 
