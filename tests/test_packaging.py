@@ -8,6 +8,7 @@ such venvs for real (from the package index, so not in the tests).
 
 from __future__ import annotations
 
+import ast
 import json
 import re
 import shutil
@@ -89,6 +90,33 @@ def test_every_module_semplan_requires_is_in_the_table():
     for path in (REPO / "semplan").rglob("*.py"):
         for module in re.findall(r"\brequire\(\s*\"([\w.]+)\"", path.read_text(encoding="utf-8")):
             assert module in OPTIONAL, f"{path.relative_to(REPO)}: require({module!r}) is not in semplan.extras.OPTIONAL"
+
+
+#: the one module that imports an optional package at its top: the pygls wiring, imported by `semplan lsp` after require()
+TOP_LEVEL_OPTIONAL_IMPORTS = {"semplan/lsp/server.py"}
+
+
+def imports_run_on_import(node: ast.AST):
+    """The import statements a module runs when it is imported: not those in functions or under TYPE_CHECKING."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        if isinstance(child, ast.If) and ast.unparse(child.test) in ("TYPE_CHECKING", "typing.TYPE_CHECKING"):
+            yield from (i for branch in child.orelse for i in imports_run_on_import(ast.Module([branch], [])))
+            continue
+        if isinstance(child, ast.Import):
+            yield from (alias.name for alias in child.names)
+        elif isinstance(child, ast.ImportFrom):
+            yield child.module or ""
+        else:
+            yield from imports_run_on_import(child)
+
+
+def test_optional_packages_are_imported_inside_the_functions_that_use_them():
+    for path in sorted((REPO / "semplan").rglob("*.py")):
+        name = path.relative_to(REPO).as_posix()
+        optional = [m for m in imports_run_on_import(ast.parse(path.read_text(encoding="utf-8"))) if m.split(".")[0] in ABSENT]
+        assert not optional or name in TOP_LEVEL_OPTIONAL_IMPORTS, f"{name} imports {optional} when it is imported"
 
 
 def test_all_is_every_extra_and_test_pulls_in_all():
