@@ -10,7 +10,7 @@ import pytest
 
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS
-from semplan.logic.expr import Iff, Implies, Not, Var, conj, disj
+from semplan.logic.expr import Compare, Iff, Implies, Not, Var, conj, disj
 from semplan.spec import compile_text
 from semplan.spec.format import format_text
 from semplan.synthesis.solver import check_realizable
@@ -317,7 +317,44 @@ def test_group_forms_round_trip():
         "group corners is a, c\nvisit all corners\nvisit any corners\n")
 
 
-@pytest.mark.parametrize(("rules", "where", "message"), TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS)
+
+# ---- equality of two variables ------------------------------------------------------------------
+
+EQUALITY_ERRORS = [
+    ("environment variable target: a, b\nwhen s, location = target\n", (FIRST + 1, 20), "over the same values"),
+    ("environment variable target: a, b, c\nwhen s, location < target\n", (FIRST + 1, 9), "with = or != only"),
+    ("environment variable target: a, b, c\nalways location = s\n", (FIRST + 1, 19), "over the same values"),
+]
+
+
+def same_place(primed: bool = False):
+    return disj([conj([at(r, primed), Compare("target", "==", r, primed)]) for r in ("a", "b", "c")])
+
+
+def test_two_variables_over_the_same_values_are_equal_when_they_agree():
+    spec = spec_of("environment variable target: a, b, c\nwhen s, location = target\nnever location is not target\n")
+    assert rule_clauses(spec, "sys_liveness") == [Implies(Var("s"), same_place())]
+    assert rule_clauses(spec, "sys_safety") == [Not(Not(same_place(True)))]
+
+
+def test_equality_decides_a_verdict():
+    # the robot follows a target that moves to a neighbouring region, or jumps anywhere
+    rules = ("environment variable target: a, b, c\ninitially target = b\nthe robot starts in b\n"
+             "assume always d is open\nalways location = target\n")
+    follow = "assume if target is a then next (target is a or target is b)\nassume if target is c then next (target is c or target is b)\n"
+    assert check_realizable(spec_of(rules + follow + "visit a\n" + "assume infinitely often target is a\n")).realizable
+    assert not check_realizable(spec_of(rules + "visit a\n")).realizable
+
+
+def test_equality_round_trips():
+    assert round_trips("environment variable target: a, b, c\nwhen s, location=target\n") == (
+        "environment variable target: a, b, c\nwhen s, location = target\n")
+
+
+ERRORS = TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS + EQUALITY_ERRORS
+
+
+@pytest.mark.parametrize(("rules", "where", "message"), ERRORS)
 def test_errors_are_positioned(rules, where, message):
     diagnostic, *_notes = error_of(rules).diagnostics
     assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message

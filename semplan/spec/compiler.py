@@ -962,6 +962,9 @@ class _Compiler:
                 f"use '{name}' or 'not {name}'",
             )
         domain = variable.domain
+        other = self.variables.get(value_text) if isinstance(node.value, ast.Name) else None
+        if other is not None and value_text not in _values(variable):
+            return self._same_value(node, variable, other, primed)
         if isinstance(domain, EnumDomain):
             if not isinstance(node.value, ast.Name) or node.value.text not in domain.values:
                 raise self.error(
@@ -979,6 +982,22 @@ class _Compiler:
             value = node.value.value
         self._record(name, primed, node.span)
         return Compare(name, node.op, value, primed)
+
+    def _same_value(self, node: ast.Comparison, variable: Variable, other: Variable, primed: bool) -> Expr:
+        """``location = target_location``: two variables over the same values agree (``!=``: they differ)."""
+        if node.op not in ("==", "!="):
+            raise self.error(f"two variables are compared with = or != only, not {node.op}", node.span,
+                             f"compare each with a value, e.g. '{variable.name} {node.op} {self._example_value(variable)}'")
+        if other.is_bool or _values(other) != _values(variable):
+            raise self.error(
+                f"'{variable.name}' takes {self._domain_text(variable)} but '{other.name}' takes "
+                f"{self._domain_text(other)}; two variables can be equal only over the same values",
+                node.value.span, f"declare '{other.name}' with the values of '{variable.name}'")
+        self._record(variable.name, primed, node.span)
+        self._record(other.name, primed, node.span)
+        same = disj(conj([Compare(variable.name, "==", v, primed), Compare(other.name, "==", v, primed)])
+                    for v in _values(variable))
+        return same if node.op == "==" else Not(same)
 
     def _regions_of(self, group: ast.Group) -> list[str]:
         world = self.world
