@@ -14,7 +14,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.pass_context
     @user_errors
     def examples(ctx: click.Context, as_json: bool) -> None:
-        """The example specs, floorplans, scenarios and robot files that come with semplan.
+        """The shipped examples: specs, floorplans, scenarios, robot files.
 
         \b
         semplan examples list               what there is (the default)
@@ -28,7 +28,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @user_errors
     def list_examples(as_json: bool) -> None:
-        """List the examples: path, kind and what each is (its first comment line)."""
+        """List the examples: path, kind, what each is (the default)."""
         _list(as_json)
 
     @examples.command("copy")
@@ -36,9 +36,10 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @user_errors
     def copy(destination: str, as_json: bool) -> None:
-        """Copy every example into DIR (made if missing), laid out as in semplan's source tree.
+        """Copy every example into DIR, laid out as in semplan's source tree.
 
-        Refused, with nothing written, when any of the files is in DIR already.
+        DIR is made if it is missing (in a folder that exists). Refused, with
+        nothing written, when any of the files is in DIR already.
         """
         from semplan.examples import copy_examples
 
@@ -48,7 +49,7 @@ def register(main: click.Group, check: click.Group) -> None:
             return
         console.print(f"copied {len(copied)} example files into {destination}", markup=False)
         console.print(f"try: cd {destination} && semplan simulate specs/beer.spec "
-                      "--scenario scenarios/beer-door-closed.yaml --render beer-run.svg", markup=False)
+                      "--scenario scenarios/beer-door-closed.yaml --render beer-run.svg", markup=False, soft_wrap=True)
 
 
 def _list(as_json: bool) -> None:
