@@ -9,6 +9,8 @@ is an error too, never a hang.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import threading
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
@@ -78,8 +80,9 @@ def house():
 
 
 def propose(url: str, house, model: str | None = None, timeout: float = 30.0) -> str:
-    return llm.propose_rules(url, "wander over to the kitchen", house, HEAD, SPEC_FILE, "bedroom", model=model,
-                             timeout=timeout)
+    rules, _ = llm.propose_rules(url, "wander over to the kitchen", house, HEAD, SPEC_FILE, "bedroom", model=model,
+                                 timeout=timeout)
+    return rules
 
 
 def test_an_openai_compatible_server_proposes_rules_that_are_parsed_and_checked(house):
@@ -177,3 +180,42 @@ def test_a_check_error_names_the_reply_line_also_for_a_spec_named_relative_to_th
     first, note = caught.value.diagnostics
     assert str(first.span) == "<model reply>:1:8" and first.message.startswith("the model's rules do not check: ")
     assert note.severity == "note" and not note.message.startswith("the model's")
+
+
+def task(*args: str) -> tuple[int, dict]:
+    done = subprocess.run([sys.executable, "-m", "semplan", "task", *args, "--map", "maps/house.yaml",
+                           "--rules", "specs/house-rules.spec", "--json"], cwd=REPO, capture_output=True, text=True,
+                          timeout=300)
+    return done.returncode, json.loads(done.stdout)
+
+
+def test_semplan_task_lets_the_model_propose_only_what_the_grammar_does_not_understand_and_checks_and_runs_it():
+    with FakeModel(openai_reply("```\nvisit kitchen\n```")) as server:
+        code, answer = task("wander over to the kitchen and wait there", "--simulate",
+                            "--llm", server.url("/v1/chat/completions"))
+        assert code == 0, answer
+        assert answer["rules"] == ["visit kitchen"] and "proposed by the model" in answer["spec"]
+        assert "proposed by the model at" in answer["explanation"]
+        assert answer["check"] is not None and answer["simulation"]["trace"]["final_world"]["region"] == "kitchen"
+        asked = len(server.bodies)
+        # a thing the map and the knowledge base do not know stays a question: the model is not asked to guess it
+        code, answer = task("bring me the thingamajig", "--simulate", "--llm", server.url("/v1/chat/completions"))
+        assert code == 1 and answer["question"] is not None and answer["simulation"] is None
+        assert len(server.bodies) == asked == 1
+
+
+def test_semplan_task_reports_a_proposal_that_does_not_parse_and_runs_nothing():
+    with FakeModel(openai_reply("walk to the kitchen")) as server:
+        code, answer = task("wander over to the kitchen and wait there", "--simulate",
+                            "--llm", server.url("/v1/chat/completions"))
+    assert code == 2 and "simulation" not in answer
+    (diagnostic,) = answer["diagnostics"]
+    assert diagnostic["message"].startswith("the model's rules do not parse")
+    assert diagnostic["span"]["file"] == "<model reply>" and diagnostic["span"]["line"] == 1
+
+
+def test_semplan_task_refuses_an_unusable_llm_endpoint_before_it_does_anything():
+    code, answer = task("go to the kitchen", "--llm", "http://127.0.0.1:9/v1/models")
+    assert code == 2 and "the path says neither API" in answer["diagnostics"][0]["message"]
+    code, answer = task("go to the kitchen", "--llm", "http://127.0.0.1:9/api/chat")
+    assert code == 2 and "Ollama needs the model's name" in answer["diagnostics"][0]["message"]

@@ -91,12 +91,18 @@ def prompt(request: str, floorplan: Floorplan, declared: dict[str, list[str]], m
     ]
 
 
-def ask(url: str, messages: list[dict], model: str | None, timeout: float = DEFAULT_TIMEOUT,
-        max_bytes: int = MAX_REPLY_BYTES) -> str:
-    """The text of the model's answer; a SemplanError saying what went wrong (no answer, too large, not JSON)."""
+def check_endpoint(url: str, model: str | None) -> str:
+    """The endpoint's API ('openai' or 'ollama'), once it is known to be usable with ``model``."""
     kind = endpoint_kind(url)
     if kind == "ollama" and not model:
         raise SemplanError(f"--llm {url}: Ollama needs the model's name (--llm-model)")
+    return kind
+
+
+def ask(url: str, messages: list[dict], model: str | None, timeout: float = DEFAULT_TIMEOUT,
+        max_bytes: int = MAX_REPLY_BYTES) -> str:
+    """The text of the model's answer; a SemplanError saying what went wrong (no answer, too large, not JSON)."""
+    kind = check_endpoint(url, model)
     body: dict = {"messages": messages, "stream": False}
     if model:
         body["model"] = model
@@ -139,13 +145,14 @@ def rules_of(reply: str) -> str:
     return (fenced.group(1) if fenced else reply).strip() + "\n"
 
 
-def check_proposal(rules: str, head: list[str], spec_file: Path) -> None:
+def check_proposal(rules: str, head: list[str], spec_file: Path) -> set[int]:
     """Parse the proposed rules on their own and compile them after ``head`` (map, house rules) as ``spec_file`` would be.
 
-    Errors name the line of the reply (``<model reply>:LINE:COL``) and quote it.
+    Errors name the line of the reply (``<model reply>:LINE:COL``) and quote it. Returns the reply's lines that
+    are rules (not declarations), for showing them as the request's rules.
     """
     from semplan.spec import compile_text, parse_text
-    from semplan.spec.ast import IncludeDecl, MapDecl
+    from semplan.spec.ast import IncludeDecl, MapDecl, Rule, StartRule
 
     try:
         parsed = parse_text(rules, REPLY_FILE)
@@ -162,6 +169,7 @@ def check_proposal(rules: str, head: list[str], spec_file: Path) -> None:
         compile_text("\n".join([*head, "", rules]), str(spec_file))
     except SemplanError as exc:
         raise _in_reply(exc, rules, offset, "the model's rules do not check", spec_file.resolve()) from None
+    return {st.span.line for st in parsed.statements if isinstance(st, (Rule, StartRule))}
 
 
 def _in_reply(exc: SemplanError, rules: str, offset: int, what: str, spec_file: Path | None = None) -> SemplanError:
@@ -181,8 +189,9 @@ def _in_reply(exc: SemplanError, rules: str, offset: int, what: str, spec_file: 
 
 
 def propose_rules(url: str, request: str, floorplan: Floorplan, head: list[str], spec_file: Path, me: str,
-                  model: str | None = None, timeout: float = DEFAULT_TIMEOUT) -> str:
-    """The rules the model at ``url`` proposes for ``request``, checked to parse and compile after ``head``.
+                  model: str | None = None, timeout: float = DEFAULT_TIMEOUT) -> tuple[str, set[int]]:
+    """The rules the model at ``url`` proposes for ``request``, checked to parse and compile after ``head``, and
+    which of their lines are rules.
 
     ``head`` is the task spec's first lines (its map and house rules), ``spec_file`` where the spec is (or would
     be) written, so that their relative paths resolve as they will.
@@ -192,5 +201,29 @@ def propose_rules(url: str, request: str, floorplan: Floorplan, head: list[str],
     house = compile_text("\n".join([*head, "", "always true"]), str(spec_file))
     declared = {kind: sorted(v.name for v in house.variables if v.role == kind) for kind in ("action", "sensor", "memory")}
     rules = rules_of(ask(url, prompt(request, floorplan, declared, me), model, timeout))
-    check_proposal(rules, head, spec_file)
-    return rules
+    return rules, check_proposal(rules, head, spec_file)
+
+
+def proposed_task(url: str, asked, floorplan: Floorplan, model: str | None = None, timeout: float = DEFAULT_TIMEOUT):
+    """The task of a request the grammar did not understand, with the rules the model at ``url`` proposes.
+
+    It has the head every task has (map, house rules) and says in a comment and a note where its rules came from;
+    the task command checks it like any other before it simulates or runs it.
+    """
+    from semplan.request.knowledge import load_knowledge
+    from semplan.request.plan import Line, Task
+    from semplan.request.translate import _head, _me
+    from semplan.request.vocabulary import Vocabulary
+
+    head, _ = _head(asked, floorplan)
+    start = floorplan.abstraction(*floorplan.robot.start)
+    me = _me(asked, Vocabulary(floorplan, load_knowledge(asked.knowledge_files)), start)
+    rules, rule_lines = propose_rules(url, asked.request, floorplan, head, asked.base / "task.spec", me, model, timeout)
+    lines = [Line(text) for text in head]
+    lines += [Line(""), Line(f"# rules proposed by the model at {url} (--llm), parsed and checked like any spec")]
+    lines += [Line(text, asked.request if number in rule_lines else None, number in rule_lines)
+              for number, text in enumerate(rules.splitlines(), 1)]
+    for number, line in enumerate(lines, 1):
+        line.number = number
+    note = f"the grammar did not understand the request; its rules were proposed by the model at {url}: read them"
+    return Task(asked.request, lines, [note], me, start)

@@ -35,11 +35,16 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="A knowledge file (YAML) of where things are, synonyms and conditions, added to the shipped one (repeatable).")
     @click.option("--me", "me", default=None,
                   help="Where the person asking is (a region or thing of the map); default: where the robot starts.")
+    @click.option("--llm", "llm_url", metavar="URL",
+                  help="Off by default. For a request the grammar does not understand, let the chat model at URL "
+                       "(OpenAI-compatible .../v1/chat/completions, or Ollama .../api/chat) propose the rules; they are "
+                       "parsed and checked like any spec (docs/tasks.md).")
+    @click.option("--llm-model", "llm_model", metavar="NAME", help="The model --llm asks for (Ollama needs it).")
     @json_option
     @click.pass_context
     @user_errors
     def task(ctx, request, map_path, rules_path, output, force, simulate_run, scenario_path, seed, robot_path, knowledge_files,
-             me, as_json):
+             me, llm_url, llm_model, as_json):
         """Turn REQUEST into progression rules on MAP, check them, and simulate or run them when asked.
 
         The rules are an ordinary spec that includes the house's rules (--rules),
@@ -66,6 +71,10 @@ def register(main: click.Group, check: click.Group) -> None:
                                "(check it with --json), then `semplan run T.spec --robot ROBOT.yaml --json`")
         if scenario_path and not simulate_run:
             raise SemplanError("--scenario is for --simulate")
+        if llm_url:
+            from semplan.request.llm import check_endpoint
+
+            check_endpoint(llm_url, llm_model)
         floorplan = load_floorplan(map_path)
         inputs = [map_path, rules_path, scenario_path, robot_path, *knowledge_files]
         outputs = _output(output, force, inputs, as_json)
@@ -74,8 +83,13 @@ def register(main: click.Group, check: click.Group) -> None:
         try:
             translated = translate(asked, floorplan)
         except NeedsAnswer as needs:
-            _report_question(request, needs.question, as_json)
-            sys.exit(EXIT_NEGATIVE)
+            # a model may say what the request means, never which thing or place the person meant
+            if not (llm_url and needs.question.about == "request"):
+                _report_question(request, needs.question, as_json)
+                sys.exit(EXIT_NEGATIVE)
+            from semplan.request.llm import proposed_task
+
+            translated = proposed_task(llm_url, asked, floorplan, llm_model)
         _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, scenario_path, seed, robot_path, as_json)
 
 
