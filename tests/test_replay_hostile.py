@@ -107,10 +107,11 @@ def _semplan_with(messages: dict[str, object]) -> bytes:
 
 
 def _recorded(good: bytes) -> list[tuple[str, object]]:
-    """The messages of a good recording, as (topic, JSON value)."""
+    """The JSON messages of a good recording (semplan's channels, not Foxglove's protobuf ones), as (topic, JSON value)."""
     from mcap.reader import make_reader
 
-    return [(channel.topic, json.loads(message.data)) for _, channel, message in make_reader(io.BytesIO(good)).iter_messages()]
+    return [(channel.topic, json.loads(message.data)) for _, channel, message in make_reader(io.BytesIO(good)).iter_messages()
+            if channel.message_encoding == "json"]
 
 
 def _rewritten(messages: list[tuple[str, object]]) -> bytes:

@@ -35,12 +35,16 @@ def messages(record: Path, topic: str) -> list[tuple[int, dict]]:
 
 
 def test_the_recording_holds_the_steps_of_json_on_the_virtual_clock(recorded):
+    from mcap.reader import make_reader
+
     record, trace = recorded
     assert [data for _, data in messages(record, "/semplan/steps")] == trace["steps"]
     controller = messages(record, "/semplan/controller")
     assert [(d["step"], d["state"]) for _, d in controller] == [(s["step"], s["controller_state"]) for s in trace["steps"]]
     starts = [s["time"][0] for s in trace["steps"]]
-    assert all(abs(t / 1e9 - start) < 1e-3 for (t, _), start in zip(controller, starts))  # the trace rounds to ms
+    with open(record, "rb") as stream:
+        epoch = int(next(m for m in make_reader(stream).iter_metadata() if m.name == "semplan").metadata["epoch_ns"])
+    assert all(abs((t - epoch) / 1e9 - start) < 1e-3 for (t, _), start in zip(controller, starts))  # the trace rounds to ms
     poses = messages(record, "/semplan/pose")
     assert len(poses) == sum(len(s["path"]) for s in trace["steps"])
     assert [d["values"] for _, d in messages(record, "/semplan/sensors")] == [s["sensors"] for s in trace["steps"]]

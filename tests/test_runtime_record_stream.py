@@ -87,12 +87,12 @@ def test_a_run_killed_outright_leaves_the_steps_it_finished(stalled_run):
 
 
 def test_a_recording_that_fills_the_disk_keeps_its_steps_and_says_so(tmp_path):
-    """RLIMIT_FSIZE fails a write past 8000 bytes as a full disk does: the run ends, the recording keeps what fit."""
+    """RLIMIT_FSIZE fails a write past 16000 bytes (schemas, attachments and two steps) as a full disk does: the run ends, the recording keeps what fit."""
     import resource
 
     def small_disk():
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (8000, 8000))
+        resource.setrlimit(resource.RLIMIT_FSIZE, (16000, 16000))
 
     record = tmp_path / "run.mcap"
     result = subprocess.run([sys.executable, "-m", "semplan", "simulate", BEER, "--samples", "600", "--record", str(record)],

@@ -1,10 +1,20 @@
 """Runs recorded as MCAP (the log format of ROS 2 bags and Foxglove), and read back for ``semplan replay``.
 
-One JSON channel each (with its JSON schema) for the controller's states, the
-actions and their outcomes, the sensors the controller saw, the robot's pose,
-the floorplan (the map file's text, so a replay needs nothing else), whole
-steps, and the run's summary. Log times are the run's clock in nanoseconds:
-virtual seconds under ``simulate``, wall-clock seconds under ``run``.
+Two sets of channels. semplan's own, which ``replay`` reads: one JSON
+channel each (with its JSON schema) for the controller's states, the actions
+and their outcomes, the sensors the controller saw, the robot's pose, the
+floorplan (the map file's text, so a replay needs nothing else), whole steps,
+and the run's summary. And channels under Foxglove's well-known schemas
+(semplan.runtime.foxglove), so Foxglove and Lichtblick show the run as it is:
+the floorplan as a 3D scene, the robot's frame, pose and path, each step's
+words as a log line, and the controller's state as flat JSON for the Plot
+and State Transitions panels. A metadata record says which semplan wrote it,
+how, from which files (with their SHA-256) and on which clock; the spec, its
+includes, the floorplan and the controller are attached.
+
+Log and publish times are Unix-epoch nanoseconds: the run's clock from the
+recorder's epoch (the wall clock when ``run``'s clock started; for
+``simulate`` its ``--epoch``, docs/robots.md).
 
 The recording is streamed: each step ends a compressed chunk that goes to the
 file at once, so a run that is killed (even by SIGKILL) leaves every step
@@ -80,8 +90,170 @@ CHANNELS: dict[str, dict] = {
 _HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
+#: the flat JSON of the controller's state for Foxglove's Plot and State Transitions panels (one message a step)
+STATE_TOPIC = "/controller/state"
+STATE_SCHEMA = {
+    "title": "semplan.state", "type": "object", "required": ["step", "state", "goal"],
+    "description": "the step, the controller state's id, the goal it pursues, and each variable's value under its name"
+                   " (a variable called step, state or goal under variable_<name>)",
+    "properties": {"step": _STEP_REF, "state": {"type": "integer"}, "goal": {"type": "integer"}},
+    "additionalProperties": {"type": ["boolean", "integer", "string", "null"]},
+}
+
+#: the name of the metadata record semplan writes, and of the attachments' roles in it
+METADATA_NAME = "semplan"
+
+#: media types of the attached files, by suffix
+_MEDIA_TYPES = {".spec": "text/x-semplan-spec; charset=utf-8", ".yaml": "application/yaml", ".yml": "application/yaml",
+                ".json": "application/json", ".ctrl": "text/x-semplan-ctrl; charset=utf-8",
+                ".slugsin": "text/x-slugsin; charset=utf-8"}
+
+
 def _ns(seconds: float) -> int:
     return max(0, int(round(seconds * 1e9)))
+
+
+@dataclasses.dataclass
+class Provenance:
+    """Where a run came from: the metadata record's fields and the files attached (name, media type, bytes)."""
+
+    metadata: dict[str, str]
+    attachments: list[tuple[str, str, bytes]]
+
+
+def provenance(spec_metadata: dict, map_path: str, *, seed: int | None = None, controller: str | None = None,
+               robot: str | None = None, clock: str) -> Provenance:
+    """The metadata and attachments of a recording: semplan's version, the command line, each file and its SHA-256.
+
+    ``spec_metadata`` is a compiled spec's (its file and includes); every
+    file is read as inputs are (``read_user_bytes``: a regular file under
+    the size cap), and it was read already by the command that records.
+    """
+    import hashlib
+    import shlex
+    import sys
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        semplan_version = version("semplan")
+    except PackageNotFoundError:
+        semplan_version = "unknown"
+    metadata = {"semplan_version": semplan_version, "command": shlex.join(["semplan", *sys.argv[1:]]), "clock": clock}
+    attachments = []
+    spec_file = spec_metadata.get("spec_file") or spec_metadata.get("source")
+    files = [("spec", spec_file), *(("include", path) for path in spec_metadata.get("includes", ())),
+             ("map", map_path), ("controller", controller), ("robot", robot)]
+    for role, path in files:
+        if not path or str(path).startswith("<"):
+            continue
+        data = read_user_bytes(str(path), kind=role)
+        digest = hashlib.sha256(data).hexdigest()
+        if role == "include":
+            metadata[f"include:{path}"] = digest
+        else:
+            metadata[role], metadata[f"{role}_sha256"] = str(path), digest
+        if role != "robot":  # a robot file is code and may hold what is not the recording's to carry
+            attachments.append((str(path), _MEDIA_TYPES.get(Path(str(path)).suffix.lower(), "text/plain"), data))
+    if seed is not None:
+        metadata["seed"] = str(seed)
+    return Provenance(metadata, attachments)
+
+
+def recording_epoch(given: str | None) -> int:
+    """The Unix time in nanoseconds at which a simulated run's clock reads 0.
+
+    ``given`` (``simulate --epoch``) is Unix seconds or an ISO 8601 date and
+    time (UTC unless it says otherwise); without it $SOURCE_DATE_EPOCH (the
+    reproducible-builds convention), so the same seed gives the same file;
+    without that, now.
+    """
+    import datetime
+    import os
+    import time
+
+    where = "--epoch"
+    if given is None:
+        given, where = os.environ.get("SOURCE_DATE_EPOCH"), "$SOURCE_DATE_EPOCH"
+        if given is None:
+            return time.time_ns()
+    text = given.strip()
+    try:
+        seconds = float(text)
+    except ValueError:
+        try:
+            moment = datetime.datetime.fromisoformat(text)
+        except ValueError:
+            raise SemplanError(f"{where} {given[:60]!r}: expected Unix seconds or an ISO 8601 date and time"
+                               " (2026-12-24T06:00:00Z)") from None
+        if moment.tzinfo is None:
+            moment = moment.replace(tzinfo=datetime.timezone.utc)
+        seconds = moment.timestamp()
+    if not math.isfinite(seconds) or not 0 <= seconds < 2 ** 63 / 1e9 - 1e7:
+        raise SemplanError(f"{where} {given[:60]!r}: a time between 1970 and 2262 (what nanoseconds in 64 bits hold)")
+    return round(seconds * 1e9)
+
+
+class SensedWorld:
+    """Doors, containers and objects as the controller's inputs reported them, from the floorplan's start on.
+
+    A robot that reports no world of its own (a handler robot) is drawn and
+    shown with this world: ``<name>_open`` opens or closes a door or
+    container, ``has_<object>`` puts an object on the robot, and
+    ``<object>_in_<place>`` puts it in a place (the names a compiled spec
+    gives these inputs, docs/architecture.md). What no input reports stays
+    as the floorplan has it.
+    """
+
+    def __init__(self, floorplan):
+        self.floorplan = floorplan
+        self.open = {thing.name: thing.initially_open for thing in (*floorplan.doors, *floorplan.containers)}
+        #: object -> its region or container, or "robot"
+        self.places = {o.name: o.location for o in floorplan.objects}
+        self._place_names = [*floorplan.region_names, *(c.name for c in floorplan.containers)]
+
+    def see(self, sensors: dict, region: str | None) -> tuple[dict[str, bool], dict[str, str]]:
+        """Take one step's inputs; the doors and containers that changed, and the objects that moved (to their place)."""
+        opened = {name: bool(sensors[f"{name}_open"]) for name in self.open
+                  if f"{name}_open" in sensors and bool(sensors[f"{name}_open"]) != self.open[name]}
+        moved = {}
+        for name, place in self.places.items():
+            held = sensors.get(f"has_{name}")
+            now = next((p for p in self._place_names if sensors.get(f"{name}_in_{p}") is True), None)
+            if held is True:
+                now = "robot"
+            elif held is False and place == "robot" and now is None:
+                now = region  # put down where the robot stands
+            if now is not None and now != place:
+                moved[name] = now
+        self.open.update(opened)
+        self.places.update(moved)
+        return opened, moved
+
+    def world(self, pose, region: str | None = None) -> dict:
+        """The world as a trace's ``initial_world`` or ``final_world`` holds it."""
+        return {"pose": list(pose), "region": region, "open": dict(self.open), "objects": dict(self.places), "person": None}
+
+
+def with_sensed_world(trace: Trace, floorplan) -> Trace:
+    """``trace`` with the world its inputs reported (SensedWorld), for a robot that recorded no world to draw.
+
+    Step 0's inputs are the world at the start; each later step's inputs
+    change it at the step's start time.
+    """
+    world = SensedWorld(floorplan)
+    pose = tuple(trace.initial_world.get("pose") or floorplan.robot.start)
+    region = trace.initial_world.get("region")
+    initial, openings, object_moves = None, [], []
+    for position, step in enumerate(trace.steps):
+        opened, moved = world.see(step.sensors, step.actual_region or region)
+        if position == 0:
+            initial = world.world(pose, region)
+        else:
+            openings += [(step.start_time, name, is_open) for name, is_open in opened.items()]
+            object_moves += [(step.start_time, name, place) for name, place in moved.items()]
+        pose, region = tuple(step.path[-1]) if step.path else pose, step.actual_region or region
+    return dataclasses.replace(trace, initial_world=initial or world.world(pose, region), final_world=world.world(pose, region),
+                               openings=openings, object_moves=object_moves, person_moves=[])
 
 
 class McapRecorder:
@@ -91,14 +263,20 @@ class McapRecorder:
     a run that never starts (no robot at the endpoint) leaves no file. A write
     that fails (a full disk) stops the recording, not the run: ``finish``
     reports it once the robot is stopped, and the file keeps what was written.
+    ``epoch_ns`` is the Unix time in nanoseconds at which the run's clock
+    reads 0; set it before the first step (``run`` sets it once the robot's
+    clock started).
     """
 
-    def __init__(self, header: dict, map_path: str, open_stream: Callable[[], BinaryIO], name: str = "the recording"):
+    def __init__(self, header: dict, map_path: str, open_stream: Callable[[], BinaryIO], name: str = "the recording",
+                 epoch_ns: int = 0, sources: Provenance | None = None):
         self.header = header
         self.name = name
         self.open_stream = open_stream
         self.map_path = str(map_path)
         self.map_text = read_user_file(map_path, kind="floorplan") if map_path and Path(map_path).is_file() else ""
+        self.epoch_ns = epoch_ns
+        self.sources = sources or Provenance({}, [])
         self.stream: BinaryIO | None = None
         self.writer = None
         self.channels: dict[str, int] = {}
@@ -106,23 +284,49 @@ class McapRecorder:
         self.failure: str | None = None
         #: the steps that are in the file
         self.steps_written = 0
+        #: the floorplan's scene and the world the inputs report, when the recording has a floorplan
+        self.scene = self.world = None
+        #: the robot's heading, carried from step to step
+        self.yaw = 0.0
 
     def _start(self) -> None:
-        from mcap.writer import Writer
+        from mcap.writer import IndexType, Writer
 
+        from semplan.runtime import foxglove
+        from semplan.world.loader import parse_floorplan
+
+        if self.map_text:
+            floorplan = parse_floorplan(self.map_text, self.map_path)
+            self.scene, self.world = foxglove.SceneBuilder(floorplan), SensedWorld(floorplan)
         self.stream = self.open_stream()
-        self.writer = Writer(self.stream, enable_data_crcs=True)
+        # no message indexes (optional in MCAP; readers find a chunk's messages in it): a step is then one chunk
+        # record, so a write that fails part-way leaves the steps before it whole, and no index of a step not counted
+        self.writer = Writer(self.stream, enable_data_crcs=True, index_types=IndexType.ALL & ~IndexType.MESSAGE)
         self.writer.start(profile=PROFILE, library="semplan")
-        for topic, schema in CHANNELS.items():
+        self.writer.add_metadata(METADATA_NAME, {**self.sources.metadata, "epoch_ns": str(self.epoch_ns)})
+        for name, media_type, data in self.sources.attachments:
+            self.writer.add_attachment(self.epoch_ns, self.epoch_ns, name, media_type, data)
+        for topic, schema in {**CHANNELS, STATE_TOPIC: STATE_SCHEMA}.items():
             schema_id = self.writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
             self.channels[topic] = self.writer.register_channel(topic, "json", schema_id)
+        for topic, schema in foxglove.TOPICS.items():
+            if topic == "/floorplan" and self.scene is None:
+                continue
+            schema_id = self.writer.register_schema(schema, "protobuf", foxglove.descriptor_set(schema))
+            self.channels[topic] = self.writer.register_channel(topic, "protobuf", schema_id)
         self._write("/semplan/run", 0.0, {"kind": "start", **self.header})
         self._write("/semplan/floorplan", 0.0, {"path": self.map_path, "yaml": self.map_text})
+        if self.scene is not None:
+            self._put("/floorplan", 0.0, lambda ns: self.scene.whole(ns, self.world.open))
 
     def _write(self, topic: str, seconds: float, data: dict) -> None:
+        self._put(topic, seconds, lambda ns: json.dumps(data, default=str).encode())
+
+    def _put(self, topic: str, seconds: float, encode: Callable[[int], bytes]) -> None:
+        """One message on ``topic`` at ``seconds`` of the run's clock; ``encode`` makes it from its epoch stamp."""
         self.sequence += 1
-        stamp = _ns(seconds)
-        self.writer.add_message(self.channels[topic], stamp, json.dumps(data, default=str).encode(), stamp, self.sequence)
+        stamp = self.epoch_ns + _ns(seconds)
+        self.writer.add_message(self.channels[topic], stamp, encode(stamp), stamp, self.sequence)
 
     def _recorded(self, write: Callable[[], None], last: bool = False) -> None:
         """Run ``write`` and put what it wrote into the file as a whole chunk (the whole file when ``last``)."""
@@ -148,7 +352,9 @@ class McapRecorder:
         def write() -> None:
             self._write("/semplan/controller", record.start_time,
                         {"step": index, "state": state.id, "goal": state.goal, "values": dict(state.values)})
+            self._write(STATE_TOPIC, record.start_time, state_fields(index, state))
             self._write("/semplan/sensors", record.start_time, {"step": index, "values": data["sensors"]})
+            self._foxglove_step(record)
             for t, (x, y) in zip(record.times, record.path):
                 self._write("/semplan/pose", t, {"step": index, "x": x, "y": y})
             for outcome in data["outcomes"]:
@@ -158,11 +364,39 @@ class McapRecorder:
         self._recorded(write)
         self.steps_written += self.failure is None
 
+    def _foxglove_step(self, record: StepRecord) -> None:
+        """The step in Foxglove's schemas: what the inputs changed in the scene, the path, the robot's frame and pose, the log line."""
+        from semplan.runtime import foxglove
+
+        if self.world is not None:
+            opened, moved = self.world.see(record.sensors, record.actual_region or record.location)
+            if opened or moved:  # an object put down in a region lies where the robot stood (where this step starts)
+                here = tuple(record.path[0]) if record.path else None
+                regions = set(self.scene.floorplan.region_names)
+                spots = {name: (None, None) if place == "robot" else (place, here if place in regions else None)
+                         for name, place in moved.items()}
+                self._put("/floorplan", record.start_time, lambda ns: self.scene.changed(ns, opened, spots))
+        yaws = foxglove.headings(record.path, self.yaw)
+        self.yaw = yaws[-1] if yaws else self.yaw
+        self._put("/robot/path", record.start_time, lambda ns: foxglove.poses_in_frame(ns, record.path, yaws))
+        for t, (x, y), yaw in zip(record.times, record.path, yaws):
+            self._put("/tf", t, lambda ns: foxglove.frame_transform(ns, x, y, yaw))
+            self._put("/robot/pose", t, lambda ns: foxglove.pose_in_frame(ns, x, y, yaw))
+        trouble = any(not o.success for o in record.outcomes) or record.reentry is not None
+        words = "; ".join([record.words or "(nothing to do)", *record.events])
+        self._put("/log", record.end_time, lambda ns: foxglove.log(ns, foxglove.WARNING if trouble else foxglove.INFO,
+                                                               "semplan.step", f"step {record.index}: {words}"))
+
     def finish(self, trace: Trace) -> None:
         summary = trace.to_json()
         summary.pop("steps")
         end = trace.steps[-1].end_time if trace.steps else 0.0
-        self._recorded(lambda: self._write("/semplan/run", end, {"kind": "end", **summary}), last=True)
+
+        def write() -> None:
+            self._final_log(trace, end)
+            self._write("/semplan/run", end, {"kind": "end", **summary})
+
+        self._recorded(write, last=True)
         if self.stream is not None:
             try:
                 self.stream.close()
@@ -172,14 +406,38 @@ class McapRecorder:
             raise SemplanError(f"cannot write {self.name}: {self.failure}; it holds the first {self.steps_written} steps"
                                f" of the {len(trace.steps)} the run took (semplan replay shows them)")
 
+    def _final_log(self, trace: Trace, end: float) -> None:
+        """How the run ended, as the last log line: an error naming the broken rule's file and line, if one was."""
+        from semplan.runtime import foxglove
+
+        outcome = trace.outcome
+        done = outcome is not None and outcome.exit_code == 0
+        verdict = f"task {outcome.task}: {outcome.message}; " if outcome is not None else ""
+        message = f"{verdict}the run stopped {trace.stop}: {trace.stop_message}"
+        origin = outcome.violation.clause.origin if outcome is not None and outcome.violation is not None else None
+        level = foxglove.INFO if done else foxglove.ERROR if origin is not None else foxglove.WARNING
+        self._put("/log", end, lambda ns: foxglove.log(ns, level, "semplan.run", message, origin.file if origin else "",
+                                                       origin.line if origin else 0))
+
+
+def state_fields(step: int, state: ControllerState) -> dict:
+    """The controller's state as flat JSON: step, state id, goal, and each variable's value under its name."""
+    fields = {"step": step, "state": state.id, "goal": state.goal}
+    for name, value in state.values.items():
+        fields[f"variable_{name}" if name in ("step", "state", "goal") else name] = value
+    return fields
+
 
 class Recording(NamedTuple):
     """What ``replay`` needs from a recording; ``cut_off`` says why it ends early (None when it is whole)."""
 
     trace: Trace
     map_path: str
+    #: the floorplan's text: from the floorplan channel, else the attached map file, else empty
     map_text: str
     cut_off: str | None = None
+    #: the fields of the metadata record semplan writes (empty in a recording made before it wrote one)
+    metadata: dict[str, str] = {}
 
 
 class _Damaged(Exception):
@@ -200,7 +458,8 @@ class _CutOff(Exception):
 _MAGIC = b"\x89MCAP0\r\n"
 _RECORD_HEAD = struct.Struct("<BQ")
 #: MCAP opcodes (mcap.opcode.Opcode), the ones a replay reads
-_HEADER, _FOOTER, _SCHEMA, _CHANNEL, _MESSAGE, _CHUNK, _DATA_END = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x0F
+_HEADER, _FOOTER, _SCHEMA, _CHANNEL, _MESSAGE, _CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
+_ATTACHMENT, _METADATA, _DATA_END = 0x09, 0x0C, 0x0F
 
 
 def _records(data: bytes, start: int, base: int) -> Iterator[tuple[int, int, bytes]]:
@@ -272,6 +531,9 @@ class _Messages:
         self.end: dict | None = None
         self.steps: list[dict] = []
         self.floorplan: dict = {}
+        self.metadata: dict[str, str] = {}
+        #: attachment name -> its bytes
+        self.attachments: dict[str, bytes] = {}
 
     def read(self, raw: bytes) -> None:
         """Every record of the file; raises _CutOff or _Damaged where the file stops being a whole recording."""
@@ -331,9 +593,18 @@ class _Messages:
             raise _Damaged(start, "the checksum of the summary does not match it")
 
     def _take(self, opcode: int, body: bytes, offset: int) -> None:
-        from mcap.records import Channel, Message
+        from mcap.records import Attachment, Channel, Message, Metadata
 
-        if opcode == _CHANNEL:
+        if opcode == _ATTACHMENT:
+            if len(body) < 4 or (struct.unpack_from("<I", body, len(body) - 4)[0] not in (0, zlib.crc32(body[:-4]))):
+                raise _Damaged(offset, "an attachment whose checksum does not match it")
+            attachment = _parsed(Attachment, body, offset)
+            self.attachments[attachment.name] = attachment.data
+        elif opcode == _METADATA:
+            metadata = _parsed(Metadata, body, offset)
+            if metadata.name == METADATA_NAME:
+                self.metadata = metadata.metadata
+        elif opcode == _CHANNEL:
             channel = _parsed(Channel, body, offset)
             if channel.topic in CHANNELS and channel.message_encoding != "json":
                 raise _Damaged(offset, f"channel {channel.topic[:80]} holds {channel.message_encoding[:40]!r} messages,"
@@ -391,6 +662,14 @@ def read_recording(path: str) -> Recording:
     map_path, map_text = floorplan.get("path", ""), floorplan.get("yaml", "")
     if not isinstance(map_path, str) or not isinstance(map_text, str):
         raise SemplanError(f"{path}: the recorded floorplan is not a path and a text")
+    attached = messages.attachments.get(messages.metadata.get("map", ""))
+    if not map_text and attached is not None:
+        map_path = map_path or messages.metadata["map"]
+        try:
+            map_text = attached.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise SemplanError(f"{path}: the attached floorplan {map_path[:80]} is not UTF-8 text ({exc.reason}"
+                               f" at byte {exc.start})") from None
     try:
         if cut_off is not None:
             trace = _trace_so_far(messages.start, messages.steps, cut_off)
@@ -404,7 +683,7 @@ def read_recording(path: str) -> Recording:
         wrong = "its end has no verdict on the run"
     if wrong is not None:
         raise SemplanError(f"{path}: a recording whose run is not what semplan records: {wrong}")
-    return Recording(trace, map_path, map_text, cut_off)
+    return Recording(trace, map_path, map_text, cut_off, messages.metadata)
 
 
 def _misfit(value, hint, where: str) -> str | None:

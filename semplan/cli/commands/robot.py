@@ -6,6 +6,7 @@ import contextlib
 import dataclasses
 import sys
 import threading
+import time
 
 import click
 from rich.markup import escape
@@ -95,13 +96,16 @@ def register(main: click.Group, check: click.Group) -> None:
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
         outputs = OutputFiles({"--record": record_path}, inputs)
-        recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync)
+        recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync, clock="wall",
+                                 controller=controller_path, robot=robot_path)
         try:
             robot = HandlerRobot(config, floorplan, speedup)
         except RobotBusy as busy:
             raise SemplanError(f"{robot_path}: the robot refuses this run: {busy}") from None
         except RobotFault as fault:
             raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
+        if recorder is not None:  # the recording's times: the wall clock when the robot's clock started, plus that clock
+            recorder.epoch_ns = time.time_ns() - round(robot.now() * 1e9)
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:
             with _sigterm_as_interrupt() as terminated:
@@ -226,34 +230,50 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.argument("recording", type=click.Path(dir_okay=False))
     @click.option("--render", "render_path", type=click.Path(dir_okay=False), help="Write a picture of the run (.svg, or .png).")
     @click.option("--animate", "animate_path", type=click.Path(dir_okay=False), help="Write an animated HTML page of the run.")
+    @click.option("--map", "map_path", type=click.Path(dir_okay=False),
+                  help="Draw on this floorplan instead of the one the recording holds (for a recording that holds none).")
     @json_option
     @user_errors
-    def replay(recording, render_path, animate_path, as_json):
-        """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone."""
+    def replay(recording, render_path, animate_path, map_path, as_json):
+        """Show a recorded run (an MCAP file from --record): its trace, and pictures from the log alone.
+
+        The pictures are drawn on the floorplan the recording holds, or on
+        --map. A run on a robot that reports no doors or objects of its own
+        (a robot file's handlers) is drawn with the world its sensors
+        reported (docs/robots.md, "Recordings").
+        """
         from semplan.cli.commands.simulate import _picture, check_picture_names, report_trace
-        from semplan.runtime.record import drawing_problem, read_recording
-        from semplan.world.loader import parse_floorplan
+        from semplan.runtime.record import drawing_problem, read_recording, with_sensed_world
+        from semplan.world.loader import load_floorplan, parse_floorplan
 
         check_picture_names(render_path, animate_path)
         require("mcap", "semplan replay (reading an MCAP recording)")
-        outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, (recording,))
-        trace, map_path, map_text, cut_off = read_recording(recording)
-        if cut_off is not None:
-            _report_cut_off(recording, trace, cut_off, as_json, bool(render_path or animate_path))
+        outputs = OutputFiles({"--render": render_path, "--animate": animate_path}, tuple(p for p in (recording, map_path) if p))
+        recorded = read_recording(recording)
+        trace = recorded.trace
+        if recorded.cut_off is not None:
+            _report_cut_off(recording, trace, recorded.cut_off, as_json, bool(render_path or animate_path))
         if render_path or animate_path:
-            if not map_text or "open" not in trace.final_world:
-                raise SemplanError(f"{recording}: the recording holds no floorplan or world state to draw the run on")
-            floorplan = parse_floorplan(map_text, map_path or "<recorded floorplan>")
-            problem = drawing_problem(trace, floorplan)
+            if map_path:
+                floorplan = load_floorplan(map_path)
+            elif recorded.map_text:
+                floorplan = parse_floorplan(recorded.map_text, recorded.map_path or "<recorded floorplan>")
+            else:
+                named = recorded.metadata.get("map") or recorded.map_path
+                raise SemplanError(f"{recording}: the recording holds no floorplan to draw the run on; pass one with --map"
+                                   + (f" (the run was on {named})" if named else ""))
+            drawn = trace if "open" in trace.final_world else with_sensed_world(trace, floorplan)
+            problem = drawing_problem(drawn, floorplan)
             if problem is not None:
-                raise SemplanError(f"{recording}: the run cannot be drawn on its recorded floorplan: {problem}")
+                raise SemplanError(f"{recording}: the run cannot be drawn on {'--map ' + map_path if map_path else 'its recorded floorplan'}:"
+                                   f" {problem}")
             pictures = {}
             if render_path:
-                pictures[render_path] = _picture(render_path, floorplan, trace, None)
+                pictures[render_path] = _picture(render_path, floorplan, drawn, None)
             if animate_path:
                 from semplan.render.animate import render_animation_html
 
-                pictures[animate_path] = render_animation_html(floorplan, trace)
+                pictures[animate_path] = render_animation_html(floorplan, drawn)
             outputs.write(pictures)
         report_trace(trace, as_json, (render_path, animate_path))
 

@@ -59,13 +59,15 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @click.option("--no-verify", "skip_verify", is_flag=True, help="Run a --controller without checking it against the spec first (says so loudly).")
     @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP (docs/robots.md).")
+    @click.option("--epoch", help="The Unix time (seconds, or an ISO 8601 date and time) at which the recording's simulated "
+                                  "clock starts; default $SOURCE_DATE_EPOCH, else now (docs/robots.md, \"Recordings\").")
     @reenter_option
     @goal_order_option
     @strict_option
     @json_option
     @user_errors
     def simulate(spec, map_path, scenario_path, seed, steps, sync, render_path, animate_path, show_roadmap, samples, controller_path,
-                 skip_verify, record_path, reenter, goal_order, strict, as_json):
+                 skip_verify, record_path, epoch, reenter, goal_order, strict, as_json):
         """Run the controller of SPEC on its floorplan and print the trace.
 
         Synthesizes the controller unless --controller is given; a given
@@ -95,7 +97,8 @@ def register(main: click.Group, check: click.Group) -> None:
         strategy = _strategy(gr1, controller_path, as_json, skip_verify)
         vacuity = vacuity_gate(gr1, "default", strict, as_json, getattr(strategy, "solver", None))
         roadmap = Roadmap.build(floorplan, samples=samples, k=12, seed=seed)
-        recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync)
+        recorder = open_recorder(record_path, outputs, gr1, str(floor_path), scenario.name if scenario else "none", sync,
+                                 clock="simulated", epoch=epoch, seed=seed, controller=controller_path)
         trace = run_simulation(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps, sync=sync, recorder=recorder,
                                reenter=reenter, goal_order=goal_order)
         pictures = {}
@@ -110,17 +113,25 @@ def register(main: click.Group, check: click.Group) -> None:
         report_trace(trace, as_json, (render_path, animate_path, record_path), {"vacuity": vacuity, **unverified})
 
 
-def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, scenario: str, sync: str):
-    """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None."""
+def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, scenario: str, sync: str, *, clock: str,
+                  epoch: str | None = None, seed: int | None = None, controller: str | None = None, robot: str | None = None):
+    """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None.
+
+    ``clock`` is "simulated" (stamped from ``epoch``, see ``recording_epoch``) or "wall" (the caller sets
+    the recorder's epoch once the robot's clock started).
+    """
     if not path:
         return None
     from semplan.extras import require
-    from semplan.runtime.record import McapRecorder
+    from semplan.runtime.record import McapRecorder, provenance, recording_epoch
 
     require("mcap", "--record (an MCAP recording)")
+    require("foxglove_schemas_protobuf", "--record (Foxglove's message schemas)")
 
     header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
-    return McapRecorder(header, map_path, lambda: outputs.open_stream(path), path)
+    sources = provenance(gr1.metadata, map_path, seed=seed, controller=controller, robot=robot, clock=clock)
+    epoch_ns = recording_epoch(epoch) if clock == "simulated" else 0
+    return McapRecorder(header, map_path, lambda: outputs.open_stream(path), path, epoch_ns, sources)
 
 
 def report_trace(trace, as_json: bool, written: tuple = (), extra: dict | None = None, failure: int = EXIT_NEGATIVE) -> None:
