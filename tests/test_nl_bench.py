@@ -188,3 +188,35 @@ infinitely often milk_delivered
     world = nl.World(str(REPO / "maps" / "apartment.yaml"))
     assert nl.effect_failures({"brought": {"milk": "study"}, "did": ["open fridge", "open study_door"], "avoids": ["balcony"]},
                               json.loads(done.stdout), world) == []
+
+
+def corpus_entry(map_name: str, say: str) -> nl.Request:
+    (found,) = [r for r in nl.load_corpus(maps=[map_name]) if r.say == say]
+    return found
+
+
+def test_the_harness_judges_a_sample_of_the_corpus_through_semplan_task(tmp_path):
+    sample = [
+        corpus_entry("house", "Bring me a beer from the fridge"),                  # a run, checked by its effects
+        corpus_entry("house", "go to the garage"),                                 # a question
+        corpus_entry("house", "go to the kitchen and stay out of the kitchen"),    # a refusal
+        corpus_entry("house", "when the door bell rings, go to the hallway"),      # a condition, run twice
+    ]
+    verdicts = [nl.evaluate(r, tmp_path, 300, nl.worlds_of(sample)) for r in sample]
+    assert [(v.outcome, v.correct, v.why) for v in verdicts] == [
+        ("ran", True, []), ("asked", True, []), ("refused", True, []), ("ran", True, [])]
+    assert any(p.suffix == ".yaml" for p in tmp_path.iterdir())  # the condition's scenario was written and run
+
+
+def test_the_script_prints_its_shares_as_json(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(
+        "map: maps/flat.yaml\nme: corridor\nrequests:\n"
+        '  - {say: "go to the kitchen", ends_in: kitchen}\n'
+        '  - {say: "go to the kitchen", ends_in: hallway}\n')
+    done = subprocess.run([sys.executable, str(REPO / "bench" / "nl.py"), "--corpus", str(tmp_path), "--json", "--jobs", "1"],
+                          cwd=REPO, capture_output=True, text=True, timeout=300)
+    report = json.loads(done.stdout)
+    assert done.returncode == 1  # half right misses the target
+    assert report["total"]["requests"] == 2 and report["total"]["correct"] == 1 and report["total"]["silent_wrong"] == 1
+    assert report["maps"]["flat"]["correct_share"] == 0.5
+    assert report["verdicts"][1]["why"] == ["ended in kitchen, not hallway"]
