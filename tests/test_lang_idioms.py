@@ -351,7 +351,46 @@ def test_equality_round_trips():
         "environment variable target: a, b, c\nwhen s, location = target\n")
 
 
-ERRORS = TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS + EQUALITY_ERRORS
+
+# ---- inline LTL --------------------------------------------------------------------------------
+
+LTL_ERRORS = [
+    ('ltl "[]<>(cc)"\n', (FIRST, 11), "unknown proposition 'cc'"),
+    ('ltl "<>(c)"\n', (FIRST, 6), "'<>' here is not GR(1)"),
+    ('ltl "[](s -> <>c)"\n', (FIRST, 14), "'<>' here is not GR(1)"),
+    ('ltl "[]<>[](c)"\n', (FIRST, 10), "'[]' here is not GR(1)"),
+    ('ltl "[](next(next(m)))"\nvisit a\n', (FIRST, 14), "'next' inside 'next'"),
+    ('ltl "next(m)"\n', (FIRST, 11), "describes the first state"),
+    ('ltl "[](s &)"\n', (FIRST, 12), "expected a proposition"),
+    ('ltl "s # t"\n', (FIRST, 8), "unexpected character '#'"),
+    ('ltl "[](s)"\n', (FIRST, 1), "the robot cannot make this true"),
+    ('assume ltl "[](next(grab_x))"\nvisit a\n', (FIRST, 21), "cannot constrain what the robot does next"),
+]
+
+
+def test_inline_ltl_goes_to_the_parts_its_conjuncts_belong_to():
+    spec = spec_of('ltl "[]<>(c) & [](s -> next(grab_x)) & !m"\nassume ltl "[](e.s -> next(!t)) & []<>(t | s)"\n')
+    assert rule_clauses(spec, "sys_liveness") == [at("c")]
+    assert rule_clauses(spec, "sys_safety") == [Implies(Var("s"), Var("grab_x", True))]
+    assert rule_clauses(spec, "sys_init") == [Not(Var("m"))]
+    assert rule_clauses(spec, "env_safety") == [Implies(Var("s"), Not(Var("t", True)))]
+    assert rule_clauses(spec, "env_liveness") == [disj([Var("t"), Var("s")])]
+    invariant = spec_of('ltl "[](!c) & []<>(a)"\n')
+    assert rule_clauses(invariant, "sys_init") == [Not(at("c"))] and rule_clauses(invariant, "sys_safety") == [
+        Not(at("c", True))]
+
+
+def test_inline_ltl_decides_a_verdict():
+    assert check_realizable(spec_of('the robot starts in b\nltl "[]<>(b) & []<>(c)"\n')).realizable
+    assert not check_realizable(spec_of('the robot starts in b\nltl "[]<>(b) & []<>(c) & [](!c)"\n')).realizable
+
+
+def test_inline_ltl_round_trips():
+    assert round_trips('LTL  "[]<>(c)"\nAssume Ltl "[]<>(s)"\n') == 'ltl "[]<>(c)"\nassume ltl "[]<>(s)"\n'
+
+
+ERRORS = (TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS + EQUALITY_ERRORS
+          + LTL_ERRORS)
 
 
 @pytest.mark.parametrize(("rules", "where", "message"), ERRORS)

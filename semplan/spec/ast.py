@@ -188,6 +188,14 @@ class Stay:
 
 
 @dataclass(frozen=True)
+class LtlText:
+    """The formula of an ``ltl "..."`` rule as written; ``span`` is the quoted string's."""
+
+    text: str
+    span: SourceSpan
+
+
+@dataclass(frozen=True)
 class Nary:
     """``op`` is and, or."""
 
@@ -343,7 +351,7 @@ class Rule:
     InRegion), do (P), if (C, P), after (A, P), often (P), response (C, P),
     visit (InRegion[, Stay]: ``visit R and stay there``), patrol (InRegion with an each-group), when (C, P),
     initially (P), eventually (P), persistence (P), set (memory Ref, set event[, reset event]),
-    toggle (memory Ref, event).
+    toggle (memory Ref, event), ltl (LtlText).
     ``assumed`` is set by a leading ``assume``.
     """
 

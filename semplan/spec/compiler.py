@@ -33,7 +33,7 @@ from semplan.logic.expr import (
     variables_of,
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
-from semplan.spec import ast
+from semplan.spec import ast, ltl
 from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
 from semplan.spec.relevance import always_satisfiable, reachable_regions
 from semplan.spec.world import World, world_from_floorplan
@@ -1191,6 +1191,8 @@ class _Compiler:
             self._initially(rule, text)
         elif form in ("set", "toggle"):
             self._memory_events(rule, text)
+        elif form == "ltl":
+            self._ltl(rule, text)
         elif form in ("always", "do", "avoid"):
             body, leaves = self._compiled(parts[0])
             self._safety(Not(body) if form == "avoid" else body, leaves, owner, rule, text)
@@ -1225,11 +1227,11 @@ class _Compiler:
 
         A safety rule under LTLMoP's timing, and any rule that says 'was' under semplan's, is a transition
         clause: the present tense reads the next state and 'was' the current one. A goal under LTLMoP's timing
-        reads every tense in the current state, as LTLMoP's liveness does. Initial rules, 'after' and the
-        memory events keep their own meaning under both.
+        reads every tense in the current state, as LTLMoP's liveness does. Initial rules, 'after', the
+        memory events and inline LTL keep their own meaning under both.
         """
         ltlmop = self._timing_of(rule) == "ltlmop"
-        own_tense = rule.form in ("initially", "after", "set", "toggle")
+        own_tense = rule.form in ("initially", "after", "set", "toggle", "ltl")
         self._tenseless = ltlmop and not own_tense and rule.form not in SAFETY_FORMS
         self._transition = ""
         if ltlmop and rule.form in SAFETY_FORMS:
@@ -1267,6 +1269,75 @@ class _Compiler:
             return prime(leaf) if self.variables[name].owner == "env" and not leaf.primed else leaf
 
         return transform(formula, step)
+
+    def _ltl(self, rule: ast.Rule, text: str) -> None:
+        """``ltl "..."``: each conjunct φ, []φ or []<>φ into the initial, safety or liveness part."""
+        written = rule.parts[0]
+        try:
+            parts = ltl.gr1_parts(ltl.parse(written.text))
+        except ltl.LtlError as exc:
+            raise self._ltl_error(exc.message, written, exc.offset, 1, exc.hint) from None
+        owner = "env" if rule.assumed else "sys"
+        for kind, body in parts:
+            self._leaf_spans, self._leaves = {}, set()
+            formula, leaves = self._ltl_formula(body, written, False), self._leaves
+            if kind == "liveness":
+                self._liveness(formula, leaves, owner, rule, text)
+            elif kind == "safety":
+                self._safety(formula, leaves, owner, rule, text)
+            elif primed := self._leaf_of(leaves, None, True):
+                raise self.error("a part without [] describes the first state; 'next' looks at the second",
+                                 primed[1], "write [](...) for a rule at every step")
+            elif owner == "env" and (robot := self._leaf_of(leaves, "sys", False)):
+                raise self.error(f"an assumption about the first state can only be about the environment, but "
+                                 f"'{robot[0]}' belongs to the robot", robot[1])
+            else:
+                self._add("env_init" if self._only_env(leaves) else f"{owner}_init", formula, rule.span, text)
+
+    def _ltl_error(self, message: str, written: ast.LtlText, offset: int, length: int,
+                   hint: str | None = None) -> SemplanError:
+        col = written.span.col + 1 + offset  # after the opening quote
+        return self.error(message, SourceSpan(written.span.file, written.span.line, col, written.span.line,
+                                              col + length), hint)
+
+    def _ltl_formula(self, node: ltl.Node, written: ast.LtlText, primed: bool) -> Expr:
+        """The Expr of an inline LTL node: names are boolean variables or regions (exactly), e./s. prefixes
+        (LTLMoP's compiled files) dropped; ``next`` one level deep."""
+        if node.op == "next":
+            if primed:
+                raise self._ltl_error("'next' inside 'next' looks two steps ahead", written, node.offset, 4)
+            return self._ltl_formula(node.args[0], written, True)
+        if node.op == "const":
+            return TRUE if node.value else FALSE
+        if node.op in ("name", "compare"):
+            return self._ltl_atom(node, written, primed)
+        args = [self._ltl_formula(a, written, primed) for a in node.args]
+        if node.op == "not":
+            return Not(args[0])
+        if node.op in ("and", "or"):
+            return conj(args) if node.op == "and" else disj(args)
+        return Implies(*args) if node.op == "implies" else Iff(*args)
+
+    def _ltl_atom(self, node: ltl.Node, written: ast.LtlText, primed: bool) -> Expr:
+        name = node.word.removeprefix("e.").removeprefix("s.")
+        span = self._ltl_error("", written, node.offset, len(node.word)).diagnostics[0].span
+        variable = self.variables.get(name)
+        if node.op == "name" and variable is not None and variable.is_bool:
+            self._record(name, primed, span)
+            return Var(name, primed)
+        if node.op == "name" and name in self.world.regions:
+            self._record(LOCATION, primed, span)
+            return Compare(LOCATION, "==", name, primed)
+        if node.op == "compare" and variable is not None and not variable.is_bool and node.value in _values(variable):
+            self._record(name, primed, span)
+            return Compare(name, "==" if node.compare == "=" else "!=", node.value, primed)
+        if node.op == "compare" and variable is not None:
+            raise self._ltl_error(f"'{node.value}' is not a value of '{name}', which takes "
+                                  f"{self._domain_text(variable)}", written, node.offset, len(node.word))
+        choices = [n for n, v in self.variables.items() if v.is_bool] + list(self.world.regions)
+        raise self._ltl_error(f"unknown proposition '{name}' in the LTL formula", written, node.offset,
+                              len(node.word), _did_you_mean(name, choices)
+                              or "the names are boolean variables (sensors, actions, memories) and regions")
 
     def _reject_top_level(self, rule: ast.Rule) -> None:
         if rule.form == "persistence":

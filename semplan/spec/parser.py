@@ -241,6 +241,10 @@ class _Builder(Transformer):
         memory, event = _content(children)
         return self._rule(children, "toggle", ast.Ref(self._name(memory)), event)
 
+    def ltl_rule(self, children):
+        string = children[-1]
+        return self._rule(children, "ltl", ast.LtlText(str(string)[1:-1], self._name(string).span))
+
     def avoid_rule(self, children):
         group = children[-1]
         return self._rule(children, "avoid", ast.InRegion(group, group.span))
@@ -610,7 +614,7 @@ def _describe_terminal(name: str, lark: Lark) -> str:
 #: the words a statement can start with, for "did you mean" on a misspelt one
 STATEMENT_KEYWORDS = (
     "map include timing group sensor sensors memory action actions robot environment regions region door container object "
-    "the initially always never avoid do if after assume infinitely visit go patrol when eventually"
+    "the initially always never avoid do if after assume ltl infinitely visit go patrol when eventually"
 ).split()
 
 
