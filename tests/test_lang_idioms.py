@@ -7,12 +7,14 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from shapely.geometry import box
 
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS
 from semplan.logic.expr import Compare, Iff, Implies, Not, Var, conj, disj
 from semplan.spec import compile_text
 from semplan.spec.format import format_text
+from semplan.world.model import Adjacency, Floorplan, Region, Robot
 from semplan.synthesis.solver import check_realizable
 from test_spec_compile import WORLD, at
 
@@ -387,6 +389,66 @@ def test_inline_ltl_decides_a_verdict():
 
 def test_inline_ltl_round_trips():
     assert round_trips('LTL  "[]<>(c)"\nAssume Ltl "[]<>(s)"\n') == 'ltl "[]<>(c)"\nassume ltl "[]<>(s)"\n'
+
+
+
+# ---- locatives from the map's geometry ----------------------------------------------------------
+
+#: a row a | b | c (2 m squares, open passages), and a long room d 1 m above them, reached from c
+ROW = Floorplan(
+    path="row.yaml",
+    regions=(Region("a", box(0, 0, 2, 2), "room"), Region("b", box(2, 0, 4, 2), "room"),
+             Region("c", box(4, 0, 6, 2), "room"), Region("d", box(0, 3, 6, 5), "room"),
+             Region("nook", box(0.2, 0.2, 0.8, 0.8), "area", parent="a")),
+    robot=Robot(0.2, (3, 1)),
+    adjacency=(Adjacency("a", "b"), Adjacency("b", "c"), Adjacency("c", "d"), Adjacency("a", "nook")),
+)
+
+
+def on_row(rules: str):
+    return compile_text("sensor s\n" + rules, "row.spec", floorplan=ROW)
+
+
+def goal_regions(rules: str) -> list[str]:
+    [goal] = [c.formula for c in on_row(rules).part("sys_liveness")]
+    return [leaf.value for leaf in (goal.args if hasattr(goal, "args") else (goal,))]
+
+
+def test_locatives_are_found_from_the_polygons():
+    assert goal_regions("visit between a and c\n") == ["b"]  # overlaps the hull of a and c
+    assert goal_regions("visit between a and d\n") == ["b", "c"]  # the hull's slant edge cuts through both
+    assert goal_regions("visit within 0.5 of a\n") == ["b"]  # the nook inside a is a's own
+    assert goal_regions("visit within 1 of a\n") == ["b", "d"]
+    assert goal_regions("visit within 1.5 of nook\n") == ["b"]  # a holds the nook: not beside it
+    assert goal_regions("visit near a\n") == ["b", "d"]  # d is 1 m away, within NEAR_METRES
+    assert goal_regions("visit near d\n") == ["a", "nook", "b", "c"]  # "in" takes in the areas of a, as always
+
+
+def test_a_locative_decides_a_verdict():
+    rules = "the robot starts in c\nalways avoid within {} of a\nvisit d\n"
+    assert check_realizable(on_row(rules.format("0.5"))).realizable  # out of b, which the robot never needs
+    assert not check_realizable(on_row(rules.format(1))).realizable  # out of b and d, the goal
+
+
+def test_locative_errors_are_positioned():
+    with pytest.raises(SemplanError) as caught:
+        on_row("visit between a and b\n")
+    [diagnostic] = caught.value.diagnostics
+    assert "no region of the map is between a and b" in diagnostic.message and diagnostic.span.col == 7
+    [diagnostic] = error_of("visit near a\n").diagnostics
+    assert "has no map" in diagnostic.message and (diagnostic.span.line, diagnostic.span.col) == (FIRST, 7)
+    with pytest.raises(SemplanError) as caught:
+        on_row("visit within 2 of zz\n")
+    assert "unknown region 'zz'" in caught.value.diagnostics[0].message
+
+
+def test_locative_forms_round_trip():
+    text = "Visit Between a And c\nalways avoid WITHIN 1.5 Of nook\nwhen s, go to near  c\n"
+    formatted = format_text(text)
+    assert formatted == "visit between a and c\nalways avoid within 1.5 of nook\nwhen s, go to near c\n"
+    assert format_text(formatted) == formatted
+    assert all([c.formula for c in on_row(text).part(p)] == [c.formula for c in on_row(formatted).part(p)]
+               for p in PARTS)
 
 
 ERRORS = (TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + GROUP_ERRORS + EQUALITY_ERRORS

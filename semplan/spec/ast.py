@@ -50,7 +50,8 @@ Thing = Name | Member
 
 @dataclass(frozen=True)
 class Group:
-    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room, each_of or its.
+    """A set of regions: ``kind`` is name, any_room, any_region, any_of, each_room, each_of, its, or a locative
+    from the map's geometry: between (two names), within (``distance`` metres of a name) or near.
 
     A name in ``names`` may be a named group (``group corners is a, b``), which stands for its regions.
     """
@@ -58,6 +59,7 @@ class Group:
     kind: str
     names: tuple[Name, ...]
     span: SourceSpan
+    distance: float | None = None
 
     @property
     def is_each(self) -> bool:

@@ -1007,12 +1007,31 @@ class _Compiler:
             return self._listed_regions(group.names)
         if group.kind == "its":
             return [self._region(ast.Name(self._its(group.names[0], group.span), group.span))]
+        if group.kind in ("between", "within", "near"):
+            return self._locative(group)
         if group.kind in ("any_room", "any_region"):
             regions = world.rooms if group.kind == "any_room" else world.regions
             if not regions:
                 raise self.error("there are no regions of that kind", group.span, "give a map or declare regions")
             return list(regions)
         return self._listed_regions(group.names)
+
+    def _locative(self, group: ast.Group) -> list[str]:
+        """The regions ``between A and B``, ``within D of R`` or ``near R`` on the map's polygons."""
+        places = [self._region(name) for name in group.names]
+        if not self.world.shapes:
+            raise self.error(f"'{group.kind}' is found from the map's geometry, and this spec has no map",
+                             group.span, "add a map line, or list the regions: any of (a, b)")
+        if group.kind == "between":
+            regions = self.world.between(*places)
+        elif group.kind == "within":
+            regions = self.world.within(group.distance, places[0])
+        else:
+            regions = self.world.near(places[0])
+        if not regions:
+            raise self.error(f"no region of the map is {self._written(group.span)}", group.span,
+                             "docs/language.md, 'Locatives', says how these regions are found")
+        return regions
 
     def _listed_regions(self, names: Iterable[ast.Name]) -> list[str]:
         """The regions of a written list; a region listed twice is a slip (patrol a, b, a makes no third goal)."""

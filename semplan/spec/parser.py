@@ -35,6 +35,7 @@ GRAMMAR_PATH = Path(__file__).parents[1] / "grammars" / "semplan.lark"
 TERMINAL_WORDS = {
     "NAME": "a name",
     "SIGNED_INT": "a number",
+    "DECIMAL": "a number",
     "STRING": 'a quoted file name ("...")',
     "COMPARE": "a comparison (= != < <= > >=)",
     "_NL": "the end of the line",
@@ -46,7 +47,7 @@ TERMINAL_WORDS = {
 MAX_INT_DIGITS = 18
 
 #: token types that carry content; every other token is a keyword or punctuation
-CONTENT_TOKENS = frozenset({"NAME", "SIGNED_INT", "STRING", "COMPARE"})
+CONTENT_TOKENS = frozenset({"NAME", "SIGNED_INT", "DECIMAL", "STRING", "COMPARE"})
 
 
 def _start_of(item) -> tuple[int, int]:
@@ -447,6 +448,19 @@ class _Builder(Transformer):
     group_each_room, group_each_of = _group_of("each_room"), _group_of("each_of")
     del _group_of
 
+    def locative_group(self, children):
+        return children[0]
+
+    def group_between(self, children):
+        return ast.Group("between", tuple(self._name(t) for t in _content(children)), self._span(children))
+
+    def group_within(self, children):
+        distance, region = _content(children)
+        return ast.Group("within", (self._name(region),), self._span(children), distance=float(distance))
+
+    def group_near(self, children):
+        return ast.Group("near", (self._name(children[-1]),), self._span(children))
+
     def group_its(self, children):
         return ast.Group("its", (self._name(children[-1]),), self._span(children))
 
@@ -466,10 +480,11 @@ class _SpecLexer(Lexer):
 
     SCANNER = re.compile(
         r"(?P<space>[ \t]+)|(?P<comment>#[^\n]*)|(?P<newline>(?:\r?\n[\t ]*)+)"
-        r"|(?P<word>[A-Za-z_][A-Za-z0-9_]*)|(?P<number>-?[0-9]+)|(?P<string>\"[^\"\n]*\")"
+        r"|(?P<word>[A-Za-z_][A-Za-z0-9_]*)|(?P<decimal>[0-9]+\.[0-9]+)|(?P<number>-?[0-9]+)|(?P<string>\"[^\"\n]*\")"
         r"|(?P<compare>==|!=|<=|>=|=|<|>)|(?P<punctuation>\.\.|[.,:()])"
     )
-    FIXED_TYPES = {"newline": "_NL", "number": "SIGNED_INT", "string": "STRING", "compare": "COMPARE"}
+    FIXED_TYPES = {"newline": "_NL", "number": "SIGNED_INT", "decimal": "DECIMAL", "string": "STRING",
+                   "compare": "COMPARE"}
     #: the file line the text starts at; set per parse, under _PARSE_LOCK, like the builder's file
     first_line = 1
 

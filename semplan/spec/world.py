@@ -8,9 +8,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from shapely.geometry import Polygon
+from shapely.ops import unary_union
+
 from semplan.errors import SemplanError, SourceSpan
 from semplan.world.abstraction import RegionIndex
 from semplan.world.model import Floorplan
+
+
+#: how far "near R" reaches beyond R's own neighbours, in metres (about a robot's reach and a step)
+NEAR_METRES = 1.0
+#: the smallest overlap (square metres) that puts a region "between" two others; shared walls have none
+OVERLAP_M2 = 1e-6
 
 
 @dataclass
@@ -32,6 +41,8 @@ class World:
     parent: dict[str, str] = field(default_factory=dict)
     #: where each world name was defined (map or spec), for generated clauses
     origins: dict[str, SourceSpan | None] = field(default_factory=dict)
+    #: each region's polygon (metres), when a map gives them: the locatives between, within and near use them
+    shapes: dict[str, Polygon] = field(default_factory=dict)
     #: the region holding the robot's start position, when a map says so
     start_region: str | None = None
     map_path: str | None = None
@@ -88,6 +99,27 @@ class World:
         region = self.region_of(name)
         return region is not None and self._ancestry(region, place)
 
+    def beside(self, region: str) -> list[str]:
+        """The regions other than ``region``, the areas nested in it and the regions it is nested in."""
+        return [r for r in self.regions if not self._ancestry(r, region) and not self._ancestry(region, r)]
+
+    def between(self, a: str, b: str) -> list[str]:
+        """The regions beside both whose area overlaps the convex hull of the two (docs/language.md, "Locatives")."""
+        hull = unary_union([self.shapes[a], self.shapes[b]]).convex_hull
+        return [r for r in self.beside(a) if r in self.beside(b)
+                and self.shapes[r].intersection(hull).area > OVERLAP_M2]
+
+    def within(self, metres: float, region: str) -> list[str]:
+        """The regions beside ``region`` whose polygon comes within ``metres`` of its polygon."""
+        shape = self.shapes[region]
+        return [r for r in self.beside(region) if self.shapes[r].distance(shape) <= metres]
+
+    def near(self, region: str) -> list[str]:
+        """The regions beside ``region`` that adjoin it (a passage or a door) or lie within NEAR_METRES of it."""
+        adjoining = set(self.neighbours()[region])
+        close = set(self.within(NEAR_METRES, region))
+        return [r for r in self.beside(region) if r in adjoining or r in close]
+
     def neighbours(self) -> dict[str, list[str]]:
         """Adjacent regions of each region, in a stable order."""
         result: dict[str, list[str]] = {r: [] for r in self.regions}
@@ -111,6 +143,7 @@ def world_from_floorplan(plan: Floorplan, map_path: str) -> World:
         if region.parent is not None:
             world.parent[region.name] = region.parent
         world.origins[region.name] = region.origin
+        world.shapes[region.name] = region.polygon
     seen: set[frozenset[str]] = set()
     for adj in plan.adjacency:
         key = frozenset((adj.a, adj.b))
