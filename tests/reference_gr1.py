@@ -198,6 +198,7 @@ def controller_problems(game: ExplicitGame, controller, semantics: str) -> list[
     keeps the environment's safety must keep the system's and end in a winning
     state (a transition that breaks the environment's safety ends the game).
     """
+    controller = controller.concrete()  # a state per input valuation: the explicit game's states
     winning = game.winning()
     index = {state.id: game.index(state.values) for state in controller.states}
     problems = []

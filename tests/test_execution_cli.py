@@ -141,8 +141,8 @@ def _controller_missing_a_move(tmp_path) -> Path:
     from semplan.synthesis.solver import synthesize
 
     data = extract_explicit(synthesize(compile_file(BEER), counterstrategy=False).strategy).to_json()
-    first = next(s for s in data["states"] if len(s["successors"]) > 1)
-    first["successors"].pop()
+    first = next(s for s in data["states"] if len(s["transitions"]) > 1)
+    first["transitions"].pop()
     path = tmp_path / "broken.controller.json"
     path.write_text(json.dumps(data))
     return path

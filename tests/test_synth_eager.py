@@ -95,20 +95,21 @@ def test_a_state_the_attractor_holds_by_breaking_the_environments_rule_breaks_it
 
 
 def test_the_explicit_machine_says_what_its_moves_wait_for(clean, tmp_path):
-    """The machine keeps, per state, the successors its strategy chose waiting and the assumption (JSON round trip too),
+    """The machine keeps, per transition, the assumption the strategy's move waits for (JSON round trip too),
     and a run on it names the assumption as a run on the symbolic strategy does."""
-    from semplan.synthesis.controller import ExplicitController
+    from semplan.synthesis.controller import ExplicitController, domain_values
 
     spec, strategy, floorplan, roadmap = clean
     machine = extract_explicit(strategy)
-    assert machine.waits, "the cleaning task waits on the person somewhere"
+    waiting = [(sid, t) for sid, ts in machine.transitions.items() for t in ts if t.waits is not None]
+    assert waiting, "the cleaning task waits on the person somewhere"
     again = ExplicitController.from_json(machine.to_json(), spec)
-    assert again.waits == machine.waits
-    for state_id, labels in list(machine.waits.items())[:20]:
+    assert again.transitions == machine.transitions
+    for state_id, transition in waiting[:20]:
         state = machine.state(state_id)
-        for following_id, assumption in labels.items():
-            inputs = {v.name: machine.state(following_id).values[v.name] for v in spec.inputs}
-            assert strategy.waiting_on(strategy.retarget(state, state.goal), inputs) == assumption
+        # the cube's don't-cares may take any value: the first of each domain
+        inputs = {v.name: transition.inputs.get(v.name, domain_values(v)[0]) for v in spec.inputs}
+        assert strategy.waiting_on(strategy.retarget(state, state.goal), inputs) == transition.waits
     # the living room dirty and the person never leaving it: the robot ends up waiting for the person
     path = tmp_path / "stays.yaml"
     path.write_text("person: living_room\nsensors: {kitchen_dirty: true, bathroom_dirty: false, living_room_dirty: true}\n")

@@ -20,7 +20,8 @@ def test_default_lets_the_system_choose_its_start():
     assert result.realizable and result.semantics == "default"
     controller = extract_explicit(result.strategy)
     assert all(controller.state(i).values["s"] for i in controller.initial_ids)
-    assert {controller.state(i).values["e"] for i in controller.initial_ids} == {False, True}
+    assert "e" not in controller.state(controller.initial_ids[0]).values  # nothing reads e: one start for both values
+    assert {controller.initial({"e": e}).values["e"] for e in (False, True)} == {False, True}
 
 
 def test_robotics_requires_every_allowed_start_to_win():
@@ -29,7 +30,7 @@ def test_robotics_requires_every_allowed_start_to_win():
     fixed = LATCH.with_parts(sys_init=(Clause(Var("s")),))
     result = synthesize(fixed, "robotics")
     assert result.realizable
-    assert len(extract_explicit(result.strategy).initial_ids) == 2  # both values of e
+    assert len(extract_explicit(result.strategy).concrete().initial_ids) == 2  # both values of e
 
 
 def test_early_stop_and_full_fixpoint_agree():

@@ -66,8 +66,9 @@ def synthesized(path: Path, semantics: str) -> ExplicitController:
     return _controllers[key]
 
 
-def with_changes(c: ExplicitController, states=None, initial=None, successors=None) -> ExplicitController:
-    return ExplicitController(c.spec, states or c.states, initial or c.initial_ids, successors or c.successors, c.semantics)
+def with_changes(c: ExplicitController, states=None, initial=None, transitions=None) -> ExplicitController:
+    return ExplicitController(c.spec, states or c.states, initial or c.initial_ids, semantics=c.semantics,
+                              transitions=transitions or c.transitions)
 
 
 def failing(report, check: str) -> str:
@@ -92,17 +93,17 @@ def test_synthesized_controllers_are_accepted(path, semantics, verify):
 def test_dropped_transition_is_rejected(path, verify):
     controller = synthesized(path, "default")
     rng = random.Random(SEED)
-    sid = rng.choice([s.id for s in controller.states if controller.successors.get(s.id)])
-    kept = list(controller.successors[sid])
+    sid = rng.choice([s.id for s in controller.states if controller.transitions.get(s.id)])
+    kept = list(controller.transitions[sid])
     kept.pop(rng.randrange(len(kept)))
-    report = verify(controller.spec, with_changes(controller, successors={**controller.successors, sid: kept}))
+    report = verify(controller.spec, with_changes(controller, transitions={**controller.transitions, sid: kept}))
     assert f"from state {sid} [" in failing(report, "environment moves")
 
 
 @pytest.mark.parametrize("verify", VERIFIERS)
 @pytest.mark.parametrize("path", realizable_examples())
 def test_flipped_output_is_rejected(path, verify):
-    controller = synthesized(path, "default")
+    controller = synthesized(path, "default").concrete()  # a transition between two states with all their values
     spec = controller.spec
     rng = random.Random(SEED)
     transitions = [(s, controller.state(t)) for s in controller.states for t in controller.successors.get(s.id, ())]
@@ -126,7 +127,7 @@ def test_flipped_output_is_rejected(path, verify):
 @pytest.mark.parametrize("semantics", ["default", "robotics"])
 @pytest.mark.parametrize("path", realizable_examples())
 def test_wrong_initial_state_is_rejected(path, semantics, verify):
-    controller = synthesized(path, semantics)
+    controller = synthesized(path, semantics).concrete()  # starts with all their values: one per allowed start
     inputs = [v.name for v in controller.spec.inputs]
     key = (lambda s: tuple(s.values[n] for n in inputs)) if semantics == "default" else (lambda s: tuple(sorted(s.values.items())))
     rng = random.Random(SEED)

@@ -52,11 +52,12 @@ def test_synthesized_controllers_of_random_specs_are_accepted(semantics):
         controller = explicit.extract_explicit(result.strategy)
         report = verify(spec, controller)
         assert report.ok, (seed, report.failures)
-        with_moves = [s.id for s in controller.states if controller.successors.get(s.id)]
+        with_moves = [s.id for s in controller.states if controller.transitions.get(s.id)]
         if with_moves:
             sid = random.Random(seed).choice(with_moves)
-            dropped = {**controller.successors, sid: controller.successors[sid][1:]}
-            mutant = ExplicitController(spec, controller.states, controller.initial_ids, dropped, semantics)
+            dropped = {**controller.transitions, sid: controller.transitions[sid][1:]}
+            mutant = ExplicitController(spec, controller.states, controller.initial_ids, semantics=semantics,
+                                        transitions=dropped)
             assert not verify(spec, mutant).ok, seed
     assert realizable >= 15  # the sample is not degenerate
 

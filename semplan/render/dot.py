@@ -9,7 +9,7 @@ def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
 
 
-def _graph(name: str, nodes: list[tuple[int, str, bool]], edges: list[tuple[int, int]]) -> str:
+def _graph(name: str, nodes: list[tuple[int, str, bool]], edges: list[tuple[int, int, str]]) -> str:
     lines = [f"digraph {_quote(name or 'controller')} {{", "  rankdir=LR;", "  node [shape=box, fontsize=10];"]
     for node_id, label, initial in nodes:
         style = ", penwidth=2" if initial else ""
@@ -17,8 +17,8 @@ def _graph(name: str, nodes: list[tuple[int, str, bool]], edges: list[tuple[int,
         if initial:  # the usual automaton mark: an arrow from nowhere into each initial state
             lines.append(f"  start{node_id} [shape=point, label=\"\"];")
             lines.append(f"  start{node_id} -> s{node_id};")
-    for src, dst in edges:
-        lines.append(f"  s{src} -> s{dst};")
+    for src, dst, label in edges:
+        lines.append(f"  s{src} -> s{dst}" + (f" [label={_quote(label)}, fontsize=8];" if label else ";"))
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -38,8 +38,22 @@ def controller_to_dot(controller: ExplicitController) -> str:
     for s in controller.states:
         words = describe_state(spec, s.values)
         nodes.append((s.id, f"{s.id}\n" + "\n".join(words) + f"\n({_goal_text(spec, s.goal)})", s.id in initial))
-    edges = [(src, dst) for src, dsts in controller.successors.items() for dst in dsts]
-    return _graph(spec.name, nodes, edges)
+    return _graph(spec.name, nodes, _labelled_edges(controller))
+
+
+def _labelled_edges(controller: ExplicitController) -> list[tuple[int, int, str]]:
+    """One edge per pair of states, labelled with the input cubes that lead there (none: every input does).
+
+    A concrete machine's cube names every input, which its target shows
+    already: its edges stay unlabelled.
+    """
+    labels: dict[tuple[int, int], list[str]] = {}
+    for src, transitions in controller.transitions.items():
+        for t in transitions:
+            labels.setdefault((src, t.target), []).append(t.words(controller.spec))
+    if controller.is_concrete():
+        return [(src, dst, "") for src, dst in labels]
+    return [(src, dst, " | ".join(cubes)) for (src, dst), cubes in labels.items()]
 
 
 def counterstrategy_to_dot(counter) -> str:
@@ -51,5 +65,5 @@ def counterstrategy_to_dot(counter) -> str:
         words = describe_state(spec, s.values)
         label = f"{s.id}\n" + "\n".join(words) + f"\n(blocks {_goal_text(spec, s.goal)})"
         nodes.append((s.id, label, s.id in initial))
-    edges = [(src, dst) for src, dsts in counter.successors.items() for dst in dsts]
+    edges = [(src, dst, "") for src, dsts in counter.successors.items() for dst in dsts]
     return _graph(f"counterstrategy {spec.name}".strip(), nodes, edges)

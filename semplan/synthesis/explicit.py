@@ -1,9 +1,10 @@
 """From the symbolic strategy to an explicit Mealy machine, and its minimization.
 
-Only the states reachable under the strategy are built. From each state the
-environment's possible next inputs are read off the BDD of its allowed moves
-(``pick_iter`` over the next input bits), never by looping over all 2^n input
-valuations, and the strategy gives one successor for each.
+Only the states reachable under the strategy are built, and a state holds
+only the inputs its moves read: the others are free (don't-cares). From each
+state the transitions are read off the paths of the BDD of its moves, each
+labelled by a cube of next inputs (the inputs a path does not test stay
+open), never by looping over all 2^n input valuations.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import resource
 import time
 from collections import deque
 
-from semplan.synthesis.controller import DEFAULT_MAX_STATES, ControllerState, ExplicitController
+from semplan.synthesis.controller import DEFAULT_MAX_BYTES, DEFAULT_MAX_STATES, ControllerState, ExplicitController, Transition
 from semplan.synthesis.encoding import primed
 from semplan.synthesis.fixpoints import and_exists
 from semplan.synthesis.strategy import SymbolicStrategy
@@ -21,10 +22,12 @@ from semplan.synthesis.strategy import SymbolicStrategy
 #: what one explicit state costs in memory, roughly: a decoded value per variable plus its successor list
 BYTES_PER_VALUE = 120
 BYTES_PER_TRANSITION = 100
+#: no transition is written in fewer bytes (``{"inputs": {}, "to": 1}``, indented as in the file)
+MIN_BYTES_PER_TRANSITION = 30
 
 
 class TooManyStates(Exception):
-    """The explicit controller would exceed the state limit or the memory budget the caller set."""
+    """The explicit controller would exceed the state, transition, memory or file-size limit the caller set."""
 
     def __init__(self, message: str, states: int = 0, multipliers: tuple[tuple[str, float], ...] = ()):
         super().__init__(message)
@@ -94,13 +97,14 @@ def initial_set(strategy: SymbolicStrategy):
 
 
 def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = None,
-                   max_memory_mb: float | None = None, allowed=None) -> list:
+                   max_memory_mb: float | None = None, allowed=None, forget=frozenset()) -> list:
     """Per goal, the states reachable under the strategy with that goal pending (symbolic BFS).
 
     Stops with :class:`TooManyStates` as soon as more than ``max_states`` are
     found, or when the machine of the states found so far would not fit in
     ``max_memory_mb`` beside what the process holds already. ``allowed``
-    (over next inputs) restricts the environment's moves further.
+    (over next inputs) restricts the environment's moves further. States are
+    counted with the bits of ``forget`` (the free inputs) left open.
     """
     game, bdd = strategy.game, strategy.bdd
     moves = strategy.moves()
@@ -123,7 +127,7 @@ def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = N
         reach = [r | f for r, f in zip(reach, frontier)]
         if max_states is None and max_memory_mb is None:
             continue
-        count = sum(int(r.count(len(current))) for r in reach)
+        count = sum(int(bdd.exist(forget, r).count(len(current) - len(forget))) for r in reach)
         too_many = max_states is not None and count > max_states
         needed = resident_mb() + count * per_state / 2**20
         if too_many or (max_memory_mb is not None and needed > max_memory_mb):
@@ -139,43 +143,8 @@ def reachable_sets(strategy: SymbolicStrategy, start, max_states: int | None = N
 
 def minterm_masks(bdd, u, width: int) -> list[int]:
     """Every satisfying assignment of ``u`` over the variables at levels ``0..width-1``, as an int
-    whose bit L is the value of the variable at level L.
-
-    Memoized per node and built with list comprehensions, so the cost is about
-    one machine operation per assignment and level instead of a Python call
-    per assignment (``pick_iter``).
-    """
-    memo: dict[int, list[int]] = {}
-    true, false = bdd.true, bdd.false
-
-    def level(node) -> int:
-        return width if node == true or node == false else node.level
-
-    def free(masks: list[int], low: int, high: int) -> list[int]:
-        for lev in range(low, high):
-            bit = 1 << lev
-            masks = masks + [m | bit for m in masks]
-        return masks
-
-    def below(node) -> list[int]:
-        if node == false:
-            return []
-        if node == true:
-            return [0]
-        key = int(node)
-        found = memo.get(key)
-        if found is None:
-            lev = node.level
-            low, high = node.low, node.high
-            if node.negated:  # CUDD complement edge: the children belong to the regular node
-                low, high = ~low, ~high
-            bit = 1 << lev
-            found = free(below(low), lev + 1, level(low)) + [
-                m | bit for m in free(below(high), lev + 1, level(high))]
-            memo[key] = found
-        return found
-
-    return free(below(u), 0, level(u))
+    whose bit L is the value of the variable at level L (every level fixed: :func:`path_masks`)."""
+    return [value for _, value in path_masks(bdd, u, width, (1 << width) - 1)]
 
 
 class MaskSplitter:
@@ -214,20 +183,182 @@ class MaskSplitter:
         return src, dst
 
 
+class Machine:
+    """The explicit machine read off the strategy's BDDs, one state at a time.
+
+    A state is a valuation of the outputs, the goal pursued and the inputs
+    its moves read at that valuation: the inputs on which the moves from
+    those outputs (the strategy's, from the reachable states, restricted to
+    the outputs) do not depend are free there, and the state leaves them
+    open. Its transitions are the paths of its moves over the next bits: a
+    BDD's paths are disjoint, so are the cubes of a state. A cube fixes the
+    outputs and every input a path tests (whole variables), and the inputs
+    the state it goes to holds; the others are don't-cares.
+    """
+
+    def __init__(self, strategy: SymbolicStrategy, reach: list, env_allows):
+        game, bdd = strategy.game, strategy.bdd
+        self.bdd, self.encoding = bdd, strategy.encoding
+        self.order = order = game.inputs + game.outputs
+        index = {b: k for k, b in enumerate(order)}
+        self.width = 2 * len(order)
+        self.split = MaskSplitter(bdd, order)
+        self.inputs = set(game.inputs)
+        self.outputs = list(game.outputs)
+        self.output_mask = sum(1 << index[b] for b in game.outputs)
+        self.input_mask = sum(1 << index[b] for b in game.inputs)
+        #: per input variable, the order mask of its bits
+        self.variable_masks = [sum(1 << index[b] for b in strategy.encoding.bits(v.name)) for v in strategy.spec.inputs]
+        self.next_outputs = sum(1 << bdd.var_levels[primed(b)] for b in game.outputs)
+        #: per goal, its moves from the reachable states, split by next goal and by the assumption a move waits on
+        self.pieces = [[(piece, next_goal, waits_on)
+                        for relation, next_goal in goal_moves
+                        for piece, waits_on in _by_wait(strategy, reach[j] & env_allows & relation, j)
+                        if piece != bdd.false]
+                       for j, goal_moves in enumerate(strategy.moves())]
+        self._at: dict[tuple[int, int], tuple[list, int]] = {}
+        self._decoded: dict[tuple[int, int], dict] = {}
+
+    def whole(self, mask: int) -> int:
+        """``mask`` with every input variable it touches in full."""
+        for m in self.variable_masks:
+            if mask & m:
+                mask |= m
+        return mask
+
+    def outputs_cube(self, outputs: int) -> dict[str, bool]:
+        return {b: bool(outputs >> k & 1) for k, b in enumerate(self.order) if self.output_mask >> k & 1}
+
+    def at(self, outputs: int, goal: int) -> tuple[list, int]:
+        """The moves of ``goal`` from the outputs ``outputs`` (an order mask), and the inputs they read there."""
+        key = (outputs, goal)
+        found = self._at.get(key)
+        if found is None:
+            cube = self.outputs_cube(outputs)
+            moves = [(self.bdd.let(cube, piece), next_goal, waits_on) for piece, next_goal, waits_on in self.pieces[goal]]
+            read = {b for u, _, _ in moves for b in self.bdd.support(u) if b in self.inputs}
+            found = self._at[key] = (moves, self.whole(self.order_mask(read)))
+        return found
+
+    def order_mask(self, bits) -> int:
+        return sum(1 << k for k, b in enumerate(self.order) if b in bits)
+
+    def held(self, outputs: int, goal: int) -> int:
+        """What the state of ``outputs`` pursuing ``goal`` holds: the outputs and the inputs read there."""
+        return self.output_mask | self.at(outputs, goal)[1]
+
+    def transitions(self, value: int, goal: int) -> list[tuple]:
+        """The transitions of the state ``value`` (an order mask of the bits it holds) pursuing ``goal``: per path,
+        (cube fixed bits, cube values, target key, waits)."""
+        outputs = value & self.output_mask
+        moves, read = self.at(outputs, goal)
+        inputs = {b: bool(value >> k & 1) for k, b in enumerate(self.order) if read >> k & 1}
+        found = []
+        for u, next_goal, waits_on in moves:
+            for fixed_levels, value_levels in path_masks(self.bdd, self.bdd.let(inputs, u), self.width, self.next_outputs):
+                _, fixed = self.split(fixed_levels)
+                _, after = self.split(value_levels)
+                target_outputs = after & self.output_mask
+                needed = self.whole(fixed & self.input_mask) | self.at(target_outputs, next_goal)[1]
+                missing = needed & ~fixed
+                for extra in _subsets(missing):
+                    cube = needed | (fixed & self.input_mask)
+                    cube_value = (after & self.input_mask & ~missing) | extra
+                    target = self.held(target_outputs, next_goal)
+                    found.append(((cube, cube_value), (target, (after & ~missing | extra) & target), next_goal, waits_on))
+        return found
+
+    def values(self, fixed: int, value: int) -> dict:
+        """The variables whose bits ``fixed`` (an order mask) holds, decoded from ``value``."""
+        key = (fixed, value)
+        found = self._decoded.get(key)
+        if found is None:
+            found = self._decoded[key] = self.encoding.decode(
+                {name: bool(value >> k & 1) for k, name in enumerate(self.order) if fixed >> k & 1})
+        return found
+
+    def starts(self, start) -> list[tuple[int, int]]:
+        """The initial states: per start, its outputs, the inputs read there and those the start set reads there."""
+        bdd = self.bdd
+        found = []
+        outputs_only = bdd.exist(self.inputs, start)
+        output_levels = sum(1 << bdd.var_levels[b] for b in self.outputs)
+        for _, levels in path_masks(bdd, outputs_only, self.width, output_levels):
+            outputs = self.split(levels)[0]
+            here = bdd.let(self.outputs_cube(outputs), start)
+            held = self.held(outputs, 0) | self.whole(self.order_mask(set(bdd.support(here))))
+            kept = {b for k, b in enumerate(self.order) if held >> k & 1 and b in self.inputs}
+            input_levels = sum(1 << bdd.var_levels[b] for b in kept)
+            for _, values in path_masks(bdd, bdd.exist(self.inputs - kept, here), self.width, input_levels):
+                found.append((held, outputs | self.split(values)[0]))
+        return sorted(found)
+
+
+def _subsets(mask: int):
+    """Every mask whose bits are some of ``mask``'s."""
+    sub = mask
+    while True:
+        yield sub
+        if sub == 0:
+            return
+        sub = (sub - 1) & mask
+
+
+def path_masks(bdd, u, width: int, always: int) -> list[tuple[int, int]]:
+    """The paths of ``u`` over the levels ``0..width-1`` as (fixed levels, their values) level masks: disjoint cubes.
+
+    The levels of ``always`` a path skips are expanded (both values), the
+    others stay open. Memoized per node and built with list comprehensions,
+    so the cost is about one machine operation per path and level instead of
+    a Python call per path (``pick_iter``).
+    """
+    memo: dict[int, list[tuple[int, int]]] = {}
+    true, false = bdd.true, bdd.false
+
+    def level(node) -> int:
+        return width if node == true or node == false else node.level
+
+    def expand(paths: list, low: int, high: int) -> list:
+        for lev in range(low, high):
+            bit = 1 << lev
+            if always & bit:
+                paths = [(f | bit, v) for f, v in paths] + [(f | bit, v | bit) for f, v in paths]
+        return paths
+
+    def below(node) -> list:
+        if node == false:
+            return []
+        if node == true:
+            return [(0, 0)]
+        key = int(node)
+        found = memo.get(key)
+        if found is None:
+            lev = node.level
+            low, high = node.low, node.high
+            if node.negated:  # CUDD complement edge: the children belong to the regular node
+                low, high = ~low, ~high
+            bit = 1 << lev
+            found = [(f | bit, v) for f, v in expand(below(low), lev + 1, level(low))] + [
+                (f | bit, v | bit) for f, v in expand(below(high), lev + 1, level(high))]
+            memo[key] = found
+        return found
+
+    return expand(below(u), 0, level(u))
+
+
 def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = DEFAULT_MAX_STATES,
                      max_transitions: int | None = None, max_memory_mb: float | None = None, allowed=None,
-                     every_start: bool = False) -> ExplicitController:
+                     every_start: bool = False, max_bytes: int | None = DEFAULT_MAX_BYTES) -> ExplicitController:
     """The explicit controller of the states reachable under ``strategy`` (optionally minimized).
 
     Capped by default, as everything that can grow exponentially: at most
-    ``max_states`` states (None: no limit) and ``max_memory_mb`` of memory
-    (None: half of what is free now; ``math.inf``: no limit), else
-    :class:`TooManyStates`.
+    ``max_states`` states (None: no limit), ``max_memory_mb`` of memory
+    (None: half of what is free now; ``math.inf``: no limit) and a JSON file
+    of about ``max_bytes`` (None: no limit), else :class:`TooManyStates`.
 
-    The reachable states are found symbolically first; then one enumeration
-    per goal of the strategy's (deterministic) moves from those states under
-    the environment's safety lists every transition, and a breadth-first walk
-    numbers the states from the initial ones.
+    The reachable states are found symbolically first; then a breadth-first
+    walk from the initial states lists each state's transitions from the BDD
+    of its moves (see :class:`Machine`) and numbers the states it reaches.
 
     ``allowed`` (a BDD over next inputs) keeps only the environment's moves
     into those inputs, and the initial states with them. ``every_start``
@@ -237,39 +368,13 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     started = time.perf_counter()
     if max_memory_mb is None:
         max_memory_mb = default_memory_mb()
-    game, bdd = strategy.game, strategy.bdd
-    order = game.inputs + game.outputs
+    game = strategy.game
     was_reordering = game.reordering
-    try:
-        width = 2 * len(order)
-        start = strategy.initial_states if every_start else initial_set(strategy)
-        if allowed is not None:
-            start &= game.unprime(allowed)
-        reach = reachable_sets(strategy, start, max_states, max_memory_mb, allowed)
-        env_allows = strategy.env_allows if allowed is None else strategy.env_allows & allowed
-        game.set_reordering(False)  # the level of each bit must stay put while masks are read
-        split = MaskSplitter(bdd, order)
-        moves = [(reach[j] & env_allows & relation, next_goal, j) for j, pieces in enumerate(strategy.moves())
-                 for relation, next_goal in pieces]
-        if max_transitions is not None or max_memory_mb is not None:
-            count = sum(int(m.count(width)) for m, _, _ in moves)
-            needed = resident_mb() + count * 3 * BYTES_PER_TRANSITION / 2**20  # a mask, a list entry, a tuple
-            if max_transitions is not None and count > max_transitions:
-                raise TooManyStates(f"the controller would have {count} transitions (limit {max_transitions})")
-            if max_memory_mb is not None and needed > max_memory_mb:
-                raise TooManyStates(f"listing the controller's {count} transitions would need about {needed:.0f} MB, "
-                                    f"more than the {max_memory_mb:.0f} MB allowed", sum(int(r.count(width // 2)) for r in reach))
-        moves_of: dict[tuple, list[tuple]] = {}
-        for transitions, next_goal, goal in moves:
-            for piece, waits_on in _by_wait(strategy, transitions, goal):
-                for m in minterm_masks(bdd, piece, width):
-                    src, dst = split(m)
-                    moves_of.setdefault((src, goal), []).append((dst, next_goal, waits_on))
-        no_next = bdd.cube({primed(name): False for name in order})
-        starts = sorted(split(m)[0] for m in minterm_masks(bdd, start & no_next, width))
-    finally:
-        game.set_reordering(was_reordering)
-
+    start = strategy.initial_states if every_start else initial_set(strategy)
+    if allowed is not None:
+        start &= game.unprime(allowed)
+    reach = reachable_sets(strategy, start, max_states, max_memory_mb, allowed, forget=set(game.inputs))
+    env_allows = strategy.env_allows if allowed is None else strategy.env_allows & allowed
     ids: dict[tuple, int] = {}
     keys: list[tuple] = []
     queue: deque[tuple] = deque()
@@ -282,28 +387,54 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
             queue.append(key)
         return found
 
-    initial_ids = [state_id((m, 0)) for m in starts]
-    successors: dict[int, list[int]] = {}
-    waits: dict[int, dict[int, int]] = {}
-    while queue:
-        key = queue.popleft()
-        here = ids[key]
-        successors[here] = []
-        for dst, next_goal, waits_on in moves_of.get(key, ()):
-            there = state_id((dst, next_goal))
-            successors[here].append(there)
-            if waits_on is not None:
-                waits.setdefault(here, {})[there] = waits_on
-
-    decode = strategy.encoding.decode
-    states = [ControllerState(i, decode({name: bool(mask >> k & 1) for k, name in enumerate(order)}), goal)
-              for i, (mask, goal) in enumerate(keys)]
-    controller = ExplicitController(strategy.spec, states, initial_ids, successors, strategy.semantics, waits=waits)
+    transitions: dict[int, list[Transition]] = {}
+    count = 0
+    try:
+        game.set_reordering(False)  # the level of each bit must stay put while masks are read
+        machine = Machine(strategy, reach, env_allows)
+        initial_ids = [state_id((held, value, 0)) for held, value in machine.starts(start)]
+        while queue:
+            held, value, goal = key = queue.popleft()
+            here = ids[key]
+            transitions[here] = [Transition(machine.values(*cube), state_id((*target, next_goal)), waits_on)
+                                 for cube, target, next_goal, waits_on in machine.transitions(value, goal)]
+            count += len(transitions[here])
+            if here % 256 == 0 or not queue:
+                _check_caps(len(keys), count, max_states, max_transitions, max_memory_mb, max_bytes)
+    finally:
+        game.set_reordering(was_reordering)
+    states = [ControllerState(i, machine.values(held, value), goal) for i, (held, value, goal) in enumerate(keys)]
+    controller = ExplicitController(strategy.spec, states, initial_ids, semantics=strategy.semantics,
+                                    transitions=transitions)
     controller.stats["extraction_seconds"] = time.perf_counter() - started
     controller.stats["states"] = len(states)
+    controller.stats["transitions"] = count
     if minimize:
         controller = minimize_controller(controller)
+    controller.stats["estimated_bytes"] = size = controller.estimated_bytes()
+    if max_bytes is not None and size > max_bytes:
+        raise TooManyStates(f"the explicit controller's JSON would take about {size / 2**20:.1f} MB, more than the "
+                            f"{max_bytes / 2**20:.0f} MB allowed: {len(controller.states)} states, "
+                            f"{controller.stats['transitions']} transitions", len(controller.states))
     return controller
+
+
+def _check_caps(states: int, transitions: int, max_states: int | None, max_transitions: int | None,
+                max_memory_mb: float | None, max_bytes: int | None) -> None:
+    """Stop the walk as soon as the machine found so far passes a cap (states, transitions, memory, file size)."""
+    if max_states is not None and states > max_states:
+        raise TooManyStates(f"the explicit controller would have more than {max_states} states: {states} found so far",
+                            states)
+    if max_transitions is not None and transitions > max_transitions:
+        raise TooManyStates(f"the controller would have more than {max_transitions} transitions", states)
+    needed = resident_mb() + transitions * 3 * BYTES_PER_TRANSITION / 2**20  # a cube, a list entry, a tuple
+    if max_memory_mb is not None and needed > max_memory_mb:
+        raise TooManyStates(f"listing the controller's transitions would need more memory than the "
+                            f"{max_memory_mb:.0f} MB allowed (about {needed:.0f} MB for the {transitions} found so far)",
+                            states)
+    if max_bytes is not None and transitions * MIN_BYTES_PER_TRANSITION > max_bytes:
+        raise TooManyStates(f"the explicit controller's JSON would take more than the {max_bytes / 2**20:.0f} MB "
+                            f"allowed: {transitions} transitions found so far", states)
 
 
 def _by_wait(strategy: SymbolicStrategy, transitions, goal: int) -> list[tuple[object, int | None]]:
@@ -319,12 +450,14 @@ def _by_wait(strategy: SymbolicStrategy, transitions, goal: int) -> list[tuple[o
 
 
 def minimize_controller(controller: ExplicitController) -> ExplicitController:
-    """Merge bisimilar states: equal values and equivalent successors, each with what its move waits for (goal labels
-    ignored).
+    """Merge bisimilar states: equal values and equivalent transitions (each cube with what its move waits for; goal
+    labels ignored).
 
     Partition refinement: start from blocks of equal values, split a block
-    whenever its states reach different sets of blocks, until stable. Each
-    block keeps the goal label of its smallest state.
+    whenever its states reach different blocks on some cube, until stable.
+    Each block keeps the goal label of its smallest state. Equal cubes are
+    compared as written (a state whose cubes split the inputs otherwise
+    stays apart: the result is smaller, not always the smallest).
     """
     started = time.perf_counter()
     states = controller.states
@@ -333,13 +466,14 @@ def minimize_controller(controller: ExplicitController) -> ExplicitController:
     for s in states:
         key = tuple(sorted(s.values.items(), key=lambda kv: kv[0]))
         block_of[s.id] = by_values.setdefault(key, len(by_values))
+    cubes = {s.id: [(tuple(sorted(t.inputs.items())), t.target, t.waits) for t in controller.transitions.get(s.id, ())]
+             for s in states}
     count = len(by_values)
     while True:
         signatures: dict[tuple, int] = {}
         refined = {}
         for s in states:
-            labels = controller.waits.get(s.id, {})
-            signature = (block_of[s.id], frozenset((block_of[t], labels.get(t)) for t in controller.successors.get(s.id, ())))
+            signature = (block_of[s.id], frozenset((cube, block_of[t], waits) for cube, t, waits in cubes[s.id]))
             refined[s.id] = signatures.setdefault(signature, len(signatures))
         block_of = refined
         if len(signatures) == count:
@@ -351,16 +485,16 @@ def minimize_controller(controller: ExplicitController) -> ExplicitController:
         if block not in representative or s.id < representative[block].id:
             representative[block] = s
     new_states = [ControllerState(b, rep.values, rep.goal) for b, rep in sorted(representative.items())]
-    new_successors = {
-        b: list(dict.fromkeys(block_of[t] for t in controller.successors.get(rep.id, ())))
+    new_transitions = {
+        b: [Transition(dict(cube), target, waits)
+            for cube, target, waits in dict.fromkeys((c, block_of[t], w) for c, t, w in cubes[rep.id])]
         for b, rep in representative.items()
     }
-    new_waits = {b: {block_of[t]: i for t, i in controller.waits[rep.id].items()}
-                 for b, rep in representative.items() if controller.waits.get(rep.id)}
     initial = list(dict.fromkeys(block_of[i] for i in controller.initial_ids))
-    merged = ExplicitController(controller.spec, new_states, initial, new_successors, controller.semantics,
-                                dict(controller.stats), new_waits)
+    merged = ExplicitController(controller.spec, new_states, initial, semantics=controller.semantics,
+                                stats=dict(controller.stats), transitions=new_transitions)
     merged.stats["states_before_minimization"] = len(states)
     merged.stats["states"] = len(new_states)
+    merged.stats["transitions"] = sum(len(ts) for ts in new_transitions.values())
     merged.stats["minimization_seconds"] = time.perf_counter() - started
     return merged

@@ -14,8 +14,13 @@ from semplan.logic.gr1 import GR1Spec
 from semplan.synthesis.controller import ControllerState, ExplicitController
 
 
-def to_slugs_json(controller: ExplicitController) -> dict:
-    """The slugs JSON document of ``controller`` (bits from the bit-blasting of its spec)."""
+def to_slugs_json(controller: ExplicitController, max_states: int | None = None) -> dict:
+    """The slugs JSON document of ``controller`` (bits from the bit-blasting of its spec).
+
+    Slugs' nodes hold every bit: a state per input valuation a grouped state
+    stands for (:meth:`ExplicitController.concrete`, at most ``max_states``).
+    """
+    controller = controller.concrete(max_states)
     spec = controller.spec
     _, encoding = bitblast(spec)
     names = [b for v in spec.inputs for b in encoding.bits(v.name)] + [b for v in spec.outputs for b in encoding.bits(v.name)]

@@ -70,6 +70,8 @@ class ControllerSystem:
     reentry: object | None = None
     #: a ``.ctrl``'s safe moves, which a run's goal scheduler may take besides the strategy's (docs/synthesis.md)
     safe: object | None = None
+    #: explicit machines: a transition's cube of next inputs as a BDD (memoized)
+    cube: object | None = None
 
     def memory_value(self, bits: Mapping[str, bool]) -> int:
         return sum(1 << i for i, b in enumerate(self.memory) if bits.get(b))
@@ -112,8 +114,13 @@ def _pairwise(items: list, combine):
 
 def explicit_system(spec: GR1Spec, controller: ExplicitController, kind: str = "explicit", bdd=None,
                     initial_from_spec: bool = False) -> ControllerSystem:
-    """An explicit machine as BDDs: ``val(m, s)`` says which values state ``m`` has, ``succ(m, m')`` its edges.
+    """An explicit machine as BDDs, built in one pass over its transitions.
 
+    ``val(m, s)`` says which values state ``m`` has (the inputs it leaves open
+    are free), and each transition adds ``m /\\ cube(i') /\\ m' /\\ val(m', s')``:
+    the next inputs of its cube, the state it goes to and that state's values.
+    A cube that gives an input another value than its target holds adds
+    nothing, and the checks find the inputs it leaves unanswered.
     ``initial_from_spec`` (slugs' files, which mark no start): every state
     is a candidate; the checker keeps those the initial conditions allow.
     """
@@ -127,19 +134,26 @@ def explicit_system(spec: GR1Spec, controller: ExplicitController, kind: str = "
                 bdd.declare(b, primed(b))
     # the state number on top orders the machine well; sifting its many small pieces costs more than it saves
     bdd.configure(reordering=False)
-    values = [bdd.cube(encoding.encode(s.values)) for s in controller.states]
-    here = [memory_cube(bdd, memory, k) for k in range(len(controller.states))]
-    there = [memory_cube(bdd, memory, k, True) for k in range(len(controller.states))]
-    now = [m & v for m, v in zip(here, values)]
-    edges = [here[number[s.id]] & there[number[t]] for s in controller.states
-             for t in controller.successors.get(s.id, ()) if t in number]
-    val = _disjoin(bdd, now)
-    trans = _disjoin(bdd, edges) & val & bdd.let({b: primed(b) for b in bdd.support(val)}, val)
+    now = [memory_cube(bdd, memory, k) & bdd.cube(encoding.encode(s.values)) for k, s in enumerate(controller.states)]
+    arriving = [memory_cube(bdd, memory, k, True) & bdd.cube({primed(b): v for b, v in encoding.encode(s.values).items()})
+                for k, s in enumerate(controller.states)]
+    cubes: dict[tuple, object] = {}
+
+    def cube(inputs) -> object:
+        key = tuple(sorted(inputs.items()))
+        if key not in cubes:
+            cubes[key] = bdd.cube({primed(b): v for b, v in encoding.encode(inputs).items()})
+        return cubes[key]
+
+    steps = [now[number[s.id]] & _disjoin(bdd, [cube(t.inputs) & arriving[number[t.target]]
+                                                for t in controller.transitions.get(s.id, ()) if t.target in number])
+             for s in controller.states]
+    trans = _disjoin(bdd, steps)
     if initial_from_spec:
         init = _disjoin(bdd, now)
     else:
         init = _disjoin(bdd, [now[number[i]] for i in controller.initial_ids if i in number])
-    return ControllerSystem(bdd, memory, init, trans, kind, controller)
+    return ControllerSystem(bdd, memory, init, trans, kind, controller, cube=cube)
 
 
 def symbolic_roots(data: dict, spec: GR1Spec, bdd, source: str) -> dict:
@@ -404,7 +418,8 @@ class _Checker:
             z = new
 
     def explicit_answers(self, reach) -> list[str]:
-        """Explicit machines answer each allowed input once, and only allowed inputs."""
+        """Explicit machines answer each allowed input once, and only allowed inputs: the cubes of a state are
+        disjoint (checked per reachable state, one conjunction per transition)."""
         bdd, system = self.bdd, self.system
         failures = []
         wrong = reach & system.trans & ~self.env_trans
@@ -414,17 +429,19 @@ class _Checker:
         controller = system.explicit
         reached = bdd.exist(set(self.inputs + self.outputs), reach)
         numbers = [system.memory_value(b) for b in bdd.pick_iter(reached, care_vars=set(system.memory))]
-        keys = [v.name for v in self.spec.inputs]
         for n in sorted(numbers):
             s = controller.states[n]
-            seen: dict[tuple, int] = {}
-            for t in controller.successors.get(s.id, ()):
-                key = tuple(controller.state(t).values.get(k) for k in keys)
-                if key in seen:
-                    failures.append(f"from state {s.id} the inputs of successors {seen[key]} and {t} are the same; "
-                                    "a controller answers each input once")
+            answered = bdd.false
+            moves = controller.transitions.get(s.id, ())
+            for k, t in enumerate(moves):
+                both = answered & system.cube(t.inputs)
+                if both != bdd.false:
+                    other = next(u for u in moves[:k] if system.cube(u.inputs) & both != bdd.false)
+                    failures.append(f"from state {s.id} the transitions to {other.target} on [{other.words(self.spec)}] "
+                                    f"and to {t.target} on [{t.words(self.spec)}] overlap: both answer the inputs "
+                                    f"{self.input_words(both)}; a controller answers each input once")
                     break
-                seen[key] = t
+                answered |= system.cube(t.inputs)
         return failures
 
 

@@ -9,8 +9,12 @@ and every assignment found that way is re-checked explicitly.
 The checks, in order (a later one is skipped when an earlier one leaves the
 controller unreadable):
 
-* domains: every state assigns every variable a value of its domain, and
-  successors name existing states;
+* domains: every state assigns every output a value of its domain (inputs
+  it leaves out are free), every transition's cube gives inputs values of
+  their domains and agrees with the state it goes to, which exists; the
+  checks below run on the concrete form of a grouped machine (a state per
+  input valuation, :meth:`ExplicitController.concrete`), where overlapping
+  cubes are one input with two successors;
 * initial states: under the default semantics, for every input valuation the
   environment may start with there is an initial state with those inputs that
   satisfies both initial conditions; under the robotics semantics every state
@@ -41,7 +45,7 @@ from semplan.errors import Diagnostic, SemplanError
 from semplan.logic.bitblast import bitblast, ordered_code
 from semplan.logic.expr import And, Const, Expr, Iff, Implies, Not, Or, Value, Var, Xor, children, evaluate, variables_of
 from semplan.logic.gr1 import Clause, EnumDomain, GR1Spec, IntDomain, Variable, in_domain
-from semplan.synthesis.controller import ControllerState, ExplicitController, describe_state
+from semplan.synthesis.controller import ControllerState, ExplicitController, describe_state, domain_values
 
 #: list assignments by brute force when there are at most this many candidates, else from BDDs
 EXPLICIT_LIMIT = 4096
@@ -83,14 +87,6 @@ class VerificationReport:
             "failures": list(self.failures),
             "stats": dict(self.stats),
         }
-
-
-def domain_values(v: Variable) -> list[Value]:
-    if isinstance(v.domain, EnumDomain):
-        return list(v.domain.values)
-    if isinstance(v.domain, IntDomain):
-        return list(range(v.domain.low, v.domain.high + 1))
-    return [False, True]
 
 
 def clause_words(part: str, index: int, clause: Clause) -> str:
@@ -270,7 +266,11 @@ class _Verifier:
 
     def words(self, state: ControllerState) -> str:
         described = describe_state(self.spec, state.values)
-        return f"state {state.id} [{', '.join(described) or 'nothing on'}]"
+        return f"state {self.name(state.id)} [{', '.join(described) or 'nothing on'}]"
+
+    def name(self, state_id: int) -> int:
+        """The id a state has in the controller as given (a state of the concrete form stands for one of them)."""
+        return self.controller.origin.get(state_id, state_id)
 
     def input_words(self, values: Mapping[str, Value]) -> str:
         inputs = {v.name: values[v.name] for v in self.inputs}
@@ -298,6 +298,9 @@ class _Verifier:
             for name in ("initial states", "environment moves", "system safety", "system goals"):
                 self.report.checks.append(Check(name, False, "skipped: the states do not assign every variable"))
             return self.report
+        # the checks below read every state's values in full: a state per input valuation a grouped state stands for
+        self.controller = self.controller.concrete()
+        self.by_id = {s.id: s for s in self.controller.states}
         self.check_initial()
         edges = self.check_moves()
         self.check_safety(edges)
@@ -318,24 +321,33 @@ class _Verifier:
                         ))
 
     def check_domains(self) -> bool:
+        """Every state assigns every output (and only inputs besides: those it leaves out are free) a value of its
+        domain; every transition's cube gives inputs values of their domains and goes to an existing state."""
         failures = []
         known = {v.name for v in self.spec.variables}
+        inputs = {v.name: v for v in self.spec.inputs}
         goals = max(1, len(self.spec.part("sys_liveness")))  # a spec without goals still pursues goal 0
         for s in self.controller.states:
             if not 0 <= s.goal < goals:
                 failures.append(f"state {s.id} pursues goal {s.goal}, but the spec has goals 0..{goals - 1}")
             for v in self.spec.variables:
                 if v.name not in s.values:
-                    failures.append(f"state {s.id} does not assign {v.name}")
+                    if v.owner != "env":
+                        failures.append(f"state {s.id} does not assign {v.name}")
                 elif not in_domain(v, s.values[v.name]):
                     failures.append(f"state {s.id} gives {v.name} the value {s.values[v.name]!r}, "
                                     f"outside its domain ({', '.join(map(str, domain_values(v)))})")
             extra = sorted(set(s.values) - known)
             if extra:
                 failures.append(f"state {s.id} assigns {', '.join(extra)}, which the spec does not declare")
-            for t in self.controller.successors.get(s.id, ()):
-                if t not in self.by_id:
-                    failures.append(f"state {s.id} lists successor {t}, which does not exist")
+            for t in self.controller.transitions.get(s.id, ()):
+                if t.target not in self.by_id:
+                    failures.append(f"state {s.id} lists successor {t.target}, which does not exist")
+                odd = next((k for k, value in t.inputs.items() if k in inputs and not in_domain(inputs[k], value)), None)
+                if odd is not None:
+                    failures.append(f"state {s.id} has a transition on {odd}={t.inputs[odd]!r}, outside the domain of "
+                                    f"{odd} ({', '.join(map(str, domain_values(inputs[odd])))})")
+        failures += self.controller.transition_problems()
         for i in self.controller.initial_ids:
             if i not in self.by_id:
                 failures.append(f"initial state {i} does not exist")
@@ -416,13 +428,13 @@ class _Verifier:
                     failures.append(f"from {self.words(s)} the controller has no successor for the inputs "
                                     f"{self.input_words(move)}, which the environment's assumptions allow")
                 if len(found) > 1:
-                    ids = ", ".join(str(t.id) for t in found)
+                    ids = ", ".join(str(self.name(t.id)) for t in found)
                     failures.append(f"from {self.words(s)} the inputs {self.input_words(move)} have "
                                     f"{len(found)} successors ({ids}); a controller answers each input once")
                 edges.extend((s, t) for t in found)
             for key, found in answers.items():
                 if key not in allowed:
-                    failures.append(f"from {self.words(s)} successor {found[0].id} answers the inputs "
+                    failures.append(f"from {self.words(s)} successor {self.name(found[0].id)} answers the inputs "
                                     f"{self.input_words(found[0].values)}, which the environment's assumptions rule out")
         self.report.stats.update(states=len(self.controller.states), reachable=len(states), transitions=len(edges))
         self.finish("environment moves", failures, f"{len(states)} reachable states, {len(edges)} transitions")
@@ -485,12 +497,12 @@ class _Verifier:
         cycle.extend(nx.shortest_path(inner, cycle[-1], start)[1:])
         sources = [i for i in self.controller.initial_ids if i in graph]
         _, prefix = nx.multi_source_dijkstra(graph, sources, start)
-        loop = " -> ".join(str(i) for i in cycle)
+        loop = " -> ".join(str(self.name(i)) for i in cycle)
         seen = list(dict.fromkeys(cycle))
         shown = "; ".join(self.words(self.by_id[i]) for i in seen[:4]) + ("; ..." if len(seen) > 4 else "")
         fair = "every environment liveness assumption holds on it" if witnesses else "the environment has no liveness assumptions"
-        entry = (f"starting at initial state {start}" if len(prefix) == 1
-                 else f"reached from initial state {prefix[0]} via {' -> '.join(map(str, prefix))}")
+        entry = (f"starting at initial state {self.name(start)}" if len(prefix) == 1
+                 else f"reached from initial state {self.name(prefix[0])} via {' -> '.join(str(self.name(i)) for i in prefix)}")
         return f"the {goal_words} is never reached on the cycle {loop} ({fair}), {entry}: {shown}"
 
 

@@ -25,7 +25,7 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import SemplanError
-from semplan.synthesis.controller import DEFAULT_MAX_STATES
+from semplan.synthesis.controller import DEFAULT_MAX_BYTES, DEFAULT_MAX_STATES, LARGE_BYTES
 
 semantics_option = click.option(
     "--semantics", type=click.Choice(["default", "robotics"]), default="default", show_default=True,
@@ -140,6 +140,8 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="Stop the explicit extraction past this many states (exit 2).")
     @click.option("--max-memory", "max_memory", type=click.IntRange(64, None), default=None,
                   help="Stop the explicit extraction when it would need more memory (MB; default: half of what is free).")
+    @click.option("--max-bytes", "max_bytes", type=click.IntRange(1, None), default=DEFAULT_MAX_BYTES // 2**20,
+                  show_default=True, help="Stop the explicit extraction when its JSON would take more (MB, estimated).")
     @click.option("--inputs-from", "inputs_from", type=click.Path(dir_okay=False),
                   help="Restrict the explicit controller to the inputs a simulated run of this scenario produces.")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the run --inputs-from simulates.")
@@ -151,7 +153,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @user_errors
     def synth(spec, map_path, semantics, no_reorder, output, explicit_path, dot_path, minimize, slugs_json, max_states,
-              max_memory, inputs_from, seed, counter_path, counter_dot, strict, as_json):
+              max_memory, max_bytes, inputs_from, seed, counter_path, counter_dot, strict, as_json):
         """Synthesize a controller for SPEC (a .spec or .slugsin file).
 
         Realizable: the symbolic controller (-o c.ctrl) and, when it fits, the
@@ -193,7 +195,8 @@ def register(main: click.Group, check: click.Group) -> None:
             allowed = _scenario_inputs(gr1, result.strategy, inputs_from, map_path, seed) if inputs_from else None
             from semplan.synthesis.explicit import default_memory_mb
 
-            limits = {"max_states": max_states, "max_memory_mb": max_memory or default_memory_mb(), "allowed": allowed}
+            limits = {"max_states": max_states, "max_memory_mb": max_memory or default_memory_mb(), "allowed": allowed,
+                      "max_bytes": max_bytes * 2**20}
             files = ((explicit_path, lambda c: _file_json(c.to_json())), (dot_path, controller_to_dot))
             if any(path for path, _ in files):
                 controller = _extract(result, outputs, contents, minimize=minimize, **limits)
@@ -203,10 +206,11 @@ def register(main: click.Group, check: click.Group) -> None:
                     if path:
                         contents[path] = render(controller)
                 document["states"] = len(controller.states)
+                document["warnings"] = _size_warnings(controller, max_bytes * 2**20)
             if slugs_json:
                 # readers of slugs' files pick the start node from the robot's first outputs: give every one
                 starts = _extract(result, outputs, contents, minimize=False, every_start=True, **limits)
-                contents[slugs_json] = json.dumps(to_slugs_json(starts), indent=1) + "\n"
+                contents[slugs_json] = json.dumps(to_slugs_json(starts, max_states), indent=1) + "\n"
         else:
             counter = result.counterstrategy
             document["playout"] = counter.explain()
@@ -225,6 +229,8 @@ def register(main: click.Group, check: click.Group) -> None:
             if not result.realizable:
                 print_playout(document["playout"], report)
             report.print(_timing_table(result.stats))
+            for warning in document.get("warnings", ()):
+                err_console.print(f"[bold yellow]warning:[/] {warning}", highlight=False, soft_wrap=True)
             for path in written:
                 report.print(f"wrote {path}", markup=False, highlight=False)
         sys.exit(EXIT_OK if result.realizable else EXIT_NEGATIVE)
@@ -260,7 +266,7 @@ def _extract(result, outputs: OutputFiles, contents: dict[str, str], **options):
             lines.append(f"The inputs that multiply the states most: {factors}.")
         lines.append("Instead: write the symbolic controller (-o controller.ctrl; simulate --controller and check "
                      "controller read it), restrict the machine to a scenario's inputs (--inputs-from scenario.yaml), "
-                     "or raise --max-states / --max-memory.")
+                     "or raise --max-states / --max-memory / --max-bytes.")
         written = outputs.write(contents)
         if written:
             lines.append(f"Already written: {', '.join(written)}.")
@@ -268,6 +274,17 @@ def _extract(result, outputs: OutputFiles, contents: dict[str, str], **options):
     result.stats.update(controller.stats)
     controller.stats = dict(result.stats)
     return controller
+
+
+def _size_warnings(controller, max_bytes: int) -> list[str]:
+    """A warning when the explicit controller's JSON is large, though under the cap: the symbolic one stays small."""
+    size = controller.stats.get("estimated_bytes", 0)
+    if size < min(LARGE_BYTES, max_bytes // 2):
+        return []
+    return [f"the explicit controller's JSON takes about {size / 2**20:.1f} MB ({len(controller.states)} states, "
+            f"{controller.stats.get('transitions', 0)} transitions; the cap is {max_bytes / 2**20:.0f} MB): "
+            "the symbolic controller (-o controller.ctrl) stays small, and simulate --controller and check controller "
+            "read it"]
 
 
 def _scenario_inputs(gr1, strategy, scenario_path: str, map_path: str | None, seed: int):
