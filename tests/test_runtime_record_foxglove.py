@@ -124,13 +124,17 @@ def test_the_beer_recording_holds_foxglove_channels_that_validate_against_foxglo
     assert entities["door/bedroom_door"].texts[0].text == "bedroom_door (closed)"
     assert entities["door/bathroom_door"].texts[0].text == "bathroom_door (open)"
     assert entities["container/fridge_door"].texts[0].text == "fridge_door (closed)"
-    # doors open and close, and the beer is picked up, as the robot's inputs report it, at the step's start
-    updates = [(t, e.id, e.texts[0].text, e.frame_id) for t, update in changes for e in update.entities]
+    # doors open and close, and the beer is picked up, as the robot's inputs report it, at the step's start;
+    # each update is the whole scene again, so a panel that seeks to it shows all of it
+    assert changes and all({e.id for e in update.entities} == set(entities) for _, update in changes)
+    shown = [(t, {e.id: (e.texts[0].text if e.texts else "", e.frame_id) for e in update.entities}) for t, update in changes]
     opened = next(s for s in steps if s["sensors"].get("bedroom_door_open"))
-    assert any(abs(t - EPOCH_NS - opened["time"][0] * 1e9) < 1e6 and tuple(rest) == ("door/bedroom_door", "bedroom_door (open)", "map")
-               for t, *rest in updates)  # the trace rounds to milliseconds
-    assert any(entity == "door/bedroom_door" and text.endswith("(closed)") for _, entity, text, _ in updates)  # the person
-    assert any(entity == "object/beer" and frame == "base_link" for _, entity, _, frame in updates)
+    assert any(abs(t - EPOCH_NS - opened["time"][0] * 1e9) < 1e6 and scene["door/bedroom_door"] == ("bedroom_door (open)", "map")
+               for t, scene in shown)  # the trace rounds to milliseconds
+    closed_again = [t for t, scene in shown if scene["door/bedroom_door"][0].endswith("(closed)")]  # the person closed it
+    assert closed_again and closed_again[0] > EPOCH_NS + opened["time"][0] * 1e9
+    held = next(s for s in steps if s["sensors"]["has_beer"])
+    assert [scene["object/beer"][1] for t, scene in shown if abs(t - EPOCH_NS - held["time"][0] * 1e9) < 1e6] == ["base_link"]
 
     # the robot's frame and pose at every point of its path, facing the way it moves
     points = [(x, y, t) for s in steps for (x, y), t in zip(s["path"], s["times"])]
@@ -219,6 +223,21 @@ def test_an_epoch_that_is_no_time_is_an_input_error(tmp_path, epoch, why):
     assert result.exit_code == 2 and f"--epoch '{epoch}'" in result.output and why in result.output
     assert "Traceback" not in result.output
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_the_sensed_world_follows_the_inputs_that_name_doors_and_objects(tmp_path):
+    from semplan.runtime.record import SensedWorld
+    from semplan.world.loader import load_floorplan
+
+    world = SensedWorld(load_floorplan(str(HOUSE)))
+    assert world.places == {"beer": "fridge_door", "cup": "kitchen", "book": "living_room"}
+    assert world.see({"bedroom_door_open": True, "fridge_door_open": False, "location": "bedroom"}, "bedroom") == (
+        {"bedroom_door": True}, {})
+    assert world.see({"has_beer": True}, "fridge") == ({}, {"beer": "robot"})
+    assert world.see({"has_beer": True, "cup_in_bedroom": True}, "fridge") == ({}, {"cup": "bedroom"})
+    assert world.see({"has_beer": False}, "living_room") == ({}, {"beer": "living_room"})  # put down where it stands
+    assert world.see({"has_beer": False, "bedroom_door_open": True}, "kitchen") == ({}, {})
+    assert world.world((1.0, 2.0), "kitchen")["objects"] == {"beer": "living_room", "cup": "bedroom", "book": "living_room"}
 
 
 HANDLERS = '''"""A robot of handlers in the house: moves arrive at once at a free point of the region, doors open, the beer is held."""

@@ -11,7 +11,7 @@ nanoseconds, the recorder's log times.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 from semplan.world.model import Floorplan
 
@@ -110,8 +110,13 @@ class SceneBuilder:
         self.floorplan = floorplan
         self.update_class = message_class("foxglove.SceneUpdate")
 
-    def whole(self, ns: int, open_state: Mapping[str, bool], held: Iterable[str] = ()) -> bytes:
-        """Every entity of the floorplan, each door and container as ``open_state`` says, ``held`` objects on the robot."""
+    def scene(self, ns: int, open_state: Mapping[str, bool], places: Mapping[str, str],
+              points: Mapping[str, tuple[float, float]]) -> bytes:
+        """Every entity of the floorplan: each door and container as ``open_state`` says, each object in its place
+        (``"robot"``: on the robot), at ``points[name]`` when it lies where the robot put it down.
+
+        Whole each time, so a panel that seeks and is given only the latest message still has all of it.
+        """
         update = self.update_class()
         for region in self.floorplan.regions:
             self._region(update, ns, region)
@@ -119,21 +124,8 @@ class SceneBuilder:
             self._obstacle(update, ns, obstacle)
         for name in self.floorplan.openables:
             self._openable(update, ns, name, open_state[name])
-        held = set(held)
-        for obj in self.floorplan.objects:
-            self._object(update, ns, obj.name, None if obj.name in held else obj.location)
-        return update.SerializeToString()
-
-    def changed(self, ns: int, opened: Mapping[str, bool], moved: Mapping[str, tuple[str | None, tuple | None]]) -> bytes:
-        """The entities that changed: doors or containers now open or closed, objects picked up or put down.
-
-        ``moved`` maps an object to its place (None: on the robot) and the point it lies at, if known.
-        """
-        update = self.update_class()
-        for name, is_open in opened.items():
-            self._openable(update, ns, name, is_open)
-        for name, (place, point) in moved.items():
-            self._object(update, ns, name, place, point)
+        for name, place in places.items():
+            self._object(update, ns, name, None if place == "robot" else place, points.get(name))
         return update.SerializeToString()
 
     def _entity(self, update, ns: int, kind: str, name: str, frame: str = MAP_FRAME):

@@ -286,6 +286,8 @@ class McapRecorder:
         self.steps_written = 0
         #: the floorplan's scene and the world the inputs report, when the recording has a floorplan
         self.scene = self.world = None
+        #: object -> the point where the robot put it down in a region
+        self.put_down: dict[str, tuple[float, float]] = {}
         #: the robot's heading, carried from step to step
         self.yaw = 0.0
 
@@ -317,7 +319,11 @@ class McapRecorder:
         self._write("/semplan/run", 0.0, {"kind": "start", **self.header})
         self._write("/semplan/floorplan", 0.0, {"path": self.map_path, "yaml": self.map_text})
         if self.scene is not None:
-            self._put("/floorplan", 0.0, lambda ns: self.scene.whole(ns, self.world.open))
+            self._floorplan(0.0)
+
+    def _floorplan(self, seconds: float) -> None:
+        """The whole scene, as the inputs reported the world so far."""
+        self._put("/floorplan", seconds, lambda ns: self.scene.scene(ns, self.world.open, self.world.places, self.put_down))
 
     def _write(self, topic: str, seconds: float, data: dict) -> None:
         self._put(topic, seconds, lambda ns: json.dumps(data, default=str).encode())
@@ -371,11 +377,12 @@ class McapRecorder:
         if self.world is not None:
             opened, moved = self.world.see(record.sensors, record.actual_region or record.location)
             if opened or moved:  # an object put down in a region lies where the robot stood (where this step starts)
-                here = tuple(record.path[0]) if record.path else None
                 regions = set(self.scene.floorplan.region_names)
-                spots = {name: (None, None) if place == "robot" else (place, here if place in regions else None)
-                         for name, place in moved.items()}
-                self._put("/floorplan", record.start_time, lambda ns: self.scene.changed(ns, opened, spots))
+                for name, place in moved.items():
+                    self.put_down.pop(name, None)
+                    if place in regions and record.path:
+                        self.put_down[name] = tuple(record.path[0])
+                self._floorplan(record.start_time)
         yaws = foxglove.headings(record.path, self.yaw)
         self.yaw = yaws[-1] if yaws else self.yaw
         self._put("/robot/path", record.start_time, lambda ns: foxglove.poses_in_frame(ns, record.path, yaws))
