@@ -258,3 +258,54 @@ def test_a_move_that_outlasts_its_timeout_is_cancelled_on_nav2(peer, tmp_path):
     trace = json.loads(result.stdout)["trace"]
     moves = [o for s in trace["steps"] for o in s["outcomes"] if o["verb"] == "move"]
     assert moves and not moves[0]["success"] and moves[0]["note"] == "timed out after 0.5 s and was cancelled", moves
+
+
+def test_a_run_ended_by_sigterm_mid_move_leaves_the_robot_standing(peer, tmp_path):
+    """The running goal is cancelled on Nav2 before the run's session closes: the robot stops where it was."""
+    import signal
+
+    endpoint = peer()
+    robot = nav2_robot_file(tmp_path, endpoint, ("  use_sim_time: true", "  use_sim_time: false"))
+    watcher, pose = link_to(endpoint)
+    try:
+        start = watcher.pose(pose)[:2]
+        run = subprocess.Popen([sys.executable, "-m", "semplan", "run", BEER, "--robot", robot], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, env=ENV, cwd=ROOT)
+        try:
+            deadline = time.monotonic() + 60
+            while watcher.pose(pose)[:2] == start and time.monotonic() < deadline:  # until the first move is under way
+                time.sleep(0.02)
+            run.send_signal(signal.SIGTERM)
+            out, err = run.communicate(timeout=60)
+        finally:
+            run.kill()
+        assert run.returncode == 143, (run.returncode, out, err)
+        assert "the running action was cancelled" in out, out + err
+        stopped = watcher.pose(pose)[:2]
+        time.sleep(1.0)  # the peer drives 0.5 m in a second: a goal still under way would show
+        assert watcher.pose(pose)[:2] == stopped != start
+    finally:
+        watcher.close()
+
+
+def test_a_cancel_is_heard_by_nav2_before_cancel_returns(peer):
+    """A session closed right after a cancel (the end of a run) has delivered it: the robot stands still."""
+    from semplan.runtime.ros2 import Ros2Binding
+
+    endpoint = peer()
+    far_corner = (0.4, 4.4, 0.0)
+    link, pose = link_to(endpoint, goals={"bedroom": far_corner})
+    watcher, _ = link_to(endpoint)
+    try:
+        start = link.pose(pose)[:2]
+        handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "bedroom", (start, "bedroom"))
+        deadline = time.monotonic() + 30
+        while watcher.pose(pose)[:2] == start and time.monotonic() < deadline:
+            time.sleep(0.02)
+        handle.cancel()
+        link.close()
+        stopped = watcher.pose(pose)[:2]
+        time.sleep(1.0)  # the peer drives 0.5 m in a second: a goal still under way would show
+        assert watcher.pose(pose)[:2] == stopped != far_corner[:2]
+    finally:
+        watcher.close()

@@ -291,7 +291,7 @@ class TriggerHandle:
     """A std_srvs/Trigger call under way; it succeeds or fails as the service answers."""
 
     def __init__(self, call, name: str, limit: float):
-        from semplan.runtime.ros2_wire import message
+        from semplan.runtime.ros2_wire import WireError, message
 
         self.status = ActionStatus(RUNNING)
         self.cancelled = False
@@ -299,7 +299,7 @@ class TriggerHandle:
         def run() -> None:
             try:
                 response = call(message(f"{TRIGGER}_Request"), limit)
-            except (TimeoutError, ValueError) as failed:  # ValueError: a WireError
+            except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
                 self.status = ActionStatus(FAILED, f"{name}: {failed}")
                 return
             note = str(response.message)
@@ -323,6 +323,8 @@ class NavigateHandle:
         self.goal_id = uuid.uuid4().bytes
         self.status = ActionStatus(RUNNING, words=words)
         self._cancel_asked = threading.Event()
+        #: set once Nav2 has answered send_goal (or did not): a cancel before then would find no goal to cancel
+        self._sent = threading.Event()
         threading.Thread(target=self._run, name=f"semplan ros2 {action}", daemon=True).start()
 
     def _service(self, part: str, service_type: str):
@@ -344,7 +346,10 @@ class NavigateHandle:
                        behavior_tree="")
         request = message(f"{NAVIGATE_ACTION}_SendGoal_Request", goal_id=goal_uuid(self.goal_id), goal=goal)
         try:
-            accepted = self._service("send_goal", f"{NAVIGATE_ACTION}_SendGoal")(request, link.call_timeout).accepted
+            try:
+                accepted = self._service("send_goal", f"{NAVIGATE_ACTION}_SendGoal")(request, link.call_timeout).accepted
+            finally:
+                self._sent.set()
             if not accepted:
                 self._end(FAILED, f"{self.action} rejected the goal ({x:.2f}, {y:.2f})")
                 return
@@ -358,7 +363,7 @@ class NavigateHandle:
                     response = get_result(asking, RESULT_WAIT)
                 except TimeoutError:
                     continue  # still navigating: Nav2 answers when the goal ends
-        except (TimeoutError, WireError) as failed:
+        except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
             self._end(FAILED, f"{self.action}: {failed}")
             return
         if response.status == STATUS_SUCCEEDED:
@@ -377,19 +382,18 @@ class NavigateHandle:
         return self.status
 
     def cancel(self) -> None:
-        """Ask Nav2 to cancel the goal; the result then says CANCELED (or that it had ended anyway)."""
+        """Ask Nav2 to cancel the goal and wait for its answer, so that a run that ends next has been heard;
+        the result then says CANCELED (or that the goal had ended anyway)."""
         if self._cancel_asked.is_set():
             return
         self._cancel_asked.set()
-        from semplan.runtime.ros2_wire import message, stamp
+        self._sent.wait(self.link.call_timeout)
+        if self.status.done:  # rejected, or failed to reach Nav2: nothing runs
+            return
+        from semplan.runtime.ros2_wire import WireError, message, stamp
 
         info = message("action_msgs/msg/GoalInfo", goal_id=goal_uuid(self.goal_id), stamp=stamp(0.0))
-        cancel = self._service("cancel_goal", CANCEL_GOAL)
-
-        def run() -> None:
-            try:
-                cancel(message(f"{CANCEL_GOAL}_Request", goal_info=info), self.link.call_timeout)
-            except (TimeoutError, ValueError) as failed:
-                self._end(FAILED, f"{self.action} did not take the cancel: {failed}")
-
-        threading.Thread(target=run, name=f"semplan ros2 cancel {self.action}", daemon=True).start()
+        try:
+            self._service("cancel_goal", CANCEL_GOAL)(message(f"{CANCEL_GOAL}_Request", goal_info=info), self.link.call_timeout)
+        except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
+            self._end(FAILED, f"{self.action} did not take the cancel: {failed}")

@@ -307,13 +307,19 @@ class Node:
         return lambda msg: publisher.put(encode(msg, type_name), attachment=self.attachment(gid))
 
     def client(self, name: str, service_type: str) -> Callable[[object, float], object]:
-        """A function ``call(request, timeout)`` that returns the response, or raises TimeoutError when none came."""
+        """A function ``call(request, timeout)`` that returns the response; TimeoutError when none came,
+        ConnectionError when the session closed, WireError when the answer is not the response."""
         full, gid = self._entity("SC", name, service_type)
         key = entity_key(self.domain_id, full, service_type, "*")
 
         def call(request, timeout: float):
-            replies = self.session.get(key, payload=encode(request, f"{service_type}_Request"),
-                                       attachment=self.attachment(gid), timeout=timeout)
+            import zenoh
+
+            try:
+                replies = list(self.session.get(key, payload=encode(request, f"{service_type}_Request"),
+                                                attachment=self.attachment(gid), timeout=timeout))
+            except zenoh.ZError as exc:  # the session closed under the call (the run ended)
+                raise ConnectionError(f"{full}: {exc}") from None
             for reply in replies:
                 if reply.ok is None:
                     raise WireError(f"{full} answered with an error: {reply.err.payload.to_string()}")
