@@ -11,6 +11,7 @@ from shapely.geometry import box
 
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS
+from semplan.lsp import analysis
 from semplan.logic.expr import Compare, Iff, Implies, Not, Var, conj, disj
 from semplan.spec import compile_text
 from semplan.spec.format import format_text
@@ -459,3 +460,13 @@ ERRORS = (TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + G
 def test_errors_are_positioned(rules, where, message):
     diagnostic, *_notes = error_of(rules).diagnostics
     assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+
+
+def test_the_language_server_knows_a_named_group(tmp_path):
+    path = tmp_path / "main.spec"
+    text = WORLD + "group corners is a, c\nvisit all corners\n"
+    table = analysis.symbol_table(text, str(path), analysis.FloorplanCache())
+    assert "corners" in {s.name for s in analysis.completions(table, "visit all ", 11)}
+    found = analysis.definition(table, "visit all corners", FIRST + 1, 12)
+    assert (found.line, found.col) == (FIRST, 7)
+    assert analysis.hover_text(None, table, str(path), "visit all corners", FIRST + 1, 12)

@@ -36,7 +36,7 @@ class Symbol:
     """A name the spec may use and where it is defined (a spec line or a map's YAML line)."""
 
     name: str
-    #: sensor, memory, action, variable, value, region, door, container, object, open-state
+    #: sensor, memory, action, variable, value, region, group (of regions), door, container, object, open-state
     kind: str
     span: SourceSpan | None
     detail: str = ""
@@ -162,6 +162,8 @@ def _declarations(statements: Iterable[ast.Statement], table: SymbolTable) -> No
             table.add(Symbol(s.name.text, "container", s.name.span, f"in {s.region.text}"))
         elif isinstance(s, ast.ObjectDecl):
             table.add(Symbol(s.name.text, "object", s.name.span, f"in {s.location.text}"))
+        elif isinstance(s, ast.GroupDecl):
+            table.add(Symbol(s.name.text, "group", s.name.span, "regions " + ", ".join(m.text for m in s.members)))
 
 
 def _map_symbols(plan: Floorplan, path: Path, table: SymbolTable) -> None:

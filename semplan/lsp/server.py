@@ -56,6 +56,7 @@ _SEVERITY = {
 _COMPLETION_KIND = {
     "keyword": types.CompletionItemKind.Keyword,
     "region": types.CompletionItemKind.Module,
+    "group": types.CompletionItemKind.Module,
     "door": types.CompletionItemKind.Field,
     "container": types.CompletionItemKind.Class,
     "object": types.CompletionItemKind.Value,
