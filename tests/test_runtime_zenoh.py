@@ -112,7 +112,7 @@ def test_beer_over_zenoh_takes_the_steps_of_simulate_and_records_them(processes,
         stream.seek(0)
         actions = [json.loads(m.data) for _, _, m in make_reader(stream).iter_messages(topics=["/semplan/actions"])]
     assert set(schemas) >= {"/semplan/controller", "/semplan/actions", "/semplan/sensors", "/semplan/pose", "/semplan/floorplan"}
-    assert set(schemas.values()) == {"jsonschema"}
+    assert {schemas[t] for t in schemas if t.startswith("/semplan/")} == {"jsonschema"}  # Foxglove's channels are protobuf
     assert steps == ran["steps"]
     assert [a["words"] for a in actions] == [o["words"] for s in ran["steps"] for o in s["outcomes"]]
 
