@@ -280,6 +280,8 @@ MEMORY_ERRORS = [
     ("grab_x is toggled on t\nvisit a\n", (FIRST, 1), "'grab_x' is an action"),
     ("q is set on t\nvisit a\n", (FIRST, 1), "'q' is not declared"),
     ("m is set on was s\nvisit a\n", (FIRST, 13), "'was' has no step before it"),
+    ("m is set on s and reset on t\nvisit a\n", (FIRST, 28), "unexpected 't'"),
+    ("m is set on s and reset on in a\nvisit a\n", (FIRST, 19), "no action 'reset on in a'"),
 ]
 
 
@@ -460,6 +462,13 @@ ERRORS = (TENSE_ERRORS + START_ERRORS + STAY_AND_EDGE_ERRORS + MEMORY_ERRORS + G
 def test_errors_are_positioned(rules, where, message):
     diagnostic, *_notes = error_of(rules).diagnostics
     assert (diagnostic.span.line, diagnostic.span.col) == where and message in diagnostic.message
+    if "reset on" in rules:  # LTLMoP's "and reset on": the hint says to write a comma
+        assert "'m is set on A, reset on B'" in diagnostic.hint
+
+
+def test_a_keyword_in_place_of_a_name_says_so():
+    [diagnostic] = error_of("if end then in a\n", WORLD.replace("sensor s, t", "sensor end")).diagnostics
+    assert "'end' is a word of the language here" in diagnostic.hint
 
 
 def test_the_language_server_knows_a_named_group(tmp_path):

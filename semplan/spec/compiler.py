@@ -34,7 +34,7 @@ from semplan.logic.expr import (
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
 from semplan.spec import ast, ltl
-from semplan.spec.parser import STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
+from semplan.spec.parser import RESET_HINT, STATEMENT_KEYWORDS, gc_paused, parse_text, read_source
 from semplan.spec.relevance import always_satisfiable, reachable_regions
 from semplan.spec.world import World, world_from_floorplan
 from semplan.world.loader import load_floorplan, load_named_floorplan
@@ -761,6 +761,8 @@ class _Compiler:
             hint = f"'{phrase}' is a group of regions; to say the robot is there, write 'in {phrase}'"
         elif verb in STATEMENT_KEYWORDS:
             hint = f"'{node.verb.text}' starts a rule of its own and cannot stand inside a formula"
+        elif verb == "reset" and target == "on":
+            hint = RESET_HINT
         else:
             phrases = [f"{v} {t}" if t else v for v, t in self.actions]
             hint = _did_you_mean(phrase, phrases) or "declare it: action " + phrase

@@ -641,6 +641,10 @@ def _unknown_first_word(exc: UnexpectedInput, expected: set[str]) -> Token | Non
     return previous if isinstance(previous, Token) and previous.type == "NAME" else None
 
 
+#: LTLMoP's "set on A and reset on B", which reads 'and reset' as part of the event; semplan takes a comma
+RESET_AFTER_AND = re.compile(r"\band\s+reset\s+on\b", re.IGNORECASE)
+RESET_HINT = "the reset follows a comma, as 'and' belongs to the event: 'm is set on A, reset on B'"
+
 #: the plural member groups of 'all' (docs/language.md)
 PLURAL_KINDS = ("doors", "containers", "objects")
 
@@ -701,6 +705,12 @@ def _syntax_diagnostic(exc: UnexpectedInput, lark: Lark, filename: str, text: st
                 f"write 'in {group}'")
     elif token is not None and (advice := _all_hint(exc, expected, str(token).lower())):
         hint = advice
+    elif RESET_AFTER_AND.search(text.splitlines()[line - 1] if line <= len(text.splitlines()) else ""):
+        hint = RESET_HINT
+    elif expected in ({"OF"}, {"THERE"}) and isinstance(exc, UnexpectedToken) and exc.state and exc.state.value_stack:
+        word = str(exc.state.value_stack[-1])
+        hint = (f"'{word}' is a word of the language here ('{word} {'of P' if 'OF' in expected else 'there'}'); "
+                f"a variable of that name needs another one")
     elif "STRING" in expected:
         hint = 'file names are written in double quotes: include "house-rules.spec"'
     elif isinstance(exc, UnexpectedCharacters) and found.startswith("character") and text[exc.pos_in_stream].isalpha():
