@@ -90,24 +90,36 @@ def wait_until_done(handle, limit: float = 60.0):
     return status
 
 
-def test_a_navigation_goal_is_cancelled_through_cancel_goal(peer):
+#: a goal in the bedroom, 2.2 m from the start: 4.4 s at the map's speed
+FAR_CORNER = (0.4, 4.4, 0.0)
+
+
+def wait_until_moved(link, pose, start) -> None:
+    deadline = time.monotonic() + 30
+    while link.pose(pose)[:2] == start and time.monotonic() < deadline:
+        time.sleep(0.02)
+
+
+def under_way(link, pose, watcher=None):
+    """A goal to FAR_CORNER sent through ``link``, once the pose (as ``watcher`` sees it) has begun to move."""
     from semplan.runtime.ros2 import Ros2Binding
 
-    far_corner = (0.4, 4.4, 0.0)  # 2.2 m from the start, 4.4 s at the map's speed
-    link, pose = link_to(peer(), goals={"bedroom": far_corner})
+    start = link.pose(pose)[:2]
+    handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "bedroom", (start, "bedroom"))
+    wait_until_moved(watcher or link, pose, start)
+    return handle, start
+
+
+def test_a_navigation_goal_is_cancelled_through_cancel_goal(peer):
+    link, pose = link_to(peer(), goals={"bedroom": FAR_CORNER})
     try:
-        start = link.pose(pose)[:2]
-        handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "bedroom", (start, "bedroom"))
-        # the goal is accepted and under way once the pose has moved
-        deadline = time.monotonic() + 30
-        while link.pose(pose)[:2] == start and time.monotonic() < deadline:
-            time.sleep(0.02)
+        handle, start = under_way(link, pose)
         assert handle.poll().state == RUNNING
         handle.cancel()
         status = wait_until_done(handle)
         assert status.state == CANCELLED, status
         stopped = link.pose(pose)[:2]
-        assert stopped != start and stopped != far_corner[:2]
+        assert stopped != start and stopped != FAR_CORNER[:2]
     finally:
         link.close()
 
@@ -272,9 +284,7 @@ def test_a_run_ended_by_sigterm_mid_move_leaves_the_robot_standing(peer, tmp_pat
         run = subprocess.Popen([sys.executable, "-m", "semplan", "run", BEER, "--robot", robot], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, env=ENV, cwd=ROOT)
         try:
-            deadline = time.monotonic() + 60
-            while watcher.pose(pose)[:2] == start and time.monotonic() < deadline:  # until the first move is under way
-                time.sleep(0.02)
+            wait_until_moved(watcher, pose, start)  # the first move is under way
             run.send_signal(signal.SIGTERM)
             out, err = run.communicate(timeout=60)
         finally:
@@ -290,22 +300,15 @@ def test_a_run_ended_by_sigterm_mid_move_leaves_the_robot_standing(peer, tmp_pat
 
 def test_a_cancel_is_heard_by_nav2_before_cancel_returns(peer):
     """A session closed right after a cancel (the end of a run) has delivered it: the robot stands still."""
-    from semplan.runtime.ros2 import Ros2Binding
-
     endpoint = peer()
-    far_corner = (0.4, 4.4, 0.0)
-    link, pose = link_to(endpoint, goals={"bedroom": far_corner})
+    link, pose = link_to(endpoint, goals={"bedroom": FAR_CORNER})
     watcher, _ = link_to(endpoint)
     try:
-        start = link.pose(pose)[:2]
-        handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "bedroom", (start, "bedroom"))
-        deadline = time.monotonic() + 30
-        while watcher.pose(pose)[:2] == start and time.monotonic() < deadline:
-            time.sleep(0.02)
+        handle, _ = under_way(link, pose, watcher)
         handle.cancel()
         link.close()
         stopped = watcher.pose(pose)[:2]
         time.sleep(1.0)  # the peer drives 0.5 m in a second: a goal still under way would show
-        assert watcher.pose(pose)[:2] == stopped != far_corner[:2]
+        assert watcher.pose(pose)[:2] == stopped != FAR_CORNER[:2]
     finally:
         watcher.close()
