@@ -225,6 +225,15 @@ def test_an_epoch_that_is_no_time_is_an_input_error(tmp_path, epoch, why):
     assert not (tmp_path / "x.mcap").exists()
 
 
+def test_the_robot_faces_where_it_goes_next_and_keeps_its_heading_when_it_stands():
+    from semplan.runtime.foxglove import headings
+
+    path = [(0, 0), (0, 0), (1, 0), (1, 0), (1, 1), (1, 1)]
+    assert [round(math.degrees(yaw)) for yaw in headings(path, 0.5)] == [0, 0, 90, 90, 90, 90]
+    assert headings([(2, 2), (2, 2)], 1.0) == [1.0, 1.0] and headings([], 1.0) == []
+    assert round(math.degrees(headings([(1, 1), (0, 0)])[0])) == -135
+
+
 def test_the_sensed_world_follows_the_inputs_that_name_doors_and_objects(tmp_path):
     from semplan.runtime.record import SensedWorld
     from semplan.world.loader import load_floorplan

@@ -94,11 +94,14 @@ def headings(path: Sequence[tuple[float, float]], before: float = 0.0) -> list[f
     move keeps the direction it arrived in; a robot standing still keeps
     the heading it had.
     """
+    #: the first later point that differs from each point, found from the end (so a long wait costs no more)
+    ahead: list[tuple[float, float] | None] = [None] * len(path)
+    for i in range(len(path) - 2, -1, -1):
+        ahead[i] = tuple(path[i + 1]) if tuple(path[i + 1]) != tuple(path[i]) else ahead[i + 1]
     yaws, yaw = [], before
-    for i, (x, y) in enumerate(path):
-        ahead = next(((nx, ny) for nx, ny in path[i + 1:] if (nx, ny) != (x, y)), None)
-        if ahead is not None:
-            yaw = math.atan2(ahead[1] - y, ahead[0] - x)
+    for (x, y), target in zip(path, ahead):
+        if target is not None:
+            yaw = math.atan2(target[1] - y, target[0] - x)
         yaws.append(yaw)
     return yaws
 
