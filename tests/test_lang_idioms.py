@@ -12,6 +12,7 @@ from shapely.geometry import box
 from semplan.errors import SemplanError
 from semplan.logic.gr1 import PARTS
 from semplan.lsp import analysis
+from semplan.lsp.ltl import render
 from semplan.logic.expr import Compare, Iff, Implies, Not, Var, conj, disj
 from semplan.spec import compile_text
 from semplan.spec.format import format_text
@@ -479,3 +480,59 @@ def test_the_language_server_knows_a_named_group(tmp_path):
     found = analysis.definition(table, "visit all corners", FIRST + 1, 12)
     assert (found.line, found.col) == (FIRST, 7)
     assert analysis.hover_text(None, table, str(path), "visit all corners", FIRST + 1, 12)
+
+
+# ---- an LTLMoP example, translated by hand --------------------------------------------------------
+
+#: LTLMoP's firefighting example (examples/firefighting at its HEAD), sentence for sentence in semplan's idioms;
+#: its regions and adjacency as LTLMoP's decomposition has them
+FIREFIGHTING = """\
+timing: ltlmop
+regions porch, dining, deck, living, kitchen, bedroom
+porch connects to living, kitchen
+dining connects to living, kitchen
+deck connects to kitchen, bedroom
+living connects to bedroom
+sensor person, hazardous_item
+action pick_up, drop, radio
+memory carrying_item
+the environment starts with false
+the robot starts in porch with false
+assume if the robot was in porch then not hazardous_item
+assume if the robot was in porch then not person
+do pick_up iff (hazardous_item and not carrying_item)
+if pick_up then stay there
+carrying_item is set on pick_up, reset on drop
+do drop iff (in porch and carrying_item)
+if was not carrying_item then not in porch
+do radio iff person
+if radio or was radio then stay there
+group rooms is living, bedroom, deck, kitchen, dining
+when not carrying_item and not radio, visit all rooms
+when carrying_item and not radio, visit porch
+"""
+
+
+def test_ltlmops_firefighting_compiles_as_ltlmop_compiled_it():
+    """The clauses of LTLMoP's own firefighting.ltl (its region bits read as regions), and its verdict: realizable."""
+    spec = compile_text(FIREFIGHTING, "firefighting.spec")
+    regions = ("porch", "dining", "deck", "living", "kitchen", "bedroom")
+    stay = " & ".join(f"(location = {r} -> X(location = {r}))" for r in regions)
+    rules = {part: [render(c.formula) for c in spec.part(part) if c.origin and not c.text.startswith("movement")]
+             for part in PARTS}
+    assert rules["env_init"] == ["!person", "!hazardous_item"]
+    assert rules["env_safety"] == ["location = porch -> !X hazardous_item", "location = porch -> !X person"]
+    assert rules["sys_init"] == ["!pick_up", "!drop", "!radio", "!carrying_item", "location = porch"]
+    assert rules["sys_safety"] == [
+        "X pick_up <-> X hazardous_item & !X carrying_item",
+        f"X pick_up -> {stay}",
+        "X carrying_item <-> !drop & (pick_up | carrying_item)",  # LTLMoP's four clauses, in one
+        "X drop <-> X(location = porch) & X carrying_item",
+        "!carrying_item -> !X(location = porch)",
+        "X radio <-> X person",
+        f"X radio | radio -> {stay}",
+    ]
+    assert rules["sys_liveness"] == [f"!carrying_item & !radio -> location = {r}"
+                                     for r in ("living", "bedroom", "deck", "kitchen", "dining")] + [
+        "carrying_item & !radio -> location = porch"]
+    assert check_realizable(spec).realizable
