@@ -264,8 +264,8 @@ class McapRecorder:
     that fails (a full disk) stops the recording, not the run: ``finish``
     reports it once the robot is stopped, and the file keeps what was written.
     ``epoch_ns`` is the Unix time in nanoseconds at which the run's clock
-    reads 0; set it before the first step (``run`` sets it once the robot's
-    clock started).
+    reads 0; set it before the first step (``run`` sets it as the robot's
+    clock starts).
     """
 
     def __init__(self, header: dict, map_path: str, open_stream: Callable[[], BinaryIO], name: str = "the recording",

@@ -98,14 +98,14 @@ def register(main: click.Group, check: click.Group) -> None:
         outputs = OutputFiles({"--record": record_path}, inputs)
         recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync, clock="wall",
                                  controller=controller_path, robot=robot_path)
+        if recorder is not None:  # the robot's clock starts as it is made: the recording's times are the wall clock then, plus it
+            recorder.epoch_ns = time.time_ns()
         try:
             robot = HandlerRobot(config, floorplan, speedup)
         except RobotBusy as busy:
             raise SemplanError(f"{robot_path}: the robot refuses this run: {busy}") from None
         except RobotFault as fault:
             raise SemplanError(f"{robot_path}: cannot reach the robot: {fault}") from None
-        if recorder is not None:  # the recording's times: the wall clock when the robot's clock started, plus that clock
-            recorder.epoch_ns = time.time_ns() - round(robot.now() * 1e9)
         timeouts = {k: v for k, v in config.timeouts.items() if k != "call"}
         try:
             with _sigterm_as_interrupt() as terminated:

@@ -118,7 +118,7 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
     """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None.
 
     ``clock`` is "simulated" (stamped from ``epoch``, see ``recording_epoch``) or "wall" (the caller sets
-    the recorder's epoch once the robot's clock started).
+    the recorder's ``epoch_ns`` to the wall clock as the robot's clock starts).
     """
     if not path:
         return None
