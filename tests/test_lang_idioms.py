@@ -536,3 +536,12 @@ def test_ltlmops_firefighting_compiles_as_ltlmop_compiled_it():
                                      for r in ("living", "bedroom", "deck", "kitchen", "dining")] + [
         "carrying_item & !radio -> location = porch"]
     assert check_realizable(spec).realizable
+
+
+def test_the_editor_grammar_scopes_the_new_words_and_decimal_distances():
+    from test_lsp_editors import scopes
+
+    assert ("1.5", "constant.numeric.decimal.semplan") in scopes("avoid within 1.5 of b")
+    assert ("5", "constant.numeric.integer.semplan") in scopes("environment variable x: 0..5")
+    words = {text: scope for text, scope in scopes("if the robot was in a then stay there")}
+    assert words["was"] != "variable.other.semplan" and words["stay"] != "variable.other.semplan"
