@@ -208,3 +208,30 @@ def test_what_is_not_said_exactly_is_asked(plans):
 
 def test_a_constraint_alone_is_a_task(plans):
     assert "always avoid bathroom" in task(plans, "stay out of the bathroom").rules
+
+
+def test_how_far_a_condition_reaches():
+    steps = parse_request("patrol the kitchen and the bathroom, but stay out of the bathroom if it is busy").steps
+    assert [(s.kind, s.condition) for s in steps] == [("patrol", None), ("avoid", "it is busy")]
+    steps = parse_request("if the bathroom is busy, stay out of it, and check the bathroom").steps
+    assert [(s.kind, s.condition) for s in steps] == [("avoid", "the bathroom is busy"), ("check", None)]
+    steps = parse_request("when the door bell rings, go to the hallway and open the door").steps
+    assert [s.condition for s in steps] == ["the door bell rings"] * 2
+
+
+def test_a_second_thing_for_a_second_place():
+    steps = parse_request("take the laptop to office 5 and the mug to office 6").steps
+    assert [(s.objects, s.dest) for s in steps] == [(["the laptop"], "office 5"), (["the mug"], "office 6")]
+    steps = parse_request("take the cup and the beer to the living room").steps
+    assert [(s.objects, s.dest) for s in steps] == [(["the cup", "the beer"], "the living room")]
+
+
+def test_a_place_said_with_its_room(plans):
+    vocab = Vocabulary(plans["office"], load_knowledge(use_user_file=False))
+    assert [t.name for t in vocab.resolve("the mail room cabinet")] == ["supply_cabinet"]
+    assert vocab.resolve("the kitchen cabinet") == []
+
+
+def test_an_object_taken_from_where_it_is_put(plans):
+    built = task(plans, "put the cup in the kitchen")
+    assert "assume if cup is in kitchen and not grab cup then next cup is in kitchen" in built.text

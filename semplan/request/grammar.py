@@ -199,7 +199,12 @@ def parse_request(request: str) -> Parsed:
 
 
 def _read_chunk(chunk: str, steps: list[Step], missed: list[str]) -> None:
-    """The steps of one chunk between sequence words; a condition said after a step ends at the next verb."""
+    """The steps of one chunk between sequence words.
+
+    A condition said first holds for the steps up to the first comma ("if the bathroom is busy, stay out of
+    it, and check the bathroom" checks the bathroom anyway); said after a step, it is that step's and ends at
+    the next verb.
+    """
     if not chunk:
         return
     unless = UNLESS_AFTER.match(chunk)
@@ -207,13 +212,18 @@ def _read_chunk(chunk: str, steps: list[Step], missed: list[str]) -> None:
         chunk, unless = unpolite(unless["body"]), unless["cond"].strip(" ,")
     else:
         unless = None
-    condition, body, rest = _condition(chunk)
-    for piece in _pieces(body):
+    condition, body, rest, after = _condition(chunk)
+    pieces = _pieces(body)
+    for number, (piece, separator) in enumerate(pieces):
         step = match_step(piece) or _elliptic(piece, steps)
         if step is None:
             missed.append(piece)
             continue
-        step.condition, step.unless = condition, unless
+        if after:
+            held = number == len(pieces) - 1
+        else:
+            held = "," not in "".join(sep for _, sep in pieces[1:number + 1])
+        step.condition, step.unless = (condition if held else None), (unless if number == len(pieces) - 1 else None)
         steps.append(step)
     _read_chunk(rest, steps, missed)
 
@@ -231,16 +241,16 @@ def _elliptic(piece: str, steps: list[Step]) -> Step | None:
     return None
 
 
-def _condition(chunk: str) -> tuple[str | None, str, str]:
-    """(the condition, the steps it is for, what follows it) of a chunk; no condition: (None, chunk, '')."""
+def _condition(chunk: str) -> tuple[str | None, str, str, bool]:
+    """(the condition, the steps it is for, what follows it, whether it was said after them) of a chunk."""
     for pattern in (CONDITION_BEFORE, BARE_CONDITION, CONDITION_AFTER, BARE_CONDITION_AFTER):
         found = pattern.match(chunk)
         if found and match_any(unpolite(found["body"])):
             condition, rest = found["cond"].strip(" ,"), ""
             if pattern is CONDITION_AFTER:
                 condition, rest = _condition_end(condition)
-            return condition, unpolite(found["body"]), rest
-    return None, chunk, ""
+            return condition, unpolite(found["body"]), rest, pattern in (CONDITION_AFTER, BARE_CONDITION_AFTER)
+    return None, chunk, "", False
 
 
 def _condition_end(text: str) -> tuple[str, str]:
@@ -252,17 +262,30 @@ def _condition_end(text: str) -> tuple[str, str]:
     return text, ""
 
 
-def _pieces(body: str) -> list[str]:
-    """``body`` split at an "and" or a comma that starts another step ("go to the kitchen and open the fridge")."""
+def _pieces(body: str) -> list[tuple[str, str]]:
+    """``body`` split at an "and" or a comma that starts another step ("go to the kitchen and open the fridge"),
+    each piece with the separator before it.
+
+    A piece without a verb is a step of its own when it and the piece before both say where to
+    ("take the laptop to office 5 and the mug to office 6"), else it is part of the piece before ("the beer
+    and the cup").
+    """
     parts = re.split(r"(\s*,\s*(?:and\s+|but\s+)?|\s+and\s+(?:also\s+)?|\s+but\s+|\s+while\s+you\s+are\s+at\s+it\s*,?\s*)", body)
-    pieces = [parts[0]]
+    pieces = [[parts[0], ""]]
     for separator, part in zip(parts[1::2], parts[2::2]):
         candidate = unpolite(part)
-        if candidate and match_any(candidate) and match_any(unpolite(pieces[-1])):
-            pieces.append(candidate)
+        before = match_step(unpolite(pieces[-1][0]))
+        if candidate and before is not None and (match_any(candidate) or _with_destination(candidate, before)):
+            pieces.append([candidate, separator])
         else:
-            pieces[-1] += separator + part
-    return [unpolite(p) for p in pieces if unpolite(p)]
+            pieces[-1][0] += separator + part
+    return [(unpolite(p), sep) for p, sep in pieces if unpolite(p)]
+
+
+def _with_destination(piece: str, before: Step) -> bool:
+    """Whether ``piece`` is the step before said again for another thing and another place."""
+    again = _elliptic(piece, [before])
+    return before.dest is not None and again is not None and again.dest is not None
 
 
 def match_any(text: str) -> bool:

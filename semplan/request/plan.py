@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 from semplan.request.grammar import FORMS, Step, parse_request
 from semplan.request.knowledge import PLACEHOLDERS
-from semplan.request.vocabulary import DROPPED_SUFFIXES, Thing, Vocabulary, words_of
+from semplan.request.vocabulary import DROPPED_SUFFIXES, Thing, Vocabulary, within, words_of
 
 
 @dataclass(frozen=True)
@@ -276,7 +276,7 @@ class TaskBuilder:
         if thing is not None:
             if source is not None and not self._is_me(source):
                 place = self.region(source)
-                if not self._within(thing.region, place):
+                if not within(self.plan, thing.region, place):
                     raise self._ask(
                         f"The {thing.words} is in the {_room(thing.region)}, not in the {_room(place)}. Shall I get it "
                         f"from the {_room(thing.region)}?", "place", (thing.region, place))
@@ -346,14 +346,6 @@ class TaskBuilder:
         self.memories[memory] = None
         self.initially[f"not {memory}"] = None
         return memory
-
-    def _within(self, region: str, place: str) -> bool:
-        """Whether ``region`` is ``place`` or nested in it."""
-        while region is not None:
-            if region == place:
-                return True
-            region = self.plan.region(region).parent
-        return False
 
     # ---- the chain
 
@@ -489,7 +481,7 @@ class TaskBuilder:
             reach = f"has_{obj} and in {where}"
         self.world += [
             Line(f"after the robot puts {obj} in {where}, {obj} is in {where} and not has_{obj}", phrase, True),
-            Line(f"assume if {obj} is in {where} then next {obj} is in {where}", phrase, True),
+            Line(f"assume if {obj} is in {where} and not grab {obj} then next {obj} is in {where}", phrase, True),
             Line(f"never put {obj} in {where} unless {reach}", phrase, True),
         ]
         if self.vocab.region_of_place(self.plan.world_object(obj).location) == where or \
@@ -537,11 +529,11 @@ class TaskBuilder:
         untidy = []
         for obj in self.plan.objects:
             where = self.vocab.region_of_place(obj.location)
-            if obj.location in self.plan.openables or not any(self._within(where, r) for r in regions):
+            if obj.location in self.plan.openables or not any(within(self.plan, where, r) for r in regions):
                 continue
             thing = Thing(obj.name, "object", where)
             home = self._home(thing)
-            if home is not None and not self._within(where, home.region):
+            if home is not None and not within(self.plan, where, home.region):
                 untidy.append((thing, home))
         if not untidy:
             where = " and ".join(f"the {_room(r)}" for r in regions) if step.places else "the house"

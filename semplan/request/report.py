@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections import deque
 
 from semplan.request.plan import Task, _room
+from semplan.request.vocabulary import within
 from semplan.world.model import Floorplan
 
 
@@ -36,13 +37,13 @@ def _why(lines, floorplan: Floorplan, start: str | None) -> str | None:
     needs = [need for line in lines for need in line.needs]
     for what, region in needs:
         for banned in forbidden:
-            if _within(floorplan, region, banned):
+            if within(floorplan, region, banned):
                 if what == _room(region) and region == banned:
                     return f"that means going into the {_room(banned)}"
                 return f"{what} is in the {_room(banned)}"
     if start is None or not forbidden:
         return None
-    closed = {r.name for r in floorplan.regions if any(_within(floorplan, r.name, b) for b in forbidden)}
+    closed = {r.name for r in floorplan.regions if any(within(floorplan, r.name, b) for b in forbidden)}
     for what, region in needs:
         way = _shortest_way(floorplan, start, region, set())
         if way and not _shortest_way(floorplan, start, region, closed):
@@ -62,14 +63,6 @@ def _failure_words(explanation) -> str:
     if explanation.failure is None:
         return "no controller can do it"
     return explanation.failure.message
-
-
-def _within(floorplan: Floorplan, region: str | None, place: str) -> bool:
-    while region is not None:
-        if region == place:
-            return True
-        region = floorplan.region(region).parent
-    return False
 
 
 def _shortest_way(floorplan: Floorplan, start: str, goal: str, closed: set[str]) -> list[str] | None:

@@ -151,7 +151,7 @@ class Vocabulary:
         words = self.content_words(text)
         while words:
             key = self.canonical(words)
-            found = self._matching(key, kinds)
+            found = self._matching(key, kinds) or self._in_region(key, kinds)
             if found or self.canonical(words[:1])[0] in self.map_words or words[0] in FUNCTION_WORDS:
                 return found  # "kitchen cupboard" is no cupboard elsewhere: a word of the map is never dropped
             words = words[1:]
@@ -170,6 +170,14 @@ class Vocabulary:
                 found.extend(t for t in wanted(things) if t not in found)
         return found
 
+    def _in_region(self, key: tuple[str, ...], kinds: tuple[str, ...] | None) -> list[Thing]:
+        """"kitchen cupboard": the cupboards of the kitchen (a region's words, then a thing's)."""
+        for cut in range(1, len(key)):
+            regions = [t for t in self.entries.get(key[:cut], ()) if t.kind == "region"]
+            if len(regions) == 1:
+                return [t for t in self._matching(key[cut:], kinds) if within(self.floorplan, t.region, regions[0].name)]
+        return []
+
     def known_object(self, text: str) -> tuple[str, tuple[str, ...], bool] | None:
         """The knowledge base's object ``text`` names: its words, usual places, and whether ``text`` said just
         that ("the red umbrella" is an umbrella, but not said exactly: which one is unknown); else None."""
@@ -183,6 +191,15 @@ class Vocabulary:
                 return None
             words, exact = words[1:], False
         return None
+
+
+def within(floorplan: Floorplan, region: str | None, place: str) -> bool:
+    """Whether ``region`` is ``place`` or nested in it (the fridge area is within the kitchen)."""
+    while region is not None:
+        if region == place:
+            return True
+        region = floorplan.region(region).parent
+    return False
 
 
 def _nearest_region(plan: Floorplan, polygon) -> str | None:
