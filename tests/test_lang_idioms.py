@@ -175,6 +175,7 @@ def test_the_specs_start_replaces_the_maps_and_anywhere_drops_it(tmp_path):
     assert starts("") == [at("bedroom")]  # where the map puts the robot
     assert starts("the robot starts in any of (kitchen, hallway)\n") == [disj([at("kitchen"), at("hallway")])]
     assert starts("the robot starts anywhere\n") == []
+    assert starts("the robot starts anywhere\ninitially in kitchen\n") == [disj([at("kitchen"), at("fridge")])]
     assert starts("the robot starts in any room\n") == [disj([at(r) for r in ("bedroom", "kitchen", "living_room",
                                                                                "bathroom", "hallway")])]
 
@@ -189,6 +190,10 @@ def test_an_initial_location_the_maps_start_breaks_is_an_error_not_an_empty_star
 
 #: (rules, (line, column) of the error, words of its message)
 START_ERRORS = [
+    ("the robot starts in any of (a, b)\ninitially in c\nvisit a\n", (FIRST + 1, 11),
+     "starts the robot in a or b, which this initial condition excludes"),
+    ("the robot starts in any of (a, b)\ninitially in any of (b, c) and not s\ninitially not in b\nvisit a\n",
+     (FIRST + 2, 11), "starts the robot in b, which"),
     ("the robot starts in each of (a, b)\nvisit a\n", (FIRST, 21), "'each' would make one start per member"),
     ("the robot starts in a\nthe robot starts anywhere\nvisit a\n", (FIRST + 1, 1), "the start is already given"),
     ("the robot starts with false\nthe robot starts in a with false\nvisit a\n", (FIRST + 1, 1), "already given"),

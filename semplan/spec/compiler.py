@@ -232,6 +232,8 @@ class _Compiler:
         #: set by _world_clauses: a user rule kept the robot out of a region the map lets it reach
         self._pruned_by_rules = False
         self._start_region: str | None = None
+        #: the regions the start rule allows (none: anywhere)
+        self._start_regions: list[str] = []
         #: owner -> its 'starts with false' rule
         self._false_starts: dict[str, ast.StartRule] = {}
         #: the initial conditions about the robot's location alone, checked against the map's start
@@ -1030,6 +1032,8 @@ class _Compiler:
             regions = self.world.within(group.distance, places[0])
         else:
             regions = self.world.near(places[0])
+        if group.distance is not None and group.distance < 0:
+            raise self.error("a distance is at least 0 metres", group.span)
         if not regions:
             raise self.error(f"no region of the map is {self._written(group.span)}", group.span,
                              "docs/language.md, 'Locatives', says how these regions are found")
@@ -1166,7 +1170,7 @@ class _Compiler:
         if rule.group.is_each:
             raise self.error("the robot starts in one region: 'each' would make one start per member",
                              rule.group.span, "write 'any of (...)' for a start in any of them")
-        regions = self._regions_of(rule.group)
+        regions = self._start_regions = self._regions_of(rule.group)
         self._start_region = regions[0] if len(regions) == 1 else None
         self._add("sys_init", disj(Compare(LOCATION, "==", r) for r in regions), rule.span, rule.text)
 
@@ -1181,17 +1185,24 @@ class _Compiler:
             if variable.owner == rule.owner and variable.is_bool and variable.role in roles:
                 self._add(f"{rule.owner}_init", Not(Var(variable.name)), rule.span, rule.text)
 
-    def _check_map_start(self) -> None:
-        """An initial condition on the location that the map's start breaks is an error, not an empty start set."""
-        start = self.world.start_region
-        if self._start_rule is not None or start is None:
+    def _check_start_set(self) -> None:
+        """Initial conditions on the location that leave no start region (the map's, or the start rule's) are an
+        error at the one that empties the set, not an empty set of starts."""
+        if self._start_rule is None:
+            starts, given = [self.world.start_region] if self.world.start_region else [], "the map starts the robot"
+        else:
+            starts, given = self._start_regions, f"the start rule at {self._start_rule.span} starts the robot"
+        if not starts:
             return
         for formula, span in self._location_inits:
-            if not evaluate(formula, {LOCATION: start}):
+            left = [r for r in starts if evaluate(formula, {LOCATION: r})]
+            if not left:
                 self.diagnostics.append(self.error(
-                    f"the map starts the robot in {start}, which this initial condition excludes",
-                    span, "to start elsewhere, say where: 'the robot starts in any of (...)' replaces the map's start",
+                    f"{given} in {' or '.join(starts)}, which this initial condition excludes", span,
+                    "to start elsewhere, say where: 'the robot starts in any of (...)' replaces the map's start",
                 ).diagnostics[0])
+                return
+            starts = left
 
     def _compiled(self, node: ast.Formula, primed: bool = False) -> tuple[Expr, set[tuple[str, bool]]]:
         """The formula of ``node`` and the ``(variable, primed)`` leaves it was built from."""
@@ -1603,7 +1614,7 @@ class _Compiler:
         self._collect(statements, self._declaration)
         rules = [s for s in statements if isinstance(s, (ast.Rule, ast.StartRule))]
         self._collect(rules, self._rule)
-        self._check_map_start()
+        self._check_start_set()
         if self.diagnostics:
             raise SemplanError(self.diagnostics)
         self._note_assumptions()
