@@ -449,6 +449,9 @@ def test_locative_errors_are_positioned():
     with pytest.raises(SemplanError) as caught:
         on_row("visit within 2 of zz\n")
     assert "unknown region 'zz'" in caught.value.diagnostics[0].message
+    with pytest.raises(SemplanError) as caught:
+        on_row("visit within -1 of a\n")
+    assert "at least 0 metres" in caught.value.diagnostics[0].message
 
 
 def test_locative_forms_round_trip():
