@@ -553,3 +553,46 @@ def test_the_editor_grammar_scopes_the_new_words_and_decimal_distances():
     assert ("5", "constant.numeric.integer.semplan") in scopes("environment variable x: 0..5")
     words = {text: scope for text, scope in scopes("if the robot was in a then stay there")}
     assert words["was"] != "variable.other.semplan" and words["stay"] != "variable.other.semplan"
+
+
+#: the beer errand under LTLMoP's timing, beside the house rules under semplan's: a start set, 'with false',
+#: a memory, 'was' and 'stay there'
+LTLMOP_BEER = f"""\
+map "{HOUSE}"
+timing: ltlmop
+include "{HOUSE.parents[1] / 'specs' / 'house-rules.spec'}"
+sensor has_beer
+action grab beer
+memory got_it
+the robot starts in any of (bedroom, kitchen) with false
+the environment starts with false
+got_it is set on has_beer
+assume if was has_beer then has_beer
+infinitely often, if the robot grabs beer while fridge_door is open, has_beer
+never grab beer unless was in fridge and fridge_door is open
+when in fridge and fridge_door is open and not has_beer, grab beer
+when not has_beer, go to fridge
+if has_beer and was in bedroom then stay there
+infinitely often (has_beer and in bedroom)
+"""
+
+
+def test_an_ltlmop_timed_errand_runs_to_its_task_in_the_house(tmp_path):
+    from semplan.execution import simulate
+    from semplan.execution.scenario import Scenario
+    from semplan.motion.roadmap import Roadmap
+    from semplan.synthesis.solver import synthesize
+    from semplan.world.loader import load_floorplan
+
+    path = tmp_path / "errand.spec"
+    path.write_text(LTLMOP_BEER)
+    spec = compile_text(LTLMOP_BEER, str(path))
+    # the house rules keep semplan's timing: their invariant binds the first state too
+    assert "never open fridge_door unless in fridge" in [c.text for c in spec.sys_init]
+    assert "never grab beer unless was in fridge and fridge_door is open" not in [c.text for c in spec.sys_init]
+    result = synthesize(spec, counterstrategy=False)
+    assert result.realizable
+    floorplan = load_floorplan(str(HOUSE))
+    trace = simulate(result.strategy, floorplan, Roadmap.build(floorplan, samples=600, k=10, seed=0), Scenario(), seed=1)
+    assert trace.stop == "settled" and trace.final_world["region"] == "bedroom"
+    assert trace.final_world["objects"]["beer"] == "robot"
