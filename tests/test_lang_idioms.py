@@ -588,7 +588,7 @@ def test_an_ltlmop_timed_errand_runs_to_its_task_in_the_house(tmp_path):
     path.write_text(LTLMOP_BEER)
     spec = compile_text(LTLMOP_BEER, str(path))
     # the house rules keep semplan's timing: their invariant binds the first state too
-    assert "never open fridge_door unless in fridge" in [c.text for c in spec.sys_init]
+    assert "never open each container unless next to it [fridge_door]" in [c.text for c in spec.sys_init]
     assert "never grab beer unless was in fridge and fridge_door is open" not in [c.text for c in spec.sys_init]
     result = synthesize(spec, counterstrategy=False)
     assert result.realizable
