@@ -7,9 +7,10 @@ It plays, on one Zenoh session in rmw_zenoh's wire conventions and CDR
   get_result held until the goal ends, cancel_goal, feedback and status
   topics), driving a simulated pose along a roadmap path at the map's robot
   speed; a goal no path reaches (a closed door) is aborted;
-- /amcl_pose (PoseWithCovarianceStamped in the map frame) and, with
-  --sim-time, /clock running --speedup times faster than the wall clock;
-- /house/<door>_open and /house/has_beer (std_msgs/Bool);
+- /amcl_pose (PoseWithCovarianceStamped in the map frame), latched and sent
+  only when the pose changes, as AMCL sends it, and, with --sim-time, /clock
+  running --speedup times faster than the wall clock;
+- /house/<door>_open and /house/has_beer (std_msgs/Bool), latched and sent when they change;
 - /house/open_<door> and /house/grab_<object> (std_srvs/Trigger), which work
   only where the robot can reach the door or the object.
 
@@ -25,8 +26,10 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -63,12 +66,13 @@ class House:
         self.goal = None  # (goal id, the path's points still ahead, or None when no path reaches the goal)
         #: goal id -> (status, the get_result requests waiting for the end)
         self.results: dict[bytes, tuple[int, list]] = {}
-        self.publish_pose = node.publisher("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")
+        self.publish_pose = node.publisher("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped", latched=True)
         self.publish_clock = node.publisher("/clock", "rosgraph_msgs/msg/Clock")
         self.publish_feedback = node.publisher("/navigate_to_pose/_action/feedback", f"{NAVIGATE_ACTION}_FeedbackMessage")
         self.publish_status = node.publisher("/navigate_to_pose/_action/status", "action_msgs/msg/GoalStatusArray")
-        self.sensors = {f"{name}_open": node.publisher(f"/house/{name}_open", "std_msgs/msg/Bool") for name in self.open}
-        self.sensors |= {f"has_{o.name}": node.publisher(f"/house/has_{o.name}", "std_msgs/msg/Bool")
+        self.sensors = {f"{name}_open": node.publisher(f"/house/{name}_open", "std_msgs/msg/Bool", latched=True)
+                        for name in self.open}
+        self.sensors |= {f"has_{o.name}": node.publisher(f"/house/has_{o.name}", "std_msgs/msg/Bool", latched=True)
                          for o in floorplan.objects}
         base = "/navigate_to_pose/_action"
         node.service(f"{base}/send_goal", f"{NAVIGATE_ACTION}_SendGoal", self.send_goal)
@@ -168,18 +172,21 @@ class House:
         covariance = message("geometry_msgs/msg/PoseWithCovariance", pose=stamped.pose, covariance=np.zeros(36))
         self.publish_pose(message("geometry_msgs/msg/PoseWithCovarianceStamped", header=stamped.header, pose=covariance))
 
-    def tick(self, count: int) -> None:
+    def announce(self) -> None:
+        """The pose and every sensor once, at the start: latched, so a run that comes later still reads them."""
+        with self.lock:
+            self._publish_pose()
+            for name, publish in self.sensors.items():
+                value = self.open[name[:-5]] if name.endswith("_open") else name[4:] in self.held
+                publish(message("std_msgs/msg/Bool", data=value))
+
+    def tick(self) -> None:
         with self.lock:
             self.clock += TICK
             if self.sim_time:
                 self.publish_clock(message("rosgraph_msgs/msg/Clock", clock=stamp(self.clock)))
             if self.goal is not None:
                 self._drive()
-            if count % 4 == 0:
-                self._publish_pose()
-                for name, publish in self.sensors.items():
-                    value = self.open[name[:-5]] if name.endswith("_open") else name[4:] in self.held
-                    publish(message("std_msgs/msg/Bool", data=value))
 
     def _drive(self) -> None:
         goal_id, path = self.goal
@@ -220,19 +227,21 @@ def main() -> None:
     parser.add_argument("--sim-time", action="store_true")
     parser.add_argument("--speedup", type=float, default=1.0)
     args = parser.parse_args()
-    if args.router:
-        session = open_session(ZenohSettings(connect=(args.router,), listen=("tcp/127.0.0.1:0",)))
-    else:
-        session = open_session(ZenohSettings(connect=(), listen=(args.endpoint,), serves=True))
+    with tempfile.TemporaryDirectory() as folder:  # latched publishers need timestamps, as rmw_zenoh's session file sets
+        timestamped = Path(folder) / "timestamping.json5"
+        timestamped.write_text("{timestamping: {enabled: true}}")
+        if args.router:
+            where = ZenohSettings(connect=(args.router,), listen=("tcp/127.0.0.1:0",), config_file=str(timestamped))
+        else:
+            where = ZenohSettings(connect=(), listen=(args.endpoint,), serves=True, config_file=str(timestamped))
+        session = open_session(where)
     node = Node(session, args.domain_id, "/", "bt_navigator")
     house = House(load_floorplan(args.map), node, args.speedup, args.sim_time)
-    house.tick(0)
+    house.announce()
     print("ready", flush=True)
-    count = 0
     while True:
-        count += 1
         time.sleep(TICK / args.speedup)
-        house.tick(count)
+        house.tick()
 
 
 if __name__ == "__main__":

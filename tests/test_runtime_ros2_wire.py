@@ -52,6 +52,10 @@ def test_liveliness_tokens_have_rmw_zenohs_parts():
     assert publisher.split("/") == ["@ros2_lv", "123", "9aa0e28b80becd1ebd89d9110038ec5f", "0", "10", "MP", "%", "%e2e_s3",
                                     "ref_node", "%e2e_s3%chatter", "std_msgs::msg::dds_::String_",
                                     TALKER_KEY.rsplit("/", 1)[1], "::,10:,:,:,,"]
+    latched = wire.liveliness_key(0, "9aa0", 0, 3, "MS", "/", "semplan", "/amcl_pose",
+                                  "geometry_msgs/msg/PoseWithCovarianceStamped", wire.LATCHED_QOS)
+    # reliability as the default, durability 1 (transient local), keep last 1, the rest as the default
+    assert latched.rsplit("/", 1)[1] == ":1:,1:,:,:,,"
 
 
 def test_std_msgs_bool_is_the_cdr_of_the_spec():

@@ -14,6 +14,11 @@ design notes and key-expression code, re-stated here:
 - each node and each publisher, subscription, service and client declares a
   liveliness token ``@ros2_lv/<domain>/<zid>/<nid>/<id>/<NN|MP|MS|SS|SC>/<enclave>/
   <namespace>/<node>[/<name>/<type>/<hash>/<qos>]``, with ``/`` written ``%``;
+- a subscription or publisher with transient-local durability (a "latched"
+  topic: AMCL's /amcl_pose, published only when the estimate changes) is a
+  Zenoh advanced subscriber that asks the publishers' caches for their last
+  samples, also of publishers that appear later, and an advanced publisher
+  with a cache;
 - payloads are CDR with its 4-byte encapsulation header.
 
 The CDR comes from ``rosbags``, whose type store holds the ROS 2 Jazzy
@@ -78,6 +83,8 @@ TERMINAL_STATUSES = (STATUS_SUCCEEDED, STATUS_CANCELED, STATUS_ABORTED)
 ADMIN_SPACE = "@ros2_lv"
 #: the QoS part of a liveliness token for reliable, volatile, keep-last-10 (rmw's default and its services' default)
 DEFAULT_QOS = "::,10:,:,:,,"
+#: the same for reliable, transient-local, keep-last-1: a topic of which the last message is what counts
+LATCHED_QOS = ":1:,1:,:,:,,"
 GID_BYTES = 16
 ATTACHMENT = struct.Struct("<qqB16s")
 #: a ROS 2 name: slash-separated tokens of letters, digits and underscores, not beginning with a digit
@@ -205,12 +212,12 @@ def mangled(name: str) -> str:
 
 
 def liveliness_key(domain_id: int, zid: str, node_id: int, entity_id: int, kind: str, namespace: str, node: str,
-                   name: str | None = None, type_name: str | None = None) -> str:
+                   name: str | None = None, type_name: str | None = None, qos: str = DEFAULT_QOS) -> str:
     """The liveliness token of a node (``NN``) or of one of its entities (``MP``, ``MS``, ``SS``, ``SC``)."""
     parts = [ADMIN_SPACE, str(domain_id), zid, str(node_id), str(entity_id), kind, mangled("/"), mangled(namespace),
              mangled(node)]
     if name is not None and type_name is not None:
-        parts += [mangled(name), mangled(dds_type_name(type_name)), type_hash(type_name), DEFAULT_QOS]
+        parts += [mangled(name), mangled(dds_type_name(type_name)), type_hash(type_name), qos]
     return "/".join(parts)
 
 
@@ -277,10 +284,10 @@ class Node:
         self._declared.append(self.session.liveliness().declare_token(key))
         return hashlib.sha256(key.encode()).digest()[:GID_BYTES]
 
-    def _entity(self, kind: str, name: str, type_name: str) -> tuple[str, bytes]:
+    def _entity(self, kind: str, name: str, type_name: str, qos: str = DEFAULT_QOS) -> tuple[str, bytes]:
         full = qualified(name, self.namespace)
         gid = self._token(liveliness_key(self.domain_id, self.zid, 0, next(self._ids), kind, self.namespace, self.name,
-                                         full, type_name))
+                                         full, type_name, qos))
         return full, gid
 
     def attachment(self, gid: bytes, sequence: int | None = None) -> bytes:
@@ -288,8 +295,15 @@ class Node:
 
     def subscribe(self, name: str, type_name: str, callback: Callable[[object], None],
                   on_error: Callable[[str], None]) -> None:
-        """Call ``callback(message)`` for each sample; a sample that is not the type goes to ``on_error``."""
-        full, _ = self._entity("MS", name, type_name)
+        """Call ``callback(message)`` for each sample; a sample that is not the type goes to ``on_error``.
+
+        The subscription is transient-local: it also gets the last message a
+        latched publisher sent before it (or it) appeared; a volatile
+        publisher's messages come as they are sent.
+        """
+        import zenoh.ext
+
+        full, _ = self._entity("MS", name, type_name, LATCHED_QOS)
 
         def received(sample) -> None:
             try:
@@ -297,12 +311,22 @@ class Node:
             except WireError as wrong:
                 on_error(f"{full}: {wrong}")
 
-        self._declared.append(self.session.declare_subscriber(entity_key(self.domain_id, full, type_name, "*"), received))
+        history = zenoh.ext.HistoryConfig(detect_late_publishers=True, max_samples=1)
+        self._declared.append(zenoh.ext.declare_advanced_subscriber(
+            self.session, entity_key(self.domain_id, full, type_name, "*"), received, history=history))
 
-    def publisher(self, name: str, type_name: str) -> Callable[[object], None]:
-        """A function that publishes one message on ``name``."""
-        full, gid = self._entity("MP", name, type_name)
-        publisher = self.session.declare_publisher(entity_key(self.domain_id, full, type_name))
+    def publisher(self, name: str, type_name: str, latched: bool = False) -> Callable[[object], None]:
+        """A function that publishes one message on ``name``; a latched publisher keeps the last for late subscribers
+        (its session needs Zenoh's timestamping, as rmw_zenoh's sessions have it)."""
+        import zenoh.ext
+
+        full, gid = self._entity("MP", name, type_name, LATCHED_QOS if latched else DEFAULT_QOS)
+        key = entity_key(self.domain_id, full, type_name)
+        if latched:
+            publisher = zenoh.ext.declare_advanced_publisher(self.session, key, cache=zenoh.ext.CacheConfig(max_samples=1),
+                                                             publisher_detection=True)
+        else:
+            publisher = self.session.declare_publisher(key)
         self._declared.append(publisher)
         return lambda msg: publisher.put(encode(msg, type_name), attachment=self.attachment(gid))
 
