@@ -136,25 +136,35 @@ def test_the_beer_recording_holds_foxglove_channels_that_validate_against_foxglo
     held = next(s for s in steps if s["sensors"]["has_beer"])
     assert [scene["object/beer"][1] for t, scene in shown if abs(t - EPOCH_NS - held["time"][0] * 1e9) < 1e6] == ["base_link"]
 
-    # the robot's frame and pose at every point of its path, facing the way it moves
+    # the robot's frame and pose along its path, facing the way it moves: every point of a move (20 a second at
+    # most), one a second while it stands, and each step's last
     points = [(x, y, t) for s in steps for (x, y), t in zip(s["path"], s["times"])]
-    for topic in ("/tf", "/robot/pose"):
-        assert len(by_topic[topic]) == len(points)
-        for (stamp, _), (_, _, t) in zip(by_topic[topic], points):
-            assert abs(stamp - EPOCH_NS - t * 1e9) < 1e6
-    transforms = [value for _, value in by_topic["/tf"]]
+    lasts = {(s["path"][-1][0], s["path"][-1][1], s["times"][-1]) for s in steps}
+    transforms, poses = ([value for _, value in by_topic[topic]] for topic in ("/tf", "/robot/pose"))
+    assert [t for t, _ in by_topic["/tf"]] == [t for t, _ in by_topic["/robot/pose"]]
     assert all((tf.parent_frame_id, tf.child_frame_id) == ("map", "base_link") for tf in transforms)
-    poses = [value for _, value in by_topic["/robot/pose"]]
     assert all(p.frame_id == "map" for p in poses)
-    for pose, tf, (x, y, _) in zip(poses, transforms, points):
-        assert near((pose.pose.position.x, pose.pose.position.y), (x, y))
+    written = []
+    for (stamp, pose), tf in zip(by_topic["/robot/pose"], transforms):
+        at = (pose.pose.position.x, pose.pose.position.y)
+        i = next(i for i, (x, y, t) in enumerate(points)  # the next point of the path at that time and place
+                 if i > (written[-1] if written else -1) and abs(stamp - EPOCH_NS - t * 1e9) < 1e6 and near(at, (x, y)))
         q = pose.pose.orientation
         assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0) and (q.z, q.w) == (tf.rotation.z, tf.rotation.w)
-    moves = [i for i, (a, b) in enumerate(zip(points, points[1:])) if (a[0], a[1]) != (b[0], b[1])]
-    for i in moves[:20]:  # a point the robot leaves faces the next one (the trace's rounding shifts it a little)
-        (ax, ay, _), (bx, by, _) = points[i], points[i + 1]
-        yaw = 2 * math.atan2(poses[i].pose.orientation.z, poses[i].pose.orientation.w)
-        assert abs(math.remainder(yaw - math.atan2(by - ay, bx - ax), math.tau)) < 0.05
+        assert near((tf.translation.x, tf.translation.y), at)
+        written.append(i)
+    assert lasts <= {points[i] for i in written}
+    for i, j in zip(written, written[1:]):
+        if points[j] not in lasts:
+            assert points[j][2] - points[i][2] >= (1.0 if points[i][:2] == points[j][:2] else 0.05) - 1e-3
+    assert len(written) > len(points) / 2
+    step_of = [s["step"] for s in steps for _ in s["path"]]
+    for k, i in enumerate(written[:40]):  # a point the robot leaves in its step faces the next one (the trace's rounding
+        ahead = next((p for p, step in zip(points[i + 1:], step_of[i + 1:])  # shifts it a little)
+                      if step == step_of[i] and p[:2] != points[i][:2]), None)
+        if ahead is not None:
+            yaw = 2 * math.atan2(poses[k].pose.orientation.z, poses[k].pose.orientation.w)
+            assert abs(math.remainder(yaw - math.atan2(ahead[1] - points[i][1], ahead[0] - points[i][0]), math.tau)) < 0.05
 
     # the path of each step's move, published as the step starts
     paths = by_topic["/robot/path"]
@@ -232,6 +242,22 @@ def test_the_robot_faces_where_it_goes_next_and_keeps_its_heading_when_it_stands
     assert [round(math.degrees(yaw)) for yaw in headings(path, 0.5)] == [0, 0, 90, 90, 90, 90]
     assert headings([(2, 2), (2, 2)], 1.0) == [1.0, 1.0] and headings([], 1.0) == []
     assert round(math.degrees(headings([(1, 1), (0, 0)])[0])) == -135
+
+
+def test_the_pose_channels_take_twenty_poses_a_second_at_most_and_one_while_the_robot_stands():
+    """A robot polled 50 times a second: a second's wait is one pose, not fifty (the semplan channels keep every one)."""
+    from semplan.runtime.record import McapRecorder
+    from semplan.runtime.trace import StepRecord
+
+    recorder = McapRecorder({}, "", lambda: None)
+    times = [i / 50 for i in range(501)]
+    still = StepRecord(0, 0.0, 10.0, 0, 0, "bedroom", "bedroom", [], {}, "", [], [(1.0, 1.0)] * 501, times)
+    assert recorder._pose_samples(still) == list(range(0, 501, 50))
+    moving = StepRecord(1, 10.0, 20.0, 1, 0, "kitchen", "kitchen", [], {}, "go to kitchen", [],
+                        [(1.0 + i / 100, 1.0) for i in range(501)], [10 + t for t in times])
+    chosen = recorder._pose_samples(moving)
+    assert chosen[-1] == 500 and 150 < len(chosen) <= 200
+    assert all(moving.times[j] - moving.times[i] >= 0.05 - 1e-9 for i, j in zip(chosen, chosen[1:-1]))
 
 
 def test_the_sensed_world_follows_the_inputs_that_name_doors_and_objects(tmp_path):

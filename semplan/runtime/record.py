@@ -100,6 +100,9 @@ STATE_SCHEMA = {
     "additionalProperties": {"type": ["boolean", "integer", "string", "null"]},
 }
 
+#: run-clock seconds between two poses on Foxglove's channels, at most, while the robot moves and while it stands
+POSE_PERIOD, STILL_PERIOD = 0.05, 1.0
+
 #: the name of the metadata record semplan writes, and of the attachments' roles in it
 METADATA_NAME = "semplan"
 
@@ -290,6 +293,8 @@ class McapRecorder:
         self.put_down: dict[str, tuple[float, float]] = {}
         #: the robot's heading, carried from step to step
         self.yaw = 0.0
+        #: (time, point) of the last pose the Foxglove channels were given
+        self.last_pose: tuple[float, tuple] | None = None
 
     def _start(self) -> None:
         from mcap.writer import IndexType, Writer
@@ -386,13 +391,27 @@ class McapRecorder:
         yaws = foxglove.headings(record.path, self.yaw)
         self.yaw = yaws[-1] if yaws else self.yaw
         self._put("/robot/path", record.start_time, lambda ns: foxglove.poses_in_frame(ns, record.path, yaws))
-        for t, (x, y), yaw in zip(record.times, record.path, yaws):
-            self._put("/tf", t, lambda ns: foxglove.frame_transform(ns, x, y, yaw))
-            self._put("/robot/pose", t, lambda ns: foxglove.pose_in_frame(ns, x, y, yaw))
+        for i in self._pose_samples(record):
+            (x, y), yaw = record.path[i], yaws[i]
+            self._put("/tf", record.times[i], lambda ns: foxglove.frame_transform(ns, x, y, yaw))
+            self._put("/robot/pose", record.times[i], lambda ns: foxglove.pose_in_frame(ns, x, y, yaw))
         trouble = any(not o.success for o in record.outcomes) or record.reentry is not None
         words = "; ".join([record.words or "(nothing to do)", *record.events])
         self._put("/log", record.end_time, lambda ns: foxglove.log(ns, foxglove.WARNING if trouble else foxglove.INFO,
                                                                "semplan.step", f"step {record.index}: {words}"))
+
+    def _pose_samples(self, record: StepRecord) -> list[int]:
+        """The samples of the step's path the robot's frame and pose are given at: at most one every POSE_PERIOD
+        while it moves, one every STILL_PERIOD while it stands (a robot polled 50 times a second for an hour
+        would write millions), and the step's last."""
+        chosen = []
+        for i, (t, point) in enumerate(zip(record.times, record.path)):
+            last = self.last_pose
+            period = STILL_PERIOD if last is not None and tuple(point) == last[1] else POSE_PERIOD
+            if last is None or t - last[0] >= period or i == len(record.path) - 1:
+                chosen.append(i)
+                self.last_pose = (t, tuple(point))
+        return chosen
 
     def finish(self, trace: Trace) -> None:
         summary = trace.to_json()
