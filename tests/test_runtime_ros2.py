@@ -184,6 +184,7 @@ def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
 @pytest.mark.parametrize("old, new, message", [
     ("pose: ros2 topic /amcl_pose", "pose: ros2 topic /amcl_pose std_msgs/msg/Bool", "cannot be read"),
     ("  move: ros2 navigate /navigate_to_pose", "  move: ros2 navigat /navigate_to_pose", "is not a ROS 2 handler for a move"),
+    ("  move: ros2 navigate /navigate_to_pose", "  move: ros2 service /go_{target}", "is not a ROS 2 handler for a move"),
     ("  open: ros2 service /house/open_{target}", "  open: ros2 navigate /house/open", "is not a ROS 2 handler for a action"),
     ("  has_beer: ros2 topic /house/has_beer", "  has_beer: ros2 topic /house//has_beer", "is not a ROS 2 name"),
     ("  domain_id: 0", "  domain_id: 300", "domain_id is a whole number from 0 to 232"),

@@ -47,7 +47,7 @@ BINDINGS = {
     "pose": (("topic",), POSE_TYPES),
     "stop": (("cancel",), ()),
     "sensor": (("topic",), SENSOR_TYPES),
-    "move": (("navigate", "service"), ()),
+    "move": (("navigate",), ()),
     "action": (("service",), ()),
 }
 ROS2_KEYS = ("domain_id", "namespace", "node", "use_sim_time", "frame", "goals")
