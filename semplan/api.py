@@ -35,9 +35,12 @@ def load(spec: PathLike, map: PathLike | None = None) -> GR1Spec:
         if map is not None:
             raise SemplanError("a map (--map) applies to .spec files, not to .slugsin files")
         return read_slugsin(spec)
+    from semplan.execution.verbs import check_declared_actions
     from semplan.spec import compile_file
 
-    return compile_file(spec, map_path=None if map is None else os.fspath(map))
+    compiled = compile_file(spec, map_path=None if map is None else os.fspath(map))
+    check_declared_actions(compiled)
+    return compiled
 
 
 def compile_text(text: str, filename: str = "<string>", map: PathLike | None = None) -> GR1Spec:

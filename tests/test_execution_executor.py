@@ -80,10 +80,12 @@ def test_broken_assumption_is_named(house, roadmap):
     assert "the beer never appears by itself" in trace.stop_message
 
 
-def test_unknown_verb_is_rejected_before_the_run(house, roadmap):
+def test_bare_built_in_verb_is_rejected_before_the_run(house, roadmap):
+    """A verb without a primitive runs as a timed action (tests/test_execution_generic_actions.py); a built-in
+    verb that needs a target and has none is refused before anything moves."""
     spec = beer_spec(house.region_names)
-    spec = type(spec)(spec.variables + (Variable("juggle_beer", "sys", role="action", verb="juggle", target="beer"),))
-    with pytest.raises(SemplanError, match="no action primitive for the verb 'juggle'"):
+    spec = type(spec)(spec.variables + (Variable("drop", "sys", role="action", verb="drop"),))
+    with pytest.raises(SemplanError, match="'action drop' names nothing to drop"):
         simulate(RuleStrategy(spec, beer_start(), beer_rule), house, roadmap)
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from yaml.nodes import Node, ScalarNode
 
 from semplan.errors import QuotesItsText, SourceSpan, read_user_file
-from semplan.execution.scenario import FAULTY_VERBS, action_key, check_action, check_reported_input
+from semplan.execution.scenario import ACTION_KEY, FAULTY_VERBS, action_key, check_action, check_reported_input, faulty_action
 from semplan.execution.world import SimWorld
 from semplan.logic.gr1 import BoolDomain, GR1Spec
 from semplan.world.model import Floorplan
@@ -64,7 +64,7 @@ class ActionFault:
     """Each attempt at ``verb target`` fails with ``probability`` until the first success."""
 
     verb: str
-    target: str
+    target: str | None
     probability: float
     span: SourceSpan | None = None
 
@@ -103,7 +103,7 @@ class DelayModel:
     """Each attempt at ``verb target`` (``move any``: each move) is held up with ``probability``, for ``seconds``."""
 
     verb: str
-    target: str
+    target: str | None
     probability: float
     seconds: Spread
     span: SourceSpan | None = None
@@ -232,13 +232,9 @@ def _openable(src: YamlSource, name: str, key: Node, node: Node) -> OpenableFaul
 
 
 def _action(src: YamlSource, node: Node) -> ActionFault:
-    entries = src.mapping(node, "an action fault", FAULTY_VERBS + ("probability",), required=("probability",))
-    verbs = [v for v in FAULTY_VERBS if v in entries]
-    if len(verbs) != 1:
-        raise src.error(node, "an action fault names one action", hint="e.g. '{grab: beer, probability: 0.2}'")
-    target = entries[verbs[0]]
-    return ActionFault(verbs[0], src.string(target, verbs[0]), _probability(src, entries["probability"], "probability"),
-                       src.span(target))
+    entries = src.mapping(node, "an action fault", FAULTY_VERBS + (ACTION_KEY, "probability"), required=("probability",))
+    verb, target, span = faulty_action(src, node, entries, "an action fault")
+    return ActionFault(verb, target, _probability(src, entries["probability"], "probability"), span)
 
 
 def _sensor(src: YamlSource, name: str, key: Node, node: Node) -> SensorFaults:
@@ -318,7 +314,9 @@ def check_faults(model: FaultModel, spec: GR1Spec, floorplan: Floorplan) -> None
                               hint="add a 'person:' section or drop near_person")
         seen.add(entry.name)
     for fault in model.actions:
-        if fault.verb in ("grab", "drop"):
+        if fault.verb not in FAULTY_VERBS or fault.target is None:
+            check_action(model, fault.verb, fault.target, fault.span, spec, floorplan)
+        elif fault.verb in ("grab", "drop"):
             known(fault.target, objects, "object", fault.span)
         else:
             known(fault.target, openables, "door or container", fault.span)

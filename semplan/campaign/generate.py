@@ -16,7 +16,7 @@ import random
 import yaml
 
 from semplan.campaign.faults import FaultModel, Rate
-from semplan.execution.scenario import DELAY_KEYS, Delay, Effect, Event, Fault, LateReport, Scenario, Trigger
+from semplan.execution.scenario import DELAY_KEYS, Delay, Effect, Event, Fault, LateReport, Scenario, Trigger, action_entry
 from semplan.world.model import Floorplan
 
 
@@ -62,7 +62,7 @@ def scenario_data(model: FaultModel, floorplan: Floorplan, seed: int, steps: int
     for fault in model.actions:
         failures = _failures(rng, fault.probability, steps)
         if failures:
-            faults.append({fault.verb: fault.target, "fails": failures})
+            faults.append({**action_entry(fault.verb, fault.target), "fails": failures})
     if faults:
         data["faults"] = faults
     delays = _delays(rng, model, steps)
@@ -82,7 +82,7 @@ def _delays(rng: random.Random, model: FaultModel, steps: int) -> list[dict]:
             if rng.random() < entry.probability:
                 seconds = round(entry.seconds.draw(rng), 3)
                 if seconds > 0:
-                    delays.append({entry.verb: entry.target, "seconds": seconds, "attempts": [attempt]})
+                    delays.append({**action_entry(entry.verb, entry.target), "seconds": seconds, "attempts": [attempt]})
     return delays
 
 

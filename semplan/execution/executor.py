@@ -9,11 +9,11 @@ carry out, what its robot can reach), then runs the generic runtime
 from __future__ import annotations
 
 from semplan.errors import Diagnostic, SemplanError
-from semplan.execution.primitives import known_verbs, primitive
 from semplan.execution.scenario import Scenario, check_scenario
 from semplan.execution.sim import SimRobot
+from semplan.execution.verbs import check_bare_verbs
 from semplan.logic.expr import Compare, leaves
-from semplan.logic.gr1 import GR1Spec, action_variables, location_variable
+from semplan.logic.gr1 import GR1Spec, location_variable
 from semplan.motion.path import Planner
 from semplan.runtime.loop import Runtime, scheduled
 from semplan.runtime.policies import DEFAULT_MAX_STEPS, SYNC_POLICIES
@@ -32,15 +32,7 @@ def check_runnable(spec: GR1Spec, floorplan: Floorplan, planner: Planner) -> Non
             raise SemplanError(
                 Diagnostic(f"the spec's region '{missing[0]}' is not in the map {floorplan.path}", location.origin)
             )
-    for action in action_variables(spec):
-        if primitive(action.verb) is None:
-            raise SemplanError(
-                Diagnostic(
-                    f"no action primitive for the verb '{action.verb}' (action {action.name})",
-                    action.origin,
-                    hint=f"known verbs: {', '.join(known_verbs())}; add one with register_primitive",
-                )
-            )
+    check_bare_verbs(spec, floorplan.action_seconds)
     if location is None:
         return
     start = tuple(floorplan.robot.start)

@@ -11,11 +11,16 @@ verb, so a user can add one from Python::
     def wave(ctx, target):
         ctx.wait(2.0)
         return Outcome(True, f"wave at {target}")
+
+Any other action runs as a *timed action* (:func:`timed_action`): it takes the
+seconds the map's ``actions:`` gives it (ACTION_SECONDS otherwise), and the
+scenario's faults and delays can make it fail or hold it up, as a real robot's
+handler could. So an LTLMoP project's ``radio`` or ``whistle`` runs as it is.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from shapely.geometry import LineString, Point
@@ -32,6 +37,8 @@ from semplan.runtime.trace import Outcome
 DURATIONS = {"open": 2.0, "close": 2.0, "grab": 1.5, "drop": 1.5, "put": 1.5, "find": 1.0, "stay": STAY_SECONDS}
 #: how far (m) beyond its edge the robot reaches a door opening or an object
 REACH = 0.5
+#: seconds a timed action takes when the map's ``actions:`` does not say
+ACTION_SECONDS = 1.0
 
 
 Primitive = Callable[[ActionContext, str | None], Outcome]
@@ -50,6 +57,28 @@ def register_primitive(verb: str, fn: Primitive | None = None):
 
 def primitive(verb: str) -> Primitive | None:
     return _REGISTRY.get(verb)
+
+
+def primitive_for(verb: str, target: str | None, timed: Mapping[str, float]) -> Primitive:
+    """What carries out ``verb target``: the registered primitive, or a timed action when there is none or when
+    the map declares a bare ``verb`` as one of its ``actions:`` (an LTLMoP ``drop`` is no built-in drop)."""
+    registered = _REGISTRY.get(verb)
+    if registered is None or (target is None and verb in timed):
+        return timed_action(verb)
+    return registered
+
+
+def timed_action(verb: str) -> Primitive:
+    """An action the house has no primitive for: it takes its time and succeeds, unless a scenario fault fails it."""
+
+    def run(ctx: ActionContext, target: str | None) -> Outcome:
+        words = verb if target is None else f"{verb} {target}"
+        ctx.wait(ctx.world.floorplan.action_seconds.get(verb, ACTION_SECONDS))
+        if ctx.runtime.attempt_fails(verb, target):
+            return Outcome(False, words, "it failed (scenario fault)")
+        return Outcome(True, words)
+
+    return run
 
 
 def known_verbs() -> tuple[str, ...]:

@@ -26,6 +26,8 @@ TRIGGERS = ("at_time", "at_step", "after_passing", "robot_enters", "robot_leaves
 EFFECTS = ("close", "open", "set", "move_object", "move_person")
 #: actions a fault can make fail: on objects, and on doors and containers
 FAULTY_VERBS = ("grab", "drop", "open", "close")
+#: the key that names any other action of the spec, a timed one: ``{action: radio}``, ``{action: "wave bedroom"}``
+ACTION_KEY = "action"
 #: the target of a delay on every move, whatever region it goes to
 ANY_MOVE = "any"
 #: what a delay says besides the action it holds up
@@ -86,7 +88,7 @@ class Fault:
     """Action ``verb`` on ``target`` fails: the first ``times`` attempts, always, or with ``probability``."""
 
     verb: str
-    target: str
+    target: str | None
     times: int | None = None
     always: bool = False
     probability: float | None = None
@@ -99,7 +101,7 @@ class Delay:
     or at attempts made in the given steps; ``move any`` holds up every move."""
 
     verb: str
-    target: str
+    target: str | None
     seconds: float
     attempts: tuple[int, ...] | None = None
     at_steps: tuple[int, ...] | None = None
@@ -227,14 +229,33 @@ def _event(src: YamlSource, node: Node, index: int) -> Event:
     return Event(trigger, tuple(effects))
 
 
+def faulty_action(src: YamlSource, node: Node, entries: dict[str, Node], what: str) -> tuple[str, str | None, SourceSpan]:
+    """The action a fault names: ``grab: beer`` (a verb of FAULTY_VERBS and its target), or ``action: radio``
+    (any action, a verb and its target, if it has one: a timed action of the house)."""
+    named = [v for v in FAULTY_VERBS + (ACTION_KEY,) if v in entries]
+    if len(named) != 1:
+        raise src.error(node, f"{what} names one action", hint="e.g. 'grab: beer', or 'action: radio' for any other")
+    text = src.string(entries[named[0]], named[0])
+    span = src.span(entries[named[0]])
+    return (*_named_action(named[0], text), span)
+
+
+def action_entry(verb: str, target: str | None) -> dict[str, str]:
+    """How a scenario names ``verb target``: by its verb when a fault or delay has a key for it, else ``action:``."""
+    if target is not None and (verb in FAULTY_VERBS or verb == "move" or _has_primitive(verb)):
+        return {verb: target}
+    return {ACTION_KEY: verb if target is None else f"{verb} {target}"}
+
+
+def _has_primitive(verb: str) -> bool:
+    from semplan.execution.primitives import known_verbs  # the registry imports this module
+
+    return verb in known_verbs()
+
+
 def _fault(src: YamlSource, node: Node) -> Fault:
-    entries = src.mapping(node, "a fault", FAULTY_VERBS + ("fails", "probability"))
-    verbs = [v for v in FAULTY_VERBS if v in entries]
-    if len(verbs) != 1:
-        raise src.error(node, "a fault names one action", hint="e.g. 'grab: beer'")
-    verb = verbs[0]
-    target = src.string(entries[verb], verb)
-    span = src.span(entries[verb])
+    entries = src.mapping(node, "a fault", FAULTY_VERBS + (ACTION_KEY, "fails", "probability"))
+    verb, target, span = faulty_action(src, node, entries, "a fault")
     if ("fails" in entries) == ("probability" in entries):
         raise src.error(node, "a fault needs either 'fails' (always, or how many first attempts) or 'probability'")
     if "probability" in entries:
@@ -251,7 +272,7 @@ def _fault(src: YamlSource, node: Node) -> Fault:
     return Fault(verb, target, times=int(times), span=span)
 
 
-def action_key(src: YamlSource, node: Node, what: str, options: tuple[str, ...]) -> tuple[str, str, SourceSpan, dict[str, Node]]:
+def action_key(src: YamlSource, node: Node, what: str, options: tuple[str, ...]) -> tuple[str, str | None, SourceSpan, dict[str, Node]]:
     """The action an entry names by its verb (``{grab: beer, ...}``, ``{move: kitchen, ...}``) and its other keys.
 
     The verbs are ``move`` and those with a primitive (docs/simulation.md);
@@ -260,12 +281,21 @@ def action_key(src: YamlSource, node: Node, what: str, options: tuple[str, ...])
     from semplan.execution.primitives import known_verbs  # the registry imports this module
 
     verbs = ("move",) + tuple(v for v in known_verbs() if v not in ("move", "stay"))
-    entries = src.mapping(node, what, verbs + options)
-    named = [v for v in verbs if v in entries]
+    entries = src.mapping(node, what, verbs + (ACTION_KEY,) + options)
+    named = [v for v in verbs + (ACTION_KEY,) if v in entries]
     if len(named) != 1:
-        raise src.error(node, f"{what} names one action", hint="e.g. 'grab: beer', 'open: fridge_door', 'move: any'")
+        raise src.error(node, f"{what} names one action",
+                        hint="e.g. 'grab: beer', 'open: fridge_door', 'move: any', 'action: radio'")
     target = entries[named[0]]
-    return named[0], src.string(target, named[0]), src.span(target), entries
+    return (*_named_action(named[0], src.string(target, named[0])), src.span(target), entries)
+
+
+def _named_action(key: str, text: str) -> tuple[str, str | None]:
+    """``grab: beer`` is (grab, beer); ``action: radio`` (radio, None), ``action: wave hall`` (wave, hall)."""
+    if key != ACTION_KEY:
+        return key, text
+    verb, _, target = text.strip().partition(" ")
+    return verb, target.strip() or None
 
 
 def _whole_numbers(src: YamlSource, node: Node, what: str, low: int) -> tuple[int, ...]:
@@ -303,7 +333,7 @@ def _late(src: YamlSource, node: Node) -> LateReport:
     return LateReport(src.string(entries["sensor"], "sensor"), int(late), changes, src.span(entries["sensor"]))
 
 
-def check_action(source: QuotesItsText, verb: str, target: str, span: SourceSpan | None, spec: GR1Spec,
+def check_action(source: QuotesItsText, verb: str, target: str | None, span: SourceSpan | None, spec: GR1Spec,
                  floorplan: Floorplan) -> None:
     """``verb target`` is something the robot of ``spec`` does: a move into a region of the map (or ``move any``),
     or one of the spec's actions."""
@@ -314,9 +344,11 @@ def check_action(source: QuotesItsText, verb: str, target: str, span: SourceSpan
         return
     targets = [v.target for v in spec.variables if v.role == "action" and v.verb == verb]
     if target not in targets:
+        words = verb if target is None else f"{verb} {target}"
         actions = [f"{v.verb} {v.target}" if v.target else v.verb for v in spec.variables if v.role == "action"]
-        hint = suggest(target, targets, f"{verb} targets of the spec") if targets else suggest(f"{verb} {target}", actions, "the spec's actions")
-        raise source.error(span, f"the spec has no action '{verb} {target}'", hint)
+        named = [t for t in targets if t is not None]
+        hint = suggest(target or "", named, f"{verb} targets of the spec") if named else suggest(words, actions, "the spec's actions")
+        raise source.error(span, f"the spec has no action '{words}'", hint)
 
 
 def check_reported_input(source: QuotesItsText, name: str, span: SourceSpan | None, spec: GR1Spec) -> None:
@@ -383,7 +415,9 @@ def check_scenario(scenario: Scenario, spec: GR1Spec, floorplan: Floorplan) -> N
             else:
                 scripted_input(effect.name, effect.value, effect.span)
     for fault in scenario.faults:
-        if fault.verb in ("grab", "drop"):
+        if fault.verb not in FAULTY_VERBS or fault.target is None:
+            check_action(scenario, fault.verb, fault.target, fault.span, spec, floorplan)
+        elif fault.verb in ("grab", "drop"):
             known(fault.target, objects, "object", fault.span)
         else:
             known(fault.target, doors_and_containers, "door or container", fault.span)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from semplan.execution.context import ActionContext
-from semplan.execution.primitives import known_verbs, primitive
+from semplan.execution.primitives import primitive_for
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
@@ -146,10 +146,8 @@ class SimRobot:
     # -- what the house can report over a transport, without a spec --------
 
     def check_action(self, verb: str, target: str | None) -> None:
-        """Refuse an action the house cannot start, a verb without a primitive or a move to no region (a served
-        house answers a run's request so, while ``start`` trusts the runtime's checks of the spec)."""
-        if primitive(verb) is None:
-            raise RobotFault(f"the simulated house has no action '{verb}' (it has {', '.join(known_verbs())})")
+        """Refuse an action the house cannot start: a move to no region (a served house answers a run's request
+        so, while ``start`` trusts the runtime's checks of the spec); a verb without a primitive is a timed action."""
         if verb == "move" and target not in self.floorplan.region_names:
             raise RobotFault(f"the simulated house has no region '{target}' to move to")
 
@@ -172,7 +170,7 @@ class SimRobot:
 
 def perform(ctx: ActionContext, verb: str, target: str | None) -> Outcome:
     """Carry out one primitive in the simulated world."""
-    outcome = primitive(verb)(ctx, target)
+    outcome = primitive_for(verb, target, ctx.world.floorplan.action_seconds)(ctx, target)
     outcome.verb, outcome.target = verb, target
     return outcome
 

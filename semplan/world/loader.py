@@ -28,7 +28,8 @@ from semplan.world.yamlnodes import YamlSource, suggest
 MAX_MAGNITUDE = 1e5
 #: names a spec gives its own meaning, so no map name may take them
 RESERVED_NAMES = {"location": "the robot's region in a spec (the variable 'location')"}
-_TOP_KEYS = ("name", "description", "units", "robot", "regions", "walls", "furniture", "doors", "containers", "objects")
+_TOP_KEYS = ("name", "description", "units", "robot", "regions", "walls", "furniture", "doors", "containers", "objects",
+             "actions")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _VALIDITY = re.compile(r"(?P<reason>.*?)\s*\[(?P<x>\S+) (?P<y>\S+)\]\s*$")
 
@@ -116,7 +117,7 @@ class _MapReader:
 
         plan = Floorplan(
             path=self.src.path, regions=regions, doors=doors, containers=containers,
-            objects=objects, obstacles=obstacles, robot=robot,
+            objects=objects, obstacles=obstacles, robot=robot, action_seconds=self.action_seconds(top.get("actions")),
         )
         self.check_objects_placed(plan, objects)
         self.check_room_for_robot(plan)
@@ -162,6 +163,17 @@ class _MapReader:
         if _absent(node):
             return []
         return list(self.src.entries(node, what))
+
+    def action_seconds(self, node: Node | None) -> dict[str, float]:
+        """``actions: {radio: {seconds: 2}}``: actions of the house's own, each a timed action (docs/simulation.md)."""
+        found = {}
+        for name, key_node, value in self.named_items(node, "actions"):
+            self.check_identifier(key_node, name, "action")
+            seconds = self.src.number(self.src.mapping(value, f"action '{name}'", ("seconds",), required=("seconds",))["seconds"], "seconds")
+            if seconds < 0:
+                raise self.src.error(value, f"an action takes 0 seconds or more, not {seconds:g}")
+            found[name] = seconds
+        return found
 
     # -- geometry --------------------------------------------------------
 

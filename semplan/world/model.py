@@ -7,7 +7,7 @@ area is "fridge", not "kitchen"; adjacency is derived from geometry.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from shapely.geometry import LineString, Polygon
@@ -94,6 +94,8 @@ class Floorplan:
     obstacles: tuple[Obstacle, ...] = ()
     robot: Robot = field(default_factory=lambda: Robot(0.2, (0.0, 0.0)))
     adjacency: tuple[Adjacency, ...] = ()
+    #: the map's timed actions (``actions:``): name -> seconds; each runs as a generic action in the house
+    action_seconds: Mapping[str, float] = field(default_factory=dict)
     #: built on first use, so a Floorplan made by hand works like a loaded one
     _index: RegionIndex | None = field(default=None, init=False, repr=False, compare=False)
     _free_points: dict = field(default_factory=dict, init=False, repr=False, compare=False)

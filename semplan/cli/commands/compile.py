@@ -29,9 +29,12 @@ FORMATS = ("json", "slugsin", "ltl")
 def _compile(spec_path: str, map_path: str | None) -> GR1Spec:
     if not spec_path.endswith(".spec"):
         raise SemplanError(f"{spec_path}: expected a .spec file")
+    from semplan.execution.verbs import check_declared_actions
     from semplan.spec import compile_file
 
-    return with_rules(compile_file(spec_path, map_path=map_path), spec_path)
+    compiled = compile_file(spec_path, map_path=map_path)
+    check_declared_actions(compiled)
+    return with_rules(compiled, spec_path)
 
 
 def _domain_text(variable) -> str:
@@ -91,7 +94,7 @@ def summary(spec: GR1Spec) -> dict:
 
 
 def _without_primitive(spec: GR1Spec) -> list[str]:
-    """The actions whose verb has no built-in primitive: simulate refuses them unless one is registered."""
+    """The actions whose verb has no built-in primitive: simulate runs them as timed actions (docs/simulation.md)."""
     from semplan.execution.verbs import BUILT_IN_VERBS
 
     return [v.name for v in spec.outputs if v.role == "action" and v.verb not in BUILT_IN_VERBS]
