@@ -391,6 +391,11 @@ def test_inline_ltl_goes_to_the_parts_its_conjuncts_belong_to():
         Not(at("c", True))]
 
 
+def test_an_inline_ltl_error_underlines_the_whole_operator():
+    [diagnostic] = error_of('ltl "[](s -> <>c)"\n').diagnostics
+    assert diagnostic.span.end_col - diagnostic.span.col == 2
+
+
 def test_inline_ltl_decides_a_verdict():
     assert check_realizable(spec_of('the robot starts in b\nltl "[]<>(b) & []<>(c)"\n')).realizable
     assert not check_realizable(spec_of('the robot starts in b\nltl "[]<>(b) & []<>(c) & [](!c)"\n')).realizable

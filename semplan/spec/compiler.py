@@ -1308,7 +1308,8 @@ class _Compiler:
         try:
             parts = ltl.gr1_parts(ltl.parse(written.text))
         except ltl.LtlError as exc:
-            raise self._ltl_error(exc.message, written, exc.offset, 1, exc.hint) from None
+            raise self._ltl_error(exc.message, written, exc.offset, ltl.token_length(written.text, exc.offset),
+                                  exc.hint) from None
         owner = "env" if rule.assumed else "sys"
         for kind, body in parts:
             self._leaf_spans, self._leaves = {}, set()

@@ -125,6 +125,12 @@ class _Parser:
         raise LtlError(f"expected a proposition, '(', '!', '[]', '<>' or 'next(' but found {found}", offset)
 
 
+def token_length(text: str, offset: int) -> int:
+    """How long the token at ``offset`` is (1 where none starts), for the caret under it."""
+    match = TOKEN.match(text, offset)
+    return len(match.group(match.lastindex)) if match and match.start(match.lastindex) == offset else 1
+
+
 def parse(text: str) -> Node:
     """The formula written in ``text``; an LtlError at the first thing that is not LTL."""
     parser = _Parser(text)
