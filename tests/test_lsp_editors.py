@@ -190,5 +190,7 @@ def test_vscode_extension_carries_the_projects_license() -> None:
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     package = json.loads((VSCODE / "package.json").read_text(encoding="utf-8"))
-    assert package["license"] == project["license"]["text"] == "MIT"
-    assert (VSCODE / "LICENSE").read_text(encoding="utf-8").startswith("MIT License\n")
+    assert package["license"] == project["license"] == "MIT"
+    project_license = (ROOT / "LICENSE").read_text(encoding="utf-8")
+    assert (VSCODE / "LICENSE").read_text(encoding="utf-8") == project_license
+    assert project_license.startswith("MIT License\n")
