@@ -10,6 +10,8 @@ It plays, on one Zenoh session in rmw_zenoh's wire conventions and CDR
 - /amcl_pose (PoseWithCovarianceStamped in the map frame), latched and sent
   only when the pose changes, as AMCL sends it, and, with --sim-time, /clock
   running --speedup times faster than the wall clock;
+- /tf_static (map -> odom, latched) and /tf (odom -> base_link, every tick):
+  base_link in the map frame is the pose of /amcl_pose;
 - /house/<door>_open and /house/has_beer (std_msgs/Bool), latched and sent when they change;
 - /house/open_<door> and /house/grab_<object> (std_srvs/Trigger), which work
   only where the robot can reach the door or the object.
@@ -48,6 +50,8 @@ from semplan.runtime.zenoh_link import ZenohSettings, open_session
 from semplan.world.loader import load_floorplan
 
 TICK = 0.05  # simulated seconds per step of the simulation
+#: odom in the map frame (x, y, yaw): where the odometry began, away from the map's origin
+MAP_TO_ODOM = (0.5, -0.3, 0.2)
 
 
 class House:
@@ -68,6 +72,8 @@ class House:
         self.results: dict[bytes, tuple[int, list]] = {}
         self.publish_pose = node.publisher("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped", latched=True)
         self.publish_clock = node.publisher("/clock", "rosgraph_msgs/msg/Clock")
+        self.publish_tf = node.publisher("/tf", "tf2_msgs/msg/TFMessage")
+        self.publish_tf_static = node.publisher("/tf_static", "tf2_msgs/msg/TFMessage", latched=True)
         self.publish_feedback = node.publisher("/navigate_to_pose/_action/feedback", f"{NAVIGATE_ACTION}_FeedbackMessage")
         self.publish_status = node.publisher("/navigate_to_pose/_action/status", "action_msgs/msg/GoalStatusArray")
         self.sensors = {f"{name}_open": node.publisher(f"/house/{name}_open", "std_msgs/msg/Bool", latched=True)
@@ -172,9 +178,16 @@ class House:
         covariance = message("geometry_msgs/msg/PoseWithCovariance", pose=stamped.pose, covariance=np.zeros(36))
         self.publish_pose(message("geometry_msgs/msg/PoseWithCovarianceStamped", header=stamped.header, pose=covariance))
 
+    def _publish_odometry(self) -> None:
+        ox, oy, oyaw = MAP_TO_ODOM  # base_link in odom: the pose seen from where the odometry began
+        dx, dy = self.x - ox, self.y - oy
+        in_odom = (math.cos(oyaw) * dx + math.sin(oyaw) * dy, -math.sin(oyaw) * dx + math.cos(oyaw) * dy, self.yaw - oyaw)
+        self.publish_tf(message("tf2_msgs/msg/TFMessage", transforms=[transform("odom", "base_link", in_odom, self.clock)]))
+
     def announce(self) -> None:
         """The pose and every sensor once, at the start: latched, so a run that comes later still reads them."""
         with self.lock:
+            self.publish_tf_static(message("tf2_msgs/msg/TFMessage", transforms=[transform("map", "odom", MAP_TO_ODOM, self.clock)]))
             self._publish_pose()
             for name, publish in self.sensors.items():
                 value = self.open[name[:-5]] if name.endswith("_open") else name[4:] in self.held
@@ -187,6 +200,7 @@ class House:
                 self.publish_clock(message("rosgraph_msgs/msg/Clock", clock=stamp(self.clock)))
             if self.goal is not None:
                 self._drive()
+            self._publish_odometry()  # /tf all the time, as an odometry node sends it
 
     def _drive(self) -> None:
         goal_id, path = self.goal
@@ -215,6 +229,16 @@ class House:
         self.publish_feedback(message(f"{NAVIGATE_ACTION}_FeedbackMessage", goal_id=goal_uuid(goal_id), feedback=feedback))
         if not path:
             self._finish(STATUS_SUCCEEDED)
+
+
+def transform(parent: str, child: str, pose: tuple[float, float, float], seconds: float):
+    x, y, yaw = pose
+    return message("geometry_msgs/msg/TransformStamped",
+                   header=message("std_msgs/msg/Header", stamp=stamp(seconds), frame_id=parent), child_frame_id=child,
+                   transform=message("geometry_msgs/msg/Transform",
+                                     translation=message("geometry_msgs/msg/Vector3", x=x, y=y, z=0.0),
+                                     rotation=message("geometry_msgs/msg/Quaternion", x=0.0, y=0.0,
+                                                      z=math.sin(yaw / 2), w=math.cos(yaw / 2))))
 
 
 def main() -> None:

@@ -183,6 +183,8 @@ def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
 
 @pytest.mark.parametrize("old, new, message", [
     ("pose: ros2 topic /amcl_pose", "pose: ros2 topic /amcl_pose std_msgs/msg/Bool", "cannot be read"),
+    ("pose: ros2 topic /amcl_pose", "pose: ros2 tf base*link", "is not a TF frame id"),
+    ("pose: ros2 topic /amcl_pose", "pose: ros2 tf base_link tf2_msgs/msg/TFMessage", "is not a ROS 2 handler for a pose"),
     ("  move: ros2 navigate /navigate_to_pose", "  move: ros2 navigat /navigate_to_pose", "is not a ROS 2 handler for a move"),
     ("  move: ros2 navigate /navigate_to_pose", "  move: ros2 service /go_{target}", "is not a ROS 2 handler for a move"),
     ("  open: ros2 service /house/open_{target}", "  open: ros2 navigate /house/open", "is not a ROS 2 handler for a action"),
@@ -313,3 +315,29 @@ def test_a_cancel_is_heard_by_nav2_before_cancel_returns(peer):
         assert watcher.pose(pose)[:2] == stopped != FAR_CORNER[:2]
     finally:
         watcher.close()
+
+
+def test_the_pose_from_tf_chains_map_odom_base_link(peer):
+    """base_link through /tf_static (map -> odom) and /tf (odom -> base_link) is the pose AMCL reports, also mid-move."""
+    from semplan.runtime.robot import RobotFault
+    from semplan.runtime.ros2 import Ros2Binding, Ros2Link, Ros2Settings
+    from semplan.runtime.zenoh_link import ZenohSettings
+
+    endpoint = peer()
+    link, pose = link_to(endpoint, goals={"bedroom": FAR_CORNER})
+    tf = Ros2Binding("tf", "base_link")
+    by_tf = Ros2Link(Ros2Settings(), [tf], None, 10.0, ZenohSettings(connect=(endpoint,)))
+    try:
+        assert by_tf.pose(tf) == pytest.approx(link.pose(pose), abs=1e-9)
+        handle, _ = under_way(link, pose)
+        handle.cancel()
+        assert wait_until_done(handle).state == CANCELLED
+        time.sleep(0.5)  # the last /tf and /amcl_pose of the stop have arrived
+        assert by_tf.pose(tf) == pytest.approx(link.pose(pose), abs=1e-9)
+        with pytest.raises(RobotFault, match=r"no transform from map to gripper .* \(transforms heard: map -> odom, "
+                                             r"odom -> base_link\)"):
+            by_tf.call_timeout = 0.5
+            by_tf.pose(Ros2Binding("tf", "gripper"))
+    finally:
+        by_tf.close()
+        link.close()

@@ -10,7 +10,9 @@ A robot file with a ``ros2:`` section maps handlers to ROS 2 (docs/robots.md, "R
   ``{target}`` replaced by the action's target; success or failure as it answers;
 - ``has_beer: ros2 topic /has_beer``: the last std_msgs message (Bool by default) on the topic;
 - ``pose: ros2 topic /amcl_pose``: the last PoseWithCovarianceStamped (or a
-  PoseStamped, an Odometry) in the robot file's frame;
+  PoseStamped, an Odometry) in the robot file's frame; or ``pose: ros2 tf
+  base_link``: the robot's frame in the map's, through the transforms of /tf
+  and /tf_static;
 - ``stop: ros2 cancel /navigate_to_pose``: cancel the goals this run sent.
 
 The session is the robot file's ``zenoh:`` one (semplan.runtime.zenoh_link):
@@ -22,6 +24,7 @@ run's clock is ``/clock``.
 from __future__ import annotations
 
 import math
+import re
 import threading
 import time
 import uuid
@@ -42,9 +45,15 @@ CLOCK = "rosgraph_msgs/msg/Clock"
 POSE_TYPES = ("geometry_msgs/msg/PoseWithCovarianceStamped", "geometry_msgs/msg/PoseStamped", "nav_msgs/msg/Odometry")
 SENSOR_TYPES = tuple(f"std_msgs/msg/{name}" for name in (
     "Bool", "Int8", "Int16", "Int32", "Int64", "UInt8", "UInt16", "UInt32", "UInt64", "String"))
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+TF_TOPICS = ("/tf", "/tf_static")
+#: the most transforms chained from the robot's frame to the map's (a cycle in a broken tree ends there)
+MAX_TF_DEPTH = 32
+#: a TF frame id, as tf2 takes them
+FRAME_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_/.-]*")
 #: what each place of a robot file may map to ROS 2, and the default type of its topic
 BINDINGS = {
-    "pose": (("topic",), POSE_TYPES),
+    "pose": (("topic", "tf"), POSE_TYPES),
     "stop": (("cancel",), ()),
     "sensor": (("topic",), SENSOR_TYPES),
     "move": (("navigate",), ()),
@@ -123,13 +132,17 @@ def parse_binding(src: YamlSource, node: YamlNode, text: str, place: str) -> Ros
 
     words = text.split()
     allowed, types = BINDINGS[place]
-    example = {"pose": "ros2 topic /amcl_pose", "stop": "ros2 cancel /navigate_to_pose",
+    example = {"pose": "ros2 topic /amcl_pose, or ros2 tf base_link", "stop": "ros2 cancel /navigate_to_pose",
                "sensor": "ros2 topic /has_beer", "move": "ros2 navigate /navigate_to_pose",
                "action": "ros2 service /doors/{target}/open"}[place]
     if len(words) not in (3, 4) or words[1] not in allowed or (len(words) == 4 and words[1] != "topic"):
         raise src.error(node, f"'{text}' is not a ROS 2 handler for a {place}",
                         hint=f"write {example} ({' or '.join(allowed)})")
     how, name = words[1], words[2]
+    if how == "tf":
+        if not FRAME_ID.fullmatch(name.lstrip("/")):
+            raise src.error(node, f"'{name}' is not a TF frame id", hint="the robot's frame, e.g. base_link")
+        return Ros2Binding(how, name.lstrip("/"))
     problem = name_problem(name.replace("{target}", "target"))
     if problem:
         raise src.error(node, problem)
@@ -141,6 +154,13 @@ def parse_binding(src: YamlSource, node: YamlNode, text: str, place: str) -> Ros
 
 def _quaternion_yaw(q) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def compose(first: tuple[float, float, float], then: tuple[float, float, float]) -> tuple[float, float, float]:
+    """The planar transform ``first`` followed by ``then`` (each x, y, yaw of a child frame in its parent's)."""
+    x, y, yaw = first
+    return (x + math.cos(yaw) * then[0] - math.sin(yaw) * then[1],
+            y + math.sin(yaw) * then[0] + math.cos(yaw) * then[1], yaw + then[2])
 
 
 def pose_of(msg) -> tuple[float, float, float, str]:
@@ -184,6 +204,8 @@ class Ros2Link:
         self._clock_origin: float | None = None
         self._goals: list[NavigateHandle] = []
         self._clients: dict[tuple[str, str], object] = {}
+        #: child frame -> (parent frame, x, y, yaw of the child in the parent), from /tf and /tf_static
+        self._transforms: dict[str, tuple[str, tuple[float, float, float]]] = {}
         self.geometry = None
         self.session = open_session(session or ZenohSettings(connect=(DEFAULT_ROUTER,)))
         self.node = Node(self.session, settings.domain_id, settings.namespace, settings.node)
@@ -193,6 +215,9 @@ class Ros2Link:
         for name, type_name in sorted(topics):
             self.node.subscribe(name, type_name, lambda msg, key=self.qualified(name): self._keep(key, msg),
                                 self._wire_error)
+        if any(b.how == "tf" for b in bindings):
+            for name in TF_TOPICS:
+                self.node.subscribe(name, TF_TYPE, self._keep_transforms, self._wire_error)
 
     # -- topics ------------------------------------------------------------------
 
@@ -200,6 +225,26 @@ class Ros2Link:
         with self._arrived:
             self._latest[name] = msg
             self._arrived.notify_all()
+
+    def _keep_transforms(self, msg) -> None:
+        with self._arrived:
+            for stamped in msg.transforms:
+                t = stamped.transform
+                self._transforms[stamped.child_frame_id.lstrip("/")] = (
+                    stamped.header.frame_id.lstrip("/"), (t.translation.x, t.translation.y, _quaternion_yaw(t.rotation)))
+            self._arrived.notify_all()
+
+    def _chained(self, child: str) -> tuple[float, float, float] | None:
+        """``child``'s pose in the robot file's frame through the transforms known, or None while a link is missing."""
+        target, frame, pose = self.settings.frame.lstrip("/"), child, (0.0, 0.0, 0.0)
+        for _ in range(MAX_TF_DEPTH):
+            if frame == target:
+                return pose
+            if frame not in self._transforms:
+                return None
+            frame, step = self._transforms[frame]
+            pose = compose(step, pose)
+        return None
 
     def _wire_error(self, what: str) -> None:
         with self._arrived:
@@ -238,11 +283,26 @@ class Ros2Link:
         return bool(data) if binding.type_name == "std_msgs/msg/Bool" else data
 
     def pose(self, binding: Ros2Binding) -> tuple[float, float, float]:
+        if binding.how == "tf":
+            return self.tf_pose(binding.name)
         x, y, yaw, frame = pose_of(self.latest(binding.name))
         if frame.lstrip("/") != self.settings.frame.lstrip("/"):
             raise RobotFault(f"the pose on {binding.name} is in the frame '{frame}'; the robot file's frame is "
                              f"'{self.settings.frame}' (give 'frame:' under ros2:, or a pose topic in that frame)")
         return x, y, yaw
+
+    def tf_pose(self, child: str) -> tuple[float, float, float]:
+        """The frame ``child`` in the robot file's frame; waits for the transforms up to the call time limit."""
+        with self._arrived:
+            self._arrived.wait_for(lambda: self._chained(child) is not None or self._wire_errors, self.call_timeout)
+            if self._wire_errors:
+                raise RobotFault(f"a message that is not what the robot file says: {self._wire_errors[0]}")
+            pose = self._chained(child)
+            if pose is None:
+                known = ", ".join(sorted(f"{parent} -> {frame}" for frame, (parent, _) in self._transforms.items()))
+                raise RobotFault(f"no transform from {self.settings.frame} to {child} on /tf or /tf_static within "
+                                 f"{self.call_timeout:g} s (transforms heard: {known or 'none'})")
+            return pose
 
     # -- actions -------------------------------------------------------------------
 
