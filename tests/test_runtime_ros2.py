@@ -13,15 +13,12 @@ import time
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
+from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint, processes  # noqa: F401
+from test_runtime_zenoh_network import router
 
-pytest.importorskip("rosbags")
-
-from click.testing import CliRunner  # noqa: E402
-from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint, processes  # noqa: E402,F401
-from test_runtime_zenoh_network import router  # noqa: E402
-
-from semplan.cli import main  # noqa: E402
-from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED  # noqa: E402
+from semplan.cli import main
+from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED
 
 NAV2_ROBOT = ROOT / "robots" / "house-nav2.yaml"
 

@@ -14,10 +14,8 @@ import struct
 import numpy as np
 import pytest
 
-pytest.importorskip("rosbags")
-
-from semplan.runtime import ros2_wire as wire  # noqa: E402
-from semplan.runtime.ros2 import NAVIGATE_ACTION, goal_uuid, pose_of, pose_stamped  # noqa: E402
+from semplan.runtime import ros2_wire as wire
+from semplan.runtime.ros2 import NAVIGATE_ACTION, goal_uuid, pose_of, pose_stamped
 
 #: captured from a ROS 2 talker on rmw_zenoh: the key of /chatter and the attachment of message 399
 TALKER_KEY = "0/chatter/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
