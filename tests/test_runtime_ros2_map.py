@@ -130,3 +130,12 @@ def test_a_map_image_that_is_not_a_regular_file_is_refused(tmp_path):
     os.mkfifo(tmp_path / "fifo.pgm")
     result, _ = import_map(tmp_path, map_path)
     assert result.exit_code == 2 and "fifo.pgm" in result.output
+
+
+def test_a_speckled_map_past_the_box_cap_is_refused_saying_what_to_do(monkeypatch):
+    from semplan.errors import SemplanError
+
+    speckled = np.random.default_rng(3).random((40, 40)) < 0.5
+    monkeypatch.setattr(occupancy, "MAX_WALL_BOXES", 50)
+    with pytest.raises(SemplanError, match="more than 50 wall boxes; clean the map of speckles"):
+        occupancy.OccupancyMap("m.yaml", 0.05, (0.0, 0.0), speckled).wall_boxes()
