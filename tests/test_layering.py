@@ -29,6 +29,7 @@ STAGES = (
     ("semplan.synthesis",),
     ("semplan.diagnosis",),
     ("semplan.request",),  # a task asked in words, turned into a spec for the map (``semplan task``)
+    ("semplan.importers",),  # other tools' projects (LTLMoP) as a spec and a map (``semplan import ltlmop``)
     ("semplan.motion",),
     ("semplan.runtime",),  # the generic runtime with the handler and Zenoh robots
     ("semplan.execution",),  # the simulated house: one robot among the others

@@ -407,6 +407,10 @@ def play(game: RuleGame, failure: Failure, dropped: list[ClauseRef], max_steps: 
         result.end = "initial"
         return result
     strategy = _Play(game, dropped)
+    if dropped and strategy.start() == bdd.false:
+        # robotics semantics: without the rules outside the core the environment may win from no start the
+        # robot may have, though it wins from one with them (they narrowed the starts): play the whole spec
+        return play(game, failure, [], max_steps)
     current = set(strategy.current)
     kept_goals = [i for i in range(len(game.spec.sys_liveness)) if ("sys_liveness", i) not in set(dropped)]
     state = start = bdd.cube(bdd.pick(strategy.start(), care_vars=current))

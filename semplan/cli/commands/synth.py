@@ -28,9 +28,25 @@ from semplan.errors import SemplanError
 from semplan.synthesis.controller import DEFAULT_MAX_BYTES, DEFAULT_MAX_STATES, LARGE_BYTES
 
 semantics_option = click.option(
-    "--semantics", type=click.Choice(["default", "robotics"]), default="default", show_default=True,
-    help="Initial-condition semantics: default (slugs) or robotics (slugs --sysInitRoboticsSemantics); docs/synthesis.md.",
+    "--semantics", type=click.Choice(["default", "robotics"]), default=None,
+    help="Initial-condition semantics: default (slugs) or robotics (slugs --sysInitRoboticsSemantics: every initial "
+         "state is winning, as LTLMoP's JTLV asks); docs/synthesis.md. Default: robotics for a spec whose file says "
+         "'timing: ltlmop', else default.",
 )
+
+
+def spec_semantics(spec_path: str, given: str | None) -> str:
+    """The semantics asked for, or the spec's own: an LTLMoP project (``timing: ltlmop``) is decided as LTLMoP
+    decides it, every initial state winning (JTLV's check), so imported projects keep their verdicts."""
+    if given is not None:
+        return given
+    if spec_path.endswith(".spec"):
+        from semplan.spec import ast
+        from semplan.spec.parser import parse_file
+
+        if any(isinstance(s, ast.TimingDecl) and s.timing.text == "ltlmop" for s in parse_file(spec_path).statements):
+            return "robotics"
+    return "default"
 no_reorder_option = click.option("--no-reorder", is_flag=True, help="Turn off dynamic BDD variable reordering.")
 
 TIMINGS = (
@@ -112,6 +128,7 @@ def register(main: click.Group, check: click.Group) -> None:
         its assumptions gets a warning and exit 0, or exit 3 with --strict.
         """
         gr1 = load_gr1(spec, map_path)
+        semantics = spec_semantics(spec, semantics)
         result, explanation, code, document = check_realizability_of(gr1, semantics, not no_reorder, not no_explain, strict,
                                                                      quiet=as_json)
         if as_json:
@@ -170,6 +187,7 @@ def register(main: click.Group, check: click.Group) -> None:
         from semplan.synthesis.solver import Solver
 
         gr1 = load_gr1(spec, map_path)
+        semantics = spec_semantics(spec, semantics)
         inputs = spec_inputs(gr1, spec, map_path, inputs_from)
         explicit_option = explicit_path
         symbolic_path = output if output and not output.lower().endswith(".json") else None
