@@ -338,3 +338,23 @@ def test_the_pose_from_tf_chains_map_odom_base_link(peer):
     finally:
         by_tf.close()
         link.close()
+
+
+def test_without_zenoh_settings_the_ros2_session_goes_to_rmw_zenohs_router_and_takes_a_configuration_file(tmp_path):
+    """The zenoh: section is optional for ROS 2: the session then connects to 7447 and listens on nothing, and
+    --zenoh-config (authentication, TLS) applies to it as to every session."""
+    from semplan.runtime.config import load_robot
+    from semplan.runtime.ros2 import DEFAULT_ROUTER
+    from semplan.runtime.zenoh_link import connected_to, listened_on, session_config
+
+    text = NAV2_ROBOT.read_text()
+    start, end = text.index("\nzenoh:") + 1, text.index("\nros2:") + 1
+    path = tmp_path / "nav2.yaml"
+    path.write_text(text[:start] + text[end:])
+    config = load_robot(str(path))
+    session = session_config(config.zenoh)
+    assert connected_to(session) == [DEFAULT_ROUTER] and listened_on(session) == []
+    bad = tmp_path / "session.json5"
+    bad.write_text('{mode: "router"}')
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", str(path), "--zenoh-config", str(bad)])
+    assert result.exit_code == 2 and "has no 'zenoh:' settings" not in result.output and "router" in result.output, result.output

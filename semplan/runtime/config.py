@@ -143,9 +143,11 @@ def _parse_robot(text: str, path: str) -> RobotConfig:
     if "zenoh" in entries:
         config.zenoh = _zenoh(src, entries["zenoh"], path)
     if "ros2" in entries:
-        from semplan.runtime.ros2 import parse_ros2_section
+        from semplan.runtime.ros2 import DEFAULT_ROUTER, parse_ros2_section
 
         config.ros2 = parse_ros2_section(src, entries["ros2"])
+        if config.zenoh is None:  # the ROS 2 session: to rmw_zenoh's router on this machine
+            config.zenoh = ZenohSettings(connect=(DEFAULT_ROUTER,))
     if "plugin" in entries:
         config.plugin_name = src.string(entries["plugin"], "plugin")
         config.plugin = _plugin(src, entries["plugin"], config.plugin_name)

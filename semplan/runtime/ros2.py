@@ -16,8 +16,9 @@ A robot file with a ``ros2:`` section maps handlers to ROS 2 (docs/robots.md, "R
 - ``stop: ros2 cancel /navigate_to_pose``: cancel the goals this run sent.
 
 The session is the robot file's ``zenoh:`` one (semplan.runtime.zenoh_link):
-without it, a peer that connects to the rmw_zenoh router on this machine and
-listens on nothing, with rmw_zenoh's scouting. With ``use_sim_time: true`` the
+without it, a peer that connects to the rmw_zenoh router on this machine
+(semplan.runtime.config gives it) and listens on nothing, with rmw_zenoh's
+scouting. With ``use_sim_time: true`` the
 run's clock is ``/clock``.
 """
 
@@ -36,7 +37,7 @@ from semplan.runtime.robot import CANCELLED, FAILED, RUNNING, SUCCEEDED, ActionS
 from semplan.runtime.zenoh_link import ZenohSettings, open_session
 from semplan.world.yamlnodes import YamlSource
 
-#: where a session connects when the robot file has no zenoh: settings: rmw_zenoh's router on this machine
+#: where the ROS 2 session connects when the robot file has no zenoh: settings: rmw_zenoh's router on this machine
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 NAVIGATE_ACTION = "nav2_msgs/action/NavigateToPose"
 TRIGGER = "std_srvs/srv/Trigger"
@@ -192,7 +193,7 @@ class Ros2Link:
     """The runtime's side of a ROS 2 robot: one node on one Zenoh session, the last message of every topic it reads."""
 
     def __init__(self, settings: Ros2Settings, bindings: list[Ros2Binding], floorplan, call_timeout: float,
-                 session: ZenohSettings | None = None):
+                 session: ZenohSettings):
         from semplan.runtime.ros2_wire import Node, typestore
 
         typestore()  # the type definitions, before any message arrives
@@ -207,7 +208,7 @@ class Ros2Link:
         #: child frame -> (parent frame, x, y, yaw of the child in the parent), from /tf and /tf_static
         self._transforms: dict[str, tuple[str, tuple[float, float, float]]] = {}
         self.geometry = None
-        self.session = open_session(session or ZenohSettings(connect=(DEFAULT_ROUTER,)))
+        self.session = open_session(session)
         self.node = Node(self.session, settings.domain_id, settings.namespace, settings.node)
         topics = {(b.name, b.type_name) for b in bindings if b.how == "topic"}
         if settings.use_sim_time:
