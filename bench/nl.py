@@ -4,7 +4,9 @@ Each request of the corpus (``bench/nl/*.yaml``, one file a map) goes through
 ``semplan task REQUEST --map MAP [--rules RULES] --simulate --json``, and the
 effect the entry states is checked against the simulation's trace, never
 against the spec text, so any spec that makes the robot do the right thing
-passes. An entry states what it must come to:
+passes. A corpus file names its ``map``, its ``rules`` file (if the map has
+one) and ``me``, where the person asking is: the robot's start, checked. An
+entry states what it must come to:
 
 * a run: ``brought: {object: region}`` (the object lies in the region, or the
   robot holds it there at the end), ``placed: {object: place}`` (the object
@@ -154,6 +156,7 @@ class World:
         from semplan.world.loader import load_floorplan
 
         floorplan = load_floorplan(map_path)
+        self.start = floorplan.abstraction(*floorplan.robot.start)
         self.parents = {r.name: r.parent for r in floorplan.regions}
         self.objects = {o.name for o in floorplan.objects}
         self.openables = {d.name for d in floorplan.doors} | {c.name for c in floorplan.containers}
@@ -182,8 +185,11 @@ class World:
 
 
 def check_names(requests: list[Request], worlds: dict[str, "World"]) -> None:
-    """Refuse a corpus whose effects name what its map does not have."""
+    """Refuse a corpus whose effects name what its map does not have, or that puts "me" elsewhere than the start."""
     for r in requests:
+        if r.me != worlds[r.map_path].start:
+            raise CorpusError(f"{r.map_name}: 'me' is {r.me}, but the robot starts in {worlds[r.map_path].start}, where "
+                              "the person gives the request")
         unknown = worlds[r.map_path].unknown_names(r.expect)
         if unknown:
             raise CorpusError(f"{r.map_name}, request {r.index + 1} ({r.say!r}): not on the map: {', '.join(unknown)}")
@@ -441,7 +447,7 @@ def measured_commit() -> str:
                                cwd=REPO).stdout.strip()
     except OSError:
         return "unknown"
-    return commit + (" (with uncommitted changes under semplan/)" if dirty else "")
+    return (commit or "unknown") + (" (with uncommitted changes under semplan/)" if dirty else "")
 
 
 def print_report(console: Console, verdicts: list[Verdict], wall: float, show: int) -> None:

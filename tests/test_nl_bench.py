@@ -57,6 +57,9 @@ def test_a_corpus_entry_with_a_name_its_map_lacks_is_refused(house):
     assert house.unknown_names(bad.expect) == ["garden", "milk", "front_door"]
     with pytest.raises(nl.CorpusError, match="not on the map: garden"):
         nl.check_names([bad], {HOUSE: house})
+    elsewhere = nl.Request("house", HOUSE, None, "kitchen", 0, "bring me a beer", {"brought": {"beer": "kitchen"}})
+    with pytest.raises(nl.CorpusError, match="'me' is kitchen, but the robot starts in bedroom"):
+        nl.check_names([elsewhere], {HOUSE: house})
 
 
 def test_a_corpus_entry_with_an_unknown_key_is_refused(tmp_path):
