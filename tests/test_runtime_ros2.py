@@ -358,3 +358,17 @@ def test_without_zenoh_settings_the_ros2_session_goes_to_rmw_zenohs_router_and_t
     bad.write_text('{mode: "router"}')
     result = CliRunner().invoke(main, ["run", BEER, "--robot", str(path), "--zenoh-config", str(bad)])
     assert result.exit_code == 2 and "has no 'zenoh:' settings" not in result.output and "router" in result.output, result.output
+
+
+def test_stop_cancels_the_goals_of_its_action_only(peer):
+    from semplan.runtime.ros2 import Ros2Binding
+
+    link, pose = link_to(peer(), goals={"bedroom": FAR_CORNER})
+    try:
+        handle, _ = under_way(link, pose)
+        link.stop(Ros2Binding("cancel", "/dock"))  # another action: the goal runs on
+        assert handle.poll().state == RUNNING
+        link.stop(Ros2Binding("cancel", "navigate_to_pose"))  # the same action, by its relative name
+        assert wait_until_done(handle).state == CANCELLED
+    finally:
+        link.close()

@@ -182,7 +182,7 @@ class HandlerRobot:
         if handler.kind == "zenoh":
             self.link.stop()
         elif handler.kind == "ros2":
-            self.ros2.stop()
+            self.ros2.stop(handler.ros2)
         else:
             self._call(handler, "stop")
 

@@ -18,8 +18,7 @@ A robot file with a ``ros2:`` section maps handlers to ROS 2 (docs/robots.md, "R
 The session is the robot file's ``zenoh:`` one (semplan.runtime.zenoh_link):
 without it, a peer that connects to the rmw_zenoh router on this machine
 (semplan.runtime.config gives it) and listens on nothing, with rmw_zenoh's
-scouting. With ``use_sim_time: true`` the
-run's clock is ``/clock``.
+scouting. With ``use_sim_time: true`` the run's clock is ``/clock``.
 """
 
 from __future__ import annotations
@@ -338,9 +337,11 @@ class Ros2Link:
             x, y = float(spot.x), float(spot.y)
         return x, y, math.atan2(y - pose[1], x - pose[0])
 
-    def stop(self) -> None:
+    def stop(self, binding: Ros2Binding) -> None:
+        """Cancel the goals this run sent to the action of ``binding`` that have not ended."""
+        action = self.qualified(binding.name)
         for handle in self._goals:
-            if not handle.poll().done:
+            if self.qualified(handle.action) == action and not handle.poll().done:
                 handle.cancel()
 
     def close(self) -> None:
