@@ -372,3 +372,20 @@ def test_stop_cancels_the_goals_of_its_action_only(peer):
         assert wait_until_done(handle).state == CANCELLED
     finally:
         link.close()
+
+
+def test_a_run_in_client_mode_reaches_the_robot_through_its_router(peer, processes):  # noqa: F811
+    """As from another machine, where the robot's nodes listen on its loopback only: the router routes it all."""
+    from semplan.runtime.ros2 import Ros2Binding, Ros2Link, Ros2Settings
+    from semplan.runtime.zenoh_link import ZenohSettings
+
+    endpoint = peer(through=router(processes))
+    pose = Ros2Binding("topic", "/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")
+    link = Ros2Link(Ros2Settings(), [pose], None, 10.0, ZenohSettings(mode="client", connect=(endpoint,)))
+    try:
+        assert link.pose(pose)[:2] == (2.5, 5.0)
+        opened = wait_until_done(link.start(Ros2Binding("service", "/house/open_{target}"), "open", "bedroom_door",
+                                            ((2.5, 5.0), "bedroom")))
+        assert opened.state == SUCCEEDED, opened
+    finally:
+        link.close()
