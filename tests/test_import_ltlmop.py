@@ -314,3 +314,26 @@ def test_groups_and_quantifiers(reader):
     reader.read("group spots is s.p1, s.p2")
     assert [n for _, n in tree(reader, "visit all spots")] == [("var", "s.p1", False), ("var", "s.p2", False)]
     assert tree(reader, "go to any spot") == [("SysGoals", ("or", ("var", "s.p1", False), ("var", "s.p2", False)))]
+
+
+def test_ltlmops_region_bits_become_a_target_variable(tmp_path):
+    """LTLMoP's follow sensor: sensors sbit0, sbit1 are the code of a target's region (bit 0 the most significant
+    of its index in the decomposed file), FOLLOW_SENSOR_CONSTRAINTS moves it as the robot may move."""
+    pieces = [region(f"p{i}", [(300 * i, 0), (300 * i + 300, 0), (300 * i + 300, 300), (300 * i, 300)]) for i in range(4)]
+    spec = project(tmp_path, "FOLLOW_SENSOR_CONSTRAINTS\n--\nhall\n"
+                             "[](next(s.alarmed) = ((e.sbit0 = next(e.sbit0)) & (e.sbit1 = next(e.sbit1))))\n"
+                             "[]<>((s.alarmed & (e.sbit0 & !e.sbit1)) -> (s.bit0 & !s.bit1))\n"
+                             "[]<>((s.bit0 = e.sbit0) & (s.bit1 = e.sbit1))\n",
+                   sensors="sbit0, 1\nsbit1, 1", actions="radio, 0", parser="ltl",
+                   mapping="hall = p0\nstudy = p1, p2\nporch = p3\nothers = ")
+    (spec.parent / "house_decomposed.regions").write_text(regions_file(
+        pieces, transitions=["p0\tp1\t300\t0\t300\t300", "p1\tp2\t600\t0\t600\t300", "p2\tp3\t900\t0\t900\t300"]))
+    text, _ = imported(tmp_path, spec)
+    assert "environment variable target: hall, study_1, study_2, porch" in text
+    assert "assume always was target = study_1 implies (target = study_1 or target = hall or target = study_2)" in text
+    assert "the robot starts in hall" in text
+    assert "always alarmed iff ((was target = hall and target = hall) or" in text
+    assert "infinitely often (alarmed and target = study_2) implies in study_2" in text
+    assert "infinitely often location = target" in text
+    assert "sensor sbit0" not in text
+    assert run("check", "realizability", str(tmp_path / "out" / "house.spec"))[0] == 0

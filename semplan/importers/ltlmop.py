@@ -385,6 +385,12 @@ class _Writer:
         self.start_piece: str | None = None
         self.nested = self._nesting()
         self.pieces = {"s." + p.name for p in decomposition.pieces}
+        #: LTLMoP's region bits: bit 0 is the most significant of a piece's index in the decomposed file
+        self.bits = max(1, math.ceil(math.log2(len(decomposition.pieces)))) if len(decomposition.pieces) > 1 else 0
+        bit_sensors = [f"sbit{k}" for k in range(self.bits)]
+        #: sensors sbit0, sbit1, ... are the region of a target the robot follows (LTLMoP's follow sensor)
+        self.target = "target" if self.bits and set(bit_sensors) <= set(names["sensors"]) else None
+        self.bit_sensors = set(bit_sensors) if self.target else set()
 
     def _nesting(self) -> set[str]:
         """The pieces with another piece inside one of their holes: semplan nests those, so 'exactly in' them."""
@@ -400,7 +406,11 @@ class _Writer:
         return found
 
     def translate(self, vocab: Vocabulary, options: dict[str, str]) -> list[str]:
-        out = [f"sensor {', '.join(self.names['sensors'])}"] if self.names["sensors"] else []
+        sensors = [s for s in self.names["sensors"] if s not in self.bit_sensors]
+        out = [f"sensor {', '.join(sensors)}"] if sensors else []
+        if self.target:
+            out += ["# LTLMoP's region bits " + ", ".join(sorted(self.bit_sensors)) + " are the region of a target:",
+                    f"environment variable {self.target}: {', '.join(self.region_names[p.name] for p in self.decomposition.pieces)}"]
         out += [f"action {a.lower()}" for a in self.names["actions"]]
         if any(a != a.lower() for a in self.names["actions"]):
             out.insert(0, "# semplan's verbs are lower case: " + ", ".join(
@@ -459,12 +469,15 @@ class _Writer:
     def _rules(self, formulas: list[Formula]) -> list[str]:
         rules = []
         for formula in formulas:
+            if formula.text.strip() == "FOLLOW_SENSOR_CONSTRAINTS":
+                rules += self._follow_constraints()
+                continue
             if formula.event is not None and formula.event[0][2:] in self.names["customs"]:
                 memory, set_on, reset_on = formula.event
                 rule = f"{memory[2:]} is set on {self._render(parse_jtlv(set_on), 'event')}"
                 rules.append(rule + (f", reset on {self._render(parse_jtlv(reset_on), 'event')}" if reset_on else ""))
                 continue
-            node = parse_jtlv(formula.text)
+            node = self._decode(parse_jtlv(formula.text))
             if formula.part == "SysInit" and formula.role == "region":
                 rules.append(self._start(node))
             elif formula.part == "SysInit" and formula.all_false:
@@ -481,6 +494,95 @@ class _Writer:
                 rules.append(f"{prefix} {self._render(node, 'goal')}")
         return rules
 
+    # -- LTLMoP's region bits ------------------------------------------------------------------
+
+    def _follow_constraints(self) -> list[str]:
+        """LTLMoP's FOLLOW_SENSOR_CONSTRAINTS: the target moves as the robot may, to a neighbouring region or not."""
+        if not self.target or self.decomposition.transitions is None:
+            raise Untranslatable("FOLLOW_SENSOR_CONSTRAINTS needs the sensors sbit0, sbit1, ... and LTLMoP's "
+                                 "decomposition", "FOLLOW_SENSOR_CONSTRAINTS")
+        rules = []
+        for piece in self.decomposition.pieces:
+            near = [piece.name] + sorted(next(iter(pair - {piece.name})) for pair in self.decomposition.transitions
+                                         if piece.name in pair)
+            goes = " or ".join(f"{self.target} = {self.region_names[n]}" for n in near)
+            rules.append(f"assume always was {self.target} = {self.region_names[piece.name]} implies ({goes})")
+        return rules
+
+    def _bit(self, node: Node) -> tuple[str, bool, int, bool] | None:
+        """(vector 's' or 'e', reads next, bit, value) of a literal of a region bit, else None."""
+        positive = node[0] == "var"
+        var = node if positive else node[1] if node[0] == "not" and node[1][0] == "var" else None
+        if var is None:
+            return None
+        found = re.fullmatch(r"(s\.bit|e\.sbit)(\d+)", var[1])
+        if not found or (found.group(1) == "e.sbit" and not self.target):
+            return None
+        return found.group(1)[0], var[2], int(found.group(2)), positive
+
+    def _decode(self, node: Node) -> Node:
+        """Region bits as what they mean: a full code as a region ('value'), bitwise equality as 'same'."""
+        kind = node[0]
+        if kind == "var" and node[1] == "TARGET_IS_STATIONARY" and self.target:
+            return ("same", ("e", False), ("e", True))
+        if kind == "var" and self._bit(node):
+            raise Untranslatable("a region bit alone, not a whole region code", node[1][2:])
+        if kind in ("var", "const", "stay"):
+            return node
+        if kind == "iff" and self._bit(node[1]) and self._bit(node[2]):
+            (va, ta, ka, _), (vb, tb, kb, _) = self._bit(node[1]), self._bit(node[2])
+            if ka == kb:
+                return ("bit_same", (va, ta), (vb, tb), ka)
+        if kind != "and":
+            return (kind, *(self._decode(c) for c in node[1:]))
+        flat: list[Node] = []
+        for child in node[1:]:
+            child = child if self._bit(child) else self._decode(child)
+            flat += list(child[1:]) if child[0] == "and" else [child]
+        codes: dict[tuple[str, bool], dict[int, bool]] = {}
+        same: dict[tuple, set[int]] = {}
+        rest: list[Node] = []
+        for child in flat:
+            bit = self._bit(child)
+            if bit:
+                codes.setdefault(bit[:2], {})[bit[2]] = bit[3]
+            elif child[0] == "bit_same":
+                same.setdefault(child[1:3], set()).add(child[3])
+            else:
+                rest.append(child)
+        for (vector, reads_next), bits in codes.items():
+            if set(bits) != set(range(self.bits)):
+                raise Untranslatable("a region code that leaves out some of its bits", None)
+            index = int("".join("1" if bits[k] else "0" for k in range(self.bits)), 2)
+            rest.append(("value", vector, index, reads_next))
+        for pair, bits in same.items():
+            if bits != set(range(self.bits)):
+                raise Untranslatable("an equality of region codes that leaves out some of their bits", None)
+            rest.append(("same", *pair))
+        return rest[0] if len(rest) == 1 else ("and", *rest)
+
+    def _render_bits(self, node: Node, mode: str) -> str:
+        def was(text: str, reads_next: bool) -> str:
+            return f"was ({text})" if mode == "trans" and not reads_next else text
+
+        if node[0] == "value":
+            _, vector, index, reads_next = node
+            if index >= len(self.decomposition.pieces):
+                return "false"  # a code no region has
+            piece = self.decomposition.pieces[index].name
+            if vector == "s":
+                return self._region(["s." + piece], reads_next, mode)
+            return was(f"{self.target} = {self.region_names[piece]}", reads_next)
+        (va, ta), (vb, tb) = node[1], node[2]
+        if {va, vb} == {"s", "e"} and ta == tb:
+            return was(f"location = {self.target}", ta)
+        if va == vb and ta != tb and mode == "trans":
+            if va == "s":
+                return "stay there"
+            return "(" + " or ".join(f"(was {self.target} = {v} and {self.target} = {v})"
+                                     for v in (self.region_names[p.name] for p in self.decomposition.pieces)) + ")"
+        raise Untranslatable("an equality of region codes semplan cannot write", None)
+
     def _start(self, node: Node) -> str:
         pieces = _region_set(node, self.pieces)
         if pieces is None or not pieces:
@@ -496,6 +598,8 @@ class _Writer:
         state with 'was' and its next state plainly (timing: ltlmop); 'event' writes a memory's event, whose
         timing semplan gives as LTLMoP does (inputs next, the robot's own current)."""
         kind = node[0]
+        if kind in ("value", "same"):
+            return self._render_bits(node, mode)
         group = _region_set(node, self.pieces)
         if group is not None and kind == "or":
             return self._region(group, node[1][2], mode)
@@ -523,7 +627,7 @@ class _Writer:
 
     def _child(self, node: Node, mode: str) -> str:
         text = self._render(node, mode)
-        simple = node[0] in ("var", "const", "stay") or (node[0] == "not" and node[1][0] in ("var", "const"))
+        simple = node[0] in ("var", "const", "stay", "value", "same") or (node[0] == "not" and node[1][0] in ("var", "const"))
         return text if simple or (node[0] == "or" and _region_set(node, self.pieces)) else f"({text})"
 
     def _region(self, pieces: list[str], reads_next: bool, mode: str) -> str:
@@ -556,10 +660,9 @@ class _Writer:
                 text = re.sub(r"(?<![\w.])([A-Za-z_]\w*)(?![\w.(])",
                               lambda m: ("e." if m.group(1) in self.names["sensors"] else "s.") + m.group(1)
                               if m.group(1) in known else m.group(1), text)
-                if re.search(r"\bbit\d|\bsbit\d|FOLLOW_SENSOR_CONSTRAINTS|TARGET_IS_STATIONARY", text):
-                    raise Untranslatable("LTLMoP's region bits and follow macros have no semplan form yet",
-                                         re.search(r"\w*bit\d|FOLLOW_SENSOR_CONSTRAINTS|TARGET_IS_STATIONARY", text).group(0))
-                if text.startswith("[]<>"):
+                if text == "FOLLOW_SENSOR_CONSTRAINTS":
+                    formulas = [Formula("EnvTrans", text)]
+                elif text.startswith("[]<>"):
                     formulas = [Formula(f"{owner}Goals", text[4:])]
                 elif text.startswith("[]"):
                     formulas = [Formula(f"{owner}Trans", text[2:])]

@@ -468,7 +468,7 @@ class _Parser:
 
     def equivalence(self, nxt: bool) -> Node:
         left = self.disjunction(nxt)
-        while self.peek() == "<->":
+        while self.peek() in ("<->", "="):  # '=' between booleans, as LTLMoP's LTL files write it
             self.take()
             left = ("iff", left, self.disjunction(nxt))
         return left
