@@ -43,6 +43,16 @@ class FakeModel:
                     return
                 self.send_response(status)
                 self.send_header("Content-Type", "application/json")
+                if status in (301, 302, 307, 308):
+                    self.send_header("Location", data.decode())
+                    data = b""
+                if callable(data):  # a server that sends its answer a byte now and then
+                    self.send_header("Content-Length", "1000")
+                    self.end_headers()
+                    while not model.release.wait(0.05):
+                        self.wfile.write(b" ")
+                        self.wfile.flush()
+                    return
                 self.send_header("Content-Length", str(len(data)))
                 self.end_headers()
                 self.wfile.write(data)
@@ -136,6 +146,19 @@ def test_a_server_that_does_not_answer_is_an_error_after_the_timeout(house):
     with FakeModel(lambda path, body: (None, b"")) as server:
         with pytest.raises(SemplanError, match=r"no answer within 0\.5 s"):
             propose(server.url("/v1/chat/completions"), house, timeout=0.5)
+
+
+def test_a_server_that_sends_its_answer_a_byte_now_and_then_is_an_error_at_the_timeout(house):
+    with FakeModel(lambda path, body: (200, lambda: None)) as server:
+        with pytest.raises(SemplanError, match=r"no answer within 0\.5 s"):
+            propose(server.url("/v1/chat/completions"), house, timeout=0.5)
+
+
+def test_a_redirect_is_not_followed(house):
+    with FakeModel(lambda path, body: (302, b"http://127.0.0.1:9/v1/chat/completions")) as server:
+        with pytest.raises(SemplanError, match="answered HTTP 302"):
+            propose(server.url("/v1/chat/completions"), house)
+    assert len(server.bodies) == 1
 
 
 @pytest.mark.parametrize("reply, message", [

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import re
 import socket
+import time
 import urllib.error
 import urllib.request
 from dataclasses import replace
@@ -113,18 +114,22 @@ def ask(url: str, messages: list[dict], model: str | None, timeout: float = DEFA
         body.update(temperature=0, seed=0)
     post = urllib.request.Request(url, data=json.dumps(body).encode(), method="POST",
                                   headers={"Content-Type": "application/json", "Accept": "application/json"})
+    no_answer = SemplanError(f"--llm {url}: no answer within {timeout:g} s")
+    deadline = time.monotonic() + timeout
     try:
-        with urllib.request.urlopen(post, timeout=timeout) as response:
-            raw = response.read(max_bytes + 1)
+        with _OPENER.open(post, timeout=timeout) as response:
+            raw = _read_until(response, max_bytes + 1, deadline)
+    except _Late:
+        raise no_answer from None
     except urllib.error.HTTPError as exc:
         said = exc.read(500).decode("utf-8", "replace").strip()
         raise SemplanError(f"--llm {url}: the model answered HTTP {exc.code}{': ' + said if said else ''}") from None
     except (socket.timeout, TimeoutError):
-        raise SemplanError(f"--llm {url}: no answer within {timeout:g} s") from None
+        raise no_answer from None
     except (urllib.error.URLError, OSError) as exc:
         reason = getattr(exc, "reason", exc)
         if isinstance(reason, (socket.timeout, TimeoutError)):
-            raise SemplanError(f"--llm {url}: no answer within {timeout:g} s") from None
+            raise no_answer from None
         raise SemplanError(f"--llm {url}: cannot reach the model: {reason}") from None
     if len(raw) > max_bytes:
         raise SemplanError(f"--llm {url}: the answer is larger than {max_bytes:,} bytes; refused")
@@ -137,6 +142,35 @@ def ask(url: str, messages: list[dict], model: str | None, timeout: float = DEFA
     if not isinstance(content, str) or not content.strip():
         raise SemplanError(f"--llm {url}: the model's answer is empty")
     return content
+
+
+class _NoRedirects(urllib.request.HTTPRedirectHandler):
+    """A redirect is answered as the error it is: the request goes to the URL the user named, nowhere else."""
+
+    def redirect_request(self, req, fp, code, msg, headers, newurl):
+        return None
+
+
+_OPENER = urllib.request.build_opener(_NoRedirects)
+
+
+class _Late(Exception):
+    """The answer was still coming in when the time was up."""
+
+
+def _read_until(response, limit: int, deadline: float) -> bytes:
+    """At most ``limit`` bytes of ``response``, read before ``deadline``: a server sending a byte now and then
+    keeps each read within the socket's timeout, but not the whole answer."""
+    chunks, size = [], 0
+    while size < limit:
+        if time.monotonic() > deadline:
+            raise _Late
+        chunk = response.read1(min(65536, limit - size))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        size += len(chunk)
+    return b"".join(chunks)
 
 
 def rules_of(reply: str) -> str:
