@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 from rich.markup import escape
-from rich.syntax import Syntax
 
 from semplan.cli.common import EXIT_INPUT, EXIT_NEGATIVE, EXIT_OK, OutputFiles, console, emit_json, json_option, user_errors
 from semplan.errors import SemplanError
@@ -163,6 +162,8 @@ def _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, sc
 
 
 def _print_task(translated, text, written, output, result, explanation, words) -> None:
+    from rich.syntax import Syntax  # pygments: only when a spec is printed
+
     from semplan.cli.commands.diagnose import print_explanation
 
     console.print("[bold]the request became these rules:[/]", highlight=False)
