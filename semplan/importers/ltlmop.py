@@ -361,6 +361,17 @@ def _semplan_region_names(decomposition: Decomposition) -> dict[str, str]:
             if candidate not in taken:
                 names[piece] = candidate
                 taken.add(candidate)
+    for key, pieces in decomposition.mapping.items():
+        # a locative's own pieces: between$a$and$b$ -> between_a_and_b, near$r$40 -> within_40_of_r
+        parts = [p for p in key.split("$") if p]
+        word = ("_".join(parts) if parts[0] == "between" else f"within_{parts[2]}_of_{parts[1]}"
+                if parts[0] == "near" and len(parts) == 3 else "") if "$" in key else ""
+        mine = [p for p in pieces if not owners.get(p) and p not in names]
+        for index, piece in enumerate(mine, 1):
+            candidate = word if len(mine) == 1 else f"{word}_{index}"
+            if word and _NAME.match(candidate) and candidate not in taken:
+                names[piece] = candidate
+                taken.add(candidate)
     for piece in decomposition.pieces:
         shared = "_and_".join(sorted(owners.get(piece.name, [])))
         if piece.name not in names and len(owners.get(piece.name, [])) > 1 and _NAME.match(shared) and shared not in taken:
