@@ -121,7 +121,8 @@ def test_a_navigation_goal_is_cancelled_through_cancel_goal(peer):
         link.close()
 
 
-def test_a_goal_nav2_aborts_is_a_failed_move_that_says_why(peer):
+def test_a_goal_nav2_aborts_is_a_failed_move_that_says_why_and_no_navigator_is_a_robot_fault(peer):
+    from semplan.runtime.robot import RobotFault
     from semplan.runtime.ros2 import Ros2Binding
 
     link, pose = link_to(peer())  # the bedroom door is closed: no path to the kitchen
@@ -129,6 +130,9 @@ def test_a_goal_nav2_aborts_is_a_failed_move_that_says_why(peer):
         handle = link.start(Ros2Binding("navigate", "/navigate_to_pose"), "move", "kitchen", (link.pose(pose)[:2], "bedroom"))
         status = wait_until_done(handle)
         assert status.state == "failed" and "Nav2 aborted the goal (error 999: no path)" in status.note
+        absent = link.start(Ros2Binding("navigate", "/no_navigator"), "move", "kitchen", (link.pose(pose)[:2], "bedroom"))
+        with pytest.raises(RobotFault, match="/no_navigator/_action/send_goal did not answer within 10 s"):
+            wait_until_done(absent)
     finally:
         link.close()
 
@@ -152,7 +156,8 @@ def test_use_sim_time_reads_the_clock_topic(peer):
         link.close()
 
 
-def test_a_trigger_service_succeeds_or_fails_as_it_answers(peer):
+def test_a_trigger_service_succeeds_or_fails_as_it_answers_and_one_that_never_answers_is_a_robot_fault(peer):
+    from semplan.runtime.robot import RobotFault
     from semplan.runtime.ros2 import Ros2Binding
 
     link, pose = link_to(peer())
@@ -162,8 +167,10 @@ def test_a_trigger_service_succeeds_or_fails_as_it_answers(peer):
         assert wait_until_done(link.start(service, "open", "bedroom_door", here)).state == SUCCEEDED
         failed = wait_until_done(link.start(service, "open", "fridge_door", here))
         assert failed.state == "failed" and failed.note == "fridge_door is out of reach"
-        missing = wait_until_done(link.start(Ros2Binding("service", "/house/no_such"), "open", "x", here), 30)
-        assert missing.state == "failed" and "did not answer" in missing.note
+        missing = link.start(Ros2Binding("service", "/house/no_such"), "open", "x", here)
+        with pytest.raises(RobotFault, match="/house/no_such did not answer within 10 s: is the node that serves it "
+                                             r"running, and are the domain id \(0\)"):
+            wait_until_done(missing, 30)
     finally:
         link.close()
 

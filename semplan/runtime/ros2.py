@@ -306,6 +306,11 @@ class Ros2Link:
 
     # -- actions -------------------------------------------------------------------
 
+    def unreachable(self, failed: Exception) -> RobotFault:
+        """The robot fault of a service that did not answer, or answered what is not its response."""
+        return RobotFault(f"{failed}: is the node that serves it running, and are the domain id "
+                          f"({self.settings.domain_id}), the namespace and the name right?")
+
     def client(self, name: str, service_type: str):
         key = (self.qualified(name), service_type)
         if key not in self._clients:
@@ -317,7 +322,7 @@ class Ros2Link:
             handle = NavigateHandle(self, binding.name, self.goal_pose(str(target), *where), f"go to {target}")
             self._goals.append(handle)
             return handle
-        return TriggerHandle(self.client(binding.resolved(target), TRIGGER), binding.resolved(target), self.call_timeout)
+        return TriggerHandle(self, binding.resolved(target))
 
     def goal_pose(self, target: str, pose: Pose, region: str | None) -> tuple[float, float, float]:
         """The robot file's goal for ``target``, else the point of it the simulated house's moves aim at."""
@@ -350,19 +355,22 @@ class Ros2Link:
 
 
 class TriggerHandle:
-    """A std_srvs/Trigger call under way; it succeeds or fails as the service answers."""
+    """A std_srvs/Trigger call under way; it succeeds or fails as the service answers, and a service that does not
+    answer is a robot fault (the robot, or the part of it that serves the call, is not there)."""
 
-    def __init__(self, call, name: str, limit: float):
+    def __init__(self, link: Ros2Link, name: str):
         from semplan.runtime.ros2_wire import WireError, message
 
         self.status = ActionStatus(RUNNING)
+        self.fault: RobotFault | None = None
         self.cancelled = False
+        call = link.client(name, TRIGGER)
 
         def run() -> None:
             try:
-                response = call(message(f"{TRIGGER}_Request"), limit)
+                response = call(message(f"{TRIGGER}_Request"), link.call_timeout)
             except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
-                self.status = ActionStatus(FAILED, f"{name}: {failed}")
+                self.fault = link.unreachable(failed)
                 return
             note = str(response.message)
             self.status = ActionStatus(SUCCEEDED, note) if response.success else ActionStatus(FAILED, note or f"{name} failed")
@@ -370,7 +378,11 @@ class TriggerHandle:
         threading.Thread(target=run, name=f"semplan ros2 {name}", daemon=True).start()
 
     def poll(self) -> ActionStatus:
-        return ActionStatus(CANCELLED, "cancelled") if self.cancelled else self.status
+        if self.cancelled:
+            return ActionStatus(CANCELLED, "cancelled")
+        if self.fault is not None:
+            raise self.fault
+        return self.status
 
     def cancel(self) -> None:
         """A Trigger cannot be taken back: the run stops waiting for it."""
@@ -384,6 +396,7 @@ class NavigateHandle:
         self.link, self.action, self.goal, self.words = link, action, goal, words
         self.goal_id = uuid.uuid4().bytes
         self.status = ActionStatus(RUNNING, words=words)
+        self.fault: RobotFault | None = None
         self._cancel_asked = threading.Event()
         #: set once Nav2 has answered send_goal (or did not): a cancel before then would find no goal to cancel
         self._sent = threading.Event()
@@ -394,7 +407,6 @@ class NavigateHandle:
 
     def _run(self) -> None:
         from semplan.runtime.ros2_wire import (
-            STATUS_ABORTED,
             STATUS_CANCELED,
             STATUS_SUCCEEDED,
             TERMINAL_STATUSES,
@@ -419,21 +431,20 @@ class NavigateHandle:
             get_result = self._service("get_result", f"{NAVIGATE_ACTION}_GetResult")
             response = None
             while response is None or response.status not in TERMINAL_STATUSES:
-                if self.status.done:  # a cancel that Nav2 did not take ended it
+                if self.fault is not None:  # a cancel Nav2 did not answer: the run ends on that fault
                     return
                 try:
                     response = get_result(asking, RESULT_WAIT)
                 except TimeoutError:
                     continue  # still navigating: Nav2 answers when the goal ends
         except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
-            self._end(FAILED, f"{self.action}: {failed}")
+            self.fault = link.unreachable(failed)
             return
         if response.status == STATUS_SUCCEEDED:
             self._end(SUCCEEDED, "")
         elif response.status == STATUS_CANCELED:
             self._end(CANCELLED, "cancelled")
-        else:
-            assert response.status == STATUS_ABORTED
+        else:  # STATUS_ABORTED, the one terminal status left
             result = response.result
             self._end(FAILED, f"Nav2 aborted the goal (error {result.error_code}{': ' + result.error_msg if result.error_msg else ''})")
 
@@ -441,6 +452,8 @@ class NavigateHandle:
         self.status = ActionStatus(state, note, words=self.words)
 
     def poll(self) -> ActionStatus:
+        if self.fault is not None:
+            raise self.fault
         return self.status
 
     def cancel(self) -> None:
@@ -450,7 +463,7 @@ class NavigateHandle:
             return
         self._cancel_asked.set()
         self._sent.wait(self.link.call_timeout)
-        if self.status.done:  # rejected, or failed to reach Nav2: nothing runs
+        if self.status.done or self.fault is not None:  # rejected, or Nav2 never answered: nothing runs
             return
         from semplan.runtime.ros2_wire import WireError, message, stamp
 
@@ -458,4 +471,5 @@ class NavigateHandle:
         try:
             self._service("cancel_goal", CANCEL_GOAL)(message(f"{CANCEL_GOAL}_Request", goal_info=info), self.link.call_timeout)
         except (OSError, WireError) as failed:  # OSError: TimeoutError, ConnectionError
-            self._end(FAILED, f"{self.action} did not take the cancel: {failed}")
+            self.fault = self.link.unreachable(failed)
+            raise self.fault from None
