@@ -139,3 +139,45 @@ def test_a_speckled_map_past_the_box_cap_is_refused_saying_what_to_do(monkeypatc
     monkeypatch.setattr(occupancy, "MAX_WALL_BOXES", 50)
     with pytest.raises(SemplanError, match="more than 50 wall boxes; clean the map of speckles"):
         occupancy.OccupancyMap("m.yaml", 0.05, (0.0, 0.0), speckled).wall_boxes()
+
+
+def drop_sections(text: str, keys: tuple[str, ...]) -> str:
+    """A floorplan's text without the top-level sections ``keys`` (each runs to the next top-level key)."""
+    kept, dropping = [], False
+    for line in text.splitlines(keepends=True):
+        if line[:1].isalpha():
+            dropping = line.split(":")[0] in keys
+        if not dropping:
+            kept.append(line)
+    return "".join(kept)
+
+
+def test_the_house_saved_as_an_occupancy_map_runs_the_beer_task_as_the_drawn_house_does(tmp_path):
+    """maps/house.yaml's walls and furniture, rasterized as map_saver would save them (5 cm cells), and its regions,
+    doors and objects as the regions file: the imported floorplan synthesizes and simulates the beer task."""
+    import shapely
+    from shapely.ops import unary_union
+
+    from semplan.world.loader import load_floorplan
+
+    house_path = Path(__file__).resolve().parents[1] / "maps" / "house.yaml"
+    house = load_floorplan(str(house_path))
+    obstacles = unary_union([o.polygon for o in house.obstacles])
+    resolution, (ox, oy), (width, height) = 0.05, (-0.25, -0.25), (250, 170)
+    xs, ys = np.meshgrid(ox + (np.arange(width) + 0.5) * resolution, oy + (height - np.arange(height) - 0.5) * resolution)
+    pixels = np.where(shapely.contains_xy(obstacles, xs, ys), 0, 254).astype(np.uint8)
+    (tmp_path / "house.pgm").write_bytes(f"P5\n{width} {height}\n255\n".encode() + pixels.tobytes())
+    map_path = tmp_path / "house-map.yaml"
+    map_path.write_text(f"image: house.pgm\nresolution: {resolution}\norigin: [{ox}, {oy}, 0.0]\nnegate: 0\n"
+                        "occupied_thresh: 0.65\nfree_thresh: 0.25\n")
+    regions = drop_sections(house_path.read_text(), ("walls", "furniture"))
+    result, out = import_map(tmp_path, map_path, regions)
+    assert result.exit_code == 0, result.output
+    imported = load_floorplan(str(out))
+    assert [r.name for r in imported.regions] == [r.name for r in house.regions]
+    assert {(a.a, a.b, a.door) for a in imported.adjacency} == {(a.a, a.b, a.door) for a in house.adjacency}
+    beer = str(Path(__file__).resolve().parents[1] / "specs" / "beer.spec")
+    simulated = CliRunner().invoke(main, ["simulate", beer, "--map", str(out), "--samples", "800", "--json"])
+    assert simulated.exit_code == 0, simulated.output
+    trace = json.loads(simulated.output)["trace"]
+    assert trace["steps"][-1]["actual_region"] == "bedroom" and trace["steps"][-1]["sensors"]["has_beer"] is True
