@@ -169,7 +169,8 @@ def register(main: click.Group, check: click.Group) -> None:
                 console.print(f"  hint: {note.hint}", markup=False)
         if facts["no_primitive"]:
             console.print(
-                f"note: no built-in primitive for {', '.join(facts['no_primitive'])}; simulate refuses these"
-                " actions unless one is registered (semplan.execution.register_primitive)",
+                f"note: no built-in primitive for {', '.join(facts['no_primitive'])}; simulate runs these as timed"
+                " actions (the map's actions: gives their seconds; docs/simulation.md) unless one is registered"
+                " (semplan.execution.register_primitive)",
                 markup=False,
             )
