@@ -145,3 +145,21 @@ def test_without_rosbags_the_route_names_the_extra_to_install(monkeypatch):
     finally:
         monkeypatch.undo()
         wire.typestore.cache_clear()
+
+
+def test_each_publisher_and_client_numbers_its_own_messages_from_one():
+    class Session:  # what Node asks of a Zenoh session to be made
+        def zid(self):
+            return "9aa0"
+
+        def liveliness(self):
+            return self
+
+        def declare_token(self, key):
+            return key
+
+    node = wire.Node(Session(), 0, "/", "semplan")
+    first, second = node._token("@ros2_lv/0/9aa0/0/1/MP"), node._token("@ros2_lv/0/9aa0/0/2/SC")
+    numbers = [wire.decode_attachment(node.attachment(gid))[0] for gid in (first, first, second, first)]
+    assert numbers == [1, 2, 1, 3]
+    assert wire.decode_attachment(node.attachment(second, 41))[0] == 41  # a reply carries its request's number

@@ -274,7 +274,8 @@ class Node:
         self.session, self.domain_id, self.namespace, self.name = session, domain_id, namespace, name
         self.zid = str(session.zid())
         self._ids = itertools.count(1)
-        self._sequence = itertools.count(1)
+        #: GID -> the sequence numbers of that publisher's samples or that client's requests, each from 1 as rmw's
+        self._sequences: dict[bytes, itertools.count] = {}
         self._declared: list = []
         self._lock = threading.Lock()
         self._token(liveliness_key(domain_id, self.zid, 0, 0, "NN", namespace, name))
@@ -291,7 +292,10 @@ class Node:
         return full, gid
 
     def attachment(self, gid: bytes, sequence: int | None = None) -> bytes:
-        return encode_attachment(next(self._sequence) if sequence is None else sequence, time.time_ns(), gid)
+        """The attachment of the entity ``gid``'s next sample or request, or of a reply to request ``sequence``."""
+        if sequence is None:
+            sequence = next(self._sequences.setdefault(gid, itertools.count(1)))
+        return encode_attachment(sequence, time.time_ns(), gid)
 
     def subscribe(self, name: str, type_name: str, callback: Callable[[object], None],
                   on_error: Callable[[str], None]) -> None:
