@@ -1,10 +1,10 @@
 """ROS 2 over Zenoh: CDR against the ROS 2 type definitions, rmw_zenoh's keys, attachments and liveliness tokens.
 
 The expected values come from outside semplan: a key expression and an
-attachment captured from a ROS 2 talker on rmw_zenoh ("Hello World: 399" on
-/chatter), rmw_zenoh's documented key and token layouts, and the CDR layout
-of the OMG spec (a 4-byte encapsulation header, then the fields aligned to
-their size).
+attachment recorded from a ROS 2 talker on rmw_zenoh ("Hello World: 399" on
+/chatter; as another public project's tests hold them, not recorded here),
+rmw_zenoh's documented key and token layouts, and the CDR layout of the OMG
+spec (a 4-byte encapsulation header, then the fields aligned to their size).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import pytest
 from semplan.runtime import ros2_wire as wire
 from semplan.runtime.ros2 import NAVIGATE_ACTION, goal_uuid, pose_of, pose_stamped
 
-#: captured from a ROS 2 talker on rmw_zenoh: the key of /chatter and the attachment of message 399
+#: recorded from a ROS 2 talker on rmw_zenoh (by another project): the key of /chatter and the attachment of message 399
 TALKER_KEY = "0/chatter/std_msgs::msg::dds_::String_/RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
 TALKER_ATTACHMENT = bytes.fromhex("8f01000000000000a9cc3bc22c36e0181069af54f7e43519b8448d201c2359967c")
 
