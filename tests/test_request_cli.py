@@ -175,3 +175,20 @@ actions:
     assert spec.is_file()
     assert "the request became these rules" in result.output and "task done" in result.output, result.output
     assert result.exit_code == 0
+
+
+def test_the_spec_alone_on_standard_output():
+    done = subprocess.run([sys.executable, "-m", "semplan", "task", "bring me a beer", "--map", HOUSE, "--rules", RULES,
+                           "-o", "-"], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("# A task written by `semplan task`") and "check: realizable" not in done.stdout
+    assert "check: realizable" in done.stderr
+
+
+def test_a_bad_knowledge_file_and_a_huge_request_are_input_errors(tmp_path):
+    bad = tmp_path / "k.yaml"
+    bad.write_text("objects:\n  beer: fridge\n")
+    result = CliRunner().invoke(main, ["task", "bring me a beer", "--map", HOUSE, "--knowledge", str(bad)])
+    assert result.exit_code == 2 and f"{bad}:2" in result.output
+    result = CliRunner().invoke(main, ["task", "go to the kitchen " * 200, "--map", HOUSE])
+    assert result.exit_code == 2 and "at most 2,000" in result.output

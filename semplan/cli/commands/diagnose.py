@@ -54,8 +54,8 @@ def vacuity_gate(spec, semantics: str, strict: bool, as_json: bool, solver=None)
     return [d.to_json() for d in shown]
 
 
-def print_explanation(explanation, strict: bool = False) -> None:
-    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on stdout.
+def print_explanation(explanation, strict: bool = False, out=None) -> None:
+    """Diagnostics (errors, core notes, vacuity) on stderr, compiler-style; the play-out on ``out`` (stdout).
 
     A vacuous verdict gets a banner first: the exit code is 0 unless ``strict``,
     so the warning is what a reader must not miss.
@@ -64,7 +64,7 @@ def print_explanation(explanation, strict: bool = False) -> None:
         err_console.print(f"[bold yellow]warning:[/] {VACUOUS_WARNING}", highlight=False, soft_wrap=True)
     for diagnostic in explanation.diagnostics(strict):
         err_console.print(diagnostic.render(), markup=False, highlight=False, soft_wrap=True)
-    print_playout(explanation.playout)
+    print_playout(explanation.playout, out)
 
 
 def print_playout(lines: list[str], out=None) -> None:

@@ -149,15 +149,17 @@ def trace_document(trace, extra: dict | None = None) -> dict:
     return {"ok": trace.outcome.exit_code == 0, **(extra or {}), "trace": trace.to_json()}
 
 
-def print_trace(trace, written: tuple = ()) -> None:
-    """The trace table, how the run ended with each goal, the "task done" verdict, and the files written."""
+def print_trace(trace, written: tuple = (), out=None) -> None:
+    """The trace table, how the run ended with each goal, the "task done" verdict, and the files written (on ``out``,
+    or standard output)."""
     from semplan.render.table import print_outcome, trace_table
 
-    console.print(trace_table(trace))
-    print_outcome(console, trace)
+    out = out or console
+    out.print(trace_table(trace))
+    print_outcome(out, trace)
     for path in written:
         if path:
-            console.print(f"wrote {path}", markup=False)
+            out.print(f"wrote {path}", markup=False)
 
 
 def _strategy(gr1, controller_path: str | None, as_json: bool, skip_verify: bool = False):

@@ -8,9 +8,21 @@ from pathlib import Path
 import click
 from rich.markup import escape
 
-from semplan.cli.common import EXIT_INPUT, EXIT_NEGATIVE, EXIT_OK, OutputFiles, console, emit_json, json_option, user_errors
+from semplan.cli.common import (
+    EXIT_INPUT,
+    EXIT_NEGATIVE,
+    EXIT_OK,
+    OutputFiles,
+    console,
+    emit_json,
+    err_console,
+    json_option,
+    user_errors,
+)
 from semplan.errors import SemplanError
 
+#: the longest request read: a request is a sentence or a few, and the grammar's patterns are tried on it whole
+MAX_REQUEST_CHARS = 2000
 #: the name a printed spec is checked under: paths in it are relative to the working directory
 PRINTED_SPEC = "<task>"
 
@@ -61,9 +73,12 @@ def register(main: click.Group, check: click.Group) -> None:
         if not request.strip():
             raise SemplanError("the request is empty: say what the robot should do, e.g. "
                                "semplan task \"bring me a beer from the fridge\" --map maps/house.yaml")
+        if len(request) > MAX_REQUEST_CHARS:
+            raise SemplanError(f"the request is {len(request):,} characters long; at most {MAX_REQUEST_CHARS:,} are read: "
+                               "say one errand (or a few steps) at a time")
         if simulate_run and robot_path:
             raise SemplanError("--simulate and --run both given: choose one (simulate first, then run)")
-        if robot_path and not output:
+        if robot_path and (not output or output == "-"):
             raise SemplanError("--run needs -o TASK.spec: the run reads the spec from a file, as `semplan run` does")
         if robot_path and as_json:
             raise SemplanError("--run with --json: the run prints its own document; write the task with -o T.spec "
@@ -150,37 +165,39 @@ def _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, sc
         emit_json(_document(translated.request, understood=True, spec=text, rules=translated.rules, check=check,
                             simulation=simulation, explanation=words))
         sys.exit(code)
-    _print_task(translated, text, written, output, result, explanation, words)
+    out = err_console if output == "-" else console  # the spec itself is on standard output
+    _print_task(translated, text, written, output, result, explanation, words, out)
     if trace is not None:
         from semplan.cli.commands.simulate import print_trace
 
-        print_trace(trace)
+        print_trace(trace, out=out)
     if robot_path and result.realizable:
         run = ctx.find_root().command.commands["run"]
         ctx.invoke(run, spec=output, robot_path=robot_path)
     sys.exit(code if code in (EXIT_OK, EXIT_NEGATIVE) else EXIT_INPUT)
 
 
-def _print_task(translated, text, written, output, result, explanation, words) -> None:
+def _print_task(translated, text, written, output, result, explanation, words, out) -> None:
     from rich.syntax import Syntax  # pygments: only when a spec is printed
 
     from semplan.cli.commands.diagnose import print_explanation
 
-    console.print("[bold]the request became these rules:[/]", highlight=False)
+    out.print("[bold]the request became these rules:[/]", highlight=False)
     for rule in translated.rules:
-        console.print(f"  {escape(rule)}", highlight=False)
+        out.print(f"  {escape(rule)}", highlight=False)
     if not output:
-        console.print("[bold]the task spec:[/]", highlight=False)
-        console.print(Syntax(text, "text", word_wrap=True))
+        out.print("[bold]the task spec:[/]", highlight=False)
+        out.print(Syntax(text, "text", word_wrap=True))
     for path in written:
-        console.print(f"wrote {escape(path)}", highlight=False)
+        if path != "-":
+            out.print(f"wrote {escape(path)}", highlight=False)
     verdict = "[green]realizable[/]" if result.realizable else "[red]unrealizable[/]"
-    console.print(f"check: {verdict} (syntax, realizability and vacuity checked)", highlight=False)
+    out.print(f"check: {verdict} (syntax, realizability and vacuity checked)", highlight=False)
     if explanation.vacuous or not result.realizable:
-        print_explanation(explanation)
+        print_explanation(explanation, out=out)
     if words:
         style = "red" if not result.realizable else "cyan"
-        console.print(f"[{style}]{escape(words)}[/]", highlight=False)
+        out.print(f"[{style}]{escape(words)}[/]", highlight=False)
 
 
 def _simulate(strategy, floorplan, scenario_path: str | None, seed: int):
