@@ -131,6 +131,8 @@ FORMS: tuple[Form, ...] = (
                 r"(?:\s+(?:over|back|straight|right|directly|out))?\s+(?:to|into|in|inside|onto|on|towards|toward|over to|up to|down to|"
                 r"into the middle of)\s+(?P<dest>.+)", "go to the kitchen"),
     _form("go", r"(?:visit|enter|reach|drive into|go into)\s+(?P<dest>.+)", "visit the bathroom"),
+    _form("stay", rf"(?:stay|wait|remain|stop)(?P<me>\s+(?:here|with me|by me|next to me|where i am))",
+          "wait here"),
     _form("stay", r"(?:stay|wait|remain|park|stand|sit|rest|stop)\s+(?:in|at|inside|by|next to|beside)\s+(?P<dest>.+?)"
                   r"(?:\s+(?:for now|for a while|until further notice))?", "wait in the hallway"),
 )
