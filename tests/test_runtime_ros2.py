@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 from test_runtime_zenoh import BEER, ENV, HOUSE, ROOT, Process, free_endpoint, processes  # noqa: F401
-from test_runtime_zenoh_network import router
+from test_runtime_zenoh_network import no_session_file_of_the_shell, router  # noqa: F401 (an autouse fixture)
 
 from semplan.cli import main
 from semplan.runtime.robot import CANCELLED, RUNNING, SUCCEEDED
