@@ -192,3 +192,11 @@ def test_a_bad_knowledge_file_and_a_huge_request_are_input_errors(tmp_path):
     assert result.exit_code == 2 and f"{bad}:2" in result.output
     result = CliRunner().invoke(main, ["task", "go to the kitchen " * 200, "--map", HOUSE])
     assert result.exit_code == 2 and "at most 2,000" in result.output
+
+
+def test_a_long_sequence_gets_the_steps_it_needs():
+    said = ", then ".join(["go to the kitchen", "go to the bedroom"] * 12)
+    code, document = task_json(said, "--map", HOUSE, "--rules", RULES, "--simulate")
+    assert code == 0 and document["simulation"]["trace"]["outcome"]["task"] == "done"
+    code, document = task_json(said, "--map", HOUSE, "--rules", RULES, "--simulate", "--steps", "20")
+    assert code == 1 and document["simulation"]["trace"]["outcome"]["task"] == "not-done"

@@ -20,9 +20,12 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import SemplanError
+from semplan.runtime.policies import DEFAULT_MAX_STEPS, MAX_SIMULATED_STEPS
 
 #: the longest request read: a request is a sentence or a few, and the grammar's patterns are tried on it whole
 MAX_REQUEST_CHARS = 2000
+#: controller steps a simulation may take per step of the task (a memory or a goal): a beer run takes nine
+STEPS_PER_TASK_STEP = 15
 #: the name a printed spec is checked under: paths in it are relative to the working directory
 PRINTED_SPEC = "<task>"
 
@@ -40,6 +43,9 @@ def register(main: click.Group, check: click.Group) -> None:
     @click.option("--simulate", "simulate_run", is_flag=True, help="Simulate the task on the map, as `semplan simulate` does.")
     @click.option("--scenario", "scenario_path", type=click.Path(dir_okay=False), help="With --simulate: what the environment does.")
     @click.option("--seed", type=int, default=0, show_default=True, help="With --simulate: seed of the roadmap and random faults.")
+    @click.option("--steps", type=click.IntRange(1, MAX_SIMULATED_STEPS), default=None,
+                  help=f"With --simulate: stop after this many controller steps (default: {STEPS_PER_TASK_STEP} for each step "
+                       f"of the task, at least simulate's default; at most {MAX_SIMULATED_STEPS:,}).")
     @click.option("--run", "robot_path", type=click.Path(dir_okay=False),
                   help="Run the task on the robot of this robot file, as `semplan run` does (needs -o).")
     @click.option("--knowledge", "knowledge_files", multiple=True, type=click.Path(dir_okay=False),
@@ -54,7 +60,7 @@ def register(main: click.Group, check: click.Group) -> None:
     @json_option
     @click.pass_context
     @user_errors
-    def task(ctx, request, map_path, rules_path, output, force, simulate_run, scenario_path, seed, robot_path, knowledge_files,
+    def task(ctx, request, map_path, rules_path, output, force, simulate_run, scenario_path, seed, steps, robot_path, knowledge_files,
              me, llm_url, llm_model, as_json):
         """Turn REQUEST into progression rules on MAP, check them, and simulate or run them when asked.
 
@@ -83,8 +89,8 @@ def register(main: click.Group, check: click.Group) -> None:
         if robot_path and as_json:
             raise SemplanError("--run with --json: the run prints its own document; write the task with -o T.spec "
                                "(check it with --json), then `semplan run T.spec --robot ROBOT.yaml --json`")
-        if scenario_path and not simulate_run:
-            raise SemplanError("--scenario is for --simulate")
+        if (scenario_path or steps) and not simulate_run:
+            raise SemplanError("--scenario and --steps are for --simulate")
         if llm_url:
             from semplan.request.llm import check_endpoint
 
@@ -104,7 +110,8 @@ def register(main: click.Group, check: click.Group) -> None:
             from semplan.request.llm import proposed_task
 
             translated = proposed_task(llm_url, asked, floorplan, llm_model)
-        _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, scenario_path, seed, robot_path, as_json)
+        simulation = {"scenario_path": scenario_path, "seed": seed, "steps": steps} if simulate_run else None
+        _report(ctx, translated, floorplan, outputs, output, simulation, robot_path, as_json)
 
 
 def _output(output: str | None, force: bool, inputs: list[str | None], as_json: bool) -> OutputFiles | None:
@@ -136,7 +143,7 @@ def _report_question(request: str, question, as_json: bool) -> None:
     console.print("nothing was written or run: answer by saying the request again with the thing named", highlight=False)
 
 
-def _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, scenario_path, seed, robot_path, as_json):
+def _report(ctx, translated, floorplan, outputs, output, simulate_with: dict | None, robot_path, as_json):
     """Check the task's spec, write or print it, simulate it when asked; exit with the verdict."""
     from semplan.cli.commands.synth import check_realizability_of
     from semplan.request.report import explain_unrealizable
@@ -145,7 +152,7 @@ def _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, sc
     text = translated.text
     filename = str(Path(output).resolve()) if output and output != "-" else PRINTED_SPEC
     gr1 = compile_text(text, filename, floorplan=floorplan)
-    result, explanation, code, check = check_realizability_of(gr1, strategy=simulate_run, sources={filename: text})
+    result, explanation, code, check = check_realizability_of(gr1, strategy=simulate_with is not None, sources={filename: text})
     words = None
     if not result.realizable:
         words = explain_unrealizable(translated, explanation, floorplan, filename)
@@ -153,8 +160,8 @@ def _report(ctx, translated, asked, floorplan, outputs, output, simulate_run, sc
         words = "; ".join(translated.notes)
     written = outputs.write({output: text}) if outputs is not None else []
     simulation = trace = None
-    if simulate_run and result.realizable:
-        trace = _simulate(result.strategy, floorplan, scenario_path, seed)
+    if simulate_with is not None and result.realizable:
+        trace = _simulate(result.strategy, floorplan, **simulate_with)
         from semplan.cli.commands.simulate import trace_document
         from semplan.diagnosis.explain import as_warnings
 
@@ -200,11 +207,15 @@ def _print_task(translated, text, written, output, result, explanation, words, o
         out.print(f"[{style}]{escape(words)}[/]", highlight=False)
 
 
-def _simulate(strategy, floorplan, scenario_path: str | None, seed: int):
-    """A run of the task's controller in the simulated house, with simulate's defaults."""
+def _simulate(strategy, floorplan, scenario_path: str | None, seed: int, steps: int | None):
+    """A run of the task's controller in the simulated house, with simulate's defaults but a step budget that
+    grows with the task (a sequence of twenty errands takes more than simulate's sixty steps)."""
     from semplan.execution import load_scenario, simulate
     from semplan.motion.roadmap import Roadmap
 
     scenario = load_scenario(scenario_path) if scenario_path else None
     roadmap = Roadmap.build(floorplan, samples=2000, k=12, seed=seed)
-    return simulate(strategy, floorplan, roadmap, scenario, seed=seed)
+    if steps is None:
+        parts = sum(v.role == "memory" for v in strategy.spec.variables) + len(strategy.spec.sys_liveness)
+        steps = min(MAX_SIMULATED_STEPS, max(DEFAULT_MAX_STEPS, STEPS_PER_TASK_STEP * parts))
+    return simulate(strategy, floorplan, roadmap, scenario, seed=seed, max_steps=steps)
