@@ -188,6 +188,28 @@ def test_a_frozen_start_that_outgrows_its_memory_starts_over_sifting(monkeypatch
     assert result.realizable and (result.stats["start"], result.stats["start_reason"]) == ("started over", "memory cap")
 
 
+def many_bits_text(n: int) -> str:
+    """Each output follows its input: in the structural order (each x beside its y) the rules have 3n nodes."""
+    pairs = "& " * (n - 1) + " ".join(f"! ^ x{i} y{i}'" for i in range(n))
+    return ("[INPUT]\n" + "\n".join(f"x{i}" for i in range(n)) + "\n[OUTPUT]\n"
+            + "\n".join(f"y{i}" for i in range(n)) + f"\n[SYS_TRANS]\n{pairs}\n")
+
+
+def test_a_frozen_start_with_many_bits_is_not_abandoned_for_its_variables_tables():
+    """CUDD's tables for 2,400 variables take 5 MB before any node: the cap is beside them (a 300-room building's
+    bits once failed the 20 MB cap at its first rules and started over, sifting)."""
+    from semplan.synthesis import encoding
+
+    if encoding.BACKEND != "cudd":
+        return
+    spec = parse_slugsin(many_bits_text(600))
+    game = SymbolicGame(spec)  # raised FrozenStartAbandoned("memory cap") when the cap was 20 MB in all
+    assert game.on_trial and game._variables_bytes > 4 * 2**20
+    result = Solver(spec).solve(strategy=False)
+    assert result.realizable and (result.stats["start"], result.stats["start_reason"]) == ("frozen", None)
+    assert result.stats["reorderings"] == 0 and result.stats["sys_trans_nodes"] <= 3 * 600 + 2
+
+
 def test_the_trial_ends_with_the_first_fixpoint(monkeypatch):
     solver = Solver(parse_slugsin(arbiter_text(3)))
     assert solver.start == "frozen" and solver.game.on_trial

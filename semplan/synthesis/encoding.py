@@ -7,7 +7,8 @@ Formulas read from slugsin files are deep DAGs, so the translation is an
 explicit post-order walk memoized on ``id(node)``.
 
 A game starts frozen, on trial: the bits in the structural order of
-order.py, no sifting, and CUDD's memory capped at ``FROZEN_MEMORY_MB``. In a
+order.py, no sifting, and CUDD's memory capped at ``FROZEN_MEMORY_MB`` above
+what its variables' own tables take (``_cap``). In a
 good order most specs are solved that way, and the sifting CUDD would
 otherwise do from 4,000 nodes on was most of their run (lift n=48: 3.6 of
 4.6 s; factory assembly 5x5: 0.62 of its 0.66 s of encoding). Where the order
@@ -83,7 +84,8 @@ logging.getLogger("dd").addHandler(logging.NullHandler())
 
 PRIME = "'"
 
-#: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB); see the module doc
+#: the memory a frozen start may give CUDD while on trial (a new manager takes about 16 MB), beside the
+#: tables of its variables (``_cap``); see the module doc
 FROZEN_MEMORY_MB = 32
 #: the same while it builds the rules: in an order that suits them they are small (module doc)
 ENCODING_MEMORY_MB = 20
@@ -153,7 +155,10 @@ class SymbolicGame:
         #: a frozen start (module doc): the structural order, sifting held back
         self.frozen = bool(frozen) and bdd is None
         order = None if self.bdd.vars else static_order(spec) if self.frozen else start_order or declared_order(spec)
+        empty_bytes = self.cudd_statistic("mem")
         self._declare(spec, order)
+        #: what the declared variables' tables take (``_cap``)
+        self._variables_bytes = self.cudd_statistic("mem") - empty_bytes
         #: while True, the frozen start may be abandoned (``FrozenStartAbandoned``); ``end_trial`` ends it
         self.on_trial = self.frozen and self.reorder_wanted
         #: the work the trial may do before its next test: the order probe first, then the end of the trial
@@ -168,7 +173,7 @@ class SymbolicGame:
         self.selection: Mapping[str, Iterable[int]] | None = None
         self._memory_before = None
         if self.on_trial and BACKEND == "cudd":
-            self._memory_before = self.bdd.configure(max_memory=ENCODING_MEMORY_MB * 2**20)["max_memory"]
+            self._memory_before = self.bdd.configure(max_memory=self._cap(ENCODING_MEMORY_MB))["max_memory"]
         self.set_reordering(reorder and order is None)
         self.inputs_next = [primed(n) for n in self.inputs]
         self.outputs_next = [primed(n) for n in self.outputs]
@@ -186,7 +191,7 @@ class SymbolicGame:
             self._keep.clear()
             self.set_parts(None)
         if self._memory_before is not None:
-            self.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)  # the rules are built: the fixpoint's cap
+            self.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB))  # the rules are built: the fixpoint's cap
         if not self.frozen:
             self.set_reordering(reorder)
 
@@ -205,6 +210,17 @@ class SymbolicGame:
                     self.bdd.group({v.name: 2})
                 except Exception:  # already grouped when the manager is shared
                     pass
+
+    def _cap(self, megabytes: float) -> int:
+        """A frozen start's memory cap in bytes: ``megabytes`` beside the tables of its variables.
+
+        CUDD gives every variable a unique subtable of its own (about 2 kB
+        empty), so a manager of 920 variables (a building of 225 rooms) takes
+        19 MB before it holds a node; against a cap of 20 MB (an empty
+        manager takes 16), its rules failed at 36,000 nodes and the solver
+        started over, sifting: 19 s of encoding instead of 0.4.
+        """
+        return int(megabytes * 2**20 + self._variables_bytes)
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":
@@ -307,7 +323,7 @@ class SymbolicGame:
         from semplan.synthesis.fixpoints import Fixpoints  # fixpoints.py imports this module
 
         if BACKEND == "cudd":
-            probe.bdd.configure(max_memory=FROZEN_MEMORY_MB * 2**20)
+            probe.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB))
         probe.set_parts(self.selection)
         probe._replay_until = (steps, work)
         try:
