@@ -5,6 +5,7 @@ on both sides, each answered or reported without a traceback. Loopback only.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import signal
@@ -300,6 +301,15 @@ def test_every_bad_request_gets_an_error_reply_saying_why(house, roadmap, capfd,
         assert said in answer[1]["error"], answer
         assert ask(session, f"{PREFIX}/actions/move/kitchen", request(id="after"))[0] == "ok"  # and it still serves
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_a_served_house_starts_the_timed_actions_its_map_declares_and_no_other_verb(house, roadmap):
+    """A served house sees no spec, so the verbs it may start are its primitives and its map's ``actions:``."""
+    robot = SimRobot(dataclasses.replace(house, action_seconds={"whistle": 2.0}), roadmap)
+    robot.check_action("whistle", None)
+    robot.check_action("grab", "beer")
+    with pytest.raises(RobotFault, match="the simulated house has no action 'fly'"):
+        robot.check_action("fly", None)
 
 
 def test_a_served_house_flooded_with_requests_stops_on_sigterm_without_tracebacks():

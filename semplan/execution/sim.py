@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from semplan.execution.context import ActionContext
-from semplan.execution.primitives import primitive_for
+from semplan.execution.primitives import known_verbs, primitive, primitive_for
 from semplan.execution.scenario import Scenario, ScenarioRuntime
 from semplan.execution.world import SimWorld
 from semplan.logic.expr import Value
@@ -146,8 +146,13 @@ class SimRobot:
     # -- what the house can report over a transport, without a spec --------
 
     def check_action(self, verb: str, target: str | None) -> None:
-        """Refuse an action the house cannot start: a move to no region (a served house answers a run's request
-        so, while ``start`` trusts the runtime's checks of the spec); a verb without a primitive is a timed action."""
+        """Refuse an action the house cannot start: a verb it has neither a primitive for nor a timed action in its
+        map's ``actions:``, or a move to no region. A served house answers a run's request so, since it sees no
+        spec to declare the verb (``simulate`` runs any declared verb as a timed action); ``start`` trusts the
+        runtime's checks of the spec."""
+        if primitive(verb) is None and verb not in self.floorplan.action_seconds:
+            raise RobotFault(f"the simulated house has no action '{verb}' (it has {', '.join(known_verbs())}, "
+                             "and the timed actions its map's actions: declares)")
         if verb == "move" and target not in self.floorplan.region_names:
             raise RobotFault(f"the simulated house has no region '{target}' to move to")
 
