@@ -130,6 +130,35 @@ def test_a_tangent_joins_two_corners_only_where_the_line_grazes_both():
     assert corners.tangent_towards(np.array([3.0, 0.5])).sum() == 2
 
 
+def _pillars(side: int):
+    """The corners of ``side`` x ``side`` square pillars 1 m apart: 4 side² corners, a grid building's kind."""
+    return convex_corners(shapely.union_all([box(i, j, i + 0.5, j + 0.5) for i in range(side) for j in range(side)]))
+
+
+def test_tangent_pairs_tested_block_by_block_are_those_of_all_pairs_at_once():
+    corners = _pillars(6)
+    a, b = np.triu_indices(len(corners.vertices), 1)
+    keep = corners._tangent_at(a, b) & corners._tangent_at(b, a)
+    for block in (1, 50, 1_000, 10**6):
+        found = corners.tangent_pairs(block)
+        assert np.array_equal(found[0], a[keep]) and np.array_equal(found[1], b[keep])
+
+
+def test_tangent_pairs_of_many_corners_take_memory_by_the_block_not_by_all_pairs():
+    """2,304 corners are 2.65 million pairs, about 230 MB tested at once (a 225-room building's 8,064 took 2.8 GB)."""
+    import tracemalloc
+
+    corners = _pillars(24)
+    assert len(corners.vertices) == 2304
+    tracemalloc.start()
+    try:
+        corners.tangent_pairs()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 80 * 2**20
+
+
 def test_inflation_circumscribes_the_disc_sum():
     """Every chord of the grown outline keeps at least the radius from the obstacle."""
     grown = inflate([box(0, 0, 1, 1)], 0.2)

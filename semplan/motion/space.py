@@ -126,6 +126,10 @@ class Segments:
         return self._lines
 
 
+#: how many corner pairs :meth:`Corners.tangent_pairs` tests at once (bounds its memory: about 25 MB)
+TANGENT_BLOCK_PAIRS = 250_000
+
+
 @dataclass(frozen=True)
 class Corners:
     """Convex corners of obstacle rings with their two ring neighbours (``(C, 2)`` arrays each).
@@ -150,11 +154,25 @@ class Corners:
         outward = np.column_stack([incoming[:, 1] + outgoing[:, 1], -incoming[:, 0] - outgoing[:, 0]])
         return self.vertices + distance * _unit(outward)
 
-    def tangent_pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """Index pairs ``i < j`` whose joining line is tangent to the obstacles at both corners."""
-        a, b = np.triu_indices(len(self.vertices), 1)
-        keep = self._tangent_at(a, b) & self._tangent_at(b, a)
-        return a[keep], b[keep]
+    def tangent_pairs(self, block: int = TANGENT_BLOCK_PAIRS) -> tuple[np.ndarray, np.ndarray]:
+        """Index pairs ``i < j`` whose joining line is tangent to the obstacles at both corners (by ``i``, then ``j``).
+
+        The pairs are tested some rows ``i`` at a time, at most ``block``
+        pairs: all C (C - 1) / 2 at once took some 90 bytes a pair (a
+        225-room building has 8,064 corners, 32 million pairs: 2.8 GB), of
+        which only the tangent ones, a few hundred thousand, are kept.
+        """
+        count = len(self.vertices)
+        rows_per_block = max(1, block // max(count, 1))
+        found = [(np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))]
+        for first in range(0, max(count - 1, 0), rows_per_block):
+            rows = np.arange(first, min(first + rows_per_block, count - 1))
+            widths = count - 1 - rows  # row i pairs with i + 1 .. count - 1
+            a = np.repeat(rows, widths)
+            b = a + 1 + np.arange(len(a)) - np.repeat(np.cumsum(widths) - widths, widths)
+            keep = self._tangent_at(a, b) & self._tangent_at(b, a)
+            found.append((a[keep], b[keep]))
+        return np.concatenate([a for a, _ in found]), np.concatenate([b for _, b in found])
 
     def tangent_towards(self, point: np.ndarray) -> np.ndarray:
         """Which corners the line to ``point`` is tangent at."""
