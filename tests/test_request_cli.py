@@ -200,3 +200,14 @@ def test_a_long_sequence_gets_the_steps_it_needs():
     assert code == 0 and document["simulation"]["trace"]["outcome"]["task"] == "done"
     code, document = task_json(said, "--map", HOUSE, "--rules", RULES, "--simulate", "--steps", "20")
     assert code == 1 and document["simulation"]["trace"]["outcome"]["task"] == "not-done"
+
+
+@pytest.mark.parametrize("said, map_name, words", [
+    ("go to the living room and stay out of the corridor and the kitchen", "flat", "I am in the corridor now"),
+    ("go to the server room and never go into corridor 4", "office",
+     "every way from the reception to the server room passes through corridor 4"),
+    ("clean the kitchen and stay out of the kitchen", "flat", "that means going into the kitchen"),
+])
+def test_reasons_an_unrealizable_request_is_told(said, map_name, words):
+    code, document = task_json(said, "--map", f"maps/{map_name}.yaml")
+    assert code == 1 and document["explanation"].endswith(words)

@@ -235,3 +235,8 @@ def test_a_place_said_with_its_room(plans):
 def test_an_object_taken_from_where_it_is_put(plans):
     built = task(plans, "put the cup in the kitchen")
     assert "assume if cup is in kitchen and not grab cup then next cup is in kitchen" in built.text
+
+
+def test_a_condition_without_its_comma():
+    steps = parse_request("when the door bell rings go to the hallway").steps
+    assert [(s.kind, s.condition) for s in steps] == [("go", "the door bell rings")]

@@ -58,6 +58,7 @@ SEQUENCE = re.compile(
 )
 #: a condition before the step ("when the door bell rings, ..."), or after it ("... if the bathroom is busy")
 CONDITION_BEFORE = re.compile(r"^(?:when|whenever|if|once|as soon as|each time|every time|in case)\s+(?P<cond>.+?)\s*,\s*(?P<body>.+)$")
+CONDITION_FIRST = re.compile(r"^(?:when|whenever|if|once|as soon as|each time|every time|in case)\s+(?P<rest>.+)$")
 CONDITION_AFTER = re.compile(r"^(?P<body>.+?)\s*,?\s+(?:when|whenever|if|while|once|as soon as|in case|each time|every time)\s+(?P<cond>.+)$")
 #: conditions said without "when": "at night, close the doors", "close the doors at night"
 BARE_CONDITION = re.compile(r"^(?P<cond>at night|during the night|in the night|overnight|in the morning)\s*,?\s*(?P<body>.+)$")
@@ -252,6 +253,13 @@ def _condition(chunk: str) -> tuple[str | None, str, str, bool]:
             if pattern is CONDITION_AFTER:
                 condition, rest = _condition_end(condition)
             return condition, unpolite(found["body"]), rest, pattern in (CONDITION_AFTER, BARE_CONDITION_AFTER)
+    found = CONDITION_FIRST.match(chunk)
+    if found:  # "when the door bell rings go to the hallway": the condition ends where a step begins
+        words = found["rest"].split()
+        for cut in range(1, len(words)):
+            body = " ".join(words[cut:])
+            if match_any(body):
+                return " ".join(words[:cut]), body, "", False
     return None, chunk, "", False
 
 

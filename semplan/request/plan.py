@@ -278,8 +278,8 @@ class TaskBuilder:
                 place = self.region(source)
                 if not within(self.plan, thing.region, place):
                     raise self._ask(
-                        f"The {thing.words} is in the {_room(thing.region)}, not in the {_room(place)}. Shall I get it "
-                        f"from the {_room(thing.region)}?", "place", (thing.region, place))
+                        f"The {thing.words} is in {_the(thing.region)}, not in {_the(place)}. Shall I get it "
+                        f"from {_the(thing.region)}?", "place", (thing.region, place))
             self.last = self.last_object = thing
             return thing
         known = self.vocab.known_object(phrase)
@@ -452,13 +452,13 @@ class TaskBuilder:
         if isinstance(target, str):  # searched for: what can be done is come back and tell
             if dest != "":
                 region = self.me if dest is None else self.region(dest)
-                self._achieve(f"in {region}", step.words, f"back_{region}", ((_room(region), region),))
+                self._achieve(f"in {region}", step.words, f"back_{region}", ((_the(region), region),))
             return
         obj = target.name
         self._hold(obj, step.words)
         needs = ((f"the {target.words}", target.region),)
         if dest is None:
-            self._achieve(f"has_{obj} and in {self.me}", step.words, name, needs + ((_room(self.me), self.me),))
+            self._achieve(f"has_{obj} and in {self.me}", step.words, name, needs + ((_the(self.me), self.me),))
         elif dest == "":
             self._achieve(f"has_{obj}", step.words, name, needs)
         else:
@@ -536,7 +536,7 @@ class TaskBuilder:
             if home is not None and not within(self.plan, where, home.region):
                 untidy.append((thing, home))
         if not untidy:
-            where = " and ".join(f"the {_room(r)}" for r in regions) if step.places else "the house"
+            where = " and ".join(_the(r) for r in regions) if step.places else "the house"
             raise self._ask(f"Nothing in {where} is out of place that I know of. "
                             "What should I put away?", "object", [o.name for o in self.plan.objects])
         for thing, home in untidy:
@@ -545,11 +545,11 @@ class TaskBuilder:
 
     def _step_go(self, step: Step) -> None:
         if step.to_me or step.dest is None:
-            region, what = self.me, _room(self.me)
+            region, what = self.me, _the(self.me)
         else:
             thing = self.thing(step.dest, ("region", "container", "furniture", "object", "door"), "place") \
                 if not self._is_me(step.dest) else None
-            region, what = (thing.region, f"the {thing.words}") if thing else (self.me, _room(self.me))
+            region, what = (thing.region, f"the {thing.words}") if thing else (self.me, _the(self.me))
         self._achieve(f"in {region}", step.words, f"go_to_{region}", ((what, region),))
 
     _step_stay = _step_go
@@ -569,7 +569,7 @@ class TaskBuilder:
     def _step_patrol(self, step: Step) -> None:
         gate = " and ".join([*(self.chain.memories[-1:]), *self.chain.conditions])
         for region in self._regions(step.places):
-            needs = ((_room(region), region),)
+            needs = ((_the(region), region),)
             if gate:
                 self.steps.append(Line(f"when {gate}, go to {region}", step.words, True, needs=needs))
             else:
@@ -579,7 +579,7 @@ class TaskBuilder:
         for region in self._regions(step.places):
             self._action(f"clean {region}", step.words)
             self.constraints.append(Line(f"never clean {region} unless exactly in {region}", step.words, True))
-            memory = self._achieve(f"clean {region}", step.words, f"clean_{region}", ((_room(region), region),))
+            memory = self._achieve(f"clean {region}", step.words, f"clean_{region}", ((_the(region), region),))
             self.constraints.append(Line(f"if {memory} then never clean {region}", step.words, True))
 
     def _openables(self, step: Step) -> list[Thing]:
@@ -594,7 +594,7 @@ class TaskBuilder:
                 region = self.region(to_room["room"])
                 doors = [d for d in self.plan.doors if region in d.joins]
                 if len(doors) != 1:
-                    raise self._ask(f"Which door of the {_room(region)} do you mean?", "door",
+                    raise self._ask(f"Which door of {_the(region)} do you mean?", "door",
                                     [d.name for d in doors] or [d.name for d in self.plan.doors])
                 things.append(Thing(doors[0].name, "door", doors[0].joins[0]))
                 continue
@@ -695,8 +695,10 @@ def _parenthesized(formula: str) -> str:
     return f"({formula})" if " " in formula else formula
 
 
-def _room(region: str) -> str:
-    return region.replace("_", " ")
+def _the(region: str) -> str:
+    """A region as said in a sentence: "the living room", but "office 1"."""
+    words = region.replace("_", " ")
+    return words if words[-1:].isdigit() else f"the {words}"
 
 
 def _either(names) -> str:

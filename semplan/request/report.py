@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from semplan.request.plan import Task, _room
+from semplan.request.plan import Task, _the
 from semplan.request.vocabulary import within
 from semplan.world.model import Floorplan
 
@@ -38,18 +38,19 @@ def _why(lines, floorplan: Floorplan, start: str | None) -> str | None:
     for what, region in needs:
         for banned in forbidden:
             if within(floorplan, region, banned):
-                if what == _room(region) and region == banned:
-                    return f"that means going into the {_room(banned)}"
-                return f"{what} is in the {_room(banned)}"
+                if what == _the(region) and region == banned:
+                    return f"that means going into {_the(banned)}"
+                return f"{what} is in {_the(banned)}"
     if start is None or not forbidden:
         return None
     closed = {r.name for r in floorplan.regions if any(within(floorplan, r.name, b) for b in forbidden)}
+    if start in closed:
+        return f"I am in {_the(start)} now"
     for what, region in needs:
         way = _shortest_way(floorplan, start, region, set())
         if way and not _shortest_way(floorplan, start, region, closed):
             through = [r for r in way if r in closed]
-            return (f"every way from the {_room(start)} to {what} passes through the "
-                    f"{_room(through[0]) if through else _room(forbidden[0])}")
+            return f"every way from {_the(start)} to {what} passes through {_the(through[0] if through else forbidden[0])}"
     return None
 
 
