@@ -240,3 +240,15 @@ def test_an_object_taken_from_where_it_is_put(plans):
 def test_a_condition_without_its_comma():
     steps = parse_request("when the door bell rings go to the hallway").steps
     assert [(s.kind, s.condition) for s in steps] == [("go", "the door bell rings")]
+
+
+def test_what_the_rules_declare_is_not_declared_again(plans, tmp_path):
+    rules = tmp_path / "rules.spec"
+    rules.write_text(f'map "{MAPS["house"]}"\ninclude "{RULES}"\nsensor doorbell, has_beer\naction grab beer\n'
+                     "never grab beer unless in fridge\n")
+    built = task(plans, "when the door bell rings, bring me a beer", rules=str(rules))
+    assert "sensor doorbell" not in built.text and "action grab beer" not in built.text
+    from semplan.spec import compile_text
+
+    spec = compile_text(built.text, str(REPO / "task.spec"), floorplan=plans["house"])
+    assert {"doorbell", "has_beer", "grab_beer"} <= {v.name for v in spec.variables}

@@ -93,11 +93,11 @@ class _Chain:
 class TaskBuilder:
     """Builds the spec of one request on one map (docs/tasks.md)."""
 
-    def __init__(self, vocabulary: Vocabulary, rule_actions: set[str], me: str, start: str | None,
-                 head: list[str]):
+    def __init__(self, vocabulary: Vocabulary, declared: set[str], me: str, start: str | None, head: list[str]):
         self.vocab = vocabulary
         self.plan = vocabulary.floorplan
-        self.rule_actions = set(rule_actions)
+        #: the names the house's rules declare, and those this task declared since
+        self.declared = set(declared)
         self.me = me
         self.start = start
         self.head = head
@@ -126,13 +126,15 @@ class TaskBuilder:
         name = re.sub(r"[^a-z0-9_]", "_", name.lower())
         candidate, n = name, 2
         taken = set(self.plan.region_names) | {t.name for ts in self.vocab.entries.values() for t in ts}
-        while candidate in self._names or candidate in taken:
+        while candidate in self._names or candidate in taken or candidate in self.declared:
             candidate, n = f"{name}_{n}", n + 1
         self._names.add(candidate)
         return candidate
 
     def _sensor(self, name: str, initially_false: bool = True) -> str:
-        if name not in self.sensors:
+        """Declare the sensor ``name`` unless the rules (or this task) did; a new one reads false at the start."""
+        if name not in self.declared:
+            self.declared.add(name)
             self.sensors[name] = None
             if initially_false:
                 self.initially[f"not {name}"] = None
@@ -141,10 +143,10 @@ class TaskBuilder:
     def _action(self, text: str, phrase: str | None) -> None:
         """Declare ``action <text>`` unless the rules file or this task already has it; openers get their dynamics."""
         variable = re.sub(r"\s+", "_", text)
-        if variable in self.rule_actions or text in self.actions:
+        if variable in self.declared:
             return
         self.actions[text] = None
-        self.rule_actions.add(variable)
+        self.declared.add(variable)
         verb, _, target = text.partition(" ")
         if verb in ("open", "close"):
             state = "open" if verb == "open" else "closed"
@@ -153,7 +155,7 @@ class TaskBuilder:
                 Line(f"never {verb} {target} unless next to {target}", phrase, True),
             ]
             other = ("close" if verb == "open" else "open") + "_" + target
-            if other in self.rule_actions:
+            if other in self.declared:
                 self.world.append(Line(f"never (open {target} and close {target})", phrase, True))
 
     # ---- resolving phrases
@@ -645,7 +647,7 @@ class TaskBuilder:
         return Task(request, lines, self.notes, self.me, self.start)
 
 
-def build_task(request: str, vocabulary: Vocabulary, rule_actions: set[str], me: str, start: str | None,
+def build_task(request: str, vocabulary: Vocabulary, declared: set[str], me: str, start: str | None,
                head: list[str]) -> Task:
     """The task spec of ``request``, or :class:`NeedsAnswer` with the question to ask back."""
     parsed = parse_request(request)
@@ -656,7 +658,7 @@ def build_task(request: str, vocabulary: Vocabulary, rule_actions: set[str], me:
             tuple(FORM_EXAMPLES)))
     if not parsed.steps:
         raise NeedsAnswer(Question("What should I do?", "request", tuple(FORM_EXAMPLES)))
-    builder = TaskBuilder(vocabulary, rule_actions, me, start, head)
+    builder = TaskBuilder(vocabulary, declared, me, start, head)
     for step in parsed.steps:
         builder.add(step)
     return builder.finish(request)

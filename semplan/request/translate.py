@@ -57,7 +57,7 @@ def _me(asked: TaskRequest, vocabulary: Vocabulary, start: str | None) -> str:
 
 
 def _head(asked: TaskRequest, floorplan: Floorplan) -> tuple[list[str], set[str]]:
-    """The spec's first lines (what it is, its map, the house's rules) and the actions those rules declare."""
+    """The spec's first lines (what it is, its map, the house's rules) and the names those rules declare."""
     quoted = " ".join(asked.request.split())
     head = [
         "# A task written by `semplan task` from the request",
@@ -68,7 +68,7 @@ def _head(asked: TaskRequest, floorplan: Floorplan) -> tuple[list[str], set[str]
     ]
     if asked.rules_path is not None:
         head.append(f'include "{_relative(asked.rules_path, asked.base)}"')
-        return head, _rule_actions(asked.rules_path, floorplan)
+        return head, _rule_names(asked.rules_path, floorplan)
     kinds = [kind for kind, items in (("door", floorplan.doors), ("container", floorplan.containers)) if items]
     if not kinds:
         return head, set()
@@ -78,13 +78,14 @@ def _head(asked: TaskRequest, floorplan: Floorplan) -> tuple[list[str], set[str]
     return head, {f"open_{name}" for name in floorplan.openables}
 
 
-def _rule_actions(rules_path: str, floorplan: Floorplan) -> set[str]:
-    """The actions the rules file declares (so the task does not declare them again)."""
+def _rule_names(rules_path: str, floorplan: Floorplan) -> set[str]:
+    """The names the rules file declares, actions and sensors alike, also those left out because no rule reads
+    them (so the task neither declares them again nor takes them for its memories)."""
     from semplan.spec import compile_text
     from semplan.spec.parser import read_source
 
     spec = compile_text(read_source(rules_path), rules_path, floorplan=floorplan)
-    return {v.name for v in spec.variables if v.role == "action"}
+    return {v.name for v in spec.variables} | {entry["name"] for entry in spec.metadata.get("left_out", ())}
 
 
 def _relative(path: str, base: Path) -> str:
