@@ -337,3 +337,20 @@ def test_ltlmops_region_bits_become_a_target_variable(tmp_path):
     assert "infinitely often location = target" in text
     assert "sensor sbit0" not in text
     assert run("check", "realizability", str(tmp_path / "out" / "house.spec"))[0] == 0
+
+
+def test_a_piece_in_anothers_hole_is_nested_and_the_holed_one_is_said_exactly(tmp_path):
+    """semplan nests a region drawn inside another's outline; LTLMoP's holed piece is then 'exactly in' it."""
+    outer = region("p1", [(0, 0), (600, 0), (600, 600), (0, 600)])
+    outer["holeList"] = [[(200, 200), (400, 200), (400, 400), (200, 400)]]
+    inner = region("p2", [(200, 200), (400, 200), (400, 400), (200, 400)])
+    spec = project(tmp_path, "Robot starts in yard\nVisit yard\nVisit pond\n", mapping="yard = p1\npond = p2\nothers = ")
+    (spec.parent / "house_decomposed.regions").write_text(
+        regions_file([outer, inner], transitions=["p1\tp2\t200\t200\t400\t200"]))
+    code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"), "--json")
+    assert code == 0, output
+    assert not [n for n in json.loads(output)["notes"] if "joins" in n]
+    text = (tmp_path / "out" / "house.spec").read_text()
+    assert "infinitely often exactly in yard" in text and "infinitely often in pond" in text
+    assert "the robot starts in yard" in text
+    assert run("check", "realizability", str(tmp_path / "out" / "house.spec"))[0] == 0

@@ -36,6 +36,8 @@ ACTION_SECONDS = 1.0
 _SECTION = re.compile(r"^=+\s*(?P<title>[^=]+)=+")
 _HEADER = re.compile(r"^(?P<key>\w+):\s*(?:#.*)?$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: the sections the spec and the map are made of; every other one is kept as a comment
+_TRANSLATED = ("Sensors", "Actions", "Customs", "Spec", "RegionMapping")
 _LOCATIVE = re.compile(r"\b(near \w+|within \d+ (from|of) \w+|between \w+ and \w+)", re.IGNORECASE)
 
 
@@ -229,7 +231,10 @@ def import_project(spec_path: str, scale: float = DEFAULT_SCALE) -> Imported:
     header = [f"# Imported from the LTLMoP project {Path(spec_path).name} by semplan import ltlmop.",
               f"# Regions: {decomposition.source}; every original sentence is kept as a comment above its translation.",
               *[f"# LTLMoP {key}: {', '.join(e.text for e in project.values(key) if e.text)}"
-                for key in ("RegionFile", "CompileOptions", "CurrentConfigName") if project.values(key)],
+                for key in project.keys if key not in _TRANSLATED and any(e.text for e in project.values(key))],
+              *[f"# LTLMoP {key} disabled (no proposition, as in LTLMoP): "
+                + ", ".join(e.text.partition(",")[0].strip() for e in project.values(key) if e.text.endswith("0"))
+                for key in ("Sensors", "Actions") if any(e.text.endswith("0") for e in project.values(key))],
               *[f"# {note}" for note in notes]]
     spec_text = "\n".join(header + ["", f'map "{name}.yaml"', "timing: ltlmop", ""] + lines).rstrip() + "\n"
     return Imported(name, spec_text, map_text, notes, [region_names[p.name] for p in decomposition.pieces])
