@@ -46,6 +46,7 @@ def write_instance(instance: Instance, folder: Path) -> Path:
 
 
 def families() -> dict[str, Family]:
+    from . import buildings
     from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, philosophers, traffic
 
     return {
@@ -58,4 +59,5 @@ def families() -> dict[str, Family]:
         "loadbalancer": loadbalancer.FAMILY,
         "traffic": traffic.FAMILY,
         "philosophers": philosophers.FAMILY,
+        **buildings.FAMILIES,
     }
