@@ -110,3 +110,24 @@ def test_scenarios_name_timed_actions_by_the_action_key():
     assert (scenario.delays[0].verb, scenario.delays[0].target) == ("radio", None)
     assert action_entry("radio", None) == {"action": "radio"}
     assert action_entry("grab", "beer") == {"grab": "beer"}
+
+
+def test_a_fault_model_fails_and_delays_a_timed_action(tmp_path):
+    """A campaign's fault model names a timed action with 'action:', is checked against the spec, and draws
+    scenario entries that name it the same way."""
+    from semplan.campaign.faults import check_faults, parse_faults
+    from semplan.campaign.generate import scenario_data
+    from semplan.spec import compile_file
+
+    project(tmp_path, WAVE)
+    spec = compile_file(str(tmp_path / "task.spec"))
+    plan = parse_floorplan(MAP, str(tmp_path / "rooms.yaml"))
+    model = parse_faults("actions:\n  - {action: wave, probability: 1}\ndelays:\n"
+                         "  - {action: wave, probability: 1, seconds: 2}\n")
+    check_faults(model, spec, plan)
+    data = scenario_data(model, plan, seed=1, steps=3)
+    assert data["faults"][0]["action"] == "wave" and data["delays"][0]["action"] == "wave"
+    scenario = parse_scenario(json.dumps(data))
+    assert (scenario.faults[0].verb, scenario.faults[0].target) == ("wave", None)
+    with pytest.raises(SemplanError, match="the spec has no action 'whistle'"):
+        check_faults(parse_faults("actions:\n  - {action: whistle, probability: 0.5}\n"), spec, plan)
