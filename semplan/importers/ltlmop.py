@@ -342,8 +342,13 @@ def _overlay(original: RegionsFile) -> Decomposition:
             pieces.append(Piece(name, list(part.exterior.coords)[:-1], [list(h.coords)[:-1] for h in part.interiors]))
             for owner in owners or {"others"}:
                 mapping[owner].append(name)
-    return Decomposition(pieces, mapping, None, "computed here from the regions file (LTLMoP's decomposition without "
-                         "convexification; none was found beside the project)", [p for p in original.pieces if p.obstacle])
+    # LTLMoP joins pieces that share a face; the overlay's pieces share whole edges where they touch
+    outlines = {p.name: Polygon(p.outline, p.holes).boundary for p in pieces}
+    transitions = {frozenset((a, b)) for a in outlines for b in outlines
+                   if a < b and outlines[a].intersection(outlines[b]).length > 1e-6}
+    return Decomposition(pieces, mapping, transitions, "computed here from the regions file (LTLMoP's decomposition "
+                         "without convexification; none was found beside the project)",
+                         [p for p in original.pieces if p.obstacle])
 
 
 def _semplan_region_names(decomposition: Decomposition) -> dict[str, str]:
