@@ -354,3 +354,16 @@ def test_a_piece_in_anothers_hole_is_nested_and_the_holed_one_is_said_exactly(tm
     assert "infinitely often exactly in yard" in text and "infinitely often in pond" in text
     assert "the robot starts in yard" in text
     assert run("check", "realizability", str(tmp_path / "out" / "house.spec"))[0] == 0
+
+
+def test_the_regions_file_a_project_names_is_a_regions_file_and_not_quoted_from_outside(tmp_path):
+    spec = project(tmp_path, "Visit hall\n")
+    text = spec.read_text()
+    spec.write_text(text.replace("rooms.regions", "../secret.txt"))
+    (tmp_path / "secret.txt").write_text("password: hunter2\n")
+    code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"))
+    assert code == 2 and "must be an LTLMoP .regions file" in output and "hunter2" not in output
+    (tmp_path / "secret.regions").write_text("password: hunter2\nmore\n")
+    spec.write_text(text.replace("rooms.regions", "../secret.regions"))
+    code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"))
+    assert code == 2 and "is outside" in output and "hunter2" not in output

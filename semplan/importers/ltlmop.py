@@ -22,7 +22,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
+from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file, unquoted_outside
 from semplan.importers.ltlmop_english import (
     Formula, Node, SentenceReader, Untranslatable, Vocabulary, error_at, parse_jtlv,
 )
@@ -212,7 +212,15 @@ def import_project(spec_path: str, scale: float = DEFAULT_SCALE) -> Imported:
     region_entry = next(iter(project.values("RegionFile")), None)
     if region_entry is None or not region_entry.text:
         raise project.error(None, "the project names no RegionFile", hint="RegionFile: followed by the .regions file")
-    original = read_regions(str(folder / region_entry.text))
+    if not region_entry.text.endswith(".regions"):
+        raise project.error(region_entry, "the RegionFile must be an LTLMoP .regions file",
+                            hint="nothing else is read as one (a project from elsewhere names the file)")
+    regions_path = folder / region_entry.text
+    try:
+        original = read_regions(str(regions_path))
+    except SemplanError as exc:  # a regions file outside the project's folder is not quoted (docs/architecture.md)
+        raise unquoted_outside(exc, regions_path, folder.resolve(), region_entry.text, project.span(region_entry),
+                               "an LTLMoP regions file", project.text) from None
     decomposition = _decompose(project, folder / f"{name}_decomposed.regions", original, options)
     vocab_names = _names(project)
     reader_vocab = Vocabulary(["e." + s for s in vocab_names["sensors"]],
