@@ -367,3 +367,12 @@ def test_the_regions_file_a_project_names_is_a_regions_file_and_not_quoted_from_
     spec.write_text(text.replace("rooms.regions", "../secret.regions"))
     code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"))
     assert code == 2 and "is outside" in output and "hunter2" not in output
+
+
+def test_a_translation_that_would_not_compile_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    from semplan.importers import ltlmop
+
+    monkeypatch.setattr(ltlmop._Writer, "_rules", lambda self, formulas: ["always in nowhere"])
+    code, output = run("import", "ltlmop", str(project(tmp_path, "Visit hall\n")), "-o", str(tmp_path / "out"))
+    assert code == 2 and "the translation does not compile" in output and "nowhere" in output
+    assert not (tmp_path / "out").exists()

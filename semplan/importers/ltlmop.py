@@ -245,7 +245,21 @@ def import_project(spec_path: str, scale: float = DEFAULT_SCALE) -> Imported:
                 for key in ("Sensors", "Actions") if any(e.text.endswith("0") for e in project.values(key))],
               *[f"# {note}" for note in notes]]
     spec_text = "\n".join(header + ["", f'map "{name}.yaml"', "timing: ltlmop", ""] + lines).rstrip() + "\n"
+    _check_translation(spec_text, f"<the translation of {spec_path}>", plan)
     return Imported(name, spec_text, map_text, notes, [region_names[p.name] for p in decomposition.pieces])
+
+
+def _check_translation(text: str, filename: str, plan) -> None:
+    """The written spec must compile on the written map: a failure is the importer's, said as such, never a file
+    that only `check` would refuse."""
+    from semplan.spec import compile_text
+
+    try:
+        compile_text(text, filename, floorplan=plan)
+    except SemplanError as exc:
+        raise SemplanError([Diagnostic("the translation does not compile; this is a fault of semplan import ltlmop, "
+                                       "please report it with the project", None),
+                            *exc.diagnostics]) from None
 
 
 def _compile_options(project: SectionFile) -> dict[str, str]:
