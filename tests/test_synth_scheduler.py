@@ -128,6 +128,28 @@ def test_every_goal_is_still_served_over_and_over(spec_name, metric):
         assert steps and steps[-1] > 160, (k, spec.sys_liveness[k].text, steps[-5:])
 
 
+def test_look_aheads_kept_stay_within_the_cap_and_a_run_with_fewer_chooses_the_same(busy, monkeypatch):
+    """Look-aheads are dropped least recently asked first (a 225-room building's run asks thousands, 30 KB each);
+    one dropped is played out again when asked, so the run with two kept is the run with the default cap."""
+    import semplan.runtime.loop as loop
+    import semplan.synthesis.scheduler as scheduler
+
+    made: list[GoalScheduler] = []
+
+    class Kept(GoalScheduler):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            made.append(self)
+
+    monkeypatch.setattr(loop, "GoalScheduler", Kept)
+    steps = lambda trace: [(s.location, s.actions, s.goal, s.words) for s in trace.steps]  # noqa: E731
+    default = steps(run(busy, "patrol-bathroom-busy.yaml", 36))
+    assert 2 < len(made[-1]._legs) <= scheduler.LEG_CACHE
+    monkeypatch.setattr(scheduler, "LEG_CACHE", 2)
+    assert steps(run(busy, "patrol-bathroom-busy.yaml", 36)) == default
+    assert len(made[-1]._legs) == 2
+
+
 READY_SPEC = """map "{map}"
 sensor requested, kitchen_ready
 the robot starts in corridor

@@ -36,6 +36,7 @@ the order is the listing order from the last goal served, as the counter's.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol
@@ -47,6 +48,11 @@ from semplan.synthesis.controller import ControllerState
 EXACT_ORDER_GOALS = 8
 #: a look-ahead gives up after this many steps (the goal counts as unreachable in the look-ahead)
 PLAYOUT_STEPS = 200
+#: look-aheads kept for asking again, the least recently asked dropped first: each holds a state and its inputs
+#: (some 30 KB in a 225-room building), and a run asks new ones at every step it orders goals from
+LEG_CACHE = 1024
+#: the key of a variable a mapping does not give
+ABSENT = object()
 
 class Travel(Protocol):
     """The runtime's travel model (semplan.motion.travel.TravelCost): the robot's pose now, and what a step costs."""
@@ -70,8 +76,28 @@ class Leg:
     pose: tuple[float, float]
 
 
-def freeze(values: Mapping[str, Value]) -> tuple:
-    return tuple(sorted(values.items()))
+class LegCache:
+    """Look-aheads by (state, inputs, goal, pose), at most ``limit`` of them, the least recently asked dropped
+    first. A look-ahead is a function of its key, so one dropped and asked again comes out the same."""
+
+    def __init__(self, limit: int | None = None):
+        self.limit = LEG_CACHE if limit is None else limit
+        self._legs: OrderedDict[tuple, Leg | None] = OrderedDict()
+
+    def __len__(self) -> int:
+        return len(self._legs)
+
+    def get(self, key: tuple) -> tuple[bool, Leg | None]:
+        """(found, the look-ahead); a look-ahead found is now the most recently asked."""
+        if key not in self._legs:
+            return False, None
+        self._legs.move_to_end(key)
+        return True, self._legs[key]
+
+    def put(self, key: tuple, leg: Leg | None) -> None:
+        self._legs[key] = leg
+        if len(self._legs) > self.limit:
+            self._legs.popitem(last=False)
 
 
 class GoalScheduler:
@@ -89,6 +115,7 @@ class GoalScheduler:
         #: a fixed order of service (goals in turn, cycling), instead of the cheapest: for measuring the cheapest against
         self.order = order
         self.spec = strategy.spec
+        self._names = tuple(v.name for v in strategy.spec.variables)
         self.travel = travel
         self.count = len(strategy.goals)
         self.pending: set[int] = set(range(self.count))
@@ -101,7 +128,7 @@ class GoalScheduler:
         #: the goals with a condition, and those whose condition holds at the next state (served before the others)
         self.conditional = strategy.conditional_goals()
         self.active: frozenset[int] = frozenset()
-        self._legs: dict[tuple, Leg | None] = {}
+        self._legs = LegCache()
         #: ((state id, inputs) asked, the assumption the chosen move waits for), for ``waiting_on``
         self._last_move: tuple | None = None
         #: (values, goal) -> the number of a state this run returned
@@ -136,15 +163,20 @@ class GoalScheduler:
         if forget is not None:
             forget()
 
+    def _frozen(self, values: Mapping[str, Value]) -> tuple:
+        """``values`` as a key: in the spec's order of variables, a tuple of the values alone (a state of 453
+        variables is 4 KB so, 29 KB as sorted pairs)."""
+        return tuple(values.get(name, ABSENT) for name in self._names)
+
     def _numbered(self, state: ControllerState) -> ControllerState:
         """``state`` numbered as the run met it: the look-ahead's states (the wrapped strategy numbers them too)
         take no numbers, so a run's states are numbered alike whatever strategy form the scheduler wraps."""
-        number = self._numbers.setdefault((freeze(state.values), state.goal), len(self._numbers))
+        number = self._numbers.setdefault((self._frozen(state.values), state.goal), len(self._numbers))
         return ControllerState(number, state.values, state.goal)
 
     def waiting_on(self, state: ControllerState, inputs: Mapping[str, Value]) -> int | None:
         """What the move last chosen from ``state`` on ``inputs`` waits for (the goal it pursued may have changed)."""
-        if self._last_move is not None and self._last_move[0] == (state.id, freeze(inputs)):
+        if self._last_move is not None and self._last_move[0] == (state.id, self._frozen(inputs)):
             return self._last_move[1]
         return self.strategy.waiting_on(state, inputs)
 
@@ -177,7 +209,7 @@ class GoalScheduler:
                     state, following, waits = *switched, None
                 else:
                     following = self._nearer_while_waiting(state, inputs, following)
-        self._last_move = ((asked.id, freeze(inputs)), waits)
+        self._last_move = ((asked.id, self._frozen(inputs)), waits)
         # the step leaves a state where a goal just due was met by its inputs alone: that does not serve it
         self._after(strategy.goals_met(state, following) - due)
         goal = state.goal if state.goal in self.pending else self._cheapest(following, inputs)
@@ -280,7 +312,7 @@ class GoalScheduler:
         """The least cost of serving every goal of ``remaining`` from ``state`` (Held and Karp over end states)."""
         if not remaining:
             return 0.0
-        key = (freeze(state.values), remaining, pose)
+        key = (self._frozen(state.values), remaining, pose)
         if key not in memo:
             best = float("inf")
             for goal in remaining:
@@ -305,9 +337,10 @@ class GoalScheduler:
 
     def _leg(self, state: ControllerState, inputs, goal: int, pose) -> Leg | None:
         """Play the strategy ahead from ``state`` (the robot at ``pose``) pursuing ``goal`` until a step meets it (memoized)."""
-        key = (freeze(state.values), freeze(inputs), goal, pose)
-        if key in self._legs:
-            return self._legs[key]
+        key = (self._frozen(state.values), self._frozen(inputs), goal, pose)
+        found, leg = self._legs.get(key)
+        if found:
+            return leg
         strategy = self.strategy
         here, seen, total, met = strategy.retarget(state, goal), inputs, 0.0, frozenset()
         leg = None
@@ -326,5 +359,5 @@ class GoalScheduler:
             if goal in step_met:
                 leg = Leg(total, here, seen, met, pose)
                 break
-        self._legs[key] = leg
+        self._legs.put(key, leg)
         return leg

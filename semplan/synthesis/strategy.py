@@ -115,7 +115,10 @@ class SymbolicStrategy:
         self.game = layout
         self.bdd = layout.bdd
         self.output_preferences = self._preferences()
-        self._ids: dict[tuple, int] = {}
+        #: the state bits in a fixed order, and (those bits as bytes in that order, goal) -> number: a key of 460
+        #: bits is 0.5 KB so, 30 KB as a sorted tuple of pairs, and a run's look-aheads number thousands of states
+        self._state_bits = tuple(layout.inputs) + tuple(layout.outputs)
+        self._ids: dict[tuple[bytes, int], int] = {}
         self._moves: list | None = None
         #: per goal, the inputs that meet it whatever the robot does, and the states that meet it whatever
         #: comes next (built on first use)
@@ -342,7 +345,7 @@ class SymbolicStrategy:
 
     def make_state(self, bits: Mapping[str, bool], goal: int) -> ControllerState:
         values = self.encoding.decode(bits)
-        key = (tuple(sorted(bits.items())), goal)
+        key = (bytes(bits[bit] for bit in self._state_bits), goal)
         state_id = self._ids.setdefault(key, len(self._ids))
         return ControllerState(state_id, values, goal)
 
