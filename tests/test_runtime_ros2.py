@@ -196,6 +196,8 @@ def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
     ("  domain_id: 0", "  domain_id: 300", "domain_id is a whole number from 0 to 232"),
     ("  namespace: /", "  namespace: robot1", "is not a ROS 2 namespace"),
     ("    fridge: [8.3, 6.9, 1.5708]", "    fridge: [8.3, 6.9]", "is [x, y, yaw]"),
+    ("    fridge: [8.3, 6.9, 1.5708]", "    frige: [8.3, 6.9, 1.5708]", "did you mean 'fridge'?"),
+    ("    fridge: [8.3, 6.9, 1.5708]", "    fridge: [7.0, 6.0, 0]", "lies in kitchen, so a move there would end outside fridge"),
     ("  frame: map", "  fram: map", "fram"),
 ])
 def test_a_mistake_in_the_ros2_parts_is_an_input_error_at_its_line(tmp_path, old, new, message):

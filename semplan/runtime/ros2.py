@@ -32,9 +32,10 @@ from dataclasses import dataclass, field
 
 from yaml.nodes import Node as YamlNode
 
+from semplan.errors import Diagnostic, SemplanError
 from semplan.runtime.robot import CANCELLED, FAILED, RUNNING, SUCCEEDED, ActionStatus, Pose, RobotFault, WallClock
 from semplan.runtime.zenoh_link import ZenohSettings, open_session
-from semplan.world.yamlnodes import YamlSource
+from semplan.world.yamlnodes import YamlSource, suggest
 
 #: where the ROS 2 session connects when the robot file has no zenoh: settings: rmw_zenoh's router on this machine
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
@@ -74,6 +75,8 @@ class Ros2Settings:
     frame: str = "map"
     #: region -> (x, y, yaw) goal of a move into it, instead of the floorplan's point
     goals: dict = field(default_factory=dict)
+    #: region -> (the span of its name, the span of its pose) in the robot file, for check_goals
+    goal_spans: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -113,9 +116,34 @@ def parse_ros2_section(src: YamlSource, node: YamlNode) -> Ros2Settings:
     if "frame" in entries:
         values["frame"] = src.string(entries["frame"], "frame")
     if "goals" in entries:
-        values["goals"] = {region: _goal_pose(src, item, region)
-                           for region, _, item in src.entries(entries["goals"], "goals")}
+        goals = list(src.entries(entries["goals"], "goals"))
+        values["goals"] = {region: _goal_pose(src, item, region) for region, _, item in goals}
+        values["goal_spans"] = {region: (src.span(key), src.span(item)) for region, key, item in goals}
     return Ros2Settings(**values)
+
+
+def check_goals(settings: Ros2Settings, floorplan, robot_text: str) -> None:
+    """Each ``goals:`` pose names a region of the floorplan and lies in it (A(x, y) is that region).
+
+    Else a typo would be a goal no move ever uses, and a misplaced pose a move
+    that always ends in the wrong region; both are refused before anything moves.
+    """
+    if floorplan is None:
+        return
+    names = [region.name for region in floorplan.regions]
+    problems = []
+    for region, (x, y, _) in settings.goals.items():
+        name_span, pose_span = settings.goal_spans[region]
+        if region not in names:
+            problems.append(Diagnostic(f"a goal for '{region}', which is no region of the map", name_span,
+                                       hint=suggest(region, names, "the map has"), source_text=robot_text))
+        elif (where := floorplan.abstraction(x, y)) != region:
+            lies = f"in {where}" if where else "outside every region"
+            problems.append(Diagnostic(f"the goal of {region} at ({x:g}, {y:g}) lies {lies}, so a move there would end "
+                                       f"outside {region}", pose_span, source_text=robot_text,
+                                       hint=f"a point of {region} that is in no smaller region inside it"))
+    if problems:
+        raise SemplanError(problems)
 
 
 def _goal_pose(src: YamlSource, node: YamlNode, region: str) -> tuple[float, float, float]:

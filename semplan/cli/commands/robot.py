@@ -92,6 +92,10 @@ def register(main: click.Group, check: click.Group) -> None:
             _warn(exposure(config.zenoh, session_config(config.zenoh)))
         map_path = config.map_path or gr1.metadata.get("map")
         floorplan = config.floorplan() or (load_floorplan(str(map_path)) if map_path else None)
+        if config.ros2 is not None:
+            from semplan.runtime.ros2 import check_goals
+
+            check_goals(config.ros2, floorplan, config.source.text)
         strategy = _strategy(gr1, controller_path, as_json)
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
