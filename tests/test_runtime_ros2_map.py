@@ -59,7 +59,7 @@ def test_the_walls_come_from_the_occupied_cells_and_the_robot_plans_through_the_
     result, out = import_map(tmp_path, write_map(tmp_path, plain=plain), REGIONS, "--json")
     assert result.exit_code == 0, result.output
     report = json.loads(result.output)
-    assert report["regions"] == ["west", "east"] and report["cells"] == [80, 30] and report["walls"] > 0
+    assert report["ok"] is True and report["regions"] == ["west", "east"] and report["cells"] == [80, 30] and report["walls"] > 0
     plan = load_floorplan(str(out))
     assert plan.abstraction(1.0, -0.5) == "west" and plan.abstraction(5.0, -0.5) == "east"
     roadmap = Roadmap.build(plan, samples=400, k=10, seed=0)

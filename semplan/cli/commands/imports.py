@@ -40,7 +40,7 @@ def register(main: click.Group, check: click.Group) -> None:
                   f"# Made by: semplan import nav2-map\n")
         write_output(output_path, header + text, (map_path, regions_path))
         if as_json:
-            emit_json({"output": output_path, "walls": walls, "regions": [r.name for r in plan.regions],
+            emit_json({"ok": True, "output": output_path, "walls": walls, "regions": [r.name for r in plan.regions],
                        "cells": list(occupancy.blocked.shape[::-1]), "resolution": occupancy.resolution})
         else:
             console.print(f"wrote {output_path}: {walls} wall boxes from {map_path}, regions {', '.join(r.name for r in plan.regions)}")
