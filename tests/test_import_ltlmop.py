@@ -118,6 +118,7 @@ def test_a_project_imports_with_every_sentence_above_its_translation(tmp_path):
     assert "always radio implies stay there" in spec_text
     assert "alarmed is set on person, reset on drop" in spec_text
     assert spec_text.count("infinitely often not radio implies in") == 3
+    assert "group rooms is hall, study, porch" in spec_text
     assert "regions:\n  hall:" in map_text and "actions:" in map_text and "drop: {seconds: 1}" in map_text
     assert "fire" not in spec_text.split("sensor ")[1].splitlines()[0]  # a disabled sensor is no proposition
 
@@ -209,8 +210,9 @@ def test_the_decomposed_file_and_region_mapping_give_the_regions(tmp_path):
     assert answer["regions"] == ["hall", "study_1", "study_2", "porch"]
     assert not [n for n in answer["notes"] if "joins" in n]  # the geometry's adjacency is LTLMoP's
     text = (tmp_path / "out" / "house.spec").read_text()
-    assert "infinitely often in any of (study_1, study_2)" in text
-    assert "always in any of (study_1, study_2) implies radio" in text
+    assert "group study is study_1, study_2" in text  # the LTLMoP name stays the spec's word for its pieces
+    assert "infinitely often in study" in text
+    assert "always in study implies radio" in text
     assert run("check", "realizability", answer["spec"])[0] == 0
 
 
@@ -231,8 +233,8 @@ def test_overlapping_regions_and_obstacles_without_a_decomposition(tmp_path):
     spec = project(tmp_path, "Visit left\nVisit right\n", actions="radio, 1",
                    regions=regions_file(regions, obstacles=["pillar"]))
     spec_text, map_text = imported(tmp_path, spec)
-    assert "# LTLMoP's left: left_and_right, left_1" in spec_text
-    assert "infinitely often in any of (left_and_right, right_1)" in spec_text
+    assert "# LTLMoP's left: left_and_right, left_1" in spec_text and "group left is left_and_right, left_1" in spec_text
+    assert "infinitely often in right" in spec_text
     assert "  others:" in map_text and "pillar: {polygon:" in map_text
     assert run("check", "realizability", str(tmp_path / "out" / "house.spec"))[0] == 0
 

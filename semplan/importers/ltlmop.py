@@ -428,6 +428,9 @@ class _Writer:
         self.start_piece: str | None = None
         self.nested = self._nesting()
         self.pieces = {"s." + p.name for p in decomposition.pieces}
+        #: named groups of pieces the spec declares (an LTLMoP region of several pieces, a locative, a Group)
+        self.groups: dict[frozenset[str], str] = {}
+        self.taken = set(region_names.values()) | {n for kind in names.values() for n in kind} | {"location", "target"}
         #: LTLMoP's region bits: bit 0 is the most significant of a piece's index in the decomposed file
         self.bits = max(1, math.ceil(math.log2(len(decomposition.pieces)))) if len(decomposition.pieces) > 1 else 0
         bit_sensors = [f"sbit{k}" for k in range(self.bits)]
@@ -463,6 +466,9 @@ class _Writer:
             shown = [self.region_names[p] for p in pieces]
             if [region] != shown:
                 out.append(f"# LTLMoP's {region.replace('$', ' ').strip()}: {', '.join(shown) or 'no piece'}")
+            group = self._group_name(region) if len(pieces) > 1 else None
+            if group:
+                out.append(self._declare_group(group, pieces, shown))
         out.append("")
         entries = self.project.values("Spec")
         body = self._ltl(entries) if options.get("parser") == "ltl" else self._english(entries, vocab)
@@ -479,8 +485,11 @@ class _Writer:
                 continue
             line = self._prefixed(entry.text.rstrip("."), vocab)
             try:
+                before = dict(vocab.groups)
                 formulas = reader.read(line)
                 rules = self._rules(formulas)
+                for group in [g for g in vocab.groups if g not in before or before[g] != vocab.groups[g]][:1]:
+                    rules = self._ltlmop_group(group, vocab.groups[group])
             except Untranslatable as failure:
                 raise error_at(self.project.path, entry.line, entry.raw, failure) from None
             out += [f"# {entry.text}", *rules]
@@ -673,10 +682,38 @@ class _Writer:
         simple = node[0] in ("var", "const", "stay", "value", "same") or (node[0] == "not" and node[1][0] in ("var", "const"))
         return text if simple or (node[0] == "or" and _region_set(node, self.pieces)) else f"({text})"
 
+    def _group_name(self, key: str) -> str | None:
+        """A free name for the group of an LTLMoP region or locative key (``between$a$and$b$``), or None."""
+        parts = [p for p in key.split("$") if p]
+        word = key if "$" not in key else "_".join(parts) if parts[0] == "between" else (
+            f"within_{parts[2]}_of_{parts[1]}" if parts[0] == "near" and len(parts) == 3 else "")
+        return word if word and _NAME.match(word) and word not in self.taken else None
+
+    def _declare_group(self, name: str, pieces: list[str], shown: list[str]) -> str:
+        self.taken.add(name)
+        if not any(p in self.nested for p in pieces):
+            self.groups[frozenset(pieces)] = name
+        return f"group {name} is {', '.join(shown)}"
+
+    def _ltlmop_group(self, name: str, members: list[str]) -> list[str]:
+        """LTLMoP's 'Group rooms is a, b' as semplan's group, when its members are regions or groups, once each."""
+        shown, pieces = [], []
+        for member in members:
+            found = _region_set(parse_jtlv(member), self.pieces) if member.strip() not in ("", "FALSE") else None
+            if not found:
+                return []
+            names = [p[2:] for p in found]
+            shown.append(self.region_names[names[0]] if len(names) == 1 else self.groups.get(frozenset(names), ""))
+            pieces += names
+        if "" in shown or len(set(pieces)) != len(pieces) or not _NAME.match(name) or name in self.taken:
+            return []
+        return [self._declare_group(name, pieces, shown)]
+
     def _region(self, pieces: list[str], reads_next: bool, mode: str) -> str:
         names = [self.region_names[p[2:]] for p in pieces]
         where = "exactly in" if any(p[2:] in self.nested for p in pieces) else "in"
-        place = names[0] if len(names) == 1 else f"any of ({', '.join(names)})"
+        group = self.groups.get(frozenset(p[2:] for p in pieces)) if len(pieces) > 1 else None
+        place = group or (names[0] if len(names) == 1 else f"any of ({', '.join(names)})")
         return f"was {where} {place}" if mode == "trans" and not reads_next else f"{where} {place}"
 
 
