@@ -373,6 +373,14 @@ def _overlay(original: RegionsFile) -> Decomposition:
                          [p for p in original.pieces if p.obstacle])
 
 
+def _locative_word(key: str) -> str:
+    """A name for LTLMoP's locative key: between$a$and$b$ -> between_a_and_b, near$r$40 -> within_40_of_r."""
+    parts = [p for p in key.split("$") if p]
+    if parts and parts[0] == "between":
+        return "_".join(parts)
+    return f"within_{parts[2]}_of_{parts[1]}" if len(parts) == 3 and parts[0] == "near" else ""
+
+
 def _semplan_region_names(decomposition: Decomposition) -> dict[str, str]:
     """A readable name for each piece: its LTLMoP region's when the region is that one piece alone,
     ``region_1, region_2`` for the pieces of one region, ``a_and_b`` for an overlap, LTLMoP's piece name otherwise."""
@@ -394,10 +402,7 @@ def _semplan_region_names(decomposition: Decomposition) -> dict[str, str]:
                 names[piece] = candidate
                 taken.add(candidate)
     for key, pieces in decomposition.mapping.items():
-        # a locative's own pieces: between$a$and$b$ -> between_a_and_b, near$r$40 -> within_40_of_r
-        parts = [p for p in key.split("$") if p]
-        word = ("_".join(parts) if parts[0] == "between" else f"within_{parts[2]}_of_{parts[1]}"
-                if parts[0] == "near" and len(parts) == 3 else "") if "$" in key else ""
+        word = _locative_word(key) if "$" in key else ""
         mine = [p for p in pieces if not owners.get(p) and p not in names]
         for index, piece in enumerate(mine, 1):
             candidate = word if len(mine) == 1 else f"{word}_{index}"
@@ -684,9 +689,7 @@ class _Writer:
 
     def _group_name(self, key: str) -> str | None:
         """A free name for the group of an LTLMoP region or locative key (``between$a$and$b$``), or None."""
-        parts = [p for p in key.split("$") if p]
-        word = key if "$" not in key else "_".join(parts) if parts[0] == "between" else (
-            f"within_{parts[2]}_of_{parts[1]}" if parts[0] == "near" and len(parts) == 3 else "")
+        word = _locative_word(key) if "$" in key else key
         return word if word and _NAME.match(word) and word not in self.taken else None
 
     def _declare_group(self, name: str, pieces: list[str], shown: list[str]) -> str:
