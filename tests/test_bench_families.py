@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from reference_gr1 import ExplicitGame, assert_same_winning_region
 
+from semplan.logic.gr1 import PARTS
 from semplan.logic.slugsin import read_slugsin
 from semplan.synthesis.solver import Solver
 
@@ -15,7 +16,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from families import families, write_instance  # noqa: E402
 
 #: small enough for the explicit reference solver (at most 10 bits)
-TINY = [("arbiter", 2), ("arbiter", 3), ("lift", 2), ("lift", 3), ("household", 2), ("evasion", 2)]
+TINY = [("arbiter", 2), ("arbiter", 3), ("lift", 2), ("lift", 3), ("household", 2), ("evasion", 2), ("pursuit", 2),
+        ("pursuit", 3)]
 
 
 @pytest.mark.parametrize(("family", "n"), TINY)
@@ -47,3 +49,17 @@ def test_the_family_writer_does_not_overwrite(tmp_path):
     second = subprocess.run([sys.executable, str(script), "lift", "2", "-o", str(tmp_path)], capture_output=True, text=True)
     assert second.returncode == 2 and "not overwriting" in second.stderr
     assert (tmp_path / "lift_2.slugsin").read_text(encoding="utf-8") == "mine"
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_the_flat_dnf_file_is_solved_as_the_reference_solves_it(n, tmp_path):
+    """pursuit's file is flat cubes, every cell enumerated: read in one pass, and its game is the reference's."""
+    from semplan.logic.slugsin import PrefixClause
+
+    path = write_instance(families()["pursuit"].generate(n), tmp_path)
+    lines = [line for line in path.read_text(encoding="utf-8").splitlines() if line[:1] in "&|!"]
+    assert lines and not any("$" in line for line in lines)
+    assert any(line.startswith("| " * 8) for line in lines)  # a disjunction of many cubes
+    spec = read_slugsin(str(path))
+    assert all(isinstance(c, PrefixClause) for part in PARTS for c in spec.part(part))
+    assert_same_winning_region(ExplicitGame(spec), Solver(spec))

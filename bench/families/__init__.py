@@ -47,7 +47,7 @@ def write_instance(instance: Instance, folder: Path) -> Path:
 
 def families() -> dict[str, Family]:
     from . import buildings
-    from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, philosophers, traffic
+    from . import amba, arbiter, evasion, genbuf, household, lift, loadbalancer, philosophers, pursuit, traffic
 
     return {
         "arbiter": arbiter.FAMILY,
@@ -56,6 +56,7 @@ def families() -> dict[str, Family]:
         "genbuf": genbuf.FAMILY,
         "evasion": evasion.FAMILY,
         "household": household.FAMILY,
+        "pursuit": pursuit.FAMILY,
         "loadbalancer": loadbalancer.FAMILY,
         "traffic": traffic.FAMILY,
         "philosophers": philosophers.FAMILY,

@@ -32,6 +32,7 @@ from semplan.logic.expr import (
     transform,
 )
 from semplan.logic.gr1 import PARTS, BoolDomain, Clause, EnumDomain, GR1Spec, IntDomain, Variable
+from semplan.logic.slugsin import PrefixClause
 
 
 @dataclass(frozen=True)
@@ -221,6 +222,8 @@ def bitblast(spec: GR1Spec) -> tuple[GR1Spec, Encoding]:
             circuits[key] = circuit
             return circuit
 
+        if isinstance(clause, PrefixClause) and all(name in by_name and by_name[name].is_bool for name in clause.names):
+            return clause  # a slugsin line over declared booleans: nothing to rewrite or check, no tree to build
         needs_rewrite = False
         for node in leaves(clause.formula):
             if isinstance(node, Compare):

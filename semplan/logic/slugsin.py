@@ -22,6 +22,7 @@ from __future__ import annotations
 import re
 from collections import Counter
 from dataclasses import dataclass
+from itertools import accumulate, repeat
 from pathlib import Path
 
 from semplan.errors import Diagnostic, SemplanError, SourceSpan, read_user_file
@@ -52,6 +53,10 @@ VISIBLE = {
 
 OPERATOR_TOKENS = {"!", "&", "|", "^", "$", "?", "0", "1"}
 ARITY = {"!": 1, "&": 2, "|": 2, "^": 2}
+#: the tokens of a line without buffers that are not variables
+PLAIN_OPERATORS = frozenset({"!", "&", "|", "^", "0", "1"})
+#: how many more operands a formula needs after each token of a line without buffers (a leaf completes one)
+_NEED = {"&": 1, "|": 1, "^": 1, "!": 0}
 _TOKEN = re.compile(r"\S+")
 _NUMBER = re.compile(r"[0-9]+")
 _COUNTED = re.compile(r"([$?])([0-9]+)")
@@ -70,6 +75,54 @@ def valid_name(name: str) -> bool:
 
 # ---------------------------------------------------------------------------------------
 # reading
+
+
+class PrefixClause(Clause):
+    """A clause read from a slugsin line without ``$`` buffers: the line itself; its formula is built when asked.
+
+    The big slugsin files are of this kind (flat disjunctions of thousands of
+    cubes), and the solver needs no formula tree for them: the encoding builds
+    the BDD from ``line`` (encoding.py), bit-blasting leaves the clause as it
+    is, and the static order reads ``names``, the variables in order of first
+    appearance, which the reader took from the tokens as it checked them.
+    ``formula`` is the tree the reader built before (the same nodes), for
+    whoever walks one (diagnosis, the verifiers).
+    """
+
+    line: str
+    #: the variables the line mentions (without primes) in left-to-right order of first appearance
+    names: tuple[str, ...]
+
+    def __init__(self, line: str, names: tuple[str, ...], origin: SourceSpan | None = None, text: str = ""):
+        for attribute, value in (("line", line), ("names", names), ("origin", origin), ("text", text)):
+            object.__setattr__(self, attribute, value)
+
+    @property
+    def formula(self) -> Expr:  # type: ignore[override]
+        built = self.__dict__.get("_formula")
+        if built is None:
+            built = prefix_expr(self.line)
+            object.__setattr__(self, "_formula", built)
+        return built
+
+
+def prefix_expr(line: str) -> Expr:
+    """The formula of a checked slugsin line without buffers, right to left on a stack (as the reader builds it)."""
+    leaves: dict[str, Expr] = {"1": TRUE, "0": FALSE}
+    stack: list[Expr] = []
+    for token in reversed(line.split()):
+        if token == "!":
+            stack[-1] = Not(stack[-1])
+        elif token in _NEED:
+            left = stack.pop()
+            right = stack[-1]
+            stack[-1] = Xor(left, right) if token == "^" else (And if token == "&" else Or)((left, right))
+        else:
+            leaf = leaves.get(token)
+            if leaf is None:
+                leaf = leaves[token] = Var(token[:-1], True) if token.endswith("'") else Var(token)
+            stack.append(leaf)
+    return stack[0]
 
 
 @dataclass
@@ -129,12 +182,19 @@ class _Reader:
                 v = Variable(name, owner, origin=self.span(number, col, len(name)))
                 self.declarations[name] = _Declaration(v, number)
                 variables.append(v)
+        self.last_declaration = max((d.line for d in self.declarations.values()), default=0)
         parts: dict[str, list[Clause]] = {part: [] for part in FORMULA_SECTIONS.values()}
+        plain_tokens = self.plain_tokens()
         for number, col, stripped, part in sections["formula"]:
+            text = stripped if len(stripped) <= 80 else stripped[:77] + "..."
+            origin = self.span(number, col, len(stripped))
+            names = self.checked_names(number, part, plain_tokens)
+            if names is not None:
+                parts[part].append(PrefixClause(self.lines[number - 1], names, origin, text))
+                continue
             formula = self.formula(number, part)
             if formula is not None:
-                text = stripped if len(stripped) <= 80 else stripped[:77] + "..."
-                parts[part].append(Clause(formula, self.span(number, col, len(stripped)), text))
+                parts[part].append(Clause(formula, origin, text))
             if len(self.errors) >= self.MAX_ERRORS:
                 break
         if self.errors:
@@ -173,6 +233,36 @@ class _Reader:
             else:
                 sections["formula"].append((number, col, stripped, FORMULA_SECTIONS[current]))
         return sections
+
+    def plain_tokens(self) -> dict[str, frozenset[str]]:
+        """Per part, the tokens a line without buffers may consist of: operators and the visible variables."""
+        allowed: dict[str, set[str]] = {part: set(PLAIN_OPERATORS) for part in VISIBLE}
+        for name, declaration in self.declarations.items():
+            for part, visible in VISIBLE.items():
+                for primed, token in ((False, name), (True, name + "'")):
+                    if (declaration.variable.owner, primed) in visible:
+                        allowed[part].add(token)
+        return {part: frozenset(tokens) for part, tokens in allowed.items()}
+
+    def checked_names(self, number: int, part: str, plain_tokens: dict[str, frozenset[str]]) -> tuple[str, ...] | None:
+        """The variables of a well-formed line without buffers, in order of first appearance; None for any other line.
+
+        A check of whole lines at C speed (a set of tokens, the running count
+        of operands still needed), with no tree built. None also for lines
+        above a declaration and for any line with an error: ``formula`` reads
+        those, token by token, and reports their errors where they are.
+        """
+        raw = self.lines[number - 1]
+        if "$" in raw or "?" in raw or number < self.last_declaration:
+            return None
+        tokens = raw.split()
+        if not plain_tokens[part].issuperset(tokens):
+            return None
+        need = list(accumulate(map(_NEED.get, tokens, repeat(-1)), initial=1))
+        if need[-1] != 0 or need.index(0) != len(tokens):  # complete at the last token, not before
+            return None
+        return tuple(dict.fromkeys(token[:-1] if token.endswith("'") else token
+                                   for token in dict.fromkeys(tokens) if token not in PLAIN_OPERATORS))
 
     def leaf(self, token: str, number: int, col: int, part: str) -> Expr | None:
         primed = token.endswith("'")

@@ -48,6 +48,7 @@ the figures.
 from __future__ import annotations
 
 import logging
+import operator
 import sys
 import time
 import warnings
@@ -56,7 +57,8 @@ from contextlib import contextmanager
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import And, Compare, Const, Expr, Iff, Implies, Not, Or, Var, Xor, children
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.gr1 import Clause, GR1Spec
+from semplan.logic.slugsin import PrefixClause
 from semplan.synthesis.order import declared_order, static_order
 
 # dd imports networkx for its pictures (``to_nx``), which semplan never draws: a tenth of a
@@ -102,6 +104,18 @@ MISFIT_SHRINK = 2.0
 READ_INTERVAL_SECONDS = 0.05
 #: dd's message when CUDD returns no node: here, a frozen start past its memory cap
 _NO_NODE = "NULL"
+#: slugsin's binary operators, all associative: a run of one of them folds its operands (``_prefix_bdd``)
+_FOLDS = {"&": operator.and_, "|": operator.or_, "^": lambda u, v: ~u.equiv(v)}
+
+
+def _fold(combine, stack: list, count: int):
+    """The top ``count`` BDDs of ``stack`` (taken off it) combined pairwise, so intermediate results stay small."""
+    operands = stack[-count:]
+    del stack[-count:]
+    while len(operands) > 1:
+        paired = [combine(operands[i], operands[i + 1]) for i in range(0, len(operands) - 1, 2)]
+        operands = paired + operands[-1:] if len(operands) % 2 else paired
+    return operands[0]
 
 
 def primed(name: str) -> str:
@@ -179,6 +193,15 @@ class SymbolicGame:
         self.outputs_next = [primed(n) for n in self.outputs]
         self.prime_map = {n: primed(n) for n in self.inputs + self.outputs}
         self.unprime_map = {p: n for n, p in self.prime_map.items()}
+        #: a slugsin literal (``x``, ``x'``, ``!x``, a constant) -> its BDD, for ``_prefix_bdd``
+        self._literals = {"1": self.bdd.true, "0": self.bdd.false, "!1": self.bdd.false, "!0": self.bdd.true}
+        #: ``id`` of a literal's BDD in ``_literals`` -> (variable, value), to recognise cubes (``_run``)
+        self._literal_of: dict[int, tuple[str, bool]] = {}
+        for name in self.prime_map.keys() | self.unprime_map.keys():
+            self._literals[name] = self.bdd.var(name)
+            self._literals["!" + name] = ~self._literals[name]
+            self._literal_of[id(self._literals[name])] = (name, True)
+            self._literal_of[id(self._literals["!" + name])] = (name, False)
         self._memo: dict[int, object] = {}
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
@@ -186,7 +209,7 @@ class SymbolicGame:
         self.clause_bdds: dict[str, list] = {}
         with self.abandoned_when_outgrown():
             for part in ("env_init", "sys_init", "env_safety", "sys_safety", "env_liveness", "sys_liveness"):
-                self.clause_bdds[part] = [self.to_bdd(c.formula) for c in spec.part(part)]
+                self.clause_bdds[part] = [self.clause_bdd(c) for c in spec.part(part)]
             self._memo.clear()  # before the conjunction: its subformulas would be sifted along
             self._keep.clear()
             self.set_parts(None)
@@ -367,6 +390,70 @@ class SymbolicGame:
         return self.bdd.let(self.unprime_map, u)
 
     # -- formulas ----------------------------------------------------------------
+
+    def clause_bdd(self, clause: Clause):
+        """The BDD of a clause: from its slugsin line when it has one (no formula tree), else from its formula."""
+        if isinstance(clause, PrefixClause):
+            return self._prefix_bdd(clause.line)
+        return self.to_bdd(clause.formula)
+
+    def _prefix_bdd(self, line: str):
+        """The BDD of a checked slugsin line without buffers, its tokens read right to left on a stack.
+
+        In prefix notation a run of k equal operators takes the k+1 operands
+        on top of the stack; all three are associative, so the run folds them
+        pairwise (``_fold``): a flat disjunction of n cubes, written
+        ``| | ... c1 c2 ..``, becomes a balanced tree of ORs over small BDDs
+        instead of a chain of n ORs, each with the whole disjunction so far
+        (the same BDD either way). A negation is merged into the token it
+        applies to first (``!x`` is one literal, ``!|`` an OR then a NOT),
+        which halves the tokens of a cube's negative literals.
+        """
+        self.check_trial()
+        literals = self._literals
+        tokens = line.replace("! ", "!").split()
+        tokens.reverse()
+        stack: list = []
+        push = stack.append
+        run, count = None, 0  # the operator of the run being read, and its operands so far
+        for token in tokens:
+            if token == run:
+                count += 1
+                continue
+            if run is not None:
+                push(self._run(run, stack, count + 1))
+                run = None
+            literal = literals.get(token)
+            if literal is not None:
+                push(literal)
+            elif token in _FOLDS:
+                run, count = token, 1
+            else:
+                bare = token.lstrip("!")
+                operand = literals.get(bare)
+                if operand is None and bare not in _FOLDS:
+                    name = bare[:-1] if bare.endswith(PRIME) else bare
+                    raise SemplanError(f"formula mentions undeclared variable {name!r}")
+                push(operand if operand is not None else _fold(_FOLDS[bare], stack, 2))
+                if (len(token) - len(bare)) % 2:
+                    stack[-1] = ~stack[-1]
+        if run is not None:
+            push(self._run(run, stack, count + 1))
+        return stack[0]
+
+    def _run(self, operator_token: str, stack: list, count: int):
+        """A run of ``count - 1`` equal operators applied to the top ``count`` BDDs of ``stack`` (taken off it).
+
+        A conjunction of literals (a cube) is one call to CUDD instead of a
+        chain of conjunctions; anything else is folded pairwise (``_fold``).
+        """
+        if operator_token == "&":
+            literals = [self._literal_of.get(id(u)) for u in stack[-count:]]
+            if None not in literals:
+                del stack[-count:]
+                cube = dict(literals)
+                return self.bdd.cube(cube) if len(cube) == len(set(literals)) else self.bdd.false
+        return _fold(_FOLDS[operator_token], stack, count)
 
     def to_bdd(self, e: Expr):
         """The BDD of ``e``; iterative post-order, memoized on node identity."""

@@ -36,7 +36,8 @@ from __future__ import annotations
 import re
 
 from semplan.logic.expr import Var, children
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.gr1 import Clause, GR1Spec
+from semplan.logic.slugsin import PrefixClause
 
 #: the parts whose first appearances decide the order: the transition relations first, they are the big BDDs
 ORDER_PARTS = ("env_safety", "sys_safety", "env_init", "sys_init", "env_liveness", "sys_liveness")
@@ -48,11 +49,17 @@ HUB_SHARE = 0.75
 MAX_HUB_SHARE = 0.25
 
 
-def _first_appearances(formula) -> list[str]:
-    """The variable names of ``formula`` in left-to-right order of first appearance."""
+def _first_appearances(clause: Clause) -> tuple[str, ...] | list[str]:
+    """The variable names of a clause in left-to-right order of first appearance.
+
+    A slugsin line without buffers has them already: the reader took them
+    from its tokens, which are that order (slugsin.py); other clauses are walked.
+    """
+    if isinstance(clause, PrefixClause):
+        return clause.names
     seen: set[int] = set()
     names: dict[str, None] = {}
-    stack = [formula]
+    stack = [clause.formula]
     while stack:
         node = stack.pop()
         if id(node) in seen:
@@ -97,7 +104,7 @@ def static_order(spec: GR1Spec) -> list[str]:
     first: dict[str, int] = {}
     count: dict[str, int] = {}
     for clause in (c for part in ORDER_PARTS for c in spec.part(part)):
-        for variable in dict.fromkeys(_variable(name) for name in _first_appearances(clause.formula)):
+        for variable in dict.fromkeys(_variable(name) for name in _first_appearances(clause)):
             first.setdefault(variable, len(first))
             count[variable] = count.get(variable, 0) + 1
     hub = HUB_SHARE * max(count.values(), default=0)
