@@ -48,15 +48,24 @@ def nav2_robot_file(tmp_path: Path, endpoint: str, *replacements: tuple[str, str
 
 
 def test_the_beer_task_runs_end_to_end_against_the_nav2_peer_through_a_router(peer, processes, tmp_path):  # noqa: F811
+    from test_runtime_record_foxglove import read_all
+
     endpoint = peer("--sim-time", "--speedup", "4", through=router(processes))
+    record = tmp_path / "nav2.mcap"
+    before = time.time_ns()
     result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", nav2_robot_file(tmp_path, endpoint),
-                             "--max-steps", "12", "--json"], capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
+                             "--max-steps", "12", "--json", "--record", str(record)],
+                            capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
     trace = json.loads(result.stdout)["trace"]
     words = [o["words"] for s in trace["steps"] for o in s["outcomes"] if o["success"]]
     for done in ("open bedroom_door", "go to kitchen", "go to fridge", "open fridge_door", "grab beer", "go to bedroom"):
         assert done in words, words
     assert trace["steps"][-1]["actual_region"] == "bedroom" and trace["steps"][-1]["sensors"]["has_beer"] is True
+    # the recording says its clock is /clock (use_sim_time), laid from the wall clock when the run began
+    _, metadata, _, messages = read_all(record)
+    assert metadata["semplan"]["clock"] == "/clock" and before <= int(metadata["semplan"]["epoch_ns"]) <= time.time_ns()
+    assert {"/floorplan", "/robot/pose", "/robot/path", "/log"} <= {topic for topic, *_ in messages}
     # the path is what the peer drove: every point of the move to the fridge lies in the kitchen or the fridge
     from semplan.world.loader import load_floorplan
 

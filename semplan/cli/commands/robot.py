@@ -100,7 +100,9 @@ def register(main: click.Group, check: click.Group) -> None:
         vacuity = vacuity_gate(gr1, "default", strict, as_json)
         inputs = spec_inputs(gr1, spec, robot_path, controller_path)
         outputs = OutputFiles({"--record": record_path}, inputs)
-        recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync, clock="wall",
+        # under use_sim_time the run's clock is /clock (from its first reading), laid from the wall clock at the start
+        clock = "/clock" if config.ros2 is not None and config.ros2.use_sim_time else "wall"
+        recorder = open_recorder(record_path, outputs, gr1, str(map_path or ""), f"robot {config.name}", sync, clock=clock,
                                  controller=controller_path, robot=robot_path)
         if recorder is not None:  # the robot's clock starts as it is made: the recording's times are the wall clock then, plus it
             recorder.epoch_ns = time.time_ns()

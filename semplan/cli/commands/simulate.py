@@ -117,8 +117,8 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
                   epoch: str | None = None, seed: int | None = None, controller: str | None = None, robot: str | None = None):
     """An MCAP recorder for ``--record`` (checked beforehand as one of ``outputs``), or None.
 
-    ``clock`` is "simulated" (stamped from ``epoch``, see ``recording_epoch``) or "wall" (the caller sets
-    the recorder's ``epoch_ns`` to the wall clock as the robot's clock starts).
+    ``clock`` is "simulated" (stamped from ``epoch``, see ``recording_epoch``), or "wall" or "/clock" (the
+    caller sets the recorder's ``epoch_ns`` to the wall clock as the robot's clock starts).
     """
     if not path:
         return None
