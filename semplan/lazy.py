@@ -13,8 +13,13 @@ from typing import Any
 
 
 def lazy_exports(package: str, homes: dict[str, str]) -> Callable[[str], Any]:
-    """A module ``__getattr__`` for ``package`` that imports ``name`` from its submodule ``homes[name]``."""
+    """A module ``__getattr__`` for ``package`` that imports ``name`` from its submodule ``homes[name]``.
+
+    It also gives the package a ``__dir__`` that lists those names before they are imported, so
+    ``dir()``, ``help()`` and an editor's completion show the front door, not an empty module.
+    """
     namespace = import_module(package).__dict__
+    namespace["__dir__"] = lambda: sorted(set(namespace) | set(homes))
 
     def __getattr__(name: str) -> Any:
         if name not in homes:

@@ -33,6 +33,9 @@ def test_semplan_exports_the_front_door_and_imports_it_on_first_use():
              "semplan.load\nprint(before, 'semplan.api' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "['semplan', 'semplan.lazy'] True"
+    listed = subprocess.run([sys.executable, "-c", "import sys, semplan; print(dir(semplan), 'semplan.api' in sys.modules)"],
+                            capture_output=True, text=True, check=True).stdout
+    assert all(repr(name) in listed for name in api.__all__) and listed.strip().endswith("False")  # listed, not imported
     with pytest.raises(AttributeError):
         semplan.no_such_function  # noqa: B018
 
