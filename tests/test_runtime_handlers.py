@@ -187,6 +187,15 @@ def test_a_world_that_breaks_an_assumption_stops_the_robot_naming_the_rule(beer,
     assert trace.outcome.task == "derailed"
 
 
+def test_an_assumption_broken_in_several_of_its_parts_is_named_once(beer, tmp_path, monkeypatch):
+    """'initially bedroom_door is closed and fridge_door is closed and not has_beer' is three clauses of one sentence."""
+    monkeypatch.setattr(toyrobot, "OPENED", {"bathroom_door", "bedroom_door", "fridge_door"})
+    path, text = robot_file(tmp_path)
+    trace = run(beer, path, text, max_steps=3)
+    assert trace.stop == "assumption-violated" and trace.stop_message.startswith("at the start")
+    assert trace.stop_message.count("'initially bedroom_door is closed") == 1, trace.stop_message
+
+
 def test_a_robot_class_registered_under_the_entry_points_serves_plugin_handlers(beer, tmp_path, monkeypatch):
     import importlib.metadata
 

@@ -409,7 +409,8 @@ class Runtime:
         trace.stop = "assumption-violated"
         trace.violated = [describe_clause(c) for c in broken]
         if broken:
-            names = "; ".join(f"'{c.text}'" + (f" ({c.origin})" if c.origin else "") for c in broken)
+            # one sentence may be several clauses ('initially a and b'): each sentence is named once
+            names = "; ".join(dict.fromkeys(f"'{c.text}'" + (f" ({c.origin})" if c.origin else "") for c in broken))
             trace.stop_message = f"{when}, the environment broke the assumption {names}"
         else:
             trace.stop_message = f"{when}, the controller has no move for the sensor readings {describe_inputs(nxt or current)}"
