@@ -124,6 +124,8 @@ class SymbolicStrategy:
         #: comes next (built on first use)
         self._free: list | None = None
         self._anyway: list | None = None
+        #: the support of each of the strategy's own BDDs that a step evaluates (goals, relations, waits, ...)
+        self._supports: dict = {}
 
     def moves(self) -> list[list[tuple[object, int]]]:
         """Per goal ``j``, the strategy's moves split by the goal pursued next: ``[(transitions, next goal)]``.
@@ -152,7 +154,7 @@ class SymbolicStrategy:
         count = len(self.goals)
         k = goal
         for _ in range(count):
-            if self.bdd.let(dict(transition_bits), self.goals[k]) != self.bdd.true:
+            if not self._holds(transition_bits, self.goals[k]):
                 break
             k = (k + 1) % count
         return k
@@ -289,6 +291,19 @@ class SymbolicStrategy:
 
     # -- bit level ---------------------------------------------------------------
 
+    def _let(self, bits: Mapping[str, bool], function):
+        """``function`` with ``bits`` substituted, for one of the strategy's own BDDs: only the bits of its
+        support are given to CUDD (the same result; a 272-bit step's cube cost 3 ms a goal, its support's 6 bits
+        6 us, and a look-ahead evaluates every goal at every step)."""
+        support = self._supports.get(function)
+        if support is None:
+            support = self._supports[function] = tuple(self.bdd.support(function))
+        given = {bit: bits[bit] for bit in support if bit in bits}
+        return self.bdd.let(given, function) if given else function
+
+    def _holds(self, bits: Mapping[str, bool], function) -> bool:
+        return self._let(bits, function) == self.bdd.true
+
     def pick_initial_outputs(self, options) -> dict[str, bool]:
         """Current output bits from ``options`` (nonempty), false wherever possible, bit by bit."""
         bdd = self.bdd
@@ -301,13 +316,13 @@ class SymbolicStrategy:
 
     def allowed_inputs(self, state_bits: Mapping[str, bool]):
         """The next inputs the environment's safety allows from a state (a BDD over next input bits)."""
-        return self.bdd.let(dict(state_bits), self.env_allows)
+        return self._let(state_bits, self.env_allows)
 
     def step_bits(self, state_bits: Mapping[str, bool], goal: int, input_bits: Mapping[str, bool]):
         """The strategy's move: (next bits, next goal), or None when no move exists."""
         bdd = self.bdd
         here = {**state_bits, **{primed(k): v for k, v in input_bits.items()}}
-        moves = bdd.let(here, self.relations[goal])
+        moves = self._let(here, self.relations[goal])
         if moves == bdd.false:
             return None
         outputs = bdd.pick(moves, care_vars=set(self.game.outputs_next))
@@ -395,12 +410,12 @@ class SymbolicStrategy:
     def goals_met(self, state: ControllerState, following: ControllerState) -> frozenset[int]:
         """The goals the step from ``state`` to ``following`` meets (goals are sets of transitions)."""
         here = self._step_bits(state, following.values)
-        return frozenset(k for k, goal in enumerate(self.goals) if self.bdd.let(here, goal) == self.bdd.true)
+        return frozenset(k for k, goal in enumerate(self.goals) if self._holds(here, goal))
 
     def goals_free_after(self, inputs: Mapping[str, Value]) -> frozenset[int]:
         """The goals a state with these inputs meets whatever the robot and the next inputs do (``when C, X`` while C is false)."""
         bits = self._encode(self._inputs_of(inputs))
-        return frozenset(k for k, free in enumerate(self._free_sets()) if self.bdd.let(bits, free) == self.bdd.true)
+        return frozenset(k for k, free in enumerate(self._free_sets()) if self._holds(bits, free))
 
     def goals_met_anyway(self, state: ControllerState) -> frozenset[int]:
         """The goals the step from ``state`` meets whatever comes next (a goal read on the state it leaves)."""
@@ -408,7 +423,7 @@ class SymbolicStrategy:
             nexts = set(self.game.inputs_next) | set(self.game.outputs_next)
             self._anyway = [self.bdd.forall(nexts, goal) for goal in self.goals]
         bits = self._encode(state.values)
-        return frozenset(k for k, anyway in enumerate(self._anyway) if self.bdd.let(bits, anyway) == self.bdd.true)
+        return frozenset(k for k, anyway in enumerate(self._anyway) if self._holds(bits, anyway))
 
     def conditional_goals(self) -> frozenset[int]:
         """The goals some inputs meet by themselves: goals with a condition (``when C, ...``)."""
@@ -437,7 +452,7 @@ class SymbolicStrategy:
 
     def safe_move(self, state: ControllerState, following: ControllerState) -> bool:
         """Whether the step from ``state`` to ``following`` keeps the system's safety and stays in the winning region."""
-        return self.bdd.let(self._step_bits(state, following.values), self.safe) == self.bdd.true
+        return self._holds(self._step_bits(state, following.values), self.safe)
 
     def expected_inputs(self, state: ControllerState, previous: Mapping[str, Value]) -> dict[str, Value] | None:
         """The next inputs of a cooperative world, for looking ahead: what it allows, with the strategy not waiting where it can.
@@ -452,7 +467,7 @@ class SymbolicStrategy:
         allowed = self.allowed_inputs(state_bits)
         waiting = bdd.false
         for waits in self.waits[state.goal]:
-            waiting |= bdd.let(state_bits, waits)
+            waiting |= self._let(state_bits, waits)
         options = allowed & ~waiting
         if options == bdd.false:
             options = allowed
@@ -476,7 +491,7 @@ class SymbolicStrategy:
         """
         here = self._step_bits(state, self._inputs_of(inputs))
         for i, waits in enumerate(self.waits[state.goal]):
-            if self.bdd.let(here, waits) == self.bdd.true:
+            if self._holds(here, waits):
                 return i
         return None
 
