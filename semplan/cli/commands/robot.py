@@ -47,7 +47,7 @@ def register(main: click.Group, check: click.Group) -> None:
                   help="The run's clock runs this many times faster than the wall clock (timeouts and periods are on it).")
     @click.option("--max-steps", type=click.IntRange(1, None), default=DEFAULT_MAX_STEPS, show_default=True, help="Stop after this many controller steps.")
     @click.option("--sync", type=click.Choice(list(SYNC_POLICIES)), default="on-completion", show_default=True, help="When the sensors are sampled (docs/simulation.md).")
-    @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP.")
+    @click.option("--record", "record_path", type=click.Path(dir_okay=False), help="Record the run as MCAP, which Foxglove and Lichtblick show and replay reads (docs/robots.md, \"Recordings\").")
     @click.option("--controller", "controller_path", type=click.Path(dir_okay=False), help="Use this controller (.ctrl symbolic, or explicit JSON) instead of synthesizing.")
     @zenoh_config_option("the robot's session: the user and password it connects as, TLS")
     @reenter_option
@@ -58,6 +58,12 @@ def register(main: click.Group, check: click.Group) -> None:
     def run(spec, robot_path, speedup, max_steps, sync, record_path, controller_path, zenoh_config, reenter, goal_order, strict,
             as_json):
         """Run the controller of SPEC on the robot described by --robot, on the wall clock.
+
+        The robot file maps each sensor and action to Python handlers, a robot
+        process over Zenoh (e.g. `semplan robot serve`), or a ROS 2 / Nav2
+        robot on rmw_zenoh, whose /clock the run follows under the file's
+        use_sim_time (docs/robots.md; `semplan examples` has a robot file of
+        the Zenoh kind and one of the ROS 2 kind).
 
         A robot file is code: each module:function handler is imported and
         called with your rights, so only run robot files you trust. Handler
