@@ -82,3 +82,20 @@ def test_no_route_without_entries_or_between_parts():
     assert graph.route(here, np.array([0]), there, np.array([3])) is None
     assert graph.route(here, np.array([], dtype=int), there, np.array([3])) is None
     assert graph.route(here, np.array([2]), there, np.array([3])) == [2, 3]
+
+
+def test_a_graph_of_few_edges_over_many_nodes_keeps_little():
+    """A roadmap cut down to two regions keeps a graph over every node of the map but a few edges of its own:
+    10,000 nodes held 360 KB in Python integers a graph, and a run cuts hundreds of such roadmaps."""
+    import tracemalloc
+
+    points = np.random.default_rng(0).random((10_000, 2))
+    a, b = np.arange(0, 400), np.arange(1, 401)
+    tracemalloc.start()
+    try:
+        graph = RouteGraph(points, a, b, np.linalg.norm(points[b] - points[a], axis=1))
+        kept = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert kept < 200_000
+    assert graph.route(points[0], np.array([0]), points[400], np.array([400])) == list(range(401))

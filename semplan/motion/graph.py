@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from array import array
 
 import numpy as np
 import shapely
@@ -61,7 +62,10 @@ class RouteGraph:
         self.points = points
         tails, heads = np.concatenate([a, b]), np.concatenate([b, a])
         order = np.argsort(tails, kind="stable")
-        self._first = np.concatenate([[0], np.cumsum(np.bincount(tails, minlength=len(points)))]).tolist()
+        # where each node's edges begin, as machine integers: a roadmap cut down to two regions keeps one graph
+        # over every node of the map, and a list of them cost 36 bytes a node (10,000 nodes: 360 KB a graph)
+        first = np.concatenate([[0], np.cumsum(np.bincount(tails, minlength=len(points)))]).astype(np.int64)
+        self._first = array("q", first.tobytes())
         self._heads = heads[order].tolist()
         self._lengths = np.concatenate([lengths, lengths])[order].tolist()
 
