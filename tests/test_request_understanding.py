@@ -252,3 +252,11 @@ def test_what_the_rules_declare_is_not_declared_again(plans, tmp_path):
 
     spec = compile_text(built.text, str(REPO / "task.spec"), floorplan=plans["house"])
     assert {"doorbell", "has_beer", "grab_beer"} <= {v.name for v in spec.variables}
+
+
+def test_a_missing_shipped_knowledge_base_is_an_error_not_a_traceback(monkeypatch, tmp_path):
+    import semplan.request.knowledge as knowledge
+
+    monkeypatch.setattr(knowledge, "SHIPPED", tmp_path / "knowledge.yaml")
+    with pytest.raises(SemplanError, match="package data must hold"):
+        knowledge.load_knowledge(use_user_file=False)

@@ -12,7 +12,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from semplan.errors import read_user_file
+from semplan.errors import SemplanError, read_user_file
 from semplan.world.yamlnodes import YamlSource
 
 SHIPPED = Path(__file__).with_name("knowledge.yaml")
@@ -60,7 +60,12 @@ def user_knowledge_path() -> Path:
 
 def load_knowledge(extra: tuple[str, ...] = (), use_user_file: bool = True) -> Knowledge:
     """The shipped knowledge, then the user's file (when it exists), then each of ``extra`` on top."""
-    knowledge = parse_knowledge(SHIPPED.read_text(encoding="utf-8"), str(SHIPPED))
+    try:
+        shipped = SHIPPED.read_text(encoding="utf-8")
+    except OSError as exc:  # an installation that left the package's data out
+        raise SemplanError(f"the shipped knowledge base {SHIPPED} cannot be read ({exc.strerror or exc}): "
+                           "reinstall semplan; its package data must hold semplan/request/knowledge.yaml") from None
+    knowledge = parse_knowledge(shipped, str(SHIPPED))
     user = user_knowledge_path()
     files = ([str(user)] if use_user_file and user.is_file() else []) + list(extra)
     for path in files:
