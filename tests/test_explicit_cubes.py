@@ -113,6 +113,12 @@ def test_the_byte_cap_stops_extraction_with_what_to_use_instead(tmp_path):
     assert "--max-bytes" in message
 
 
+def test_the_memory_cap_stops_extraction_too():
+    strategy = synthesize(compile_file(str(ROOT / "specs" / "beer.spec")), counterstrategy=False).strategy
+    with pytest.raises(TooManyStates, match=r"more memory than the 1 MB allowed"):
+        extract_explicit(strategy, max_memory_mb=1)
+
+
 def test_a_large_machine_under_the_cap_is_a_warning(tmp_path):
     out = tmp_path / "clean.json"
     run = subprocess.run([sys.executable, "-m", "semplan", "synth", "specs/clean.spec", "-o", str(out), "--max-bytes", "4",

@@ -196,8 +196,11 @@ class Machine:
     the state it goes to holds; the others are don't-cares.
     """
 
-    def __init__(self, strategy: SymbolicStrategy, reach: list, env_allows):
+    def __init__(self, strategy: SymbolicStrategy, reach: list, env_allows, max_memory_mb: float | None = None):
         game, bdd = strategy.game, strategy.bdd
+        self.max_memory_mb = max_memory_mb
+        #: transitions listed so far (of every state of the outputs visited, reached or not yet)
+        self.listed = 0
         self.bdd, self.encoding = bdd, strategy.encoding
         self.order = order = game.inputs + game.outputs
         index = {b: k for k, b in enumerate(order)}
@@ -217,6 +220,7 @@ class Machine:
                         if piece != bdd.false]
                        for j, goal_moves in enumerate(strategy.moves())]
         self._at: dict[tuple[int, int], tuple[list, int]] = {}
+        self._transitions: dict[tuple[int, int], dict[int, list[tuple]]] = {}
         self._decoded: dict[tuple[int, int], dict] = {}
 
     def whole(self, mask: int) -> int:
@@ -251,21 +255,37 @@ class Machine:
         """The transitions of the state ``value`` (an order mask of the bits it holds) pursuing ``goal``: per path,
         (cube fixed bits, cube values, target key, waits)."""
         outputs = value & self.output_mask
+        return self.from_outputs(outputs, goal).get(value & self.at(outputs, goal)[1], [])
+
+    def from_outputs(self, outputs: int, goal: int) -> dict[int, list[tuple]]:
+        """The transitions of every state of ``outputs`` pursuing ``goal``, by the values of the inputs read there.
+
+        One walk over the paths of the moves, which fix the inputs read (so a
+        path is one state's) and the next outputs; paths of one state part at
+        a next bit, so their cubes are disjoint.
+        """
+        key = (outputs, goal)
+        found = self._transitions.get(key)
+        if found is not None:
+            return found
         moves, read = self.at(outputs, goal)
-        inputs = {b: bool(value >> k & 1) for k, b in enumerate(self.order) if read >> k & 1}
-        found = []
+        always = self.next_outputs | sum(1 << self.bdd.var_levels[b] for k, b in enumerate(self.order) if read >> k & 1)
+        found = self._transitions[key] = {}
         for u, next_goal, waits_on in moves:
-            for fixed_levels, value_levels in path_masks(self.bdd, self.bdd.let(inputs, u), self.width, self.next_outputs):
+            _check_memory(self.listed + path_count(self.bdd, u, self.width, always), self.max_memory_mb)
+            for fixed_levels, value_levels in path_masks(self.bdd, u, self.width, always):
                 _, fixed = self.split(fixed_levels)
-                _, after = self.split(value_levels)
+                source, after = self.split(value_levels)
                 target_outputs = after & self.output_mask
                 needed = self.whole(fixed & self.input_mask) | self.at(target_outputs, next_goal)[1]
                 missing = needed & ~fixed
+                target = self.held(target_outputs, next_goal)
+                listed = found.setdefault(source & read, [])
                 for extra in _subsets(missing):
-                    cube = needed | (fixed & self.input_mask)
-                    cube_value = (after & self.input_mask & ~missing) | extra
-                    target = self.held(target_outputs, next_goal)
-                    found.append(((cube, cube_value), (target, (after & ~missing | extra) & target), next_goal, waits_on))
+                    listed.append(((needed, (after & self.input_mask) | extra), (target, (after | extra) & target),
+                                   next_goal, waits_on))
+                self.listed += 1 << bin(missing).count("1")
+            _check_memory(self.listed, self.max_memory_mb)
         return found
 
     def values(self, fixed: int, value: int) -> dict:
@@ -319,10 +339,11 @@ def path_masks(bdd, u, width: int, always: int) -> list[tuple[int, int]]:
         return width if node == true or node == false else node.level
 
     def expand(paths: list, low: int, high: int) -> list:
-        for lev in range(low, high):
-            bit = 1 << lev
-            if always & bit:
-                paths = [(f | bit, v) for f, v in paths] + [(f | bit, v | bit) for f, v in paths]
+        skipped = always & ((1 << high) - (1 << low))
+        while skipped:
+            bit = skipped & -skipped
+            paths = [(f | bit, v) for f, v in paths] + [(f | bit, v | bit) for f, v in paths]
+            skipped ^= bit
         return paths
 
     def below(node) -> list:
@@ -338,12 +359,38 @@ def path_masks(bdd, u, width: int, always: int) -> list[tuple[int, int]]:
             if node.negated:  # CUDD complement edge: the children belong to the regular node
                 low, high = ~low, ~high
             bit = 1 << lev
-            found = [(f | bit, v) for f, v in expand(below(low), lev + 1, level(low))] + [
-                (f | bit, v | bit) for f, v in expand(below(high), lev + 1, level(high))]
+            under_low, under_high = below(low), below(high)
+            if always >> (lev + 1):  # expand only where a path skips a level of ``always``
+                under_low, under_high = expand(under_low, lev + 1, level(low)), expand(under_high, lev + 1, level(high))
+            found = [(f | bit, v) for f, v in under_low] + [(f | bit, v | bit) for f, v in under_high]
             memo[key] = found
         return found
 
     return expand(below(u), 0, level(u))
+
+
+def path_count(bdd, u, width: int, always: int) -> int:
+    """How many paths :func:`path_masks` lists, without listing them (a count per node)."""
+    memo: dict[int, int] = {}
+    true, false = bdd.true, bdd.false
+
+    def level(node) -> int:
+        return width if node == true or node == false else node.level
+
+    def times(count: int, low: int, high: int) -> int:
+        return count << bin(always & ((1 << high) - (1 << low))).count("1")
+
+    def below(node) -> int:
+        if node == false or node == true:
+            return int(node == true)
+        key = int(node)
+        if key not in memo:
+            low, high = (~node.low, ~node.high) if node.negated else (node.low, node.high)
+            memo[key] = (times(below(low), node.level + 1, level(low))
+                         + times(below(high), node.level + 1, level(high)))
+        return memo[key]
+
+    return times(below(u), 0, level(u))
 
 
 def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_states: int | None = DEFAULT_MAX_STATES,
@@ -391,7 +438,7 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     count = 0
     try:
         game.set_reordering(False)  # the level of each bit must stay put while masks are read
-        machine = Machine(strategy, reach, env_allows)
+        machine = Machine(strategy, reach, env_allows, max_memory_mb)
         initial_ids = [state_id((held, value, 0)) for held, value in machine.starts(start)]
         while queue:
             held, value, goal = key = queue.popleft()
@@ -400,7 +447,7 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
                                  for cube, target, next_goal, waits_on in machine.transitions(value, goal)]
             count += len(transitions[here])
             if here % 256 == 0 or not queue:
-                _check_caps(len(keys), count, max_states, max_transitions, max_memory_mb, max_bytes)
+                _check_caps(len(keys), count, max_states, max_transitions, max_bytes)
     finally:
         game.set_reordering(was_reordering)
     states = [ControllerState(i, machine.values(held, value), goal) for i, (held, value, goal) in enumerate(keys)]
@@ -419,19 +466,22 @@ def extract_explicit(strategy: SymbolicStrategy, minimize: bool = False, max_sta
     return controller
 
 
+def _check_memory(listed: int, max_memory_mb: float | None) -> None:
+    """Stop listing transitions as soon as those listed would not fit beside what the process holds."""
+    needed = resident_mb() + listed * 3 * BYTES_PER_TRANSITION / 2**20  # a cube, a list entry, a tuple
+    if max_memory_mb is not None and needed > max_memory_mb:
+        raise TooManyStates(f"listing the controller's transitions would need more memory than the "
+                            f"{max_memory_mb:.0f} MB allowed (about {needed:.0f} MB for the {listed} listed so far)")
+
+
 def _check_caps(states: int, transitions: int, max_states: int | None, max_transitions: int | None,
-                max_memory_mb: float | None, max_bytes: int | None) -> None:
-    """Stop the walk as soon as the machine found so far passes a cap (states, transitions, memory, file size)."""
+                max_bytes: int | None) -> None:
+    """Stop the walk as soon as the machine found so far passes a cap (states, transitions, file size)."""
     if max_states is not None and states > max_states:
         raise TooManyStates(f"the explicit controller would have more than {max_states} states: {states} found so far",
                             states)
     if max_transitions is not None and transitions > max_transitions:
         raise TooManyStates(f"the controller would have more than {max_transitions} transitions", states)
-    needed = resident_mb() + transitions * 3 * BYTES_PER_TRANSITION / 2**20  # a cube, a list entry, a tuple
-    if max_memory_mb is not None and needed > max_memory_mb:
-        raise TooManyStates(f"listing the controller's transitions would need more memory than the "
-                            f"{max_memory_mb:.0f} MB allowed (about {needed:.0f} MB for the {transitions} found so far)",
-                            states)
     if max_bytes is not None and transitions * MIN_BYTES_PER_TRANSITION > max_bytes:
         raise TooManyStates(f"the explicit controller's JSON would take more than the {max_bytes / 2**20:.0f} MB "
                             f"allowed: {transitions} transitions found so far", states)
