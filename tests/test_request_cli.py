@@ -19,8 +19,9 @@ KEYS = ["request", "understood", "question", "spec", "rules", "check", "simulati
 
 
 @pytest.fixture(autouse=True)
-def in_repo(monkeypatch):
+def in_repo(monkeypatch, tmp_path):
     monkeypatch.chdir(REPO)
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))  # no knowledge file of the tester's
 
 
 def invoke(*args: str):

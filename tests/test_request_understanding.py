@@ -19,6 +19,12 @@ MAPS = {name: str(REPO / "maps" / f"{name}.yaml") for name in ("house", "flat", 
 RULES = str(REPO / "specs" / "house-rules.spec")
 
 
+@pytest.fixture(autouse=True)
+def no_users_knowledge(monkeypatch, tmp_path):
+    """The user's own knowledge file (docs/tasks.md) is looked for in an empty folder, not in the tester's home."""
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+
+
 @pytest.fixture(scope="module")
 def plans():
     return {name: load_floorplan(path) for name, path in MAPS.items()}
@@ -260,3 +266,10 @@ def test_a_missing_shipped_knowledge_base_is_an_error_not_a_traceback(monkeypatc
     monkeypatch.setattr(knowledge, "SHIPPED", tmp_path / "knowledge.yaml")
     with pytest.raises(SemplanError, match="package data must hold"):
         knowledge.load_knowledge(use_user_file=False)
+
+
+def test_the_users_knowledge_file_is_read_from_the_config_folder(plans, tmp_path):
+    folder = tmp_path / "config" / "semplan"
+    folder.mkdir(parents=True)
+    (folder / "knowledge.yaml").write_text("objects:\n  gizmo: [bathroom]\n")
+    assert "gizmo_found" in task(plans, "bring me the gizmo").text
