@@ -378,3 +378,28 @@ def test_a_translation_that_would_not_compile_is_refused_before_anything_is_writ
     code, output = run("import", "ltlmop", str(project(tmp_path, "Visit hall\n")), "-o", str(tmp_path / "out"))
     assert code == 2 and "the translation does not compile" in output and "nowhere" in output
     assert not (tmp_path / "out").exists()
+
+
+def test_scale_turns_pixels_into_metres(tmp_path):
+    _, small = imported(tmp_path, project(tmp_path, "Visit study\n"))
+    _, large = imported(tmp_path, project(tmp_path, "Visit study\n"), "--scale", "0.02", "--force")
+    # the study is pixels 300..600 across and 0..300 down (y flipped): 3..6 m by default, 6..12 m at 0.02
+    assert "study:  # LTLMoP's p2\n    polygon: [[3, 0], [6, 0], [6, 3], [3, 3]]" in small
+    assert "study:  # LTLMoP's p2\n    polygon: [[6, 0], [12, 0], [12, 6], [6, 6]]" in large
+
+
+def test_an_imported_project_runs_its_actions_in_simulate(tmp_path):
+    """LTLMoP's actions (radio, and drop, a built-in verb without a target) run as the map's timed actions."""
+    imported(tmp_path, project(tmp_path, PATROL))
+    (tmp_path / "scenario.yaml").write_text("events:\n  - when: {robot_enters: study}\n    set: {person: true}\n"
+                                            "  - when: {at_step: 10}\n    set: {person: false}\n")
+    code, output = run("simulate", str(tmp_path / "out" / "house.spec"), "--scenario", str(tmp_path / "scenario.yaml"),
+                       "--steps", "12", "--json")
+    assert code in (0, 1), output  # 1: the patrol was cut short by --steps
+    trace = json.loads(output)["trace"]
+    assert trace["stop"] == "max-steps"
+    steps = trace["steps"]
+    radios = [o for s in steps for o in s["outcomes"] if o["verb"] == "radio"]
+    assert radios and all(o["success"] for o in radios)
+    radio_steps = [s for s in steps if any(o["verb"] == "radio" for o in s["outcomes"])]
+    assert len({s["location"] for s in radio_steps}) == 1  # it stays while on the radio
