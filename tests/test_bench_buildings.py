@@ -75,3 +75,17 @@ def test_the_families_span_100_to_400_rooms_in_three_layouts():
     sizes = {name: known[name].sizes for name in known if name.startswith("building-")}
     assert set(sizes) == {"building-doors", "building-spine", "building-tree"}
     assert min(min(s) for s in sizes.values()) ** 2 == 100 and max(max(s) for s in sizes.values()) ** 2 == 400
+
+
+def test_the_rules_of_a_400_room_building_fit_the_frozen_start():
+    """A door in every wall of 20 x 20 rooms: 1,527 bits whose rules take 780,000 nodes in the structural order,
+    which outgrew a cap of a fixed 20 MB beside the variables' tables and started over, sifting."""
+    from semplan.logic.bitblast import bitblast
+    from semplan.synthesis import encoding
+    from semplan.synthesis.encoding import SymbolicGame
+
+    if encoding.BACKEND != "cudd":
+        return
+    spec = bitblast(families()["building-doors"].generate(20).spec)[0]
+    game = SymbolicGame(spec)  # raised FrozenStartAbandoned("memory cap")
+    assert game.on_trial and len(game.bdd) > 500_000

@@ -91,6 +91,8 @@ PRIME = "'"
 FROZEN_MEMORY_MB = 32
 #: the same while it builds the rules: in an order that suits them they are small (module doc)
 ENCODING_MEMORY_MB = 20
+#: and beside both, this many bytes per pair of bits (``_cap``)
+BIT_PAIR_BYTES = 12
 #: the work (CUDD's computed-table lookups, see the module doc) a frozen start may do on trial: its
 #: encoding and first fixpoint; past it the trial is abandoned. No benchmark file reaches it since the
 #: probe's replay (docs/synthesis.md, session 6): it bounds what a frozen order that neither the memory
@@ -235,15 +237,23 @@ class SymbolicGame:
                     pass
 
     def _cap(self, megabytes: float) -> int:
-        """A frozen start's memory cap in bytes: ``megabytes`` beside the tables of its variables.
+        """A frozen start's memory cap in bytes: ``megabytes`` beside the tables of its variables, and room
+        for rules whose size grows with the square of the bits.
 
         CUDD gives every variable a unique subtable of its own (about 2 kB
         empty), so a manager of 920 variables (a building of 225 rooms) takes
         19 MB before it holds a node; against a cap of 20 MB (an empty
         manager takes 16), its rules failed at 36,000 nodes and the solver
-        started over, sifting: 19 s of encoding instead of 0.4.
+        started over, sifting: 19 s of encoding instead of 0.4. And rules
+        that suit their order still grow with the bits, as a building's
+        grow with its rooms times its doors: those of 400 rooms with a door
+        in every wall (1,527 bits) take 780,000 nodes, 61 MB in all, in the
+        structural order, those of the 20 x 20 house of bench/house_family.py
+        (811 bits) 270,000 (31 MB). ``BIT_PAIR_BYTES`` per pair of bits
+        gives them room (27 and 8 MB); a spec of 50 bits gets 30 kB more,
+        so an order that blows the rules up is caught as early as before.
         """
-        return int(megabytes * 2**20 + self._variables_bytes)
+        return int(megabytes * 2**20 + self._variables_bytes + BIT_PAIR_BYTES * len(self.spec.variables) ** 2)
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":
