@@ -15,7 +15,9 @@ files were recorded (VERDICTS.tsv) stand in, and the table's title says so.
 
 Rows: the shipped slugs examples (../shared/bench/slugs-examples), the generated
 slugs families (../shared/bench/slugs-generated) and the literature families of
-bench/families at their listed sizes until a run takes about --family-seconds.
+bench/families at their listed sizes until a run takes about --family-seconds;
+a family instance written in the spec language has a second row, "(.spec)",
+where semplan reads (and compiles) the .spec and slugs the slugsin compiled from it.
 Each run is a fresh process, so "peak MB" is that run's own peak resident
 memory. In the recorded-time mode "seconds" is reading + encoding + the
 fixpoint (with the early stop an unrealizable verdict allows) and "extract s"
@@ -57,11 +59,12 @@ TARGET_RANGE = (1.0, 120.0)
 def run_case(path: str, semantics: str, extract: bool, max_states: int, out: mp.Queue) -> None:
     """Child process of the recorded-time mode: solve, optionally extract, report numbers."""
     from semplan.logic.slugsin import read_slugsin
+    from semplan.spec import compile_file
     from semplan.synthesis.explicit import TooManyStates, extract_explicit
     from semplan.synthesis.solver import Solver
 
     started = time.perf_counter()
-    spec = read_slugsin(path)
+    spec = compile_file(path) if path.endswith(".spec") else read_slugsin(path)
     result = Solver(spec, semantics).solve(strategy=False)
     row = {"seconds": time.perf_counter() - started, "realizable": result.realizable, "bits": result.stats["bits"]}
     if extract and result.realizable:
@@ -177,7 +180,12 @@ def shipped_rows(folder: str, recorded_range: tuple[float, float]) -> list[dict]
 
 
 def family_rows(folder: Path, quick: bool) -> list[list[dict]]:
-    """Per family, its instances written as slugsin files into ``folder``, smallest first."""
+    """Per family, its instances written as slugsin files into ``folder``, smallest first.
+
+    An instance written in the spec language has a second row, the ``.spec``
+    route: semplan reads the ``.spec`` (compiling it is part of its time)
+    and slugs the slugsin semplan compiles it to (``slugs_path``).
+    """
     groups = []
     for name, family in families().items():
         group = []
@@ -185,6 +193,9 @@ def family_rows(folder: Path, quick: bool) -> list[list[dict]]:
             path = write_instance(family.generate(n), folder)
             group.append({"name": f"{name} n={n}", "path": str(path), "semantics": "default",
                           "slugs_verdict": None, "slugs_seconds": None})
+            if path.with_suffix(".spec").is_file():
+                group.append({**group[-1], "name": f"{name} n={n} (.spec)", "path": str(path.with_suffix(".spec")),
+                              "slugs_path": str(path)})
         groups.append(group)
     return groups
 
@@ -248,7 +259,7 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
 
     def run(case: dict) -> tuple[dict, dict]:
         nonlocal mismatches
-        slugs = slugs_run(args.baseline, case["path"], case["semantics"], args.timeout)
+        slugs = slugs_run(args.baseline, case.get("slugs_path", case["path"]), case["semantics"], args.timeout)
         ours = semplan_run(case["path"], case["semantics"], args.timeout)
         solved = slugs["verdict"] in ("realizable", "unrealizable") and ours["verdict"] in ("realizable", "unrealizable")
         if solved and slugs["verdict"] != ours["verdict"]:

@@ -89,3 +89,14 @@ def test_the_rules_of_a_400_room_building_fit_the_frozen_start():
     spec = bitblast(families()["building-doors"].generate(20).spec)[0]
     game = SymbolicGame(spec)  # raised FrozenStartAbandoned("memory cap")
     assert game.on_trial and len(game.bdd) > 500_000
+
+
+def test_bench_synth_runs_a_building_through_its_spec_and_its_slugsin(tmp_path):
+    import synth
+
+    groups = [g for g in synth.family_rows(tmp_path, quick=True) if g[0]["name"].startswith("building-spine")]
+    slugsin_row, spec_row = groups[0][:2]
+    assert spec_row["name"] == slugsin_row["name"] + " (.spec)" and spec_row["path"].endswith(".spec")
+    assert spec_row["slugs_path"] == slugsin_row["path"]  # slugs reads the file the .spec compiles to
+    verdicts = {synth.semplan_run(row["path"], "default", timeout=120)["verdict"] for row in (slugsin_row, spec_row)}
+    assert verdicts == {"realizable"}
