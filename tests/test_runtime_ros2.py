@@ -184,9 +184,9 @@ def test_a_trigger_service_succeeds_or_fails_as_it_answers_and_one_that_never_an
         link.close()
 
 
-def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(tmp_path):
-    """Nothing answers on this port: the run ends at once, naming the topic, the domain id and what to check."""
-    robot = nav2_robot_file(tmp_path, free_endpoint(), ("call: 5", "call: 1"))
+def test_no_pose_on_the_topic_is_a_robot_fault_naming_it(processes, tmp_path):  # noqa: F811
+    """A router answers but no node publishes: the run ends at once, naming the topic, the domain id and what to check."""
+    robot = nav2_robot_file(tmp_path, router(processes), ("call: 5", "call: 1"))
     result = subprocess.run([sys.executable, "-m", "semplan", "run", BEER, "--robot", robot, "--max-steps", "3"],
                             capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=120)
     assert result.returncode != 0
@@ -215,6 +215,14 @@ def test_a_mistake_in_the_ros2_parts_is_an_input_error_at_its_line(tmp_path, old
     assert result.exit_code == 2, result.output
     line = next(n for n, text in enumerate(Path(robot).read_text().splitlines(), 1) if text.startswith(new))
     assert message in result.output and f"nav2.yaml:{line}:" in result.output
+
+
+def test_no_router_at_the_endpoint_is_an_input_error_before_the_run_that_says_to_start_one(tmp_path):
+    nowhere = free_endpoint()
+    result = CliRunner().invoke(main, ["run", BEER, "--robot", nav2_robot_file(tmp_path, nowhere), "--json"])
+    assert result.exit_code == 2, result.output
+    message = json.loads(result.output)["diagnostics"][0]["message"]
+    assert f"nothing answers at {nowhere} within 5 s" in message and "ros2 run rmw_zenoh_cpp rmw_zenohd" in message
 
 
 def test_a_ros2_handler_needs_the_ros2_section(tmp_path):

@@ -34,7 +34,14 @@ from yaml.nodes import Node as YamlNode
 
 from semplan.errors import Diagnostic, SemplanError
 from semplan.runtime.robot import CANCELLED, FAILED, RUNNING, SUCCEEDED, ActionStatus, Pose, RobotFault, WallClock
-from semplan.runtime.zenoh_link import ZenohSettings, open_session
+from semplan.runtime.zenoh_link import (
+    ZenohSettings,
+    connected_to,
+    described,
+    open_session,
+    session_config,
+    wait_for_anyone,
+)
 from semplan.world.yamlnodes import YamlSource, suggest
 
 #: where the ROS 2 session connects when the robot file has no zenoh: settings: rmw_zenoh's router on this machine
@@ -236,6 +243,10 @@ class Ros2Link:
         self._transforms: dict[str, tuple[str, tuple[float, float, float]]] = {}
         self.geometry = None
         self.session = open_session(session)
+        # no router and no node at the endpoints is said before the run, not as a silent first topic
+        config = session_config(session)
+        wait_for_anyone(self.session, ", ".join(connected_to(config)) or described(config), call_timeout,
+                        "is the rmw_zenoh router running (ros2 run rmw_zenoh_cpp rmw_zenohd), or the robot's nodes")
         self.node = Node(self.session, settings.domain_id, settings.namespace, settings.node)
         topics = {(b.name, b.type_name) for b in bindings if b.how == "topic"}
         if settings.use_sim_time:

@@ -275,6 +275,17 @@ def _opened(config):
         raise RobotFault(f"cannot open a Zenoh session ({described(config)}): {message}") from None
 
 
+def wait_for_anyone(session, reached_at: str, seconds: float, check: str) -> None:
+    """Return once ``session`` is linked to a peer or a router; after ``seconds``, close it and fail, saying to ``check``."""
+    deadline = time.monotonic() + seconds
+    while not list(session.info.peers_zid()) and not list(session.info.routers_zid()):
+        if time.monotonic() > deadline:
+            session.close()
+            raise RobotFault(f"nothing answers at {reached_at} within {seconds:g} s: {check},"
+                             " and does it accept this session (docs/robots.md, Security)?")
+        time.sleep(0.01)
+
+
 def described(config) -> str:
     """Where a session of ``config`` connects and listens, for messages."""
     parts = [f"{json.loads(config.get_json('mode')) or 'peer'}"]
@@ -344,14 +355,7 @@ class ZenohLink:
 
     def _wait_for_peer(self) -> None:
         """Fail at once, clearly, when no peer or router answers (rather than at the first reading)."""
-        deadline = time.monotonic() + self.call_timeout
-        while not list(self.session.info.peers_zid()) and not list(self.session.info.routers_zid()):
-            if time.monotonic() > deadline:
-                self.session.close()
-                raise RobotFault(f"nothing answers at {self.reached_at} within {self.call_timeout:g} s:"
-                                 " is the robot process running, and does it accept this session"
-                                 " (docs/robots.md, Security)?")
-            time.sleep(0.01)
+        wait_for_anyone(self.session, self.reached_at, self.call_timeout, "is the robot process running")
 
     def _lease_key(self) -> str:
         return f"{self.settings.prefix}/lease"
