@@ -275,6 +275,9 @@ def test_the_wheel_carries_the_examples_grammar_types_and_licence(wheel):
         assert entry in names, entry
         assert wheel.read(entry) == (REPO / example.path).read_bytes()
     assert {"semplan/grammars/semplan.lark", "semplan/py.typed", "semplan/examples/__init__.py"} <= names
+    # every file of the package that git tracks, data as well as code (semplan task reads request/knowledge.yaml)
+    tracked = subprocess.run(["git", "ls-files", "semplan"], capture_output=True, text=True, check=True, cwd=REPO).stdout
+    assert {f for f in tracked.split() if "/examples/" not in f and "/grammars" not in f} <= names
     licence = next(n for n in names if n.endswith(".dist-info/licenses/LICENSE"))
     assert wheel.read(licence) == (REPO / "LICENSE").read_bytes()
     assert not any(n.startswith(("tests/", "bench/", "specs/", "maps/")) for n in names)
