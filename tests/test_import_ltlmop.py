@@ -15,7 +15,9 @@ import pytest
 from click.testing import CliRunner
 
 from semplan.cli import main
+from semplan.importers.ltlmop import _pushed_out
 from semplan.importers.ltlmop_english import SentenceReader, Vocabulary, parse_jtlv
+from semplan.world.loader import parse_floorplan
 
 SPEC_HEAD = """\
 # This is a specification definition file for the LTLMoP toolkit.
@@ -247,10 +249,66 @@ def test_the_older_tab_separated_regions_format(tmp_path):
     assert "infinitely often in study" in spec_text
 
 
-def test_a_locative_needs_ltlmops_decomposition(tmp_path):
-    spec = project(tmp_path, "Visit hall\nAlways not between hall and porch\n")
+#: hall and porch at the top corners of a 900 x 300 boundary, nook at the bottom middle: "between hall and porch"
+#: is the top middle (LTLMoP's region: the convex hull of the two less both), and the robot can go round it
+AISLE = [region("boundary", [(0, 0), (900, 0), (900, 300), (0, 300)]),
+         region("hall", [(0, 0), (300, 0), (300, 150), (0, 150)]),
+         region("porch", [(600, 0), (900, 0), (900, 150), (600, 150)]),
+         region("nook", [(300, 150), (600, 150), (600, 300), (300, 300)])]
+AROUND = "Robot starts in hall with false\nVisit porch\nVisit hall\nAlways not between hall and porch\n"
+
+
+@pytest.mark.parametrize("extra, realizable", [("", True), ("Always not nook\n", False)])
+def test_between_without_ltlmops_decomposition(tmp_path, extra, realizable):
+    """No decomposed file: the region LTLMoP's compiler makes for "between" is computed from the polygons.
+    LTLMoP (HEAD b6cd72d) compiles both projects to 6 pieces (between = one, others = two: the bottom corners)
+    and says realizable, then unrealizable once the nook is closed too."""
+    spec = project(tmp_path, AROUND + extra, regions=regions_file(AISLE))
+    spec_text, map_text = imported(tmp_path, spec)
+    assert "always not in between_hall_and_porch" in spec_text and "group others is others_1, others_2" in spec_text
+    plan = parse_floorplan(map_text, str(tmp_path / "out" / "house.yaml"))
+    shapes = {r.name: r.polygon for r in plan.regions}
+    assert sorted(shapes) == ["between_hall_and_porch", "hall", "nook", "others_1", "others_2", "porch"]
+    assert shapes["between_hall_and_porch"].area == pytest.approx(3.0 * 1.5)  # 300 x 150 pixels at 0.01 m
+    code, output = run("check", "realizability", str(tmp_path / "out" / "house.spec"), "--json")
+    assert json.loads(output)["realizable"] is realizable and code == (0 if realizable else 1)
+
+
+def test_within_is_ltlmops_pushed_out_outline(tmp_path):
+    """"within 40 of porch": the porch's faces 40 pixels out, each corner cut at 40 from the vertex (an octagon
+    round the square), so LTLMoP's region holds the porch and a strip of the study."""
+    square = [(0, 0), (100, 0), (100, 100), (0, 100)]
+    cut = 40 * (2 ** 0.5 - 1)
+    assert _pushed_out(square, 40).area == pytest.approx(180 ** 2 - 4 * cut ** 2)
+    spec = project(tmp_path, "Visit hall\nVisit porch\nAlways not within 40 of porch\n")
+    spec_text, _ = imported(tmp_path, spec)
+    assert "within_40_of_porch" in spec_text
+    code, output = run("check", "realizability", str(tmp_path / "out" / "house.spec"), "--json")
+    assert code == 1 and json.loads(output)["realizable"] is False  # the porch itself is within 40 of it
+
+
+def test_a_locative_of_no_area_is_an_error_at_its_words(tmp_path):
+    """hall and study share a wall: the hull of the two less both is empty, so is LTLMoP's region."""
+    code, output = run("import", "ltlmop", str(project(tmp_path, "Visit hall\nAlways not between hall and study\n")),
+                       "-o", str(tmp_path / "out"))
+    assert code == 2 and "'between hall and study' covers no area of the map" in output
+    assert ":32:12:" in output and "Traceback" not in output
+
+
+def test_a_locative_missing_from_ltlmops_mapping_is_an_error(tmp_path):
+    """A decomposed file older than the spec: its RegionMapping has no key for the sentence's locative."""
+    spec = project(tmp_path, "Visit hall\nAlways not between hall and porch\n", mapping="hall = p1\nothers = ")
+    (spec.parent / "house_decomposed.regions").write_text(regions_file([ROOMS[0] | {"name": "p1"}]))
     code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"))
-    assert code == 2 and "a locative needs LTLMoP's decomposition" in output and "between hall and porch" in output
+    assert code == 2 and "LTLMoP's decomposition has no region for 'between hall and porch'" in output
+    assert "Traceback" not in output
+
+
+def test_a_locative_naming_no_region_is_an_error_at_its_words(tmp_path):
+    spec = project(tmp_path, "Visit hall\nAlways not between hall and garden\n")
+    code, output = run("import", "ltlmop", str(spec), "-o", str(tmp_path / "out"))
+    assert code == 2 and "'garden', which is no region of rooms.regions" in output
+    assert "between hall and garden" in output and "^" in output
 
 
 def test_slurp_projects_are_refused_with_the_reason(tmp_path):

@@ -38,7 +38,8 @@ _HEADER = re.compile(r"^(?P<key>\w+):\s*(?:#.*)?$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 #: the sections the spec and the map are made of; every other one is kept as a comment
 _TRANSLATED = ("Sensors", "Actions", "Customs", "Spec", "RegionMapping")
-_LOCATIVE = re.compile(r"\b(near \w+|within \d+ (from|of) \w+|between \w+ and \w+)", re.IGNORECASE)
+#: LTLMoP's locatives as its compiler finds them (case-sensitive, anywhere in a line)
+_LOCATIVE = re.compile(r"near \w+|within \d+ (?:from|of) \w+|between \w+ and \w+")
 
 
 @dataclass
@@ -321,21 +322,78 @@ def _decompose(project: SectionFile, decomposed_path: Path, original: RegionsFil
                                     hint="the decomposed file is older or newer than the spec: compile the project again in LTLMoP")
         return Decomposition(pieces_file.pieces, mapping, pieces_file.transitions,
                              f"LTLMoP's decomposition {decomposed_path.name} and the spec's RegionMapping", obstacles)
+    return _overlay(original, _locatives(project, original))
+
+
+def _locatives(project: SectionFile, original: RegionsFile) -> dict:
+    """The regions LTLMoP's compiler adds to the map for the spec's locatives, by LTLMoP's key
+    (``between$a$and$b$``, ``near$r$50``), as shapely shapes in pixels: "between A and B" is the convex hull of
+    the two outlines less both (the first order written names it), "within D of R" the convex hull of R's faces
+    pushed D out with each corner cut at D from the vertex, "near R" within 50."""
+    from shapely.geometry import MultiPoint, Polygon
+
+    outlines = {p.name: p.outline for p in original.pieces if p.name.lower() != "boundary"}
+    shapes = {}
     for entry in project.values("Spec"):
-        found = _LOCATIVE.search(entry.text) if not entry.text.startswith("#") else None
-        if found:
-            raise SemplanError(Diagnostic(
-                "a locative needs LTLMoP's decomposition of the map, and there is none beside the project",
-                SourceSpan(project.path, entry.line, entry.raw.find(found.group(0)) + 1, entry.line,
-                           entry.raw.find(found.group(0)) + 1 + len(found.group(0))),
-                hint=f"compile the project once in LTLMoP (it writes {decomposed_path.name}), then import it",
-                source_text=project.text))
-    return _overlay(original)
+        if entry.text.startswith("#"):
+            continue
+        for found in _LOCATIVE.finditer(entry.text):
+            words = found.group(0).split()
+            named = [words[1]] if words[0] == "near" else [words[3]] if words[0] == "within" else [words[1], words[3]]
+            missing = next((n for n in named if n not in outlines), None)
+            if missing is not None:
+                column = entry.raw.find(found.group(0)) + 1
+                raise SemplanError(Diagnostic(
+                    f"the locative names '{missing}', which is no region of {Path(original.path).name}",
+                    SourceSpan(project.path, entry.line, column, entry.line, column + len(found.group(0))),
+                    hint="name a region drawn in the regions file (not the boundary)", source_text=project.text))
+            if words[0] == "between":
+                a, b = named
+                if f"between${b}$and${a}$" not in shapes:
+                    polygons = [Polygon(outlines[a]).buffer(0), Polygon(outlines[b]).buffer(0)]
+                    hull = MultiPoint(outlines[a] + outlines[b]).convex_hull
+                    shapes.setdefault(f"between${a}$and${b}$", hull.difference(polygons[0]).difference(polygons[1]))
+            else:
+                distance = 50 if words[0] == "near" else int(words[1])
+                shapes.setdefault(f"near${named[0]}${distance}", _pushed_out(outlines[named[0]], distance))
+    return shapes
 
 
-def _overlay(original: RegionsFile) -> Decomposition:
-    """The pieces LTLMoP's decomposition makes, without its convexification: every overlap of regions its own
-    piece, the boundary's free space 'others', obstacles cut out."""
+def _pushed_out(outline: list[tuple[float, float]], distance: float):
+    """LTLMoP's region within ``distance`` of a polygon: each face moved ``distance`` away from the average of the
+    vertices, each corner cut by the line at ``distance`` from the vertex square to the corner's bisector, then the
+    convex hull of the corners so made."""
+    from shapely.geometry import MultiPoint
+
+    cx, cy = (sum(c) / len(outline) for c in zip(*outline))
+
+    def away(ax, ay, bx, by, through):
+        """The unit normal of the line a-b that points away from the centre (measured at ``through``)."""
+        length = math.hypot(bx - ax, by - ay) or 1.0
+        nx, ny = (ay - by) / length, (bx - ax) / length
+        return (nx, ny) if nx * (through[0] - cx) + ny * (through[1] - cy) >= 0 else (-nx, -ny)
+
+    def meet(n1, c1, n2, c2):
+        det = n1[0] * n2[1] - n1[1] * n2[0]
+        return None if abs(det) < 1e-12 else ((c1 * n2[1] - c2 * n1[1]) / det, (n1[0] * c2 - n2[0] * c1) / det)
+
+    corners = []
+    for index, (vx, vy) in enumerate(outline):
+        before, after = outline[index - 1], outline[(index + 1) % len(outline)]
+        n1, n2 = away(*before, vx, vy, (vx, vy)), away(vx, vy, *after, (vx, vy))
+        p1, p2 = (vx + distance * n1[0], vy + distance * n1[1]), (vx + distance * n2[0], vy + distance * n2[1])
+        chord = math.hypot(p2[0] - p1[0], p2[1] - p1[1])
+        cut = away(*p1, *p2, p1) if chord > 1e-9 else n1
+        cut_at = cut[0] * p1[0] + cut[1] * p1[1] + distance - math.sqrt(max(distance ** 2 - chord ** 2 / 4, 0.0))
+        for normal, point in ((n1, p1), (n2, p2)):
+            corner = meet(normal, normal[0] * point[0] + normal[1] * point[1], cut, cut_at)
+            corners.append(corner or point)
+    return MultiPoint(corners).convex_hull
+
+
+def _overlay(original: RegionsFile, locatives: dict) -> Decomposition:
+    """The pieces LTLMoP's decomposition makes, without its convexification: every overlap of regions (and of the
+    regions LTLMoP adds for locatives) its own piece, the boundary's free space 'others', obstacles cut out."""
     from shapely.geometry import Polygon
     from shapely.ops import unary_union
 
@@ -348,13 +406,12 @@ def _overlay(original: RegionsFile) -> Decomposition:
     blocked = unary_union([polygon(p) for p in original.pieces if p.obstacle])
     area = polygon(boundary) if boundary else unary_union([polygon(p) for p in regions])
     cells = [(area.difference(blocked), frozenset())]
-    for region in regions:
-        shape = polygon(region)
+    for name, shape in [(r.name, polygon(r)) for r in regions] + list(locatives.items()):
         split = []
         for cell, owners in cells:
-            split += [(cell.intersection(shape), owners | {region.name}), (cell.difference(shape), owners)]
+            split += [(cell.intersection(shape), owners | {name}), (cell.difference(shape), owners)]
         cells = [(c, o) for c, o in split if c.area > 1e-6]
-    pieces, mapping = [], {r.name: [] for r in regions}
+    pieces, mapping = [], {name: [] for name in [r.name for r in regions] + list(locatives)}
     mapping["others"] = []
     for cell, owners in cells:
         for part in getattr(cell, "geoms", [cell]):
@@ -488,8 +545,8 @@ class _Writer:
             if not entry.text or entry.text.startswith("#"):
                 out.append(entry.text)
                 continue
-            line = self._prefixed(entry.text.rstrip("."), vocab)
             try:
+                line = self._prefixed(entry.text.rstrip("."), vocab)
                 before = dict(vocab.groups)
                 formulas = reader.read(line)
                 rules = self._rules(formulas)
@@ -505,15 +562,20 @@ class _Writer:
         the sensors and robot propositions with their prefixes."""
         mapping = self.decomposition.mapping
 
-        def pieces(key: str, joiner: str) -> str:
+        def pieces(key: str, joiner: str, written: str | None = None) -> str:
             if key not in mapping:
                 raise Untranslatable(f"LTLMoP's decomposition has no region for '{key.replace('$', ' ').strip()}'",
-                                     None, "compile the project again in LTLMoP")
+                                     written, "compile the project again in LTLMoP")
+            if written and not mapping[key]:
+                raise Untranslatable(f"'{written}' covers no area of the map (LTLMoP's region for it is empty)",
+                                     written, "two rooms side by side have nothing between them")
             return "(" + joiner.join("s." + p for p in mapping[key]) + ")"
 
-        line = re.sub(r"near (\w+)", lambda m: pieces(f"near${m.group(1)}$50", " or "), line)
-        line = re.sub(r"within (\d+) (from|of) (\w+)", lambda m: pieces(f"near${m.group(3)}${m.group(1)}", " or "), line)
-        line = re.sub(r"between (\w+) and (\w+)", lambda m: pieces(f"between${m.group(1)}$and${m.group(2)}$", " or "), line)
+        line = re.sub(r"near (\w+)", lambda m: pieces(f"near${m.group(1)}$50", " or ", m.group(0)), line)
+        line = re.sub(r"within (\d+) (from|of) (\w+)",
+                      lambda m: pieces(f"near${m.group(3)}${m.group(1)}", " or ", m.group(0)), line)
+        line = re.sub(r"between (\w+) and (\w+)",
+                      lambda m: pieces(f"between${m.group(1)}$and${m.group(2)}$", " or ", m.group(0)), line)
         for region in mapping:
             if "$" not in region and region != "others":
                 line = re.sub(rf"\b{re.escape(region)}\b", pieces(region, " | ").replace("\\", "\\\\"), line)
