@@ -7,7 +7,9 @@ For every project ``*.spec`` under the checkout's ``src/examples`` (or ``example
    with a Python 2.7 that has numpy and Polygon2 (``--python2``), and says
    realizable or not; or the verdicts come from a file recorded earlier
    (``--verdicts FILE``; ``--record FILE`` writes one);
-2. ``semplan import ltlmop`` turns the compiled project into a spec and a map;
+2. ``semplan import ltlmop`` turns the compiled project into a spec and a map
+   (with ``--uncompiled``: the project as the checkout has it, in a second copy
+   without any decomposed regions file, so the importer computes the pieces);
 3. ``semplan check realizability`` decides it.
 
 It prints one row per project: LTLMoP's verdict and time, semplan's, and
@@ -70,7 +72,7 @@ def ltlmop_verdict(spec: Path, lib: Path, python2: list[str], py2_path: str) -> 
 
 
 def semplan_verdict(spec: Path, out: Path) -> dict:
-    """Import the compiled project and check it: imported?, realizable?, seconds of the check."""
+    """Import the project and check it: imported?, realizable?, seconds of the check."""
     semplan = [sys.executable, "-m", "semplan"]
     run = subprocess.run([*semplan, "import", "ltlmop", str(spec), "-o", str(out), "--force", "--json"],
                          capture_output=True, text=True)
@@ -108,6 +110,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--work", type=Path, help="scratch folder (default: a temporary one)")
     parser.add_argument("--only", nargs="*", default=None, help="project names to run (default: all)")
     parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
+    parser.add_argument("--uncompiled", action="store_true",
+                        help="import each project from a copy LTLMoP did not compile (no decomposed regions file)")
     args = parser.parse_args(argv)
     if args.ltlmop is None or examples_of(args.ltlmop) is None:
         print(f"skipped: no LTLMoP checkout (give --ltlmop DIR, a clone of github.com/VerifiableRobotics/LTLMoP); "
@@ -119,6 +123,9 @@ def main(argv: list[str] | None = None) -> int:
     copy = work / "examples"
     if not copy.exists():
         shutil.copytree(examples, copy)
+    uncompiled = work / "uncompiled"
+    if args.uncompiled and not uncompiled.exists():
+        shutil.copytree(examples, uncompiled, ignore=shutil.ignore_patterns("*_decomposed.regions"))
     (work / "imported").mkdir(exist_ok=True)
     recorded = json.loads(args.verdicts.read_text()) if args.verdicts else {}
     python2 = shlex.split(args.python2)
@@ -129,7 +136,10 @@ def main(argv: list[str] | None = None) -> int:
             continue
         theirs = recorded.get(key) or ltlmop_verdict(spec, lib, python2, args.py2_path)
         recorded[key] = theirs
-        ours = semplan_verdict(spec, work / "imported" / spec.stem) if theirs.get("compiled") else {}
+        source = uncompiled / key if args.uncompiled else spec
+        ours = semplan_verdict(source, work / "imported" / spec.stem) if theirs.get("compiled") else {}
+        if ours:
+            ours["from"] = "uncompiled" if args.uncompiled else "compiled"
         rows.append((key, theirs, ours))
         print(f"{key}: LTLMoP {theirs}; semplan {ours}", file=sys.stderr)
     if args.record:
@@ -149,13 +159,14 @@ def _verdict(answer: dict) -> str:
 
 
 def print_table(rows, markdown: bool) -> None:
-    header = ["project", "LTLMoP", "LTLMoP s", "semplan", "semplan s", "agree"]
+    header = ["project", "LTLMoP", "LTLMoP s", "semplan", "semplan s", "agree", "imported from"]
     lines = []
     for key, theirs, ours in rows:
         agree = "yes" if theirs.get("compiled") and ours.get("realizable") == theirs.get("realizable") else (
             "no" if theirs.get("compiled") else "—")
         lines.append([key, _verdict(theirs), f"{theirs['seconds']:.2f}" if "seconds" in theirs else "",
-                      _verdict(ours) if ours else "", f"{ours['seconds']:.2f}" if "seconds" in ours else "", agree])
+                      _verdict(ours) if ours else "", f"{ours['seconds']:.2f}" if "seconds" in ours else "", agree,
+                      ours.get("from", "")])
     if markdown:
         print("| " + " | ".join(header) + " |")
         print("|" + "---|" * len(header))
