@@ -7,8 +7,9 @@ The building is bench/house_family.py's grid (225 rooms, 224 doors at
 controller a ``.ctrl`` written by ``semplan synth``. First each command as its
 own process, peak resident memory by GNU time: ``synth`` (synthesis itself,
 which issue 23's item 2 is about), ``check controller`` (the verification
-``simulate --controller`` and ``run`` do before they start), ``simulate``,
-``simulate --no-verify`` and ``run`` on a robot of Python handlers
+``simulate --controller`` and ``run`` do before they start), ``simulate``
+synthesizing in its own process, ``simulate --controller``, with
+``--no-verify`` and ``run`` on a robot of Python handlers
 (bench/memory_robot.py: it arrives at once wherever it is sent). Then the
 same paths in one process phase by phase, resident memory after each phase,
 the process's peak so far, and what the phase holds (roadmap nodes and
@@ -72,6 +73,8 @@ def commands(spec: Path, ctrl: Path, robot: Path, steps: int, samples: int) -> l
     return [
         ("synth -o .ctrl (synthesis)", ["synth", str(spec), "-o", str(ctrl), "--json"]),
         ("check controller", ["check", "controller", str(spec), str(ctrl), "--json"]),
+        ("simulate (synthesizes in the process)", ["simulate", str(spec), "--steps", str(steps), "--samples", str(samples),
+                                                   "--json"]),
         ("simulate --controller", simulate),
         ("simulate --controller --no-verify", [*simulate, "--no-verify"]),
         ("run --robot (Python handlers)", ["run", str(spec), "--robot", str(robot), "--controller", str(ctrl),
