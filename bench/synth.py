@@ -22,7 +22,9 @@ Each run is a fresh process, so "peak MB" is that run's own peak resident
 memory. In the recorded-time mode "seconds" is reading + encoding + the
 fixpoint (with the early stop an unrealizable verdict allows) and "extract s"
 is building the symbolic strategy plus the explicit controller. "ratio" is
-ours / slugs'.
+ours / slugs'; the caption sums up the files slugs solves in TARGET_RANGE
+seconds by the worst ratio (naming its file), the median and the geometric
+mean, since a mean alone hides the files that lag.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import multiprocessing as mp
 import os
 import resource
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -52,8 +55,8 @@ BENCH = ROOT.parent / "shared" / "bench"
 MAX_TRANSITIONS = 5_000_000
 SUPPORTED_FLAGS = {"--sysInitRoboticsSemantics": "robotics"}
 SLUGS_FLAGS = {"default": [], "robotics": ["--sysInitRoboticsSemantics"]}
-#: the issue's targets are stated for files slugs solves in this many seconds
-TARGET_RANGE = (1.0, 120.0)
+#: the targets (issue 23) are stated for files slugs solves in this many seconds
+TARGET_RANGE = (1.0, 300.0)
 
 
 def run_case(path: str, semantics: str, extract: bool, max_states: int, out: mp.Queue) -> None:
@@ -220,6 +223,8 @@ def recorded_mode(args, console: Console, cases: list[dict], family_groups: list
     for column in ("spec", "bits", "verdict", "seconds", "peak MB", "explicit states", "extract s", "slugs s", "ratio"):
         table.add_column(column, justify="left" if column in ("spec", "verdict") else "right")
 
+    in_range: list[tuple[str, float]] = []
+
     def report(case: dict, outcome: dict) -> None:
         slugs_verdict, slugs_seconds = case["slugs_verdict"], case["slugs_seconds"]
         if outcome.get("timeout"):
@@ -231,6 +236,8 @@ def recorded_mode(args, console: Console, cases: list[dict], family_groups: list
             verdict = verdict_text("realizable" if outcome["realizable"] else "unrealizable", slugs_verdict,
                                    args.timeout)
         ratio = seconds / slugs_seconds if seconds is not None and slugs_seconds and slugs_verdict != "timeout" else None
+        if ratio is not None and TARGET_RANGE[0] <= slugs_seconds <= TARGET_RANGE[1]:
+            in_range.append((case["name"], ratio))
         slugs_text = (">" if slugs_verdict == "timeout" else "") + fmt(slugs_seconds) if slugs_seconds else "-"
         table.add_row(case["name"], fmt(outcome.get("bits")), verdict, fmt(seconds, 3), fmt(outcome.get("peak_mb"), 0),
                       fmt(outcome.get("states")), fmt(outcome.get("extract"), 3), slugs_text, fmt(ratio))
@@ -244,6 +251,9 @@ def recorded_mode(args, console: Console, cases: list[dict], family_groups: list
             report(case, outcome)
             if outcome.get("timeout") or outcome.get("seconds", 0) > args.family_seconds:
                 break
+    if in_range:
+        table.caption = (f"{len(in_range)} files slugs was recorded solving in {TARGET_RANGE[0]:.0f}-"
+                         f"{TARGET_RANGE[1]:.0f} s: ratio {ratio_summary(*map(list, zip(*in_range)))}")
     console.print(table)
 
 
@@ -254,7 +264,7 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
     for column in ("spec", "bits", "slugs verdict", "semplan verdict", "slugs s", "semplan s", "ratio",
                    "slugs CPU s", "semplan CPU s", "CPU ratio", "encode %", "slugs MB", "semplan MB"):
         table.add_column(column, justify="left" if column in ("spec", "slugs verdict", "semplan verdict") else "right")
-    in_range: list[tuple[float, float, float]] = []
+    in_range: list[tuple[str, float, float, float]] = []  # name, wall, CPU and memory ratio
     mismatches = 0
 
     def run(case: dict) -> tuple[dict, dict]:
@@ -267,7 +277,7 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
         ratio = ours["seconds"] / slugs["seconds"] if solved else None
         cpu_ratio = ours["cpu"] / slugs["cpu"] if solved and slugs["cpu"] > 0 else None
         if solved and TARGET_RANGE[0] <= slugs["seconds"] <= TARGET_RANGE[1]:
-            in_range.append((ratio, cpu_ratio or math.inf, ours["peak_mb"] / slugs["peak_mb"]))
+            in_range.append((case["name"], ratio, cpu_ratio or math.inf, ours["peak_mb"] / slugs["peak_mb"]))
         share = ours.get("encode_share")
         table.add_row(case["name"], fmt(ours.get("bits")), verdict_text(slugs["verdict"], None, args.timeout),
                       verdict_text(ours["verdict"], slugs["verdict"], args.timeout),
@@ -288,15 +298,20 @@ def baseline_mode(args, console: Console, cases: list[dict], family_groups: list
                     (ours["timeout"] or ours["seconds"] > args.family_seconds):
                 break
     if in_range:
-        def geomean(values: list[float]) -> float:
-            return math.exp(sum(math.log(v) for v in values) / len(values))
-
-        wall, cpu, memory = ([row[k] for row in in_range] for k in range(3))
+        names = [row[0] for row in in_range]
+        wall, cpu, memory = ([row[k] for row in in_range] for k in range(1, 4))
         table.caption = (f"{len(in_range)} files slugs solves in {TARGET_RANGE[0]:.0f}-{TARGET_RANGE[1]:.0f} s: "
-                         f"wall ratio geometric mean {geomean(wall):.2f}, worst {max(wall):.2f}; CPU ratio geometric "
-                         f"mean {geomean(cpu):.2f}, worst {max(cpu):.2f}; memory ratio worst {max(memory):.2f}; "
-                         f"verdict mismatches: {mismatches}")
+                         f"wall ratio {ratio_summary(names, wall)}; CPU ratio {ratio_summary(names, cpu)}; "
+                         f"memory ratio {ratio_summary(names, memory)}; verdict mismatches: {mismatches}")
     console.print(table)
+
+
+def ratio_summary(names: list[str], ratios: list[float]) -> str:
+    """The worst ratio (and its file), the median and the geometric mean: a mean alone hides the files that lag."""
+    worst = max(range(len(ratios)), key=ratios.__getitem__)
+    geometric_mean = math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+    return (f"worst {ratios[worst]:.2f} ({names[worst]}), median {statistics.median(ratios):.2f}, "
+            f"geometric mean {geometric_mean:.2f}")
 
 
 def main() -> None:

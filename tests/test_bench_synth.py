@@ -48,3 +48,9 @@ def test_peak_memory_is_the_commands_own():
     big = synth.run_process([sys.executable, "-S", "-c", "b = bytearray(300 * 2**20); b[::4096] = b'x' * len(b[::4096])"],
                             timeout=60)
     assert big["peak_mb"] > 300 and big["code"] == 0
+
+
+def test_the_summary_names_the_worst_file_and_gives_the_median():
+    summary = synth.ratio_summary(["a", "b", "c", "d"], [0.5, 2.0, 0.25, 1.0])
+    assert summary.startswith("worst 2.00 (b), median 0.75, geometric mean")
+    assert "geometric mean 0.71" in summary

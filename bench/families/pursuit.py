@@ -84,4 +84,4 @@ def pursuit(n: int) -> Instance:
     return Instance(spec)
 
 
-FAMILY = Family(pursuit, sizes=(24, 32, 40, 48), quick_sizes=(4, 8))
+FAMILY = Family(pursuit, sizes=(16, 24, 28, 32, 40, 48), quick_sizes=(4, 8))

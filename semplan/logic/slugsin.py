@@ -11,6 +11,14 @@ the buffer's value is the last one. Buffers make formulas DAGs; the reader
 keeps the sharing (a recalled element is the same node object) and parses with
 an explicit stack, since lines run to thousands of tokens.
 
+Lines without buffers, which is what the big files are made of (flat
+disjunctions of thousands of cubes), take a shorter way: each is checked as a
+whole (its set of tokens, the running count of operands still needed) and
+kept as its text in a :class:`PrefixClause`, whose tree is built only when
+something walks it; the solver builds its BDD from the tokens (encoding.py).
+A line that fails that check, and every line with a buffer, is read token by
+token as above, so each error is reported where it is.
+
 As in slugs, variables must be declared before use, and a part may only
 mention what the GR(1) game lets it see: the initial environment condition
 only unprimed inputs, the initial system condition no primed variable, the

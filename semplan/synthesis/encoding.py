@@ -197,13 +197,9 @@ class SymbolicGame:
         self.unprime_map = {p: n for n, p in self.prime_map.items()}
         #: a slugsin literal (``x``, ``x'``, ``!x``, a constant) -> its BDD, for ``_prefix_bdd``
         self._literals = {"1": self.bdd.true, "0": self.bdd.false, "!1": self.bdd.false, "!0": self.bdd.true}
-        #: ``id`` of a literal's BDD in ``_literals`` -> (variable, value), to recognise cubes (``_run``)
-        self._literal_of: dict[int, tuple[str, bool]] = {}
         for name in self.prime_map.keys() | self.unprime_map.keys():
             self._literals[name] = self.bdd.var(name)
             self._literals["!" + name] = ~self._literals[name]
-            self._literal_of[id(self._literals[name])] = (name, True)
-            self._literal_of[id(self._literals["!" + name])] = (name, False)
         self._memo: dict[int, object] = {}
         self._keep: list[Expr] = []  # keeps memoized nodes alive so their ids stay unique
         #: part -> the clause indices its attribute (``env_trans``, ...) is the conjunction of
@@ -411,13 +407,17 @@ class SymbolicGame:
         """The BDD of a checked slugsin line without buffers, its tokens read right to left on a stack.
 
         In prefix notation a run of k equal operators takes the k+1 operands
-        on top of the stack; all three are associative, so the run folds them
-        pairwise (``_fold``): a flat disjunction of n cubes, written
-        ``| | ... c1 c2 ..``, becomes a balanced tree of ORs over small BDDs
-        instead of a chain of n ORs, each with the whole disjunction so far
-        (the same BDD either way). A negation is merged into the token it
+        on top of the stack; all three are associative, so the run is folded
+        in one step (``_fold``, pairwise) instead of a pop and a push per
+        operator token: a flat disjunction of n cubes is ``| | ... c1 c2 ..``,
+        and a cube ``& & ... l1 l2 ..`` (the same BDD either way; on the
+        flat-DNF files a chain and a balanced tree of ORs cost the same in
+        CUDD, the Python steps are what the runs save). A negation is merged into the token it
         applies to first (``!x`` is one literal, ``!|`` an OR then a NOT),
-        which halves the tokens of a cube's negative literals.
+        which halves the tokens of a cube's negative literals. Nothing is
+        memoized: a line without buffers shares no subformula, and a memo
+        would keep every intermediate BDD alive (docs/synthesis.md, "One pass
+        from slugsin text to BDDs").
         """
         self.check_trial()
         literals = self._literals
@@ -431,7 +431,7 @@ class SymbolicGame:
                 count += 1
                 continue
             if run is not None:
-                push(self._run(run, stack, count + 1))
+                push(_fold(_FOLDS[run], stack, count + 1))
                 run = None
             literal = literals.get(token)
             if literal is not None:
@@ -448,22 +448,8 @@ class SymbolicGame:
                 if (len(token) - len(bare)) % 2:
                     stack[-1] = ~stack[-1]
         if run is not None:
-            push(self._run(run, stack, count + 1))
+            push(_fold(_FOLDS[run], stack, count + 1))
         return stack[0]
-
-    def _run(self, operator_token: str, stack: list, count: int):
-        """A run of ``count - 1`` equal operators applied to the top ``count`` BDDs of ``stack`` (taken off it).
-
-        A conjunction of literals (a cube) is one call to CUDD instead of a
-        chain of conjunctions; anything else is folded pairwise (``_fold``).
-        """
-        if operator_token == "&":
-            literals = [self._literal_of.get(id(u)) for u in stack[-count:]]
-            if None not in literals:
-                del stack[-count:]
-                cube = dict(literals)
-                return self.bdd.cube(cube) if len(cube) == len(set(literals)) else self.bdd.false
-        return _fold(_FOLDS[operator_token], stack, count)
 
     def to_bdd(self, e: Expr):
         """The BDD of ``e``; iterative post-order, memoized on node identity."""
