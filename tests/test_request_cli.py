@@ -212,3 +212,14 @@ def test_a_long_sequence_gets_the_steps_it_needs():
 def test_reasons_an_unrealizable_request_is_told(said, map_name, words):
     code, document = task_json(said, "--map", f"maps/{map_name}.yaml")
     assert code == 1 and document["explanation"].endswith(words)
+
+
+def test_the_printed_spec_is_neither_wrapped_nor_padded_so_it_can_be_copied_as_it_is():
+    """A narrow terminal must not break a rule over two lines: the printed spec is the file ``-o`` writes."""
+    request = ["task", "bring me a beer from the fridge", "--map", HOUSE, "--rules", RULES]
+    env = dict(os.environ, COLUMNS="40")
+    printed = subprocess.run([sys.executable, "-m", "semplan", *request], capture_output=True, text=True, env=env,
+                             cwd=REPO).stdout
+    written = subprocess.run([sys.executable, "-m", "semplan", *request, "-o", "-"], capture_output=True, text=True,
+                             env=env, cwd=REPO).stdout
+    assert written.strip() and written in printed

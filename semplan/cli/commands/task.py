@@ -185,16 +185,15 @@ def _report(ctx, translated, floorplan, outputs, output, simulate_with: dict | N
 
 
 def _print_task(translated, text, written, output, result, explanation, words, out) -> None:
-    from rich.syntax import Syntax  # pygments: only when a spec is printed
-
     from semplan.cli.commands.diagnose import print_explanation
 
     out.print("[bold]the request became these rules:[/]", highlight=False)
     for rule in translated.rules:
-        out.print(f"  {escape(rule)}", highlight=False)
+        out.print(f"  {escape(rule)}", highlight=False, soft_wrap=True)
     if not output:
+        # unwrapped and unpadded, so the printed spec can be copied into a file as it is
         out.print("[bold]the task spec:[/]", highlight=False)
-        out.print(Syntax(text, "text", word_wrap=True))
+        out.print(text, markup=False, highlight=False, soft_wrap=True, end="" if text.endswith("\n") else "\n")
     for path in written:
         if path != "-":
             out.print(f"wrote {escape(path)}", highlight=False)
