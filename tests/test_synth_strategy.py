@@ -51,6 +51,17 @@ def specs():
     return [pytest.param(corridor, id="corridor"), *example_params(REALIZABLE)]
 
 
+def test_an_explicit_machine_starts_in_every_region_the_spec_allows():
+    """A spec starting the robot in b or c: a start in each (the robot on site decides), lazy in the rest (wave off)."""
+    loc = lambda v: Compare("location", "==", v)  # noqa: E731
+    strategy = synthesize(corridor().with_parts(sys_init=(Clause(Or((loc("b"), loc("c")))),))).strategy
+    machine = extract_explicit(strategy)
+    starts = [machine.state(i).values for i in machine.initial_ids]
+    assert sorted(v["location"] for v in starts) == ["b", "c"] and not any(v["wave"] for v in starts)
+    assert machine.initial({"location": "c"}).values["location"] == "c"
+    assert machine.initial({"location": "a"}) is None
+
+
 @pytest.mark.parametrize("make", specs())
 @pytest.mark.parametrize("minimize", [False, True])
 def test_explicit_controller_passes_the_verifier(make, minimize):

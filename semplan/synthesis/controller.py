@@ -44,7 +44,10 @@ class ControllerState:
 class Strategy(Protocol):
     spec: GR1Spec
 
-    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None: ...
+    def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        """An initial state agreeing with ``inputs`` (the sensors' first values, and any output the robot is
+        observed to hold: its region), or None when the controller has none."""
+        ...
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None: ...
 
@@ -138,9 +141,11 @@ class ExplicitController:
         return next((t for t in self.transitions.get(state.id, ()) if _agrees(t.inputs, wanted)), None)
 
     def initial(self, inputs: Mapping[str, Value]) -> ControllerState | None:
-        wanted = self._input_part(inputs)
-        sid = next((i for i in self.initial_ids if _agrees(self.state(i).values, wanted)), None)
-        return None if sid is None else self._entered(sid, wanted)
+        """The first initial state agreeing with ``inputs`` (the inputs, and any output given, such as the region)."""
+        known = {v.name for v in self.spec.variables}
+        sid = next((i for i in self.initial_ids if _agrees({k: v for k, v in inputs.items() if k in known},
+                                                            self.state(i).values)), None)
+        return None if sid is None else self._entered(sid, self._input_part(inputs))
 
     def successor(self, state: ControllerState, inputs: Mapping[str, Value]) -> ControllerState | None:
         move = self._move(state, inputs)

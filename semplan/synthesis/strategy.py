@@ -30,7 +30,7 @@ from contextlib import contextmanager
 
 from semplan.errors import SemplanError
 from semplan.logic.expr import Value
-from semplan.logic.gr1 import GR1Spec
+from semplan.logic.gr1 import GR1Spec, location_variable
 from semplan.synthesis.controller import ControllerState
 from semplan.synthesis.encoding import BACKEND, primed
 from semplan.synthesis.fixpoints import FixpointResult, and_exists
@@ -87,8 +87,8 @@ class SymbolicStrategy:
         #: the system goals as sets of transitions; a step advances the counter past every goal it meets
         self.goals = list(game.sys_live)
         self.relations, self.waits = self._moving_on(self.relations, self.waits)
-        #: one lazy initial state per initial input (default semantics)
-        self.lazy_initial_states = self._lazy(self.initial_states, next_state=False)
+        #: one lazy initial state per initial input and start region (default semantics)
+        self.lazy_initial_states = self._lazy_starts(self.initial_states)
 
     @classmethod
     def from_parts(cls, spec: GR1Spec, semantics: str, encoding, layout, parts: Mapping[str, object]) -> "SymbolicStrategy":
@@ -235,25 +235,34 @@ class SymbolicStrategy:
         lawful = relation & game.env_trans
         return lawful | (relation & ~bdd.exist(game.outputs_next, lawful))
 
-    def _lazy(self, relation, next_state: bool = True):
-        """Keep only the lazy choice of outputs, decided bit by bit, symbolically.
+    def _lazy(self, relation):
+        """Keep only the lazy choice of next outputs, decided bit by bit, symbolically.
 
         For each output bit in preference order: if some choice with the
         preferred value exists (for the same state and input), drop the
         choices with the other value. The result is deterministic in the
-        outputs, so stepping needs no search. With ``next_state=False`` it
-        decides current outputs (an initial state: every output prefers false).
+        outputs, so stepping needs no search.
         """
         game, bdd = self.game, self.bdd
-        quantified = game.outputs_next if next_state else game.outputs
         literals = []
         for bit, wanted in self.output_preferences:
-            if next_state:
-                chosen = bdd.var(primed(bit))
-                literals.append(chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen))
-            else:
-                literals.append(~bdd.var(bit))
-        return self._lazy_run(relation, literals, quantified)
+            chosen = bdd.var(primed(bit))
+            literals.append(chosen.equiv(bdd.var(bit)) if wanted == KEEP else (chosen if wanted else ~chosen))
+        return self._lazy_run(relation, literals, game.outputs_next)
+
+    def _lazy_starts(self, states):
+        """One lazy start of ``states`` per initial input and location: every other output false where possible.
+
+        The location is left to the robot: a robot on site starts in the
+        region it stands in (docs/robots.md, "The first state"), so an explicit
+        machine keeps a start in each region the spec allows, not only in the
+        lazy one.
+        """
+        game = self.game
+        location = location_variable(self.spec)
+        located = set(self.encoding.bits(location.name)) if location is not None else set()
+        chosen = [bit for bit, _ in self.output_preferences if bit not in located]
+        return self._lazy_run(states, [~self.bdd.var(bit) for bit in chosen], {b for b in game.outputs if b not in located})
 
     def _lazy_run(self, relation, literals: list, quantified):
         """The bit-by-bit choice over a run of preferred ``literals``, a whole run at a time where it can be.
