@@ -28,6 +28,10 @@ class RuleStrategy:
         return ControllerState(self.issued, values, 0)
 
     def initial(self, inputs):
+        """The one start with the sensed inputs, or None when an output given (the robot's region) differs from it."""
+        outputs = {v.name for v in self.spec.outputs}
+        if any(self.start.get(k, v) != v for k, v in inputs.items() if k in outputs):
+            return None
         return self._state({**self.start, **inputs})
 
     def successor(self, state, inputs):

@@ -140,11 +140,11 @@ class Runtime:
             robot.begin_step(0)
             trace.initial_world = robot.world_record()
             inputs = self._sense()
-            state = self.strategy.initial(inputs)
+            state = self._first_state(inputs)
             if state is None:
                 self._stop_on_assumption(trace, self.spec.env_init, inputs, None, "at the start")
             else:
-                if self._check_start(state):
+                if self._check_start(state, inputs):
                     trace.initial_world = robot.world_record()
                 self._loop(trace, state)
         except RobotFault as fault:
@@ -199,12 +199,47 @@ class Runtime:
         self._late = late() if late is not None else {}
         return inputs
 
-    def _check_start(self, state: ControllerState) -> bool:
+    def _first_state(self, inputs: Mapping[str, Value]) -> ControllerState | None:
+        """The controller's first state: one that agrees with the sensors and with the region the robot stands in.
+
+        The spec may allow several start regions (``starts in any of (...)``,
+        ``anywhere``); the robot's region decides among them, as its sensors
+        decide the inputs. When no initial state has the robot's region, the
+        first region the controller may start in (in the spec's order of
+        regions, whatever the controller's form) is taken, and
+        :meth:`_check_start` places the robot there or stops the run.
+        """
+        if self.location is None:
+            return self.strategy.initial(inputs)
+        region = self.robot.region()
+        if region in self.location.domain.values:
+            state = self.strategy.initial({**inputs, self.location.name: region})
+            if state is not None:
+                return state
+        starts = self._start_regions(inputs)
+        return self.strategy.initial({**inputs, self.location.name: starts[0]}) if starts else None
+
+    def _start_regions(self, inputs: Mapping[str, Value]) -> list[Value]:
+        """The regions the controller may start in with these sensor readings, in the spec's order.
+
+        Asked of the strategy a wrapper steps (a wrapper such as the goal
+        scheduler keeps it as ``strategy``), whose starts are the wrapper's,
+        so no wrapper looks ahead from each of them.
+        """
+        strategy = self.strategy
+        while hasattr(strategy, "strategy"):
+            strategy = strategy.strategy
+        name = self.location.name
+        return [r for r in self.location.domain.values if strategy.initial({**inputs, name: r}) is not None]
+
+    def _check_start(self, state: ControllerState, inputs: Mapping[str, Value]) -> bool:
         """Make the robot start where the controller does; True when it was placed there.
 
-        A robot that can be placed (the simulated house) is put at a free point
-        of the controller's start region when the spec starts it elsewhere than
-        the map; a real robot cannot be, so that is an error naming both regions.
+        The controller starts where the robot stands whenever it may
+        (:meth:`_first_state`). Where it may not, a robot that can be placed
+        (the simulated house) is put at a free point of the controller's start
+        region; a real robot cannot be, so that is an error naming the robot's
+        region and the regions the controller may start in.
         """
         if self.location is None:
             return False
@@ -217,12 +252,14 @@ class Runtime:
             place(str(believed))
             return True
         where = f" in {self.labels['map']}" if self.labels.get("map") else ""
+        allowed = ", ".join(map(str, self._start_regions(inputs)))
+        readings = " with the sensors as they read" if self.spec.inputs else ""
         raise SemplanError(
             Diagnostic(
-                f"the controller starts in {believed} but the robot stands in {actual}"
-                f" (start {tuple(self.robot.pose())}{where})",
+                f"the controller cannot start where the robot stands, {f'in {actual}' if actual else 'in no region'}"
+                f" (start {tuple(self.robot.pose())}{where}): it may start in {allowed}{readings}",
                 self.location.origin,
-                hint="make the spec's start region agree with the robot's start",
+                hint="put the robot in one of those regions, or make the spec's start allow the robot's",
             )
         )
 
