@@ -295,8 +295,9 @@ class SymbolicGame:
         raise FrozenStartAbandoned("work budget")
 
     def cudd_statistic(self, key: str) -> float:
-        """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD."""
-        if BACKEND != "cudd":
+        """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD (also for a
+        pure-Python manager a caller handed in, whose statistics have other keys)."""
+        if BACKEND != "cudd" or not isinstance(self.bdd, _bdd_module.BDD):
             return 0.0
         with warnings.catch_warnings():  # dd warns about a changed unit of a key we do not read
             warnings.simplefilter("ignore")
