@@ -241,7 +241,8 @@ class ExplicitController:
     def estimated_bytes(self, sample: int = 1000) -> int:
         """About how many bytes the JSON file takes (indented as written), from a sample of the states (seeded, so
         the same machine gets the same estimate)."""
-        header = len(json.dumps({**machine_header(FORMAT, VERSION, self.spec, self.semantics), "stats": self.stats,
+        kept = {k: v for k, v in self.stats.items() if not is_measured(k)}
+        header = len(json.dumps({**machine_header(FORMAT, VERSION, self.spec, self.semantics), "stats": kept,
                                  "initial": self.initial_ids}, indent=1, default=str))
         if not self.states:
             return header
@@ -392,6 +393,12 @@ def check_same_variables(spec: GR1Spec, declared: tuple[Variable, ...], source: 
     problems += [f"has {', '.join(extra)}, which the spec does not declare"] if extra else []
     problems += [f"declares {', '.join(changed)} with another owner or domain"] if changed else []
     raise SemplanError(f"{source}: the controller was made for other variables than the spec's: it {'; it '.join(problems)}")
+
+
+def is_measured(stat: str) -> bool:
+    """Whether a stat is a measurement (seconds, peak memory), which a machine file leaves out so that two solves
+    of one spec write the same bytes (docs/synthesis.md)."""
+    return stat.endswith("_seconds") or stat == "peak_rss_mb"
 
 
 def machine_header(fmt: str, version: int, spec: GR1Spec, semantics: str) -> dict:

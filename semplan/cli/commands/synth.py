@@ -25,7 +25,7 @@ from semplan.cli.common import (
     user_errors,
 )
 from semplan.errors import SemplanError
-from semplan.synthesis.controller import DEFAULT_MAX_BYTES, DEFAULT_MAX_STATES, LARGE_BYTES
+from semplan.synthesis.controller import DEFAULT_MAX_BYTES, DEFAULT_MAX_STATES, LARGE_BYTES, is_measured
 
 semantics_option = click.option(
     "--semantics", type=click.Choice(["default", "robotics"]), default=None,
@@ -262,8 +262,7 @@ def _file_json(document: dict) -> str:
     """
     stats = document.get("stats")
     if isinstance(stats, dict):
-        measured = {k for k in stats if k.endswith("_seconds") or k == "peak_rss_mb"}
-        document = {**document, "stats": {k: v for k, v in stats.items() if k not in measured}}
+        document = {**document, "stats": {k: v for k, v in stats.items() if not is_measured(k)}}
     return json.dumps(document, indent=1, default=str) + "\n"
 
 
