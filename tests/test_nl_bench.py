@@ -50,6 +50,10 @@ def test_the_corpus_has_three_hundred_requests_on_four_maps_that_name_only_what_
     conditions = [r for r in requests if "trigger" in r.expect]
     assert len(questions) >= 30 and len(impossible) >= 20 and len(conditions) >= 15
     assert len({r.say.lower() for r in requests}) > 0.8 * len(requests)
+    fresh = nl.load_corpus(REPO / "bench" / "nl-fresh")
+    nl.check_names(fresh, nl.worlds_of(fresh))
+    assert {r.map_name for r in fresh} == maps
+    assert not {(r.map_name, r.say) for r in fresh} & {(r.map_name, r.say) for r in requests}
 
 
 def test_a_corpus_entry_with_a_name_its_map_lacks_is_refused(house):
