@@ -360,7 +360,24 @@ def test_goal_conditions_read_the_current_state(reader):
 def test_an_edge_and_a_toggle(reader):
     (_, node), = tree(reader, "if start of s.m then do s.x")
     assert node[1] == ("and", ("not", ("var", "s.m", False)), ("var", "s.m", True))
-    assert len(reader.read("s.m is toggled on end of s.x")) == 4
+    (toggle,) = reader.read("s.m is toggled on end of s.x")
+    assert toggle.toggle[0] == "s.m"
+    assert tree(reader, "s.m is toggled on end of s.x")[0][1][0] == "and"
+
+
+def test_a_toggle_imports_as_semplan_toggle_when_its_event_reads_as_one(tmp_path):
+    """LTLMoP's four rules of 'X is toggled on A' are semplan's 'X is toggled on A' when A reads inputs next and
+    the robot's own propositions now (its memory events); an edge of the robot's own is written out."""
+    sentences = ("Env starts with false\nRobot starts in hall with false\nalarmed is toggled on radio\n"
+                 "If you were activating radio then do not radio\ninfinitely often radio\nvisit porch\n")
+    spec_text, _ = imported(tmp_path, project(tmp_path, sentences))
+    at = spec_text.splitlines().index("# alarmed is toggled on radio")
+    assert spec_text.splitlines()[at + 1] == "alarmed is toggled on radio"
+    code, output = run("check", "realizability", str(tmp_path / "out" / "house.spec"))
+    assert code == 0, output
+    (tmp_path / "edge").mkdir()
+    edge, _ = imported(tmp_path / "edge", project(tmp_path / "edge", "alarmed is toggled on end of radio\n"))
+    assert "is toggled" not in edge.replace("# alarmed is toggled", "") and edge.count("always ") == 4
 
 
 def test_events_read_inputs_next_and_the_robot_current(reader):

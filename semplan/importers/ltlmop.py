@@ -596,8 +596,14 @@ class _Writer:
                 rule = f"{memory[2:]} is set on {self._render(parse_jtlv(set_on), 'event')}"
                 rules.append(rule + (f", reset on {self._render(parse_jtlv(reset_on), 'event')}" if reset_on else ""))
                 continue
+            if formula.toggle is not None and _reads_as_event(parse_jtlv(formula.toggle[1])):
+                memory, event = formula.toggle
+                rules.append(f"{memory[2:]} is toggled on {self._render(parse_jtlv(event), 'event')}")
+                continue
             node = self._decode(parse_jtlv(formula.text))
-            if formula.part == "SysInit" and formula.role == "region":
+            if formula.toggle is not None:
+                rules += [f"always {self._render(part, 'trans')}" for part in node[1:]]
+            elif formula.part == "SysInit" and formula.role == "region":
                 rules.append(self._start(node))
             elif formula.part == "SysInit" and formula.all_false:
                 rules.append("the robot starts with false")
@@ -914,3 +920,11 @@ def adjacency_problems(imported_map, decomposition_transitions: set[frozenset[st
     theirs = {frozenset(region_names[n] for n in pair) for pair in decomposition_transitions}
     return ([f"the map joins {' and '.join(sorted(p))}, which LTLMoP does not" for p in sorted(ours - theirs, key=sorted)]
             + [f"LTLMoP joins {' and '.join(sorted(p))}, which the map does not" for p in sorted(theirs - ours, key=sorted)])
+
+
+def _reads_as_event(node: Node) -> bool:
+    """Whether a formula reads its inputs in the next state and the robot's own in the current one, as a
+    memory's event in semplan does (a toggle on 'end of' a robot's proposition does not)."""
+    if node[0] == "var":
+        return node[2] == node[1].startswith("e.")
+    return all(_reads_as_event(child) for child in node[1:] if isinstance(child, tuple))

@@ -98,6 +98,8 @@ class Formula:
     #: for a set/reset event: the memory, its set event and its reset event (None: reset on false), whose
     #: formulas ``text`` is the conjunction of
     event: tuple[str, str, str | None] | None = None
+    #: for a toggle: the memory and its event, whose four formulas ``text`` is the conjunction of
+    toggle: tuple[str, str] | None = None
 
 
 class Untranslatable(Exception):
@@ -193,8 +195,11 @@ class SentenceReader:
                             event=(prop, set_on, None if reset_on == "FALSE" else reset_on))]
         toggle = _TOGGLE.search(line)
         if toggle:
-            text = self._toggle(toggle.group("prop"), toggle.group("event"), robot_all)
-            return [Formula("SysTrans", self._quantified(t, quantifier, either, both)) for t in text]
+            prop, event = self._toggle(toggle.group("prop"), toggle.group("event"), robot_all)
+            event = self._quantified(event, quantifier, either, both)
+            rules = [f"((({prop}) & ({event})) -> !next({prop}))", f"((!({prop}) & ({event})) -> next({prop}))",
+                     f"((({prop}) & !({event})) -> next({prop}))", f"((!({prop}) & !({event})) -> !next({prop}))"]
+            return [Formula("SysTrans", "(" + " & ".join(rules) + ")", toggle=(prop, event))]
         if _LIVENESS.search(line) and _STAY.search(line):
             goal = self._liveness(_LIVENESS.sub("", line).replace(" and stay there", ""), robot_all)
             if goal.part != "SysGoals":
@@ -387,11 +392,10 @@ class SentenceReader:
         self._memory(prop)
         return prop, set_on, reset_on
 
-    def _toggle(self, prop: str, event: str, robot_all: list[str]) -> list[str]:
+    def _toggle(self, prop: str, event: str, robot_all: list[str]) -> tuple[str, str]:
         event = self._condition(event, robot_all, "SysTrans")
         self._memory(prop)
-        return [f"((({prop}) & ({event})) -> !next({prop}))", f"((!({prop}) & ({event})) -> next({prop}))",
-                f"((({prop}) & !({event})) -> next({prop}))", f"((!({prop}) & !({event})) -> !next({prop}))"]
+        return prop, event
 
     def _memory(self, prop: str) -> None:
         if prop in self.vocab.sensors:
