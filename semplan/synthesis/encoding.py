@@ -91,8 +91,9 @@ PRIME = "'"
 FROZEN_MEMORY_MB = 32
 #: the same while it builds the rules: in an order that suits them they are small (module doc)
 ENCODING_MEMORY_MB = 20
-#: and beside both, this many bytes per pair of bits (``_cap``)
+#: and beside both, this many bytes per pair of bits while the rules are built, and in the fixpoint (``_cap``)
 BIT_PAIR_BYTES = 12
+FIXPOINT_BIT_PAIR_BYTES = 320
 #: the work (CUDD's computed-table lookups, see the module doc) a frozen start may do on trial: its
 #: encoding and first fixpoint; past it the trial is abandoned. No benchmark file reaches it since the
 #: probe's replay (docs/synthesis.md, session 6): it bounds what a frozen order that neither the memory
@@ -212,7 +213,7 @@ class SymbolicGame:
             self._keep.clear()
             self.set_parts(None)
         if self._memory_before is not None:
-            self.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB))  # the rules are built: the fixpoint's cap
+            self.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB, FIXPOINT_BIT_PAIR_BYTES))  # the fixpoint's
         if not self.frozen:
             self.set_reordering(reorder)
 
@@ -232,7 +233,7 @@ class SymbolicGame:
                 except Exception:  # already grouped when the manager is shared
                     pass
 
-    def _cap(self, megabytes: float) -> int:
+    def _cap(self, megabytes: float, pair_bytes: int = BIT_PAIR_BYTES) -> int:
         """A frozen start's memory cap in bytes: ``megabytes`` beside the tables of its variables, and room
         for rules whose size grows with the square of the bits.
 
@@ -248,8 +249,14 @@ class SymbolicGame:
         (811 bits) 270,000 (31 MB). ``BIT_PAIR_BYTES`` per pair of bits
         gives them room (27 and 8 MB); a spec of 50 bits gets 30 kB more,
         so an order that blows the rules up is caught as early as before.
+        The fixpoint needs more (``FIXPOINT_BIT_PAIR_BYTES``), and a cap it
+        stays just under costs more than one it outgrows: CUDD collects
+        garbage whenever a new page of nodes would pass it, so the 400 rooms
+        of the spine layout (767 bits, 150 MB at the end of its fixpoint)
+        ran for minutes under a cap of 42 or 71 MB and never failed, where
+        under 180 MB they take 19 s.
         """
-        return int(megabytes * 2**20 + self._variables_bytes + BIT_PAIR_BYTES * len(self.spec.variables) ** 2)
+        return int(megabytes * 2**20 + self._variables_bytes + pair_bytes * len(self.spec.variables) ** 2)
 
     def set_reordering(self, on: bool) -> None:
         if BACKEND == "cudd":
@@ -353,7 +360,7 @@ class SymbolicGame:
         from semplan.synthesis.fixpoints import Fixpoints  # fixpoints.py imports this module
 
         if BACKEND == "cudd":
-            probe.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB))
+            probe.bdd.configure(max_memory=self._cap(FROZEN_MEMORY_MB, FIXPOINT_BIT_PAIR_BYTES))
         probe.set_parts(self.selection)
         probe._replay_until = (steps, work)
         try:
