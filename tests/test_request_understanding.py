@@ -273,3 +273,12 @@ def test_the_users_knowledge_file_is_read_from_the_config_folder(plans, tmp_path
     folder.mkdir(parents=True)
     (folder / "knowledge.yaml").write_text("objects:\n  gizmo: [bathroom]\n")
     assert "gizmo_found" in task(plans, "bring me the gizmo").text
+
+
+def test_a_place_naming_nothing_offers_the_places_holding_its_words(plans):
+    """'The office' on a floor of eleven offices names none; the question offers the offices, not the milk."""
+    asked = question(plans, "go to the office", "office", rules=None)
+    assert asked.about == "place"
+    assert asked.choices == tuple(sorted(f"office_{n}" for n in range(1, 12)))
+    # a word no name holds still offers every place
+    assert "kitchen" in question(plans, "go to the attic").choices

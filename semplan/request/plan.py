@@ -194,8 +194,17 @@ class TaskBuilder:
         if found:
             raise self._ask(f"Which {words} do you mean: {_either(t.name for t in found)}?", about,
                             (t.name for t in found))
-        everything = [t.name for ts in self.vocab.entries.values() for t in ts if t.kind in kinds]
-        raise self._ask(f"I do not know '{words}' on this map. Which one do you mean?", about, sorted(set(everything)))
+        raise self._ask(f"I do not know '{words}' on this map. Which one do you mean?", about,
+                        self._choices_for(words, kinds))
+
+    def _choices_for(self, words: str, kinds: tuple[str, ...]) -> list[str]:
+        """What a phrase naming nothing may have meant: the things of ``kinds`` whose names hold every word
+        said ("the office": the offices, not the milk), of the first kind when there are such; else all."""
+        everything = {(key, t) for key, ts in self.vocab.entries.items() for t in ts if t.kind in kinds}
+        said = set(words.split())
+        holding = {t for key, t in everything if said <= set(key)}
+        holding = {t for t in holding if t.kind == kinds[0]} or holding
+        return sorted({t.name for t in holding} or {t.name for _, t in everything})
 
     def region(self, phrase: str) -> str:
         """The region a place phrase stands for ("the fridge" is the fridge area, "the sofa" the room it is in)."""
