@@ -60,6 +60,14 @@ def test_was_makes_a_transition_clause_present_tense_reads_the_next_state():
     assert rule_clauses(spec, "sys_safety") == [Implies(conj([Var("s"), Not(at("b"))]), Var("grab_x", True))]
 
 
+def test_a_rule_all_in_the_past_says_so_not_that_it_is_about_the_environment():
+    [diagnostic] = error_of("always did grab x implies was in a\n").diagnostics
+    assert "about the step before" in diagnostic.message and "environment" not in diagnostic.message
+    assert (diagnostic.span.line, diagnostic.span.col) == (FIRST, 1)
+    [diagnostic] = error_of("always was in a implies s\n").diagnostics  # the next input: the world's to keep
+    assert "only what the environment reports" in diagnostic.message
+
+
 def test_without_was_a_rule_binds_the_first_state_too():
     spec = spec_of("if s then grab x\n")
     assert rule_clauses(spec, "sys_init") == [Implies(Var("s"), Var("grab_x"))]

@@ -1466,6 +1466,13 @@ class _Compiler:
                     "assumptions may read the robot's current state only; state it as a robot rule instead",
                 )
         elif leaves and self._leaf_of(leaves, "sys", False if invariant else True) is None:
+            if not invariant and not any(p for _, p in leaves):
+                raise self.error(
+                    "the robot cannot make this true: every part of it is about the step before "
+                    "('was', 'did', 'previously'), which is over when the rule is checked",
+                    rule.span,
+                    "say what the robot does or where it is now: the present tense reads the step it moves to",
+                )
             raise self.error(
                 "the robot cannot make this true: it constrains only what the environment reports",
                 rule.span,
