@@ -92,6 +92,12 @@ def test_the_robot_opens_the_door_and_the_hint_is_the_house_rule():
     assert "checked: with it the spec is realizable" in diagnostic.hint
 
 
+def test_an_action_of_no_target_is_said_by_its_verb_alone():
+    e = explain(compile_text("regions a, b\na connects to b\nsensor person\naction radio\nthe robot starts in a\n"
+                             "always person iff radio\nalways radio implies stay there\nvisit b\nvisit a\n"))
+    assert e.hint.trick.endswith("it keeps person true, even while the robot radios"), e.hint.trick
+
+
 def test_a_grab_that_never_succeeds_gets_the_response_assumption(tmp_path):
     """The office delivery without 'a grab at the open cabinet eventually succeeds': the robot goes on grabbing
     (the helping environment does not put the parcel in the tray for it) and the hint is that response."""

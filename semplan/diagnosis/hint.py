@@ -150,8 +150,8 @@ def _trick(play: Play, against: list[_Against]) -> str | None:
 
 
 def _does(action: Variable) -> str:
-    """``opens bedroom_door``, ``puts parcel in out_tray``."""
-    return f"{third_person(action.verb)} {action.target}"
+    """``opens bedroom_door``, ``puts parcel in out_tray``, ``radios`` (an action of no target)."""
+    return third_person(action.verb) if action.target is None else f"{third_person(action.verb)} {action.target}"
 
 
 def _sentences(spec: GR1Spec, against: list[_Against]) -> list[str]:
