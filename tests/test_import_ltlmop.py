@@ -125,6 +125,14 @@ def test_a_project_imports_with_every_sentence_above_its_translation(tmp_path):
     assert "fire" not in spec_text.split("sensor ")[1].splitlines()[0]  # a disabled sensor is no proposition
 
 
+def test_a_start_in_a_named_group_is_written_with_the_group(tmp_path):
+    sentences = "Group Ends is hall, porch\nRobot starts in any Ends with false\nvisit study\n"
+    spec_text, _ = imported(tmp_path, project(tmp_path, sentences))
+    assert "the robot starts in any Ends\n" in spec_text
+    code, output = run("check", "realizability", str(tmp_path / "out" / "house.spec"))
+    assert code == 0, output
+
+
 def test_an_imported_project_gets_ltlmop_verdicts(tmp_path):
     imported(tmp_path, project(tmp_path, PATROL))
     code, output = run("check", "realizability", str(tmp_path / "out" / "house.spec"))

@@ -714,7 +714,10 @@ class _Writer:
             raise Untranslatable("a start in regions is one region or a choice of regions", None)
         names = [self.region_names[p[2:]] for p in pieces]
         self.start_piece = self.start_piece or pieces[0][2:]
-        return f"the robot starts in {names[0]}" if len(names) == 1 else f"the robot starts in any of ({', '.join(names)})"
+        if len(names) == 1:
+            return f"the robot starts in {names[0]}"
+        group = self.groups.get(frozenset(p[2:] for p in pieces))
+        return f"the robot starts in any {group}" if group else f"the robot starts in any of ({', '.join(names)})"
 
     # -- trees as semplan formulas ------------------------------------------------------------
 
