@@ -68,6 +68,13 @@ def test_a_rule_all_in_the_past_says_so_not_that_it_is_about_the_environment():
     assert "only what the environment reports" in diagnostic.message
 
 
+def test_a_locative_or_a_goal_inside_a_formula_gets_a_hint_that_says_how_to_write_it():
+    [diagnostic] = error_of("always near a implies not s\n").diagnostics
+    assert diagnostic.hint == "'near a' is a group of regions; to say the robot is there, write 'in near a'"
+    [diagnostic] = error_of("if s then visit b\n").diagnostics
+    assert "'when <condition>, visit b'" in diagnostic.hint and (diagnostic.span.line, diagnostic.span.col) == (FIRST, 11)
+
+
 def test_without_was_a_rule_binds_the_first_state_too():
     spec = spec_of("if s then grab x\n")
     assert rule_clauses(spec, "sys_init") == [Implies(Var("s"), Var("grab_x"))]

@@ -759,8 +759,11 @@ class _Compiler:
         verb = node.verb.text.lower()
         if target in ("open", "closed") and node.verb.text in self.world.openables:
             hint = f"write '{node.verb.text} is {target}'"
-        elif verb in ("each", "any"):
+        elif verb in ("each", "any", "near", "between", "within"):
             hint = f"'{phrase}' is a group of regions; to say the robot is there, write 'in {phrase}'"
+        elif verb in ("visit", "go"):
+            hint = (f"'{node.verb.text}' starts a rule of its own and cannot stand inside a formula; "
+                    f"a goal under a condition is written 'when <condition>, {phrase}'")
         elif verb in STATEMENT_KEYWORDS:
             hint = f"'{node.verb.text}' starts a rule of its own and cannot stand inside a formula"
         elif verb == "reset" and target == "on":
