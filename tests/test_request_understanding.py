@@ -282,3 +282,9 @@ def test_a_place_naming_nothing_offers_the_places_holding_its_words(plans):
     assert asked.choices == tuple(sorted(f"office_{n}" for n in range(1, 12)))
     # a word no name holds still offers every place
     assert "kitchen" in question(plans, "go to the attic").choices
+
+
+@pytest.mark.parametrize("said", ["could you check the fridge for me", "open the bedroom door for me", "vacuum the kitchen for us"])
+def test_for_me_after_any_step_is_politeness(plans, said):
+    """'For me' says who wants it done, not what: every step takes it, not only a fetch."""
+    assert "done_" in task(plans, said).text

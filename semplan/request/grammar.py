@@ -47,7 +47,7 @@ POLITE_START = re.compile(
     r"go and|go ahead)\b[ ,]*"
 )
 POLITE_END = re.compile(
-    r"[ ,]*\b(?:please|pls|thanks|thank you(?: very much| so much)?|thx|for me please|if you can|if you could|"
+    r"[ ,]*\b(?:please|pls|thanks|thank you(?: very much| so much)?|thx|for me please|for me|for us|if you can|if you could|"
     r"if possible|when you can|right now|now|asap|quickly|for a moment|cheers|ok|okay)$"
 )
 #: where a request moves on to its next step
@@ -83,7 +83,6 @@ def _form(kind: str, pattern: str, example: str) -> Form:
 
 
 _FROM = r"(?:\s+(?:from|out of|off|in|inside|on|at)\s+(?:the\s+)?(?P<source>.+?))?"
-_ABOUT = r"(?:\s+(?:for me|to me|here|over here|for us))?"
 
 #: every form a step may take, tried in this order (the first that matches wins)
 FORMS: tuple[Form, ...] = (
