@@ -363,6 +363,12 @@ def test_two_variables_over_the_same_values_are_equal_when_they_agree():
     assert rule_clauses(spec, "sys_safety") == [Not(Not(same_place(True)))]
 
 
+def test_two_variables_over_the_same_values_listed_in_another_order_are_equal_when_they_agree():
+    spec = spec_of("environment variable target: c, a, b\nwhen s, location = target\n")
+    listed = spec_of("environment variable target: a, b, c\nwhen s, location = target\n")
+    assert rule_clauses(spec, "sys_liveness") == rule_clauses(listed, "sys_liveness") != []
+
+
 def test_equality_decides_a_verdict():
     # the robot follows a target that moves to a neighbouring region, or jumps anywhere
     rules = ("environment variable target: a, b, c\ninitially target = b\nthe robot starts in b\n"

@@ -995,7 +995,7 @@ class _Compiler:
         if node.op not in ("==", "!="):
             raise self.error(f"two variables are compared with = or != only, not {node.op}", node.span,
                              f"compare each with a value, e.g. '{variable.name} {node.op} {self._example_value(variable)}'")
-        if other.is_bool or _values(other) != _values(variable):
+        if other.is_bool or set(_values(other)) != set(_values(variable)):  # the order the values are listed in is no matter
             raise self.error(
                 f"'{variable.name}' takes {self._domain_text(variable)} but '{other.name}' takes "
                 f"{self._domain_text(other)}; two variables can be equal only over the same values",
