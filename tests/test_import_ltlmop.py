@@ -210,7 +210,7 @@ def test_the_decomposed_file_and_region_mapping_give_the_regions(tmp_path):
               region("p2", [(300, 0), (450, 0), (450, 300), (300, 300)]),
               region("p3", [(450, 0), (600, 0), (600, 300), (450, 300)]),
               region("p4", [(600, 0), (900, 0), (900, 300), (600, 300)])]
-    spec = project(tmp_path, "Robot starts in hall\nVisit study\nIf you are in study then do radio\n",
+    spec = project(tmp_path, "Robot starts in study\nVisit hall\nIf you are in study then do radio\n",
                    mapping="hall = p1\nstudy = p2, p3\nporch = p4\nothers = ")
     (spec.parent / "house_decomposed.regions").write_text(
         regions_file(pieces, transitions=["p1\tp2\t300\t0\t300\t300", "p2\tp3\t450\t0\t450\t300", "p3\tp4\t600\t0\t600\t300"]))
@@ -221,7 +221,8 @@ def test_the_decomposed_file_and_region_mapping_give_the_regions(tmp_path):
     assert not [n for n in answer["notes"] if "joins" in n]  # the geometry's adjacency is LTLMoP's
     text = (tmp_path / "out" / "house.spec").read_text()
     assert "group study is study_1, study_2" in text  # the LTLMoP name stays the spec's word for its pieces
-    assert "infinitely often in study" in text
+    assert "infinitely often in hall" in text
+    assert "the robot starts in study\n" in text  # a region of pieces is named as a region, not 'any study'
     assert "always in study implies radio" in text
     assert run("check", "realizability", answer["spec"])[0] == 0
 

@@ -492,6 +492,8 @@ class _Writer:
         self.pieces = {"s." + p.name for p in decomposition.pieces}
         #: named groups of pieces the spec declares (an LTLMoP region of several pieces, a locative, a Group)
         self.groups: dict[frozenset[str], str] = {}
+        #: the groups LTLMoP's 'Group G is ...' named (the others are a region's pieces, named after the region)
+        self.sentence_groups: set[str] = set()
         self.taken = set(region_names.values()) | {n for kind in names.values() for n in kind} | {"location", "target"}
         #: LTLMoP's region bits: bit 0 is the most significant of a piece's index in the decomposed file
         self.bits = max(1, math.ceil(math.log2(len(decomposition.pieces)))) if len(decomposition.pieces) > 1 else 0
@@ -717,7 +719,9 @@ class _Writer:
         if len(names) == 1:
             return f"the robot starts in {names[0]}"
         group = self.groups.get(frozenset(p[2:] for p in pieces))
-        return f"the robot starts in any {group}" if group else f"the robot starts in any of ({', '.join(names)})"
+        if group:
+            return f"the robot starts in any {group}" if group in self.sentence_groups else f"the robot starts in {group}"
+        return f"the robot starts in any of ({', '.join(names)})"
 
     # -- trees as semplan formulas ------------------------------------------------------------
 
@@ -781,6 +785,7 @@ class _Writer:
             pieces += names
         if "" in shown or len(set(pieces)) != len(pieces) or not _NAME.match(name) or name in self.taken:
             return []
+        self.sentence_groups.add(name)
         return [self._declare_group(name, pieces, shown)]
 
     def _region(self, pieces: list[str], reads_next: bool, mode: str) -> str:
