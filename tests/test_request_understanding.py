@@ -288,3 +288,9 @@ def test_a_place_naming_nothing_offers_the_places_holding_its_words(plans):
 def test_for_me_after_any_step_is_politeness(plans, said):
     """'For me' says who wants it done, not what: every step takes it, not only a fetch."""
     assert "done_" in task(plans, said).text
+
+
+def test_put_back_in_a_place(plans):
+    """'Put the cup back in the fridge' names where, as 'put the cup in the fridge' does."""
+    assert "(cup is in fridge_door)" in task(plans, "put the cup back in the fridge").text
+    assert "(cup is in fridge_door)" in task(plans, "put the cup in the fridge").text

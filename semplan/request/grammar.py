@@ -108,7 +108,7 @@ FORMS: tuple[Form, ...] = (
     _form("put_away", rf"(?:put|place|tidy|clear|store|stow)\s+away\s+{OBJECTS}", "put away the cup"),
     _form("put_away", rf"(?:put|place|store|stow|tidy)\s+{OBJECTS}\s+(?:away|back|back where (?:it|they) belongs?|"
                       rf"where (?:it|they) belongs?|back in (?:its|their) place)", "put the book back"),
-    _form("put", rf"(?:put|place|leave|drop|store|stow|set|lay|stick)\s+{OBJECTS}\s+(?:down\s+)?(?:in|into|on|onto|inside|in the middle of)\s+"
+    _form("put", rf"(?:put|place|leave|drop|store|stow|set|lay|stick)\s+{OBJECTS}\s+(?:down\s+|back\s+)?(?:in|into|on|onto|inside|in the middle of)\s+"
                  rf"(?P<dest>.+)", "put the cup in the living room"),
     _form("tidy", r"(?:tidy up|tidy|clean up|clear up|declutter|straighten up|pick up|put things away|put everything away)"
                   r"(?:\s+(?:in\s+)?(?P<places>.+))?", "tidy up the living room"),
