@@ -223,3 +223,23 @@ def test_the_printed_spec_is_neither_wrapped_nor_padded_so_it_can_be_copied_as_i
     written = subprocess.run([sys.executable, "-m", "semplan", *request, "-o", "-"], capture_output=True, text=True,
                              env=env, cwd=REPO).stdout
     assert written.strip() and written in printed
+
+
+@pytest.mark.parametrize("said, doors", [
+    ("close all doors", ["bedroom_door", "bathroom_door"]),
+    ("close the bedroom door", ["bedroom_door"]),
+    ("close the bedroom door, then go to the kitchen", []),  # a later step may go back through it
+])
+def test_closed_doors_are_closed_at_the_end_of_the_run(said, doors):
+    """Issue 26: "task done" while the bedroom door was left open, counted closed before the robot opened it."""
+    code, document = task_json(said, "--map", HOUSE, "--rules", RULES, "--simulate")
+    trace = document["simulation"]["trace"]
+    assert code == 0 and trace["outcome"]["task"] == "done"
+    assert all(trace["final_world"]["open"][door] is False for door in doors)
+
+
+def test_opened_doors_are_open_at_the_end_of_the_run():
+    code, document = task_json("open all doors", "--map", HOUSE, "--rules", RULES, "--simulate")
+    trace = document["simulation"]["trace"]
+    assert code == 0 and trace["outcome"]["task"] == "done"
+    assert trace["final_world"]["open"]["bedroom_door"] is True and trace["final_world"]["open"]["bathroom_door"] is True

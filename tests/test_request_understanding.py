@@ -294,3 +294,20 @@ def test_put_back_in_a_place(plans):
     """'Put the cup back in the fridge' names where, as 'put the cup in the fridge' does."""
     assert "(cup is in fridge_door)" in task(plans, "put the cup back in the fridge").text
     assert "(cup is in fridge_door)" in task(plans, "put the cup in the fridge").text
+
+
+def test_a_door_counts_only_once_the_robot_closed_it_and_stays_closed(plans):
+    """Issue 26: "close all doors" counted the bedroom door closed at the start, then the robot opened it to leave."""
+    text = task(plans, "close all doors").text
+    assert "(close bedroom_door and next bedroom_door is closed)" in text
+    assert "infinitely often (done_close_bedroom_door and done_close_bathroom_door)" in text
+    assert "if done_close_bedroom_door then never open bedroom_door" in text
+    assert "never (close bedroom_door and the robot moves through bedroom_door)" in text
+    assert "(done_close_bedroom_door and bathroom_door" not in text  # in any order, not the map's
+
+
+def test_things_done_before_a_later_step_may_be_undone_once_all_are(plans):
+    text = task(plans, "close all doors, then go to the bathroom").text
+    assert "if done_close_bedroom_door and not (done_close_bedroom_door and done_close_bathroom_door) " \
+           "then never open bedroom_door" in text
+    assert "(done_close_bedroom_door and done_close_bathroom_door) and in bathroom" in text

@@ -114,6 +114,8 @@ class TaskBuilder:
         self.constraints: list[Line] = []
         self.notes: list[str] = []
         self.chain = _Chain()
+        #: (memory, the action that would undo it, its step's index in the chain, words): see _open_or_close
+        self.undo_guards: list[tuple[str, str, int, str]] = []
         self._names: set[str] = set()
         #: the thing "it" stands for: the last one named
         self.last: Thing | None = None
@@ -154,6 +156,9 @@ class TaskBuilder:
                 Line(f"after the robot {verb}s {target}, {target} is {state}", phrase, True),
                 Line(f"never {verb} {target} unless next to {target}", phrase, True),
             ]
+            if verb == "close" and any(door.name == target for door in self.plan.doors):
+                # the move would start through the open door and end against the closed one
+                self.world.append(Line(f"never (close {target} and the robot moves through {target})", phrase, True))
             other = ("close" if verb == "open" else "open") + "_" + target
             if other in self.declared:
                 self.world.append(Line(f"never (open {target} and close {target})", phrase, True))
@@ -362,11 +367,30 @@ class TaskBuilder:
 
     def _achieve(self, formula: str, phrase: str, name: str, needs: tuple[tuple[str, str], ...]) -> str:
         memory = self._memory(f"done_{name}")
-        gate = [*(self.chain.memories[-1:]), *self.chain.conditions]
-        gated = " and ".join([*gate, f"({formula})" if " or " in formula else formula])
-        self.steps.append(Line(f"always (next {memory} iff ({memory} or ({gated})))", phrase, True, needs=needs))
-        self.chain.memories.append(memory)
+        self._achieve_together([(memory, formula, needs)], phrase)
         return memory
+
+    def _achieve_together(self, members: list[tuple[str, str, tuple[tuple[str, str], ...]]], phrase: str) -> None:
+        """One step of the chain made of (memory, formula, needs) done in any order: done when all memories are."""
+        gate = [*(self.chain.memories[-1:]), *self.chain.conditions]
+        for memory, formula, needs in members:
+            gated = " and ".join([*gate, f"({formula})" if " or " in formula else formula])
+            self.steps.append(Line(f"always (next {memory} iff ({memory} or ({gated})))", phrase, True, needs=needs))
+        together = " and ".join(memory for memory, _, _ in members)
+        self.chain.memories.append(f"({together})" if len(members) > 1 else together)
+
+    def _undo_guard_lines(self) -> list[Line]:
+        """``never`` undo a thing the robot opened (closed) while its step is not done, or for good after the last step."""
+        lines = []
+        for memory, undo, step_index, phrase in self.undo_guards:
+            if re.sub(r"\s+", "_", undo) not in self.declared:
+                continue
+            step_done = self.chain.memories[step_index]
+            if step_index == len(self.chain.memories) - 1:
+                lines.append(Line(f"if {memory} then never {undo}", phrase, True))
+            elif step_done != memory:
+                lines.append(Line(f"if {memory} and not {step_done} then never {undo}", phrase, True))
+        return lines
 
     def _condition(self, text: str, phrase: str) -> str:
         """The formula of a condition's words, its sensor declared; a question when nothing in the knowledge base says it."""
@@ -619,11 +643,23 @@ class TaskBuilder:
         self._open_or_close(step, "close")
 
     def _open_or_close(self, step: Step, verb: str) -> None:
+        """Each thing counts only once the robot itself opened (closed) it, in any order, and it stays so.
+
+        Being open (closed) is not enough: a door closed at the start would count before the robot
+        opens it to leave. A person may undo any door, so "all closed at once, for ever" cannot be
+        asked; instead the robot never undoes what it did while the step's things are not all done
+        (for good when the step is the task's last).
+        """
+        state = "open" if verb == "open" else "closed"
+        undo = "close" if verb == "open" else "open"
+        members = []
         for thing in self._openables(step):
             self._action(f"{verb} {thing.name}", step.words)
-            state = "open" if verb == "open" else "closed"
-            self._achieve(f"{thing.name} is {state}", step.words, f"{verb}_{thing.name}",
-                          ((f"the {thing.words}", thing.region),))
+            memory = self._memory(f"done_{verb}_{thing.name}")
+            members.append((memory, f"{verb} {thing.name} and next {thing.name} is {state}",
+                            ((f"the {thing.words}", thing.region),)))
+            self.undo_guards.append((memory, f"{undo} {thing.name}", len(self.chain.memories), step.words))
+        self._achieve_together(members, step.words)
 
     # ---- the spec
 
@@ -637,6 +673,7 @@ class TaskBuilder:
         elif not self.steps and not self.constraints:
             raise self._ask("What should I do?", "request", tuple(FORM_EXAMPLES))
         objects = self._object_lines()
+        constraints = self.constraints + self._undo_guard_lines()
         lines = [Line(text) for text in self.head]
         declarations = [("sensor", self.sensors), ("action", self.actions), ("memory", self.memories)]
         if any(names for _, names in declarations):
@@ -647,7 +684,7 @@ class TaskBuilder:
                     lines.append(Line(f"{keyword} {', '.join(names)}"))
         if self.initially:
             lines.append(Line(f"initially {' and '.join(self.initially)}"))
-        for title, block in (("the world", self.world + objects), ("what the robot must never do", self.constraints),
+        for title, block in (("the world", self.world + objects), ("what the robot must never do", constraints),
                              ("the request, step by step", self.steps + goals)):
             if block:
                 lines += [Line(""), Line(f"# {title}")] + block
