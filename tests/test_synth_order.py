@@ -248,3 +248,12 @@ def test_the_strategy_bounds_sifting_while_it_is_built_and_restores_it_after(mon
     result = solver.solve()
     assert seen and set(seen) == {strategy_module.SIFT_VARIABLES}
     assert result.strategy.bdd.configure()["max_vars"] == before
+
+
+def test_a_spec_of_many_bits_gets_a_larger_work_budget():
+    """The budget grows with the bits past FROZEN_LOOKUPS_BITS: 1,200 bits get three times FROZEN_LOOKUPS
+    (400 rooms behind a tree of doors finish their frozen fixpoint just past 24 million lookups)."""
+    from semplan.synthesis import encoding
+
+    assert SymbolicGame(parse_slugsin(many_bits_text(600)))._frozen_lookups() == 3 * encoding.FROZEN_LOOKUPS
+    assert SymbolicGame(parse_slugsin(arbiter_text(3)))._frozen_lookups() == encoding.FROZEN_LOOKUPS

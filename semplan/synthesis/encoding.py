@@ -99,6 +99,8 @@ FIXPOINT_BIT_PAIR_BYTES = 320
 #: probe's replay (docs/synthesis.md, session 6): it bounds what a frozen order that neither the memory
 #: cap nor the probe catches can waste (here about 5-7 s of CPU)
 FROZEN_LOOKUPS = 24_000_000
+#: a spec of more bits than this gets ``FROZEN_LOOKUPS`` times its bits over this (``_frozen_lookups``)
+FROZEN_LOOKUPS_BITS = 400
 #: the work after which the trial checks whether its order suits the rules (``_better_order``)
 PROBE_LOOKUPS = 1_000_000
 #: the order misfits when one sifting pass makes the rules more than this many times smaller
@@ -291,15 +293,25 @@ class SymbolicGame:
             return
         if self._work() <= self._work_budget:
             return
-        if self._work_budget < FROZEN_LOOKUPS:
+        if self._work_budget < self._frozen_lookups():
             if not hasattr(self, "sys_live"):
                 return  # still encoding: the probe looks at the rules once they are all built
             better = self._better_order()
             if better is not None:
                 raise FrozenStartAbandoned("order misfits the rules", better)
-            self._work_budget = FROZEN_LOOKUPS
+            self._work_budget = self._frozen_lookups()
             return
         raise FrozenStartAbandoned("work budget")
+
+    def _frozen_lookups(self) -> float:
+        """The trial's work budget: ``FROZEN_LOOKUPS``, more for a spec of many bits.
+
+        A fixpoint's steps grow with the bits: 400 rooms behind a tree of
+        doors (877 bits) finish their frozen fixpoint in 25 million lookups
+        (30 s of CPU), past the 24 million that had it start over, sifting,
+        for minutes.
+        """
+        return FROZEN_LOOKUPS * max(1.0, len(self.spec.variables) / FROZEN_LOOKUPS_BITS)
 
     def cudd_statistic(self, key: str) -> float:
         """One of CUDD's counters for this manager (``dd.cudd.BDD.statistics``), 0 without CUDD (also for a
