@@ -169,4 +169,4 @@ objects:
   parcel: {in: supply_cabinet}
   milk: {in: fridge}
   mug: {in: kitchen, at: [7.5, 3.0]}
-  laptop: {in: meeting_room, at: [21.0, 2.75]}
+  laptop: {in: meeting_room, at: [21.0, 3.25]}

@@ -178,3 +178,21 @@ def test_a_drive_looks_only_at_the_doors_near_its_route_and_misses_none(house, r
         kept.append(len(near))
     assert min(kept) < len(house.doors) == max(kept)  # it leaves out the doors far from a route, not those on it
     assert follow_stations(0.12) == pytest.approx([0.05, 0.1, 0.12]) and follow_stations(0.0) == []
+
+
+@pytest.mark.parametrize("map_name", ["house", "flat", "office", "apartment", "lshape"])
+def test_every_object_a_shipped_map_places_can_be_reached_from_its_region(map_name):
+    """A grab of a placed object needs a free spot within REACH of it; the office's laptop once lay mid-table,
+    out of reach, so every fetch of it failed in simulation while its spec was realizable."""
+    from pathlib import Path
+
+    from semplan.execution.primitives import REACH
+    from semplan.motion.regions import PASS_CLEARANCE, MoveGeometry
+    from semplan.world.loader import load_floorplan
+
+    floorplan = load_floorplan(str(Path(__file__).resolve().parents[1] / "maps" / f"{map_name}.yaml"))
+    geometry = MoveGeometry(floorplan, PASS_CLEARANCE)
+    for thing in floorplan.objects:
+        if thing.position is not None:
+            spot = geometry.reach_point(thing.location, Point(thing.position), floorplan.robot.start, REACH)
+            assert spot is not None, f"{map_name}: {thing.name} at {thing.position} in {thing.location}"
