@@ -2,7 +2,9 @@
 
 Pipeline: spec (grammar, AST, checks) -> logic (GR(1) formulas) -> synthesis
 (symbolic fixpoints, strategy) -> world (floorplan, regions, abstraction) ->
-motion (PRM) -> execution (interpreter, simulator) -> cli and rendering.
+motion (PRM) -> runtime (the loop that runs a controller on a robot) with its
+robots, the simulated house (execution) being one -> cli and rendering
+(docs/architecture.md, "Layout").
 
 As a library (docs/api.md): ``semplan.load``, ``semplan.synthesize``,
 ``semplan.simulate`` and the rest of :mod:`semplan.api`, imported on first use
