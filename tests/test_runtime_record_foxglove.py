@@ -203,17 +203,23 @@ def test_the_beer_recording_holds_foxglove_channels_that_validate_against_foxglo
     assert summary.statistics.message_start_time == EPOCH_NS
 
 
-def test_the_controller_file_is_attached_and_the_same_seed_and_epoch_give_the_same_file(tmp_path):
+def test_the_controller_file_is_attached_and_the_same_seed_and_epoch_give_the_same_file(tmp_path, monkeypatch):
     controller = tmp_path / "beer.json"
     assert CliRunner().invoke(main, ["synth", BEER, "-o", str(controller)]).exit_code == 0
-    first, second = tmp_path / "first.mcap", tmp_path / "second.mcap"
-    assert simulate(first, "--epoch", "2026-12-24T06:00:00Z", "--controller", str(controller)).exit_code == 0
-    assert simulate(second, "--epoch", str(EPOCH), "--controller", str(controller)).exit_code == 0
-    _, metadata, attachments, _ = read_all(first)
+    recordings = {}
+    for folder, epoch in (("first", str(EPOCH)), ("second", str(EPOCH)), ("iso", "2026-12-24T06:00:00Z")):
+        (tmp_path / folder).mkdir()
+        monkeypatch.chdir(tmp_path / folder)  # the same command line where the epoch is spelled alike
+        assert simulate(Path("run.mcap"), "--epoch", epoch, "--controller", str(controller)).exit_code == 0
+        recordings[folder] = tmp_path / folder / "run.mcap"
+    _, metadata, attachments, _ = read_all(recordings["first"])
     assert attachments[str(controller)].media_type == "application/json"
     assert metadata["semplan"]["controller_sha256"] == hashlib.sha256(controller.read_bytes()).hexdigest()
     assert metadata["semplan"]["epoch_ns"] == str(EPOCH_NS)
-    assert first.read_bytes() == second.read_bytes()
+    # the command as typed (click's test runner included), not the process's own argv
+    assert metadata["semplan"]["command"] == f"semplan simulate {BEER} --samples 600 --json --record run.mcap --epoch {EPOCH} --controller {controller}"
+    assert recordings["first"].read_bytes() == recordings["second"].read_bytes()
+    assert read_all(recordings["iso"])[1]["semplan"]["epoch_ns"] == str(EPOCH_NS)
 
 
 def test_the_simulated_clock_starts_at_source_date_epoch_else_now(tmp_path, monkeypatch):

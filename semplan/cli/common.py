@@ -56,6 +56,18 @@ def emit_json(data: Any) -> None:
     click.echo(json.dumps(_finite(data), indent=2, sort_keys=False, default=str, allow_nan=False))
 
 
+#: the arguments the command line was invoked with (also through click's test runner, where sys.argv is the
+#: test runner's own), for what a command records of itself: see :func:`command_line`
+INVOKED_WITH: list[str] = []
+
+
+def command_line() -> str:
+    """The command as the user typed it, quoted for a shell (a recording's metadata)."""
+    import shlex
+
+    return shlex.join(["semplan", *INVOKED_WITH])
+
+
 class JsonErrorsGroup(click.Group):
     """A command group that reports click's own usage errors as JSON when ``--json`` is on the command line.
 
@@ -66,6 +78,7 @@ class JsonErrorsGroup(click.Group):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         argv = list(sys.argv[1:] if args is None else args)
+        INVOKED_WITH[:] = argv
         if not standalone_mode or "--json" not in argv:
             try:
                 return super().main(argv, prog_name, complete_var, standalone_mode, **extra)

@@ -124,8 +124,8 @@ class Provenance:
     attachments: list[tuple[str, str, bytes]]
 
 
-def provenance(spec_metadata: dict, map_path: str, *, seed: int | None = None, controller: str | None = None,
-               robot: str | None = None, clock: str) -> Provenance:
+def provenance(spec_metadata: dict, map_path: str, *, command: str, seed: int | None = None,
+               controller: str | None = None, robot: str | None = None, clock: str) -> Provenance:
     """The metadata and attachments of a recording: semplan's version, the command line, each file and its SHA-256.
 
     ``spec_metadata`` is a compiled spec's (its file and includes); every
@@ -133,15 +133,13 @@ def provenance(spec_metadata: dict, map_path: str, *, seed: int | None = None, c
     the size cap), and it was read already by the command that records.
     """
     import hashlib
-    import shlex
-    import sys
     from importlib.metadata import PackageNotFoundError, version
 
     try:
         semplan_version = version("semplan")
     except PackageNotFoundError:
         semplan_version = "unknown"
-    metadata = {"semplan_version": semplan_version, "command": shlex.join(["semplan", *sys.argv[1:]]), "clock": clock}
+    metadata = {"semplan_version": semplan_version, "command": command, "clock": clock}
     attachments = []
     spec_file = spec_metadata.get("spec_file") or spec_metadata.get("source")
     files = [("spec", spec_file), *(("include", path) for path in spec_metadata.get("includes", ())),

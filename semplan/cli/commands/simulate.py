@@ -10,6 +10,7 @@ from semplan.cli.commands.diagnose import strict_option, vacuity_gate
 from semplan.cli.common import (
     EXIT_NEGATIVE,
     OutputFiles,
+    command_line,
     console,
     emit_json,
     err_console,
@@ -129,7 +130,8 @@ def open_recorder(path: str | None, outputs: OutputFiles, gr1, map_path: str, sc
     require("foxglove_schemas_protobuf", "--record (Foxglove's message schemas)")
 
     header = {"spec": gr1.name, "map": map_path, "scenario": scenario, "sync": sync}
-    sources = provenance(gr1.metadata, map_path, seed=seed, controller=controller, robot=robot, clock=clock)
+    sources = provenance(gr1.metadata, map_path, command=command_line(), seed=seed, controller=controller, robot=robot,
+                         clock=clock)
     epoch_ns = recording_epoch(epoch) if clock == "simulated" else 0
     return McapRecorder(header, map_path, lambda: outputs.open_stream(path), path, epoch_ns, sources)
 
